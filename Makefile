@@ -1,0 +1,46 @@
+# triple-gail: two commands matter, `make demo` and `make test`. Every target installs what it
+# needs on a fresh machine (scripts/setup.sh) and is safe to run again.
+SHELL := /bin/bash
+.DEFAULT_GOAL := demo
+PORT ?= 8080
+
+.PHONY: setup-wasm setup-browser pkg demo test test-native test-wasm test-js bench fmt
+
+setup-wasm:
+	@scripts/setup.sh wasm
+
+setup-browser:
+	@scripts/setup.sh browser
+
+## pkg: the wasm package (wasm-pack, --target web, release) into pkg/
+pkg: setup-wasm
+	wasm-pack build --target web --release --out-dir pkg
+
+## demo: build pkg/, then serve www/ and pkg/ on http://127.0.0.1:$(PORT)/
+demo: pkg
+	node scripts/serve.mjs $(PORT)
+
+## test: every test: native, wasm under Node, the npm import and the page in Chromium
+test: test-native test-wasm test-js
+
+test-native:
+	cargo fmt --check
+	cargo test --release
+
+test-wasm: setup-wasm
+	MIN_WASM_TESTS=5 scripts/wasm-test.sh
+
+test-js: pkg setup-browser
+	node --test tests/js/
+
+## bench: simulator throughput natively and in wasm under Node
+bench: pkg
+	@cargo build --release --quiet
+	@echo "native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
+	@echo "wasm (node):"; node scripts/bench-wasm.mjs | tee target/bench-wasm.json
+	@node -e 'const n=require("./target/bench-native.json"), w=require("./target/bench-wasm.json"); \
+	  console.log(`wasm/native throughput ratio: $${(w.vehicleStepsPerS/n.vehicleStepsPerS).toFixed(2)}`); \
+	  console.log(`native vs highway-env (7,800 vehicle-steps/s measured on these machines): $${(n.vehicleStepsPerS/7800).toFixed(0)}x`)'
+
+fmt:
+	cargo fmt

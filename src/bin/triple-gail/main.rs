@@ -1,0 +1,13 @@
+//! `triple-gail`: the native command-line program for full-size experiments.
+//! The only clap code; every command calls the core library and prints JSON with `--json`.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod cli;
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    cli::main()
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {}

@@ -1,0 +1,3 @@
+//! Data: scenes (trajectory tables), NGSIM files, skill labels, demonstrations.
+
+pub mod scene;

@@ -1,0 +1,14 @@
+//! Triple-GAIL: multi-modal imitation learning of driving skills, with a highway replay
+//! simulator, natively and in WebAssembly.
+//!
+//! The core (`sim`, `data`) has no wasm dependency; `wasm` is the only wasm-bindgen code.
+
+pub mod bench;
+pub mod data;
+pub mod error;
+pub mod sim;
+
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
+
+pub use error::{Error, Result};

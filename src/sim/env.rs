@@ -1,0 +1,565 @@
+//! The episode loop: reset, step, outcome, in the Gymnasium-like contract of highway-env.
+//!
+//! One `Env` owns a world, a traffic model, a seeded RNG and an observation builder. The ego is
+//! `world.vehicles[0]`; its action is `[acceleration m/s^2, steering rad]`, clipped to
+//! `vehicle::ACCEL_RANGE` and `vehicle::STEER_RANGE`. Everything random comes from the env's RNG,
+//! so one seed always gives one trajectory.
+
+use std::sync::Arc;
+
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use super::observe::{KinematicFeatures, ObservationBuilder};
+use super::record::ego_driver;
+use super::replay::ReplayTraffic;
+use super::road::Road;
+use super::traffic::{
+    DriverModel, ReactiveConfig, ReactiveTraffic, TrafficMode, TrafficModel, TrafficStats,
+};
+use super::vehicle::Vehicle;
+use super::world::World;
+use super::SimRng;
+use crate::data::scene::Scene;
+use crate::error::{Error, Result};
+
+/// Simulation step (s): NGSIM's 10 Hz.
+pub const DT: f64 = 0.1;
+
+/// Simulator configuration shared by the CLI, JS and tests; every field has a default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Seed of the simulator's RNG.
+    pub seed: u64,
+    /// Traffic model for a plain reset (`replay` replays a scene recorded from reactive traffic).
+    pub mode: TrafficMode,
+    /// Vehicles per km per through lane.
+    pub density: f64,
+    /// Vehicles per km on the on-ramp.
+    pub ramp_density: f64,
+    /// Desired speeds of cars (m/s).
+    pub speed_range: [f64; 2],
+    /// Share of trucks.
+    pub truck_share: f64,
+    /// Seconds of traffic simulated before the episode starts.
+    pub warmup_s: f64,
+    /// Steps before the episode ends by time limit.
+    pub max_steps: u32,
+    /// Lane the ego starts in (1..=6).
+    pub ego_lane: u8,
+    /// Ego start position along the road (m).
+    pub ego_x: f64,
+    /// Desired speed of the ego autopilot (m/s).
+    pub ego_speed: f64,
+    /// Road geometry.
+    pub road: Road,
+    /// Car-following parameters.
+    pub idm: super::idm::Idm,
+    /// Lane-change parameters.
+    pub mobil: super::mobil::Mobil,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        let r = ReactiveConfig::default();
+        SimConfig {
+            seed: 0,
+            mode: TrafficMode::Reactive,
+            density: r.density,
+            ramp_density: r.ramp_density,
+            speed_range: r.speed_range,
+            truck_share: r.truck_share,
+            warmup_s: r.warmup_s,
+            max_steps: 600,
+            ego_lane: 3,
+            ego_x: 30.0,
+            ego_speed: 27.0,
+            road: Road::default(),
+            idm: Default::default(),
+            mobil: Default::default(),
+        }
+    }
+}
+
+impl SimConfig {
+    /// The reactive-traffic part of this configuration.
+    pub fn reactive(&self) -> ReactiveConfig {
+        ReactiveConfig {
+            density: self.density,
+            ramp_density: self.ramp_density,
+            speed_range: self.speed_range,
+            truck_share: self.truck_share,
+            warmup_s: self.warmup_s,
+            driver: DriverModel {
+                idm: self.idm.clone(),
+                mobil: self.mobil.clone(),
+            },
+        }
+    }
+
+    /// Check every field; the message names the field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Config(m));
+        if let Err(m) = self.road.validate() {
+            return bad(m);
+        }
+        if let Err(m) = self.reactive().validate() {
+            return bad(m);
+        }
+        if !(1..=super::road::THROUGH_LANES).contains(&self.ego_lane) {
+            return bad(format!("egoLane must be 1..=6, got {}", self.ego_lane));
+        }
+        if !(self.ego_x.is_finite() && self.ego_x >= 0.0 && self.ego_x < self.road.length_m - 10.0)
+        {
+            return bad(format!(
+                "egoX must be in [0, road length - 10), got {}",
+                self.ego_x
+            ));
+        }
+        if !(self.ego_speed.is_finite() && self.ego_speed > 0.0 && self.ego_speed <= 40.0) {
+            return bad(format!(
+                "egoSpeed must be in (0, 40] m/s, got {}",
+                self.ego_speed
+            ));
+        }
+        if self.max_steps == 0 || self.max_steps > 1_000_000 {
+            return bad(format!(
+                "maxSteps must be in 1..=1000000, got {}",
+                self.max_steps
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// How an episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Outcome {
+    /// The ego's footprint overlapped another vehicle.
+    Collided,
+    /// A corner of the ego left the pavement.
+    OffRoad,
+    /// The ego's front passed the end of the segment.
+    ReachedEnd,
+    /// The step limit (or the demonstration's horizon) was reached.
+    TimeLimit,
+}
+
+impl Outcome {
+    /// Whether the outcome counts as a success (no collision, stayed on the road).
+    pub fn success(self) -> bool {
+        matches!(self, Outcome::ReachedEnd | Outcome::TimeLimit)
+    }
+}
+
+/// What one step reports.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct StepInfo {
+    /// Whether the episode has ended.
+    pub done: bool,
+    /// The outcome, once done.
+    pub outcome: Option<Outcome>,
+    /// Ended by collision.
+    pub collided: bool,
+    /// Ended by leaving the road.
+    pub off_road: bool,
+    /// Ended without collision or leaving the road.
+    pub success: bool,
+    /// Distance travelled along the road since reset (m).
+    pub distance_m: f64,
+    /// Steps since reset.
+    pub steps: u32,
+}
+
+/// A highway episode.
+pub struct Env {
+    config: SimConfig,
+    world: World,
+    traffic: Box<dyn TrafficModel>,
+    rng: SimRng,
+    observer: Box<dyn ObservationBuilder>,
+    driver: DriverModel,
+    start_x: f64,
+    steps: u32,
+    horizon: u32,
+    outcome: Option<Outcome>,
+}
+
+impl Env {
+    /// A validated env, reset with `config.seed`.
+    pub fn new(config: SimConfig) -> Result<Env> {
+        config.validate()?;
+        let world = World::new(config.road.clone(), DT);
+        let reactive = config.reactive();
+        let mut env = Env {
+            driver: reactive.driver.clone(),
+            traffic: Box::new(ReactiveTraffic::new(reactive)),
+            rng: SimRng::seed_from_u64(config.seed),
+            observer: Box::new(KinematicFeatures::default()),
+            world,
+            start_x: 0.0,
+            steps: 0,
+            horizon: config.max_steps,
+            outcome: None,
+            config,
+        };
+        env.reset(None);
+        Ok(env)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Start a new episode of the configured mode; `seed` replaces the configured seed.
+    pub fn reset(&mut self, seed: Option<u64>) {
+        if let Some(s) = seed {
+            self.config.seed = s;
+        }
+        self.rng = SimRng::seed_from_u64(self.config.seed);
+        self.world.road = self.config.road.clone();
+        match self.config.mode {
+            TrafficMode::Reactive => {
+                let mut traffic = ReactiveTraffic::new(self.config.reactive());
+                self.world.clear();
+                traffic.populate(&mut self.world, &mut self.rng);
+                self.insert_ego();
+                self.traffic = Box::new(traffic);
+            }
+            TrafficMode::Replay => {
+                // Record reactive traffic with this seed, then let the ego take the place of the
+                // recorded car nearest its configured start, replaying everybody else.
+                let frames = self.config.max_steps + 1;
+                let scene = Arc::new(super::record::record_reactive(
+                    &self.config,
+                    frames,
+                    &mut self.rng,
+                ));
+                let (tx, ty) = (
+                    self.config.ego_x,
+                    self.config.road.lane_center(self.config.ego_lane),
+                );
+                let pick = scene
+                    .active_at(0)
+                    .map(|k| &scene.tracks[k])
+                    .filter(|t| t.class == super::vehicle::VehicleClass::Car)
+                    .min_by(|a, b| {
+                        let d = |t: &&crate::data::scene::Track| {
+                            (t.points[0].x - tx).abs() + 10.0 * (t.points[0].y - ty).abs()
+                        };
+                        d(a).total_cmp(&d(b))
+                    })
+                    .map(|t| (t.id, t.vehicle_at(0).expect("track starts at 0")));
+                let (id, ego) =
+                    pick.unwrap_or((u32::MAX, Vehicle::new(0, tx, ty, self.config.ego_speed)));
+                let max = self.config.max_steps;
+                self.reset_replay(scene, 0, ego, Some(id), max);
+                return;
+            }
+        }
+        self.begin(self.config.max_steps);
+    }
+
+    /// Start an episode that replays `scene` from `start_frame` with `ego` placed as given and
+    /// vehicle `exclude_id` (the ego's recorded self) left out; it lasts at most `horizon` steps.
+    pub fn reset_replay(
+        &mut self,
+        scene: Arc<Scene>,
+        start_frame: u32,
+        ego: Vehicle,
+        exclude_id: Option<u32>,
+        horizon: u32,
+    ) {
+        self.rng = SimRng::seed_from_u64(self.config.seed);
+        self.world.clear();
+        self.world.road = scene.road.clone();
+        let mut replay = ReplayTraffic::new(scene, start_frame, exclude_id);
+        let lane = self.world.road.lane_at(ego.y);
+        self.world
+            .push(ego, ego_driver(ego.speed.max(self.config.ego_speed), lane));
+        self.world.has_ego = true;
+        replay.populate(&mut self.world, &mut self.rng);
+        self.world.reindex();
+        self.traffic = Box::new(replay);
+        self.begin(horizon);
+    }
+
+    fn begin(&mut self, horizon: u32) {
+        self.world.time_s = 0.0;
+        for d in self.world.drivers.iter_mut().filter(|d| !d.replayed) {
+            d.next_decision_s = d
+                .next_decision_s
+                .rem_euclid(self.config.mobil.decision_period_s);
+        }
+        self.world.reindex();
+        self.start_x = self.world.vehicles[0].x;
+        self.steps = 0;
+        self.horizon = horizon;
+        self.outcome = None;
+        self.check_outcome();
+    }
+
+    /// Put the ego at its configured start, clearing the space it needs.
+    fn insert_ego(&mut self) {
+        let road = &self.world.road;
+        let y = road.lane_center(self.config.ego_lane);
+        let mut ego = Vehicle::new(0, self.config.ego_x, y, self.config.ego_speed);
+        let (x, half) = (ego.x, 0.5 * ego.length);
+        // Remove cars that would overlap or sit within a short safety gap of the ego.
+        let lw = road.lane_width_m;
+        self.world.retain(|v, _| {
+            !((v.y - y).abs() < lw * 0.9 && (v.x - x).abs() < half + 0.5 * v.length + 12.0)
+        });
+        self.world.reindex();
+        if let Some((j, _)) = self
+            .world
+            .leader_at(self.config.ego_lane, x, ego.length, usize::MAX)
+        {
+            ego.speed = ego.speed.min(self.world.vehicles[j].speed + 1.0);
+        }
+        let d = ego_driver(self.config.ego_speed, self.config.ego_lane);
+        self.world.vehicles.insert(0, ego);
+        self.world.drivers.insert(0, d);
+        self.world.has_ego = true;
+        self.world.reindex();
+    }
+
+    /// Advance one step with the ego action `[acceleration, steering]`. After the episode has
+    /// ended the state no longer changes and the final info is returned again.
+    pub fn step(&mut self, action: [f64; 2]) -> StepInfo {
+        if self.outcome.is_none() {
+            self.traffic.step(&mut self.world, &mut self.rng);
+            self.world.vehicles[0].step(action[0], action[1], DT);
+            self.world.time_s += DT;
+            self.world.reindex();
+            self.steps += 1;
+            self.check_outcome();
+        }
+        self.info()
+    }
+
+    fn check_outcome(&mut self) {
+        let ego = &self.world.vehicles[0];
+        self.outcome = if self.world.collides(0) {
+            Some(Outcome::Collided)
+        } else if !self.world.on_road(0) {
+            Some(Outcome::OffRoad)
+        } else if ego.x + 0.5 * ego.length >= self.world.road.length_m {
+            Some(Outcome::ReachedEnd)
+        } else if self.steps >= self.horizon {
+            Some(Outcome::TimeLimit)
+        } else {
+            None
+        };
+    }
+
+    /// The current step report.
+    pub fn info(&self) -> StepInfo {
+        let o = self.outcome;
+        StepInfo {
+            done: o.is_some(),
+            outcome: o,
+            collided: o == Some(Outcome::Collided),
+            off_road: o == Some(Outcome::OffRoad),
+            success: o.is_some_and(Outcome::success),
+            distance_m: self.world.vehicles[0].x - self.start_x,
+            steps: self.steps,
+        }
+    }
+
+    /// The action the built-in IDM + MOBIL driver would take for the ego now.
+    pub fn autopilot_action(&mut self) -> [f64; 2] {
+        self.driver.act(&mut self.world, 0).0
+    }
+
+    /// Length of the observation vector.
+    pub fn observation_size(&self) -> usize {
+        self.observer.size()
+    }
+
+    /// Write the ego's observation into `out`.
+    pub fn observe(&self, out: &mut [f32]) {
+        self.observer.build(&self.world, 0, out);
+    }
+
+    /// The ego's observation as a new vector.
+    pub fn observation(&self) -> Vec<f32> {
+        let mut o = vec![0.0; self.observer.size()];
+        self.observe(&mut o);
+        o
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The ego vehicle.
+    pub fn ego(&self) -> &Vehicle {
+        &self.world.vehicles[0]
+    }
+
+    /// Counters of the traffic model.
+    pub fn traffic_stats(&self) -> TrafficStats {
+        self.traffic.stats()
+    }
+
+    /// Which traffic model runs.
+    pub fn mode(&self) -> TrafficMode {
+        self.traffic.mode()
+    }
+
+    /// Append `[x, y, heading, length, width, flags]` for every vehicle to `out` (ego first).
+    pub fn draw_buffer(&self, out: &mut Vec<f32>) {
+        out.clear();
+        for (i, v) in self.world.vehicles.iter().enumerate() {
+            out.extend_from_slice(&[
+                v.x as f32,
+                v.y as f32,
+                v.heading as f32,
+                v.length as f32,
+                v.width as f32,
+                self.world.flags(i) as f32,
+            ]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trajectory(config: SimConfig, steps: usize) -> Vec<(f64, f64, f64)> {
+        let mut env = Env::new(config).unwrap();
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            let a = env.autopilot_action();
+            let info = env.step(a);
+            let e = env.ego();
+            out.push((e.x, e.y, e.speed));
+            if info.done {
+                break;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn same_seed_same_trajectory_different_seed_differs() {
+        let c = |seed| SimConfig {
+            seed,
+            ..Default::default()
+        };
+        assert_eq!(trajectory(c(5), 80), trajectory(c(5), 80));
+        assert_ne!(trajectory(c(5), 80), trajectory(c(6), 80));
+    }
+
+    #[test]
+    fn autopilot_episode_reaches_the_end() {
+        for seed in 0..5 {
+            let mut env = Env::new(SimConfig {
+                seed,
+                ..Default::default()
+            })
+            .unwrap();
+            let mut info = env.info();
+            while !info.done {
+                let a = env.autopilot_action();
+                info = env.step(a);
+            }
+            assert!(info.success, "seed {seed}: {info:?}");
+            assert!(info.distance_m > 200.0);
+        }
+    }
+
+    #[test]
+    fn steering_off_the_road_is_detected() {
+        let mut env = Env::new(SimConfig {
+            ego_lane: 1,
+            density: 1.0,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut info = env.info();
+        for _ in 0..100 {
+            info = env.step([0.0, -0.05]);
+            if info.done {
+                break;
+            }
+        }
+        assert!(info.off_road && !info.success, "{info:?}");
+        // the final state is frozen
+        let x = env.ego().x;
+        env.step([3.0, 0.0]);
+        assert_eq!(env.ego().x, x);
+    }
+
+    #[test]
+    fn braking_to_a_stop_in_replayed_traffic_collides() {
+        // Replayed followers do not react, so stopping dead in dense traffic gets the ego hit.
+        let config = SimConfig {
+            mode: TrafficMode::Replay,
+            density: 60.0,
+            ego_x: 150.0,
+            max_steps: 300,
+            ..Default::default()
+        };
+        let mut env = Env::new(config).unwrap();
+        let mut info = env.info();
+        for _ in 0..300 {
+            info = env.step([-8.0, 0.0]);
+            if info.done {
+                break;
+            }
+        }
+        assert!(info.collided, "{info:?}");
+    }
+
+    #[test]
+    fn replay_mode_replays_a_recorded_scene() {
+        let config = SimConfig {
+            mode: TrafficMode::Replay,
+            seed: 3,
+            max_steps: 100,
+            ..Default::default()
+        };
+        let mut env = Env::new(config.clone()).unwrap();
+        assert_eq!(env.mode(), TrafficMode::Replay);
+        assert!(env.world().vehicles.len() > 10);
+        assert!(env.world().drivers[1..].iter().all(|d| d.replayed));
+        let mut info = env.info();
+        while !info.done {
+            let a = env.autopilot_action();
+            info = env.step(a);
+        }
+        assert!(info.done && info.steps <= 100);
+    }
+
+    #[test]
+    fn invalid_configs_are_refused() {
+        for c in [
+            SimConfig {
+                density: -1.0,
+                ..Default::default()
+            },
+            SimConfig {
+                ego_lane: 9,
+                ..Default::default()
+            },
+            SimConfig {
+                speed_range: [30.0, 20.0],
+                ..Default::default()
+            },
+            SimConfig {
+                max_steps: 0,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(Env::new(c), Err(Error::Config(_))));
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! Recording reactive traffic into a scene: every vehicle's state and its exact action per frame.
+
+use super::env::SimConfig;
+use super::traffic::{ReactiveTraffic, TrafficModel};
+use super::world::{Driver, World};
+use super::SimRng;
+use crate::data::scene::{Scene, Track, TrackPoint};
+
+/// Driver state for an ego that the autopilot may drive.
+pub fn ego_driver(desired_speed: f64, lane: u8) -> Driver {
+    Driver {
+        desired_speed,
+        target_lane: lane,
+        next_decision_s: 0.0,
+        replayed: false,
+    }
+}
+
+/// Simulate reactive traffic (no ego) from `config` and record `frames` frames of it. Each point
+/// holds the state at its frame and the action applied from that frame to the next, so replaying
+/// the actions from any point reproduces the track exactly.
+pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Scene {
+    let mut world = World::new(config.road.clone(), super::env::DT);
+    let mut traffic = ReactiveTraffic::new(config.reactive());
+    traffic.populate(&mut world, rng);
+    world.time_s = 0.0;
+    for d in world.drivers.iter_mut() {
+        d.next_decision_s = d.next_decision_s.rem_euclid(config.mobil.decision_period_s);
+    }
+    let mut open: std::collections::HashMap<u32, Track> = std::collections::HashMap::new();
+    let mut done: Vec<Track> = Vec::new();
+    for f in 0..frames {
+        let before: Vec<_> = world
+            .vehicles
+            .iter()
+            .map(|v| (*v, world.road.lane_at(v.y)))
+            .collect();
+        traffic.step(&mut world, rng);
+        world.time_s += world.dt;
+        world.reindex();
+        let applied: std::collections::HashMap<u32, [f64; 2]> =
+            traffic.last_controls().iter().copied().collect();
+        for (v, lane) in before {
+            let [accel, steering] = applied.get(&v.id).copied().unwrap_or([0.0, 0.0]);
+            let p = TrackPoint {
+                x: v.x,
+                y: v.y,
+                speed: v.speed,
+                accel,
+                heading: v.heading,
+                steering,
+                lane,
+            };
+            open.entry(v.id)
+                .or_insert_with(|| Track {
+                    id: v.id,
+                    class: v.class,
+                    length: v.length,
+                    width: v.width,
+                    first_frame: f,
+                    points: Vec::new(),
+                })
+                .points
+                .push(p);
+        }
+        let alive: std::collections::HashSet<u32> = world.vehicles.iter().map(|v| v.id).collect();
+        let ended: Vec<u32> = open
+            .keys()
+            .copied()
+            .filter(|id| !alive.contains(id))
+            .collect();
+        for id in ended {
+            done.extend(open.remove(&id));
+        }
+    }
+    done.extend(open.into_values());
+    // A track's last point has no successor to move to: keep it only as a state.
+    Scene::new(
+        format!("reactive traffic, density {}", config.density),
+        world.dt,
+        config.road.clone(),
+        true,
+        done,
+    )
+}

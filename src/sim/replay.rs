@@ -1,0 +1,87 @@
+//! Replay traffic: every non-ego vehicle follows its recorded track in a scene, frame by frame,
+//! as in the I-80 replay simulator. Replayed cars do not react to the ego.
+
+use std::sync::Arc;
+
+use super::traffic::{TrafficMode, TrafficModel, TrafficStats};
+use super::world::{Driver, World};
+use super::SimRng;
+use crate::data::scene::Scene;
+
+/// Plays a scene back from a start frame, leaving one vehicle (the ego's) out.
+#[derive(Clone, Debug)]
+pub struct ReplayTraffic {
+    scene: Arc<Scene>,
+    start_frame: u32,
+    frame: u32,
+    exclude_id: Option<u32>,
+}
+
+impl ReplayTraffic {
+    /// Replay `scene` from `start_frame`, without vehicle `exclude_id` (the ego's recorded self).
+    pub fn new(scene: Arc<Scene>, start_frame: u32, exclude_id: Option<u32>) -> Self {
+        ReplayTraffic {
+            scene,
+            start_frame,
+            frame: start_frame,
+            exclude_id,
+        }
+    }
+
+    /// The scene being replayed.
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
+    }
+
+    /// Current scene frame.
+    pub fn frame(&self) -> u32 {
+        self.frame
+    }
+
+    fn load_frame(&self, w: &mut World) {
+        let keep = usize::from(w.has_ego);
+        w.vehicles.truncate(keep);
+        w.drivers.truncate(keep);
+        let len = w.road.length_m;
+        for k in self.scene.active_at(self.frame) {
+            let t = &self.scene.tracks[k];
+            if Some(t.id) == self.exclude_id {
+                continue;
+            }
+            let v = t.vehicle_at(self.frame).expect("active track covers frame");
+            if v.x + 0.5 * v.length < 0.0 || v.x - 0.5 * v.length > len {
+                continue;
+            }
+            let lane = w.road.lane_at(v.y);
+            w.push(
+                v,
+                Driver {
+                    desired_speed: v.speed,
+                    target_lane: lane,
+                    next_decision_s: f64::INFINITY,
+                    replayed: true,
+                },
+            );
+        }
+    }
+}
+
+impl TrafficModel for ReplayTraffic {
+    fn populate(&mut self, w: &mut World, _rng: &mut SimRng) {
+        self.frame = self.start_frame;
+        self.load_frame(w);
+    }
+
+    fn step(&mut self, w: &mut World, _rng: &mut SimRng) {
+        self.frame += 1;
+        self.load_frame(w);
+    }
+
+    fn mode(&self) -> TrafficMode {
+        TrafficMode::Replay
+    }
+
+    fn stats(&self) -> TrafficStats {
+        TrafficStats::default()
+    }
+}

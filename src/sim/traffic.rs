@@ -1,0 +1,560 @@
+//! Traffic models behind one trait, and the reactive model: IDM car following, MOBIL lane
+//! changes, a lane-centre steering controller, and spawning at the upstream end.
+//!
+//! The driver logic (`DriverModel`) is shared by the reactive traffic, the ego autopilot and the
+//! synthetic expert generator, so every recorded action is exactly what the simulator would do.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::idm::Idm;
+use super::mobil::{LaneChangeAccels, Mobil};
+use super::road::{Road, RAMP_LANE, THROUGH_LANES};
+use super::vehicle::{Vehicle, VehicleClass};
+use super::world::{Driver, World};
+use super::SimRng;
+
+/// Which traffic model drives the non-ego vehicles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum TrafficMode {
+    /// IDM + MOBIL traffic that reacts to the ego.
+    #[default]
+    Reactive,
+    /// Every non-ego vehicle follows its recorded track.
+    Replay,
+}
+
+/// Counters kept by a traffic model since its last reset.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct TrafficStats {
+    /// Lane changes to the left (towards lane 1) begun.
+    pub lane_changes_left: u32,
+    /// Lane changes to the right begun.
+    pub lane_changes_right: u32,
+    /// Vehicles spawned at the upstream end.
+    pub spawned: u32,
+    /// Vehicles that left at the downstream end.
+    pub exited: u32,
+}
+
+/// A model that moves every non-ego vehicle of a world.
+pub trait TrafficModel: Send {
+    /// Fill `world` (which holds at most the ego) with this model's vehicles.
+    fn populate(&mut self, world: &mut World, rng: &mut SimRng);
+    /// Advance every non-ego vehicle by one step, deciding from the current state.
+    fn step(&mut self, world: &mut World, rng: &mut SimRng);
+    /// Which model this is.
+    fn mode(&self) -> TrafficMode;
+    /// Counters since the last `populate`.
+    fn stats(&self) -> TrafficStats;
+}
+
+/// Time constant of the lateral position controller (s).
+const TAU_LATERAL: f64 = 1.0;
+/// Time constant of the heading controller (s).
+const TAU_HEADING: f64 = 0.2;
+/// Largest commanded lateral speed during a lane change (m/s).
+const MAX_LATERAL_SPEED: f64 = 1.5;
+/// Extra incentive (m/s^2) for a car on the on-ramp to merge into lane 6.
+const RAMP_MERGE_BIAS: f64 = 0.5;
+
+/// Longitudinal and lateral driver logic shared by traffic, autopilot and expert generation.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct DriverModel {
+    /// Car following.
+    pub idm: Idm,
+    /// Lane changes.
+    pub mobil: Mobil,
+}
+
+impl DriverModel {
+    fn idm_with(&self, v: &Vehicle, desired: f64, lead: Option<(usize, f64)>, w: &World) -> f64 {
+        self.idm.accel(
+            v.speed,
+            desired,
+            lead.map(|(j, gap)| (gap, w.vehicles[j].speed)),
+        )
+    }
+
+    /// IDM acceleration of vehicle `i`: follows the nearest leader in any lane it occupies or is
+    /// entering, and treats the end of the on-ramp as a stopped obstacle.
+    pub fn accel(&self, w: &World, i: usize) -> f64 {
+        let v = &w.vehicles[i];
+        let d = &w.drivers[i];
+        let (lo, hi) = w.lanes_covered(i);
+        let mut best: Option<(f64, f64)> = None; // (gap, leader speed)
+        let mut consider = |lane: u8| {
+            if let Some((j, gap)) = w.leader_at(lane, v.x, v.length, i) {
+                if best.is_none_or(|(g, _)| gap < g) {
+                    best = Some((gap, w.vehicles[j].speed));
+                }
+            }
+        };
+        for l in lo..=hi {
+            consider(l);
+        }
+        if !(lo..=hi).contains(&d.target_lane) {
+            consider(d.target_lane);
+        }
+        // The end of the on-ramp is a stopped obstacle for as long as any part of the car is on it.
+        if hi >= RAMP_LANE && v.x < w.road.ramp_end_m {
+            let gap = w.road.ramp_end_m - v.x - 0.5 * v.length;
+            if best.is_none_or(|(g, _)| gap < g) {
+                best = Some((gap, 0.0));
+            }
+        }
+        self.idm.accel(v.speed, d.desired_speed, best)
+    }
+
+    /// Steering angle (rad) that tracks the centre of the driver's target lane.
+    pub fn steering(&self, road: &Road, v: &Vehicle, target_lane: u8) -> f64 {
+        let lat_err = road.lane_center(target_lane) - v.y;
+        let lat_speed = (lat_err / TAU_LATERAL).clamp(-MAX_LATERAL_SPEED, MAX_LATERAL_SPEED);
+        let speed = v.speed.max(1.0);
+        let heading_cmd = (lat_speed / speed).clamp(-1.0, 1.0).asin().clamp(-0.3, 0.3);
+        let heading_rate = (heading_cmd - v.heading) / TAU_HEADING;
+        let sin_beta = (heading_rate * 0.5 * v.length / speed).clamp(-1.0, 1.0);
+        (2.0 * sin_beta.asin().tan()).atan()
+    }
+
+    /// MOBIL decision for vehicle `i`: the lane to change into, if any.
+    pub fn decide_lane(&self, w: &World, i: usize) -> Option<u8> {
+        let v = &w.vehicles[i];
+        let d = &w.drivers[i];
+        let cur = d.target_lane;
+        if v.speed < self.mobil.min_speed || (v.y - w.road.lane_center(cur)).abs() > 0.3 {
+            return None;
+        }
+        let own_now = self.accel(w, i);
+        let old_lead = w.leader_at(cur, v.x, v.length, i);
+        let old_foll = w.follower_at(cur, v.x, v.length, i);
+        let (old_now, old_after) = match old_foll {
+            Some((f, gap)) => {
+                let fv = &w.vehicles[f];
+                let fd = w.drivers[f].desired_speed;
+                let now = self.idm.accel(fv.speed, fd, Some((gap, v.speed)));
+                let after = match old_lead {
+                    Some((l, lgap)) => self.idm_with(fv, fd, Some((l, lgap + gap + v.length)), w),
+                    None => self.idm.accel(fv.speed, fd, None),
+                };
+                (now, after)
+            }
+            None => (0.0, 0.0),
+        };
+        let mut best: Option<(f64, u8)> = None;
+        let candidates: &[i16] = if cur == RAMP_LANE { &[-1] } else { &[-1, 1] };
+        for &dl in candidates {
+            let lane = cur as i16 + dl;
+            if lane < 1 || lane > THROUGH_LANES as i16 {
+                continue;
+            }
+            let lane = lane as u8;
+            let lead = w.leader_at(lane, v.x, v.length, i);
+            let foll = w.follower_at(lane, v.x, v.length, i);
+            let own_after = self.idm_with(v, d.desired_speed, lead, w);
+            let (nf_now, nf_after) = match foll {
+                Some((f, gap)) => {
+                    let fv = &w.vehicles[f];
+                    let fd = w.drivers[f].desired_speed;
+                    let now = match lead {
+                        Some((l, lgap)) => {
+                            self.idm_with(fv, fd, Some((l, lgap + gap + v.length)), w)
+                        }
+                        None => self.idm.accel(fv.speed, fd, None),
+                    };
+                    (now, self.idm.accel(fv.speed, fd, Some((gap, v.speed))))
+                }
+                None => (0.0, 0.0),
+            };
+            // A physical gap is needed on both sides, whatever the accelerations say.
+            if lead.is_some_and(|(_, g)| g < 1.0) || foll.is_some_and(|(_, g)| g < 1.0) {
+                continue;
+            }
+            let a = LaneChangeAccels {
+                own_now,
+                own_after,
+                new_follower_now: nf_now,
+                new_follower_after: nf_after,
+                old_follower_now: old_now,
+                old_follower_after: old_after,
+            };
+            let bias = if cur == RAMP_LANE {
+                RAMP_MERGE_BIAS
+            } else {
+                0.0
+            };
+            if let Some(g) = self.mobil.incentive(&a) {
+                if g + bias > self.mobil.gain_threshold && best.is_none_or(|(bg, _)| g + bias > bg)
+                {
+                    best = Some((g + bias, lane));
+                }
+            }
+        }
+        best.map(|(_, l)| l)
+    }
+
+    /// Full driver step for vehicle `i`: maybe decide a lane change, then return
+    /// `[acceleration, steering]`. Returns the lane change begun, if any.
+    pub fn act(&self, w: &mut World, i: usize) -> ([f64; 2], Option<i8>) {
+        let mut change = None;
+        if w.time_s + 1e-9 >= w.drivers[i].next_decision_s {
+            w.drivers[i].next_decision_s += self.mobil.decision_period_s;
+            if let Some(lane) = self.decide_lane(w, i) {
+                change = Some(if lane < w.drivers[i].target_lane {
+                    -1
+                } else {
+                    1
+                });
+                w.drivers[i].target_lane = lane;
+                w.index_insert(i, lane);
+            }
+        }
+        let a = self.accel(w, i);
+        let s = self.steering(&w.road, &w.vehicles[i], w.drivers[i].target_lane);
+        ([a, s], change)
+    }
+}
+
+/// Configuration of reactive traffic.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct ReactiveConfig {
+    /// Target density on each through lane (vehicles per km).
+    pub density: f64,
+    /// Target density on the on-ramp (vehicles per km).
+    pub ramp_density: f64,
+    /// Range of desired speeds of cars (m/s); trucks drive 15% slower.
+    pub speed_range: [f64; 2],
+    /// Share of trucks among spawned vehicles.
+    pub truck_share: f64,
+    /// Seconds simulated at reset before the episode starts, so traffic settles.
+    pub warmup_s: f64,
+    /// Driver logic.
+    pub driver: DriverModel,
+}
+
+impl Default for ReactiveConfig {
+    fn default() -> Self {
+        ReactiveConfig {
+            density: 25.0,
+            ramp_density: 10.0,
+            speed_range: [22.0, 32.0],
+            truck_share: 0.06,
+            warmup_s: 10.0,
+            driver: DriverModel::default(),
+        }
+    }
+}
+
+impl ReactiveConfig {
+    /// Validate every field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.density.is_finite() && self.density > 0.0 && self.density <= 150.0) {
+            return Err(format!(
+                "density must be in (0, 150] vehicles/km/lane, got {}",
+                self.density
+            ));
+        }
+        if !(self.ramp_density.is_finite()
+            && self.ramp_density >= 0.0
+            && self.ramp_density <= 150.0)
+        {
+            return Err(format!(
+                "rampDensity must be in [0, 150] vehicles/km, got {}",
+                self.ramp_density
+            ));
+        }
+        let [lo, hi] = self.speed_range;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 40.0) {
+            return Err(format!(
+                "speedRange must satisfy 0 < min <= max <= 40 m/s, got [{lo}, {hi}]"
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.truck_share) {
+            return Err(format!(
+                "truckShare must be in [0, 1], got {}",
+                self.truck_share
+            ));
+        }
+        if !(self.warmup_s.is_finite() && (0.0..=600.0).contains(&self.warmup_s)) {
+            return Err(format!(
+                "warmupS must be in [0, 600], got {}",
+                self.warmup_s
+            ));
+        }
+        self.driver.idm.validate()?;
+        self.driver.mobil.validate()
+    }
+}
+
+/// IDM + MOBIL traffic that spawns at the upstream end and leaves at the downstream end.
+#[derive(Clone, Debug)]
+pub struct ReactiveTraffic {
+    /// Configuration.
+    pub config: ReactiveConfig,
+    next_id: u32,
+    /// Per lane: free length needed at the entrance before the next spawn (m).
+    spawn_gap: [f64; 7],
+    stats: TrafficStats,
+    controls: Vec<[f64; 2]>,
+    applied: Vec<(u32, [f64; 2])>,
+}
+
+impl ReactiveTraffic {
+    /// Reactive traffic with `config`.
+    pub fn new(config: ReactiveConfig) -> Self {
+        ReactiveTraffic {
+            config,
+            next_id: 1,
+            spawn_gap: [0.0; 7],
+            stats: TrafficStats::default(),
+            controls: Vec::new(),
+            applied: Vec::new(),
+        }
+    }
+
+    fn lane_density(&self, lane: u8) -> f64 {
+        if lane == RAMP_LANE {
+            self.config.ramp_density
+        } else {
+            self.config.density
+        }
+    }
+
+    fn draw_spacing(&self, lane: u8, rng: &mut SimRng) -> f64 {
+        let k = self.lane_density(lane);
+        if k <= 0.0 {
+            return f64::INFINITY;
+        }
+        // Centre-to-centre spacing 1000/k, jittered; never below a jam gap plus a car.
+        (1000.0 / k * rng.random_range(0.6..1.4)).max(self.config.driver.idm.jam_gap + 5.0)
+    }
+
+    /// `(vehicle id, [acceleration, steering])` as applied (after clipping) in the last step.
+    pub fn last_controls(&self) -> &[(u32, [f64; 2])] {
+        &self.applied
+    }
+
+    fn new_vehicle(
+        &mut self,
+        x_rear: f64,
+        lane: u8,
+        road: &Road,
+        rng: &mut SimRng,
+    ) -> (Vehicle, Driver) {
+        let truck = rng.random::<f64>() < self.config.truck_share;
+        let [lo, hi] = self.config.speed_range;
+        let mut desired = rng.random_range(lo..=hi);
+        let mut v = Vehicle::new(self.next_id, 0.0, road.lane_center(lane), desired);
+        self.next_id += 1;
+        if truck {
+            v.class = VehicleClass::Truck;
+            v.length = rng.random_range(10.0..16.0);
+            v.width = 2.5;
+            desired *= 0.85;
+        } else {
+            v.length = rng.random_range(4.2..5.2);
+            v.width = rng.random_range(1.7..2.0);
+        }
+        v.x = x_rear + 0.5 * v.length;
+        v.speed = desired;
+        let phase = rng.random_range(0.0..self.config.driver.mobil.decision_period_s);
+        (
+            v,
+            Driver {
+                desired_speed: desired,
+                target_lane: lane,
+                next_decision_s: phase,
+                replayed: false,
+            },
+        )
+    }
+
+    /// Add a vehicle at rear position `x_rear` in `lane` if the IDM says it can enter safely.
+    fn try_spawn(&mut self, w: &mut World, lane: u8, x_rear: f64, rng: &mut SimRng) -> bool {
+        let (mut v, mut d) = self.new_vehicle(x_rear, lane, &w.road, rng);
+        d.next_decision_s += w.time_s;
+        if lane == RAMP_LANE && v.x + 0.5 * v.length > w.road.ramp_end_m - 20.0 {
+            return false;
+        }
+        if let Some((j, gap)) = w.leader_at(lane, v.x, v.length, usize::MAX) {
+            let lead = w.vehicles[j];
+            v.speed = v.speed.min(lead.speed);
+            // Enter only where the newcomer need not brake hard and would not hit anything behind.
+            if gap < self.config.driver.idm.jam_gap
+                || self
+                    .config
+                    .driver
+                    .idm
+                    .accel(v.speed, d.desired_speed, Some((gap, lead.speed)))
+                    < -2.0
+            {
+                return false;
+            }
+        }
+        if w.follower_at(lane, v.x, v.length, usize::MAX)
+            .is_some_and(|(_, g)| g < self.config.driver.idm.jam_gap + v.speed * 0.5)
+        {
+            return false;
+        }
+        let i = w.push(v, d);
+        w.index_insert(i, lane);
+        true
+    }
+}
+
+impl TrafficModel for ReactiveTraffic {
+    fn populate(&mut self, w: &mut World, rng: &mut SimRng) {
+        self.stats = TrafficStats::default();
+        self.next_id = 1;
+        w.reindex();
+        for lane in 1..=RAMP_LANE {
+            let end = if lane == RAMP_LANE {
+                w.road.ramp_end_m - 10.0
+            } else {
+                w.road.length_m
+            };
+            let mut x = end - rng.random_range(0.0..20.0);
+            while x > 0.0 {
+                if self.try_spawn(w, lane, x, rng) {
+                    let i = w.vehicles.len() - 1;
+                    // Start near the equilibrium speed for the spacing, as traffic would have it.
+                    if let Some((j, gap)) =
+                        w.leader_at(lane, w.vehicles[i].x, w.vehicles[i].length, i)
+                    {
+                        let idm = &self.config.driver.idm;
+                        let v_eq = ((gap - idm.jam_gap) / idm.time_headway).max(0.0);
+                        w.vehicles[i].speed =
+                            w.vehicles[i].speed.min(v_eq).min(w.vehicles[j].speed + 2.0);
+                    }
+                }
+                x -= self.draw_spacing(lane, rng);
+            }
+            self.spawn_gap[(lane - 1) as usize] = self.draw_spacing(lane, rng);
+        }
+        w.reindex();
+        let steps = (self.config.warmup_s / w.dt).round() as usize;
+        for _ in 0..steps {
+            self.step(w, rng);
+            w.time_s += w.dt;
+            w.reindex();
+        }
+        self.stats = TrafficStats::default();
+    }
+
+    fn step(&mut self, w: &mut World, rng: &mut SimRng) {
+        let n = w.vehicles.len();
+        let first = usize::from(w.has_ego);
+        self.controls.clear();
+        self.controls.resize(n, [0.0, 0.0]);
+        let driver = self.config.driver.clone();
+        for i in first..n {
+            let (u, change) = driver.act(w, i);
+            self.controls[i] = u;
+            match change {
+                Some(-1) => self.stats.lane_changes_left += 1,
+                Some(_) => self.stats.lane_changes_right += 1,
+                None => {}
+            }
+        }
+        self.applied.clear();
+        for i in first..n {
+            let [a, s] = self.controls[i];
+            let v = &mut w.vehicles[i];
+            v.step(a, s, w.dt);
+            self.applied.push((v.id, [v.accel, v.steering]));
+        }
+        let len = w.road.length_m;
+        let before = w.vehicles.len();
+        w.retain(|v, _| v.x - 0.5 * v.length <= len);
+        self.stats.exited += (before - w.vehicles.len()) as u32;
+        w.reindex();
+        for lane in 1..=RAMP_LANE {
+            let k = (lane - 1) as usize;
+            let free = w.index().lane(lane).first().map_or(f64::INFINITY, |&j| {
+                let v = &w.vehicles[j as usize];
+                v.x - 0.5 * v.length
+            });
+            if free >= self.spawn_gap[k] && self.try_spawn(w, lane, 0.0, rng) {
+                self.stats.spawned += 1;
+                self.spawn_gap[k] = self.draw_spacing(lane, rng);
+            }
+        }
+    }
+
+    fn mode(&self) -> TrafficMode {
+        TrafficMode::Reactive
+    }
+
+    fn stats(&self) -> TrafficStats {
+        self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::env::DT;
+    use rand::SeedableRng;
+
+    fn run(seed: u64, density: f64, seconds: f64) -> (TrafficStats, usize, World) {
+        let config = ReactiveConfig {
+            density,
+            ..Default::default()
+        };
+        let mut w = World::new(Road::default(), DT);
+        let mut rng = SimRng::seed_from_u64(seed);
+        let mut t = ReactiveTraffic::new(config);
+        t.populate(&mut w, &mut rng);
+        let mut max_cars = 0;
+        for step in 0..(seconds / DT) as usize {
+            t.step(&mut w, &mut rng);
+            w.time_s += DT;
+            w.reindex();
+            let hits = w.collisions();
+            assert!(
+                hits.is_empty(),
+                "seed {seed} density {density}: collision at step {step}: {:?}",
+                hits.iter()
+                    .map(|&(a, b)| (w.vehicles[a], w.vehicles[b]))
+                    .collect::<Vec<_>>()
+            );
+            max_cars = max_cars.max(w.vehicles.len());
+        }
+        (t.stats(), max_cars, w)
+    }
+
+    #[test]
+    fn ten_minutes_of_traffic_without_collision() {
+        for seed in 1..=3 {
+            for density in [15.0, 30.0, 60.0] {
+                let (stats, cars, w) = run(seed, density, 600.0);
+                assert!(stats.spawned > 50, "traffic keeps flowing: {stats:?}");
+                assert!(cars > 10, "traffic present");
+                // every vehicle stays on the pavement
+                for i in 0..w.vehicles.len() {
+                    assert!(w.on_road(i), "vehicle off road: {:?}", w.vehicles[i]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mobil_changes_lanes_both_ways() {
+        let (stats, _, _) = run(7, 30.0, 120.0);
+        assert!(stats.lane_changes_left >= 5, "{stats:?}");
+        assert!(stats.lane_changes_right >= 5, "{stats:?}");
+    }
+
+    #[test]
+    fn seeds_are_deterministic_and_distinct() {
+        let (_, _, a) = run(11, 30.0, 30.0);
+        let (_, _, b) = run(11, 30.0, 30.0);
+        let (_, _, c) = run(12, 30.0, 30.0);
+        assert_eq!(a.vehicles, b.vehicles);
+        assert_ne!(a.vehicles, c.vehicles);
+    }
+}

@@ -1,0 +1,354 @@
+//! The world state shared by every traffic model: road, vehicles, and a per-lane index.
+//!
+//! Each lane keeps the indices of the vehicles that occupy it sorted by x, so leader and follower
+//! look-ups are binary searches instead of scans over every car. A vehicle is listed in every lane
+//! its footprint overlaps and in the lane it is changing into, so followers react to a cut-in as soon
+//! as it starts.
+
+use super::collision::overlap;
+use super::road::{Road, LANES};
+use super::vehicle::Vehicle;
+
+/// Per-vehicle driver state used by reactive traffic (ignored by replay).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Driver {
+    /// Desired speed of the IDM (m/s).
+    pub desired_speed: f64,
+    /// Lane the driver steers towards.
+    pub target_lane: u8,
+    /// Simulation time of the next MOBIL decision (s).
+    pub next_decision_s: f64,
+    /// Whether this vehicle's motion is replayed from a scene.
+    pub replayed: bool,
+}
+
+/// Bit flags describing a vehicle for drawing.
+pub mod flags {
+    /// The ego vehicle.
+    pub const EGO: u32 = 1;
+    /// Changing lane.
+    pub const CHANGING_LANE: u32 = 2;
+    /// Braking harder than 1 m/s^2.
+    pub const BRAKING: u32 = 4;
+    /// Motion replayed from a recorded scene.
+    pub const REPLAYED: u32 = 8;
+}
+
+/// Vehicles sorted by x within each lane.
+#[derive(Clone, Debug, Default)]
+pub struct LaneIndex {
+    lanes: [Vec<u32>; LANES],
+}
+
+impl LaneIndex {
+    /// Indices of the vehicles listed in `lane` (1-based), sorted by x.
+    pub fn lane(&self, lane: u8) -> &[u32] {
+        &self.lanes[(lane - 1) as usize]
+    }
+}
+
+/// Road, vehicles and their lane index. When an ego vehicle exists it is `vehicles[0]`.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// Geometry.
+    pub road: Road,
+    /// Simulation step (s).
+    pub dt: f64,
+    /// Time since reset (s).
+    pub time_s: f64,
+    /// All vehicles; index 0 is the ego when `has_ego`.
+    pub vehicles: Vec<Vehicle>,
+    /// Driver state, parallel to `vehicles`.
+    pub drivers: Vec<Driver>,
+    /// Whether `vehicles[0]` is the ego.
+    pub has_ego: bool,
+    index: LaneIndex,
+    /// Lanes covered by each vehicle's footprint, computed at `reindex` and `push`.
+    covered: Vec<(u8, u8)>,
+}
+
+impl World {
+    /// An empty world.
+    pub fn new(road: Road, dt: f64) -> Self {
+        World {
+            road,
+            dt,
+            time_s: 0.0,
+            vehicles: Vec::new(),
+            drivers: Vec::new(),
+            has_ego: false,
+            index: LaneIndex::default(),
+            covered: Vec::new(),
+        }
+    }
+
+    /// Remove every vehicle.
+    pub fn clear(&mut self) {
+        self.vehicles.clear();
+        self.drivers.clear();
+        self.covered.clear();
+        self.has_ego = false;
+        self.time_s = 0.0;
+    }
+
+    /// Add a vehicle with its driver state; returns its index.
+    pub fn push(&mut self, v: Vehicle, d: Driver) -> usize {
+        self.vehicles.push(v);
+        self.drivers.push(d);
+        let i = self.vehicles.len() - 1;
+        self.covered.truncate(i);
+        self.covered.push(self.compute_covered(i));
+        i
+    }
+
+    /// Remove the vehicles for which `keep` is false (the ego is always kept).
+    pub fn retain(&mut self, mut keep: impl FnMut(&Vehicle, &Driver) -> bool) {
+        let mut w = 0;
+        for r in 0..self.vehicles.len() {
+            if (r == 0 && self.has_ego) || keep(&self.vehicles[r], &self.drivers[r]) {
+                self.vehicles.swap(w, r);
+                self.drivers.swap(w, r);
+                if r < self.covered.len() {
+                    self.covered.swap(w, r);
+                }
+                w += 1;
+            }
+        }
+        self.vehicles.truncate(w);
+        self.drivers.truncate(w);
+        self.covered.truncate(w);
+    }
+
+    /// The lane index (valid after `reindex`).
+    pub fn index(&self) -> &LaneIndex {
+        &self.index
+    }
+
+    /// Lanes (inclusive range) overlapped by the footprint of vehicle `i`, as of the last
+    /// `reindex` (positions move only between reindexes).
+    pub fn lanes_covered(&self, i: usize) -> (u8, u8) {
+        self.covered[i]
+    }
+
+    fn compute_covered(&self, i: usize) -> (u8, u8) {
+        let v = &self.vehicles[i];
+        let (sin, cos) = small_sin_cos(v.heading);
+        let half = 0.5 * (v.width * cos.abs() + v.length * sin.abs());
+        (
+            self.road.lane_at(v.y - half + 1e-6),
+            self.road.lane_at(v.y + half - 1e-6),
+        )
+    }
+
+    /// Rebuild the per-lane sorted lists from the vehicles' positions.
+    pub fn reindex(&mut self) {
+        for l in self.index.lanes.iter_mut() {
+            l.clear();
+        }
+        self.covered.clear();
+        for i in 0..self.vehicles.len() {
+            let c = self.compute_covered(i);
+            self.covered.push(c);
+            let (lo, hi) = c;
+            for l in lo..=hi {
+                self.index.lanes[(l - 1) as usize].push(i as u32);
+            }
+            let t = self.drivers[i].target_lane;
+            if !(lo..=hi).contains(&t) && (1..=LANES as u8).contains(&t) {
+                self.index.lanes[(t - 1) as usize].push(i as u32);
+            }
+        }
+        let vs = &self.vehicles;
+        for l in self.index.lanes.iter_mut() {
+            // Lists are nearly sorted from the previous step, so this is close to linear.
+            l.sort_by(|&a, &b| {
+                key(vs, a)
+                    .partial_cmp(&key(vs, b))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+        }
+    }
+
+    /// List vehicle `i` in `lane` as well (used when it starts a lane change mid-step).
+    pub fn index_insert(&mut self, i: usize, lane: u8) {
+        let vs = &self.vehicles;
+        let list = &mut self.index.lanes[(lane - 1) as usize];
+        if list.contains(&(i as u32)) {
+            return;
+        }
+        let k = key(vs, i as u32);
+        let pos = list.partition_point(|&j| key(vs, j) < k);
+        list.insert(pos, i as u32);
+    }
+
+    /// Nearest vehicle ahead of position `x` in `lane`, other than `exclude`: (index, bumper gap from
+    /// a vehicle of length `len` centred at `x`).
+    pub fn leader_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
+        let list = self.index.lane(lane);
+        let start = list.partition_point(|&j| self.vehicles[j as usize].x <= x);
+        // Vehicles at exactly x (other than `exclude`) count as ahead: scan back over ties.
+        let mut k = start;
+        while k > 0 && self.vehicles[list[k - 1] as usize].x == x {
+            k -= 1;
+        }
+        list[k..]
+            .iter()
+            .map(|&j| j as usize)
+            .find(|&j| j != exclude)
+            .map(|j| {
+                let o = &self.vehicles[j];
+                (j, o.x - x - 0.5 * (o.length + len))
+            })
+    }
+
+    /// Nearest vehicle behind position `x` in `lane`, other than `exclude`: (index, bumper gap).
+    pub fn follower_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
+        let list = self.index.lane(lane);
+        let end = list.partition_point(|&j| self.vehicles[j as usize].x < x);
+        list[..end]
+            .iter()
+            .rev()
+            .map(|&j| j as usize)
+            .find(|&j| j != exclude)
+            .map(|j| {
+                let o = &self.vehicles[j];
+                (j, x - o.x - 0.5 * (o.length + len))
+            })
+    }
+
+    /// Whether vehicle `i` overlaps any other vehicle.
+    pub fn collides(&self, i: usize) -> bool {
+        let (lo, hi) = self.lanes_covered(i);
+        let v = &self.vehicles[i];
+        for l in lo..=hi {
+            for &j in self.index.lane(l) {
+                let o = &self.vehicles[j as usize];
+                if j as usize != i
+                    && (o.x - v.x).abs() < 0.5 * (o.length + v.length) + 1.0
+                    && overlap(v, o)
+                {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// All colliding pairs (i < j), found lane by lane over neighbours in x.
+    pub fn collisions(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for l in 1..=LANES as u8 {
+            let list = self.index.lane(l);
+            for (k, &a) in list.iter().enumerate() {
+                let va = &self.vehicles[a as usize];
+                for &b in &list[k + 1..] {
+                    let vb = &self.vehicles[b as usize];
+                    if vb.x - va.x > 0.5 * (va.length + vb.length) + 1.0 {
+                        break;
+                    }
+                    if overlap(va, vb) {
+                        let p = ((a.min(b)) as usize, (a.max(b)) as usize);
+                        if !out.contains(&p) {
+                            out.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether every corner of vehicle `i` is on the pavement.
+    pub fn on_road(&self, i: usize) -> bool {
+        self.vehicles[i]
+            .corners()
+            .iter()
+            .all(|&(x, y)| self.road.on_road(x, y))
+    }
+
+    /// Drawing flags of vehicle `i`.
+    pub fn flags(&self, i: usize) -> u32 {
+        let v = &self.vehicles[i];
+        let d = &self.drivers[i];
+        let mut f = 0;
+        if i == 0 && self.has_ego {
+            f |= flags::EGO;
+        }
+        if d.target_lane != self.road.lane_at(v.y) || v.heading.abs() > 0.02 {
+            f |= flags::CHANGING_LANE;
+        }
+        if v.accel < -1.0 {
+            f |= flags::BRAKING;
+        }
+        if d.replayed {
+            f |= flags::REPLAYED;
+        }
+        f
+    }
+}
+
+/// sin and cos, by Taylor series for the small headings of highway driving (error < 2e-6 below
+/// 0.3 rad); this runs for every vehicle every step, where libm's sincos dominated the profile.
+fn small_sin_cos(h: f64) -> (f64, f64) {
+    if h.abs() < 0.3 {
+        let h2 = h * h;
+        (
+            h * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)),
+            1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0)),
+        )
+    } else {
+        h.sin_cos()
+    }
+}
+
+fn key(vs: &[Vehicle], i: u32) -> (f64, u32) {
+    (vs[i as usize].x, i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn driver(lane: u8) -> Driver {
+        Driver {
+            desired_speed: 30.0,
+            target_lane: lane,
+            next_decision_s: 0.0,
+            replayed: false,
+        }
+    }
+
+    #[test]
+    fn small_angle_series_is_accurate() {
+        for k in -300..=300 {
+            let h = k as f64 * 0.001;
+            let (s, c) = small_sin_cos(h);
+            assert!(
+                (s - h.sin()).abs() < 2e-6 && (c - h.cos()).abs() < 2e-6,
+                "{h}"
+            );
+        }
+    }
+
+    #[test]
+    fn leader_and_follower_lookup() {
+        let road = Road::default();
+        let mut w = World::new(road.clone(), 0.1);
+        for (k, x) in [10.0, 50.0, 30.0, 70.0].iter().enumerate() {
+            w.push(
+                Vehicle::new(k as u32, *x, road.lane_center(2), 20.0),
+                driver(2),
+            );
+        }
+        w.push(Vehicle::new(9, 40.0, road.lane_center(3), 20.0), driver(3));
+        w.reindex();
+        assert_eq!(w.index().lane(2), &[0, 2, 1, 3]);
+        let (l, gap) = w.leader_at(2, 30.0, 4.8, 2).unwrap();
+        assert_eq!(l, 1);
+        assert!((gap - (20.0 - 4.8)).abs() < 1e-9);
+        assert_eq!(w.follower_at(2, 30.0, 4.8, 2).unwrap().0, 0);
+        assert_eq!(w.leader_at(3, 30.0, 4.8, 2).unwrap().0, 4);
+        assert!(w.follower_at(3, 30.0, 4.8, 2).is_none());
+        assert!(w.collisions().is_empty());
+    }
+}

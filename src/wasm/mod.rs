@@ -1,0 +1,78 @@
+//! The only wasm-bindgen code: thin wrappers that convert configs (serde objects), bulk data
+//! (typed arrays) and errors (`JsError`) at the edge and call the pure core.
+
+mod sim;
+
+pub use sim::Simulator;
+
+use wasm_bindgen::prelude::*;
+
+/// Install the panic hook so that a Rust panic shows a readable trace in the console.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+/// Convert a core error into a JS `Error`.
+pub(crate) fn js_err(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// Deserialize an optional serde config; `undefined` or `null` gives the default.
+pub(crate) fn from_js<T: serde::de::DeserializeOwned + Default>(
+    v: JsValue,
+    what: &str,
+) -> Result<T, JsError> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(T::default());
+    }
+    let de = serde_wasm_bindgen::Deserializer::from(v);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." {
+            JsError::new(&format!("invalid {what}: {inner}"))
+        } else {
+            JsError::new(&format!("invalid {what}: field `{path}`: {inner}"))
+        }
+    })
+}
+
+/// Serialize a value into a plain JS object.
+pub(crate) fn to_js<T: serde::Serialize>(v: &T) -> Result<JsValue, JsError> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
+}
+
+/// Read an action `[acceleration, steering]` from a typed array, refusing bad lengths and values.
+pub(crate) fn action_from(a: &[f32]) -> Result<[f64; 2], JsError> {
+    if a.len() != crate::sim::vehicle::ACTION_SIZE {
+        return Err(JsError::new(&format!(
+            "action must have 2 values [acceleration, steering], got {}",
+            a.len()
+        )));
+    }
+    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+        return Err(JsError::new(&format!(
+            "action[{k}] is not a finite number ({})",
+            a[k]
+        )));
+    }
+    Ok([a[0] as f64, a[1] as f64])
+}
+
+/// Simulator throughput in this wasm build (`{ vehicleStepsPerS, vehicles, dt, ... }`).
+#[wasm_bindgen(js_name = benchSim)]
+pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
+    if !(seconds > 0.0 && seconds <= 600.0) {
+        return Err(JsError::new(&format!(
+            "seconds must be in (0, 600], got {seconds}"
+        )));
+    }
+    if !(density > 0.0 && density <= 150.0) {
+        return Err(JsError::new(&format!(
+            "density must be in (0, 150], got {density}"
+        )));
+    }
+    to_js(&crate::bench::sim_throughput(density, seconds))
+}

@@ -1,0 +1,48 @@
+// The npm/Node path: import pkg/ directly, as the README documents.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { initSync, Simulator } from '../../pkg/triple_gail.js';
+
+const wasm = new URL('../../pkg/triple_gail_bg.wasm', import.meta.url);
+initSync({ module: readFileSync(wasm) });
+
+test('Simulator runs an autopilot episode to the end of the road', () => {
+  const sim = new Simulator({ seed: 3, density: 30 });
+  assert.equal(sim.observation().length, sim.observationSize);
+  let info;
+  for (let k = 0; k < 2000; k++) {
+    info = sim.step(sim.autopilotAction());
+    if (info.done) break;
+  }
+  assert.equal(info.done, true);
+  assert.equal(info.success, true);
+  assert.ok(info.distanceM > 200, `distance ${info.distanceM}`);
+  const cars = sim.vehicles();
+  assert.ok(cars instanceof Float32Array);
+  assert.equal(cars.length, 6 * sim.vehicleCount);
+  sim.free();
+});
+
+test('same seed, same episode', () => {
+  const run = (seed) => {
+    const sim = new Simulator({ seed });
+    const xs = [];
+    for (let k = 0; k < 50; k++) { sim.step(sim.autopilotAction()); xs.push(...sim.observation()); }
+    sim.free();
+    return xs;
+  };
+  assert.deepEqual(run(8), run(8));
+  assert.notDeepEqual(run(8), run(9));
+});
+
+test('bad input throws Error with a clear message', () => {
+  const sim = new Simulator();
+  assert.throws(() => sim.step(new Float32Array([NaN, 0])), { name: 'Error', message: /action\[0\] is not a finite number/ });
+  assert.throws(() => sim.step(new Float32Array([1])), /action must have 2 values/);
+  assert.throws(() => new Simulator({ density: 'lots' }), /field `density`/);
+  assert.throws(() => new Simulator({ sped: 3 }), /unknown field `sped`/);
+  assert.throws(() => new Simulator({ mode: 'fly' }), /fly/);
+  // still usable
+  assert.equal(typeof sim.step(new Float32Array([0, 0])).done, 'boolean');
+});

@@ -1,0 +1,61 @@
+// The demo page in Debian's headless Chromium: traffic moves, play/pause works, no console errors.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdirSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { serve } from '../../scripts/serve.mjs';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const PORT = 18080 + (process.pid % 1000);
+let server, browser;
+
+before(async () => {
+  server = await serve(root, PORT);
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run',
+      `--user-data-dir=${mkdtempSync(join(tmpdir(), 'tg-chromium-'))}`],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+const snap = (page) => page.evaluate(() => document.getElementById('road').toDataURL());
+
+test('the page streams traffic and play/pause works', async () => {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 520 } });
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const a = await snap(page);
+  await page.waitForTimeout(600);
+  const b = await snap(page);
+  assert.notEqual(a, b, 'canvas changes while playing');
+  await page.click('#play');
+  assert.equal(await page.textContent('#play'), 'Play');
+  await page.waitForTimeout(200);
+  const c = await snap(page);
+  await page.waitForTimeout(500);
+  const d = await snap(page);
+  assert.equal(c, d, 'canvas frozen while paused');
+  await page.click('#play');
+  await page.waitForTimeout(500);
+  assert.notEqual(await snap(page), d, 'canvas moves again after play');
+  // a new seed resets the episode
+  await page.fill('#seed', '42');
+  await page.click('#reset');
+  assert.ok(Number(await page.textContent('#hud-cars')) > 5);
+  mkdirSync(join(root, 'target'), { recursive: true });
+  await page.screenshot({ path: join(root, 'target', 'page.png') });
+  assert.deepEqual(errors, [], 'no console errors');
+  await page.close();
+});

@@ -1,0 +1,132 @@
+//! The wasm boundary under Node (`wasm-pack test --node`): construction, stepping, determinism
+//! and every bad-input error. Node only: no `run_in_browser` here, so nothing is skipped.
+#![cfg(target_arch = "wasm32")]
+
+use js_sys::Float32Array;
+use triple_gail::wasm::Simulator;
+use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen_test::*;
+
+/// A plain JS object from JSON text.
+fn obj(json: &str) -> JsValue {
+    js_sys::JSON::parse(json).unwrap()
+}
+
+fn message(e: wasm_bindgen::JsError) -> String {
+    let v: JsValue = e.into();
+    v.dyn_into::<js_sys::Error>()
+        .expect("a JS Error")
+        .message()
+        .into()
+}
+
+fn get(v: &JsValue, key: &str) -> JsValue {
+    js_sys::Reflect::get(v, &key.into()).unwrap()
+}
+
+fn run(seed: u32, steps: usize) -> Vec<f32> {
+    let mut sim = Simulator::new(obj(&format!("{{\"seed\": {seed}}}"))).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        let a = sim.autopilot_action().to_vec();
+        let info = sim.step(&a).unwrap();
+        out.extend(sim.observation().to_vec());
+        if get(&info, "done").as_bool().unwrap() {
+            break;
+        }
+    }
+    out
+}
+
+#[wasm_bindgen_test]
+fn construct_with_defaults_and_step() {
+    let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
+    assert_eq!(sim.observation_size(), triple_gail::sim::OBS_SIZE);
+    assert_eq!(sim.observation().length() as usize, sim.observation_size());
+    let n = sim.vehicle_count();
+    assert!(n > 10, "traffic present: {n}");
+    let cars = sim.vehicles();
+    assert_eq!(cars.length() as usize, 6 * n);
+    assert_eq!(cars.get_index(5), 1.0, "ego first, flagged");
+    let info = sim.step(&[0.0, 0.0]).unwrap();
+    for key in ["done", "collided", "offRoad", "success"] {
+        assert!(get(&info, key).as_bool().is_some(), "{key} is a boolean");
+    }
+    assert!(get(&info, "distanceM").as_f64().unwrap() > 1.0);
+    let road = sim.road().unwrap();
+    assert_eq!(get(&road, "laneWidthM").as_f64(), Some(3.7));
+    assert_eq!(get(&road, "lanes").as_f64(), Some(7.0));
+}
+
+#[wasm_bindgen_test]
+fn episodes_are_deterministic() {
+    let a = run(4, 60);
+    assert_eq!(a, run(4, 60));
+    assert_ne!(a, run(5, 60));
+    // reset(seed) reproduces a fresh construction
+    let mut sim = Simulator::new(obj("{\"seed\": 9}")).unwrap();
+    for _ in 0..20 {
+        sim.step(&[1.0, 0.0]).unwrap();
+    }
+    sim.reset(Some(4.0)).unwrap();
+    let mut b = Vec::new();
+    for _ in 0..60 {
+        let act = sim.autopilot_action().to_vec();
+        let info = sim.step(&act).unwrap();
+        b.extend(sim.observation().to_vec());
+        if get(&info, "done").as_bool().unwrap() {
+            break;
+        }
+    }
+    assert_eq!(a, b);
+}
+
+#[wasm_bindgen_test]
+fn replay_mode_and_density() {
+    let sim = Simulator::new(obj(
+        "{\"mode\": \"replay\", \"density\": 40, \"maxSteps\": 50}",
+    ))
+    .unwrap();
+    let cars = sim.vehicle_count();
+    assert!(cars > 10);
+    let flags = Float32Array::from(&[][..]);
+    assert_eq!(flags.length(), 0);
+}
+
+#[wasm_bindgen_test]
+fn bad_actions_throw_clear_errors() {
+    let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
+    let e = message(sim.step(&[f32::NAN, 0.0]).unwrap_err());
+    assert!(e.contains("action[0] is not a finite number"), "{e}");
+    let e = message(sim.step(&[0.0, f32::INFINITY]).unwrap_err());
+    assert!(e.contains("action[1]"), "{e}");
+    let e = message(sim.step(&[0.0]).unwrap_err());
+    assert!(e.contains("action must have 2 values"), "{e}");
+    let e = message(sim.step(&[0.0, 0.0, 0.0]).unwrap_err());
+    assert!(e.contains("got 3"), "{e}");
+    // the simulator is still usable after refusing
+    assert!(sim.step(&[0.0, 0.0]).is_ok());
+    let e = message(sim.reset(Some(-1.0)).unwrap_err());
+    assert!(e.contains("seed"), "{e}");
+}
+
+#[wasm_bindgen_test]
+fn bad_configs_throw_clear_errors() {
+    let cases = [
+        ("{\"dencity\": 3}", "unknown field `dencity`"),
+        ("{\"density\": \"high\"}", "density"),
+        ("{\"density\": -5}", "density must be in"),
+        ("{\"mode\": \"teleport\"}", "teleport"),
+        ("{\"egoLane\": 12}", "egoLane"),
+        ("{\"road\": {\"laneWidthM\": 0.2}}", "laneWidthM"),
+    ];
+    for (json, want) in cases {
+        match Simulator::new(obj(json)) {
+            Ok(_) => panic!("{json} was accepted"),
+            Err(e) => {
+                let m = message(e);
+                assert!(m.contains(want), "{json}: {m}");
+            }
+        }
+    }
+}
