@@ -130,3 +130,69 @@ fn bad_configs_throw_clear_errors() {
         }
     }
 }
+
+mod demos {
+    use super::*;
+    use triple_gail::wasm::DemoSet;
+
+    #[wasm_bindgen_test]
+    fn synthetic_benchmark_and_reset_from_demo() {
+        let set = DemoSet::synthetic(obj("{\"seed\": 1}")).unwrap();
+        assert_eq!(set.length(), 150);
+        let c = set.counts(None).unwrap();
+        for k in ["left", "keep", "right"] {
+            assert_eq!(get(&c, k).as_f64(), Some(50.0), "{k}");
+        }
+        // same checksum as the native build and datasets/
+        assert_eq!(
+            set.checksum(),
+            include_str!("../datasets/i80-synthetic/checksum.txt").trim()
+        );
+        let test = set.indices("test".into()).unwrap();
+        assert_eq!(test.length(), 51);
+        let i = test.get_index(0) as usize;
+        let info = set.info(i).unwrap();
+        assert_eq!(get(&info, "split").as_string().as_deref(), Some("test"));
+        assert_eq!(set.track(i).unwrap().length(), 260);
+        // replaying the demo's actions from its start succeeds
+        let actions = set.actions(i).unwrap().to_vec();
+        let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
+        sim.reset_from_demo(&set, i).unwrap();
+        let obs = set.observations(i).unwrap().to_vec();
+        assert_eq!(
+            sim.observation().to_vec(),
+            obs[..sim.observation_size()].to_vec()
+        );
+        let mut last = JsValue::UNDEFINED;
+        for t in 0..129 {
+            last = sim.step(&actions[2 * t..2 * t + 2]).unwrap();
+        }
+        assert_eq!(get(&last, "done").as_bool(), Some(true));
+        assert_eq!(get(&last, "success").as_bool(), Some(true));
+        let e = message(sim.reset_from_demo(&set, 150).unwrap_err());
+        assert!(e.contains("out of range"), "{e}");
+    }
+
+    #[wasm_bindgen_test]
+    fn ngsim_text_and_bad_input() {
+        let text = include_str!("../datasets/ngsim-sample/i80-sample.csv");
+        let set = DemoSet::from_ngsim(text, JsValue::UNDEFINED).unwrap();
+        assert!(set.length() > 0);
+        let e = message(
+            DemoSet::from_ngsim("Vehicle_ID,Frame_ID\n1,2\n", JsValue::UNDEFINED)
+                .err()
+                .unwrap(),
+        );
+        assert!(e.contains("missing column `Local_X`"), "{e}");
+        let e = message(
+            DemoSet::from_ngsim(text, obj("{\"location\": \"us-101\"}"))
+                .err()
+                .unwrap(),
+        );
+        assert!(e.contains("`us-101` is not in the file"), "{e}");
+        let e = message(DemoSet::synthetic(obj("{\"perSkil\": 3}")).err().unwrap());
+        assert!(e.contains("unknown field `perSkil`"), "{e}");
+        let e = message(DemoSet::synthetic(obj("{\"perSkill\": 0}")).err().unwrap());
+        assert!(e.contains("perSkill"), "{e}");
+    }
+}

@@ -1,6 +1,6 @@
 // The page: a requestAnimationFrame loop that steps the wasm simulator and draws it.
-import init, { Simulator } from '../pkg/triple_gail.js';
-import { draw } from './render.js';
+import init, { Simulator, DemoSet } from '../pkg/triple_gail.js';
+import { draw, SKILL_COLOURS } from './render.js';
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('road');
@@ -15,6 +15,9 @@ let stepsThisSecond = 0;
 let lastRate = performance.now();
 let carry = 0;
 let lastFrame = performance.now();
+// Demo replay state: null while showing live traffic.
+let demos = null;
+let replay = null; // { index, actions, t, label, trail }
 
 function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
@@ -25,7 +28,24 @@ function makeSim() {
   episodes += 1;
 }
 
+function startReplay(index) {
+  if (!sim) return;
+  sim.resetFromDemo(demos, index);
+  road = sim.road();
+  const d = demos.info(index);
+  replay = { index, actions: demos.actions(index), t: 0, label: d.label, trail: demos.track(index) };
+  $('demo-info').textContent = `${d.skill} (${d.split}), vehicle ${d.vehicle}, frame ${d.startFrame}`;
+}
+
 function stepOnce() {
+  if (replay) {
+    const t = replay.t;
+    const info = sim.step(replay.actions.subarray(2 * t, 2 * t + 2));
+    replay.t += 1;
+    stepsThisSecond += 1;
+    if (info.done) startReplay(replay.index); // loop the demonstration
+    return info;
+  }
   const info = sim.step(sim.autopilotAction());
   stepsThisSecond += 1;
   if (info.done) {
@@ -37,7 +57,8 @@ function stepOnce() {
 }
 
 function render() {
-  draw(ctx, road, sim.vehicles());
+  if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
+  else draw(ctx, road, sim.vehicles());
   const obs = sim.observation();
   $('hud-time').textContent = sim.timeS.toFixed(1);
   $('hud-speed').textContent = (obs[0] * 30).toFixed(1);
@@ -71,7 +92,37 @@ $('play').addEventListener('click', () => {
   $('play').textContent = playing ? 'Pause' : 'Play';
   $('play').setAttribute('aria-pressed', String(playing));
 });
-$('reset').addEventListener('click', () => { episodes = 0; makeSim(); render(); });
+$('reset').addEventListener('click', () => { episodes = 0; replay = null; makeSim(); render(); });
+$('load-demos').addEventListener('click', () => {
+  status.textContent = 'building demonstrations...';
+  $('load-demos').disabled = true;
+  // let the status paint before the (about a second of) work
+  setTimeout(() => {
+    try {
+      demos = DemoSet.synthetic({ seed: 1 });
+      const sel = $('demo');
+      sel.innerHTML = '';
+      for (let i = 0; i < demos.length; i++) {
+        const d = demos.info(i);
+        const o = document.createElement('option');
+        o.value = String(i);
+        o.textContent = `#${i} ${d.skill} (${d.split})`;
+        sel.append(o);
+      }
+      sel.disabled = false;
+      $('replay').disabled = false;
+      const c = demos.counts();
+      status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right})`;
+    } catch (e) {
+      status.textContent = `error: ${e.message}`;
+      console.error(e);
+      $('load-demos').disabled = false;
+    }
+  }, 20);
+});
+$('replay').addEventListener('click', () => startReplay(Number($('demo').value)));
+$('demo').addEventListener('change', () => startReplay(Number($('demo').value)));
+$('traffic').addEventListener('click', () => { replay = null; $('demo-info').textContent = ''; makeSim(); });
 $('density').addEventListener('input', () => { $('density-out').textContent = $('density').value; });
 $('density').addEventListener('change', () => { makeSim(); });
 

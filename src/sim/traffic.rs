@@ -468,10 +468,19 @@ impl TrafficModel for ReactiveTraffic {
             self.applied.push((v.id, [v.accel, v.steering]));
         }
         let len = w.road.length_m;
-        let before = w.vehicles.len();
-        w.retain(|v, _| v.x - 0.5 * v.length <= len);
-        self.stats.exited += (before - w.vehicles.len()) as u32;
-        w.reindex();
+        // Removing shifts indices, so the lane index must be rebuilt then; otherwise the index
+        // from before this step's motion (read with current positions) is good enough to place
+        // newcomers, and the caller reindexes after moving the ego anyway.
+        if w.vehicles
+            .iter()
+            .skip(first)
+            .any(|v| v.x - 0.5 * v.length > len)
+        {
+            let before = w.vehicles.len();
+            w.retain(|v, _| v.x - 0.5 * v.length <= len);
+            self.stats.exited += (before - w.vehicles.len()) as u32;
+            w.reindex();
+        }
         for lane in 1..=RAMP_LANE {
             let k = (lane - 1) as usize;
             let free = w.index().lane(lane).first().map_or(f64::INFINITY, |&j| {

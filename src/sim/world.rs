@@ -134,10 +134,11 @@ impl World {
         let v = &self.vehicles[i];
         let (sin, cos) = small_sin_cos(v.heading);
         let half = 0.5 * (v.width * cos.abs() + v.length * sin.abs());
-        (
-            self.road.lane_at(v.y - half + 1e-6),
-            self.road.lane_at(v.y + half - 1e-6),
-        )
+        // One division instead of two lane_at calls' worth: this runs for every car every step.
+        let inv = 1.0 / self.road.lane_width_m;
+        let lane =
+            |y: f64| ((y * inv + 1.0).max(0.0) as i64).clamp(1, super::road::LANES as i64) as u8;
+        (lane(v.y - half + 1e-6), lane(v.y + half - 1e-6))
     }
 
     /// Rebuild the per-lane sorted lists from the vehicles' positions.

@@ -1,8 +1,10 @@
 //! The only wasm-bindgen code: thin wrappers that convert configs (serde objects), bulk data
 //! (typed arrays) and errors (`JsError`) at the edge and call the pure core.
 
+mod data;
 mod sim;
 
+pub use data::DemoSet;
 pub use sim::Simulator;
 
 use wasm_bindgen::prelude::*;
@@ -19,6 +21,10 @@ pub(crate) fn js_err(e: impl std::fmt::Display) -> JsError {
 }
 
 /// Deserialize an optional serde config; `undefined` or `null` gives the default.
+///
+/// The object goes through `JSON.stringify` and serde_json rather than serde-wasm-bindgen's
+/// deserializer, because that one reads only the fields it knows and so cannot refuse a misspelt
+/// field; configs are small plain objects, so the detour costs nothing. Errors name the field.
 pub(crate) fn from_js<T: serde::de::DeserializeOwned + Default>(
     v: JsValue,
     what: &str,
@@ -26,14 +32,23 @@ pub(crate) fn from_js<T: serde::de::DeserializeOwned + Default>(
     if v.is_undefined() || v.is_null() {
         return Ok(T::default());
     }
-    let de = serde_wasm_bindgen::Deserializer::from(v);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    if !v.is_object() || js_sys::Array::is_array(&v) {
+        return Err(JsError::new(&format!("invalid {what}: expected an object")));
+    }
+    let text: String = js_sys::JSON::stringify(&v)
+        .map_err(|_| JsError::new(&format!("invalid {what}: not serialisable as JSON")))?
+        .into();
+    let mut de = serde_json::Deserializer::from_str(&text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
+        // serde_json appends " at line 1 column N" of the JSON text, meaningless to the caller.
+        let msg = inner.to_string();
+        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
         if path == "." {
-            JsError::new(&format!("invalid {what}: {inner}"))
+            JsError::new(&format!("invalid {what}: {msg}"))
         } else {
-            JsError::new(&format!("invalid {what}: field `{path}`: {inner}"))
+            JsError::new(&format!("invalid {what}: field `{path}`: {msg}"))
         }
     })
 }

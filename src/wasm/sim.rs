@@ -58,6 +58,13 @@ impl Simulator {
         Ok(())
     }
 
+    /// Reset from demonstration `index` of `demos` (Algorithm 1, line 3): the ego at the demo's
+    /// start state, every other vehicle replaying the scene, for the demo's horizon.
+    #[wasm_bindgen(js_name = resetFromDemo)]
+    pub fn reset_from_demo(&mut self, demos: &super::DemoSet, index: usize) -> Result<(), JsError> {
+        demos.inner.reset_env(&mut self.env, index).map_err(js_err)
+    }
+
     /// Advance one step with `action = Float32Array [acceleration m/s^2, steering rad]`; returns
     /// `{ done, outcome, collided, offRoad, success, distanceM, steps }`.
     pub fn step(&mut self, action: &[f32]) -> Result<JsValue, JsError> {

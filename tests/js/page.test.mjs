@@ -1,8 +1,7 @@
 // The demo page in Debian's headless Chromium: traffic moves, play/pause works, no console errors.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync, mkdtempSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { mkdirSync } from 'node:fs';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -17,8 +16,8 @@ before(async () => {
   browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run',
-      `--user-data-dir=${mkdtempSync(join(tmpdir(), 'tg-chromium-'))}`],
+      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
+    // playwright gives every launch a fresh temporary profile
   });
 });
 
@@ -54,6 +53,18 @@ test('the page streams traffic and play/pause works', async () => {
   await page.fill('#seed', '42');
   await page.click('#reset');
   assert.ok(Number(await page.textContent('#hud-cars')) > 5);
+  // the demonstration picker replays a labelled demo, the ego coloured by its label
+  await page.click('#load-demos');
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 150 demos'), null, { timeout: 60000 });
+  const options = await page.$$eval('#demo option', (os) => os.map((o) => o.textContent));
+  assert.equal(options.length, 150);
+  const right = options.findIndex((t) => t.includes('right'));
+  await page.selectOption('#demo', String(right));
+  await page.waitForTimeout(300);
+  assert.match(await page.textContent('#demo-info'), /^right/);
+  const e = await snap(page);
+  await page.waitForTimeout(500);
+  assert.notEqual(await snap(page), e, 'the demo replays');
   mkdirSync(join(root, 'target'), { recursive: true });
   await page.screenshot({ path: join(root, 'target', 'page.png') });
   assert.deepEqual(errors, [], 'no console errors');

@@ -32,6 +32,48 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Summarise an NGSIM trajectory file (.txt or .csv): vehicles, rows, lane changes, windows.
+    Inspect {
+        /// The file.
+        file: std::path::PathBuf,
+        /// The `Location` to keep when the CSV holds several (e.g. i-80).
+        #[arg(long)]
+        location: Option<String>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Build the synthetic I-80 benchmark (150 demonstrations, 50 per skill).
+    Demos {
+        /// Dataset seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Directory to write config.json, demos.csv and checksum.txt into (and the scenes as
+        /// NGSIM CSV files with --scenes).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Also write every scene as an NGSIM CSV file.
+        #[arg(long)]
+        scenes: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Record reactive traffic on the I-80 road and write it as an NGSIM CSV file.
+    Scene {
+        /// Seed of the traffic.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Recorded length (s).
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+        /// Traffic density (vehicles per km per lane).
+        #[arg(long, default_value_t = 20.0)]
+        density: f64,
+        /// Output file.
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -94,6 +136,26 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             }
             print(&info, json);
         }
+        Command::Scene {
+            seed,
+            seconds,
+            density,
+            out,
+        } => crate::data_cmd::scene(seed, seconds, density, &out)?,
+        Command::Inspect {
+            file,
+            location,
+            json,
+        } => print(&crate::data_cmd::inspect(&file, location)?, json),
+        Command::Demos {
+            seed,
+            out,
+            scenes,
+            json,
+        } => print(
+            &crate::data_cmd::demos(seed, out.as_deref(), scenes, !json)?,
+            json,
+        ),
         Command::Bench {
             what:
                 BenchWhat::Sim {

@@ -1,0 +1,323 @@
+//! Demonstrations: labelled 13 s windows of one vehicle in a scene, with the observations and
+//! actions the policy sees, the train/test split, and env resets from a demonstration
+//! (Algorithm 1, line 3).
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::label::{Skill, Window, SKILLS};
+use super::scene::Scene;
+use crate::error::{Error, Result};
+use crate::sim::observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
+use crate::sim::record::ego_driver;
+use crate::sim::replay::ReplayTraffic;
+use crate::sim::traffic::TrafficModel;
+use crate::sim::vehicle::{Vehicle, ACTION_SIZE};
+use crate::sim::world::World;
+use crate::sim::{Env, StepInfo};
+
+/// Which part of a dataset a demonstration belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Split {
+    /// Used for training.
+    Train,
+    /// Held out for evaluation.
+    Test,
+}
+
+/// One labelled demonstration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Demo {
+    /// Index of its scene in the set.
+    pub scene: usize,
+    /// The demonstrating vehicle (the ego).
+    pub vehicle: u32,
+    /// First frame.
+    pub start_frame: u32,
+    /// Number of frames (states); the episode horizon is `frames - 1` steps.
+    pub frames: u32,
+    /// The skill label.
+    pub skill: Skill,
+    /// Frame of the lane change, for lane-change demos.
+    pub event_frame: Option<u32>,
+    /// Train or test.
+    pub split: Split,
+    /// `frames x OBS_SIZE` observations, row-major.
+    pub obs: Vec<f32>,
+    /// `frames x 2` actions `[acceleration, steering]`, the one applied at each frame.
+    pub actions: Vec<f32>,
+    /// `frames x 2` recorded centre positions (x, y) for drawing and the KL metric.
+    pub positions: Vec<f32>,
+}
+
+impl Demo {
+    /// Episode horizon in steps.
+    pub fn horizon(&self) -> u32 {
+        self.frames - 1
+    }
+}
+
+/// Counts per skill.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SkillCounts {
+    /// Lane change left.
+    pub left: usize,
+    /// Lane keeping.
+    pub keep: usize,
+    /// Lane change right.
+    pub right: usize,
+}
+
+impl SkillCounts {
+    /// Count of `skill`.
+    pub fn get(&self, s: Skill) -> usize {
+        [self.left, self.keep, self.right][s.index()]
+    }
+    fn add(&mut self, s: Skill) {
+        match s {
+            Skill::Left => self.left += 1,
+            Skill::Keep => self.keep += 1,
+            Skill::Right => self.right += 1,
+        }
+    }
+    /// Total.
+    pub fn total(&self) -> usize {
+        self.left + self.keep + self.right
+    }
+}
+
+/// A set of demonstrations over shared scenes.
+#[derive(Clone, Debug)]
+pub struct DemoSet {
+    /// Name (dataset or file).
+    pub name: String,
+    /// Scenes the demonstrations are cut from.
+    pub scenes: Vec<Arc<Scene>>,
+    /// The demonstrations.
+    pub demos: Vec<Demo>,
+}
+
+impl DemoSet {
+    /// Observation length.
+    pub fn obs_size(&self) -> usize {
+        OBS_SIZE
+    }
+
+    /// Counts per skill, over the demonstrations of `split` (or all).
+    pub fn counts(&self, split: Option<Split>) -> SkillCounts {
+        let mut c = SkillCounts::default();
+        for d in self
+            .demos
+            .iter()
+            .filter(|d| split.is_none_or(|s| d.split == s))
+        {
+            c.add(d.skill);
+        }
+        c
+    }
+
+    /// Indices of the demonstrations of `split`.
+    pub fn indices(&self, split: Split) -> Vec<usize> {
+        (0..self.demos.len())
+            .filter(|&i| self.demos[i].split == split)
+            .collect()
+    }
+
+    /// Demonstration `i`, or an error naming the valid range.
+    pub fn get(&self, i: usize) -> Result<&Demo> {
+        self.demos.get(i).ok_or_else(|| {
+            Error::Data(format!(
+                "demo index {i} out of range (the set has {})",
+                self.demos.len()
+            ))
+        })
+    }
+
+    /// The ego's recorded state at the demonstration's start.
+    pub fn start_state(&self, i: usize) -> Result<Vehicle> {
+        let d = self.get(i)?;
+        let scene = &self.scenes[d.scene];
+        let track = scene
+            .track(d.vehicle)
+            .ok_or_else(|| Error::Data(format!("vehicle {} missing from its scene", d.vehicle)))?;
+        track.vehicle_at(d.start_frame).ok_or_else(|| {
+            Error::Data(format!(
+                "vehicle {} has no row at frame {}",
+                d.vehicle, d.start_frame
+            ))
+        })
+    }
+
+    /// Reset `env` from demonstration `i`: the ego at the demo's start state, every other vehicle
+    /// replaying the scene, for the demo's horizon.
+    pub fn reset_env(&self, env: &mut Env, i: usize) -> Result<()> {
+        let ego = self.start_state(i)?;
+        let d = &self.demos[i];
+        env.reset_replay(
+            self.scenes[d.scene].clone(),
+            d.start_frame,
+            ego,
+            Some(d.vehicle),
+            d.horizon(),
+        );
+        Ok(())
+    }
+
+    /// Replay demonstration `i`'s own actions from its start; the episode's final report.
+    pub fn replay_expert(&self, env: &mut Env, i: usize) -> Result<StepInfo> {
+        self.reset_env(env, i)?;
+        let d = &self.demos[i];
+        let mut info = env.info();
+        for t in 0..d.horizon() as usize {
+            info = env.step([d.actions[2 * t] as f64, d.actions[2 * t + 1] as f64]);
+            if info.done {
+                break;
+            }
+        }
+        Ok(info)
+    }
+
+    /// Share of demonstrations whose replayed actions succeed (no collision, on the road).
+    pub fn expert_replay_success(&self, env: &mut Env) -> Result<f64> {
+        if self.demos.is_empty() {
+            return Ok(0.0);
+        }
+        let mut ok = 0;
+        for i in 0..self.demos.len() {
+            ok += usize::from(self.replay_expert(env, i)?.success);
+        }
+        Ok(ok as f64 / self.demos.len() as f64)
+    }
+
+    /// SHA-256 over every demonstration's identity, label, observations and actions (hex).
+    pub fn checksum(&self) -> String {
+        let mut h = Sha256::new();
+        for d in &self.demos {
+            h.update(
+                format!(
+                    "{}:{}:{}:{}:{:?}:{:?};",
+                    d.scene, d.vehicle, d.start_frame, d.frames, d.skill, d.split
+                )
+                .as_bytes(),
+            );
+            for v in d.obs.iter().chain(&d.actions) {
+                h.update(v.to_le_bytes());
+            }
+        }
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// Total number of frames over all demonstrations.
+    pub fn frames(&self) -> usize {
+        self.demos.iter().map(|d| d.frames as usize).sum()
+    }
+}
+
+/// Cut the demonstration of `window` from `scene`: observations by the simulator's observation
+/// builder with the world as recorded at each frame, and the recorded (or inferred) actions.
+pub fn make_demo(
+    scene: &Arc<Scene>,
+    scene_index: usize,
+    window: &Window,
+    split: Split,
+) -> Result<Demo> {
+    let track = scene
+        .track(window.vehicle)
+        .ok_or_else(|| Error::Data(format!("vehicle {} is not in the scene", window.vehicle)))?;
+    let builder = KinematicFeatures::default();
+    let mut world = World::new(scene.road.clone(), scene.dt);
+    let mut replay = ReplayTraffic::new(scene.clone(), window.start_frame, Some(window.vehicle));
+    let mut rng = <crate::sim::SimRng as rand::SeedableRng>::seed_from_u64(0);
+    let n = window.frames as usize;
+    let mut obs = vec![0f32; n * OBS_SIZE];
+    let mut actions = vec![0f32; n * ACTION_SIZE];
+    let mut positions = vec![0f32; n * 2];
+    for k in 0..n {
+        let f = window.start_frame + k as u32;
+        let ego = track.vehicle_at(f).ok_or_else(|| {
+            Error::Data(format!(
+                "vehicle {} has no row at frame {f}",
+                window.vehicle
+            ))
+        })?;
+        world.clear();
+        world.push(ego, ego_driver(ego.speed, scene.road.lane_at(ego.y)));
+        world.has_ego = true;
+        if k == 0 {
+            replay.populate(&mut world, &mut rng);
+        } else {
+            replay.step(&mut world, &mut rng);
+        }
+        world.reindex();
+        builder.build(&world, 0, &mut obs[k * OBS_SIZE..(k + 1) * OBS_SIZE]);
+        actions[2 * k] = ego.accel as f32;
+        actions[2 * k + 1] = ego.steering as f32;
+        positions[2 * k] = ego.x as f32;
+        positions[2 * k + 1] = ego.y as f32;
+    }
+    Ok(Demo {
+        scene: scene_index,
+        vehicle: window.vehicle,
+        start_frame: window.start_frame,
+        frames: window.frames,
+        skill: window.skill,
+        event_frame: window.event_frame,
+        split,
+        obs,
+        actions,
+        positions,
+    })
+}
+
+/// Skill of label index `k`, for loops over `0..SKILLS`.
+pub fn skill_of(k: usize) -> Skill {
+    debug_assert!(k < SKILLS);
+    Skill::from_index(k).expect("label index < 3")
+}
+
+/// Demonstrations of every labelled window of the cars in one scene (a loaded NGSIM file). The
+/// split is by time: windows that end before the frame at `1 - test_share` of the scene are
+/// training data, windows that start after it are test data, and windows across it are dropped,
+/// so the two splits share no time window.
+pub fn from_scene(
+    scene: Scene,
+    rules: &super::label::LabelRules,
+    test_share: f64,
+) -> Result<DemoSet> {
+    rules.validate().map_err(Error::Config)?;
+    if !(0.0..1.0).contains(&test_share) {
+        return Err(Error::Config(format!(
+            "testShare must be in [0, 1), got {test_share}"
+        )));
+    }
+    let (first, last) = (scene.first_frame(), scene.last_frame());
+    let cut = first + ((last - first) as f64 * (1.0 - test_share)).round() as u32;
+    let scene = Arc::new(scene);
+    let mut demos = Vec::new();
+    for t in scene
+        .tracks
+        .iter()
+        .filter(|t| t.class == crate::sim::vehicle::VehicleClass::Car)
+    {
+        for w in super::label::windows(t, rules) {
+            let end = w.start_frame + w.frames;
+            let split = if end <= cut {
+                Split::Train
+            } else if w.start_frame >= cut {
+                Split::Test
+            } else {
+                continue;
+            };
+            demos.push(make_demo(&scene, 0, &w, split)?);
+        }
+    }
+    Ok(DemoSet {
+        name: scene.name.clone(),
+        scenes: vec![scene],
+        demos,
+    })
+}

@@ -1,0 +1,351 @@
+//! Skill labels: lane-change events and the 13 s labelled windows cut around them.
+//!
+//! Rules (after the paper: 130-frame windows, three skills, lower lane id = left):
+//! * **Event.** A lane change is a change of lane id after which the vehicle stays in the new lane
+//!   for at least `min_dwell` frames (1 s). Shorter visits of another lane id (flicker at a lane
+//!   boundary) are noise: they neither count as events nor reset the current lane.
+//! * **Lane-change window.** Holds exactly one event, placed at offset `event_offset` frames from
+//!   the window start (10 s of lead-up, so the slow leader and the gap that caused the change are
+//!   inside the window), shifted within `event_offset_range` where the track or a neighbouring event
+//!   forces it. At least `min_dwell` frames follow the event inside the window.
+//! * **Keeping window.** Holds no event, starts at least `keep_after` frames after the previous
+//!   event and ends at least `keep_before` frames before the next one, so neither the end of a
+//!   manoeuvre nor the run-up to the next one is labelled as keeping. Keeping windows tile a
+//!   vehicle's event-free stretches without overlap.
+
+use serde::{Deserialize, Serialize};
+
+use super::scene::Track;
+
+/// The three driving skills, in the paper's one-hot order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Skill {
+    /// Lane change to the left (towards lane 1): label 0, one-hot [1, 0, 0].
+    Left = 0,
+    /// Lane keeping: label 1, one-hot [0, 1, 0].
+    Keep = 1,
+    /// Lane change to the right: label 2, one-hot [0, 0, 1].
+    Right = 2,
+}
+
+/// Number of skills.
+pub const SKILLS: usize = 3;
+
+impl Skill {
+    /// All skills in label order.
+    pub const ALL: [Skill; 3] = [Skill::Left, Skill::Keep, Skill::Right];
+
+    /// Label index (0 left, 1 keep, 2 right).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Skill from a label index.
+    pub fn from_index(i: usize) -> Option<Skill> {
+        Skill::ALL.get(i).copied()
+    }
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Skill::Left => "left",
+            Skill::Keep => "keep",
+            Skill::Right => "right",
+        }
+    }
+}
+
+/// A lane-change event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LaneChange {
+    /// First frame in the new lane (absolute).
+    pub frame: u32,
+    /// Lane before.
+    pub from: u8,
+    /// Lane after.
+    pub to: u8,
+}
+
+impl LaneChange {
+    /// Left or right.
+    pub fn skill(&self) -> Skill {
+        if self.to < self.from {
+            Skill::Left
+        } else {
+            Skill::Right
+        }
+    }
+}
+
+/// Parameters of the labelling rules (frames at 10 Hz).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct LabelRules {
+    /// Window length (130 = 13 s).
+    pub window: u32,
+    /// Frames a new lane must hold to count as a change (10 = 1 s).
+    pub min_dwell: u32,
+    /// Preferred offset of the event from the window start.
+    pub event_offset: u32,
+    /// Allowed offsets of the event `[min, max]`.
+    pub event_offset_range: [u32; 2],
+    /// Gap after an event before a keeping window may start.
+    pub keep_after: u32,
+    /// Gap between a keeping window's end and the next event.
+    pub keep_before: u32,
+}
+
+impl Default for LabelRules {
+    fn default() -> Self {
+        LabelRules {
+            window: 130,
+            min_dwell: 10,
+            event_offset: 100,
+            event_offset_range: [60, 115],
+            keep_after: 30,
+            keep_before: 50,
+        }
+    }
+}
+
+impl LabelRules {
+    /// Check the rules are consistent.
+    pub fn validate(&self) -> Result<(), String> {
+        let [lo, hi] = self.event_offset_range;
+        if self.window < 20
+            || self.min_dwell == 0
+            || lo > hi
+            || hi + self.min_dwell > self.window
+            || !(lo..=hi).contains(&self.event_offset)
+        {
+            return Err(format!("inconsistent label rules: {self:?}"));
+        }
+        Ok(())
+    }
+}
+
+/// Lane-change events of a lane-id sequence starting at `first_frame`.
+pub fn lane_changes(lanes: &[u8], first_frame: u32, min_dwell: u32) -> Vec<LaneChange> {
+    let mut out = Vec::new();
+    let Some(&first) = lanes.first() else {
+        return out;
+    };
+    let mut current = first;
+    let dwell = min_dwell.max(1) as usize;
+    let mut k = 1;
+    while k < lanes.len() {
+        if lanes[k] != current {
+            let l = lanes[k];
+            let holds = k + dwell <= lanes.len() && lanes[k..k + dwell].iter().all(|&x| x == l);
+            if holds {
+                out.push(LaneChange {
+                    frame: first_frame + k as u32,
+                    from: current,
+                    to: l,
+                });
+                current = l;
+                k += dwell;
+                continue;
+            }
+        }
+        k += 1;
+    }
+    out
+}
+
+/// Events of a track from its per-frame lane ids.
+pub fn track_changes(track: &Track, rules: &LabelRules) -> Vec<LaneChange> {
+    let lanes: Vec<u8> = track.points.iter().map(|p| p.lane).collect();
+    lane_changes(&lanes, track.first_frame, rules.min_dwell)
+}
+
+/// A labelled window of one vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Window {
+    /// Vehicle id.
+    pub vehicle: u32,
+    /// First frame (absolute).
+    pub start_frame: u32,
+    /// Number of frames.
+    pub frames: u32,
+    /// The skill shown.
+    pub skill: Skill,
+    /// The event's frame, for lane-change windows.
+    pub event_frame: Option<u32>,
+}
+
+/// All labelled windows of a track under `rules`.
+pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
+    let events = track_changes(track, rules);
+    let (first, last) = (track.first_frame as i64, track.last_frame() as i64);
+    let w = rules.window as i64;
+    let mut out = Vec::new();
+    for (k, e) in events.iter().enumerate() {
+        let ef = e.frame as i64;
+        // Start must keep the window inside the track and away from the other events.
+        let prev = if k > 0 {
+            events[k - 1].frame as i64
+        } else {
+            i64::MIN / 4
+        };
+        let next = events.get(k + 1).map_or(i64::MAX / 4, |n| n.frame as i64);
+        let lo_start = first
+            .max(prev + 1)
+            .max(ef - rules.event_offset_range[1] as i64);
+        let hi_start = (last - w + 1)
+            .min(next - w)
+            .min(ef - rules.event_offset_range[0] as i64);
+        if lo_start > hi_start {
+            continue;
+        }
+        let start = (ef - rules.event_offset as i64).clamp(lo_start, hi_start);
+        out.push(Window {
+            vehicle: track.id,
+            start_frame: start as u32,
+            frames: rules.window,
+            skill: e.skill(),
+            event_frame: Some(e.frame),
+        });
+    }
+    // Keeping windows tile the event-free stretches.
+    let mut bounds: Vec<(i64, i64)> = Vec::new();
+    let mut lo = first;
+    for e in &events {
+        bounds.push((lo, e.frame as i64 - rules.keep_before as i64));
+        lo = e.frame as i64 + rules.keep_after as i64;
+    }
+    bounds.push((lo, last + 1));
+    for (a, b) in bounds {
+        let mut s = a;
+        while s + w <= b {
+            out.push(Window {
+                vehicle: track.id,
+                start_frame: s as u32,
+                frames: rules.window,
+                skill: Skill::Keep,
+                event_frame: None,
+            });
+            s += w;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::scene::TrackPoint;
+    use crate::sim::vehicle::VehicleClass;
+
+    fn track(lanes: &[u8]) -> Track {
+        let points = lanes
+            .iter()
+            .enumerate()
+            .map(|(k, &lane)| TrackPoint {
+                x: k as f64,
+                y: 0.0,
+                speed: 10.0,
+                accel: 0.0,
+                heading: 0.0,
+                steering: 0.0,
+                lane,
+            })
+            .collect();
+        Track {
+            id: 7,
+            class: VehicleClass::Car,
+            length: 4.5,
+            width: 1.8,
+            first_frame: 1000,
+            points,
+        }
+    }
+
+    fn seq(parts: &[(u8, usize)]) -> Vec<u8> {
+        parts
+            .iter()
+            .flat_map(|&(l, n)| std::iter::repeat_n(l, n))
+            .collect()
+    }
+
+    #[test]
+    fn flicker_is_not_an_event() {
+        // 3 -> 2 for 5 frames -> back to 3: noise; then a real change to 4
+        let lanes = seq(&[(3, 50), (2, 5), (3, 40), (4, 30)]);
+        let ev = lane_changes(&lanes, 0, 10);
+        assert_eq!(
+            ev,
+            vec![LaneChange {
+                frame: 95,
+                from: 3,
+                to: 4
+            }]
+        );
+        assert_eq!(ev[0].skill(), Skill::Right);
+        // a change at the very end that does not hold for 1 s is not an event
+        assert!(lane_changes(&seq(&[(3, 50), (2, 9)]), 0, 10).is_empty());
+        // boundary flicker during a real change: 3 2 3 2 2 2 ... counts once, at its first frame
+        let ev = lane_changes(&seq(&[(3, 20), (2, 1), (3, 1), (2, 30)]), 0, 10);
+        assert_eq!(
+            ev,
+            vec![LaneChange {
+                frame: 22,
+                from: 3,
+                to: 2
+            }]
+        );
+    }
+
+    #[test]
+    fn windows_follow_the_rules() {
+        // 400 frames: a left change at frame 1000+200, nothing else
+        let t = track(&seq(&[(3, 200), (2, 200)]));
+        let ws = windows(&t, &LabelRules::default());
+        let lc: Vec<_> = ws.iter().filter(|w| w.skill != Skill::Keep).collect();
+        assert_eq!(lc.len(), 1);
+        assert_eq!(lc[0].skill, Skill::Left);
+        assert_eq!(lc[0].start_frame, 1100, "event placed 100 frames in");
+        let keeps: Vec<_> = ws.iter().filter(|w| w.skill == Skill::Keep).collect();
+        // before: frames 1000..1150 leaves room for one window; after: 1230..1400 for one
+        assert_eq!(keeps.len(), 2, "{keeps:?}");
+        for k in &keeps {
+            let (s, e) = (k.start_frame, k.start_frame + k.frames);
+            assert!(e <= 1150 || s >= 1230, "{k:?}");
+        }
+    }
+
+    #[test]
+    fn event_near_the_track_start_shifts_the_window() {
+        // change after 70 frames: the window must start at the track start (offset 70)
+        let t = track(&seq(&[(5, 70), (6, 100)]));
+        let ws = windows(&t, &LabelRules::default());
+        let lc: Vec<_> = ws.iter().filter(|w| w.skill == Skill::Right).collect();
+        assert_eq!(lc.len(), 1);
+        assert_eq!(lc[0].start_frame, 1000);
+        // change after only 40 frames: no lane-change window fits the offset range
+        let t = track(&seq(&[(5, 40), (6, 100)]));
+        assert!(windows(&t, &LabelRules::default())
+            .iter()
+            .all(|w| w.skill == Skill::Keep));
+    }
+
+    #[test]
+    fn two_close_events_share_no_window() {
+        // changes at 150 (3->2) and 230 (2->1): each window must exclude the other event
+        let t = track(&seq(&[(3, 150), (2, 80), (1, 200)]));
+        let ws: Vec<_> = windows(&t, &LabelRules::default())
+            .into_iter()
+            .filter(|w| w.skill == Skill::Left)
+            .collect();
+        for w in &ws {
+            let inside = [1150u32, 1230]
+                .iter()
+                .filter(|&&f| f >= w.start_frame && f < w.start_frame + w.frames)
+                .count();
+            assert_eq!(inside, 1, "{w:?}");
+        }
+        assert!(!ws.is_empty());
+    }
+}

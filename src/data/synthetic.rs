@@ -1,0 +1,343 @@
+//! The synthetic I-80 benchmark: labelled demonstrations cut from seeded reactive-traffic scenes
+//! (IDM + MOBIL, so every lane change happens because the lane ahead is slow and the next lane has
+//! a gap), standing in for NGSIM's uncongested and congested periods by several densities.
+//!
+//! Generation is deterministic in `(seed, config)`. Scene k is recorded with seed
+//! `splitmix(seed, k)` at density `densities[(k / 3) % len]`; every third scene (k % 3 == 2) is a test
+//! scene, so train and test share no scene time window. Candidate windows of each scene are taken
+//! in a seeded random order, at most `max_per_scene` per skill, until every skill has its quota in
+//! both splits.
+
+use std::sync::Arc;
+
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use super::demo::{make_demo, Demo, DemoSet, Split};
+use super::label::{windows, LabelRules, Skill};
+use super::ngsim::i80_road;
+use crate::error::{Error, Result};
+use crate::sim::record::record_reactive;
+use crate::sim::road::Road;
+use crate::sim::vehicle::VehicleClass;
+use crate::sim::{SimConfig, SimRng};
+
+/// Configuration of the synthetic benchmark; `SyntheticConfig::default()` with a seed is the
+/// published I-80 benchmark (150 demonstrations, 50 per skill).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct SyntheticConfig {
+    /// Seed of the whole dataset.
+    pub seed: u64,
+    /// Demonstrations per skill (train + test).
+    pub per_skill: usize,
+    /// Of which held out for testing.
+    pub test_per_skill: usize,
+    /// Traffic densities of the scenes (vehicles per km per lane), used in turn.
+    pub densities: Vec<f64>,
+    /// Recorded length of each scene (s).
+    pub scene_seconds: f64,
+    /// Largest number of demonstrations per skill taken from one scene.
+    pub max_per_scene: usize,
+    /// Give up after this many scenes.
+    pub max_scenes: usize,
+    /// Desired speeds of the drivers (m/s).
+    pub speed_range: [f64; 2],
+    /// Road geometry (I-80's by default).
+    pub road: Road,
+    /// Labelling rules.
+    pub rules: LabelRules,
+}
+
+impl Default for SyntheticConfig {
+    fn default() -> Self {
+        SyntheticConfig {
+            seed: 1,
+            per_skill: 50,
+            test_per_skill: 17,
+            densities: vec![15.0, 25.0, 40.0],
+            scene_seconds: 50.0,
+            max_per_scene: 3,
+            max_scenes: 300,
+            speed_range: [18.0, 30.0],
+            road: i80_road(),
+            rules: LabelRules::default(),
+        }
+    }
+}
+
+impl SyntheticConfig {
+    /// Check every field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.per_skill == 0 || self.per_skill > 10_000 {
+            return bad(format!(
+                "perSkill must be in 1..=10000, got {}",
+                self.per_skill
+            ));
+        }
+        if self.test_per_skill >= self.per_skill {
+            return bad(format!(
+                "testPerSkill ({}) must be below perSkill ({})",
+                self.test_per_skill, self.per_skill
+            ));
+        }
+        if self.densities.is_empty()
+            || self
+                .densities
+                .iter()
+                .any(|d| !(d.is_finite() && *d > 0.0 && *d <= 150.0))
+        {
+            return bad("densities must be a non-empty list of values in (0, 150]".into());
+        }
+        if !(self.scene_seconds >= 20.0 && self.scene_seconds <= 3600.0) {
+            return bad(format!(
+                "sceneSeconds must be in [20, 3600], got {}",
+                self.scene_seconds
+            ));
+        }
+        if self.max_per_scene == 0 || self.max_scenes == 0 {
+            return bad("maxPerScene and maxScenes must be positive".into());
+        }
+        self.road.validate().map_err(Error::Config)?;
+        self.rules.validate().map_err(Error::Config)?;
+        let sim = self.sim_config(0, self.densities[0]);
+        sim.validate()
+    }
+
+    fn sim_config(&self, seed: u64, density: f64) -> SimConfig {
+        SimConfig {
+            seed,
+            density,
+            speed_range: self.speed_range,
+            road: self.road.clone(),
+            ego_x: 10.0,
+            warmup_s: 20.0,
+            ..Default::default()
+        }
+    }
+}
+
+/// SplitMix64 of `seed` and `k`: independent, well-mixed seeds for scene k.
+pub fn splitmix(seed: u64, k: u64) -> u64 {
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(k + 1));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Generate the benchmark; `progress(fraction, message)` is called after every scene.
+pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -> Result<DemoSet> {
+    config.validate()?;
+    let frames = (config.scene_seconds / crate::sim::DT).round() as u32;
+    let quota = |split: Split| {
+        if split == Split::Test {
+            config.test_per_skill
+        } else {
+            config.per_skill - config.test_per_skill
+        }
+    };
+    let mut have = std::collections::HashMap::<(Split, Skill), usize>::new();
+    let mut scenes = Vec::new();
+    let mut demos: Vec<Demo> = Vec::new();
+    let needed = 3 * config.per_skill;
+    for k in 0..config.max_scenes {
+        if demos.len() >= needed {
+            break;
+        }
+        let split = if k % 3 == 2 {
+            Split::Test
+        } else {
+            Split::Train
+        };
+        if Skill::ALL
+            .iter()
+            .all(|&s| have.get(&(split, s)).copied().unwrap_or(0) >= quota(split))
+        {
+            continue;
+        }
+        // Scenes come in triples (two train, one test) of one density, so both splits see every density.
+        let density = config.densities[(k / 3) % config.densities.len()];
+        let seed = splitmix(config.seed, k as u64);
+        let sim = config.sim_config(seed, density);
+        let mut rng = SimRng::seed_from_u64(seed);
+        let mut scene = record_reactive(&sim, frames, &mut rng);
+        scene.name = format!(
+            "synthetic i80 seed {} scene {k} density {density}",
+            config.seed
+        );
+        let mut cands: Vec<_> = scene
+            .tracks
+            .iter()
+            .filter(|t| t.class == VehicleClass::Car)
+            .flat_map(|t| windows(t, &config.rules))
+            .collect();
+        cands.sort_by_key(|w| (w.vehicle, w.start_frame));
+        cands.shuffle(&mut rng);
+        let scene = Arc::new(scene);
+        let idx = scenes.len();
+        let mut taken = std::collections::HashMap::<Skill, usize>::new();
+        for w in cands {
+            let h = have.entry((split, w.skill)).or_default();
+            let t = taken.entry(w.skill).or_default();
+            if *h >= quota(split) || *t >= config.max_per_scene {
+                continue;
+            }
+            demos.push(make_demo(&scene, idx, &w, split)?);
+            *h += 1;
+            *t += 1;
+        }
+        if !taken.is_empty() {
+            scenes.push(scene);
+        }
+        progress(
+            demos.len() as f64 / needed as f64,
+            &format!("scene {k}: {} of {needed} demonstrations", demos.len()),
+        );
+    }
+    if demos.len() < needed {
+        let mut found: Vec<_> = have
+            .iter()
+            .map(|((sp, sk), n)| format!("{sp:?} {}: {n}", sk.name()))
+            .collect();
+        found.sort();
+        return Err(Error::Data(format!(
+            "only {} of {needed} demonstrations found in {} scenes ({}); raise maxScenes or sceneSeconds",
+            demos.len(),
+            config.max_scenes,
+            found.join(", ")
+        )));
+    }
+    // Order: train before test, then by skill, for stable indices.
+    demos.sort_by_key(|d| {
+        (
+            d.split == Split::Test,
+            d.skill,
+            d.scene,
+            d.vehicle,
+            d.start_frame,
+        )
+    });
+    Ok(DemoSet {
+        name: format!("i80-synthetic seed {}", config.seed),
+        scenes,
+        demos,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Env;
+
+    #[test]
+    fn benchmark_is_deterministic_balanced_and_replayable() {
+        let config = SyntheticConfig::default();
+        let set = generate(&config, &mut |_, _| {}).unwrap();
+        let c = set.counts(None);
+        assert_eq!((c.left, c.keep, c.right), (50, 50, 50));
+        let t = set.counts(Some(Split::Test));
+        assert_eq!((t.left, t.keep, t.right), (17, 17, 17));
+        // the splits share no scene, hence no scene time window
+        let train: std::collections::HashSet<_> = set
+            .demos
+            .iter()
+            .filter(|d| d.split == Split::Train)
+            .map(|d| d.scene)
+            .collect();
+        assert!(set
+            .demos
+            .iter()
+            .filter(|d| d.split == Split::Test)
+            .all(|d| !train.contains(&d.scene)));
+        // every lane-change demo holds exactly its one event, keeping demos none
+        for d in &set.demos {
+            let track = set.scenes[d.scene].track(d.vehicle).unwrap();
+            let events: Vec<_> = crate::data::label::track_changes(track, &config.rules)
+                .into_iter()
+                .filter(|e| e.frame >= d.start_frame && e.frame < d.start_frame + d.frames)
+                .collect();
+            match d.skill {
+                Skill::Keep => assert!(events.is_empty()),
+                s => assert!(events.len() == 1 && events[0].skill() == s, "{d:?}"),
+            }
+            assert_eq!(d.obs.len(), d.frames as usize * crate::sim::OBS_SIZE);
+            assert!(d.obs.iter().chain(&d.actions).all(|v| v.is_finite()));
+        }
+        let again = generate(&config, &mut |_, _| {}).unwrap();
+        assert_eq!(set.checksum(), again.checksum());
+        assert_eq!(
+            set.checksum(),
+            include_str!("../../datasets/i80-synthetic/checksum.txt").trim(),
+            "datasets/ is current"
+        );
+        let other = generate(
+            &SyntheticConfig {
+                seed: 2,
+                ..Default::default()
+            },
+            &mut |_, _| {},
+        )
+        .unwrap();
+        assert_ne!(set.checksum(), other.checksum());
+        let mut env = Env::new(crate::sim::SimConfig::default()).unwrap();
+        let success = set.expert_replay_success(&mut env).unwrap();
+        assert!(success >= 0.99, "expert replay success {success}");
+    }
+
+    #[test]
+    fn expert_observations_match_the_env_during_replay() {
+        let config = SyntheticConfig {
+            per_skill: 3,
+            test_per_skill: 1,
+            ..Default::default()
+        };
+        let set = generate(&config, &mut |_, _| {}).unwrap();
+        let mut env = Env::new(crate::sim::SimConfig::default()).unwrap();
+        for (i, d) in set.demos.iter().enumerate() {
+            set.reset_env(&mut env, i).unwrap();
+            for t in 0..d.horizon() as usize {
+                let o = env.observation();
+                let want = &d.obs[t * crate::sim::OBS_SIZE..(t + 1) * crate::sim::OBS_SIZE];
+                let worst = o
+                    .iter()
+                    .zip(want)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0f32, f32::max);
+                assert!(
+                    worst < 1e-4,
+                    "demo {i} step {t}: observation differs by {worst}"
+                );
+                env.step([d.actions[2 * t] as f64, d.actions[2 * t + 1] as f64]);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_configs_are_refused() {
+        for c in [
+            SyntheticConfig {
+                per_skill: 0,
+                ..Default::default()
+            },
+            SyntheticConfig {
+                test_per_skill: 60,
+                ..Default::default()
+            },
+            SyntheticConfig {
+                densities: vec![],
+                ..Default::default()
+            },
+            SyntheticConfig {
+                densities: vec![f64::NAN],
+                ..Default::default()
+            },
+        ] {
+            assert!(
+                matches!(generate(&c, &mut |_, _| {}), Err(Error::Config(_))),
+                "{c:?}"
+            );
+        }
+    }
+}

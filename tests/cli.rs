@@ -1,0 +1,83 @@
+//! The native command-line program, end to end.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::process::Command;
+
+fn cli(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_triple-gail"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(s: &str) -> serde_json::Value {
+    serde_json::from_str(s.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
+}
+
+#[test]
+fn inspect_the_ngsim_sample() {
+    let (ok, out, err) = cli(&["inspect", "datasets/ngsim-sample/i80-sample.csv", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    for key in ["vehicles", "rows", "frames", "durationS", "meanSpeedMps"] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+    }
+    assert_eq!(v["frames"], 250);
+    let lc =
+        v["laneChanges"]["left"].as_u64().unwrap() + v["laneChanges"]["right"].as_u64().unwrap();
+    assert!(lc > 0, "{v}");
+    assert!(v["windows"]["keep"].as_u64().unwrap() > 0, "{v}");
+}
+
+#[test]
+fn inspect_refuses_bad_files() {
+    let dir = std::env::temp_dir().join(format!("tg-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.txt");
+    std::fs::write(
+        &bad,
+        "1 1 1 1 1 1 1 1 1 1 2 1 1 2 0 0 0 0\n1 2 1 1 x 1 1 1 1 1 2 1 1 2 0 0 0 0\n",
+    )
+    .unwrap();
+    let (ok, out, err) = cli(&["inspect", bad.to_str().unwrap(), "--json"]);
+    assert!(!ok && out.is_empty());
+    assert!(
+        err.contains("line 2: column 5 (Local_X): `x` is not a number"),
+        "{err}"
+    );
+    let (ok, _, err) = cli(&["inspect", "no/such/file.csv"]);
+    assert!(!ok && err.contains("no/such/file.csv"), "{err}");
+}
+
+#[test]
+fn demos_builds_the_benchmark() {
+    let (ok, out, err) = cli(&["demos", "--seed", "1", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["demos"], 150);
+    assert_eq!(v["perSkill"]["left"], 50);
+    assert_eq!(v["perSkill"]["keep"], 50);
+    assert_eq!(v["perSkill"]["right"], 50);
+    assert_eq!(v["frames"], 150 * 130);
+    assert_eq!(
+        v["train"].as_u64().unwrap() + v["test"].as_u64().unwrap(),
+        150
+    );
+    assert!(v["expertReplaySuccess"].as_f64().unwrap() >= 0.99);
+}
+
+#[test]
+fn bench_sim_prints_the_documented_fields() {
+    let (ok, out, err) = cli(&["bench", "sim", "--seconds", "0.3", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert!(v["vehicleStepsPerS"].as_f64().unwrap() > 0.0);
+    assert!(v["vehicles"].as_f64().unwrap() > 10.0);
+    assert_eq!(v["dt"], 0.1);
+}
