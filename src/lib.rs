@@ -3,9 +3,12 @@
 //!
 //! The core (`sim`, `data`) has no wasm dependency; `wasm` is the only wasm-bindgen code.
 
+pub mod algo;
 pub mod bench;
 pub mod data;
 pub mod error;
+pub mod eval;
+pub mod nn;
 pub mod sim;
 
 #[cfg(target_arch = "wasm32")]

@@ -1,0 +1,3 @@
+//! Evaluation: the paper's metrics. So far the per-skill position KL divergence.
+
+pub mod kl;

@@ -1,0 +1,94 @@
+//! The paper's conditioned network: the input vector runs through its own FC branch, the
+//! conditioning vector (a one-hot label, or the previous action for the selector) through a
+//! smaller FC branch whose last layer expands it to the input branch's feature size; the two are
+//! concatenated and run through a joint FC branch to the output.
+
+use burn::module::Module;
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+/// Widths of a conditioned network.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct NetShape {
+    /// Hidden widths of the input branch (the last one is the feature size).
+    pub input: [usize; 2],
+    /// Hidden width of the conditioning branch before its expansion to the feature size.
+    pub condition: usize,
+    /// Hidden widths of the joint branch.
+    pub joint: [usize; 2],
+}
+
+impl NetShape {
+    /// The paper's generator/selector widths: state FC 256x256, label FC 128 (expanded to 256),
+    /// joint 256x128.
+    pub fn paper() -> Self {
+        NetShape {
+            input: [256, 256],
+            condition: 128,
+            joint: [256, 128],
+        }
+    }
+    /// Small enough to train in a browser tab.
+    pub fn web() -> Self {
+        NetShape {
+            input: [64, 64],
+            condition: 32,
+            joint: [64, 32],
+        }
+    }
+    /// For tests and smoke runs.
+    pub fn quick() -> Self {
+        NetShape {
+            input: [64, 64],
+            condition: 16,
+            joint: [64, 32],
+        }
+    }
+}
+
+/// f(x, c) with separate branches for x and c.
+#[derive(Module, Debug)]
+pub struct ConditionedNet {
+    x1: Linear,
+    x2: Linear,
+    c1: Linear,
+    c2: Linear,
+    j1: Linear,
+    j2: Linear,
+    out: Linear,
+}
+
+impl ConditionedNet {
+    /// A network from `x_size` and `c_size` inputs to `out_size` outputs.
+    pub fn new(
+        shape: &NetShape,
+        x_size: usize,
+        c_size: usize,
+        out_size: usize,
+        device: &Device,
+    ) -> Self {
+        let l = |a, b| LinearConfig::new(a, b).init(device);
+        let feat = shape.input[1];
+        ConditionedNet {
+            x1: l(x_size, shape.input[0]),
+            x2: l(shape.input[0], feat),
+            c1: l(c_size, shape.condition),
+            c2: l(shape.condition, feat),
+            j1: l(2 * feat, shape.joint[0]),
+            j2: l(shape.joint[0], shape.joint[1]),
+            out: l(shape.joint[1], out_size),
+        }
+    }
+
+    /// Forward pass: `x` is `[batch, x_size]`, `c` is `[batch, c_size]`.
+    pub fn forward(&self, x: Tensor<2>, c: Tensor<2>) -> Tensor<2> {
+        let x = relu(self.x2.forward(relu(self.x1.forward(x))));
+        let c = relu(self.c2.forward(relu(self.c1.forward(c))));
+        let h = Tensor::cat(vec![x, c], 1);
+        let h = relu(self.j2.forward(relu(self.j1.forward(h))));
+        self.out.forward(h)
+    }
+}
