@@ -1,5 +1,6 @@
 //! The wasm boundary under Node (`wasm-pack test --node`): construction, stepping, determinism
-//! and every bad-input error. Node only: no `run_in_browser` here, so nothing is skipped.
+//! and every bad-input error. Node only: nothing here is configured for a browser, so
+//! `wasm-pack test --node` skips nothing (scripts/wasm-test.sh also checks the count).
 #![cfg(target_arch = "wasm32")]
 
 use js_sys::Float32Array;
