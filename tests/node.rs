@@ -158,7 +158,7 @@ mod demos {
         // replaying the demo's actions from its start succeeds
         let actions = set.actions(i).unwrap().to_vec();
         let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
-        sim.reset_from_demo(&set, i).unwrap();
+        sim.reset_from_demo(&set, i, None).unwrap();
         let obs = set.observations(i).unwrap().to_vec();
         assert_eq!(
             sim.observation().to_vec(),
@@ -170,7 +170,9 @@ mod demos {
         }
         assert_eq!(get(&last, "done").as_bool(), Some(true));
         assert_eq!(get(&last, "success").as_bool(), Some(true));
-        let e = message(sim.reset_from_demo(&set, 150).unwrap_err());
+        sim.reset_from_demo(&set, i, Some(true)).unwrap();
+        assert!(sim.step(&actions[0..2]).is_ok());
+        let e = message(sim.reset_from_demo(&set, 150, None).unwrap_err());
         assert!(e.contains("out of range"), "{e}");
     }
 

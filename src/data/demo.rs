@@ -167,6 +167,21 @@ impl DemoSet {
         Ok(())
     }
 
+    /// Reset `env` from demonstration `i` with reactive traffic around the ego: the other vehicles
+    /// start where the scene has them and then drive by IDM + MOBIL, reacting to the ego.
+    pub fn reset_env_reactive(&self, env: &mut Env, i: usize) -> Result<()> {
+        let ego = self.start_state(i)?;
+        let d = &self.demos[i];
+        env.reset_reactive_from_scene(
+            self.scenes[d.scene].clone(),
+            d.start_frame,
+            ego,
+            Some(d.vehicle),
+            d.horizon(),
+        );
+        Ok(())
+    }
+
     /// Replay demonstration `i`'s own actions from its start; the episode's final report.
     pub fn replay_expert(&self, env: &mut Env, i: usize) -> Result<StepInfo> {
         self.reset_env(env, i)?;

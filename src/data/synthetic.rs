@@ -315,6 +315,39 @@ mod tests {
     }
 
     #[test]
+    fn reset_from_demo_with_reactive_traffic() {
+        let config = SyntheticConfig {
+            per_skill: 4,
+            test_per_skill: 1,
+            ..Default::default()
+        };
+        let set = generate(&config, &mut |_, _| {}).unwrap();
+        let mut env = Env::new(crate::sim::SimConfig::default()).unwrap();
+        let mut ok = 0;
+        for (i, d) in set.demos.iter().enumerate() {
+            set.reset_env_reactive(&mut env, i).unwrap();
+            assert_eq!(env.mode(), crate::sim::TrafficMode::Reactive);
+            assert!(env.world().drivers[1..].iter().all(|d| !d.replayed));
+            assert_eq!(*env.ego(), set.start_state(i).unwrap());
+            let mut info = env.info();
+            for t in 0..d.horizon() as usize {
+                info = env.step([d.actions[2 * t] as f64, d.actions[2 * t + 1] as f64]);
+                if info.done {
+                    break;
+                }
+            }
+            ok += usize::from(info.success);
+        }
+        // Reactive traffic no longer does what the recording did (cars change lanes on their own),
+        // so the open-loop expert actions are not guaranteed; most still get through.
+        assert!(
+            ok as f64 >= 0.75 * set.demos.len() as f64,
+            "{ok} of {}",
+            set.demos.len()
+        );
+    }
+
+    #[test]
     fn bad_configs_are_refused() {
         for c in [
             SyntheticConfig {

@@ -288,6 +288,37 @@ impl Env {
         self.begin(horizon);
     }
 
+    /// Like `reset_replay`, but the other vehicles start from the scene's frame and are then driven
+    /// by reactive IDM + MOBIL traffic (which reacts to the ego) instead of their recordings. Their
+    /// desired speed is their recorded speed plus 2 m/s, at least the configured minimum.
+    pub fn reset_reactive_from_scene(
+        &mut self,
+        scene: Arc<Scene>,
+        start_frame: u32,
+        ego: Vehicle,
+        exclude_id: Option<u32>,
+        horizon: u32,
+    ) {
+        self.reset_replay(scene, start_frame, ego, exclude_id, horizon);
+        use rand::Rng;
+        let period = self.config.mobil.decision_period_s;
+        let min_speed = self.config.speed_range[0];
+        for i in 1..self.world.vehicles.len() {
+            let v = self.world.vehicles[i];
+            let d = &mut self.world.drivers[i];
+            d.replayed = false;
+            d.desired_speed = (v.speed + 2.0).max(min_speed);
+            d.target_lane = self.world.road.lane_at(v.y).min(super::road::RAMP_LANE);
+            d.next_decision_s = self.rng.random_range(0.0..period);
+        }
+        self.traffic = Box::new(ReactiveTraffic::adopting(
+            self.config.reactive(),
+            &self.world,
+            &mut self.rng,
+        ));
+        self.world.reindex();
+    }
+
     fn begin(&mut self, horizon: u32) {
         self.world.time_s = 0.0;
         for d in self.world.drivers.iter_mut().filter(|d| !d.replayed) {

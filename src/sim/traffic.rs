@@ -333,6 +333,23 @@ impl ReactiveTraffic {
         (1000.0 / k * rng.random_range(0.6..1.4)).max(self.config.driver.idm.jam_gap + 5.0)
     }
 
+    /// Reactive traffic that takes over the vehicles already in `world` (no warm-up), e.g. a
+    /// recorded scene's frame; new vehicles keep spawning upstream.
+    pub fn adopting(config: ReactiveConfig, world: &World, rng: &mut SimRng) -> Self {
+        let mut t = ReactiveTraffic::new(config);
+        t.next_id = world
+            .vehicles
+            .iter()
+            .map(|v| v.id)
+            .max()
+            .unwrap_or(0)
+            .saturating_add(1);
+        for lane in 1..=RAMP_LANE {
+            t.spawn_gap[(lane - 1) as usize] = t.draw_spacing(lane, rng);
+        }
+        t
+    }
+
     /// `(vehicle id, [acceleration, steering])` as applied (after clipping) in the last step.
     pub fn last_controls(&self) -> &[(u32, [f64; 2])] {
         &self.applied

@@ -60,9 +60,23 @@ impl Simulator {
 
     /// Reset from demonstration `index` of `demos` (Algorithm 1, line 3): the ego at the demo's
     /// start state, every other vehicle replaying the scene, for the demo's horizon.
+    /// With `reactive = true` the other vehicles start from the scene and then drive by IDM +
+    /// MOBIL, reacting to the ego.
     #[wasm_bindgen(js_name = resetFromDemo)]
-    pub fn reset_from_demo(&mut self, demos: &super::DemoSet, index: usize) -> Result<(), JsError> {
-        demos.inner.reset_env(&mut self.env, index).map_err(js_err)
+    pub fn reset_from_demo(
+        &mut self,
+        demos: &super::DemoSet,
+        index: usize,
+        reactive: Option<bool>,
+    ) -> Result<(), JsError> {
+        if reactive.unwrap_or(false) {
+            demos
+                .inner
+                .reset_env_reactive(&mut self.env, index)
+                .map_err(js_err)
+        } else {
+            demos.inner.reset_env(&mut self.env, index).map_err(js_err)
+        }
     }
 
     /// Advance one step with `action = Float32Array [acceleration m/s^2, steering rad]`; returns
