@@ -155,30 +155,24 @@ impl DemoSet {
     /// Reset `env` from demonstration `i`: the ego at the demo's start state, every other vehicle
     /// replaying the scene, for the demo's horizon.
     pub fn reset_env(&self, env: &mut Env, i: usize) -> Result<()> {
-        let ego = self.start_state(i)?;
-        let d = &self.demos[i];
-        env.reset_replay(
-            self.scenes[d.scene].clone(),
-            d.start_frame,
-            ego,
-            Some(d.vehicle),
-            d.horizon(),
-        );
-        Ok(())
+        self.reset_with(env, i, false)
     }
 
     /// Reset `env` from demonstration `i` with reactive traffic around the ego: the other vehicles
     /// start where the scene has them and then drive by IDM + MOBIL, reacting to the ego.
     pub fn reset_env_reactive(&self, env: &mut Env, i: usize) -> Result<()> {
+        self.reset_with(env, i, true)
+    }
+
+    fn reset_with(&self, env: &mut Env, i: usize, reactive: bool) -> Result<()> {
         let ego = self.start_state(i)?;
         let d = &self.demos[i];
-        env.reset_reactive_from_scene(
-            self.scenes[d.scene].clone(),
-            d.start_frame,
-            ego,
-            Some(d.vehicle),
-            d.horizon(),
-        );
+        let scene = self.scenes[d.scene].clone();
+        if reactive {
+            env.reset_reactive_from_scene(scene, d.start_frame, ego, Some(d.vehicle), d.horizon());
+        } else {
+            env.reset_replay(scene, d.start_frame, ego, Some(d.vehicle), d.horizon());
+        }
         Ok(())
     }
 
