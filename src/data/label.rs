@@ -5,9 +5,12 @@
 //!   for at least `min_dwell` frames (1 s). Shorter visits of another lane id (flicker at a lane
 //!   boundary) are noise: they neither count as events nor reset the current lane.
 //! * **Lane-change window.** Holds exactly one event, placed at offset `event_offset` frames from
-//!   the window start (10 s of lead-up, so the slow leader and the gap that caused the change are
-//!   inside the window), shifted within `event_offset_range` where the track or a neighbouring event
-//!   forces it. At least `min_dwell` frames follow the event inside the window.
+//!   the window start (3 s: the window holds the whole manoeuvre, from the first lateral motion
+//!   about 1.5 s before the crossing, and 10 s of driving in the new lane after it), shifted within
+//!   `event_offset_range` where the track or a neighbouring event forces it. At least `min_dwell`
+//!   frames follow the event inside the window. An early event makes the label identifiable from
+//!   the situation and the recent lateral motion at most steps of the window; with the event 10 s
+//!   in, most of a lane-change window is indistinguishable from lane keeping.
 //! * **Keeping window.** Holds no event, starts at least `keep_after` frames after the previous
 //!   event and ends at least `keep_before` frames before the next one, so neither the end of a
 //!   manoeuvre nor the run-up to the next one is labelled as keeping. Keeping windows tile a
@@ -101,8 +104,8 @@ impl Default for LabelRules {
         LabelRules {
             window: 130,
             min_dwell: 10,
-            event_offset: 100,
-            event_offset_range: [60, 115],
+            event_offset: 30,
+            event_offset_range: [20, 115],
             keep_after: 30,
             keep_before: 50,
         }
@@ -306,7 +309,7 @@ mod tests {
         let lc: Vec<_> = ws.iter().filter(|w| w.skill != Skill::Keep).collect();
         assert_eq!(lc.len(), 1);
         assert_eq!(lc[0].skill, Skill::Left);
-        assert_eq!(lc[0].start_frame, 1100, "event placed 100 frames in");
+        assert_eq!(lc[0].start_frame, 1170, "event placed 30 frames in");
         let keeps: Vec<_> = ws.iter().filter(|w| w.skill == Skill::Keep).collect();
         // before: frames 1000..1150 leaves room for one window; after: 1230..1400 for one
         assert_eq!(keeps.len(), 2, "{keeps:?}");
@@ -318,14 +321,14 @@ mod tests {
 
     #[test]
     fn event_near_the_track_start_shifts_the_window() {
-        // change after 70 frames: the window must start at the track start (offset 70)
-        let t = track(&seq(&[(5, 70), (6, 100)]));
+        // change after 25 frames: the window must start at the track start (offset 25)
+        let t = track(&seq(&[(5, 25), (6, 150)]));
         let ws = windows(&t, &LabelRules::default());
         let lc: Vec<_> = ws.iter().filter(|w| w.skill == Skill::Right).collect();
         assert_eq!(lc.len(), 1);
         assert_eq!(lc[0].start_frame, 1000);
-        // change after only 40 frames: no lane-change window fits the offset range
-        let t = track(&seq(&[(5, 40), (6, 100)]));
+        // change after only 15 frames: no lane-change window fits the offset range
+        let t = track(&seq(&[(5, 15), (6, 150)]));
         assert!(windows(&t, &LabelRules::default())
             .iter()
             .all(|w| w.skill == Skill::Keep));
