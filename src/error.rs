@@ -9,6 +9,12 @@ pub enum Error {
     /// Malformed input data (file contents, shapes, values).
     #[error("{0}")]
     Data(String),
+    /// A non-finite loss, gradient or step during training.
+    #[error("numerical failure: {0}")]
+    Numeric(String),
+    /// A model file that cannot be read.
+    #[error("invalid model file: {0}")]
+    Model(String),
     /// An I/O failure.
     #[error("{0}")]
     Io(#[from] std::io::Error),

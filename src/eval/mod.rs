@@ -1,3 +1,4 @@
-//! Evaluation: the paper's metrics. So far the per-skill position KL divergence.
+//! Evaluation: the per-skill position KL divergence and the paper's metrics.
 
 pub mod kl;
+pub mod metrics;

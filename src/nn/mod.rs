@@ -1,4 +1,6 @@
-//! burn modules. So far the paper's label-conditioned network, shared by the generator, value,
-//! selector and discriminator shapes.
+//! burn modules: the paper's label-conditioned network and the four Triple-GAIL networks built
+//! from it, plus flat parameter vectors for TRPO.
 
+pub mod flat;
+pub mod models;
 pub mod net;

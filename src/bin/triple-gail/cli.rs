@@ -74,6 +74,54 @@ enum Command {
         #[arg(long)]
         out: std::path::PathBuf,
     },
+    /// Train on the synthetic I-80 benchmark; writes DIR/model.bin and DIR/metrics.jsonl.
+    Train {
+        /// Algorithm.
+        #[arg(long, default_value = "triple-gail")]
+        algo: String,
+        /// Preset: paper, web or quick.
+        #[arg(long, default_value = "quick")]
+        preset: String,
+        /// Seed of the run.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Override the preset's number of iterations.
+        #[arg(long)]
+        iterations: Option<usize>,
+        /// JSON file of config overrides (camelCase, as in JS).
+        #[arg(long)]
+        config: Option<std::path::PathBuf>,
+        /// Seed of the synthetic benchmark.
+        #[arg(long, default_value_t = 1)]
+        demos_seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: std::path::PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Evaluate a model (or the expert replaying its actions) with the paper's metrics.
+    Eval {
+        /// The model file.
+        #[arg(long, required_unless_present = "expert", conflicts_with = "expert")]
+        model: Option<std::path::PathBuf>,
+        /// Evaluate the expert's recorded actions instead.
+        #[arg(long)]
+        expert: bool,
+        /// Split: train or test.
+        #[arg(long, default_value = "test")]
+        split: String,
+        /// Episodes (cycling through the split); all of the split once by default.
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Seed of the synthetic benchmark the model was trained on.
+        #[arg(long, default_value_t = 1)]
+        demos_seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -103,6 +151,16 @@ fn print<T: Serialize + std::fmt::Debug>(v: &T, json: bool) {
     } else {
         println!("{v:#?}");
     }
+}
+
+/// Parse a kebab/lowercase serde enum from a command-line value.
+fn enum_arg<T: serde::de::DeserializeOwned>(
+    v: &str,
+    flag: &str,
+    want: &str,
+) -> Result<T, triple_gail::Error> {
+    serde_json::from_value(serde_json::Value::String(v.into()))
+        .map_err(|_| triple_gail::Error::Config(format!("{flag} must be {want}, got \"{v}\"")))
 }
 
 /// Entry point: errors go to stderr with a non-zero exit status.
@@ -156,6 +214,44 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             &crate::data_cmd::demos(seed, out.as_deref(), scenes, !json)?,
             json,
         ),
+        Command::Train {
+            algo,
+            preset,
+            seed,
+            iterations,
+            config,
+            demos_seed,
+            out,
+            quiet,
+        } => crate::train_cmd::train(crate::train_cmd::TrainArgs {
+            algorithm: enum_arg(&algo, "--algo", "triple-gail")?,
+            preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
+            seed,
+            iterations,
+            config: config.as_deref(),
+            demos_seed,
+            out: &out,
+            quiet,
+        })?,
+        Command::Eval {
+            model,
+            expert: _,
+            split,
+            episodes,
+            demos_seed,
+            json,
+        } => {
+            let split = enum_arg(&split, "--split", "train or test")?;
+            if episodes == Some(0) {
+                return Err(triple_gail::Error::Config(
+                    "--episodes must be at least 1".into(),
+                ));
+            }
+            print(
+                &crate::train_cmd::eval(model.as_deref(), split, episodes, demos_seed)?,
+                json,
+            );
+        }
         Command::Bench {
             what:
                 BenchWhat::Sim {

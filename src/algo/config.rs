@@ -1,0 +1,496 @@
+//! The training configuration shared by Rust, the CLI and JS (camelCase JSON), its presets and
+//! its validation.
+//!
+//! A config is read as a preset with overrides: `{ "preset": "web", "seed": 3, "iterations": 20 }`
+//! starts from the `web` preset and changes two fields. Unknown fields and out-of-range values are
+//! errors that name the field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::nn::models::DiscShape;
+use crate::nn::net::NetShape;
+
+/// The training algorithm. The baselines (BC, GAIL, CGAIL) join this list with their issue.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// The three-player algorithm of the paper (Algorithm 1).
+    TripleGail,
+}
+
+/// A named starting point for the configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// The paper's network widths; for full runs with the native CLI.
+    Paper,
+    /// Small networks and batches that train in a browser tab.
+    Web,
+    /// For tests and smoke runs: a few minutes natively.
+    Quick,
+}
+
+/// The policy optimiser.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PolicyOptimizer {
+    /// Trust-region policy optimisation, as in the paper.
+    Trpo,
+    /// Proximal policy optimisation with the clipped surrogate.
+    Ppo,
+}
+
+/// TRPO's settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct TrpoConfig {
+    /// Trust region: the largest mean KL(old || new) of a step.
+    pub max_kl: f64,
+    /// Conjugate-gradient iterations.
+    pub cg_iters: usize,
+    /// Damping added to the Fisher-vector product.
+    pub damping: f64,
+    /// Backtracking steps of the line search (each halves the step).
+    pub backtracks: usize,
+    /// A step is accepted only if its KL is within this factor of `maxKl`.
+    pub kl_tolerance: f64,
+}
+
+impl Default for TrpoConfig {
+    fn default() -> Self {
+        TrpoConfig {
+            max_kl: 0.01,
+            cg_iters: 10,
+            damping: 0.1,
+            backtracks: 10,
+            kl_tolerance: 1.5,
+        }
+    }
+}
+
+/// PPO's settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Ratio clip.
+    pub clip: f64,
+    /// Epochs over the batch per iteration.
+    pub epochs: usize,
+    /// Adam learning rate.
+    pub lr: f64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            clip: 0.2,
+            epochs: 5,
+            lr: 3e-4,
+        }
+    }
+}
+
+/// Schedule of the R_G weight: 0 for `warmup` iterations, then a linear ramp over `ramp`
+/// iterations up to `max`, which it keeps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct LambdaGSchedule {
+    /// Final weight.
+    pub max: f64,
+    /// Iterations with weight 0.
+    pub warmup: usize,
+    /// Iterations of the linear ramp.
+    pub ramp: usize,
+}
+
+impl Default for LambdaGSchedule {
+    fn default() -> Self {
+        LambdaGSchedule {
+            max: 0.3,
+            warmup: 5,
+            ramp: 10,
+        }
+    }
+}
+
+impl LambdaGSchedule {
+    /// The weight at iteration `it` (0-based).
+    pub fn at(&self, it: usize) -> f64 {
+        if it < self.warmup {
+            0.0
+        } else if self.ramp == 0 {
+            self.max
+        } else {
+            self.max * (((it - self.warmup + 1) as f64) / self.ramp as f64).min(1.0)
+        }
+    }
+}
+
+/// Everything a training run needs besides the data.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// The preset the run started from (informative once read).
+    pub preset: Preset,
+    /// Seed of network initialisation, sampling and batching.
+    pub seed: u64,
+    /// Training iterations (Algorithm 1's outer loop).
+    pub iterations: usize,
+    /// Demonstrations rolled out per iteration (sampled without replacement; all of them if
+    /// larger than the training split).
+    pub episodes_per_iteration: usize,
+    /// Discount.
+    pub gamma: f64,
+    /// GAE lambda.
+    pub gae_lambda: f64,
+    /// Policy optimiser.
+    pub optimizer: PolicyOptimizer,
+    /// TRPO settings.
+    pub trpo: TrpoConfig,
+    /// PPO settings.
+    pub ppo: PpoConfig,
+    /// Entropy weight lambda_H of the policy objective.
+    pub entropy_weight: f64,
+    /// Initial log standard deviation of the policy (in scaled action units).
+    pub init_log_std: f64,
+    /// Adam learning rate of the value net.
+    pub value_lr: f64,
+    /// Epochs of the value net per iteration.
+    pub value_epochs: usize,
+    /// Minibatch size of every Adam update.
+    pub minibatch: usize,
+    /// Weight omega of generated triples against selector-labelled ones in the discriminator.
+    pub omega: f64,
+    /// Weight lambda_E of the selector's cross entropy on expert data.
+    pub lambda_e: f64,
+    /// Schedule of lambda_G, the weight of the selector's cross entropy on generated data.
+    pub lambda_g: LambdaGSchedule,
+    /// Adam learning rate of the discriminator.
+    pub disc_lr: f64,
+    /// Epochs of the discriminator per iteration.
+    pub disc_epochs: usize,
+    /// Rewards -log D are clipped to [0, rewardClip] (D >= exp(-rewardClip)).
+    pub reward_clip: f64,
+    /// Adam learning rate of the selector.
+    pub selector_lr: f64,
+    /// Epochs of the selector per iteration.
+    pub selector_epochs: usize,
+    /// Epochs of behaviour cloning of the generator (and of cross entropy for the selector) on the
+    /// expert data before the first iteration; 0 turns the warm start off.
+    pub bc_epochs: usize,
+    /// Adam learning rate of the warm start.
+    pub bc_lr: f64,
+    /// Deployment: a new label is adopted once it has been the selector's argmax for this many
+    /// consecutive steps (1 = plain argmax).
+    pub hysteresis_steps: usize,
+    /// Generator (policy and value) widths.
+    pub generator: NetShape,
+    /// Selector widths.
+    pub selector: NetShape,
+    /// Discriminator widths.
+    pub discriminator: DiscShape,
+}
+
+impl TrainConfig {
+    /// The configuration of a preset.
+    pub fn preset(p: Preset) -> Self {
+        let base = TrainConfig {
+            algorithm: Algorithm::TripleGail,
+            preset: p,
+            seed: 1,
+            iterations: 300,
+            episodes_per_iteration: 99,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            optimizer: PolicyOptimizer::Trpo,
+            trpo: TrpoConfig::default(),
+            ppo: PpoConfig::default(),
+            entropy_weight: 0.0,
+            init_log_std: -1.0,
+            value_lr: 1e-3,
+            value_epochs: 5,
+            minibatch: 256,
+            omega: 0.5,
+            lambda_e: 1.0,
+            lambda_g: LambdaGSchedule::default(),
+            disc_lr: 3e-4,
+            disc_epochs: 1,
+            reward_clip: 10.0,
+            selector_lr: 1e-3,
+            selector_epochs: 1,
+            bc_epochs: 20,
+            bc_lr: 1e-3,
+            hysteresis_steps: 3,
+            generator: NetShape::paper(),
+            selector: NetShape::paper(),
+            discriminator: DiscShape::paper(),
+        };
+        match p {
+            Preset::Paper => base,
+            Preset::Web => TrainConfig {
+                iterations: 30,
+                episodes_per_iteration: 24,
+                generator: NetShape::web(),
+                selector: NetShape::web(),
+                discriminator: DiscShape::small(),
+                ..base
+            },
+            Preset::Quick => TrainConfig {
+                iterations: 40,
+                episodes_per_iteration: 33,
+                generator: NetShape::quick(),
+                selector: NetShape::quick(),
+                discriminator: DiscShape::small(),
+                ..base
+            },
+        }
+    }
+
+    /// A config from JSON: the `preset` field (default `quick`) with the other fields as
+    /// overrides. Errors name the offending field.
+    pub fn from_json(v: serde_json::Value) -> Result<Self> {
+        let serde_json::Value::Object(user) = v else {
+            return Err(Error::Config(
+                "a training config must be a JSON object".into(),
+            ));
+        };
+        let preset = match user.get("preset") {
+            None => Preset::Quick,
+            Some(p) => serde_json::from_value(p.clone()).map_err(|_| {
+                Error::Config(format!(
+                    "field `preset`: expected \"paper\", \"web\" or \"quick\", got {p}"
+                ))
+            })?,
+        };
+        let mut merged = serde_json::to_value(TrainConfig::preset(preset))
+            .map_err(|e| Error::Config(e.to_string()))?;
+        merge(&mut merged, serde_json::Value::Object(user));
+        let config: TrainConfig = serde_path_to_error::deserialize(merged).map_err(|e| {
+            let path = e.path().to_string();
+            Error::Config(format!("field `{path}`: {}", e.into_inner()))
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Check every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        fn check(ok: bool, field: &str, v: impl std::fmt::Display, want: &str) -> Result<()> {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::Config(format!(
+                    "field `{field}`: {v} is out of range (expected {want})"
+                )))
+            }
+        }
+        let unit = |x: f64| x.is_finite() && x > 0.0 && x < 1.0;
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+        check(
+            (1..=100_000).contains(&self.iterations),
+            "iterations",
+            self.iterations,
+            "1..=100000",
+        )?;
+        check(
+            (1..=10_000).contains(&self.episodes_per_iteration),
+            "episodesPerIteration",
+            self.episodes_per_iteration,
+            "1..=10000",
+        )?;
+        check(unit(self.gamma), "gamma", self.gamma, "0 < gamma < 1")?;
+        check(
+            self.gae_lambda.is_finite() && self.gae_lambda > 0.0 && self.gae_lambda <= 1.0,
+            "gaeLambda",
+            self.gae_lambda,
+            "0 < gaeLambda <= 1",
+        )?;
+        check(
+            pos(self.trpo.max_kl) && self.trpo.max_kl <= 1.0,
+            "trpo.maxKl",
+            self.trpo.max_kl,
+            "0 < maxKl <= 1",
+        )?;
+        check(
+            (1..=100).contains(&self.trpo.cg_iters),
+            "trpo.cgIters",
+            self.trpo.cg_iters,
+            "1..=100",
+        )?;
+        check(
+            nonneg(self.trpo.damping),
+            "trpo.damping",
+            self.trpo.damping,
+            ">= 0",
+        )?;
+        check(
+            (1..=50).contains(&self.trpo.backtracks),
+            "trpo.backtracks",
+            self.trpo.backtracks,
+            "1..=50",
+        )?;
+        check(
+            self.trpo.kl_tolerance.is_finite() && self.trpo.kl_tolerance >= 1.0,
+            "trpo.klTolerance",
+            self.trpo.kl_tolerance,
+            ">= 1",
+        )?;
+        check(
+            unit(self.ppo.clip),
+            "ppo.clip",
+            self.ppo.clip,
+            "0 < clip < 1",
+        )?;
+        check(
+            (1..=100).contains(&self.ppo.epochs),
+            "ppo.epochs",
+            self.ppo.epochs,
+            "1..=100",
+        )?;
+        for (f, v) in [
+            ("ppo.lr", self.ppo.lr),
+            ("valueLr", self.value_lr),
+            ("discLr", self.disc_lr),
+            ("selectorLr", self.selector_lr),
+            ("bcLr", self.bc_lr),
+        ] {
+            check(pos(v) && v <= 1.0, f, v, "0 < lr <= 1")?;
+        }
+        check(
+            nonneg(self.entropy_weight),
+            "entropyWeight",
+            self.entropy_weight,
+            ">= 0",
+        )?;
+        check(
+            self.init_log_std.is_finite() && (-5.0..=2.0).contains(&self.init_log_std),
+            "initLogStd",
+            self.init_log_std,
+            "-5..=2",
+        )?;
+        for (f, v) in [
+            ("valueEpochs", self.value_epochs),
+            ("discEpochs", self.disc_epochs),
+            ("selectorEpochs", self.selector_epochs),
+        ] {
+            check((1..=100).contains(&v), f, v, "1..=100")?;
+        }
+        check(
+            (1..=1000).contains(&self.bc_epochs) || self.bc_epochs == 0,
+            "bcEpochs",
+            self.bc_epochs,
+            "0..=1000",
+        )?;
+        check(
+            (8..=65_536).contains(&self.minibatch),
+            "minibatch",
+            self.minibatch,
+            "8..=65536",
+        )?;
+        check(unit(self.omega), "omega", self.omega, "0 < omega < 1")?;
+        check(nonneg(self.lambda_e), "lambdaE", self.lambda_e, ">= 0")?;
+        check(
+            nonneg(self.lambda_g.max),
+            "lambdaG.max",
+            self.lambda_g.max,
+            ">= 0",
+        )?;
+        check(
+            pos(self.reward_clip) && self.reward_clip <= 100.0,
+            "rewardClip",
+            self.reward_clip,
+            "0 < rewardClip <= 100",
+        )?;
+        check(
+            (1..=100).contains(&self.hysteresis_steps),
+            "hysteresisSteps",
+            self.hysteresis_steps,
+            "1..=100",
+        )?;
+        for (f, s) in [("generator", &self.generator), ("selector", &self.selector)] {
+            let ok = [s.input[0], s.input[1], s.condition, s.joint[0], s.joint[1]]
+                .iter()
+                .all(|w| (1..=4096).contains(w));
+            check(ok, f, format!("{s:?}"), "widths in 1..=4096")?;
+        }
+        let d = &self.discriminator;
+        check(
+            [d.branch, d.joint[0], d.joint[1]]
+                .iter()
+                .all(|w| (1..=4096).contains(w)),
+            "discriminator",
+            format!("{d:?}"),
+            "widths in 1..=4096",
+        )?;
+        Ok(())
+    }
+}
+
+/// Overlay `over` onto `base`, recursing into objects.
+fn merge(base: &mut serde_json::Value, over: serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) if slot.is_object() && v.is_object() => merge(slot, v),
+                    _ => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn presets_validate_and_overrides_apply() {
+        for p in [Preset::Paper, Preset::Web, Preset::Quick] {
+            TrainConfig::preset(p).validate().unwrap();
+        }
+        let c =
+            TrainConfig::from_json(json!({"preset": "web", "seed": 3, "trpo": {"maxKl": 0.02}}))
+                .unwrap();
+        assert_eq!(c.preset, Preset::Web);
+        assert_eq!(c.seed, 3);
+        assert_eq!(c.trpo.max_kl, 0.02);
+        assert_eq!(
+            c.trpo.cg_iters, 10,
+            "nested defaults survive a partial override"
+        );
+        assert_eq!(c.generator, NetShape::web());
+    }
+
+    #[test]
+    fn bad_configs_name_the_field() {
+        let err = |v| TrainConfig::from_json(v).unwrap_err().to_string();
+        assert!(err(json!({"omega": 1.5})).contains("omega"));
+        assert!(err(json!({"trpo": {"maxKL": 0.1}})).contains("maxKL"));
+        assert!(err(json!({"preset": "huge"})).contains("preset"));
+        assert!(err(json!({"algorithm": "gail2"})).contains("algorithm"));
+        assert!(err(json!({"iterations": -1})).contains("iterations"));
+        assert!(err(json!({"gamma": "0.9"})).contains("gamma"));
+        assert!(err(json!([1, 2])).contains("object"));
+    }
+
+    #[test]
+    fn lambda_g_is_off_during_warmup_then_ramps() {
+        let s = LambdaGSchedule {
+            max: 0.5,
+            warmup: 2,
+            ramp: 4,
+        };
+        let v: Vec<f64> = (0..8).map(|i| s.at(i)).collect();
+        assert_eq!(&v[..2], &[0.0, 0.0]);
+        assert!((v[2] - 0.125).abs() < 1e-12 && (v[5] - 0.5).abs() < 1e-12 && v[7] == 0.5);
+    }
+}

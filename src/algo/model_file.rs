@@ -1,0 +1,115 @@
+//! The model file: everything needed to deploy or continue a trained model, checksummed.
+//!
+//! Layout (integers little-endian):
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 8 | magic `TGAILMDL` |
+//! | 4 | format version (1) |
+//! | 4 | header length H |
+//! | H | header: JSON with the training config, the task spec, the state normaliser, the dataset fingerprint, the iteration count and the length of every section |
+//! | ... | sections in header order: burn records (burnpack) of the policy, value net, selector and discriminator |
+//! | 32 | SHA-256 of everything before it |
+//!
+//! A truncated or corrupted file fails the checksum and is refused before anything is parsed.
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::config::TrainConfig;
+use super::task::TaskSpec;
+use super::trainer::Normaliser;
+use crate::error::{Error, Result};
+
+/// File magic.
+pub const MAGIC: &[u8; 8] = b"TGAILMDL";
+/// Current format version.
+pub const VERSION: u32 = 1;
+
+/// The file's JSON header.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Header {
+    /// Training configuration.
+    pub config: TrainConfig,
+    /// The task's sizes and scales.
+    pub spec: TaskSpec,
+    /// State normaliser.
+    pub normaliser: Normaliser,
+    /// Fingerprint of the expert data (the demo set's checksum).
+    pub fingerprint: String,
+    /// Iterations trained.
+    pub iteration: usize,
+    /// Environment steps trained.
+    pub env_steps: u64,
+    /// `(name, byte length)` of each section, in order.
+    pub sections: Vec<(String, usize)>,
+}
+
+/// Serialise `header` (whose `sections` are filled in here) and the section bytes.
+pub fn encode(mut header: Header, sections: Vec<(&str, Vec<u8>)>) -> Vec<u8> {
+    header.sections = sections
+        .iter()
+        .map(|(n, b)| (n.to_string(), b.len()))
+        .collect();
+    let json = serde_json::to_vec(&header).expect("the header serialises");
+    let mut out = Vec::with_capacity(
+        16 + json.len() + sections.iter().map(|s| s.1.len()).sum::<usize>() + 32,
+    );
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&json);
+    for (_, b) in &sections {
+        out.extend_from_slice(b);
+    }
+    let digest = Sha256::digest(&out);
+    out.extend_from_slice(&digest);
+    out
+}
+
+/// Check and split a model file into its header and sections.
+pub fn decode(bytes: &[u8]) -> Result<(Header, Vec<(String, &[u8])>)> {
+    let bad = |m: String| Err(Error::Model(m));
+    if bytes.len() < 16 + 32 {
+        return bad(format!(
+            "{} bytes is too short for a model file",
+            bytes.len()
+        ));
+    }
+    if &bytes[..8] != MAGIC {
+        return bad("not a triple-gail model (wrong magic bytes)".into());
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != VERSION {
+        return bad(format!(
+            "format version {version} is not supported (this build reads version {VERSION})"
+        ));
+    }
+    let (body, digest) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != digest {
+        return bad("checksum mismatch: the file is truncated or corrupted".into());
+    }
+    let h = u32::from_le_bytes(body[12..16].try_into().expect("4 bytes")) as usize;
+    if 16 + h > body.len() {
+        return bad(format!("header length {h} runs past the end of the file"));
+    }
+    let header: Header = serde_json::from_slice(&body[16..16 + h])
+        .map_err(|e| Error::Model(format!("unreadable header: {e}")))?;
+    let mut at = 16 + h;
+    let mut sections = Vec::new();
+    for (name, len) in &header.sections {
+        if at + len > body.len() {
+            return bad(format!("section `{name}` runs past the end of the file"));
+        }
+        sections.push((name.clone(), &body[at..at + len]));
+        at += len;
+    }
+    if at != body.len() {
+        return bad(format!(
+            "{} unexplained bytes after the sections",
+            body.len() - at
+        ));
+    }
+    Ok((header, sections))
+}

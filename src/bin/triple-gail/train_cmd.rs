@@ -1,0 +1,140 @@
+//! `train` and `eval`: the learning commands.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use triple_gail::algo::config::{Algorithm, Preset, TrainConfig};
+use triple_gail::algo::task::HighwayTask;
+use triple_gail::algo::trainer::Trainer;
+use triple_gail::data::synthetic::{generate, SyntheticConfig};
+use triple_gail::data::Split;
+use triple_gail::eval::metrics::{evaluate_expert, pick_episodes, EvalReport};
+use triple_gail::{Error, Result};
+
+/// The synthetic I-80 benchmark of `seed` as a task.
+fn task(demos_seed: u64) -> Result<HighwayTask> {
+    let set = generate(
+        &SyntheticConfig {
+            seed: demos_seed,
+            ..Default::default()
+        },
+        &mut |_, _| {},
+    )?;
+    HighwayTask::new(Arc::new(set))
+}
+
+/// Options of `train`.
+pub struct TrainArgs<'a> {
+    pub algorithm: Algorithm,
+    pub preset: Preset,
+    pub seed: u64,
+    pub iterations: Option<usize>,
+    pub config: Option<&'a Path>,
+    pub demos_seed: u64,
+    pub out: &'a Path,
+    pub quiet: bool,
+}
+
+/// Train, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
+pub fn train(a: TrainArgs) -> Result<()> {
+    let mut v = match a.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?;
+            serde_json::from_str(&text)
+                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?
+        }
+        None => serde_json::json!({}),
+    };
+    let obj = v
+        .as_object_mut()
+        .ok_or_else(|| Error::Config("the --config file must hold a JSON object".into()))?;
+    obj.insert(
+        "algorithm".into(),
+        serde_json::to_value(a.algorithm).expect("enum"),
+    );
+    obj.insert(
+        "preset".into(),
+        serde_json::to_value(a.preset).expect("enum"),
+    );
+    obj.insert("seed".into(), a.seed.into());
+    if let Some(n) = a.iterations {
+        obj.insert("iterations".into(), n.into());
+    }
+    let config = TrainConfig::from_json(v)?;
+    std::fs::create_dir_all(a.out)?;
+    let mut metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
+    let mut trainer = Trainer::new(task(a.demos_seed)?, config.clone())?;
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(config.iterations as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let model = a.out.join("model.bin");
+    for it in 0..config.iterations {
+        let m = trainer.iterate()?;
+        writeln!(
+            metrics,
+            "{}",
+            serde_json::to_string(&m).expect("metrics serialise")
+        )?;
+        bar.set_message(format!(
+            "D {:.3} (E {:.2} G {:.2}) C {:.3} acc {:.3} succ {:.2} kl {:.4} H {:.2}",
+            m.disc_loss,
+            m.d_expert,
+            m.d_generated,
+            m.selector_loss,
+            m.selection_accuracy,
+            m.rollout_success,
+            m.policy_kl,
+            m.entropy
+        ));
+        bar.inc(1);
+        if (it + 1) % 10 == 0 || it + 1 == config.iterations {
+            std::fs::write(&model, trainer.save()?)?;
+        }
+    }
+    bar.finish();
+    if !a.quiet {
+        eprintln!(
+            "wrote {} and {}",
+            model.display(),
+            a.out.join("metrics.jsonl").display()
+        );
+    }
+    Ok(())
+}
+
+/// Evaluate a model file, or the expert with `model = None`.
+pub fn eval(
+    model: Option<&Path>,
+    split: Split,
+    episodes: Option<usize>,
+    demos_seed: u64,
+) -> Result<EvalReport> {
+    let task = task(demos_seed)?;
+    match model {
+        None => {
+            use triple_gail::algo::task::Task;
+            let eps = pick_episodes(&task.episodes(split), episodes);
+            evaluate_expert(&task, &eps)
+        }
+        Some(p) => {
+            let bytes =
+                std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+            let mut t = Trainer::load(task, &bytes).map_err(|e| match e {
+                Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
+                e => e,
+            })?;
+            t.evaluate(split, episodes)
+        }
+    }
+}
