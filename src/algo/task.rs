@@ -38,6 +38,8 @@ pub struct EnvStep {
     pub done: bool,
     /// It ended in failure (collision, off the road): no bootstrap from the last state.
     pub failed: bool,
+    /// It ended by a collision.
+    pub collided: bool,
     /// Progress measure since reset (for driving, metres along the road).
     pub distance: f64,
 }
@@ -184,6 +186,7 @@ impl TaskEnv for HighwayEnv {
         EnvStep {
             done: info.done,
             failed: info.collided || info.off_road,
+            collided: info.collided,
             distance: info.distance_m,
         }
     }

@@ -903,6 +903,17 @@ impl<T: Task> Trainer<T> {
     /// with hysteresis and the generator acts with its mean action. `episodes` cycles through the
     /// split's demonstrations (all of them once if `None`).
     pub fn evaluate(&mut self, split: Split, episodes: Option<usize>) -> Result<EvalReport> {
+        self.evaluate_with(split, episodes, false)
+    }
+
+    /// [`evaluate`](Self::evaluate), or with `demo_labels` the generator driven by each
+    /// demonstration's own label instead of the selector's (the paper's "+label" rows).
+    pub fn evaluate_with(
+        &mut self,
+        split: Split,
+        episodes: Option<usize>,
+        demo_labels: bool,
+    ) -> Result<EvalReport> {
         let eps = pick_episodes(&self.task.episodes(split), episodes);
         if eps.is_empty() {
             return Err(Error::Data(format!(
@@ -920,6 +931,7 @@ impl<T: Task> Trainer<T> {
         let norm = self.norm.clone();
         let idev = self.idev.clone();
         let mut hyst = vec![Hysteresis::new(self.config.hysteresis_steps); eps.len()];
+        let task_labels: Vec<usize> = eps.iter().map(|&e| self.task.label(e)).collect();
         let results = run_episodes(
             &self.task,
             &mut self.envs,
@@ -942,6 +954,9 @@ impl<T: Task> Trainer<T> {
                     .iter()
                     .enumerate()
                     .map(|(j, &slot)| {
+                        if demo_labels {
+                            return task_labels[slot];
+                        }
                         if req.t[j] == 0 {
                             hyst[slot].reset();
                         }

@@ -15,6 +15,8 @@
 //!   event and ends at least `keep_before` frames before the next one, so neither the end of a
 //!   manoeuvre nor the run-up to the next one is labelled as keeping. Keeping windows tile a
 //!   vehicle's event-free stretches without overlap.
+//! * **Moving.** A window in which the vehicle is ever slower than `min_speed_mps` (5 m/s) is
+//!   dropped: a car waiting in a queue has no driving to imitate.
 
 use serde::{Deserialize, Serialize};
 
@@ -97,6 +99,9 @@ pub struct LabelRules {
     pub keep_after: u32,
     /// Gap between a keeping window's end and the next event.
     pub keep_before: u32,
+    /// Windows in which the vehicle is ever slower than this (m/s) are dropped: a car waiting in
+    /// a queue has no driving to imitate.
+    pub min_speed_mps: f64,
 }
 
 impl Default for LabelRules {
@@ -108,6 +113,7 @@ impl Default for LabelRules {
             event_offset_range: [20, 115],
             keep_after: 30,
             keep_before: 50,
+            min_speed_mps: 5.0,
         }
     }
 }
@@ -121,6 +127,7 @@ impl LabelRules {
             || lo > hi
             || hi + self.min_dwell > self.window
             || !(lo..=hi).contains(&self.event_offset)
+            || !(self.min_speed_mps.is_finite() && self.min_speed_mps >= 0.0)
         {
             return Err(format!("inconsistent label rules: {self:?}"));
         }
@@ -212,7 +219,7 @@ pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
             event_frame: Some(e.frame),
         });
     }
-    // Keeping windows tile the event-free stretches.
+    // Keeping windows tile the event-free stretches (a dropped slow window leaves a gap).
     let mut bounds: Vec<(i64, i64)> = Vec::new();
     let mut lo = first;
     for e in &events {
@@ -233,6 +240,12 @@ pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
             s += w;
         }
     }
+    out.retain(|win| {
+        let a = (win.start_frame - track.first_frame) as usize;
+        track.points[a..a + win.frames as usize]
+            .iter()
+            .all(|p| p.speed >= rules.min_speed_mps)
+    });
     out
 }
 
@@ -350,5 +363,18 @@ mod tests {
             assert_eq!(inside, 1, "{w:?}");
         }
         assert!(!ws.is_empty());
+    }
+
+    #[test]
+    fn windows_with_a_stopped_vehicle_are_dropped() {
+        let mut t = track(&seq(&[(3, 200), (2, 200)]));
+        assert!(windows(&t, &LabelRules::default())
+            .iter()
+            .any(|w| w.skill == Skill::Left));
+        // the car stands still for a moment during the lane change
+        t.points[180].speed = 0.5;
+        let ws = windows(&t, &LabelRules::default());
+        assert!(ws.iter().all(|w| w.skill == Skill::Keep), "{ws:?}");
+        assert!(!ws.is_empty(), "keeping windows elsewhere survive");
     }
 }

@@ -46,6 +46,8 @@ pub struct EvalReport {
     pub episodes: usize,
     /// Share of successful episodes.
     pub success_rate: f64,
+    /// Share of episodes ended by a collision (the rest of the failures left the road).
+    pub collision_rate: f64,
     /// Mean distance travelled (m).
     pub mean_distance_m: f64,
     /// Selector accuracy on the split's expert demonstrations (absent for the expert).
@@ -67,6 +69,8 @@ pub struct EpisodeResult {
     pub label: usize,
     /// Reached the horizon or the road's end without failure.
     pub success: bool,
+    /// Ended by a collision.
+    pub collided: bool,
     /// Distance travelled.
     pub distance: f64,
     /// Steps taken.
@@ -112,6 +116,7 @@ pub fn run_episodes<T: Task>(
             episode: ep,
             label: task.label(ep),
             success: false,
+            collided: false,
             distance: 0.0,
             steps: 0,
             positions: vec![envs[k].position()],
@@ -163,6 +168,7 @@ pub fn run_episodes<T: Task>(
             r.positions.push(envs[k].position());
             if step.done {
                 r.success = !step.failed;
+                r.collided = step.collided;
                 r.realised = envs[k].realised_label();
             } else {
                 still.push(k);
@@ -207,6 +213,7 @@ pub fn summarise<T: Task>(
     EvalReport {
         episodes: results.len(),
         success_rate: results.iter().filter(|r| r.success).count() as f64 / n,
+        collision_rate: results.iter().filter(|r| r.collided).count() as f64 / n,
         mean_distance_m: results.iter().map(|r| r.distance).sum::<f64>() / n,
         selection_accuracy,
         kl_per_skill: kl,

@@ -118,6 +118,9 @@ enum Command {
         /// Seed of the synthetic benchmark the model was trained on.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
+        /// Drive the generator with each demonstration's label instead of the selector's.
+        #[arg(long, conflicts_with = "expert")]
+        demo_labels: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -239,6 +242,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             split,
             episodes,
             demos_seed,
+            demo_labels,
             json,
         } => {
             let split = enum_arg(&split, "--split", "train or test")?;
@@ -248,7 +252,13 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 ));
             }
             print(
-                &crate::train_cmd::eval(model.as_deref(), split, episodes, demos_seed)?,
+                &crate::train_cmd::eval(
+                    model.as_deref(),
+                    split,
+                    episodes,
+                    demos_seed,
+                    demo_labels,
+                )?,
                 json,
             );
         }

@@ -119,6 +119,7 @@ pub fn eval(
     split: Split,
     episodes: Option<usize>,
     demos_seed: u64,
+    demo_labels: bool,
 ) -> Result<EvalReport> {
     let task = task(demos_seed)?;
     match model {
@@ -134,7 +135,7 @@ pub fn eval(
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
-            t.evaluate(split, episodes)
+            t.evaluate_with(split, episodes, demo_labels)
         }
     }
 }
