@@ -7,7 +7,8 @@
 //! * **Lane-change window.** Holds exactly one event, placed at offset `event_offset` frames from
 //!   the window start (3 s: the window holds the whole manoeuvre, from the first lateral motion
 //!   about 1.5 s before the crossing, and 10 s of driving in the new lane after it), shifted within
-//!   `event_offset_range` where the track or a neighbouring event forces it. At least `min_dwell`
+//!   `event_offset_range` (2-4 s) where the track or a neighbouring event forces it; a change
+//!   whose window cannot place it there is not used. At least `min_dwell`
 //!   frames follow the event inside the window. An early event makes the label identifiable from
 //!   the situation and the recent lateral motion at most steps of the window; with the event 10 s
 //!   in, most of a lane-change window is indistinguishable from lane keeping.
@@ -110,7 +111,7 @@ impl Default for LabelRules {
             window: 130,
             min_dwell: 10,
             event_offset: 30,
-            event_offset_range: [20, 115],
+            event_offset_range: [20, 40],
             keep_after: 30,
             keep_before: 50,
             min_speed_mps: 5.0,
