@@ -239,7 +239,7 @@ impl TrainConfig {
                 ..base
             },
             Preset::Quick => TrainConfig {
-                iterations: 40,
+                iterations: 100,
                 episodes_per_iteration: 33,
                 generator: NetShape::quick(),
                 selector: NetShape::quick(),

@@ -8,3 +8,6 @@ pub mod policy_opt;
 pub mod supervised;
 pub mod task;
 pub mod trainer;
+
+#[cfg(test)]
+mod tests;

@@ -5,7 +5,7 @@
 //! `mean KL(old || new) <= max_kl`. burn has no second-order gradients, so the Fisher-vector
 //! product uses the analytic Fisher of a diagonal Gaussian with state-independent log-std:
 //! `F v = [J^T diag(sigma^-2) J v_mean / N ; 2 v_logstd]`, where J is the Jacobian of the action
-//! means over the batch. `J v` comes from a forward difference of the means and `J^T u` from one
+//! means over the batch. `J v` comes from a central difference of the means and `J^T u` from one
 //! backward pass of `sum(mean * u)`. Conjugate gradient solves `(F + damping I) x = g`; the step
 //! `x * sqrt(2 max_kl / x.Fx)` is backtracked (halving) until the KL is within `kl_tolerance *
 //! max_kl` and the surrogate improves; otherwise the old parameters are kept.

@@ -530,8 +530,20 @@ impl<T: Task> Trainer<T> {
             .collect()
     }
 
-    /// One iteration of Algorithm 1 (the first one runs the warm start before it).
+    /// One iteration of Algorithm 1 (the first one runs the warm start before it). A non-finite
+    /// loss, gradient, state or action is an error naming the iteration; the networks are then
+    /// left as they were before the failing update.
     pub fn iterate(&mut self) -> Result<IterationMetrics> {
+        let it = self.iteration + 1;
+        self.iterate_inner().map_err(|e| match e {
+            Error::Numeric(m) if !m.contains("iteration") => {
+                Error::Numeric(format!("{m} at iteration {it}"))
+            }
+            e => e,
+        })
+    }
+
+    fn iterate_inner(&mut self) -> Result<IterationMetrics> {
         let t0 = Instant::now();
         let it = self.iteration;
         let mut m = IterationMetrics::default();
@@ -810,39 +822,29 @@ impl<T: Task> Trainer<T> {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(self.config.minibatch) {
                 let b = chunk.len();
-                let logits = self.selector.forward(
-                    t2(&gather(&g.s, sd, chunk), sd, &self.dev),
-                    t2(&gather(&g.prev, ad, chunk), ad, &self.dev),
-                );
-                let logp = log_softmax(logits, 1);
-                let adv = (logp.clone().exp() * t2(&gather(&log_d, k, chunk), k, &self.dev))
-                    .sum_dim(1)
-                    .mean();
                 let gc: Vec<usize> = chunk.iter().map(|&i| g.c[i]).collect();
-                let rg = (logp * t2(&onehot(&gc, k), k, &self.dev))
-                    .sum_dim(1)
-                    .mean()
-                    .neg();
                 let e_idx: Vec<usize> = (0..b).map(|_| self.rng.random_range(0..ne)).collect();
                 let e = &self.expert_train;
                 let ec: Vec<usize> = e_idx.iter().map(|&i| e.c[i]).collect();
-                let le = log_softmax(
-                    self.selector.forward(
-                        t2(&gather(&e.s, sd, &e_idx), sd, &self.dev),
-                        t2(&gather(&e.prev, ad, &e_idx), ad, &self.dev),
-                    ),
-                    1,
+                let terms = selector_loss(
+                    &self.selector,
+                    &SelectorInputs {
+                        gen_s: t2(&gather(&g.s, sd, chunk), sd, &self.dev),
+                        gen_prev: t2(&gather(&g.prev, ad, chunk), ad, &self.dev),
+                        gen_log_d: t2(&gather(&log_d, k, chunk), k, &self.dev),
+                        gen_c: t2(&onehot(&gc, k), k, &self.dev),
+                        exp_s: t2(&gather(&e.s, sd, &e_idx), sd, &self.dev),
+                        exp_prev: t2(&gather(&e.prev, ad, &e_idx), ad, &self.dev),
+                        exp_c: t2(&onehot(&ec, k), k, &self.dev),
+                    },
+                    omega,
+                    self.config.lambda_e,
+                    lambda_g,
                 );
-                let re = (le * t2(&onehot(&ec, k), k, &self.dev))
-                    .sum_dim(1)
-                    .mean()
-                    .neg();
-                adv_sum += scalar(adv.clone().detach());
-                re_sum += scalar(re.clone().detach());
-                rg_sum += scalar(rg.clone().detach());
-                let loss = adv.mul_scalar(1.0 - omega)
-                    + re.mul_scalar(self.config.lambda_e)
-                    + rg.mul_scalar(lambda_g);
+                adv_sum += scalar(terms.adversarial.detach());
+                re_sum += scalar(terms.r_e.detach());
+                rg_sum += scalar(terms.r_g.detach());
+                let loss = terms.loss;
                 sum += finite(
                     scalar(loss.clone().detach()),
                     "the selector loss",
@@ -1025,6 +1027,62 @@ impl<T: Task> Trainer<T> {
             label,
             probabilities,
         })
+    }
+}
+
+/// The selector's inputs of one minibatch: generated states, previous actions, log D under every
+/// label (D fixed) and generating labels (one-hot); expert states, previous actions and labels.
+pub struct SelectorInputs {
+    /// Generated states `[n, state]`.
+    pub gen_s: Tensor<2>,
+    /// Their previous actions `[n, actions]`.
+    pub gen_prev: Tensor<2>,
+    /// log D(s, a, c) for every label `[n, labels]` (constants).
+    pub gen_log_d: Tensor<2>,
+    /// Generating labels c_j, one-hot `[n, labels]`.
+    pub gen_c: Tensor<2>,
+    /// Expert states `[m, state]`.
+    pub exp_s: Tensor<2>,
+    /// Their previous actions.
+    pub exp_prev: Tensor<2>,
+    /// Expert labels, one-hot.
+    pub exp_c: Tensor<2>,
+}
+
+/// The terms of the selector objective.
+pub struct SelectorTerms {
+    /// `(1 - omega) * adversarial + lambda_E * R_E + lambda_G * R_G`.
+    pub loss: Tensor<1>,
+    /// `mean sum_c C(c | s, a_prev) log D(s, a, c)` on generated data.
+    pub adversarial: Tensor<1>,
+    /// Cross entropy on expert data.
+    pub r_e: Tensor<1>,
+    /// Cross entropy on generated data with the generating label.
+    pub r_g: Tensor<1>,
+}
+
+/// The selector objective of Algorithm 1 (minimised). The adversarial term is the exact
+/// expectation over labels and its gradient flows through C into the selector.
+pub fn selector_loss(
+    selector: &ConditionedNet,
+    x: &SelectorInputs,
+    omega: f64,
+    lambda_e: f64,
+    lambda_g: f64,
+) -> SelectorTerms {
+    let logp = log_softmax(selector.forward(x.gen_s.clone(), x.gen_prev.clone()), 1);
+    let adversarial = (logp.clone().exp() * x.gen_log_d.clone()).sum_dim(1).mean();
+    let r_g = (logp * x.gen_c.clone()).sum_dim(1).mean().neg();
+    let le = log_softmax(selector.forward(x.exp_s.clone(), x.exp_prev.clone()), 1);
+    let r_e = (le * x.exp_c.clone()).sum_dim(1).mean().neg();
+    let loss = adversarial.clone().mul_scalar(1.0 - omega)
+        + r_e.clone().mul_scalar(lambda_e)
+        + r_g.clone().mul_scalar(lambda_g);
+    SelectorTerms {
+        loss,
+        adversarial,
+        r_e,
+        r_g,
     }
 }
 

@@ -133,7 +133,14 @@ pub fn run_episodes<T: Task>(
         ts.clear();
         eps.clear();
         for (j, &k) in live.iter().enumerate() {
-            envs[k].state(&mut states[j * sd..(j + 1) * sd]);
+            let st = &mut states[j * sd..(j + 1) * sd];
+            envs[k].state(st);
+            if let Some(i) = st.iter().position(|x| !x.is_finite()) {
+                return Err(Error::Numeric(format!(
+                    "episode {} step {}: the environment returned a non-finite state value {} at index {i}",
+                    episodes[k], results[k].steps, st[i]
+                )));
+            }
             prevs.extend_from_slice(&prev[k * ad..(k + 1) * ad]);
             ts.push(results[k].steps);
             eps.push(episodes[k]);

@@ -1,0 +1,661 @@
+//! Tests of the learning algorithms on tiny problems and on the I-80 benchmark.
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use burn::module::Module;
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+
+use super::config::{Preset, TrainConfig};
+use super::policy_opt::{fisher_vector_product, trpo_step, PolicyBatch, PolicyData, TrpoParams};
+use super::task::{EnvStep, ExpertData, HighwayTask, Task, TaskEnv, TaskSpec};
+use super::trainer::{selector_loss, SelectorInputs, Trainer};
+use crate::data::synthetic::{generate, SyntheticConfig};
+use crate::data::{DemoSet, Split};
+use crate::error::{Error, Result};
+use crate::eval::metrics::evaluate_expert;
+use crate::nn::flat;
+use crate::nn::models::{DiscShape, Discriminator, GaussianPolicy};
+use crate::nn::net::{ConditionedNet, NetShape};
+use crate::sim::SimRng;
+
+/// burn's seed is global: tests that depend on it take this lock.
+fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
+    static L: Mutex<()> = Mutex::new(());
+    L.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn benchmark() -> Arc<DemoSet> {
+    static SET: OnceLock<Arc<DemoSet>> = OnceLock::new();
+    SET.get_or_init(|| Arc::new(generate(&SyntheticConfig::default(), &mut |_, _| {}).unwrap()))
+        .clone()
+}
+
+fn tiny() -> NetShape {
+    NetShape {
+        input: [8, 8],
+        condition: 4,
+        joint: [8, 6],
+    }
+}
+
+fn t2(v: Vec<f32>, cols: usize, d: &Device) -> Tensor<2> {
+    let n = v.len() / cols;
+    Tensor::from_data(TensorData::new(v, [n, cols]), d)
+}
+
+fn randn(rng: &mut SimRng, n: usize) -> Vec<f32> {
+    (0..n)
+        .map(|_| rng.sample::<f32, _>(StandardNormal))
+        .collect()
+}
+
+fn onehots(rng: &mut SimRng, n: usize, k: usize) -> Vec<f32> {
+    let mut v = vec![0f32; n * k];
+    for i in 0..n {
+        v[i * k + rng.random_range(0..k)] = 1.0;
+    }
+    v
+}
+
+fn policy_batch(seed: u64, n: usize) -> (GaussianPolicy, PolicyBatch, Device) {
+    let dev = Device::default().autodiff();
+    dev.seed(seed);
+    let mut rng = SimRng::seed_from_u64(seed);
+    let policy = GaussianPolicy::new(&tiny(), 3, 3, 2, -0.5, &dev);
+    let data = PolicyData {
+        s: randn(&mut rng, n * 3),
+        c: onehots(&mut rng, n, 3),
+        a: randn(&mut rng, n * 2),
+        adv: randn(&mut rng, n),
+    };
+    let batch = PolicyBatch::new(&data, 3, 3, &policy, &dev);
+    (policy, batch, dev)
+}
+
+#[test]
+fn fisher_vector_product_matches_the_hessian_of_the_kl() {
+    let _g = burn_lock();
+    let (policy, batch, _) = policy_batch(3, 16);
+    let theta = flat::params(&policy);
+    let mut rng = SimRng::seed_from_u64(9);
+    let v = randn(&mut rng, theta.len());
+    let fv = fisher_vector_product(&policy, &batch, &v, 0.0);
+    // Hessian-vector product of KL(old || theta) at theta_old by central differences of its
+    // autodiff gradient.
+    let grad_at = |h: f32| {
+        let moved: Vec<f32> = theta.iter().zip(&v).map(|(t, x)| t + h * x).collect();
+        let p = flat::assign(policy.clone(), &moved);
+        let g = GradientsParams::from_grads(batch.kl(&p).backward(), &p);
+        flat::grads(&p, &g)
+    };
+    let h = 1e-3;
+    let (gp, gm) = (grad_at(h), grad_at(-h));
+    let hv: Vec<f32> = gp
+        .iter()
+        .zip(&gm)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect();
+    let err: f64 = fv
+        .iter()
+        .zip(&hv)
+        .map(|(a, b)| ((a - b) as f64).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let norm: f64 = hv.iter().map(|x| (*x as f64).powi(2)).sum::<f64>().sqrt();
+    assert!(norm > 1e-3, "a meaningful Hessian-vector product ({norm})");
+    assert!(
+        err / norm < 0.03,
+        "relative error {} (|Hv| {norm})",
+        err / norm
+    );
+    // the log-std block is exactly 2 v
+    let m = 2;
+    for k in theta.len() - m..theta.len() {
+        assert!((fv[k] - 2.0 * v[k]).abs() < 1e-5);
+        assert!(
+            (hv[k] - 2.0 * v[k]).abs() < 2e-2 * (1.0 + v[k].abs()),
+            "{} vs {}",
+            hv[k],
+            v[k]
+        );
+    }
+}
+
+#[test]
+fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
+    let _g = burn_lock();
+    for (seed, max_kl) in [(1, 0.01), (2, 0.05), (4, 0.001)] {
+        let (policy, batch, _) = policy_batch(seed, 64);
+        let before = batch.surrogate(&policy.valid_for_test(), 0.0);
+        let p = TrpoParams {
+            max_kl,
+            cg_iters: 10,
+            damping: 0.1,
+            backtracks: 10,
+            kl_tolerance: 1.5,
+            entropy_weight: 0.0,
+        };
+        let (new, step) = trpo_step(policy, &batch, &p).unwrap();
+        assert!(
+            step.accepted,
+            "seed {seed}: a step is found on a random surrogate"
+        );
+        let kl = values1(batch.kl(&new.valid()));
+        assert!(
+            kl <= 1.5 * max_kl + 1e-6,
+            "seed {seed}: KL {kl} > 1.5 x {max_kl}"
+        );
+        assert!(
+            kl > 0.05 * max_kl,
+            "seed {seed}: the step uses the region (KL {kl})"
+        );
+        let after = values1(batch.surrogate(&new.valid(), 0.0));
+        assert!(after > values1(before), "seed {seed}: surrogate improves");
+        assert!((step.kl - kl).abs() < 1e-5);
+    }
+}
+
+trait ValidForTest {
+    fn valid_for_test(&self) -> Self;
+}
+impl ValidForTest for GaussianPolicy {
+    fn valid_for_test(&self) -> Self {
+        self.valid()
+    }
+}
+
+fn values1(t: Tensor<1>) -> f64 {
+    t.into_data().try_to_vec::<f32>().unwrap()[0] as f64
+}
+
+#[test]
+fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_term() {
+    let _g = burn_lock();
+    let dev = Device::default().autodiff();
+    dev.seed(5);
+    let mut rng = SimRng::seed_from_u64(5);
+    let sel = ConditionedNet::new(&tiny(), 4, 2, 3, &dev);
+    let (n, m) = (12, 10);
+    let inputs = |d: &Device, rng: &mut SimRng| SelectorInputs {
+        gen_s: t2(randn(rng, n * 4), 4, d),
+        gen_prev: t2(randn(rng, n * 2), 2, d),
+        gen_log_d: t2(randn(rng, n * 3).iter().map(|x| -x.abs()).collect(), 3, d),
+        gen_c: t2(onehots(rng, n, 3), 3, d),
+        exp_s: t2(randn(rng, m * 4), 4, d),
+        exp_prev: t2(randn(rng, m * 2), 2, d),
+        exp_c: t2(onehots(rng, m, 3), 3, d),
+    };
+    let x = inputs(&dev, &mut rng);
+    let (omega, le, lg) = (0.5, 1.0, 0.3);
+    let loss = selector_loss(&sel, &x, omega, le, lg).loss;
+    let g = flat::grads(&sel, &GradientsParams::from_grads(loss.backward(), &sel));
+    let theta = flat::params(&sel);
+    let at =
+        |th: &[f32]| values1(selector_loss(&flat::assign(sel.clone(), th), &x, omega, le, lg).loss);
+    let h = 1e-3f32;
+    for _ in 0..12 {
+        let k = rng.random_range(0..theta.len());
+        let (mut p, mut q) = (theta.clone(), theta.clone());
+        p[k] += h;
+        q[k] -= h;
+        let fd = (at(&p) - at(&q)) / (2.0 * h as f64);
+        assert!(
+            (fd - g[k] as f64).abs() < 1e-3 + 0.05 * fd.abs(),
+            "param {k}: autodiff {} vs fd {fd}",
+            g[k]
+        );
+    }
+    // With both cross-entropy weights at zero the gradient is the adversarial term's alone:
+    // it must reach the selector (the public implementation detached it).
+    let adv_only = selector_loss(&sel, &x, omega, 0.0, 0.0).loss;
+    let g = flat::grads(
+        &sel,
+        &GradientsParams::from_grads(adv_only.backward(), &sel),
+    );
+    assert!(
+        flat::dot(&g, &g) > 1e-8,
+        "the adversarial term has a gradient"
+    );
+}
+
+#[test]
+fn discriminator_separates_expert_from_random_actions() {
+    let _g = burn_lock();
+    let dev = Device::default().autodiff();
+    dev.seed(2);
+    let mut rng = SimRng::seed_from_u64(2);
+    let mut d = Discriminator::new(
+        &DiscShape {
+            branch: 16,
+            joint: [16, 8],
+        },
+        3,
+        1,
+        2,
+        &dev,
+    );
+    let mut opt = burn::optim::AdamConfig::new().init();
+    // expert: a = label ? -s0 : s0 ; generated: uniform random actions
+    let sample = |rng: &mut SimRng, expert: bool, n: usize| {
+        let s = randn(rng, n * 3);
+        let c = onehots(rng, n, 2);
+        let a: Vec<f32> = (0..n)
+            .map(|i| {
+                if expert {
+                    if c[2 * i] > 0.5 {
+                        s[3 * i]
+                    } else {
+                        -s[3 * i]
+                    }
+                } else {
+                    rng.random_range(-2.0..2.0)
+                }
+            })
+            .collect();
+        (s, a, c)
+    };
+    use burn::tensor::activation::softplus;
+    for _ in 0..300 {
+        let (es, ea, ec) = sample(&mut rng, true, 64);
+        let (gs, ga, gc) = sample(&mut rng, false, 64);
+        let le = d.forward(t2(es, 3, &dev), t2(ea, 1, &dev), t2(ec, 2, &dev));
+        let lg = d.forward(t2(gs, 3, &dev), t2(ga, 1, &dev), t2(gc, 2, &dev));
+        let loss = softplus(le, 1.0).mean() + softplus(lg.neg(), 1.0).mean();
+        let g = GradientsParams::from_grads(loss.backward(), &d);
+        d = opt.step(3e-3, d, g);
+    }
+    let v = d.valid();
+    let idev = dev.clone().inner();
+    let (es, ea, ec) = sample(&mut rng, true, 500);
+    let (gs, ga, gc) = sample(&mut rng, false, 500);
+    let pe: Vec<f32> = v
+        .forward(t2(es, 3, &idev), t2(ea, 1, &idev), t2(ec, 2, &idev))
+        .into_data()
+        .try_to_vec()
+        .unwrap();
+    let pg: Vec<f32> = v
+        .forward(t2(gs, 3, &idev), t2(ga, 1, &idev), t2(gc, 2, &idev))
+        .into_data()
+        .try_to_vec()
+        .unwrap();
+    let right = pe.iter().filter(|l| **l < 0.0).count() + pg.iter().filter(|l| **l > 0.0).count();
+    let acc = right as f64 / 1000.0;
+    assert!(acc > 0.8, "discriminator accuracy {acc}");
+}
+
+fn quick(over: serde_json::Value) -> TrainConfig {
+    let mut v = serde_json::to_value(TrainConfig::preset(Preset::Quick)).unwrap();
+    for (k, x) in over.as_object().unwrap() {
+        v[k] = x.clone();
+    }
+    TrainConfig::from_json(v).unwrap()
+}
+
+#[test]
+fn expert_replay_scores_full_success_and_zero_kl() {
+    let task = HighwayTask::new(benchmark()).unwrap();
+    for split in [Split::Train, Split::Test] {
+        let r = evaluate_expert(&task, &task.episodes(split)).unwrap();
+        assert!(r.success_rate >= 0.99, "{r:?}");
+        for kl in [
+            r.kl_per_skill.left,
+            r.kl_per_skill.keep,
+            r.kl_per_skill.right,
+        ] {
+            assert!((0.0..0.01).contains(&kl), "{r:?}");
+        }
+        assert!(
+            r.lane_change_completion.left > 0.95 && r.lane_change_completion.right > 0.95,
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn a_short_run_from_scratch_learns_to_select_skills() {
+    let _g = burn_lock();
+    let task = HighwayTask::new(benchmark()).unwrap();
+    let config = quick(
+        serde_json::json!({"bcEpochs": 0, "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
+    );
+    let mut t = Trainer::new(task, config).unwrap();
+    let before = t.step_accuracy(Split::Test);
+    let mut last = None;
+    for _ in 0..6 {
+        last = Some(t.iterate().unwrap());
+    }
+    let m = last.unwrap();
+    assert_eq!(m.iteration, 6.0);
+    let after = t.selection_accuracy(Split::Test);
+    eprintln!("held-out selection accuracy {before:.3} -> {after:.3}");
+    assert!(after > 0.6, "well above chance (1/3): {after}");
+    assert!(after > before + 0.15, "{before} -> {after}");
+    for v in [
+        m.disc_loss,
+        m.selector_loss,
+        m.value_loss,
+        m.mean_reward,
+        m.entropy,
+    ] {
+        assert!(v.is_finite());
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let _g = burn_lock();
+    let task = HighwayTask::new(benchmark()).unwrap();
+    let e = task.expert(Split::Test);
+    let run = || {
+        let mut t = Trainer::new(
+            task.clone(),
+            quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 6})),
+        )
+        .unwrap();
+        let mut m = t.iterate().unwrap();
+        m.seconds = 0.0;
+        let acts: Vec<_> = (0..50)
+            .map(|i| {
+                t.act(
+                    &e.states[i * 43..(i + 1) * 43],
+                    &e.prev_actions[2 * i..2 * i + 2],
+                )
+                .unwrap()
+            })
+            .collect();
+        (m, acts)
+    };
+    let (a, xa) = run();
+    let (b, xb) = run();
+    assert_eq!(a, b);
+    assert!(xa == xb, "identical decisions");
+}
+
+#[test]
+fn save_load_round_trip_is_exact_and_corruption_is_refused() {
+    let _g = burn_lock();
+    let task = HighwayTask::new(benchmark()).unwrap();
+    let mut t = Trainer::new(
+        task.clone(),
+        quick(serde_json::json!({"bcEpochs": 2, "episodesPerIteration": 6})),
+    )
+    .unwrap();
+    t.iterate().unwrap();
+    let bytes = t.save().unwrap();
+    let u = Trainer::load(task.clone(), &bytes).unwrap();
+    assert!(u.save().unwrap() == bytes, "save(load(f)) == f");
+    assert_eq!(u.iteration(), 1);
+    let e = task.expert(Split::Test);
+    for i in [0, 17, 400] {
+        let s = &e.states[i * 43..(i + 1) * 43];
+        let p = &e.prev_actions[2 * i..2 * i + 2];
+        assert_eq!(t.act(s, p).unwrap(), u.act(s, p).unwrap());
+    }
+    let err = |b: &[u8]| match Trainer::load(task.clone(), b) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted a bad model file"),
+    };
+    assert!(err(&[]).contains("too short"));
+    assert!(err(&bytes[..bytes.len() / 2]).contains("checksum"));
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 3] ^= 0x10;
+    assert!(err(&flipped).contains("checksum"));
+    let mut magic = bytes.clone();
+    magic[0] = b'X';
+    assert!(err(&magic).contains("magic"));
+    // a different dataset is refused by name
+    let other = Arc::new(
+        generate(
+            &SyntheticConfig {
+                seed: 2,
+                per_skill: 6,
+                test_per_skill: 2,
+                ..Default::default()
+            },
+            &mut |_, _| {},
+        )
+        .unwrap(),
+    );
+    assert!(err_with(HighwayTask::new(other).unwrap(), &bytes).contains("expert data"));
+    // bad inputs to act
+    assert!(t
+        .act(&[0.0; 5], &[0.0; 2])
+        .unwrap_err()
+        .to_string()
+        .contains("43"));
+    let mut s = e.states[..43].to_vec();
+    s[3] = f32::NAN;
+    assert!(t
+        .act(&s, &[0.0; 2])
+        .unwrap_err()
+        .to_string()
+        .contains("finite"));
+}
+
+fn err_with(task: HighwayTask, b: &[u8]) -> String {
+    match Trainer::load(task, b) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted"),
+    }
+}
+
+/// A point on a line: the label says go left, stay or go right, and a cue in the state (the
+/// "situation") tells which. Can be told to return NaN states.
+#[derive(Clone)]
+struct LineTask {
+    nan_after: Option<usize>,
+}
+
+struct LineEnv {
+    cue: f32,
+    x: f32,
+    v: f32,
+    t: usize,
+    nan_after: Option<usize>,
+}
+
+const LINE_H: usize = 20;
+
+fn line_expert(c: usize, x: f32, v: f32) -> f32 {
+    let target = (c as f32 - 1.0) * 1.0;
+    (2.0 * (target - x) - 1.5 * v).clamp(-1.0, 1.0)
+}
+
+impl TaskEnv for LineEnv {
+    fn reset(&mut self, ep: usize) -> Result<()> {
+        self.x = (ep as f32 * 0.37).sin() * 0.1;
+        self.cue = (ep % 3) as f32 - 1.0;
+        self.v = 0.0;
+        self.t = 0;
+        Ok(())
+    }
+    fn state(&self, out: &mut [f32]) {
+        let nan = self.nan_after.is_some_and(|k| self.t >= k);
+        out[0] = if nan { f32::NAN } else { self.x };
+        out[1] = self.v;
+        out[2] = self.cue;
+    }
+    fn step(&mut self, a: &[f32]) -> EnvStep {
+        self.v += 0.2 * a[0];
+        self.x += 0.2 * self.v;
+        self.t += 1;
+        let failed = self.x.abs() > 3.0;
+        EnvStep {
+            done: failed || self.t >= LINE_H,
+            failed,
+            collided: false,
+            distance: self.t as f64,
+        }
+    }
+    fn position(&self) -> (f64, f64) {
+        (self.t as f64, self.x as f64)
+    }
+    fn realised_label(&self) -> Option<usize> {
+        Some(if self.x < -0.5 {
+            0
+        } else if self.x > 0.5 {
+            2
+        } else {
+            1
+        })
+    }
+}
+
+impl Task for LineTask {
+    type Env = LineEnv;
+    fn spec(&self) -> TaskSpec {
+        TaskSpec {
+            name: "line".into(),
+            state_size: 3,
+            action_size: 1,
+            labels: 3,
+            action_scale: vec![1.0],
+            action_range: vec![[-1.0, 1.0]],
+        }
+    }
+    fn fingerprint(&self) -> String {
+        "line".into()
+    }
+    fn episodes(&self, split: Split) -> Vec<usize> {
+        match split {
+            Split::Train => (0..9).collect(),
+            Split::Test => (9..15).collect(),
+        }
+    }
+    fn label(&self, ep: usize) -> usize {
+        ep % 3
+    }
+    fn horizon(&self, _: usize) -> usize {
+        LINE_H
+    }
+    fn expert(&self, split: Split) -> ExpertData {
+        let mut d = ExpertData::default();
+        for ep in self.episodes(split) {
+            let mut env = LineEnv {
+                cue: 0.0,
+                x: 0.0,
+                v: 0.0,
+                t: 0,
+                nan_after: None,
+            };
+            env.reset(ep).unwrap();
+            let mut prev = 0.0;
+            for t in 0..LINE_H {
+                let mut s = [0f32; 3];
+                env.state(&mut s);
+                let mut a = [0f32];
+                self.expert_action(ep, t, &mut a);
+                d.states.extend_from_slice(&s);
+                d.actions.push(a[0]);
+                d.prev_actions.push(prev);
+                d.labels.push(self.label(ep));
+                d.episode.push(ep);
+                prev = a[0];
+                env.step(&a);
+            }
+        }
+        d
+    }
+    fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)> {
+        let mut env = LineEnv {
+            cue: 0.0,
+            x: 0.0,
+            v: 0.0,
+            t: 0,
+            nan_after: None,
+        };
+        env.reset(ep).unwrap();
+        let mut out = vec![env.position()];
+        for _ in 0..LINE_H {
+            let a = [line_expert(self.label(ep), env.x, env.v)];
+            env.step(&a);
+            out.push(env.position());
+        }
+        out
+    }
+    fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
+        let mut env = LineEnv {
+            cue: 0.0,
+            x: 0.0,
+            v: 0.0,
+            t: 0,
+            nan_after: None,
+        };
+        env.reset(ep).unwrap();
+        for _ in 0..t {
+            let a = [line_expert(self.label(ep), env.x, env.v)];
+            env.step(&a);
+        }
+        out[0] = line_expert(self.label(ep), env.x, env.v);
+    }
+    fn make_env(&self) -> Result<LineEnv> {
+        Ok(LineEnv {
+            cue: 0.0,
+            x: 0.0,
+            v: 0.0,
+            t: 0,
+            nan_after: self.nan_after,
+        })
+    }
+}
+
+fn line_config() -> TrainConfig {
+    let shape = NetShape {
+        input: [16, 16],
+        condition: 8,
+        joint: [16, 8],
+    };
+    TrainConfig {
+        generator: shape.clone(),
+        selector: shape,
+        discriminator: DiscShape {
+            branch: 16,
+            joint: [16, 8],
+        },
+        episodes_per_iteration: 9,
+        minibatch: 32,
+        bc_epochs: 300,
+        ..TrainConfig::preset(Preset::Quick)
+    }
+}
+
+#[test]
+fn the_trainer_runs_against_another_task() {
+    let _g = burn_lock();
+    let task = LineTask { nan_after: None };
+    let mut t = Trainer::new(task.clone(), line_config()).unwrap();
+    for _ in 0..5 {
+        t.iterate().unwrap();
+    }
+    let r = t.evaluate(Split::Test, None).unwrap();
+    assert_eq!(r.episodes, 6);
+    assert!(r.success_rate > 0.99, "{r:?}");
+    let expert = evaluate_expert(&task, &task.episodes(Split::Test)).unwrap();
+    assert_eq!(expert.lane_change_completion.left, 1.0, "{expert:?}");
+    assert!(
+        r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
+        "{r:?}"
+    );
+}
+
+#[test]
+fn non_finite_states_stop_training_with_the_iteration_named() {
+    let _g = burn_lock();
+    let mut t = Trainer::new(LineTask { nan_after: Some(5) }, line_config()).unwrap();
+    let before = t.save().unwrap();
+    match t.iterate() {
+        Err(Error::Numeric(m)) => {
+            assert!(
+                m.contains("iteration 1") && m.contains("non-finite state"),
+                "{m}"
+            )
+        }
+        other => panic!("expected a numerical error, got {other:?}"),
+    }
+    // nothing was trained on the bad data beyond the warm start
+    assert_eq!(t.iteration(), 0);
+    assert!(!before.is_empty());
+}
