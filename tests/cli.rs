@@ -81,3 +81,95 @@ fn bench_sim_prints_the_documented_fields() {
     assert!(v["vehicles"].as_f64().unwrap() > 10.0);
     assert_eq!(v["dt"], 0.1);
 }
+
+#[test]
+fn train_then_eval_writes_a_model_and_prints_the_metrics() {
+    let dir = std::env::temp_dir().join(format!("tg-train-{}", std::process::id()));
+    let cfg = dir.join("over.json");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&cfg, r#"{"episodesPerIteration": 6, "bcEpochs": 1}"#).unwrap();
+    let d = dir.to_str().unwrap();
+    let (ok, _, err) = cli(&[
+        "train",
+        "--preset",
+        "quick",
+        "--seed",
+        "3",
+        "--iterations",
+        "2",
+        "--quiet",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        d,
+    ]);
+    assert!(ok, "{err}");
+    let lines = std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap();
+    let rows: Vec<_> = lines.lines().map(json).collect();
+    assert_eq!(rows.len(), 2);
+    for key in [
+        "discLoss",
+        "selectorLoss",
+        "meanReward",
+        "policyKl",
+        "selectionAccuracy",
+        "envSteps",
+        "seconds",
+    ] {
+        assert!(
+            rows[1][key].as_f64().unwrap().is_finite(),
+            "{key}: {}",
+            rows[1]
+        );
+    }
+    let model = dir.join("model.bin");
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--model",
+        model.to_str().unwrap(),
+        "--episodes",
+        "4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["episodes"], 4);
+    for key in ["successRate", "meanDistanceM", "selectionAccuracy"] {
+        assert!(v[key].as_f64().is_some(), "{key}: {v}");
+    }
+    for s in ["left", "keep", "right"] {
+        assert!(v["klPerSkill"][s].as_f64().unwrap() >= 0.0, "{v}");
+    }
+    // a corrupted model is refused with the file named, no panic
+    let mut bytes = std::fs::read(&model).unwrap();
+    let n = bytes.len();
+    bytes[n / 2] ^= 1;
+    let bad = dir.join("bad.bin");
+    std::fs::write(&bad, bytes).unwrap();
+    let (ok, _, err) = cli(&["eval", "--model", bad.to_str().unwrap(), "--json"]);
+    assert!(
+        !ok && err.contains("bad.bin") && err.contains("checksum"),
+        "{err}"
+    );
+    // an invalid override names the field
+    std::fs::write(&cfg, r#"{"omega": 2}"#).unwrap();
+    let (ok, _, err) = cli(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        d,
+        "--quiet",
+    ]);
+    assert!(!ok && err.contains("omega"), "{err}");
+}
+
+#[test]
+fn eval_of_the_expert_replay() {
+    let (ok, out, err) = cli(&["eval", "--expert", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["successRate"], 1.0, "{v}");
+    assert!(v["selectionAccuracy"].is_null());
+    assert_eq!(v["episodes"], 51);
+}
