@@ -28,19 +28,19 @@ test-native:
 	cargo test --release
 
 test-wasm: setup-wasm
-	MIN_WASM_TESTS=5 scripts/wasm-test.sh
+	MIN_WASM_TESTS=9 scripts/wasm-test.sh
 
 test-js: pkg setup-browser
 	node --test tests/js/
 
-## bench: simulator throughput natively and in wasm under Node
+## bench: simulator and training throughput, natively and in wasm under Node, with ratios
 bench: pkg
 	@cargo build --release --quiet
-	@echo "native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
-	@echo "wasm (node):"; node scripts/bench-wasm.mjs | tee target/bench-wasm.json
-	@node -e 'const n=require("./target/bench-native.json"), w=require("./target/bench-wasm.json"); \
-	  console.log(`wasm/native throughput ratio: $${(w.vehicleStepsPerS/n.vehicleStepsPerS).toFixed(2)}`); \
-	  console.log(`native vs highway-env (7,800 vehicle-steps/s measured on these machines): $${(n.vehicleStepsPerS/7800).toFixed(0)}x`)'
+	@echo "simulator, native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
+	@echo "simulator, wasm (node):"; node scripts/bench-wasm.mjs sim | tee target/bench-wasm.json
+	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json
+	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
+	@node scripts/bench-summary.mjs
 
 fmt:
 	cargo fmt

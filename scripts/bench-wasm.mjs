@@ -1,7 +1,13 @@
-// Simulator throughput of the wasm package in Node; prints JSON like `triple-gail bench sim --json`.
+// Throughput of the wasm package in Node; prints JSON like `triple-gail bench sim --json` or, with
+// `train`, like `triple-gail bench train --json`.
+// Usage: node scripts/bench-wasm.mjs [sim [seconds] | train [preset] [iterations]]
 import { readFileSync } from 'node:fs';
-import { initSync, benchSim } from '../pkg/triple_gail.js';
+import { initSync, benchSim, benchTrain } from '../pkg/triple_gail.js';
 
 initSync({ module: readFileSync(new URL('../pkg/triple_gail_bg.wasm', import.meta.url)) });
-const seconds = Number(process.argv[2] || 3);
-console.log(JSON.stringify(benchSim(30, seconds)));
+const [what = 'sim', a, b] = process.argv.slice(2);
+if (what === 'train') {
+  console.log(JSON.stringify(benchTrain(a || 'web', Number(b || 3))));
+} else {
+  console.log(JSON.stringify(benchSim(30, Number((what === 'sim' ? a : what) || 3))));
+}

@@ -84,3 +84,72 @@ pub fn sim_throughput(density: f64, seconds: f64) -> SimBench {
         ratio_to_integration_only: vsps / base,
     }
 }
+
+/// Training throughput figures (`triple-gail bench train`, `benchTrain()` in JS).
+#[derive(Clone, Debug, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct TrainBench {
+    /// The preset measured.
+    pub preset: crate::algo::config::Preset,
+    /// Iterations timed (after a first, untimed one that includes the warm start).
+    pub iterations: usize,
+    /// Seconds of the first iteration, warm start included.
+    pub first_iteration_s: f64,
+    /// Mean seconds per timed iteration.
+    pub seconds_per_iteration: f64,
+    /// Environment steps per second of training (rollouts, rewards, all updates).
+    pub env_steps_per_s: f64,
+    /// Baseline in the same run: environment steps per second of the same episodes replaying
+    /// the expert's actions (simulator and observations only, no networks).
+    pub replay_env_steps_per_s: f64,
+    /// `envStepsPerS / replayEnvStepsPerS`: the share of time that is simulation.
+    pub ratio_to_replay: f64,
+}
+
+/// Time `iterations` training iterations of `preset` on the synthetic I-80 benchmark (seed 1).
+pub fn train_throughput(
+    preset: crate::algo::config::Preset,
+    iterations: usize,
+) -> crate::Result<TrainBench> {
+    use crate::algo::config::TrainConfig;
+    use crate::algo::task::{HighwayTask, Task};
+    use crate::algo::trainer::Trainer;
+    let set = crate::data::synthetic::generate(&Default::default(), &mut |_, _| {})?;
+    let task = HighwayTask::new(std::sync::Arc::new(set))?;
+    let config = TrainConfig::preset(preset);
+    // baseline: the expert's own actions over as many episodes as one iteration rolls out
+    let eps: Vec<usize> = task
+        .episodes(crate::data::Split::Train)
+        .into_iter()
+        .take(config.episodes_per_iteration)
+        .collect();
+    let t0 = Instant::now();
+    let mut replay_steps = 0.0;
+    let mut rounds = 0;
+    while rounds < 3 || t0.elapsed().as_secs_f64() < 0.5 {
+        let r = crate::eval::metrics::evaluate_expert(&task, &eps)?;
+        replay_steps += r.mean_steps * r.episodes as f64;
+        rounds += 1;
+    }
+    let replay_env_steps_per_s = replay_steps / t0.elapsed().as_secs_f64();
+    let mut trainer = Trainer::new(task, config)?;
+    let t1 = Instant::now();
+    trainer.iterate()?;
+    let first_iteration_s = t1.elapsed().as_secs_f64();
+    let (mut steps, mut secs) = (0.0, 0.0);
+    for _ in 0..iterations.max(1) {
+        let m = trainer.iterate()?;
+        steps += m.env_steps;
+        secs += m.seconds;
+    }
+    let env_steps_per_s = steps / secs;
+    Ok(TrainBench {
+        preset,
+        iterations: iterations.max(1),
+        first_iteration_s,
+        seconds_per_iteration: secs / iterations.max(1) as f64,
+        env_steps_per_s,
+        replay_env_steps_per_s,
+        ratio_to_replay: env_steps_per_s / replay_env_steps_per_s,
+    })
+}

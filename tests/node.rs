@@ -199,3 +199,82 @@ mod demos {
         assert!(e.contains("perSkill"), "{e}");
     }
 }
+
+mod trainer {
+    use super::*;
+    use triple_gail::wasm::{DemoSet, Trainer};
+
+    fn small_set() -> DemoSet {
+        DemoSet::synthetic(obj(r#"{"seed": 1, "perSkill": 6, "testPerSkill": 2}"#)).unwrap()
+    }
+
+    fn config() -> JsValue {
+        obj(
+            r#"{"algorithm": "triple-gail", "preset": "web", "seed": 1, "episodesPerIteration": 4, "bcEpochs": 1}"#,
+        )
+    }
+
+    #[wasm_bindgen_test]
+    fn iterate_evaluate_act_save_load() {
+        let set = small_set();
+        let mut t = Trainer::new(config(), &set).unwrap();
+        for _ in 0..2 {
+            let m = t.iterate().unwrap();
+            for key in [
+                "discLoss",
+                "selectorLoss",
+                "valueLoss",
+                "meanReward",
+                "policyKl",
+                "selectionAccuracy",
+                "envSteps",
+                "seconds",
+            ] {
+                assert!(get(&m, key).as_f64().unwrap().is_finite(), "{key}");
+            }
+        }
+        assert_eq!(t.iteration(), 2);
+        let r = t.evaluate(obj(r#"{"episodes": 3}"#)).unwrap();
+        assert_eq!(get(&r, "episodes").as_f64(), Some(3.0));
+        let s = get(&r, "successRate").as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&s));
+        assert!(get(&get(&r, "klPerSkill"), "keep").as_f64().unwrap() >= 0.0);
+        let obs = vec![0.5f32; 37];
+        let state = Trainer::state(&obs, &[10.0, 10.1, 10.3]).unwrap().to_vec();
+        assert_eq!(state.len(), t.state_size());
+        let d = t.act(&state, &[0.0, 0.0]).unwrap();
+        let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
+        let sum: f32 = p.to_vec().iter().sum();
+        assert!((sum - 1.0).abs() < 1e-4);
+        let label = get(&d, "label").as_f64().unwrap() as usize;
+        assert!(label < 3);
+        let bytes = t.save().unwrap();
+        let u = Trainer::load(&bytes, &set).unwrap();
+        assert_eq!(u.iteration(), 2);
+        let e = u.act(&state, &[0.0, 0.0]).unwrap();
+        let a1: Float32Array = get(&d, "action").dyn_into().unwrap();
+        let a2: Float32Array = get(&e, "action").dyn_into().unwrap();
+        assert_eq!(a1.to_vec(), a2.to_vec(), "identical after a round trip");
+        let mut bad = bytes.clone();
+        bad.truncate(bytes.len() - 7);
+        assert!(message(Trainer::load(&bad, &set).err().unwrap()).contains("checksum"));
+    }
+
+    #[wasm_bindgen_test]
+    fn bad_configs_and_inputs_throw() {
+        let set = small_set();
+        let e = Trainer::new(obj(r#"{"omega": 3}"#), &set).err().unwrap();
+        assert!(message(e).contains("omega"));
+        let e = Trainer::new(obj(r#"{"preset": "huge"}"#), &set)
+            .err()
+            .unwrap();
+        assert!(message(e).contains("preset"));
+        let e = Trainer::new(obj(r#"{"bogus": 1}"#), &set).err().unwrap();
+        assert!(message(e).contains("bogus"));
+        let mut t = Trainer::new(config(), &set).unwrap();
+        assert!(message(t.act(&[0.0; 3], &[0.0, 0.0]).err().unwrap()).contains("43"));
+        assert!(message(t.act(&[f32::NAN; 43], &[0.0, 0.0]).err().unwrap()).contains("finite"));
+        assert!(message(t.evaluate(obj(r#"{"split": "dev"}"#)).err().unwrap()).contains("split"));
+        assert!(message(Trainer::load(&[1, 2, 3], &set).err().unwrap()).contains("too short"));
+    }
+}

@@ -135,3 +135,33 @@ try {
   status.textContent = `error: ${e.message}`;
   console.error(e);
 }
+
+// Training runs in a module Worker so that the page keeps drawing.
+let worker = null;
+$('train').addEventListener('click', () => {
+  if (worker) return;
+  worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
+  const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
+  $('train').disabled = true;
+  $('train-stop').disabled = false;
+  $('train-status').textContent = 'building demonstrations';
+  const done = () => { worker.terminate(); worker = null; $('train').disabled = false; $('train-stop').disabled = true; };
+  worker.onmessage = (e) => {
+    const m = e.data;
+    if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
+    if (m.type === 'metrics') {
+      const x = m.metrics;
+      $('train-status').textContent = `iteration ${x.iteration}: selection accuracy ${x.selectionAccuracy.toFixed(3)}, `
+        + `rollout success ${x.rolloutSuccess.toFixed(2)}, D(expert) ${x.dExpert.toFixed(2)}, ${x.seconds.toFixed(1)} s`;
+    }
+    if (m.type === 'done') {
+      const r = m.report;
+      $('train-status').textContent = `done: test success ${r.successRate.toFixed(2)}, selection accuracy `
+        + `${r.selectionAccuracy.toFixed(3)}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
+      done();
+    }
+    if (m.type === 'error') { $('train-status').textContent = `error: ${m.message}`; done(); }
+  };
+  worker.postMessage({ type: 'train', config: { preset: 'web', seed }, demos: { seed: 1 } });
+});
+$('train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));

@@ -3,9 +3,11 @@
 
 mod data;
 mod sim;
+mod trainer;
 
 pub use data::DemoSet;
 pub use sim::Simulator;
+pub use trainer::Trainer;
 
 use wasm_bindgen::prelude::*;
 
@@ -90,4 +92,21 @@ pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
         )));
     }
     to_js(&crate::bench::sim_throughput(density, seconds))
+}
+
+/// Training throughput of `preset` ("paper", "web" or "quick") in this wasm build:
+/// `{ secondsPerIteration, envStepsPerS, replayEnvStepsPerS, ratioToReplay, ... }`.
+#[wasm_bindgen(js_name = benchTrain)]
+pub fn bench_train(preset: &str, iterations: usize) -> Result<JsValue, JsError> {
+    let p = serde_json::from_value(serde_json::Value::String(preset.into())).map_err(|_| {
+        JsError::new(&format!(
+            "preset must be \"paper\", \"web\" or \"quick\", got \"{preset}\""
+        ))
+    })?;
+    if !(1..=1000).contains(&iterations) {
+        return Err(JsError::new(&format!(
+            "iterations must be in 1..=1000, got {iterations}"
+        )));
+    }
+    to_js(&crate::bench::train_throughput(p, iterations).map_err(js_err)?)
 }

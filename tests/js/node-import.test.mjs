@@ -46,3 +46,34 @@ test('bad input throws Error with a clear message', () => {
   // still usable
   assert.equal(typeof sim.step(new Float32Array([0, 0])).done, 'boolean');
 });
+
+test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
+  const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, testPerSkill: 2 });
+  const t = new Trainer({ algorithm: 'triple-gail', preset: 'web', seed: 1, episodesPerIteration: 4, bcEpochs: 1 }, set);
+  const m = t.iterate();
+  for (const k of ['discLoss', 'selectorLoss', 'valueLoss', 'meanReward', 'policyKl', 'selectionAccuracy', 'envSteps', 'seconds']) {
+    assert.equal(typeof m[k], 'number', k);
+    assert.ok(Number.isFinite(m[k]), k);
+  }
+  const r = t.evaluate({ episodes: 3 });
+  assert.equal(r.episodes, 3);
+  for (const k of ['successRate', 'meanDistanceM', 'selectionAccuracy']) assert.equal(typeof r[k], 'number', k);
+  assert.deepEqual(Object.keys(r.klPerSkill).sort(), ['keep', 'left', 'right']);
+  const state = Trainer.state(new Float32Array(37).fill(0.5), new Float32Array([5, 5.2]));
+  assert.equal(state.length, t.stateSize);
+  const d = t.act(state, new Float32Array([0, 0]));
+  assert.ok(d.action instanceof Float32Array && d.action.length === 2);
+  assert.ok(d.probabilities instanceof Float32Array && d.probabilities.length === 3);
+  assert.ok([0, 1, 2].includes(d.label));
+  const bytes = t.save();
+  assert.ok(bytes instanceof Uint8Array);
+  const u = Trainer.load(bytes, set);
+  assert.deepEqual([...u.act(state, new Float32Array([0, 0])).action], [...d.action]);
+  const bad = bytes.slice();
+  bad[100] ^= 0xff;
+  assert.throws(() => Trainer.load(bad, set), { name: 'Error', message: /checksum/ });
+  assert.throws(() => new Trainer({ omega: 7 }, set), /omega/);
+  assert.throws(() => t.act(new Float32Array(3), new Float32Array(2)), /43/);
+  t.free(); u.free(); set.free();
+});

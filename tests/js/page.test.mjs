@@ -70,3 +70,46 @@ test('the page streams traffic and play/pause works', async () => {
   assert.deepEqual(errors, [], 'no console errors');
   await page.close();
 });
+
+test('the trainer runs in a module Worker, and the page trains with it', async () => {
+  const page = await browser.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const out = await page.evaluate(() => new Promise((resolve, reject) => {
+    const w = new Worker('./trainer-worker.js', { type: 'module' });
+    const metrics = [];
+    w.onerror = (e) => reject(new Error(e.message));
+    w.onmessage = (e) => {
+      const m = e.data;
+      if (m.type === 'metrics') metrics.push(m.metrics);
+      if (m.type === 'error') reject(new Error(m.message));
+      if (m.type === 'done') {
+        w.terminate();
+        resolve({ metrics, report: m.report, bytes: m.model.length, isBytes: m.model instanceof Uint8Array });
+      }
+    };
+    w.postMessage({
+      type: 'train',
+      config: { preset: 'web', seed: 1, iterations: 2, episodesPerIteration: 4, bcEpochs: 1 },
+      demos: { seed: 1, perSkill: 6, testPerSkill: 2 },
+    });
+  }));
+  assert.equal(out.metrics.length, 2);
+  for (const k of ['discLoss', 'selectorLoss', 'meanReward', 'selectionAccuracy', 'envSteps']) {
+    assert.ok(Number.isFinite(out.metrics[1][k]), k);
+  }
+  assert.equal(out.report.episodes, 6);
+  assert.ok(out.report.successRate >= 0 && out.report.successRate <= 1);
+  assert.ok(out.isBytes && out.bytes > 1000);
+  // the page's own button: progress is reported while the canvas keeps drawing
+  await page.click('#train');
+  await page.waitForFunction(() => /^iteration \d+/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
+  await page.click('#train-stop');
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
+  assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, selection accuracy \d\.\d{3}/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

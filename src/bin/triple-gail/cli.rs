@@ -134,6 +134,18 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Training throughput: seconds per iteration and env steps per second.
+    Train {
+        /// Preset: paper, web or quick.
+        #[arg(long, default_value = "web")]
+        preset: String,
+        /// Iterations to time (after one untimed iteration with the warm start).
+        #[arg(long, default_value_t = 3)]
+        iterations: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Simulator throughput in vehicle steps per second.
     Sim {
         /// Wall-clock seconds to measure.
@@ -259,6 +271,25 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     demos_seed,
                     demo_labels,
                 )?,
+                json,
+            );
+        }
+        Command::Bench {
+            what:
+                BenchWhat::Train {
+                    preset,
+                    iterations,
+                    json,
+                },
+        } => {
+            let preset = enum_arg(&preset, "--preset", "paper, web or quick")?;
+            if !(1..=1000).contains(&iterations) {
+                return Err(triple_gail::Error::Config(format!(
+                    "--iterations must be in 1..=1000, got {iterations}"
+                )));
+            }
+            print(
+                &triple_gail::bench::train_throughput(preset, iterations)?,
                 json,
             );
         }

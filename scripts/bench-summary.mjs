@@ -1,0 +1,11 @@
+// Ratios of the figures `make bench` wrote to target/: wasm against native, measured in the same run.
+import { readFileSync } from 'node:fs';
+
+const load = (f) => JSON.parse(readFileSync(new URL(`../target/${f}`, import.meta.url)));
+const [sn, sw] = [load('bench-native.json'), load('bench-wasm.json')];
+console.log(`simulator: wasm/native vehicle-steps/s ${(sw.vehicleStepsPerS / sn.vehicleStepsPerS).toFixed(2)}; `
+  + `native vs highway-env (7,800 vehicle-steps/s measured on these machines) ${(sn.vehicleStepsPerS / 7800).toFixed(0)}x`);
+const [tn, tw] = [load('bench-train-native.json'), load('bench-train-wasm.json')];
+console.log(`training (${tn.preset}): wasm/native env-steps/s ${(tw.envStepsPerS / tn.envStepsPerS).toFixed(2)}, `
+  + `iteration time wasm/native ${(tw.secondsPerIteration / tn.secondsPerIteration).toFixed(2)}; `
+  + `training env-steps/s as a share of replay-only env-steps/s: native ${tn.ratioToReplay.toFixed(3)}, wasm ${tw.ratioToReplay.toFixed(3)}`);
