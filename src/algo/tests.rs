@@ -659,3 +659,38 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
     assert_eq!(t.iteration(), 0);
     assert!(!before.is_empty());
 }
+
+#[test]
+fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
+    let _g = burn_lock();
+    let (policy, batch, _) = policy_batch(6, 64);
+    let before = values1(batch.surrogate(&policy.valid(), 0.0));
+    let mut opt = burn::optim::AdamConfig::new().init();
+    let p = super::policy_opt::PpoParams {
+        clip: 0.2,
+        epochs: 5,
+        lr: 3e-3,
+        minibatch: 16,
+        entropy_weight: 0.0,
+    };
+    let mut rng = SimRng::seed_from_u64(1);
+    let (new, step) = super::policy_opt::ppo_update(policy, &mut opt, &batch, &p, |o| {
+        use rand::seq::SliceRandom;
+        o.shuffle(&mut rng)
+    })
+    .unwrap();
+    let after = values1(batch.surrogate(&new.valid(), 0.0));
+    assert!(after > before, "surrogate {before} -> {after}");
+    assert!(step.kl > 0.0 && step.kl < 0.5, "{step:?}");
+    // and the trainer runs with it
+    let mut t = Trainer::new(
+        LineTask { nan_after: None },
+        TrainConfig {
+            optimizer: super::config::PolicyOptimizer::Ppo,
+            ..line_config()
+        },
+    )
+    .unwrap();
+    let m = t.iterate().unwrap();
+    assert!(m.policy_kl.is_finite() && m.step_accepted == 1.0);
+}

@@ -989,7 +989,7 @@ impl<T: Task> Trainer<T> {
         );
         if state.len() != sd {
             return Err(Error::Data(format!(
-                "state must have {sd} values, got {}",
+                "state must have {sd} values (the observation followed by the history features), got {}",
                 state.len()
             )));
         }
