@@ -242,7 +242,7 @@ mod trainer {
         let obs = vec![0.5f32; 37];
         let state = Trainer::state(&obs, &[10.0, 10.1, 10.3]).unwrap().to_vec();
         assert_eq!(state.len(), t.state_size());
-        let d = t.act(&state, &[0.0, 0.0]).unwrap();
+        let d = t.act(&state, &[0.0, 0.0], None).unwrap();
         let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
         let sum: f32 = p.to_vec().iter().sum();
         assert!((sum - 1.0).abs() < 1e-4);
@@ -251,7 +251,7 @@ mod trainer {
         let bytes = t.save().unwrap();
         let u = Trainer::load(&bytes, &set).unwrap();
         assert_eq!(u.iteration(), 2);
-        let e = u.act(&state, &[0.0, 0.0]).unwrap();
+        let e = u.act(&state, &[0.0, 0.0], None).unwrap();
         let a1: Float32Array = get(&d, "action").dyn_into().unwrap();
         let a2: Float32Array = get(&e, "action").dyn_into().unwrap();
         assert_eq!(a1.to_vec(), a2.to_vec(), "identical after a round trip");
@@ -272,8 +272,10 @@ mod trainer {
         let e = Trainer::new(obj(r#"{"bogus": 1}"#), &set).err().unwrap();
         assert!(message(e).contains("bogus"));
         let mut t = Trainer::new(config(), &set).unwrap();
-        assert!(message(t.act(&[0.0; 3], &[0.0, 0.0]).err().unwrap()).contains("43"));
-        assert!(message(t.act(&[f32::NAN; 43], &[0.0, 0.0]).err().unwrap()).contains("finite"));
+        assert!(message(t.act(&[0.0; 3], &[0.0, 0.0], None).err().unwrap()).contains("43"));
+        assert!(
+            message(t.act(&[f32::NAN; 43], &[0.0, 0.0], None).err().unwrap()).contains("finite")
+        );
         assert!(message(t.evaluate(obj(r#"{"split": "dev"}"#)).err().unwrap()).contains("split"));
         assert!(message(Trainer::load(&[1, 2, 3], &set).err().unwrap()).contains("too short"));
     }

@@ -1,5 +1,5 @@
 // The page: a requestAnimationFrame loop that steps the wasm simulator and draws it.
-import init, { Simulator, DemoSet } from '../pkg/triple_gail.js';
+import init, { Simulator, DemoSet, Trainer } from '../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from './render.js';
 
 const $ = (id) => document.getElementById(id);
@@ -18,6 +18,11 @@ let lastFrame = performance.now();
 // Demo replay state: null while showing live traffic.
 let demos = null;
 let replay = null; // { index, actions, t, label, trail }
+// Model driving state: null unless a trained model drives the ego through test demos.
+let agent = null; // Trainer restored from the worker's model bytes
+let drive = null; // { order, k, ys, prev, current, candidate, count, label, trail, probs }
+const SKILL_NAMES = ['left', 'keep', 'right'];
+const HYSTERESIS_STEPS = 3; // the deployment rule: a new label needs 3 consecutive argmax steps
 
 function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
@@ -37,7 +42,36 @@ function startReplay(index) {
   $('demo-info').textContent = `${d.skill} (${d.split}), vehicle ${d.vehicle}, frame ${d.startFrame}`;
 }
 
+function startDrive(k) {
+  const index = drive.order[k % drive.order.length];
+  sim.resetFromDemo(demos, index);
+  road = sim.road();
+  const d = demos.info(index);
+  Object.assign(drive, { k, index, ys: [sim.vehicles()[1]], prev: new Float32Array(2), current: -1, candidate: -1, count: 0, label: d.label, trail: demos.track(index), probs: null });
+  $('demo-info').textContent = `model driving test demo #${index} (expert: ${d.skill})`;
+}
+
+function driveStep() {
+  const state = Trainer.state(sim.observation(), Float32Array.from(drive.ys));
+  const d = agent.act(state, drive.prev);
+  // hysteresis, as in the Rust evaluation
+  if (drive.current < 0 || d.label === drive.current) { drive.current = d.label; drive.count = 0; }
+  else if (d.label === drive.candidate && drive.count > 0) drive.count += 1;
+  else { drive.candidate = d.label; drive.count = 1; }
+  if (drive.count >= HYSTERESIS_STEPS) { drive.current = d.label; drive.count = 0; }
+  drive.probs = d.probabilities;
+  // the generator acts with the label the rule selected
+  const a = d.label === drive.current ? d.action : agent.act(state, drive.prev, drive.current).action;
+  const info = sim.step(a);
+  drive.prev = a;
+  drive.ys.push(sim.vehicles()[1]);
+  stepsThisSecond += 1;
+  if (info.done) { episodes += 1; startDrive(drive.k + 1); }
+  return info;
+}
+
 function stepOnce() {
+  if (drive) return driveStep();
   if (replay) {
     const t = replay.t;
     const info = sim.step(replay.actions.subarray(2 * t, 2 * t + 2));
@@ -57,7 +91,12 @@ function stepOnce() {
 }
 
 function render() {
-  if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
+  if (drive) {
+    const c = SKILL_COLOURS[Math.max(0, drive.current)];
+    draw(ctx, road, sim.vehicles(), { egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label] });
+    const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
+    $('hud-skill').textContent = drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
+  } else if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
   else draw(ctx, road, sim.vehicles());
   const obs = sim.observation();
   $('hud-time').textContent = sim.timeS.toFixed(1);
@@ -92,27 +131,32 @@ $('play').addEventListener('click', () => {
   $('play').textContent = playing ? 'Pause' : 'Play';
   $('play').setAttribute('aria-pressed', String(playing));
 });
-$('reset').addEventListener('click', () => { episodes = 0; replay = null; makeSim(); render(); });
+$('reset').addEventListener('click', () => { episodes = 0; replay = null; drive = null; makeSim(); render(); });
+// Build the I-80 benchmark on the main thread (about a second) and fill the demo picker.
+function loadDemos() {
+  demos = DemoSet.synthetic({ seed: 1 });
+  const sel = $('demo');
+  sel.innerHTML = '';
+  for (let i = 0; i < demos.length; i++) {
+    const d = demos.info(i);
+    const o = document.createElement('option');
+    o.value = String(i);
+    o.textContent = `#${i} ${d.skill} (${d.split})`;
+    sel.append(o);
+  }
+  sel.disabled = false;
+  $('replay').disabled = false;
+  $('load-demos').disabled = true;
+  const c = demos.counts();
+  status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right})`;
+}
 $('load-demos').addEventListener('click', () => {
   status.textContent = 'building demonstrations...';
   $('load-demos').disabled = true;
-  // let the status paint before the (about a second of) work
+  // let the status paint before the work
   setTimeout(() => {
     try {
-      demos = DemoSet.synthetic({ seed: 1 });
-      const sel = $('demo');
-      sel.innerHTML = '';
-      for (let i = 0; i < demos.length; i++) {
-        const d = demos.info(i);
-        const o = document.createElement('option');
-        o.value = String(i);
-        o.textContent = `#${i} ${d.skill} (${d.split})`;
-        sel.append(o);
-      }
-      sel.disabled = false;
-      $('replay').disabled = false;
-      const c = demos.counts();
-      status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right})`;
+      loadDemos();
     } catch (e) {
       status.textContent = `error: ${e.message}`;
       console.error(e);
@@ -120,9 +164,9 @@ $('load-demos').addEventListener('click', () => {
     }
   }, 20);
 });
-$('replay').addEventListener('click', () => startReplay(Number($('demo').value)));
-$('demo').addEventListener('change', () => startReplay(Number($('demo').value)));
-$('traffic').addEventListener('click', () => { replay = null; $('demo-info').textContent = ''; makeSim(); });
+$('replay').addEventListener('click', () => { drive = null; startReplay(Number($('demo').value)); });
+$('demo').addEventListener('change', () => { drive = null; startReplay(Number($('demo').value)); });
+$('traffic').addEventListener('click', () => { replay = null; drive = null; $('demo-info').textContent = ''; makeSim(); });
 $('density').addEventListener('input', () => { $('density-out').textContent = $('density').value; });
 $('density').addEventListener('change', () => { makeSim(); });
 
@@ -138,6 +182,7 @@ try {
 
 // Training runs in a module Worker so that the page keeps drawing.
 let worker = null;
+let modelBytes = null;
 $('train').addEventListener('click', () => {
   if (worker) return;
   worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
@@ -158,6 +203,8 @@ $('train').addEventListener('click', () => {
       const r = m.report;
       $('train-status').textContent = `done: test success ${r.successRate.toFixed(2)}, selection accuracy `
         + `${r.selectionAccuracy.toFixed(3)}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
+      modelBytes = m.model;
+      $('drive').disabled = false;
       done();
     }
     if (m.type === 'error') { $('train-status').textContent = `error: ${m.message}`; done(); }
@@ -165,3 +212,16 @@ $('train').addEventListener('click', () => {
   worker.postMessage({ type: 'train', config: { preset: 'web', seed }, demos: { seed: 1 } });
 });
 $('train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
+$('drive').addEventListener('click', () => {
+  try {
+    if (!demos) loadDemos(); // the worker trained on this set
+    if (agent) agent.free();
+    agent = Trainer.load(modelBytes, demos);
+    replay = null;
+    drive = { order: [...demos.indices('test')] };
+    startDrive(0);
+  } catch (e) {
+    $('train-status').textContent = `error: ${e.message}`;
+    console.error(e);
+  }
+});

@@ -982,6 +982,24 @@ impl<T: Task> Trainer<T> {
     /// The selector's label and the generator's mean action for one raw state and previous raw
     /// action (no hysteresis: a single call has no history).
     pub fn act(&self, state: &[f32], prev_action: &[f32]) -> Result<Decision> {
+        self.act_with(state, prev_action, None)
+    }
+
+    /// [`act`](Self::act), with the generator driven by `label` if given (the deployment rule's
+    /// label after hysteresis, or a demonstration's label) instead of the selector's argmax;
+    /// `label` and `probabilities` still report the selector.
+    pub fn act_with(
+        &self,
+        state: &[f32],
+        prev_action: &[f32],
+        drive: Option<usize>,
+    ) -> Result<Decision> {
+        if let Some(c) = drive.filter(|&c| c >= self.spec.labels) {
+            return Err(Error::Data(format!(
+                "label must be below {}, got {c}",
+                self.spec.labels
+            )));
+        }
         let (sd, ad, k) = (
             self.spec.state_size,
             self.spec.action_size,
@@ -1009,10 +1027,11 @@ impl<T: Task> Trainer<T> {
         let prev = self.scale_actions(prev_action);
         let probabilities = self.selector_probs(&s, &prev);
         let label = argmax(&probabilities);
+        let driving = drive.unwrap_or(label);
         let policy = self.policy.valid();
         let mean = values(policy.forward(
             t2(&s, sd, &self.idev),
-            t2(&onehot(&[label], k), k, &self.idev),
+            t2(&onehot(&[driving], k), k, &self.idev),
         ));
         let action = mean
             .iter()

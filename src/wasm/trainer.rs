@@ -93,9 +93,18 @@ impl Trainer {
     /// The selector's label and the generator's mean action for one state (`stateSize` values,
     /// see `Trainer.state`) and the previous action `[acceleration, steering]`:
     /// `{ action: Float32Array, label, probabilities: Float32Array }`, labels 0 = left,
-    /// 1 = keep, 2 = right.
-    pub fn act(&self, state: &[f32], prev_action: &[f32]) -> Result<JsValue, JsError> {
-        let d = self.inner.act(state, prev_action).map_err(js_err)?;
+    /// 1 = keep, 2 = right. With `label` the generator drives with that label instead of the
+    /// selector's argmax (for a deployment rule such as hysteresis, or a demonstration's label).
+    pub fn act(
+        &self,
+        state: &[f32],
+        prev_action: &[f32],
+        label: Option<u32>,
+    ) -> Result<JsValue, JsError> {
+        let d = self
+            .inner
+            .act_with(state, prev_action, label.map(|l| l as usize))
+            .map_err(js_err)?;
         let o = Object::new();
         let set = |k: &str, v: JsValue| Reflect::set(&o, &k.into(), &v).map(|_| ());
         set("action", Float32Array::from(&d.action[..]).into())

@@ -66,6 +66,9 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   assert.ok(d.action instanceof Float32Array && d.action.length === 2);
   assert.ok(d.probabilities instanceof Float32Array && d.probabilities.length === 3);
   assert.ok([0, 1, 2].includes(d.label));
+  const forced = t.act(state, new Float32Array([0, 0]), 2);   // the generator driven by label 2
+  assert.deepEqual([...forced.probabilities], [...d.probabilities], 'the selector still reports');
+  assert.throws(() => t.act(state, new Float32Array([0, 0]), 5), /label must be below 3/);
   const bytes = t.save();
   assert.ok(bytes instanceof Uint8Array);
   const u = Trainer.load(bytes, set);

@@ -72,7 +72,7 @@ test('the page streams traffic and play/pause works', async () => {
 });
 
 test('the trainer runs in a module Worker, and the page trains with it', async () => {
-  const page = await browser.newPage();
+  const page = await browser.newPage({ viewport: { width: 1280, height: 560 } });
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
@@ -110,6 +110,14 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   await page.click('#train-stop');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
   assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, selection accuracy \d\.\d{3}/);
+  // the trained model drives the ego through the test demos, its selected skill on the HUD
+  await page.click('#drive');
+  await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/);
+  const before = await snap(page);
+  await page.waitForTimeout(500);
+  assert.notEqual(await snap(page), before, 'the model drives');
+  await page.screenshot({ path: join(root, 'target', 'page-model.png') });
   assert.deepEqual(errors, []);
   await page.close();
 });
