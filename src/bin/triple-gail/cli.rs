@@ -94,9 +94,9 @@ enum Command {
         /// Seed of the synthetic benchmark.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
-        /// Output directory.
+        /// Output directory (default runs/PRESET-sSEED).
         #[arg(long)]
-        out: std::path::PathBuf,
+        out: Option<std::path::PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -245,7 +245,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             iterations,
             config: config.as_deref(),
             demos_seed,
-            out: &out,
+            out: &out.unwrap_or_else(|| format!("runs/{preset}-s{seed}").into()),
             quiet,
         })?,
         Command::Eval {
