@@ -173,3 +173,57 @@ fn eval_of_the_expert_replay() {
     assert!(v["selectionAccuracy"].is_null());
     assert_eq!(v["episodes"], 51);
 }
+
+#[test]
+fn a_resumed_run_continues_exactly() {
+    let base = std::env::temp_dir().join(format!("tg-resume-{}", std::process::id()));
+    let (a, b) = (base.join("a"), base.join("b"));
+    let over = base.join("over.json");
+    std::fs::create_dir_all(&base).unwrap();
+    std::fs::write(&over, r#"{"episodesPerIteration": 4, "bcEpochs": 1}"#).unwrap();
+    let train = |dir: &std::path::Path, iterations: &str| {
+        let (ok, _, err) = cli(&[
+            "train",
+            "--preset",
+            "web",
+            "--seed",
+            "2",
+            "--iterations",
+            iterations,
+            "--quiet",
+            "--config",
+            over.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(ok, "{err}");
+    };
+    train(&a, "2");
+    train(&b, "1");
+    let model = b.join("model.bin");
+    let (ok, _, err) = cli(&[
+        "train",
+        "--resume",
+        model.to_str().unwrap(),
+        "--iterations",
+        "2",
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    let rows = |dir: &std::path::Path| -> Vec<serde_json::Value> {
+        std::fs::read_to_string(dir.join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut v = json(l);
+                v["seconds"] = 0.into();
+                v
+            })
+            .collect()
+    };
+    let (ra, rb) = (rows(&a), rows(&b));
+    assert_eq!(rb.len(), 2, "the resumed run appended its iteration");
+    assert_eq!(ra, rb);
+    let (ok, _, err) = cli(&["train", "--resume", model.to_str().unwrap(), "--seed", "4"]);
+    assert!(!ok && err.contains("--seed"), "{err}");
+}

@@ -7,8 +7,8 @@
 //! | 8 | magic `TGAILMDL` |
 //! | 4 | format version (1) |
 //! | 4 | header length H |
-//! | H | header: JSON with the training config, the task spec, the state normaliser, the dataset fingerprint, the iteration count and the length of every section |
-//! | ... | sections in header order: burn records (burnpack) of the policy, value net, selector and discriminator |
+//! | H | header: JSON with the training config, the task spec, the state normaliser, the dataset fingerprint, the iteration count, the sampling RNG's state and the length of every section |
+//! | ... | sections in header order: burn records (burnpack) of the policy, value net, selector and discriminator, then their Adam states |
 //! | 32 | SHA-256 of everything before it |
 //!
 //! A truncated or corrupted file fails the checksum and is refused before anything is parsed.
@@ -42,8 +42,41 @@ pub struct Header {
     pub iteration: usize,
     /// Environment steps trained.
     pub env_steps: u64,
+    /// Position of the trainer's sampling RNG.
+    pub rng: RngState,
     /// `(name, byte length)` of each section, in order.
     pub sections: Vec<(String, usize)>,
+}
+
+/// The state of a ChaCha8 RNG: seed (hex), stream and word position (decimal, a u128).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct RngState {
+    /// 32-byte seed as 64 hex digits.
+    pub seed: String,
+    /// Stream id.
+    pub stream: u64,
+    /// Word position, as a decimal string.
+    pub word_pos: String,
+}
+
+impl RngState {
+    /// The RNG at this state.
+    pub fn restore(&self) -> Result<crate::sim::SimRng> {
+        use rand::SeedableRng;
+        let bad = || Error::Model("the RNG state in the header is malformed".into());
+        if self.seed.len() != 64 {
+            return Err(bad());
+        }
+        let mut seed = [0u8; 32];
+        for (i, b) in seed.iter_mut().enumerate() {
+            *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16).map_err(|_| bad())?;
+        }
+        let mut rng = crate::sim::SimRng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(self.word_pos.parse::<u128>().map_err(|_| bad())?);
+        Ok(rng)
+    }
 }
 
 /// Serialise `header` (whose `sections` are filled in here) and the section bytes.

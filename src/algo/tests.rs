@@ -375,6 +375,34 @@ fn the_same_seed_gives_the_same_run() {
 }
 
 #[test]
+fn training_resumed_from_a_model_file_continues_exactly() {
+    let _g = burn_lock();
+    let task = HighwayTask::new(benchmark()).unwrap();
+    let config = quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 5}));
+    let mut a = Trainer::new(task.clone(), config.clone()).unwrap();
+    a.iterate().unwrap();
+    let mut ma = a.iterate().unwrap();
+    let mut b = Trainer::new(task.clone(), config).unwrap();
+    b.iterate().unwrap();
+    let mut b = Trainer::load(task, &b.save().unwrap()).unwrap();
+    let mut mb = b.iterate().unwrap();
+    ma.seconds = 0.0;
+    mb.seconds = 0.0;
+    assert_eq!(
+        ma, mb,
+        "the resumed run's second iteration is the uninterrupted run's"
+    );
+    let e = HighwayTask::new(benchmark()).unwrap().expert(Split::Test);
+    for i in [3, 300] {
+        let (s, p) = (
+            &e.states[i * 43..(i + 1) * 43],
+            &e.prev_actions[2 * i..2 * i + 2],
+        );
+        assert_eq!(a.act(s, p).unwrap(), b.act(s, p).unwrap());
+    }
+}
+
+#[test]
 fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     let _g = burn_lock();
     let task = HighwayTask::new(benchmark()).unwrap();
@@ -386,7 +414,25 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     t.iterate().unwrap();
     let bytes = t.save().unwrap();
     let u = Trainer::load(task.clone(), &bytes).unwrap();
-    assert!(u.save().unwrap() == bytes, "save(load(f)) == f");
+    // save(load(f)) == f, section by section; the Adam sections hold the same state (the resume
+    // test checks it), but burn writes their entries in hash-map order
+    let again = u.save().unwrap();
+    let (h1, s1) = super::model_file::decode(&bytes).unwrap();
+    let (h2, s2) = super::model_file::decode(&again).unwrap();
+    let strip = |mut h: super::model_file::Header| {
+        h.sections.clear();
+        h
+    };
+    assert_eq!(s1.len(), 8);
+    assert_eq!(strip(h1), strip(h2));
+    for ((n1, b1), (n2, b2)) in s1.iter().zip(&s2) {
+        assert_eq!(n1, n2);
+        if n1.ends_with(".adam") {
+            assert!(b1.len() > 1000 && b2.len() > 1000, "{n1}");
+        } else {
+            assert!(b1 == b2, "section {n1} differs");
+        }
+    }
     assert_eq!(u.iteration(), 1);
     let e = task.expert(Split::Test);
     for i in [0, 17, 400] {

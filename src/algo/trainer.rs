@@ -1111,7 +1111,28 @@ fn argmax(v: &[f32]) -> usize {
         .unwrap_or(0)
 }
 
-const SECTIONS: [&str; 4] = ["policy", "value", "selector", "discriminator"];
+const SECTIONS: [&str; 8] = [
+    "policy",
+    "value",
+    "selector",
+    "discriminator",
+    "policy.adam",
+    "value.adam",
+    "selector.adam",
+    "discriminator.adam",
+];
+
+fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
+    Ok(o.into_bytes()
+        .map_err(|e| Error::Model(format!("cannot serialise the optimiser state: {e:?}")))?
+        .to_vec())
+}
+
+fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
+    adam()
+        .from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
+}
 
 fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
     let bytes = m
@@ -1134,8 +1155,9 @@ fn load_record<M: Module>(m: M, name: &str, bytes: &[u8]) -> Result<M> {
 }
 
 impl<T: Task> Trainer<T> {
-    /// The model file (see [`super::model_file`]): config, normaliser and the four networks.
-    /// Optimiser moments are not saved; training resumed after `load` restarts them.
+    /// The model file (see [`super::model_file`]): config, normaliser, the four networks, their
+    /// Adam moments and the sampling RNG's position, so that training resumed after
+    /// [`load`](Self::load) continues exactly as if it had not stopped.
     pub fn save(&self) -> Result<Vec<u8>> {
         let header = super::model_file::Header {
             config: self.config.clone(),
@@ -1144,6 +1166,16 @@ impl<T: Task> Trainer<T> {
             fingerprint: self.task.fingerprint(),
             iteration: self.iteration,
             env_steps: self.env_steps,
+            rng: super::model_file::RngState {
+                seed: self
+                    .rng
+                    .get_seed()
+                    .iter()
+                    .map(|b| format!("{b:02x}"))
+                    .collect(),
+                stream: self.rng.get_stream(),
+                word_pos: self.rng.get_word_pos().to_string(),
+            },
             sections: Vec::new(),
         };
         let sections = vec![
@@ -1151,6 +1183,10 @@ impl<T: Task> Trainer<T> {
             (SECTIONS[1], record_bytes(&self.value)?),
             (SECTIONS[2], record_bytes(&self.selector)?),
             (SECTIONS[3], record_bytes(&self.disc)?),
+            (SECTIONS[4], optim_bytes(&self.opt_policy)?),
+            (SECTIONS[5], optim_bytes(&self.opt_value)?),
+            (SECTIONS[6], optim_bytes(&self.opt_selector)?),
+            (SECTIONS[7], optim_bytes(&self.opt_disc)?),
         ];
         Ok(super::model_file::encode(header, sections))
     }
@@ -1183,6 +1219,7 @@ impl<T: Task> Trainer<T> {
                 "expected sections {SECTIONS:?}, found {names:?}"
             )));
         }
+        let rng = header.rng.restore()?;
         let train = task.expert(Split::Train);
         let mut t = Self::build(
             task,
@@ -1197,6 +1234,11 @@ impl<T: Task> Trainer<T> {
         t.value = load_record(t.value, "value", sections[1].1)?;
         t.selector = load_record(t.selector, "selector", sections[2].1)?;
         t.disc = load_record(t.disc, "discriminator", sections[3].1)?;
+        t.opt_policy = load_optim(SECTIONS[4], sections[4].1)?;
+        t.opt_value = load_optim(SECTIONS[5], sections[5].1)?;
+        t.opt_selector = load_optim(SECTIONS[6], sections[6].1)?;
+        t.opt_disc = load_optim(SECTIONS[7], sections[7].1)?;
+        t.rng = rng;
         Ok(t)
     }
 }

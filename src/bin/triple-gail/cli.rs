@@ -94,12 +94,16 @@ enum Command {
         /// Seed of the synthetic benchmark.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
-        /// Output directory (default runs/PRESET-sSEED).
+        /// Output directory (default runs/PRESET-sSEED, or the resumed model's directory).
         #[arg(long)]
         out: Option<std::path::PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Continue the run saved in this model file (its config; --iterations sets the new
+        /// total) exactly where it stopped.
+        #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
+        resume: Option<std::path::PathBuf>,
     },
     /// Evaluate a model (or the expert replaying its actions) with the paper's metrics.
     Eval {
@@ -238,6 +242,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             demos_seed,
             out,
             quiet,
+            resume,
         } => crate::train_cmd::train(crate::train_cmd::TrainArgs {
             algorithm: enum_arg(&algo, "--algo", "triple-gail")?,
             preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
@@ -245,8 +250,12 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             iterations,
             config: config.as_deref(),
             demos_seed,
-            out: &out.unwrap_or_else(|| format!("runs/{preset}-s{seed}").into()),
+            out: &out.unwrap_or_else(|| match resume.as_deref().and_then(|p| p.parent()) {
+                Some(dir) => dir.to_path_buf(),
+                None => format!("runs/{preset}-s{seed}").into(),
+            }),
             quiet,
+            resume: resume.as_deref(),
         })?,
         Command::Eval {
             model,

@@ -36,6 +36,7 @@ pub struct TrainArgs<'a> {
     pub demos_seed: u64,
     pub out: &'a Path,
     pub quiet: bool,
+    pub resume: Option<&'a Path>,
 }
 
 /// Train, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
@@ -64,22 +65,44 @@ pub fn train(a: TrainArgs) -> Result<()> {
     if let Some(n) = a.iterations {
         obj.insert("iterations".into(), n.into());
     }
-    let config = TrainConfig::from_json(v)?;
     std::fs::create_dir_all(a.out)?;
-    let mut metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-    let mut trainer = Trainer::new(task(a.demos_seed)?, config.clone())?;
+    let (mut trainer, total, metrics) = match a.resume {
+        None => {
+            let config = TrainConfig::from_json(v)?;
+            let total = config.iterations;
+            let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
+            (Trainer::new(task(a.demos_seed)?, config)?, total, metrics)
+        }
+        Some(p) => {
+            let bytes =
+                std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+            let t = Trainer::load(task(a.demos_seed)?, &bytes).map_err(|e| match e {
+                Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
+                e => e,
+            })?;
+            let total = a.iterations.unwrap_or(t.config().iterations);
+            let metrics = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(a.out.join("metrics.jsonl"))?;
+            (t, total, metrics)
+        }
+    };
+    let mut metrics = metrics;
+    let start = trainer.iteration();
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(config.iterations as u64)
+        ProgressBar::new(total as u64)
     };
+    bar.set_position(start as u64);
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
             .expect("template")
             .progress_chars("=> "),
     );
     let model = a.out.join("model.bin");
-    for it in 0..config.iterations {
+    for it in start..total {
         let m = trainer.iterate()?;
         writeln!(
             metrics,
@@ -98,7 +121,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
             m.entropy
         ));
         bar.inc(1);
-        if (it + 1) % 10 == 0 || it + 1 == config.iterations {
+        if (it + 1) % 10 == 0 || it + 1 == total {
             std::fs::write(&model, trainer.save()?)?;
         }
     }
