@@ -65,7 +65,7 @@ impl RngState {
     pub fn restore(&self) -> Result<crate::sim::SimRng> {
         use rand::SeedableRng;
         let bad = || Error::Model("the RNG state in the header is malformed".into());
-        if self.seed.len() != 64 {
+        if self.seed.len() != 64 || !self.seed.is_ascii() {
             return Err(bad());
         }
         let mut seed = [0u8; 32];
@@ -132,11 +132,12 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Vec<(String, &[u8])>)> {
     let mut at = 16 + h;
     let mut sections = Vec::new();
     for (name, len) in &header.sections {
-        if at + len > body.len() {
-            return bad(format!("section `{name}` runs past the end of the file"));
-        }
-        sections.push((name.clone(), &body[at..at + len]));
-        at += len;
+        let end = match at.checked_add(*len) {
+            Some(end) if end <= body.len() => end,
+            _ => return bad(format!("section `{name}` runs past the end of the file")),
+        };
+        sections.push((name.clone(), &body[at..end]));
+        at = end;
     }
     if at != body.len() {
         return bad(format!(
@@ -145,4 +146,71 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Vec<(String, &[u8])>)> {
         ));
     }
     Ok((header, sections))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rehash(mut body: Vec<u8>) -> Vec<u8> {
+        let d = Sha256::digest(&body);
+        body.extend_from_slice(&d);
+        body
+    }
+
+    #[test]
+    fn a_well_checksummed_but_inconsistent_file_is_refused_without_panicking() {
+        // a valid header that claims a section far longer than the file (or one that overflows)
+        for len in [1_000_000usize, usize::MAX] {
+            let header = Header {
+                config: TrainConfig::preset(super::super::config::Preset::Quick),
+                spec: TaskSpec {
+                    name: "t".into(),
+                    state_size: 1,
+                    action_size: 1,
+                    labels: 2,
+                    action_scale: vec![1.0],
+                    action_range: vec![[-1.0, 1.0]],
+                },
+                normaliser: Normaliser {
+                    mean: vec![0.0],
+                    std: vec![1.0],
+                },
+                fingerprint: "x".into(),
+                iteration: 0,
+                env_steps: 0,
+                rng: RngState {
+                    seed: "00".repeat(32),
+                    stream: 0,
+                    word_pos: "0".into(),
+                },
+                sections: vec![("policy".into(), len)],
+            };
+            let json = serde_json::to_vec(&header).unwrap();
+            let mut body = MAGIC.to_vec();
+            body.extend_from_slice(&VERSION.to_le_bytes());
+            body.extend_from_slice(&(json.len() as u32).to_le_bytes());
+            body.extend_from_slice(&json);
+            body.extend_from_slice(&[7u8; 64]);
+            let err = decode(&rehash(body)).unwrap_err().to_string();
+            assert!(err.contains("section `policy` runs past the end"), "{err}");
+        }
+        // header length past the end
+        let mut body = MAGIC.to_vec();
+        body.extend_from_slice(&VERSION.to_le_bytes());
+        body.extend_from_slice(&u32::MAX.to_le_bytes());
+        body.extend_from_slice(&[0u8; 40]);
+        assert!(decode(&rehash(body))
+            .unwrap_err()
+            .to_string()
+            .contains("header length"));
+        // a future version
+        let mut body = MAGIC.to_vec();
+        body.extend_from_slice(&9u32.to_le_bytes());
+        body.extend_from_slice(&[0u8; 40]);
+        assert!(decode(&rehash(body))
+            .unwrap_err()
+            .to_string()
+            .contains("version 9"));
+    }
 }
