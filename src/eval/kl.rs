@@ -1,17 +1,19 @@
 //! KL divergence of the (x, y) position distribution, rollouts against demonstrations.
 //!
 //! Positions are displacements from each episode's start: dx along the road in [0, 400) m in 40
-//! bins of 10 m, dy across the road in [-8, 8) m in 16 bins of 1 m; values outside are counted in
-//! the edge bins. Both histograms get an additive pseudo-count of 0.5 per bin (Jeffreys smoothing)
+//! bins of 10 m, dy across the road in [-8.5, 8.5) m in 17 bins of 1 m, so that zero lateral
+//! displacement lies in the middle of a bin (with a bin edge at 0, a lane-keeping expert's positions
+//! split between two bins and a rollout a few centimetres off their centre scores a large
+//! divergence); values outside are counted in the edge bins. Both histograms get an additive pseudo-count of 0.5 per bin (Jeffreys smoothing)
 //! before normalising, so empty bins do not make the divergence infinite and identical sets give
 //! exactly 0. The divergence is KL(expert || rollout) in nats.
 
 /// Bins along the road.
 pub const DX_BINS: usize = 40;
 /// Bins across the road.
-pub const DY_BINS: usize = 16;
+pub const DY_BINS: usize = 17;
 const DX_RANGE: (f64, f64) = (0.0, 400.0);
-const DY_RANGE: (f64, f64) = (-8.0, 8.0);
+const DY_RANGE: (f64, f64) = (-8.5, 8.5);
 const PSEUDO_COUNT: f64 = 0.5;
 
 /// A 2-D histogram of displacements.
