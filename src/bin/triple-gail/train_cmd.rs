@@ -96,6 +96,13 @@ pub fn train(a: TrainArgs) -> Result<()> {
         ProgressBar::new(total as u64)
     };
     bar.set_position(start as u64);
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    if start == 0 && trainer.config().bc_epochs > 0 {
+        bar.set_message(format!(
+            "warm start: {} epochs of behaviour cloning, then iteration 1",
+            trainer.config().bc_epochs
+        ));
+    }
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
             .expect("template")
