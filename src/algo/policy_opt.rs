@@ -14,8 +14,11 @@ use burn::module::Module;
 use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 
+pub use crate::nn::host::values;
+
 use crate::error::{Error, Result};
 use crate::nn::flat;
+use crate::nn::host::{matrix, scalar};
 use crate::nn::models::GaussianPolicy;
 
 /// The samples of one policy update (host vectors, row-major).
@@ -56,19 +59,6 @@ pub struct PolicyStep {
     pub entropy: f64,
 }
 
-fn t2(v: &[f32], cols: usize, device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(v.to_vec(), [v.len() / cols, cols]), device)
-}
-
-/// A tensor's values.
-pub fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_to_vec::<f32>().expect("f32 tensor")
-}
-
-fn scalar(t: Tensor<1>) -> f64 {
-    values(t)[0] as f64
-}
-
 impl PolicyBatch {
     /// Move `d` to `device` and record `policy`'s means and log-probabilities as the old policy.
     pub fn new(
@@ -80,10 +70,10 @@ impl PolicyBatch {
     ) -> Self {
         let n = d.adv.len();
         let actions = d.a.len() / n.max(1);
-        let s = t2(&d.s, state, device);
-        let c = t2(&d.c, labels, device);
-        let a = t2(&d.a, actions, device);
-        let adv = t2(&d.adv, 1, device);
+        let s = matrix(&d.s, state, device);
+        let c = matrix(&d.c, labels, device);
+        let a = matrix(&d.a, actions, device);
+        let adv = matrix(&d.adv, 1, device);
         let old_mean = policy.forward(s.clone(), c.clone()).detach();
         let old_logp = policy.log_prob(old_mean.clone(), a.clone()).detach();
         let old_log_std = policy.log_std.val().detach();

@@ -4,11 +4,12 @@
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::log_softmax;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 
 use crate::data::{DemoSet, Split};
+use crate::nn::host::matrix;
 use crate::nn::net::{ConditionedNet, NetShape};
 use crate::sim::SimRng;
 
@@ -34,10 +35,6 @@ pub fn selector_batch(set: &DemoSet, split: Split) -> (Vec<f32>, Vec<f32>, Vec<u
     (obs, prev, labels)
 }
 
-fn tensor(v: &[f32], cols: usize, device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(v.to_vec(), [v.len() / cols, cols]), device)
-}
-
 /// Per-step accuracy of `net` on `(obs, prev, labels)`.
 pub fn accuracy(
     net: &ConditionedNet,
@@ -47,7 +44,7 @@ pub fn accuracy(
     obs_size: usize,
     device: &Device,
 ) -> f64 {
-    let logits = net.forward(tensor(obs, obs_size, device), tensor(prev, 2, device));
+    let logits = net.forward(matrix(obs, obs_size, device), matrix(prev, 2, device));
     let v: Vec<f32> = logits.into_data().try_to_vec::<f32>().expect("f32 logits");
     let hits = v
         .chunks(3)
@@ -90,8 +87,8 @@ pub fn train_selector(
                 bp.extend_from_slice(&prev[2 * i..2 * i + 2]);
                 onehot[3 * k + labels[i]] = 1.0;
             }
-            let logits = net.forward(tensor(&bo, n, &device), tensor(&bp, 2, &device));
-            let loss = (log_softmax(logits, 1) * tensor(&onehot, 3, &device))
+            let logits = net.forward(matrix(&bo, n, &device), matrix(&bp, 2, &device));
+            let loss = (log_softmax(logits, 1) * matrix(&onehot, 3, &device))
                 .sum_dim(1)
                 .mean()
                 .neg();

@@ -31,6 +31,21 @@ pub struct TaskSpec {
     pub action_range: Vec<[f32; 2]>,
 }
 
+impl TaskSpec {
+    /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.
+    pub fn scale_actions(&self, raw: &[f32]) -> Vec<f32> {
+        raw.iter()
+            .enumerate()
+            .map(|(i, x)| x * self.action_scale[i % self.action_size])
+            .collect()
+    }
+
+    /// Dimension `d` of a scaled action as a raw action, clipped to the action range.
+    pub fn raw_action(&self, d: usize, scaled: f32) -> f32 {
+        (scaled / self.action_scale[d]).clamp(self.action_range[d][0], self.action_range[d][1])
+    }
+}
+
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EnvStep {

@@ -4,7 +4,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use burn::module::Module;
 use burn::optim::GradientsParams;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
@@ -17,6 +17,7 @@ use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::eval::metrics::evaluate_expert;
 use crate::nn::flat;
+use crate::nn::host::{matrix, scalar};
 use crate::nn::models::{DiscShape, Discriminator, GaussianPolicy};
 use crate::nn::net::{ConditionedNet, NetShape};
 use crate::sim::SimRng;
@@ -39,11 +40,6 @@ fn tiny() -> NetShape {
         condition: 4,
         joint: [8, 6],
     }
-}
-
-fn t2(v: Vec<f32>, cols: usize, d: &Device) -> Tensor<2> {
-    let n = v.len() / cols;
-    Tensor::from_data(TensorData::new(v, [n, cols]), d)
 }
 
 fn randn(rng: &mut SimRng, n: usize) -> Vec<f32> {
@@ -129,7 +125,7 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
     let _g = burn_lock();
     for (seed, max_kl) in [(1, 0.01), (2, 0.05), (4, 0.001)] {
         let (policy, batch, _) = policy_batch(seed, 64);
-        let before = batch.surrogate(&policy.valid_for_test(), 0.0);
+        let before = batch.surrogate(&policy.valid(), 0.0);
         let p = TrpoParams {
             max_kl,
             cg_iters: 10,
@@ -143,7 +139,7 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
             step.accepted,
             "seed {seed}: a step is found on a random surrogate"
         );
-        let kl = values1(batch.kl(&new.valid()));
+        let kl = scalar(batch.kl(&new.valid()));
         assert!(
             kl <= 1.5 * max_kl + 1e-6,
             "seed {seed}: KL {kl} > 1.5 x {max_kl}"
@@ -152,23 +148,10 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
             kl > 0.05 * max_kl,
             "seed {seed}: the step uses the region (KL {kl})"
         );
-        let after = values1(batch.surrogate(&new.valid(), 0.0));
-        assert!(after > values1(before), "seed {seed}: surrogate improves");
+        let after = scalar(batch.surrogate(&new.valid(), 0.0));
+        assert!(after > scalar(before), "seed {seed}: surrogate improves");
         assert!((step.kl - kl).abs() < 1e-5);
     }
-}
-
-trait ValidForTest {
-    fn valid_for_test(&self) -> Self;
-}
-impl ValidForTest for GaussianPolicy {
-    fn valid_for_test(&self) -> Self {
-        self.valid()
-    }
-}
-
-fn values1(t: Tensor<1>) -> f64 {
-    t.into_data().try_to_vec::<f32>().unwrap()[0] as f64
 }
 
 #[test]
@@ -180,13 +163,20 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
     let sel = ConditionedNet::new(&tiny(), 4, 2, 3, &dev);
     let (n, m) = (12, 10);
     let inputs = |d: &Device, rng: &mut SimRng| SelectorInputs {
-        gen_s: t2(randn(rng, n * 4), 4, d),
-        gen_prev: t2(randn(rng, n * 2), 2, d),
-        gen_log_d: t2(randn(rng, n * 3).iter().map(|x| -x.abs()).collect(), 3, d),
-        gen_c: t2(onehots(rng, n, 3), 3, d),
-        exp_s: t2(randn(rng, m * 4), 4, d),
-        exp_prev: t2(randn(rng, m * 2), 2, d),
-        exp_c: t2(onehots(rng, m, 3), 3, d),
+        gen_s: matrix(&randn(rng, n * 4), 4, d),
+        gen_prev: matrix(&randn(rng, n * 2), 2, d),
+        gen_log_d: matrix(
+            &randn(rng, n * 3)
+                .iter()
+                .map(|x| -x.abs())
+                .collect::<Vec<f32>>(),
+            3,
+            d,
+        ),
+        gen_c: matrix(&onehots(rng, n, 3), 3, d),
+        exp_s: matrix(&randn(rng, m * 4), 4, d),
+        exp_prev: matrix(&randn(rng, m * 2), 2, d),
+        exp_c: matrix(&onehots(rng, m, 3), 3, d),
     };
     let x = inputs(&dev, &mut rng);
     let (omega, le, lg) = (0.5, 1.0, 0.3);
@@ -194,7 +184,7 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
     let g = flat::grads(&sel, &GradientsParams::from_grads(loss.backward(), &sel));
     let theta = flat::params(&sel);
     let at =
-        |th: &[f32]| values1(selector_loss(&flat::assign(sel.clone(), th), &x, omega, le, lg).loss);
+        |th: &[f32]| scalar(selector_loss(&flat::assign(sel.clone(), th), &x, omega, le, lg).loss);
     let h = 1e-3f32;
     for _ in 0..12 {
         let k = rng.random_range(0..theta.len());
@@ -261,8 +251,16 @@ fn discriminator_separates_expert_from_random_actions() {
     for _ in 0..300 {
         let (es, ea, ec) = sample(&mut rng, true, 64);
         let (gs, ga, gc) = sample(&mut rng, false, 64);
-        let le = d.forward(t2(es, 3, &dev), t2(ea, 1, &dev), t2(ec, 2, &dev));
-        let lg = d.forward(t2(gs, 3, &dev), t2(ga, 1, &dev), t2(gc, 2, &dev));
+        let le = d.forward(
+            matrix(&es, 3, &dev),
+            matrix(&ea, 1, &dev),
+            matrix(&ec, 2, &dev),
+        );
+        let lg = d.forward(
+            matrix(&gs, 3, &dev),
+            matrix(&ga, 1, &dev),
+            matrix(&gc, 2, &dev),
+        );
         let loss = softplus(le, 1.0).mean() + softplus(lg.neg(), 1.0).mean();
         let g = GradientsParams::from_grads(loss.backward(), &d);
         d = opt.step(3e-3, d, g);
@@ -272,12 +270,20 @@ fn discriminator_separates_expert_from_random_actions() {
     let (es, ea, ec) = sample(&mut rng, true, 500);
     let (gs, ga, gc) = sample(&mut rng, false, 500);
     let pe: Vec<f32> = v
-        .forward(t2(es, 3, &idev), t2(ea, 1, &idev), t2(ec, 2, &idev))
+        .forward(
+            matrix(&es, 3, &idev),
+            matrix(&ea, 1, &idev),
+            matrix(&ec, 2, &idev),
+        )
         .into_data()
         .try_to_vec()
         .unwrap();
     let pg: Vec<f32> = v
-        .forward(t2(gs, 3, &idev), t2(ga, 1, &idev), t2(gc, 2, &idev))
+        .forward(
+            matrix(&gs, 3, &idev),
+            matrix(&ga, 1, &idev),
+            matrix(&gc, 2, &idev),
+        )
         .into_data()
         .try_to_vec()
         .unwrap();
@@ -505,6 +511,18 @@ struct LineEnv {
 
 const LINE_H: usize = 20;
 
+impl LineEnv {
+    fn new(nan_after: Option<usize>) -> Self {
+        LineEnv {
+            cue: 0.0,
+            x: 0.0,
+            v: 0.0,
+            t: 0,
+            nan_after,
+        }
+    }
+}
+
 fn line_expert(c: usize, x: f32, v: f32) -> f32 {
     let target = (c as f32 - 1.0) * 1.0;
     (2.0 * (target - x) - 1.5 * v).clamp(-1.0, 1.0)
@@ -580,13 +598,7 @@ impl Task for LineTask {
     fn expert(&self, split: Split) -> ExpertData {
         let mut d = ExpertData::default();
         for ep in self.episodes(split) {
-            let mut env = LineEnv {
-                cue: 0.0,
-                x: 0.0,
-                v: 0.0,
-                t: 0,
-                nan_after: None,
-            };
+            let mut env = LineEnv::new(None);
             env.reset(ep).unwrap();
             let mut prev = 0.0;
             for t in 0..LINE_H {
@@ -606,13 +618,7 @@ impl Task for LineTask {
         d
     }
     fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)> {
-        let mut env = LineEnv {
-            cue: 0.0,
-            x: 0.0,
-            v: 0.0,
-            t: 0,
-            nan_after: None,
-        };
+        let mut env = LineEnv::new(None);
         env.reset(ep).unwrap();
         let mut out = vec![env.position()];
         for _ in 0..LINE_H {
@@ -623,13 +629,7 @@ impl Task for LineTask {
         out
     }
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
-        let mut env = LineEnv {
-            cue: 0.0,
-            x: 0.0,
-            v: 0.0,
-            t: 0,
-            nan_after: None,
-        };
+        let mut env = LineEnv::new(None);
         env.reset(ep).unwrap();
         for _ in 0..t {
             let a = [line_expert(self.label(ep), env.x, env.v)];
@@ -638,13 +638,7 @@ impl Task for LineTask {
         out[0] = line_expert(self.label(ep), env.x, env.v);
     }
     fn make_env(&self) -> Result<LineEnv> {
-        Ok(LineEnv {
-            cue: 0.0,
-            x: 0.0,
-            v: 0.0,
-            t: 0,
-            nan_after: self.nan_after,
-        })
+        Ok(LineEnv::new(self.nan_after))
     }
 }
 
@@ -710,7 +704,7 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
 fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
     let _g = burn_lock();
     let (policy, batch, _) = policy_batch(6, 64);
-    let before = values1(batch.surrogate(&policy.valid(), 0.0));
+    let before = scalar(batch.surrogate(&policy.valid(), 0.0));
     let mut opt = burn::optim::AdamConfig::new().init();
     let p = super::policy_opt::PpoParams {
         clip: 0.2,
@@ -725,7 +719,7 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
         o.shuffle(&mut rng)
     })
     .unwrap();
-    let after = values1(batch.surrogate(&new.valid(), 0.0));
+    let after = scalar(batch.surrogate(&new.valid(), 0.0));
     assert!(after > before, "surrogate {before} -> {after}");
     assert!(step.kl > 0.0 && step.kl < 0.5, "{step:?}");
     // and the trainer runs with it

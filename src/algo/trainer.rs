@@ -21,7 +21,7 @@
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::activation::{log_softmax, softmax, softplus};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -31,7 +31,7 @@ use web_time::Instant;
 use super::config::{PolicyOptimizer, TrainConfig};
 use super::gae::gae;
 use super::policy_opt::{
-    ppo_update, trpo_step, values, PolicyBatch, PolicyData, PolicyStep, PpoParams, TrpoParams,
+    ppo_update, trpo_step, PolicyBatch, PolicyData, PolicyStep, PpoParams, TrpoParams,
 };
 use super::task::{ExpertData, Task, TaskEnv, TaskSpec};
 use crate::data::Split;
@@ -39,6 +39,7 @@ use crate::error::{Error, Result};
 use crate::eval::metrics::{
     pick_episodes, run_episodes, summarise, EvalReport, Hysteresis, StepRequest,
 };
+use crate::nn::host::{matrix, scalar, values};
 use crate::nn::models::{Discriminator, GaussianPolicy};
 use crate::nn::net::ConditionedNet;
 use crate::sim::SimRng;
@@ -168,16 +169,10 @@ impl Prepared {
     fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser) -> Self {
         let mut s = d.states;
         norm.apply(&mut s);
-        let scale = |v: Vec<f32>| -> Vec<f32> {
-            v.iter()
-                .enumerate()
-                .map(|(i, x)| x * spec.action_scale[i % spec.action_size])
-                .collect()
-        };
         Prepared {
             s,
-            a: scale(d.actions),
-            prev: scale(d.prev_actions),
+            a: spec.scale_actions(&d.actions),
+            prev: spec.scale_actions(&d.prev_actions),
             c: d.labels,
             episode: d.episode,
         }
@@ -201,10 +196,6 @@ struct Generated {
     distance: f64,
 }
 
-fn t2(v: &[f32], cols: usize, device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(v.to_vec(), [v.len() / cols, cols]), device)
-}
-
 fn onehot(labels: &[usize], k: usize) -> Vec<f32> {
     let mut v = vec![0f32; labels.len() * k];
     for (i, &c) in labels.iter().enumerate() {
@@ -219,10 +210,6 @@ fn gather(src: &[f32], cols: usize, idx: &[usize]) -> Vec<f32> {
         out.extend_from_slice(&src[i * cols..(i + 1) * cols]);
     }
     out
-}
-
-fn scalar(t: Tensor<1>) -> f64 {
-    values(t)[0] as f64
 }
 
 fn finite(v: f64, what: &str, iteration: usize) -> Result<f64> {
@@ -381,14 +368,6 @@ impl<T: Task> Trainer<T> {
         &self.norm
     }
 
-    fn scale_actions(&self, raw: &[f32]) -> Vec<f32> {
-        let ad = self.spec.action_size;
-        raw.iter()
-            .enumerate()
-            .map(|(i, x)| x * self.spec.action_scale[i % ad])
-            .collect()
-    }
-
     /// Behaviour cloning of the policy means and cross entropy of the selector on the expert
     /// training data; returns the final BC mean squared error (scaled units).
     fn warm_start(&mut self) -> Result<f64> {
@@ -405,11 +384,11 @@ impl<T: Task> Trainer<T> {
             let (mut sum, mut count) = (0.0, 0);
             for chunk in order.chunks(self.config.minibatch) {
                 let e = &self.expert_train;
-                let s = t2(&gather(&e.s, sd, chunk), sd, &self.dev);
+                let s = matrix(&gather(&e.s, sd, chunk), sd, &self.dev);
                 let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c[i]).collect();
-                let c = t2(&onehot(&c_idx, k), k, &self.dev);
-                let a = t2(&gather(&e.a, ad, chunk), ad, &self.dev);
-                let prev = t2(&gather(&e.prev, ad, chunk), ad, &self.dev);
+                let c = matrix(&onehot(&c_idx, k), k, &self.dev);
+                let a = matrix(&gather(&e.a, ad, chunk), ad, &self.dev);
+                let prev = matrix(&gather(&e.prev, ad, chunk), ad, &self.dev);
                 let loss = (self.policy.forward(s.clone(), c.clone()) - a)
                     .square()
                     .mean();
@@ -455,7 +434,6 @@ impl<T: Task> Trainer<T> {
         let m = eps.len();
         let mut per: Vec<Generated> = (0..m).map(|_| Generated::default()).collect();
         let mut noise = vec![0f32; m * ad];
-        let mut samples: Vec<Vec<f32>> = vec![Vec::new(); m];
         let spec = self.spec.clone();
         let norm = self.norm.clone();
         let idev = self.idev.clone();
@@ -469,7 +447,8 @@ impl<T: Task> Trainer<T> {
                 let mut s = req.states.to_vec();
                 norm.apply(&mut s);
                 let c: Vec<usize> = req.slots.iter().map(|&j| labels[j]).collect();
-                let mean = values(policy.forward(t2(&s, sd, &idev), t2(&onehot(&c, k), k, &idev)));
+                let mean =
+                    values(policy.forward(matrix(&s, sd, &idev), matrix(&onehot(&c, k), k, &idev)));
                 for x in noise[..live * ad].iter_mut() {
                     *x = rng.sample::<f32, _>(StandardNormal);
                 }
@@ -478,15 +457,13 @@ impl<T: Task> Trainer<T> {
                     g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
                     for d in 0..ad {
                         let sample = mean[j * ad + d] + std[d] * noise[j * ad + d];
-                        let raw = (sample / spec.action_scale[d])
-                            .clamp(spec.action_range[d][0], spec.action_range[d][1]);
+                        let raw = spec.raw_action(d, sample);
                         out[j * ad + d] = raw;
                         g.sample.push(sample);
                         g.a.push(raw * spec.action_scale[d]);
                         g.prev.push(req.prev[j * ad + d] * spec.action_scale[d]);
                     }
                     g.c.push(labels[slot]);
-                    samples[slot].clear();
                 }
                 Ok(())
             },
@@ -519,9 +496,9 @@ impl<T: Task> Trainer<T> {
         );
         let d = self.disc.valid();
         let logits = d.forward(
-            t2(&g.s, sd, &self.idev),
-            t2(&g.a, ad, &self.idev),
-            t2(&onehot(&g.c, k), k, &self.idev),
+            matrix(&g.s, sd, &self.idev),
+            matrix(&g.a, ad, &self.idev),
+            matrix(&onehot(&g.c, k), k, &self.idev),
         );
         // -log sigmoid(l) = softplus(-l)
         values(softplus(logits.neg(), 1.0))
@@ -553,11 +530,7 @@ impl<T: Task> Trainer<T> {
                 m.bc_loss = self.warm_start()?;
             }
         }
-        let (sd, ad, k) = (
-            self.spec.state_size,
-            self.spec.action_size,
-            self.spec.labels,
-        );
+        let (sd, k) = (self.spec.state_size, self.spec.labels);
         let cfg = self.config.clone();
 
         // 1. rollouts from sampled training demonstrations
@@ -581,14 +554,15 @@ impl<T: Task> Trainer<T> {
         )?;
         let c_hot = onehot(&g.c, k);
         let vnet = self.value.valid();
-        let v_all = values(vnet.forward(t2(&g.s, sd, &self.idev), t2(&c_hot, k, &self.idev)));
+        let v_all =
+            values(vnet.forward(matrix(&g.s, sd, &self.idev), matrix(&c_hot, k, &self.idev)));
         let mut adv = Vec::with_capacity(n);
         let mut ret = Vec::with_capacity(n);
         for (start, len, failed, last) in &g.episodes {
             let label = g.c.get(*start).copied().unwrap_or(0);
             let v_last = values(vnet.forward(
-                t2(last, sd, &self.idev),
-                t2(&onehot(&[label], k), k, &self.idev),
+                matrix(last, sd, &self.idev),
+                matrix(&onehot(&[label], k), k, &self.idev),
             ))[0];
             let mut v: Vec<f32> = v_all[*start..start + len]
                 .iter()
@@ -686,7 +660,6 @@ impl<T: Task> Trainer<T> {
         self.iteration += 1;
         m.iteration = self.iteration as f64;
         m.seconds = t0.elapsed().as_secs_f64();
-        let _ = ad;
         Ok(m)
     }
 
@@ -698,10 +671,10 @@ impl<T: Task> Trainer<T> {
         for _ in 0..self.config.value_epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(self.config.minibatch) {
-                let s = t2(&gather(&g.s, sd, chunk), sd, &self.dev);
-                let c = t2(&gather(c_hot, k, chunk), k, &self.dev);
+                let s = matrix(&gather(&g.s, sd, chunk), sd, &self.dev);
+                let c = matrix(&gather(c_hot, k, chunk), k, &self.dev);
                 let target: Vec<f32> = chunk.iter().map(|&i| ret[i] / VALUE_SCALE).collect();
-                let loss = (self.value.forward(s, c) - t2(&target, 1, &self.dev))
+                let loss = (self.value.forward(s, c) - matrix(&target, 1, &self.dev))
                     .square()
                     .mean();
                 sum += finite(
@@ -724,7 +697,7 @@ impl<T: Task> Trainer<T> {
         let (sd, ad) = (self.spec.state_size, self.spec.action_size);
         let sel = self.selector.valid();
         values(softmax(
-            sel.forward(t2(s, sd, &self.idev), t2(prev, ad, &self.idev)),
+            sel.forward(matrix(s, sd, &self.idev), matrix(prev, ad, &self.idev)),
             1,
         ))
     }
@@ -749,16 +722,18 @@ impl<T: Task> Trainer<T> {
                 let e = &self.expert_train;
                 let ec: Vec<usize> = e_idx.iter().map(|&i| e.c[i]).collect();
                 let le = self.disc.forward(
-                    t2(&gather(&e.s, sd, &e_idx), sd, &self.dev),
-                    t2(&gather(&e.a, ad, &e_idx), ad, &self.dev),
-                    t2(&onehot(&ec, k), k, &self.dev),
+                    matrix(&gather(&e.s, sd, &e_idx), sd, &self.dev),
+                    matrix(&gather(&e.a, ad, &e_idx), ad, &self.dev),
+                    matrix(&onehot(&ec, k), k, &self.dev),
                 );
-                let gs = t2(&gather(&g.s, sd, chunk), sd, &self.dev);
-                let ga = t2(&gather(&g.a, ad, chunk), ad, &self.dev);
+                let gs = matrix(&gather(&g.s, sd, chunk), sd, &self.dev);
+                let ga = matrix(&gather(&g.a, ad, chunk), ad, &self.dev);
                 let gc: Vec<usize> = chunk.iter().map(|&i| g.c[i]).collect();
-                let lg =
-                    self.disc
-                        .forward(gs.clone(), ga.clone(), t2(&onehot(&gc, k), k, &self.dev));
+                let lg = self.disc.forward(
+                    gs.clone(),
+                    ga.clone(),
+                    matrix(&onehot(&gc, k), k, &self.dev),
+                );
                 // expert: -log(1 - D) = softplus(l); generated: -log D = softplus(-l)
                 let mut loss = softplus(le.clone(), 1.0).mean()
                     + softplus(lg.clone().neg(), 1.0).mean().mul_scalar(omega);
@@ -767,11 +742,11 @@ impl<T: Task> Trainer<T> {
                     let lc = self.disc.forward(
                         gs.clone(),
                         ga.clone(),
-                        t2(&onehot(&vec![c; b], k), k, &self.dev),
+                        matrix(&onehot(&vec![c; b], k), k, &self.dev),
                     );
                     let w: Vec<f32> = (0..b).map(|j| p[j * k + c]).collect();
                     loss = loss
-                        + (softplus(lc.neg(), 1.0) * t2(&w, 1, &self.dev))
+                        + (softplus(lc.neg(), 1.0) * matrix(&w, 1, &self.dev))
                             .mean()
                             .mul_scalar(1.0 - omega);
                 }
@@ -803,13 +778,13 @@ impl<T: Task> Trainer<T> {
         let n = g.c.len();
         // log D(s, a, c) of the generated pairs under every label, with D fixed
         let d = self.disc.valid();
-        let (s_i, a_i) = (t2(&g.s, sd, &self.idev), t2(&g.a, ad, &self.idev));
+        let (s_i, a_i) = (matrix(&g.s, sd, &self.idev), matrix(&g.a, ad, &self.idev));
         let mut log_d = vec![0f32; n * k];
         for c in 0..k {
             let l = d.forward(
                 s_i.clone(),
                 a_i.clone(),
-                t2(&onehot(&vec![c; n], k), k, &self.idev),
+                matrix(&onehot(&vec![c; n], k), k, &self.idev),
             );
             for (j, v) in values(softplus(l.neg(), 1.0)).into_iter().enumerate() {
                 log_d[j * k + c] = -v;
@@ -829,13 +804,13 @@ impl<T: Task> Trainer<T> {
                 let terms = selector_loss(
                     &self.selector,
                     &SelectorInputs {
-                        gen_s: t2(&gather(&g.s, sd, chunk), sd, &self.dev),
-                        gen_prev: t2(&gather(&g.prev, ad, chunk), ad, &self.dev),
-                        gen_log_d: t2(&gather(&log_d, k, chunk), k, &self.dev),
-                        gen_c: t2(&onehot(&gc, k), k, &self.dev),
-                        exp_s: t2(&gather(&e.s, sd, &e_idx), sd, &self.dev),
-                        exp_prev: t2(&gather(&e.prev, ad, &e_idx), ad, &self.dev),
-                        exp_c: t2(&onehot(&ec, k), k, &self.dev),
+                        gen_s: matrix(&gather(&g.s, sd, chunk), sd, &self.dev),
+                        gen_prev: matrix(&gather(&g.prev, ad, chunk), ad, &self.dev),
+                        gen_log_d: matrix(&gather(&log_d, k, chunk), k, &self.dev),
+                        gen_c: matrix(&onehot(&gc, k), k, &self.dev),
+                        exp_s: matrix(&gather(&e.s, sd, &e_idx), sd, &self.dev),
+                        exp_prev: matrix(&gather(&e.prev, ad, &e_idx), ad, &self.dev),
+                        exp_c: matrix(&onehot(&ec, k), k, &self.dev),
                     },
                     omega,
                     self.config.lambda_e,
@@ -861,12 +836,16 @@ impl<T: Task> Trainer<T> {
         Ok((sum / c, adv_sum / c, re_sum / c, rg_sum / c))
     }
 
-    /// Per-step argmax accuracy of the selector on the expert data of `split`.
-    pub fn step_accuracy(&self, split: Split) -> f64 {
-        let e = match split {
+    fn expert_of(&self, split: Split) -> &Prepared {
+        match split {
             Split::Train => &self.expert_train,
             Split::Test => &self.expert_test,
-        };
+        }
+    }
+
+    /// Per-step argmax accuracy of the selector on the expert data of `split`.
+    pub fn step_accuracy(&self, split: Split) -> f64 {
+        let e = self.expert_of(split);
         if e.len() == 0 {
             return 0.0;
         }
@@ -881,10 +860,7 @@ impl<T: Task> Trainer<T> {
     /// Per-step accuracy of the deployed selector (argmax with hysteresis, restarted at each
     /// episode) on the expert demonstrations of `split`.
     pub fn selection_accuracy(&self, split: Split) -> f64 {
-        let e = match split {
-            Split::Train => &self.expert_train,
-            Split::Test => &self.expert_test,
-        };
+        let e = self.expert_of(split);
         if e.len() == 0 {
             return 0.0;
         }
@@ -941,14 +917,9 @@ impl<T: Task> Trainer<T> {
             &mut |req: &StepRequest, out: &mut [f32]| {
                 let mut s = req.states.to_vec();
                 norm.apply(&mut s);
-                let prev: Vec<f32> = req
-                    .prev
-                    .iter()
-                    .enumerate()
-                    .map(|(i, x)| x * spec.action_scale[i % ad])
-                    .collect();
+                let prev = spec.scale_actions(req.prev);
                 let p = values(softmax(
-                    selector.forward(t2(&s, sd, &idev), t2(&prev, ad, &idev)),
+                    selector.forward(matrix(&s, sd, &idev), matrix(&prev, ad, &idev)),
                     1,
                 ));
                 let labels: Vec<usize> = req
@@ -965,12 +936,11 @@ impl<T: Task> Trainer<T> {
                         hyst[slot].update(argmax(&p[j * k..(j + 1) * k]))
                     })
                     .collect();
-                let mean =
-                    values(policy.forward(t2(&s, sd, &idev), t2(&onehot(&labels, k), k, &idev)));
+                let mean = values(
+                    policy.forward(matrix(&s, sd, &idev), matrix(&onehot(&labels, k), k, &idev)),
+                );
                 for (i, o) in out.iter_mut().enumerate() {
-                    let d = i % ad;
-                    *o = (mean[i] / spec.action_scale[d])
-                        .clamp(spec.action_range[d][0], spec.action_range[d][1]);
+                    *o = spec.raw_action(i % ad, mean[i]);
                 }
                 Ok(())
             },
@@ -1024,22 +994,19 @@ impl<T: Task> Trainer<T> {
         }
         let mut s = state.to_vec();
         self.norm.apply(&mut s);
-        let prev = self.scale_actions(prev_action);
+        let prev = self.spec.scale_actions(prev_action);
         let probabilities = self.selector_probs(&s, &prev);
         let label = argmax(&probabilities);
         let driving = drive.unwrap_or(label);
         let policy = self.policy.valid();
         let mean = values(policy.forward(
-            t2(&s, sd, &self.idev),
-            t2(&onehot(&[driving], k), k, &self.idev),
+            matrix(&s, sd, &self.idev),
+            matrix(&onehot(&[driving], k), k, &self.idev),
         ));
         let action = mean
             .iter()
             .enumerate()
-            .map(|(d, m)| {
-                (m / self.spec.action_scale[d])
-                    .clamp(self.spec.action_range[d][0], self.spec.action_range[d][1])
-            })
+            .map(|(d, &m)| self.spec.raw_action(d, m))
             .collect();
         Ok(Decision {
             action,

@@ -2,5 +2,6 @@
 //! from it, plus flat parameter vectors for TRPO.
 
 pub mod flat;
+pub mod host;
 pub mod models;
 pub mod net;

@@ -33,25 +33,17 @@ pub struct Trainer {
     inner: trainer::Trainer<HighwayTask>,
 }
 
-fn config_value(v: &JsValue) -> Result<serde_json::Value, JsError> {
-    if v.is_undefined() || v.is_null() {
-        return Ok(serde_json::json!({}));
-    }
-    if !v.is_object() || js_sys::Array::is_array(v) {
-        return Err(JsError::new("invalid training config: expected an object"));
-    }
-    let text: String = js_sys::JSON::stringify(v)
-        .map_err(|_| JsError::new("invalid training config: not serialisable as JSON"))?
-        .into();
-    serde_json::from_str(&text).map_err(js_err)
-}
-
 #[wasm_bindgen]
 impl Trainer {
     /// A fresh trainer for `demos` (networks initialised from the config's seed).
     #[wasm_bindgen(constructor)]
     pub fn new(config: JsValue, demos: &DemoSet) -> Result<Trainer, JsError> {
-        let config = TrainConfig::from_json(config_value(&config)?).map_err(js_err)?;
+        // undefined or null is the default preset with no overrides
+        let v = match from_js::<serde_json::Value>(config, "training config")? {
+            serde_json::Value::Null => serde_json::json!({}),
+            v => v,
+        };
+        let config = TrainConfig::from_json(v).map_err(js_err)?;
         let task = HighwayTask::new(demos.inner.clone()).map_err(js_err)?;
         Ok(Trainer {
             inner: trainer::Trainer::new(task, config).map_err(js_err)?,
