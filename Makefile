@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg demo test test-native test-wasm test-js bench fmt
+.PHONY: setup-wasm setup-browser pkg demo test lint test-native test-wasm test-js bench fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -20,11 +20,17 @@ pkg: setup-wasm
 demo: pkg
 	node scripts/serve.mjs $(PORT)
 
-## test: every test: native, wasm under Node, the npm import and the page in Chromium
-test: test-native test-wasm test-js
+## test: every test: lints, native, wasm under Node, the npm import and its types, the page in Chromium
+test: lint test-native test-wasm test-js
+
+## lint: formatting, clippy natively and for wasm32, rustdoc, all with warnings as errors
+lint: setup-wasm
+	cargo fmt --check
+	cargo clippy --all-targets -- -D warnings
+	cargo clippy --target wasm32-unknown-unknown --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 
 test-native:
-	cargo fmt --check
 	cargo test --release
 
 test-wasm: setup-wasm
@@ -32,6 +38,7 @@ test-wasm: setup-wasm
 
 test-js: pkg setup-browser
 	node --test tests/js/
+	tests/js/node_modules/.bin/tsc -p tests/js
 
 ## bench: simulator and training throughput, natively and in wasm under Node, with ratios
 bench: pkg

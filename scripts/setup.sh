@@ -31,7 +31,7 @@ need_browser() {
     apt-get update -q
     apt-get install -y -q chromium chromium-driver
   fi
-  if [ ! -d tests/js/node_modules/playwright-core ]; then
+  if [ ! -d tests/js/node_modules/playwright-core ] || [ ! -d tests/js/node_modules/typescript ]; then
     (cd tests/js && npm ci --no-audit --no-fund)
   fi
 }

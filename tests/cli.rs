@@ -134,9 +134,14 @@ fn train_then_eval_writes_a_model_and_prints_the_metrics() {
     assert!(ok, "{err}");
     let v = json(&out);
     assert_eq!(v["episodes"], 4);
-    for key in ["successRate", "meanDistanceM", "selectionAccuracy"] {
-        assert!(v[key].as_f64().is_some(), "{key}: {v}");
+    for key in ["successRate", "collisionRate", "selectionAccuracy"] {
+        let x = v[key].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&x), "{key} is a share: {v}");
     }
+    // four episodes of about 13 s at highway speed; a stuck or absent ego would not get far
+    let dist = v["meanDistanceM"].as_f64().unwrap();
+    assert!(dist > 20.0 && dist < 450.0, "meanDistanceM {dist}: {v}");
+    assert!(v["meanSteps"].as_f64().unwrap() > 1.0, "{v}");
     for s in ["left", "keep", "right"] {
         assert!(v["klPerSkill"][s].as_f64().unwrap() >= 0.0, "{v}");
     }

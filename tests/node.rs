@@ -69,7 +69,7 @@ fn episodes_are_deterministic() {
     for _ in 0..20 {
         sim.step(&[1.0, 0.0]).unwrap();
     }
-    sim.reset(Some(4.0)).unwrap();
+    sim.reset(JsValue::from(4.0)).unwrap();
     let mut b = Vec::new();
     for _ in 0..60 {
         let act = sim.autopilot_action().to_vec();
@@ -84,14 +84,35 @@ fn episodes_are_deterministic() {
 
 #[wasm_bindgen_test]
 fn replay_mode_and_density() {
-    let sim = Simulator::new(obj(
+    let mut sim = Simulator::new(obj(
         "{\"mode\": \"replay\", \"density\": 40, \"maxSteps\": 50}",
     ))
     .unwrap();
     let cars = sim.vehicle_count();
     assert!(cars > 10);
-    let flags = Float32Array::from(&[][..]);
-    assert_eq!(flags.length(), 0);
+    let v = sim.vehicles().to_vec();
+    // every car but the ego replays its recording (flag 8)
+    assert_eq!(v[5] as u32 & 9, 1, "the ego is flagged ego, not replayed");
+    assert!((1..cars).all(|i| v[6 * i + 5] as u32 & 8 == 8), "{v:?}");
+    let mut steps = 0;
+    loop {
+        let info = sim.step(&[0.0, 0.0]).unwrap();
+        steps += 1;
+        if get(&info, "done").as_bool().unwrap() {
+            break;
+        }
+    }
+    assert!(steps <= 50, "maxSteps ends the episode ({steps})");
+    let sparse = Simulator::new(obj(
+        "{\"mode\": \"replay\", \"density\": 10, \"maxSteps\": 50}",
+    ))
+    .unwrap();
+    assert!(sparse.vehicle_count() < cars, "density sets the traffic");
+    // the ego's view comes from the core
+    let ego = sim.ego().unwrap();
+    assert!(get(&ego, "speed").as_f64().unwrap() >= 0.0);
+    let lane = get(&ego, "lane").as_f64().unwrap();
+    assert!((1.0..=7.0).contains(&lane), "lane {lane}");
 }
 
 #[wasm_bindgen_test]
@@ -107,7 +128,7 @@ fn bad_actions_throw_clear_errors() {
     assert!(e.contains("got 3"), "{e}");
     // the simulator is still usable after refusing
     assert!(sim.step(&[0.0, 0.0]).is_ok());
-    let e = message(sim.reset(Some(-1.0)).unwrap_err());
+    let e = message(sim.reset(JsValue::from(-1.0)).unwrap_err());
     assert!(e.contains("seed"), "{e}");
 }
 
@@ -140,7 +161,7 @@ mod demos {
     fn synthetic_benchmark_and_reset_from_demo() {
         let set = DemoSet::synthetic(obj("{\"seed\": 1}")).unwrap();
         assert_eq!(set.length(), 150);
-        let c = set.counts(None).unwrap();
+        let c = set.counts(JsValue::UNDEFINED).unwrap();
         for k in ["left", "keep", "right"] {
             assert_eq!(get(&c, k).as_f64(), Some(50.0), "{k}");
         }

@@ -1,5 +1,5 @@
 // The page: a requestAnimationFrame loop that steps the wasm simulator and draws it.
-import init, { Simulator, DemoSet, Trainer } from '../pkg/triple_gail.js';
+import init, { Simulator, DemoSet, Agent } from '../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from './render.js';
 
 const $ = (id) => document.getElementById(id);
@@ -19,10 +19,9 @@ let lastFrame = performance.now();
 let demos = null;
 let replay = null; // { index, actions, t, label, trail }
 // Model driving state: null unless a trained model drives the ego through test demos.
-let agent = null; // Trainer restored from the worker's model bytes
-let drive = null; // { order, k, ys, prev, current, candidate, count, label, trail, probs }
+let agent = null; // Agent loaded from the worker's model bytes
+let drive = null; // { order, k, index, current, label, trail, probs }
 const SKILL_NAMES = ['left', 'keep', 'right'];
-const HYSTERESIS_STEPS = 3; // the deployment rule: a new label needs 3 consecutive argmax steps
 
 function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
@@ -47,24 +46,16 @@ function startDrive(k) {
   sim.resetFromDemo(demos, index);
   road = sim.road();
   const d = demos.info(index);
-  Object.assign(drive, { k, index, ys: [sim.vehicles()[1]], prev: new Float32Array(2), current: -1, candidate: -1, count: 0, label: d.label, trail: demos.track(index), probs: null });
+  Object.assign(drive, { k, index, current: -1, label: d.label, trail: demos.track(index), probs: null });
   $('demo-info').textContent = `model driving test demo #${index} (expert: ${d.skill})`;
 }
 
 function driveStep() {
-  const state = Trainer.state(sim.observation(), Float32Array.from(drive.ys));
-  const d = agent.act(state, drive.prev);
-  // hysteresis, as in the Rust evaluation
-  if (drive.current < 0 || d.label === drive.current) { drive.current = d.label; drive.count = 0; }
-  else if (d.label === drive.candidate && drive.count > 0) drive.count += 1;
-  else { drive.candidate = d.label; drive.count = 1; }
-  if (drive.count >= HYSTERESIS_STEPS) { drive.current = d.label; drive.count = 0; }
+  // the agent follows the episode and applies the deployment rule (hysteresis) itself
+  const d = agent.step(sim);
+  drive.current = d.label;
   drive.probs = d.probabilities;
-  // the generator acts with the label the rule selected
-  const a = d.label === drive.current ? d.action : agent.act(state, drive.prev, drive.current).action;
-  const info = sim.step(a);
-  drive.prev = a;
-  drive.ys.push(sim.vehicles()[1]);
+  const info = sim.step(d.action);
   stepsThisSecond += 1;
   if (info.done) { episodes += 1; startDrive(drive.k + 1); }
   return info;
@@ -98,11 +89,10 @@ function render() {
     $('hud-skill').textContent = drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
   } else if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
   else draw(ctx, road, sim.vehicles());
-  const obs = sim.observation();
+  const ego = sim.ego();
   $('hud-time').textContent = sim.timeS.toFixed(1);
-  $('hud-speed').textContent = (obs[0] * 30).toFixed(1);
-  const lane = obs.slice(3, 10).indexOf(1) + 1;
-  $('hud-lane').textContent = lane > 0 ? String(lane) : '-';
+  $('hud-speed').textContent = ego.speed.toFixed(1);
+  $('hud-lane').textContent = String(ego.lane);
   $('hud-dist').textContent = sim.info().distanceM.toFixed(0);
   $('hud-cars').textContent = String(sim.vehicleCount);
   $('hud-episodes').textContent = String(episodes);
@@ -216,7 +206,7 @@ $('drive').addEventListener('click', () => {
   try {
     if (!demos) loadDemos(); // the worker trained on this set
     if (agent) agent.free();
-    agent = Trainer.load(modelBytes, demos);
+    agent = Agent.load(modelBytes);
     replay = null;
     drive = { order: [...demos.indices('test')] };
     startDrive(0);

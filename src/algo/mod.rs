@@ -1,13 +1,29 @@
-//! Learning algorithms: the task interface, generalised advantage estimation, TRPO and PPO, the
-//! Triple-GAIL trainer, its configuration and its model file, and the supervised selector.
+//! Learning algorithms over any [`crate::task::Task`]: the lock-step rollout, GAE, TRPO and PPO,
+//! the warm starts, the discriminator and selector updates, the trainer that Algorithm 1 is, its
+//! configuration, the model file and the frozen agent it deploys.
 
+pub mod agent;
+pub mod bc;
+pub mod checkpoint;
 pub mod config;
 pub mod gae;
-pub mod model_file;
-pub mod policy_opt;
-pub mod supervised;
-pub mod task;
+pub mod gail;
+pub mod metrics;
+pub mod minibatch;
+pub mod players;
+pub mod ppo;
+pub mod rollout;
+pub mod samples;
+pub mod selector;
+pub mod surrogate;
 pub mod trainer;
+pub mod trpo;
+pub mod value;
+
+pub use agent::{Agent, Decision, Hysteresis};
+pub use config::{Algorithm, Preset, TrainConfig};
+pub use metrics::IterationMetrics;
+pub use trainer::Trainer;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -8,27 +8,29 @@ use burn::tensor::Device;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
+use super::checkpoint;
 use super::config::{Preset, TrainConfig};
-use super::policy_opt::{fisher_vector_product, trpo_step, PolicyBatch, PolicyData, TrpoParams};
-use super::task::{EnvStep, ExpertData, HighwayTask, Task, TaskEnv, TaskSpec};
-use super::trainer::{selector_loss, SelectorInputs, Trainer};
+use super::selector::{selector_loss, SelectorInputs};
+use super::surrogate::{PolicyBatch, PolicyData};
+use super::trainer::Trainer;
+use super::trpo::{fisher_vector_product, trpo_step, TrpoParams};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{DemoSet, Split};
-use crate::error::{Error, Result};
-use crate::eval::metrics::evaluate_expert;
+use crate::error::Error;
 use crate::nn::flat;
 use crate::nn::host::{matrix, scalar};
-use crate::nn::models::{DiscShape, Discriminator, GaussianPolicy};
-use crate::nn::net::{ConditionedNet, NetShape};
+use crate::nn::{ConditionedNet, DiscShape, Discriminator, GaussianPolicy, NetShape};
 use crate::sim::SimRng;
+use crate::task::line::LineTask;
+use crate::task::{HighwayTask, Task};
 
 /// burn's seed is global: tests that depend on it take this lock.
-fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
+pub(crate) fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
     static L: Mutex<()> = Mutex::new(());
     L.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn benchmark() -> Arc<DemoSet> {
+pub(crate) fn benchmark() -> Arc<DemoSet> {
     static SET: OnceLock<Arc<DemoSet>> = OnceLock::new();
     SET.get_or_init(|| Arc::new(generate(&SyntheticConfig::default(), &mut |_, _| {}).unwrap()))
         .clone()
@@ -292,62 +294,12 @@ fn discriminator_separates_expert_from_random_actions() {
     assert!(acc > 0.8, "discriminator accuracy {acc}");
 }
 
-fn quick(over: serde_json::Value) -> TrainConfig {
+pub(crate) fn quick(over: serde_json::Value) -> TrainConfig {
     let mut v = serde_json::to_value(TrainConfig::preset(Preset::Quick)).unwrap();
     for (k, x) in over.as_object().unwrap() {
         v[k] = x.clone();
     }
     TrainConfig::from_json(v).unwrap()
-}
-
-#[test]
-fn expert_replay_scores_full_success_and_zero_kl() {
-    let task = HighwayTask::new(benchmark()).unwrap();
-    for split in [Split::Train, Split::Test] {
-        let r = evaluate_expert(&task, &task.episodes(split)).unwrap();
-        assert!(r.success_rate >= 0.99, "{r:?}");
-        for kl in [
-            r.kl_per_skill.left,
-            r.kl_per_skill.keep,
-            r.kl_per_skill.right,
-        ] {
-            assert!((0.0..0.01).contains(&kl), "{r:?}");
-        }
-        assert!(
-            r.lane_change_completion.left > 0.95 && r.lane_change_completion.right > 0.95,
-            "{r:?}"
-        );
-    }
-}
-
-#[test]
-fn a_short_run_from_scratch_learns_to_select_skills() {
-    let _g = burn_lock();
-    let task = HighwayTask::new(benchmark()).unwrap();
-    let config = quick(
-        serde_json::json!({"bcEpochs": 0, "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
-    );
-    let mut t = Trainer::new(task, config).unwrap();
-    let before = t.step_accuracy(Split::Test);
-    let mut last = None;
-    for _ in 0..6 {
-        last = Some(t.iterate().unwrap());
-    }
-    let m = last.unwrap();
-    assert_eq!(m.iteration, 6.0);
-    let after = t.selection_accuracy(Split::Test);
-    eprintln!("held-out selection accuracy {before:.3} -> {after:.3}");
-    assert!(after > 0.6, "well above chance (1/3): {after}");
-    assert!(after > before + 0.15, "{before} -> {after}");
-    for v in [
-        m.disc_loss,
-        m.selector_loss,
-        m.value_loss,
-        m.mean_reward,
-        m.entropy,
-    ] {
-        assert!(v.is_finite());
-    }
 }
 
 #[test]
@@ -365,11 +317,13 @@ fn the_same_seed_gives_the_same_run() {
         m.seconds = 0.0;
         let acts: Vec<_> = (0..50)
             .map(|i| {
-                t.act(
-                    &e.states[i * 43..(i + 1) * 43],
-                    &e.prev_actions[2 * i..2 * i + 2],
-                )
-                .unwrap()
+                t.agent()
+                    .act(
+                        &e.states[i * 43..(i + 1) * 43],
+                        &e.prev_actions[2 * i..2 * i + 2],
+                        None,
+                    )
+                    .unwrap()
             })
             .collect();
         (m, acts)
@@ -404,7 +358,10 @@ fn training_resumed_from_a_model_file_continues_exactly() {
             &e.states[i * 43..(i + 1) * 43],
             &e.prev_actions[2 * i..2 * i + 2],
         );
-        assert_eq!(a.act(s, p).unwrap(), b.act(s, p).unwrap());
+        assert_eq!(
+            a.agent().act(s, p, None).unwrap(),
+            b.agent().act(s, p, None).unwrap()
+        );
     }
 }
 
@@ -423,9 +380,9 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     // save(load(f)) == f, section by section; the Adam sections hold the same state (the resume
     // test checks it), but burn writes their entries in hash-map order
     let again = u.save().unwrap();
-    let (h1, s1) = super::model_file::decode(&bytes).unwrap();
-    let (h2, s2) = super::model_file::decode(&again).unwrap();
-    let strip = |mut h: super::model_file::Header| {
+    let (h1, s1) = checkpoint::decode(&bytes).unwrap();
+    let (h2, s2) = checkpoint::decode(&again).unwrap();
+    let strip = |mut h: checkpoint::Header| {
         h.sections.clear();
         h
     };
@@ -444,7 +401,10 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     for i in [0, 17, 400] {
         let s = &e.states[i * 43..(i + 1) * 43];
         let p = &e.prev_actions[2 * i..2 * i + 2];
-        assert_eq!(t.act(s, p).unwrap(), u.act(s, p).unwrap());
+        assert_eq!(
+            t.agent().act(s, p, None).unwrap(),
+            u.agent().act(s, p, None).unwrap()
+        );
     }
     let err = |b: &[u8]| match Trainer::load(task.clone(), b) {
         Err(e) => e.to_string(),
@@ -474,14 +434,16 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     assert!(err_with(HighwayTask::new(other).unwrap(), &bytes).contains("expert data"));
     // bad inputs to act
     assert!(t
-        .act(&[0.0; 5], &[0.0; 2])
+        .agent()
+        .act(&[0.0; 5], &[0.0; 2], None)
         .unwrap_err()
         .to_string()
         .contains("43"));
     let mut s = e.states[..43].to_vec();
     s[3] = f32::NAN;
     assert!(t
-        .act(&s, &[0.0; 2])
+        .agent()
+        .act(&s, &[0.0; 2], None)
         .unwrap_err()
         .to_string()
         .contains("finite"));
@@ -494,155 +456,7 @@ fn err_with(task: HighwayTask, b: &[u8]) -> String {
     }
 }
 
-/// A point on a line: the label says go left, stay or go right, and a cue in the state (the
-/// "situation") tells which. Can be told to return NaN states.
-#[derive(Clone)]
-struct LineTask {
-    nan_after: Option<usize>,
-}
-
-struct LineEnv {
-    cue: f32,
-    x: f32,
-    v: f32,
-    t: usize,
-    nan_after: Option<usize>,
-}
-
-const LINE_H: usize = 20;
-
-impl LineEnv {
-    fn new(nan_after: Option<usize>) -> Self {
-        LineEnv {
-            cue: 0.0,
-            x: 0.0,
-            v: 0.0,
-            t: 0,
-            nan_after,
-        }
-    }
-}
-
-fn line_expert(c: usize, x: f32, v: f32) -> f32 {
-    let target = (c as f32 - 1.0) * 1.0;
-    (2.0 * (target - x) - 1.5 * v).clamp(-1.0, 1.0)
-}
-
-impl TaskEnv for LineEnv {
-    fn reset(&mut self, ep: usize) -> Result<()> {
-        self.x = (ep as f32 * 0.37).sin() * 0.1;
-        self.cue = (ep % 3) as f32 - 1.0;
-        self.v = 0.0;
-        self.t = 0;
-        Ok(())
-    }
-    fn state(&self, out: &mut [f32]) {
-        let nan = self.nan_after.is_some_and(|k| self.t >= k);
-        out[0] = if nan { f32::NAN } else { self.x };
-        out[1] = self.v;
-        out[2] = self.cue;
-    }
-    fn step(&mut self, a: &[f32]) -> EnvStep {
-        self.v += 0.2 * a[0];
-        self.x += 0.2 * self.v;
-        self.t += 1;
-        let failed = self.x.abs() > 3.0;
-        EnvStep {
-            done: failed || self.t >= LINE_H,
-            failed,
-            collided: false,
-            distance: self.t as f64,
-        }
-    }
-    fn position(&self) -> (f64, f64) {
-        (self.t as f64, self.x as f64)
-    }
-    fn realised_label(&self) -> Option<usize> {
-        Some(if self.x < -0.5 {
-            0
-        } else if self.x > 0.5 {
-            2
-        } else {
-            1
-        })
-    }
-}
-
-impl Task for LineTask {
-    type Env = LineEnv;
-    fn spec(&self) -> TaskSpec {
-        TaskSpec {
-            name: "line".into(),
-            state_size: 3,
-            action_size: 1,
-            labels: 3,
-            action_scale: vec![1.0],
-            action_range: vec![[-1.0, 1.0]],
-        }
-    }
-    fn fingerprint(&self) -> String {
-        "line".into()
-    }
-    fn episodes(&self, split: Split) -> Vec<usize> {
-        match split {
-            Split::Train => (0..9).collect(),
-            Split::Test => (9..15).collect(),
-        }
-    }
-    fn label(&self, ep: usize) -> usize {
-        ep % 3
-    }
-    fn horizon(&self, _: usize) -> usize {
-        LINE_H
-    }
-    fn expert(&self, split: Split) -> ExpertData {
-        let mut d = ExpertData::default();
-        for ep in self.episodes(split) {
-            let mut env = LineEnv::new(None);
-            env.reset(ep).unwrap();
-            let mut prev = 0.0;
-            for t in 0..LINE_H {
-                let mut s = [0f32; 3];
-                env.state(&mut s);
-                let mut a = [0f32];
-                self.expert_action(ep, t, &mut a);
-                d.states.extend_from_slice(&s);
-                d.actions.push(a[0]);
-                d.prev_actions.push(prev);
-                d.labels.push(self.label(ep));
-                d.episode.push(ep);
-                prev = a[0];
-                env.step(&a);
-            }
-        }
-        d
-    }
-    fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)> {
-        let mut env = LineEnv::new(None);
-        env.reset(ep).unwrap();
-        let mut out = vec![env.position()];
-        for _ in 0..LINE_H {
-            let a = [line_expert(self.label(ep), env.x, env.v)];
-            env.step(&a);
-            out.push(env.position());
-        }
-        out
-    }
-    fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
-        let mut env = LineEnv::new(None);
-        env.reset(ep).unwrap();
-        for _ in 0..t {
-            let a = [line_expert(self.label(ep), env.x, env.v)];
-            env.step(&a);
-        }
-        out[0] = line_expert(self.label(ep), env.x, env.v);
-    }
-    fn make_env(&self) -> Result<LineEnv> {
-        Ok(LineEnv::new(self.nan_after))
-    }
-}
-
-fn line_config() -> TrainConfig {
+pub(crate) fn line_config() -> TrainConfig {
     let shape = NetShape {
         input: [16, 16],
         condition: 8,
@@ -662,30 +476,27 @@ fn line_config() -> TrainConfig {
     }
 }
 
-#[test]
-fn the_trainer_runs_against_another_task() {
-    let _g = burn_lock();
-    let task = LineTask { nan_after: None };
-    let mut t = Trainer::new(task.clone(), line_config()).unwrap();
-    for _ in 0..5 {
-        t.iterate().unwrap();
-    }
-    let r = t.evaluate(Split::Test, None).unwrap();
-    assert_eq!(r.episodes, 6);
-    assert!(r.success_rate > 0.99, "{r:?}");
-    let expert = evaluate_expert(&task, &task.episodes(Split::Test)).unwrap();
-    assert_eq!(expert.lane_change_completion.left, 1.0, "{expert:?}");
-    assert!(
-        r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
-        "{r:?}"
-    );
+/// The parameters of the four networks of a trainer, in order.
+fn parameters<T: Task>(t: &Trainer<T>) -> [Vec<f32>; 4] {
+    let n = t.nets();
+    [
+        flat::params(&n.policy),
+        flat::params(&n.value),
+        flat::params(&n.selector),
+        flat::params(&n.disc),
+    ]
 }
 
 #[test]
 fn non_finite_states_stop_training_with_the_iteration_named() {
     let _g = burn_lock();
-    let mut t = Trainer::new(LineTask { nan_after: Some(5) }, line_config()).unwrap();
-    let before = t.save().unwrap();
+    // no warm start, so that the failing iteration is the first thing that could train
+    let config = TrainConfig {
+        bc_epochs: 0,
+        ..line_config()
+    };
+    let mut t = Trainer::new(LineTask { nan_after: Some(5) }, config.clone()).unwrap();
+    let before = parameters(&t);
     match t.iterate() {
         Err(Error::Numeric(m)) => {
             assert!(
@@ -695,9 +506,19 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
         }
         other => panic!("expected a numerical error, got {other:?}"),
     }
-    // nothing was trained on the bad data beyond the warm start
     assert_eq!(t.iteration(), 0);
-    assert!(!before.is_empty());
+    assert!(
+        parameters(&t) == before,
+        "the networks are left as they were"
+    );
+    // the comparison can fail: the same iteration on clean states changes every network
+    let mut clean = Trainer::new(LineTask { nan_after: None }, config).unwrap();
+    assert!(parameters(&clean) == before, "same seed, same networks");
+    clean.iterate().unwrap();
+    let trained = parameters(&clean);
+    for (k, (a, b)) in trained.iter().zip(&before).enumerate() {
+        assert!(a != b, "network {k} is changed by a clean iteration");
+    }
 }
 
 #[test]
@@ -706,7 +527,7 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
     let (policy, batch, _) = policy_batch(6, 64);
     let before = scalar(batch.surrogate(&policy.valid(), 0.0));
     let mut opt = burn::optim::AdamConfig::new().init();
-    let p = super::policy_opt::PpoParams {
+    let p = super::ppo::PpoParams {
         clip: 0.2,
         epochs: 5,
         lr: 3e-3,
@@ -714,7 +535,7 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
         entropy_weight: 0.0,
     };
     let mut rng = SimRng::seed_from_u64(1);
-    let (new, step) = super::policy_opt::ppo_update(policy, &mut opt, &batch, &p, |o| {
+    let (new, step) = super::ppo::ppo_update(policy, &mut opt, &batch, &p, |o| {
         use rand::seq::SliceRandom;
         o.shuffle(&mut rng)
     })

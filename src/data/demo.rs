@@ -8,18 +8,17 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::label::{Skill, Window, SKILLS};
-use super::scene::Scene;
 use crate::error::{Error, Result};
 use crate::sim::observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
-use crate::sim::record::ego_driver;
 use crate::sim::replay::ReplayTraffic;
 use crate::sim::traffic::TrafficModel;
-use crate::sim::vehicle::{Vehicle, ACTION_SIZE};
-use crate::sim::world::World;
-use crate::sim::{Env, StepInfo};
+use crate::sim::vehicle::{Vehicle, VehicleClass, ACTION_SIZE};
+use crate::sim::world::{Driver, World};
+use crate::sim::{Env, ReplayStart, Scene, SimRng, StepInfo};
 
 /// Which part of a dataset a demonstration belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "lowercase")]
 pub enum Split {
     /// Used for training.
@@ -63,6 +62,7 @@ impl Demo {
 
 /// Counts per skill.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 pub struct SkillCounts {
     /// Lane change left.
     pub left: usize,
@@ -152,27 +152,32 @@ impl DemoSet {
         })
     }
 
+    /// Where demonstration `i`'s episode starts (Algorithm 1, line 3): its scene and first frame,
+    /// the ego's recorded state there, the demonstrating vehicle (left out of the replay) and the
+    /// demonstration's horizon.
+    pub fn start(&self, i: usize) -> Result<ReplayStart> {
+        let ego = self.start_state(i)?;
+        let d = &self.demos[i];
+        Ok(ReplayStart {
+            scene: self.scenes[d.scene].clone(),
+            start_frame: d.start_frame,
+            ego,
+            exclude_id: Some(d.vehicle),
+            horizon: d.horizon(),
+        })
+    }
+
     /// Reset `env` from demonstration `i`: the ego at the demo's start state, every other vehicle
     /// replaying the scene, for the demo's horizon.
     pub fn reset_env(&self, env: &mut Env, i: usize) -> Result<()> {
-        self.reset_with(env, i, false)
+        env.reset_replay(&self.start(i)?);
+        Ok(())
     }
 
     /// Reset `env` from demonstration `i` with reactive traffic around the ego: the other vehicles
     /// start where the scene has them and then drive by IDM + MOBIL, reacting to the ego.
     pub fn reset_env_reactive(&self, env: &mut Env, i: usize) -> Result<()> {
-        self.reset_with(env, i, true)
-    }
-
-    fn reset_with(&self, env: &mut Env, i: usize, reactive: bool) -> Result<()> {
-        let ego = self.start_state(i)?;
-        let d = &self.demos[i];
-        let scene = self.scenes[d.scene].clone();
-        if reactive {
-            env.reset_reactive_from_scene(scene, d.start_frame, ego, Some(d.vehicle), d.horizon());
-        } else {
-            env.reset_replay(scene, d.start_frame, ego, Some(d.vehicle), d.horizon());
-        }
+        env.reset_reactive(&self.start(i)?);
         Ok(())
     }
 
@@ -240,7 +245,7 @@ pub fn make_demo(
     let builder = KinematicFeatures::default();
     let mut world = World::new(scene.road.clone(), scene.dt);
     let mut replay = ReplayTraffic::new(scene.clone(), window.start_frame, Some(window.vehicle));
-    let mut rng = <crate::sim::SimRng as rand::SeedableRng>::seed_from_u64(0);
+    let mut rng = <SimRng as rand::SeedableRng>::seed_from_u64(0);
     let n = window.frames as usize;
     let mut obs = vec![0f32; n * OBS_SIZE];
     let mut actions = vec![0f32; n * ACTION_SIZE];
@@ -254,7 +259,7 @@ pub fn make_demo(
             ))
         })?;
         world.clear();
-        world.push(ego, ego_driver(ego.speed, scene.road.lane_at(ego.y)));
+        world.push(ego, Driver::ego(ego.speed, scene.road.lane_at(ego.y)));
         world.has_ego = true;
         if k == 0 {
             replay.populate(&mut world, &mut rng);
@@ -307,11 +312,7 @@ pub fn from_scene(
     let cut = first + ((last - first) as f64 * (1.0 - test_share)).round() as u32;
     let scene = Arc::new(scene);
     let mut demos = Vec::new();
-    for t in scene
-        .tracks
-        .iter()
-        .filter(|t| t.class == crate::sim::vehicle::VehicleClass::Car)
-    {
+    for t in scene.tracks.iter().filter(|t| t.class == VehicleClass::Car) {
         for w in super::label::windows(t, rules) {
             let end = w.start_frame + w.frames;
             let split = if end <= cut {

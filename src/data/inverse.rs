@@ -8,7 +8,7 @@
 //! step so that the model's chord direction equals the recorded one, so lateral errors do not
 //! build up either. Tested: replaying inferred actions reproduces 13 s tracks within 0.5 m.
 
-use super::scene::TrackPoint;
+use crate::sim::scene::TrackPoint;
 use crate::sim::vehicle::{Vehicle, STEER_RANGE};
 
 /// Direction change of the chord over a step of arc length `s` with steering `delta`, relative to

@@ -21,7 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scene::Track;
+use crate::sim::scene::Track;
 
 /// The three driving skills, in the paper's one-hot order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -86,6 +86,7 @@ impl LaneChange {
 
 /// Parameters of the labelling rules (frames at 10 Hz).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct LabelRules {
     /// Window length (130 = 13 s).
@@ -253,7 +254,7 @@ pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::scene::TrackPoint;
+    use crate::sim::scene::TrackPoint;
     use crate::sim::vehicle::VehicleClass;
 
     fn track(lanes: &[u8]) -> Track {

@@ -20,9 +20,9 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::inverse::infer_track;
-use super::scene::{Scene, Track};
 use crate::error::{Error, Result};
 use crate::sim::road::Road;
+use crate::sim::scene::{Scene, Track};
 use crate::sim::vehicle::VehicleClass;
 
 /// Metres per foot.

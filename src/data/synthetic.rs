@@ -26,6 +26,7 @@ use crate::sim::{SimConfig, SimRng};
 /// Configuration of the synthetic benchmark; `SyntheticConfig::default()` with a seed is the
 /// published I-80 benchmark (150 demonstrations, 50 per skill).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct SyntheticConfig {
     /// Seed of the whole dataset.

@@ -1,7 +1,15 @@
-//! burn modules: the paper's label-conditioned network and the four Triple-GAIL networks built
-//! from it, plus flat parameter vectors for TRPO.
+//! burn modules and their helpers: the paper's label-conditioned network, the Gaussian policy,
+//! the discriminator, the state normaliser, flat parameter vectors for TRPO and host/tensor
+//! conversions.
 
+pub mod discriminator;
 pub mod flat;
 pub mod host;
-pub mod models;
 pub mod net;
+pub mod normalise;
+pub mod policy;
+
+pub use discriminator::{DiscShape, Discriminator};
+pub use net::{ConditionedNet, NetShape};
+pub use normalise::Normaliser;
+pub use policy::GaussianPolicy;

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// Widths of a conditioned network.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct NetShape {
     /// Hidden widths of the input branch (the last one is the feature size).

@@ -10,131 +10,21 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+use super::base::{SimRng, DT};
+use super::config::SimConfig;
+use super::driver::DriverModel;
 use super::observe::{KinematicFeatures, ObservationBuilder};
-use super::record::ego_driver;
-use super::replay::ReplayTraffic;
-use super::road::Road;
-use super::traffic::{
-    DriverModel, ReactiveConfig, ReactiveTraffic, TrafficMode, TrafficModel, TrafficStats,
-};
-use super::vehicle::Vehicle;
-use super::world::World;
-use super::SimRng;
-use crate::data::scene::Scene;
-use crate::error::{Error, Result};
-
-/// Simulation step (s): NGSIM's 10 Hz.
-pub const DT: f64 = 0.1;
-
-/// Simulator configuration shared by the CLI, JS and tests; every field has a default.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct SimConfig {
-    /// Seed of the simulator's RNG.
-    pub seed: u64,
-    /// Traffic model for a plain reset (`replay` replays a scene recorded from reactive traffic).
-    pub mode: TrafficMode,
-    /// Vehicles per km per through lane.
-    pub density: f64,
-    /// Vehicles per km on the on-ramp.
-    pub ramp_density: f64,
-    /// Desired speeds of cars (m/s).
-    pub speed_range: [f64; 2],
-    /// Share of trucks.
-    pub truck_share: f64,
-    /// Seconds of traffic simulated before the episode starts.
-    pub warmup_s: f64,
-    /// Steps before the episode ends by time limit.
-    pub max_steps: u32,
-    /// Lane the ego starts in (1..=6).
-    pub ego_lane: u8,
-    /// Ego start position along the road (m).
-    pub ego_x: f64,
-    /// Desired speed of the ego autopilot (m/s).
-    pub ego_speed: f64,
-    /// Road geometry.
-    pub road: Road,
-    /// Car-following parameters.
-    pub idm: super::idm::Idm,
-    /// Lane-change parameters.
-    pub mobil: super::mobil::Mobil,
-}
-
-impl Default for SimConfig {
-    fn default() -> Self {
-        let r = ReactiveConfig::default();
-        SimConfig {
-            seed: 0,
-            mode: TrafficMode::Reactive,
-            density: r.density,
-            ramp_density: r.ramp_density,
-            speed_range: r.speed_range,
-            truck_share: r.truck_share,
-            warmup_s: r.warmup_s,
-            max_steps: 600,
-            ego_lane: 3,
-            ego_x: 30.0,
-            ego_speed: 27.0,
-            road: Road::default(),
-            idm: Default::default(),
-            mobil: Default::default(),
-        }
-    }
-}
-
-impl SimConfig {
-    /// The reactive-traffic part of this configuration.
-    pub fn reactive(&self) -> ReactiveConfig {
-        ReactiveConfig {
-            density: self.density,
-            ramp_density: self.ramp_density,
-            speed_range: self.speed_range,
-            truck_share: self.truck_share,
-            warmup_s: self.warmup_s,
-            driver: DriverModel {
-                idm: self.idm.clone(),
-                mobil: self.mobil.clone(),
-            },
-        }
-    }
-
-    /// Check every field; the message names the field.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |m: String| Err(Error::Config(m));
-        if let Err(m) = self.road.validate() {
-            return bad(m);
-        }
-        if let Err(m) = self.reactive().validate() {
-            return bad(m);
-        }
-        if !(1..=super::road::THROUGH_LANES).contains(&self.ego_lane) {
-            return bad(format!("egoLane must be 1..=6, got {}", self.ego_lane));
-        }
-        if !(self.ego_x.is_finite() && self.ego_x >= 0.0 && self.ego_x < self.road.length_m - 10.0)
-        {
-            return bad(format!(
-                "egoX must be in [0, road length - 10), got {}",
-                self.ego_x
-            ));
-        }
-        if !(self.ego_speed.is_finite() && self.ego_speed > 0.0 && self.ego_speed <= 40.0) {
-            return bad(format!(
-                "egoSpeed must be in (0, 40] m/s, got {}",
-                self.ego_speed
-            ));
-        }
-        if self.max_steps == 0 || self.max_steps > 1_000_000 {
-            return bad(format!(
-                "maxSteps must be in 1..=1000000, got {}",
-                self.max_steps
-            ));
-        }
-        Ok(())
-    }
-}
+use super::replay::{ReplayStart, ReplayTraffic};
+use super::scene::Track;
+use super::traffic::{ReactiveTraffic, TrafficMode, TrafficModel, TrafficStats};
+use super::vehicle::{Vehicle, VehicleClass};
+use super::view::{draw_buffer, EgoView};
+use super::world::{Driver, World};
+use crate::error::Result;
 
 /// How an episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub enum Outcome {
     /// The ego's footprint overlapped another vehicle.
@@ -156,6 +46,7 @@ impl Outcome {
 
 /// What one step reports.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct StepInfo {
     /// Whether the episode has ended.
@@ -246,9 +137,9 @@ impl Env {
                 let pick = scene
                     .active_at(0)
                     .map(|k| &scene.tracks[k])
-                    .filter(|t| t.class == super::vehicle::VehicleClass::Car)
+                    .filter(|t| t.class == VehicleClass::Car)
                     .min_by(|a, b| {
-                        let d = |t: &&crate::data::scene::Track| {
+                        let d = |t: &&Track| {
                             (t.points[0].x - tx).abs() + 10.0 * (t.points[0].y - ty).abs()
                         };
                         d(a).total_cmp(&d(b))
@@ -256,50 +147,44 @@ impl Env {
                     .map(|t| (t.id, t.vehicle_at(0).expect("track starts at 0")));
                 let (id, ego) =
                     pick.unwrap_or((u32::MAX, Vehicle::new(0, tx, ty, self.config.ego_speed)));
-                let max = self.config.max_steps;
-                self.reset_replay(scene, 0, ego, Some(id), max);
+                self.reset_replay(&ReplayStart {
+                    scene,
+                    start_frame: 0,
+                    ego,
+                    exclude_id: Some(id),
+                    horizon: self.config.max_steps,
+                });
                 return;
             }
         }
         self.begin(self.config.max_steps);
     }
 
-    /// Start an episode that replays `scene` from `start_frame` with `ego` placed as given and
-    /// vehicle `exclude_id` (the ego's recorded self) left out; it lasts at most `horizon` steps.
-    pub fn reset_replay(
-        &mut self,
-        scene: Arc<Scene>,
-        start_frame: u32,
-        ego: Vehicle,
-        exclude_id: Option<u32>,
-        horizon: u32,
-    ) {
+    /// Start an episode that replays `start.scene` from `start.start_frame` with the ego placed as
+    /// given and its recorded self left out; it lasts at most `start.horizon` steps.
+    pub fn reset_replay(&mut self, start: &ReplayStart) {
         self.rng = SimRng::seed_from_u64(self.config.seed);
         self.world.clear();
-        self.world.road = scene.road.clone();
-        let mut replay = ReplayTraffic::new(scene, start_frame, exclude_id);
+        self.world.road = start.scene.road.clone();
+        let mut replay =
+            ReplayTraffic::new(start.scene.clone(), start.start_frame, start.exclude_id);
+        let ego = start.ego;
         let lane = self.world.road.lane_at(ego.y);
         self.world
-            .push(ego, ego_driver(ego.speed.max(self.config.ego_speed), lane));
+            .push(ego, Driver::ego(ego.speed.max(self.config.ego_speed), lane));
         self.world.has_ego = true;
         replay.populate(&mut self.world, &mut self.rng);
         self.world.reindex();
         self.traffic = Box::new(replay);
-        self.begin(horizon);
+        self.begin(start.horizon);
     }
 
-    /// Like `reset_replay`, but the other vehicles start from the scene's frame and are then driven
-    /// by reactive IDM + MOBIL traffic (which reacts to the ego) instead of their recordings. Their
-    /// desired speed is their recorded speed plus 2 m/s, at least the configured minimum.
-    pub fn reset_reactive_from_scene(
-        &mut self,
-        scene: Arc<Scene>,
-        start_frame: u32,
-        ego: Vehicle,
-        exclude_id: Option<u32>,
-        horizon: u32,
-    ) {
-        self.reset_replay(scene, start_frame, ego, exclude_id, horizon);
+    /// Like [`reset_replay`](Self::reset_replay), but the other vehicles start from the scene's
+    /// frame and are then driven by reactive IDM + MOBIL traffic (which reacts to the ego) instead
+    /// of their recordings. Their desired speed is their recorded speed plus 2 m/s, at least the
+    /// configured minimum.
+    pub fn reset_reactive(&mut self, start: &ReplayStart) {
+        self.reset_replay(start);
         use rand::Rng;
         let period = self.config.mobil.decision_period_s;
         let min_speed = self.config.speed_range[0];
@@ -352,7 +237,7 @@ impl Env {
         {
             ego.speed = ego.speed.min(self.world.vehicles[j].speed + 1.0);
         }
-        let d = ego_driver(self.config.ego_speed, self.config.ego_lane);
+        let d = Driver::ego(self.config.ego_speed, self.config.ego_lane);
         self.world.vehicles.insert(0, ego);
         self.world.drivers.insert(0, d);
         self.world.has_ego = true;
@@ -446,23 +331,19 @@ impl Env {
 
     /// Append `[x, y, heading, length, width, flags]` for every vehicle to `out` (ego first).
     pub fn draw_buffer(&self, out: &mut Vec<f32>) {
-        out.clear();
-        for (i, v) in self.world.vehicles.iter().enumerate() {
-            out.extend_from_slice(&[
-                v.x as f32,
-                v.y as f32,
-                v.heading as f32,
-                v.length as f32,
-                v.width as f32,
-                self.world.flags(i) as f32,
-            ]);
-        }
+        draw_buffer(&self.world, out);
+    }
+
+    /// The ego's position, speed and lane.
+    pub fn ego_view(&self) -> EgoView {
+        EgoView::of(&self.world)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     fn trajectory(config: SimConfig, steps: usize) -> Vec<(f64, f64, f64)> {
         let mut env = Env::new(config).unwrap();

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// MOBIL parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct Mobil {
     /// Politeness factor p.

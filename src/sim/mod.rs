@@ -1,8 +1,11 @@
 //! The highway world, with no learning in it: road, vehicles (kinematic bicycle), IDM, MOBIL,
-//! reactive and replay traffic, collisions, observations and the episode loop.
-//! Units are metres, seconds and radians throughout; the step is 0.1 s.
+//! reactive and replay traffic, scenes, collisions, observations, the episode loop and what a page
+//! draws of it. Units are metres, seconds and radians throughout; the step is 0.1 s.
 
+pub mod base;
 pub mod collision;
+pub mod config;
+pub mod driver;
 pub mod env;
 pub mod idm;
 pub mod mobil;
@@ -10,13 +13,17 @@ pub mod observe;
 pub mod record;
 pub mod replay;
 pub mod road;
+pub mod scene;
 pub mod traffic;
 pub mod vehicle;
+pub mod view;
 pub mod world;
 
-pub use env::{Env, Outcome, SimConfig, StepInfo, DT};
+pub use base::{SimRng, DT};
+pub use config::SimConfig;
+pub use env::{Env, Outcome, StepInfo};
 pub use observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
+pub use replay::ReplayStart;
+pub use scene::{Scene, Track, TrackPoint};
 pub use traffic::TrafficMode;
-
-/// The simulator's RNG: ChaCha8, seeded, identical on every platform.
-pub type SimRng = rand_chacha::ChaCha8Rng;
+pub use view::{EgoView, RoadView};

@@ -1,26 +1,16 @@
 //! Recording reactive traffic into a scene: every vehicle's state and its exact action per frame.
 
-use super::env::SimConfig;
+use super::base::{SimRng, DT};
+use super::config::SimConfig;
+use super::scene::{Scene, Track, TrackPoint};
 use super::traffic::{ReactiveTraffic, TrafficModel};
-use super::world::{Driver, World};
-use super::SimRng;
-use crate::data::scene::{Scene, Track, TrackPoint};
-
-/// Driver state for an ego that the autopilot may drive.
-pub fn ego_driver(desired_speed: f64, lane: u8) -> Driver {
-    Driver {
-        desired_speed,
-        target_lane: lane,
-        next_decision_s: 0.0,
-        replayed: false,
-    }
-}
+use super::world::World;
 
 /// Simulate reactive traffic (no ego) from `config` and record `frames` frames of it. Each point
 /// holds the state at its frame and the action applied from that frame to the next, so replaying
 /// the actions from any point reproduces the track exactly.
 pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Scene {
-    let mut world = World::new(config.road.clone(), super::env::DT);
+    let mut world = World::new(config.road.clone(), DT);
     let mut traffic = ReactiveTraffic::new(config.reactive());
     traffic.populate(&mut world, rng);
     world.time_s = 0.0;

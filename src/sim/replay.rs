@@ -3,10 +3,28 @@
 
 use std::sync::Arc;
 
+use super::base::SimRng;
+use super::scene::Scene;
 use super::traffic::{TrafficMode, TrafficModel, TrafficStats};
+use super::vehicle::Vehicle;
 use super::world::{Driver, World};
-use super::SimRng;
-use crate::data::scene::Scene;
+
+/// Where a replayed episode starts (a demonstration's start, or a recorded car's): the scene, its
+/// first frame, the ego's state there, the recorded vehicle the ego replaces (left out of the
+/// replay) and the episode's horizon in steps.
+#[derive(Clone, Debug)]
+pub struct ReplayStart {
+    /// The recorded traffic.
+    pub scene: Arc<Scene>,
+    /// The frame the episode starts at.
+    pub start_frame: u32,
+    /// The ego's state at that frame.
+    pub ego: Vehicle,
+    /// The recorded vehicle the ego takes the place of.
+    pub exclude_id: Option<u32>,
+    /// Steps until the episode ends by time limit.
+    pub horizon: u32,
+}
 
 /// Plays a scene back from a start frame, leaving one vehicle (the ego's) out.
 #[derive(Clone, Debug)]

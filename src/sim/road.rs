@@ -16,6 +16,7 @@ pub const LANES: usize = 7;
 
 /// Geometry of the highway segment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct Road {
     /// Lane width (m).

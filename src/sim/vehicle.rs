@@ -20,6 +20,24 @@ pub const MAX_SPEED: f64 = 45.0;
 /// Length of an action vector: `[acceleration m/s^2, steering rad]`.
 pub const ACTION_SIZE: usize = 2;
 
+/// An action `[acceleration, steering]` from a client's values, refusing a wrong length or a
+/// non-finite value (the simulator clips finite values to range itself).
+pub fn action_from(a: &[f32]) -> crate::Result<[f64; 2]> {
+    if a.len() != ACTION_SIZE {
+        return Err(crate::Error::Data(format!(
+            "action must have 2 values [acceleration, steering], got {}",
+            a.len()
+        )));
+    }
+    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+        return Err(crate::Error::Data(format!(
+            "action[{k}] is not a finite number ({})",
+            a[k]
+        )));
+    }
+    Ok([a[0] as f64, a[1] as f64])
+}
+
 /// Vehicle class, as in NGSIM (1 motorcycle, 2 car, 3 truck).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]

@@ -22,6 +22,18 @@ pub struct Driver {
     pub replayed: bool,
 }
 
+impl Driver {
+    /// The driver state of an ego that the autopilot may drive: `desired_speed` (m/s) in `lane`.
+    pub fn ego(desired_speed: f64, lane: u8) -> Driver {
+        Driver {
+            desired_speed,
+            target_lane: lane,
+            next_decision_s: 0.0,
+            replayed: false,
+        }
+    }
+}
+
 /// Bit flags describing a vehicle for drawing.
 pub mod flags {
     /// The ego vehicle.

@@ -6,7 +6,7 @@ use js_sys::{Float32Array, Uint32Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::{from_js, js_err, to_js};
+use super::convert::{from_js, from_value, to_js};
 use crate::data::demo::from_scene;
 use crate::data::label::LabelRules;
 use crate::data::ngsim::{read_ngsim, LoadOptions};
@@ -16,15 +16,23 @@ use crate::sim::road::Road;
 
 /// Options of `DemoSet.fromNgsim`; every field optional.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-struct NgsimOptions {
-    location: Option<String>,
-    smoothing_frames: usize,
-    min_rows: usize,
-    road: Road,
-    test_share: f64,
-    rules: LabelRules,
-    name: String,
+pub struct NgsimOptions {
+    /// The `Location` to keep when the file holds several (e.g. "i-80").
+    pub location: Option<String>,
+    /// Window of the forward rolling mean that smooths positions (frames).
+    pub smoothing_frames: usize,
+    /// Vehicles with fewer rows are dropped.
+    pub min_rows: usize,
+    /// Road geometry.
+    pub road: Road,
+    /// Share of the file's time (at its end) held out for testing.
+    pub test_share: f64,
+    /// Labelling rules.
+    pub rules: LabelRules,
+    /// Name of the set.
+    pub name: String,
 }
 
 impl Default for NgsimOptions {
@@ -42,15 +50,27 @@ impl Default for NgsimOptions {
     }
 }
 
-fn split_of(s: Option<String>) -> Result<Option<Split>, JsError> {
-    match s.as_deref() {
-        None => Ok(None),
-        Some("train") => Ok(Some(Split::Train)),
-        Some("test") => Ok(Some(Split::Test)),
-        Some(o) => Err(JsError::new(&format!(
-            "split must be \"train\" or \"test\", got \"{o}\""
-        ))),
-    }
+/// What `DemoSet.info` returns of one demonstration.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct DemoInfo {
+    /// "left", "keep" or "right".
+    pub skill: String,
+    /// Its label: 0 left, 1 keep, 2 right.
+    pub label: usize,
+    /// Its split.
+    pub split: Split,
+    /// Index of its scene.
+    pub scene: usize,
+    /// The demonstrating vehicle.
+    pub vehicle: u32,
+    /// First frame in the scene.
+    pub start_frame: u32,
+    /// Frames (states).
+    pub frames: u32,
+    /// Frame of the lane change, for lane-change demos.
+    pub event_frame: Option<u32>,
 }
 
 /// Labelled demonstrations with their scenes.
@@ -71,7 +91,7 @@ impl DemoSet {
         &self.inner
     }
     fn demo(&self, i: usize) -> Result<&data::Demo, JsError> {
-        self.inner.get(i).map_err(js_err)
+        Ok(self.inner.get(i)?)
     }
 }
 
@@ -79,18 +99,23 @@ impl DemoSet {
 #[wasm_bindgen]
 impl DemoSet {
     /// `DemoSet.synthetic(config?)`: the synthetic I-80 benchmark; `{ seed }` alone builds the
-    /// published one (150 demonstrations, 50 per skill). Other fields: `perSkill`, `testPerSkill`,
-    /// `densities`, `sceneSeconds`, `maxPerScene`, `maxScenes`, `speedRange`, `road`, `rules`.
-    pub fn synthetic(config: JsValue) -> Result<DemoSet, JsError> {
+    /// published one (150 demonstrations, 50 per skill).
+    pub fn synthetic(
+        #[wasm_bindgen(unchecked_param_type = "Overrides<SyntheticConfig> | undefined")]
+        config: JsValue,
+    ) -> Result<DemoSet, JsError> {
         let config: SyntheticConfig = from_js(config, "DemoSet.synthetic config")?;
-        let set = generate(&config, &mut |_, _| {}).map_err(js_err)?;
-        Ok(DemoSet::from_core(set))
+        Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
     }
 
     /// `DemoSet.fromNgsim(text, options?)`: demonstrations from the text of an NGSIM file (either
-    /// form). Options: `location`, `smoothingFrames`, `minRows`, `road`, `testShare`, `rules`, `name`.
+    /// form).
     #[wasm_bindgen(js_name = fromNgsim)]
-    pub fn from_ngsim(text: &str, options: JsValue) -> Result<DemoSet, JsError> {
+    pub fn from_ngsim(
+        text: &str,
+        #[wasm_bindgen(unchecked_param_type = "Overrides<NgsimOptions> | undefined")]
+        options: JsValue,
+    ) -> Result<DemoSet, JsError> {
         let o: NgsimOptions = from_js(options, "fromNgsim options")?;
         let load = LoadOptions {
             location: o.location,
@@ -98,9 +123,12 @@ impl DemoSet {
             min_rows: o.min_rows,
             road: o.road,
         };
-        let scene = read_ngsim(text, &o.name, &load).map_err(js_err)?;
-        let set = from_scene(scene, &o.rules, o.test_share).map_err(js_err)?;
-        Ok(DemoSet::from_core(set))
+        let scene = read_ngsim(text, &o.name, &load)?;
+        Ok(DemoSet::from_core(from_scene(
+            scene,
+            &o.rules,
+            o.test_share,
+        )?))
     }
 
     /// Number of demonstrations.
@@ -115,14 +143,22 @@ impl DemoSet {
         self.inner.scenes.len()
     }
 
-    /// Counts per skill `{ left, keep, right }`, of one split ("train" | "test") or all.
-    pub fn counts(&self, split: Option<String>) -> Result<JsValue, JsError> {
-        to_js(&self.inner.counts(split_of(split)?))
+    /// Counts per skill of one split, or of all demonstrations.
+    #[wasm_bindgen(unchecked_return_type = "SkillCounts")]
+    pub fn counts(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Split | undefined")] split: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let split: Option<Split> = from_js(split, "split")?;
+        to_js(&self.inner.counts(split))
     }
 
     /// Indices of the demonstrations of a split.
-    pub fn indices(&self, split: String) -> Result<Uint32Array, JsError> {
-        let s = split_of(Some(split))?.expect("given");
+    pub fn indices(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Split")] split: JsValue,
+    ) -> Result<Uint32Array, JsError> {
+        let s: Split = from_value(split, "split")?;
         let v: Vec<u32> = self
             .inner
             .indices(s)
@@ -132,24 +168,12 @@ impl DemoSet {
         Ok(Uint32Array::from(&v[..]))
     }
 
-    /// Summary of demonstration `index`: `{ skill, label, split, scene, vehicle, startFrame,
-    /// frames, eventFrame }` (label 0 left, 1 keep, 2 right).
+    /// Summary of demonstration `index`.
+    #[wasm_bindgen(unchecked_return_type = "DemoInfo")]
     pub fn info(&self, index: usize) -> Result<JsValue, JsError> {
-        #[derive(Serialize)]
-        #[serde(rename_all = "camelCase")]
-        struct Info<'a> {
-            skill: &'a str,
-            label: usize,
-            split: Split,
-            scene: usize,
-            vehicle: u32,
-            start_frame: u32,
-            frames: u32,
-            event_frame: Option<u32>,
-        }
         let d = self.demo(index)?;
-        to_js(&Info {
-            skill: d.skill.name(),
+        to_js(&DemoInfo {
+            skill: d.skill.name().into(),
             label: d.skill.index(),
             split: d.split,
             scene: d.scene,
@@ -175,7 +199,8 @@ impl DemoSet {
         Ok(Float32Array::from(&self.demo(index)?.actions[..]))
     }
 
-    /// SHA-256 over the demonstrations (hex), as the checksum.txt of each dataset in datasets/ records it.
+    /// SHA-256 over the demonstrations (hex), as the checksum.txt of each dataset in datasets/
+    /// records it.
     pub fn checksum(&self) -> String {
         self.inner.checksum()
     }

@@ -1,112 +1,81 @@
 //! The only wasm-bindgen code: thin wrappers that convert configs (serde objects), bulk data
-//! (typed arrays) and errors (`JsError`) at the edge and call the pure core.
+//! (typed arrays) and errors (`JsError`, through `?` on the core's `Error`) at the edge and call
+//! the pure core. Every config, report and info object has a TypeScript type in
+//! `pkg/triple_gail.d.ts` (tsify over the core's serde types; the input configs are
+//! `Overrides<T>`, any subset of the fields).
+//!
+//! The module also compiles natively, so that `cargo test`, clippy and rustdoc see it; its
+//! functions only work in a wasm build.
 
+mod agent;
+mod convert;
 mod data;
 mod sim;
 mod trainer;
 
+pub use agent::Agent;
 pub use data::DemoSet;
 pub use sim::Simulator;
 pub use trainer::Trainer;
 
 use wasm_bindgen::prelude::*;
 
+use crate::algo::Preset;
+use convert::{from_value, to_js};
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &'static str = r#"
+/** Any subset of the fields of `T`, nested objects included: a config's overrides. */
+export type Overrides<T> = {
+  [K in keyof T]?: T[K] extends readonly unknown[] ? T[K] : T[K] extends object ? Overrides<T[K]> : T[K];
+};
+
+/** `Trainer.act` and `Agent.act`: the selector's argmax label and probabilities, and the
+ *  generator's mean action (for the given label, or the argmax). Labels: 0 left, 1 keep, 2 right. */
+export interface Decision {
+  action: Float32Array;
+  label: number;
+  probabilities: Float32Array;
+}
+
+/** `Agent.step`: a `Decision` whose action the generator took with `label`, the label the
+ *  deployment rule (hysteresis) selected; `argmax` is the selector's raw choice. */
+export interface AgentStep {
+  action: Float32Array;
+  label: number;
+  argmax: number;
+  probabilities: Float32Array;
+}
+
+/** Options of `Trainer.evaluate`. */
+export interface EvalOptions {
+  /** Episodes, cycling through the split; all of it once by default. */
+  episodes?: number;
+  /** The split to evaluate on (default "test"). */
+  split?: Split;
+  /** Drive the generator with each demonstration's own label (the paper's "+label" rows). */
+  demoLabels?: boolean;
+}
+"#;
+
 /// Install the panic hook so that a Rust panic shows a readable trace in the console.
-#[wasm_bindgen(start)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen(start))]
 pub fn start() {
     console_error_panic_hook::set_once();
 }
 
-/// Convert a core error into a JS `Error`.
-pub(crate) fn js_err(e: impl std::fmt::Display) -> JsError {
-    JsError::new(&e.to_string())
-}
-
-/// Deserialize an optional serde config; `undefined` or `null` gives the default.
-///
-/// The object goes through `JSON.stringify` and serde_json rather than serde-wasm-bindgen's
-/// deserializer, because that one reads only the fields it knows and so cannot refuse a misspelt
-/// field; configs are small plain objects, so the detour costs nothing. Errors name the field.
-pub(crate) fn from_js<T: serde::de::DeserializeOwned + Default>(
-    v: JsValue,
-    what: &str,
-) -> Result<T, JsError> {
-    if v.is_undefined() || v.is_null() {
-        return Ok(T::default());
-    }
-    if !v.is_object() || js_sys::Array::is_array(&v) {
-        return Err(JsError::new(&format!("invalid {what}: expected an object")));
-    }
-    let text: String = js_sys::JSON::stringify(&v)
-        .map_err(|_| JsError::new(&format!("invalid {what}: not serialisable as JSON")))?
-        .into();
-    let mut de = serde_json::Deserializer::from_str(&text);
-    serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        // serde_json appends " at line 1 column N" of the JSON text, meaningless to the caller.
-        let msg = inner.to_string();
-        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-        if path == "." {
-            JsError::new(&format!("invalid {what}: {msg}"))
-        } else {
-            JsError::new(&format!("invalid {what}: field `{path}`: {msg}"))
-        }
-    })
-}
-
-/// Serialize a value into a plain JS object.
-pub(crate) fn to_js<T: serde::Serialize>(v: &T) -> Result<JsValue, JsError> {
-    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
-        .map_err(js_err)
-}
-
-/// Read an action `[acceleration, steering]` from a typed array, refusing bad lengths and values.
-pub(crate) fn action_from(a: &[f32]) -> Result<[f64; 2], JsError> {
-    if a.len() != crate::sim::vehicle::ACTION_SIZE {
-        return Err(JsError::new(&format!(
-            "action must have 2 values [acceleration, steering], got {}",
-            a.len()
-        )));
-    }
-    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
-        return Err(JsError::new(&format!(
-            "action[{k}] is not a finite number ({})",
-            a[k]
-        )));
-    }
-    Ok([a[0] as f64, a[1] as f64])
-}
-
-/// Simulator throughput in this wasm build (`{ vehicleStepsPerS, vehicles, dt, ... }`).
-#[wasm_bindgen(js_name = benchSim)]
+/// Simulator throughput in this wasm build.
+#[wasm_bindgen(js_name = benchSim, unchecked_return_type = "SimBench")]
 pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
-    if !(seconds > 0.0 && seconds <= 600.0) {
-        return Err(JsError::new(&format!(
-            "seconds must be in (0, 600], got {seconds}"
-        )));
-    }
-    if !(density > 0.0 && density <= 150.0) {
-        return Err(JsError::new(&format!(
-            "density must be in (0, 150], got {density}"
-        )));
-    }
-    to_js(&crate::bench::sim_throughput(density, seconds))
+    to_js(&crate::eval::bench::sim_throughput(density, seconds)?)
 }
 
-/// Training throughput of `preset` ("paper", "web" or "quick") in this wasm build:
-/// `{ secondsPerIteration, envStepsPerS, replayEnvStepsPerS, ratioToReplay, ... }`.
-#[wasm_bindgen(js_name = benchTrain)]
-pub fn bench_train(preset: &str, iterations: usize) -> Result<JsValue, JsError> {
-    let p = serde_json::from_value(serde_json::Value::String(preset.into())).map_err(|_| {
-        JsError::new(&format!(
-            "preset must be \"paper\", \"web\" or \"quick\", got \"{preset}\""
-        ))
-    })?;
-    if !(1..=1000).contains(&iterations) {
-        return Err(JsError::new(&format!(
-            "iterations must be in 1..=1000, got {iterations}"
-        )));
-    }
-    to_js(&crate::bench::train_throughput(p, iterations).map_err(js_err)?)
+/// Training throughput of `preset` in this wasm build.
+#[wasm_bindgen(js_name = benchTrain, unchecked_return_type = "TrainBench")]
+pub fn bench_train(
+    #[wasm_bindgen(unchecked_param_type = "Preset")] preset: JsValue,
+    iterations: usize,
+) -> Result<JsValue, JsError> {
+    let p: Preset = from_value(preset, "preset")?;
+    to_js(&crate::eval::bench::train_throughput(p, iterations)?)
 }

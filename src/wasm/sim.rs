@@ -3,9 +3,10 @@
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
 
-use super::{action_from, from_js, js_err, to_js};
-use crate::sim::road::{LANES, RAMP_LANE};
-use crate::sim::{Env, SimConfig};
+use super::convert::{from_js, to_js};
+use super::data::DemoSet;
+use crate::sim::vehicle::action_from;
+use crate::sim::{Env, RoadView, SimConfig};
 
 /// A highway episode with reactive (or replayed) traffic around an ego car.
 #[wasm_bindgen]
@@ -28,32 +29,24 @@ impl Simulator {
 /// Exported to JavaScript.
 #[wasm_bindgen]
 impl Simulator {
-    /// `new Simulator(config?)`: every field optional (`seed`, `density`, `mode`: "reactive" |
-    /// "replay", `rampDensity`, `speedRange`, `maxSteps`, `egoLane`, `egoX`, `egoSpeed`, `road`,
-    /// `idm`, `mobil`). Unknown or ill-typed fields throw.
+    /// `new Simulator(config?)`: every field optional; unknown or ill-typed fields throw.
     #[wasm_bindgen(constructor)]
-    pub fn new(config: JsValue) -> Result<Simulator, JsError> {
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "Overrides<SimConfig> | undefined")] config: JsValue,
+    ) -> Result<Simulator, JsError> {
         let config: SimConfig = from_js(config, "Simulator config")?;
-        let env = Env::new(config).map_err(js_err)?;
         Ok(Simulator {
-            env,
+            env: Env::new(config)?,
             draw: Vec::new(),
         })
     }
 
-    /// Start a new episode; `seed` (optional) replaces the configured one.
-    pub fn reset(&mut self, seed: Option<f64>) -> Result<(), JsError> {
-        let seed = match seed {
-            Some(s) if s.is_finite() && s >= 0.0 && s.fract() == 0.0 && s <= 9007199254740991.0 => {
-                Some(s as u64)
-            }
-            Some(s) => {
-                return Err(JsError::new(&format!(
-                    "seed must be a non-negative integer, got {s}"
-                )))
-            }
-            None => None,
-        };
+    /// Start a new episode; `seed` (a non-negative integer, optional) replaces the configured one.
+    pub fn reset(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue,
+    ) -> Result<(), JsError> {
+        let seed: Option<u64> = from_js(seed, "seed")?;
         self.env.reset(seed);
         Ok(())
     }
@@ -65,28 +58,28 @@ impl Simulator {
     #[wasm_bindgen(js_name = resetFromDemo)]
     pub fn reset_from_demo(
         &mut self,
-        demos: &super::DemoSet,
+        demos: &DemoSet,
         index: usize,
         reactive: Option<bool>,
     ) -> Result<(), JsError> {
+        let start = demos.inner.start(index)?;
         if reactive.unwrap_or(false) {
-            demos
-                .inner
-                .reset_env_reactive(&mut self.env, index)
-                .map_err(js_err)
+            self.env.reset_reactive(&start);
         } else {
-            demos.inner.reset_env(&mut self.env, index).map_err(js_err)
+            self.env.reset_replay(&start);
         }
+        Ok(())
     }
 
-    /// Advance one step with `action = Float32Array [acceleration m/s^2, steering rad]`; returns
-    /// `{ done, outcome, collided, offRoad, success, distanceM, steps }`.
+    /// Advance one step with `action = Float32Array [acceleration m/s^2, steering rad]`.
+    #[wasm_bindgen(unchecked_return_type = "StepInfo")]
     pub fn step(&mut self, action: &[f32]) -> Result<JsValue, JsError> {
         let a = action_from(action)?;
         to_js(&self.env.step(a))
     }
 
     /// The current step report, as `step` returns it.
+    #[wasm_bindgen(unchecked_return_type = "StepInfo")]
     pub fn info(&self) -> Result<JsValue, JsError> {
         to_js(&self.env.info())
     }
@@ -122,25 +115,16 @@ impl Simulator {
         self.env.world().vehicles.len()
     }
 
-    /// Lane geometry for drawing: `{ laneWidthM, lengthM, rampEndM, lanes, rampLane }`.
+    /// The ego's position (m), speed (m/s), heading, lane and last action.
+    #[wasm_bindgen(unchecked_return_type = "EgoView")]
+    pub fn ego(&self) -> Result<JsValue, JsError> {
+        to_js(&self.env.ego_view())
+    }
+
+    /// Lane geometry for drawing.
+    #[wasm_bindgen(unchecked_return_type = "RoadView")]
     pub fn road(&self) -> Result<JsValue, JsError> {
-        #[derive(serde::Serialize)]
-        #[serde(rename_all = "camelCase")]
-        struct RoadView {
-            lane_width_m: f64,
-            length_m: f64,
-            ramp_end_m: f64,
-            lanes: usize,
-            ramp_lane: u8,
-        }
-        let r = &self.env.world().road;
-        to_js(&RoadView {
-            lane_width_m: r.lane_width_m,
-            length_m: r.length_m,
-            ramp_end_m: r.ramp_end_m,
-            lanes: LANES,
-            ramp_lane: RAMP_LANE,
-        })
+        to_js(&RoadView::of(self.env.world()))
     }
 
     /// Simulation time since reset (s).
@@ -149,7 +133,8 @@ impl Simulator {
         self.env.world().time_s
     }
 
-    /// The configuration in effect, as a plain object.
+    /// The configuration in effect.
+    #[wasm_bindgen(unchecked_return_type = "SimConfig")]
     pub fn config(&self) -> Result<JsValue, JsError> {
         to_js(self.env.config())
     }

@@ -1,16 +1,17 @@
 //! `Trainer`: the Triple-GAIL trainer exported to JavaScript (Node and Workers).
 
-use js_sys::{Float32Array, Object, Reflect};
+use js_sys::Float32Array;
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
+use super::agent::Agent;
+use super::convert::{decision_to_js, from_js, object_from_js, to_js};
 use super::data::DemoSet;
-use super::{from_js, js_err, to_js};
-use crate::algo::config::TrainConfig;
-use crate::algo::task::{history_features, HighwayTask, HIGHWAY_STATE_SIZE, HISTORY_LAGS};
-use crate::algo::trainer;
+use crate::algo::{self, TrainConfig};
 use crate::data::Split;
-use crate::sim::observe::OBS_SIZE;
+use crate::eval::evaluate_agent;
+use crate::task::highway::{state_from, HIGHWAY_STATE_SIZE};
+use crate::task::HighwayTask;
 
 /// Options of `Trainer.evaluate`; every field optional.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -18,8 +19,8 @@ use crate::sim::observe::OBS_SIZE;
 struct EvalOptions {
     /// Episodes (cycling through the split); all of it once by default.
     episodes: Option<usize>,
-    /// "test" (default) or "train".
-    split: Option<String>,
+    /// The split (test by default).
+    split: Option<Split>,
     /// Drive the generator with each demonstration's own label.
     demo_labels: bool,
 }
@@ -30,63 +31,56 @@ struct EvalOptions {
 /// the CLI's (camelCase); fields other than `preset` override the preset's values.
 #[wasm_bindgen]
 pub struct Trainer {
-    inner: trainer::Trainer<HighwayTask>,
+    inner: algo::Trainer<HighwayTask>,
 }
 
 #[wasm_bindgen]
 impl Trainer {
     /// A fresh trainer for `demos` (networks initialised from the config's seed).
     #[wasm_bindgen(constructor)]
-    pub fn new(config: JsValue, demos: &DemoSet) -> Result<Trainer, JsError> {
-        // undefined or null is the default preset with no overrides
-        let v = match from_js::<serde_json::Value>(config, "training config")? {
-            serde_json::Value::Null => serde_json::json!({}),
-            v => v,
-        };
-        let config = TrainConfig::from_json(v).map_err(js_err)?;
-        let task = HighwayTask::new(demos.inner.clone()).map_err(js_err)?;
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "Overrides<TrainConfig> | undefined")]
+        config: JsValue,
+        demos: &DemoSet,
+    ) -> Result<Trainer, JsError> {
+        let config = TrainConfig::from_json(object_from_js(config, "training config")?)?;
+        let task = HighwayTask::new(demos.inner.clone())?;
         Ok(Trainer {
-            inner: trainer::Trainer::new(task, config).map_err(js_err)?,
+            inner: algo::Trainer::new(task, config)?,
         })
     }
 
-    /// Run one iteration; returns its metrics as a plain object of numbers (`discLoss`,
-    /// `selectorLoss`, `valueLoss`, `meanReward`, `policyKl`, `selectionAccuracy`, `envSteps`,
-    /// `seconds`, ...).
+    /// Run one iteration; returns its metrics.
+    #[wasm_bindgen(unchecked_return_type = "IterationMetrics")]
     pub fn iterate(&mut self) -> Result<JsValue, JsError> {
-        to_js(&self.inner.iterate().map_err(js_err)?)
+        to_js(&self.inner.iterate()?)
     }
 
-    /// The paper's metrics on the test split (options `{ episodes, split, demoLabels }`):
-    /// `{ successRate, meanDistanceM, selectionAccuracy, klPerSkill: { left, keep, right },
-    /// laneChangeCompletion, collisionRate, episodes, meanSteps }`.
-    pub fn evaluate(&mut self, options: JsValue) -> Result<JsValue, JsError> {
+    /// The paper's metrics of the current model, on the test split by default.
+    #[wasm_bindgen(unchecked_return_type = "EvalReport")]
+    pub fn evaluate(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsError> {
         let o: EvalOptions = from_js(options, "evaluate options")?;
-        let split = match o.split.as_deref() {
-            None | Some("test") => Split::Test,
-            Some("train") => Split::Train,
-            Some(s) => {
-                return Err(JsError::new(&format!(
-                    "split must be \"train\" or \"test\", got \"{s}\""
-                )))
-            }
-        };
         if o.episodes == Some(0) {
             return Err(JsError::new("episodes must be at least 1"));
         }
-        to_js(
-            &self
-                .inner
-                .evaluate_with(split, o.episodes, o.demo_labels)
-                .map_err(js_err)?,
-        )
+        let report = evaluate_agent(
+            &self.inner.agent(),
+            self.inner.task(),
+            o.split.unwrap_or(Split::Test),
+            o.episodes,
+            o.demo_labels,
+        )?;
+        to_js(&report)
     }
 
     /// The selector's label and the generator's mean action for one state (`stateSize` values,
-    /// see `Trainer.state`) and the previous action `[acceleration, steering]`:
-    /// `{ action: Float32Array, label, probabilities: Float32Array }`, labels 0 = left,
+    /// see `Trainer.state`) and the previous action `[acceleration, steering]`; labels 0 = left,
     /// 1 = keep, 2 = right. With `label` the generator drives with that label instead of the
-    /// selector's argmax (for a deployment rule such as hysteresis, or a demonstration's label).
+    /// selector's argmax.
+    #[wasm_bindgen(unchecked_return_type = "Decision")]
     pub fn act(
         &self,
         state: &[f32],
@@ -95,42 +89,23 @@ impl Trainer {
     ) -> Result<JsValue, JsError> {
         let d = self
             .inner
-            .act_with(state, prev_action, label.map(|l| l as usize))
-            .map_err(js_err)?;
-        let o = Object::new();
-        let set = |k: &str, v: JsValue| Reflect::set(&o, &k.into(), &v).map(|_| ());
-        set("action", Float32Array::from(&d.action[..]).into())
-            .and_then(|_| set("label", JsValue::from(d.label as u32)))
-            .and_then(|_| {
-                set(
-                    "probabilities",
-                    Float32Array::from(&d.probabilities[..]).into(),
-                )
-            })
-            .map_err(|_| JsError::new("cannot build the result object"))?;
-        Ok(o.into())
+            .agent()
+            .act(state, prev_action, label.map(|l| l as usize))?;
+        decision_to_js(&d, None)
+    }
+
+    /// The current model, frozen for deployment (`agent.step(simulator)` drives with it).
+    pub fn agent(&self) -> Agent {
+        Agent::from_core(self.inner.agent())
     }
 
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
     /// since the episode's start (the last one current): the observation followed by the
     /// lateral displacements over the last 5, 10, 20, 40, 80 and 130 steps, / 3.7 m.
     pub fn state(observation: &[f32], lateral_positions: &[f32]) -> Result<Float32Array, JsError> {
-        if observation.len() != OBS_SIZE {
-            return Err(JsError::new(&format!(
-                "observation must have {OBS_SIZE} values, got {}",
-                observation.len()
-            )));
-        }
-        if lateral_positions.is_empty() {
-            return Err(JsError::new(
-                "lateralPositions must hold at least the current y",
-            ));
-        }
-        let mut s = observation.to_vec();
-        let mut h = [0f32; HISTORY_LAGS.len()];
-        history_features(lateral_positions, lateral_positions.len() - 1, &mut h);
-        s.extend_from_slice(&h);
-        Ok(Float32Array::from(&s[..]))
+        Ok(Float32Array::from(
+            &state_from(observation, lateral_positions)?[..],
+        ))
     }
 
     /// Length of a state.
@@ -146,22 +121,22 @@ impl Trainer {
     }
 
     /// The full configuration (preset values filled in).
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "TrainConfig")]
     pub fn config(&self) -> Result<JsValue, JsError> {
         to_js(self.inner.config())
     }
 
-    /// The model file as bytes (config, normaliser, networks, checksum).
+    /// The model file as bytes (config, normaliser, networks, optimiser states, checksum).
     pub fn save(&self) -> Result<Vec<u8>, JsError> {
-        self.inner.save().map_err(js_err)
+        Ok(self.inner.save()?)
     }
 
     /// A trainer restored from `save()` bytes for the same demonstrations; truncated or
     /// corrupted bytes throw.
     pub fn load(bytes: &[u8], demos: &DemoSet) -> Result<Trainer, JsError> {
-        let task = HighwayTask::new(demos.inner.clone()).map_err(js_err)?;
+        let task = HighwayTask::new(demos.inner.clone())?;
         Ok(Trainer {
-            inner: trainer::Trainer::load(task, bytes).map_err(js_err)?,
+            inner: algo::Trainer::load(task, bytes)?,
         })
     }
 }

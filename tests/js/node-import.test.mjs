@@ -80,3 +80,50 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   assert.throws(() => t.act(new Float32Array(3), new Float32Array(2)), /43/);
   t.free(); u.free(); set.free();
 });
+
+test('Agent: a saved model drives a Simulator, with the deployment rule in the core', async () => {
+  const { DemoSet, Trainer, Agent } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, testPerSkill: 2 });
+  const t = new Trainer({ preset: 'web', seed: 2, iterations: 1, episodesPerIteration: 4, bcEpochs: 3 }, set);
+  t.iterate();
+  const agent = Agent.load(t.save());
+  assert.equal(agent.stateSize, t.stateSize);
+  assert.equal(agent.hysteresisSteps, t.config.hysteresisSteps);
+  const sim = new Simulator();
+  const demo = set.indices('test')[0];
+  sim.resetFromDemo(set, demo);
+  // the first step is the trainer's own decision for the same state and a zero previous action
+  const ego = sim.ego();
+  assert.ok(ego.speed > 1 && ego.lane >= 1 && ego.lane <= 7, JSON.stringify(ego));
+  const first = agent.step(sim);
+  const state = Trainer.state(sim.observation(), new Float32Array([ego.y]));
+  const d = t.act(state, new Float32Array([0, 0]));
+  assert.deepEqual([...first.action], [...d.action]);
+  assert.equal(first.argmax, d.label);
+  assert.equal(first.label, d.label, 'the first step adopts the argmax');
+  let info = sim.step(first.action);
+  let steps = 1;
+  const labels = new Set();
+  while (!info.done) {
+    const s = agent.step(sim);
+    assert.ok([0, 1, 2].includes(s.label) && s.probabilities.length === 3);
+    labels.add(s.label);
+    info = sim.step(s.action);
+    steps += 1;
+  }
+  assert.ok(steps <= set.info(demo).frames - 1, 'the demo\'s horizon, or an earlier end');
+  assert.equal(steps, sim.info().steps);
+  // stepping the simulator behind the agent's back is refused, a new episode restarts it
+  sim.resetFromDemo(set, demo);
+  agent.step(sim);
+  sim.step(new Float32Array([0, 0]));
+  sim.step(new Float32Array([0, 0]));
+  assert.throws(() => agent.step(sim), /ask for an action at every step/);
+  sim.resetFromDemo(set, demo);
+  assert.deepEqual([...agent.step(sim).action], [...first.action]);
+  assert.throws(() => Agent.load(new Uint8Array([1, 2, 3])), /too short/);
+  assert.throws(() => sim.reset(-1), /invalid seed/);
+  assert.throws(() => sim.reset(NaN), /not a finite number/);
+  assert.throws(() => set.indices('dev'), /unknown variant `dev`/);
+  agent.free(); t.free(); sim.free(); set.free();
+});

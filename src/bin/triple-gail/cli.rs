@@ -292,13 +292,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 },
         } => {
             let preset = enum_arg(&preset, "--preset", "paper, web or quick")?;
-            if !(1..=1000).contains(&iterations) {
-                return Err(triple_gail::Error::Config(format!(
-                    "--iterations must be in 1..=1000, got {iterations}"
-                )));
-            }
             print(
-                &triple_gail::bench::train_throughput(preset, iterations)?,
+                &triple_gail::eval::bench::train_throughput(preset, iterations)?,
                 json,
             );
         }
@@ -310,12 +305,10 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     json,
                 },
         } => {
-            if !(seconds > 0.0 && seconds.is_finite()) {
-                return Err(triple_gail::Error::Config(format!(
-                    "--seconds must be positive, got {seconds}"
-                )));
-            }
-            print(&triple_gail::bench::sim_throughput(density, seconds), json);
+            print(
+                &triple_gail::eval::bench::sim_throughput(density, seconds)?,
+                json,
+            );
         }
     }
     Ok(())

@@ -6,12 +6,12 @@ use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use triple_gail::algo::config::{Algorithm, Preset, TrainConfig};
-use triple_gail::algo::task::HighwayTask;
-use triple_gail::algo::trainer::Trainer;
+use triple_gail::algo::rollout::pick_episodes;
+use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig, Trainer};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::Split;
-use triple_gail::eval::metrics::{evaluate_expert, pick_episodes, EvalReport};
+use triple_gail::eval::{evaluate_agent, evaluate_expert, EvalReport};
+use triple_gail::task::{HighwayTask, Task};
 use triple_gail::{Error, Result};
 
 /// The synthetic I-80 benchmark of `seed` as a task.
@@ -154,18 +154,17 @@ pub fn eval(
     let task = task(demos_seed)?;
     match model {
         None => {
-            use triple_gail::algo::task::Task;
             let eps = pick_episodes(&task.episodes(split), episodes);
             evaluate_expert(&task, &eps)
         }
         Some(p) => {
             let bytes =
                 std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
-            let mut t = Trainer::load(task, &bytes).map_err(|e| match e {
+            let agent = Agent::from_model_file(&bytes).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
-            t.evaluate_with(split, episodes, demo_labels)
+            evaluate_agent(&agent, &task, split, episodes, demo_labels)
         }
     }
 }

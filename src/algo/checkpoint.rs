@@ -11,15 +11,22 @@
 //! | ... | sections in header order: burn records (burnpack) of the policy, value net, selector and discriminator, then their Adam states |
 //! | 32 | SHA-256 of everything before it |
 //!
-//! A truncated or corrupted file fails the checksum and is refused before anything is parsed.
+//! A truncated or corrupted file fails the checksum and is refused before anything is parsed;
+//! a well-checksummed file whose contents do not fit (section bounds, names, network shapes) is
+//! refused with the section named.
 
+use burn::module::Module;
+use burn::optim::ModuleOptimizer;
+use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::config::TrainConfig;
-use super::task::TaskSpec;
-use super::trainer::Normaliser;
+use super::players::{adam, Optimisers, Players};
 use crate::error::{Error, Result};
+use crate::nn::Normaliser;
+use crate::sim::SimRng;
+use crate::task::TaskSpec;
 
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"TGAILMDL";
@@ -61,8 +68,17 @@ pub struct RngState {
 }
 
 impl RngState {
+    /// The state of `rng`.
+    pub fn of(rng: &SimRng) -> RngState {
+        RngState {
+            seed: rng.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
+    }
+
     /// The RNG at this state.
-    pub fn restore(&self) -> Result<crate::sim::SimRng> {
+    pub fn restore(&self) -> Result<SimRng> {
         use rand::SeedableRng;
         let bad = || Error::Model("the RNG state in the header is malformed".into());
         if self.seed.len() != 64 || !self.seed.is_ascii() {
@@ -72,7 +88,7 @@ impl RngState {
         for (i, b) in seed.iter_mut().enumerate() {
             *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16).map_err(|_| bad())?;
         }
-        let mut rng = crate::sim::SimRng::from_seed(seed);
+        let mut rng = SimRng::from_seed(seed);
         rng.set_stream(self.stream);
         rng.set_word_pos(self.word_pos.parse::<u128>().map_err(|_| bad())?);
         Ok(rng)
@@ -148,6 +164,126 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Vec<(String, &[u8])>)> {
     Ok((header, sections))
 }
 
+/// The sections of a model file, in order: the four networks' burn records, then their Adam
+/// states.
+pub const SECTIONS: [&str; 8] = [
+    "policy",
+    "value",
+    "selector",
+    "discriminator",
+    "policy.adam",
+    "value.adam",
+    "selector.adam",
+    "discriminator.adam",
+];
+
+fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
+    Ok(o.into_bytes()
+        .map_err(|e| Error::Model(format!("cannot serialise the optimiser state: {e:?}")))?
+        .to_vec())
+}
+
+fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
+    adam()
+        .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
+}
+
+fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
+    let bytes = m
+        .clone()
+        .into_record()
+        .into_bytes()
+        .map_err(|e| Error::Model(format!("cannot serialise the networks: {e:?}")))?;
+    Ok(bytes.to_vec())
+}
+
+fn load_record<M: Module>(m: M, name: &str, bytes: &[u8]) -> Result<M> {
+    let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
+    m.try_load_record(record).map_err(|e| {
+        Error::Model(format!(
+            "section `{name}` does not fit the configured network: {e:?}"
+        ))
+    })
+}
+
+/// The whole model file of `header` (whose `sections` are filled in here), the networks and their
+/// Adam states.
+pub fn save(header: Header, nets: &Players, opts: &Optimisers) -> Result<Vec<u8>> {
+    let sections = vec![
+        (SECTIONS[0], record_bytes(&nets.policy)?),
+        (SECTIONS[1], record_bytes(&nets.value)?),
+        (SECTIONS[2], record_bytes(&nets.selector)?),
+        (SECTIONS[3], record_bytes(&nets.disc)?),
+        (SECTIONS[4], optim_bytes(&opts.policy)?),
+        (SECTIONS[5], optim_bytes(&opts.value)?),
+        (SECTIONS[6], optim_bytes(&opts.selector)?),
+        (SECTIONS[7], optim_bytes(&opts.disc)?),
+    ];
+    Ok(encode(header, sections))
+}
+
+/// A checked model file: its header, with a valid config, a normaliser of the task's size and
+/// the expected sections.
+pub struct ModelFile<'a> {
+    /// The header.
+    pub header: Header,
+    sections: Vec<(String, &'a [u8])>,
+}
+
+impl<'a> ModelFile<'a> {
+    /// Check and split `bytes`.
+    pub fn read(bytes: &'a [u8]) -> Result<Self> {
+        let (header, sections) = decode(bytes)?;
+        header
+            .config
+            .validate()
+            .map_err(|e| Error::Model(e.to_string()))?;
+        let n = header.spec.state_size;
+        if header.normaliser.mean.len() != n || header.normaliser.std.len() != n {
+            return Err(Error::Model(format!(
+                "normaliser has {} features, the task {n}",
+                header.normaliser.mean.len()
+            )));
+        }
+        let names: Vec<&str> = sections.iter().map(|(n, _)| n.as_str()).collect();
+        if names != SECTIONS {
+            return Err(Error::Model(format!(
+                "expected sections {SECTIONS:?}, found {names:?}"
+            )));
+        }
+        Ok(ModelFile { header, sections })
+    }
+
+    /// The networks, loaded into `nets` (built for the header's config and task).
+    pub fn players(&self, nets: Players) -> Result<Players> {
+        let s = &self.sections;
+        Ok(Players {
+            policy: load_record(nets.policy, SECTIONS[0], s[0].1)?,
+            value: load_record(nets.value, SECTIONS[1], s[1].1)?,
+            selector: load_record(nets.selector, SECTIONS[2], s[2].1)?,
+            disc: load_record(nets.disc, SECTIONS[3], s[3].1)?,
+        })
+    }
+
+    /// The networks on `device`, for inference.
+    pub fn players_on(&self, device: &Device) -> Result<Players> {
+        self.players(Players::new(&self.header.config, &self.header.spec, device))
+    }
+
+    /// The Adam states.
+    pub fn optimisers(&self) -> Result<Optimisers> {
+        let s = &self.sections;
+        Ok(Optimisers {
+            policy: load_optim(SECTIONS[4], s[4].1)?,
+            value: load_optim(SECTIONS[5], s[5].1)?,
+            selector: load_optim(SECTIONS[6], s[6].1)?,
+            disc: load_optim(SECTIONS[7], s[7].1)?,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,7 +299,7 @@ mod tests {
         // a valid header that claims a section far longer than the file (or one that overflows)
         for len in [1_000_000usize, usize::MAX] {
             let header = Header {
-                config: TrainConfig::preset(super::super::config::Preset::Quick),
+                config: TrainConfig::preset(crate::algo::config::Preset::Quick),
                 spec: TaskSpec {
                     name: "t".into(),
                     state_size: 1,

@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::road::Road;
-use crate::sim::vehicle::{Vehicle, VehicleClass};
+use super::road::Road;
+use super::vehicle::{Vehicle, VehicleClass};
 
 /// One vehicle at one frame.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,128 +1,20 @@
-//! The interface the trainer runs against, and the highway task that implements it.
+//! The driving task: demonstrations of a [`DemoSet`] replayed in the highway simulator.
 //!
-//! A [`Task`] owns labelled expert episodes and makes environments that can be reset from any of
-//! them; the trainer sees only flat `f32` states and actions, so a second task (the miniature RTS
-//! game) plugs in beside [`HighwayTask`] without touching the algorithms.
+//! States are the simulator's 37 observation features followed by [`HISTORY_LAGS`]`.len()` history
+//! features (the ego's lateral displacement over the last 5..130 steps, / 3.7 m); actions are
+//! `[acceleration m/s^2, steering rad]`; labels are 0 left, 1 keep, 2 right.
 
 use std::sync::Arc;
 
+use super::{EnvStep, ExpertData, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::{ACCEL_RANGE, STEER_RANGE};
 use crate::sim::{Env, SimConfig};
 
-/// Sizes and scales of a task.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub struct TaskSpec {
-    /// Task name, saved with models.
-    pub name: String,
-    /// Length of a state vector.
-    pub state_size: usize,
-    /// Length of an action vector.
-    pub action_size: usize,
-    /// Number of skill labels K.
-    pub labels: usize,
-    /// Networks see `action * action_scale` (so that actions are of order one) and the policy
-    /// acts in those units.
-    pub action_scale: Vec<f32>,
-    /// Per dimension `[min, max]` of a raw action.
-    pub action_range: Vec<[f32; 2]>,
-}
-
-impl TaskSpec {
-    /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.
-    pub fn scale_actions(&self, raw: &[f32]) -> Vec<f32> {
-        raw.iter()
-            .enumerate()
-            .map(|(i, x)| x * self.action_scale[i % self.action_size])
-            .collect()
-    }
-
-    /// Dimension `d` of a scaled action as a raw action, clipped to the action range.
-    pub fn raw_action(&self, d: usize, scaled: f32) -> f32 {
-        (scaled / self.action_scale[d]).clamp(self.action_range[d][0], self.action_range[d][1])
-    }
-}
-
-/// What one environment step reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EnvStep {
-    /// The episode has ended.
-    pub done: bool,
-    /// It ended in failure (collision, off the road): no bootstrap from the last state.
-    pub failed: bool,
-    /// It ended by a collision.
-    pub collided: bool,
-    /// Progress measure since reset (for driving, metres along the road).
-    pub distance: f64,
-}
-
-/// Per-step expert data of one split, flattened row-major.
-#[derive(Clone, Debug, Default)]
-pub struct ExpertData {
-    /// `n x state_size` states (raw, not normalised).
-    pub states: Vec<f32>,
-    /// `n x action_size` actions (raw).
-    pub actions: Vec<f32>,
-    /// `n x action_size` previous actions (raw; zero at an episode's first step).
-    pub prev_actions: Vec<f32>,
-    /// Label of each step (the episode's label).
-    pub labels: Vec<usize>,
-    /// The episode (as `Task::episodes` lists it) each step belongs to.
-    pub episode: Vec<usize>,
-}
-
-impl ExpertData {
-    /// Number of steps.
-    pub fn len(&self) -> usize {
-        self.labels.len()
-    }
-    /// Whether there is none.
-    pub fn is_empty(&self) -> bool {
-        self.labels.is_empty()
-    }
-}
-
-/// One environment instance of a task.
-pub trait TaskEnv {
-    /// Start from expert episode `episode` (one of `Task::episodes`).
-    fn reset(&mut self, episode: usize) -> Result<()>;
-    /// Write the current state (length `state_size`).
-    fn state(&self, out: &mut [f32]);
-    /// Apply a raw action.
-    fn step(&mut self, action: &[f32]) -> EnvStep;
-    /// Position of the agent, for the position-distribution metric.
-    fn position(&self) -> (f64, f64);
-    /// The label the episode has realised so far, if the task can tell (for driving: the ego's
-    /// lane relative to its start lane, -1 = left, 0 = keep, +1 = right).
-    fn realised_label(&self) -> Option<usize>;
-}
-
-/// A labelled imitation task.
-pub trait Task {
-    /// Its environment type.
-    type Env: TaskEnv;
-    /// Sizes and scales.
-    fn spec(&self) -> TaskSpec;
-    /// Identity of the expert data (for driving, the demo set's checksum), saved with a model.
-    fn fingerprint(&self) -> String;
-    /// Episode indices of `split`.
-    fn episodes(&self, split: Split) -> Vec<usize>;
-    /// Label of episode `ep`.
-    fn label(&self, ep: usize) -> usize;
-    /// Steps of episode `ep`.
-    fn horizon(&self, ep: usize) -> usize;
-    /// Per-step expert data of `split`.
-    fn expert(&self, split: Split) -> ExpertData;
-    /// The expert's positions over episode `ep` (one per state).
-    fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)>;
-    /// The expert's recorded action at step `t` of episode `ep`.
-    fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]);
-    /// A new environment.
-    fn make_env(&self) -> Result<Self::Env>;
-}
+/// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
+pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
 
 /// Lags (steps) of the history features appended to the highway observation.
 pub const HISTORY_LAGS: [usize; 6] = [5, 10, 20, 40, 80, 130];
@@ -173,31 +65,140 @@ impl HighwayTask {
     }
 }
 
+/// The ego's lateral positions since the episode's start, from which a state's history
+/// features are built; one entry per state.
+#[derive(Clone, Debug, Default)]
+pub struct LateralHistory {
+    ys: Vec<f32>,
+}
+
+impl LateralHistory {
+    /// Start over at `env`'s current state (right after a reset).
+    pub fn reset(&mut self, env: &Env) {
+        self.ys.clear();
+        self.ys.push(env.ego().y as f32);
+    }
+
+    /// Add `env`'s current state (after a step).
+    pub fn record(&mut self, env: &Env) {
+        self.ys.push(env.ego().y as f32);
+    }
+
+    /// States recorded since the reset.
+    pub fn len(&self) -> usize {
+        self.ys.len()
+    }
+
+    /// Whether nothing has been recorded.
+    pub fn is_empty(&self) -> bool {
+        self.ys.is_empty()
+    }
+
+    /// Write the state of `env` now (observation, then history features) into `out`, whose length
+    /// is [`HIGHWAY_STATE_SIZE`].
+    pub fn state(&self, env: &Env, out: &mut [f32]) {
+        env.observe(&mut out[..OBS_SIZE]);
+        history_features(&self.ys, self.ys.len() - 1, &mut out[OBS_SIZE..]);
+    }
+}
+
+/// A state from an observation and the ego's lateral positions y (m) since the episode's start
+/// (the last one current), for clients that keep the history themselves.
+pub fn state_from(observation: &[f32], lateral_positions: &[f32]) -> Result<Vec<f32>> {
+    if observation.len() != OBS_SIZE {
+        return Err(Error::Data(format!(
+            "observation must have {OBS_SIZE} values, got {}",
+            observation.len()
+        )));
+    }
+    if lateral_positions.is_empty() {
+        return Err(Error::Data(
+            "lateralPositions must hold at least the current y".into(),
+        ));
+    }
+    let mut s = observation.to_vec();
+    let mut h = [0f32; HISTORY_LAGS.len()];
+    history_features(lateral_positions, lateral_positions.len() - 1, &mut h);
+    s.extend_from_slice(&h);
+    Ok(s)
+}
+
+/// Follows an episode of an [`Env`] that a client steps (a page, a keyboard driver), so that a
+/// policy of this task can be asked for an action at every step: it keeps the lateral history and
+/// reads the previous action from the ego.
+#[derive(Clone, Debug, Default)]
+pub struct EpisodeTracker {
+    history: LateralHistory,
+}
+
+/// What [`EpisodeTracker::observe`] returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observed {
+    /// The state ([`HIGHWAY_STATE_SIZE`] values).
+    pub state: Vec<f32>,
+    /// The action applied at the previous step (zero at an episode's first step).
+    pub prev_action: [f32; 2],
+    /// Whether this is the first step of a new episode.
+    pub new_episode: bool,
+}
+
+impl EpisodeTracker {
+    /// The state of `env` now. Call it once per step (more calls without a step in between are
+    /// harmless); an episode is new whenever `env` is at its step 0. An env stepped several times
+    /// since the last call is an error, as its history is lost.
+    pub fn observe(&mut self, env: &Env) -> Result<Observed> {
+        let steps = env.info().steps as usize;
+        let new_episode = steps == 0;
+        if new_episode {
+            self.history.reset(env);
+        } else if steps == self.history.len() {
+            self.history.record(env);
+        } else if steps + 1 != self.history.len() {
+            return Err(Error::Data(format!(
+                "the simulator is at step {steps} but this episode was followed for {} steps: \
+                 ask for an action at every step (or start a new episode)",
+                self.history.len().saturating_sub(1)
+            )));
+        }
+        let mut state = vec![0f32; HIGHWAY_STATE_SIZE];
+        self.history.state(env, &mut state);
+        let e = env.ego();
+        let prev_action = if new_episode {
+            [0.0, 0.0]
+        } else {
+            [e.accel as f32, e.steering as f32]
+        };
+        Ok(Observed {
+            state,
+            prev_action,
+            new_episode,
+        })
+    }
+}
+
 /// An environment of [`HighwayTask`].
 pub struct HighwayEnv {
     set: Arc<DemoSet>,
     env: Env,
-    ys: Vec<f32>,
+    history: LateralHistory,
     start_lane: i32,
 }
 
 impl TaskEnv for HighwayEnv {
     fn reset(&mut self, episode: usize) -> Result<()> {
         self.set.reset_env(&mut self.env, episode)?;
-        self.ys.clear();
-        self.ys.push(self.env.ego().y as f32);
+        self.history.reset(&self.env);
         self.start_lane = self.lane();
         Ok(())
     }
 
     fn state(&self, out: &mut [f32]) {
-        self.env.observe(&mut out[..OBS_SIZE]);
-        history_features(&self.ys, self.ys.len() - 1, &mut out[OBS_SIZE..]);
+        self.history.state(&self.env, out);
     }
 
     fn step(&mut self, action: &[f32]) -> EnvStep {
         let info = self.env.step([action[0] as f64, action[1] as f64]);
-        self.ys.push(self.env.ego().y as f32);
+        self.history.record(&self.env);
         EnvStep {
             done: info.done,
             failed: info.collided || info.off_road,
@@ -223,8 +224,7 @@ impl TaskEnv for HighwayEnv {
 
 impl HighwayEnv {
     fn lane(&self) -> i32 {
-        let w = self.env.world();
-        w.road.lane_at(self.env.ego().y) as i32
+        self.env.ego_view().lane as i32
     }
     /// The simulator.
     pub fn env(&self) -> &Env {
@@ -241,7 +241,7 @@ impl Task for HighwayTask {
             state_size: HIGHWAY_STATE_SIZE,
             action_size: 2,
             labels: 3,
-            action_scale: crate::algo::supervised::ACTION_SCALE.to_vec(),
+            action_scale: ACTION_SCALE.to_vec(),
             action_range: vec![
                 [ACCEL_RANGE.0 as f32, ACCEL_RANGE.1 as f32],
                 [STEER_RANGE.0 as f32, STEER_RANGE.1 as f32],
@@ -306,7 +306,7 @@ impl Task for HighwayTask {
         Ok(HighwayEnv {
             set: self.set.clone(),
             env: Env::new(self.sim.clone())?,
-            ys: Vec::with_capacity(256),
+            history: LateralHistory::default(),
             start_lane: 0,
         })
     }

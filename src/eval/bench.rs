@@ -1,12 +1,19 @@
-//! Benchmarks shared by the CLI and the wasm build (`triple-gail bench sim`, `benchSim()` in JS).
+//! Benchmarks shared by the CLI and the wasm build (`triple-gail bench sim|train`, `benchSim()`
+//! and `benchTrain()` in JS), each with a baseline measured in the same run.
 
 use serde::Serialize;
 use web_time::Instant;
 
+use crate::algo::{Preset, TrainConfig, Trainer};
+use crate::data::synthetic::generate;
+use crate::data::Split;
+use crate::error::{Error, Result};
 use crate::sim::{Env, SimConfig, DT};
+use crate::task::{HighwayTask, Task};
 
 /// Simulator throughput figures.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct SimBench {
     /// Vehicle steps per wall-clock second over the whole env loop (traffic, ego, observation).
@@ -26,13 +33,18 @@ pub struct SimBench {
 
 /// Run reactive traffic with `density` for about `seconds` of wall time, resetting episodes as they
 /// end, with the ego on autopilot and an observation built every step.
-pub fn sim_throughput(density: f64, seconds: f64) -> SimBench {
+/// `seconds` must be in (0, 600] and `density` valid for the simulator.
+pub fn sim_throughput(density: f64, seconds: f64) -> Result<SimBench> {
+    if !(seconds > 0.0 && seconds <= 600.0) {
+        return Err(Error::Config(format!(
+            "seconds must be in (0, 600], got {seconds}"
+        )));
+    }
     let mut env = Env::new(SimConfig {
         density,
         max_steps: 10_000,
         ..Default::default()
-    })
-    .expect("valid bench config");
+    })?;
     let mut obs = vec![0.0; env.observation_size()];
     let mut steps = 0u64;
     let mut vehicle_steps = 0u64;
@@ -75,22 +87,23 @@ pub fn sim_throughput(density: f64, seconds: f64) -> SimBench {
     std::hint::black_box(&cars);
     let base = base_steps as f64 / t1.elapsed().as_secs_f64();
     let vsps = vehicle_steps as f64 / el;
-    SimBench {
+    Ok(SimBench {
         vehicle_steps_per_s: vsps,
         vehicles,
         dt: DT,
         env_steps_per_s: steps as f64 / el,
         integration_only_vehicle_steps_per_s: base,
         ratio_to_integration_only: vsps / base,
-    }
+    })
 }
 
 /// Training throughput figures (`triple-gail bench train`, `benchTrain()` in JS).
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct TrainBench {
     /// The preset measured.
-    pub preset: crate::algo::config::Preset,
+    pub preset: Preset,
     /// Iterations timed (after a first, untimed one that includes the warm start).
     pub iterations: usize,
     /// Seconds of the first iteration, warm start included.
@@ -106,20 +119,20 @@ pub struct TrainBench {
     pub ratio_to_replay: f64,
 }
 
-/// Time `iterations` training iterations of `preset` on the synthetic I-80 benchmark (seed 1).
-pub fn train_throughput(
-    preset: crate::algo::config::Preset,
-    iterations: usize,
-) -> crate::Result<TrainBench> {
-    use crate::algo::config::TrainConfig;
-    use crate::algo::task::{HighwayTask, Task};
-    use crate::algo::trainer::Trainer;
-    let set = crate::data::synthetic::generate(&Default::default(), &mut |_, _| {})?;
+/// Time `iterations` (1..=1000) training iterations of `preset` on the synthetic I-80 benchmark
+/// (seed 1).
+pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench> {
+    if !(1..=1000).contains(&iterations) {
+        return Err(Error::Config(format!(
+            "iterations must be in 1..=1000, got {iterations}"
+        )));
+    }
+    let set = generate(&Default::default(), &mut |_, _| {})?;
     let task = HighwayTask::new(std::sync::Arc::new(set))?;
     let config = TrainConfig::preset(preset);
     // baseline: the expert's own actions over as many episodes as one iteration rolls out
     let eps: Vec<usize> = task
-        .episodes(crate::data::Split::Train)
+        .episodes(Split::Train)
         .into_iter()
         .take(config.episodes_per_iteration)
         .collect();
@@ -127,7 +140,7 @@ pub fn train_throughput(
     let mut replay_steps = 0.0;
     let mut rounds = 0;
     while rounds < 3 || t0.elapsed().as_secs_f64() < 0.5 {
-        let r = crate::eval::metrics::evaluate_expert(&task, &eps)?;
+        let r = super::evaluate_expert(&task, &eps)?;
         replay_steps += r.mean_steps * r.episodes as f64;
         rounds += 1;
     }
@@ -137,7 +150,7 @@ pub fn train_throughput(
     trainer.iterate()?;
     let first_iteration_s = t1.elapsed().as_secs_f64();
     let (mut steps, mut secs) = (0.0, 0.0);
-    for _ in 0..iterations.max(1) {
+    for _ in 0..iterations {
         let m = trainer.iterate()?;
         steps += m.env_steps;
         secs += m.seconds;
@@ -145,9 +158,9 @@ pub fn train_throughput(
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
         preset,
-        iterations: iterations.max(1),
+        iterations: iterations,
         first_iteration_s,
-        seconds_per_iteration: secs / iterations.max(1) as f64,
+        seconds_per_iteration: secs / iterations as f64,
         env_steps_per_s,
         replay_env_steps_per_s,
         ratio_to_replay: env_steps_per_s / replay_env_steps_per_s,

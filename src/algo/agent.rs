@@ -1,0 +1,270 @@
+//! A trained model at deployment: the selector picks the label from (s_t, a_{t-1}) at every step,
+//! the deployment rule ([`Hysteresis`]) smooths it, and the generator acts with its mean action
+//! for that label. An [`Agent`] is frozen (no autodiff, no optimiser state) and comes from a
+//! trainer or straight from a model file.
+
+use burn::tensor::Device;
+
+use super::checkpoint::ModelFile;
+use super::samples::{argmax, onehot};
+use super::selector;
+use crate::error::{Error, Result};
+use crate::nn::host::{matrix, values};
+use crate::nn::{ConditionedNet, GaussianPolicy, Normaliser};
+use crate::task::TaskSpec;
+
+/// The selector's and generator's choice for one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    /// Raw action (the policy mean, clipped to the task's range).
+    pub action: Vec<f32>,
+    /// The selector's argmax label.
+    pub label: usize,
+    /// Label probabilities C(c | s, a_prev).
+    pub probabilities: Vec<f32>,
+}
+
+/// One deployed step: the [`Decision`] with the label the deployment rule selected, which the
+/// generator drove with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeployedStep {
+    /// The decision (its `label` is the selector's argmax).
+    pub decision: Decision,
+    /// The label after hysteresis.
+    pub selected: usize,
+}
+
+/// The policy, the selector, the state normaliser and the deployment rule of a trained model.
+#[derive(Clone, Debug)]
+pub struct Agent {
+    spec: TaskSpec,
+    norm: Normaliser,
+    policy: GaussianPolicy,
+    selector: ConditionedNet,
+    hysteresis_steps: usize,
+    dev: Device,
+}
+
+impl Agent {
+    /// An agent of inference copies (`valid()`) of the networks on `dev`.
+    pub fn new(
+        spec: TaskSpec,
+        norm: Normaliser,
+        policy: GaussianPolicy,
+        selector: ConditionedNet,
+        hysteresis_steps: usize,
+        dev: Device,
+    ) -> Self {
+        Agent {
+            spec,
+            norm,
+            policy,
+            selector,
+            hysteresis_steps,
+            dev,
+        }
+    }
+
+    /// The agent of a model file (from `Trainer::save`); its task is the file's.
+    pub fn from_model_file(bytes: &[u8]) -> Result<Self> {
+        let file = ModelFile::read(bytes)?;
+        let dev = Device::default();
+        let nets = file.players_on(&dev)?;
+        let h = file.header;
+        Ok(Agent::new(
+            h.spec,
+            h.normaliser,
+            nets.policy,
+            nets.selector,
+            h.config.hysteresis_steps,
+            dev,
+        ))
+    }
+
+    /// The task's sizes.
+    pub fn spec(&self) -> &TaskSpec {
+        &self.spec
+    }
+    /// The state normaliser.
+    pub fn normaliser(&self) -> &Normaliser {
+        &self.norm
+    }
+    /// A new deployment rule for one episode.
+    pub fn hysteresis(&self) -> Hysteresis {
+        Hysteresis::new(self.hysteresis_steps)
+    }
+
+    /// Raw states (`n x state`), normalised.
+    pub fn normalise(&self, states: &[f32]) -> Vec<f32> {
+        let mut s = states.to_vec();
+        self.norm.apply(&mut s);
+        s
+    }
+
+    /// Label probabilities (`n x labels`) of normalised states and raw previous actions.
+    pub fn probabilities(&self, s: &[f32], prev: &[f32]) -> Vec<f32> {
+        let prev = self.spec.scale_actions(prev);
+        selector::probabilities(&self.selector, s, &prev, &self.spec, &self.dev)
+    }
+
+    /// The generator's mean actions (raw, clipped to the action range; `n x actions`) of
+    /// normalised states under `labels`.
+    pub fn actions(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        let (sd, ad, k) = (
+            self.spec.state_size,
+            self.spec.action_size,
+            self.spec.labels,
+        );
+        let mean = values(self.policy.forward(
+            matrix(s, sd, &self.dev),
+            matrix(&onehot(labels, k), k, &self.dev),
+        ));
+        mean.iter()
+            .enumerate()
+            .map(|(i, &m)| self.spec.raw_action(i % ad, m))
+            .collect()
+    }
+
+    /// The selector's label and the generator's mean action for one raw state and previous raw
+    /// action; with `drive` the generator acts with that label instead of the argmax (`label`
+    /// and `probabilities` still report the selector). Bad lengths and values are errors.
+    pub fn act(
+        &self,
+        state: &[f32],
+        prev_action: &[f32],
+        drive: Option<usize>,
+    ) -> Result<Decision> {
+        let (sd, ad, k) = (
+            self.spec.state_size,
+            self.spec.action_size,
+            self.spec.labels,
+        );
+        if let Some(c) = drive.filter(|&c| c >= k) {
+            return Err(Error::Data(format!("label must be below {k}, got {c}")));
+        }
+        if state.len() != sd {
+            return Err(Error::Data(format!(
+                "state must have {sd} values (the observation followed by the history features), got {}",
+                state.len()
+            )));
+        }
+        if prev_action.len() != ad {
+            return Err(Error::Data(format!(
+                "previous action must have {ad} values, got {}",
+                prev_action.len()
+            )));
+        }
+        if let Some(i) = state.iter().chain(prev_action).position(|x| !x.is_finite()) {
+            return Err(Error::Data(format!(
+                "input value {i} is not a finite number"
+            )));
+        }
+        let s = self.normalise(state);
+        let probabilities = self.probabilities(&s, prev_action);
+        let label = argmax(&probabilities);
+        let action = self.actions(&s, &[drive.unwrap_or(label)]);
+        Ok(Decision {
+            action,
+            label,
+            probabilities,
+        })
+    }
+
+    /// One deployed step: the selector's argmax goes through `rule`, and the generator acts with
+    /// the label the rule selects.
+    pub fn step(
+        &self,
+        rule: &mut Hysteresis,
+        state: &[f32],
+        prev_action: &[f32],
+    ) -> Result<DeployedStep> {
+        let d = self.act(state, prev_action, None)?;
+        let selected = rule.update(d.label);
+        let decision = if selected == d.label {
+            d
+        } else {
+            Decision {
+                action: self.actions(&self.normalise(state), &[selected]),
+                ..d
+            }
+        };
+        Ok(DeployedStep { decision, selected })
+    }
+}
+
+/// Deployment rule of the selector: a new label is adopted once it has been the argmax for
+/// `steps` consecutive steps; the first step adopts the argmax at once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Hysteresis {
+    steps: usize,
+    current: Option<usize>,
+    candidate: usize,
+    count: usize,
+}
+
+impl Hysteresis {
+    /// A rule with `steps` >= 1.
+    pub fn new(steps: usize) -> Self {
+        Hysteresis {
+            steps: steps.max(1),
+            current: None,
+            candidate: 0,
+            count: 0,
+        }
+    }
+
+    /// Consecutive steps a new argmax needs before it is adopted.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Forget the current label (a new episode).
+    pub fn reset(&mut self) {
+        self.current = None;
+        self.count = 0;
+    }
+
+    /// The label to use given this step's argmax.
+    pub fn update(&mut self, argmax: usize) -> usize {
+        match self.current {
+            None => {
+                self.current = Some(argmax);
+                self.count = 0;
+            }
+            Some(c) if c == argmax => self.count = 0,
+            Some(_) => {
+                if self.count > 0 && self.candidate == argmax {
+                    self.count += 1;
+                } else {
+                    self.candidate = argmax;
+                    self.count = 1;
+                }
+                if self.count >= self.steps {
+                    self.current = Some(argmax);
+                    self.count = 0;
+                }
+            }
+        }
+        self.current.expect("set above")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hysteresis_holds_a_label_against_short_flicker() {
+        let mut h = Hysteresis::new(3);
+        let seq = [1, 0, 1, 0, 0, 0, 0, 2, 2, 1, 2, 2, 2];
+        let got: Vec<usize> = seq.iter().map(|&a| h.update(a)).collect();
+        assert_eq!(got, vec![1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 2]);
+        h.reset();
+        assert_eq!(h.update(2), 2);
+        let mut plain = Hysteresis::new(1);
+        assert_eq!(
+            seq.iter().map(|&a| plain.update(a)).collect::<Vec<_>>(),
+            seq.to_vec()
+        );
+    }
+}

@@ -1,0 +1,55 @@
+//! What one training iteration reports: every field a number, so that JS gets a plain object and
+//! `metrics.jsonl` one line per iteration.
+
+use serde::{Deserialize, Serialize};
+
+/// What one iteration did; every field a number, so that JS gets a plain object.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct IterationMetrics {
+    /// Iteration index (1-based once done).
+    pub iteration: f64,
+    /// Discriminator loss (binary cross entropy, weighted).
+    pub disc_loss: f64,
+    /// Mean D on expert triples (want 0).
+    pub d_expert: f64,
+    /// Mean D on generated triples (want 1 from the discriminator's view).
+    pub d_generated: f64,
+    /// Selector loss (all terms).
+    pub selector_loss: f64,
+    /// Its adversarial term sum_c C log D.
+    pub selector_adversarial: f64,
+    /// R_E.
+    pub r_e: f64,
+    /// R_G.
+    pub r_g: f64,
+    /// lambda_G of this iteration.
+    pub lambda_g: f64,
+    /// Value loss (MSE of scaled returns).
+    pub value_loss: f64,
+    /// KL(old || new) of the policy step.
+    pub policy_kl: f64,
+    /// Surrogate improvement of the policy step.
+    pub policy_improvement: f64,
+    /// 1 if the policy step was accepted, 0 if TRPO kept the old policy.
+    pub step_accepted: f64,
+    /// Policy entropy (nats).
+    pub entropy: f64,
+    /// Mean reward -log D per step.
+    pub mean_reward: f64,
+    /// Share of the iteration's rollouts without collision or leaving the road.
+    pub rollout_success: f64,
+    /// Mean distance of the rollouts (m).
+    pub rollout_distance_m: f64,
+    /// Per-step selector accuracy (argmax) on the held-out expert data.
+    pub selection_accuracy: f64,
+    /// Environment steps this iteration.
+    pub env_steps: f64,
+    /// Environment steps so far.
+    pub total_env_steps: f64,
+    /// Warm-start loss (behaviour cloning MSE), on the first iteration only.
+    pub bc_loss: f64,
+    /// Wall-clock seconds of this iteration.
+    pub seconds: f64,
+}

@@ -1,0 +1,68 @@
+//! PPO with the clipped surrogate, an alternative to TRPO behind the same interface.
+
+use burn::module::Module;
+use burn::optim::{GradientsParams, ModuleOptimizer};
+
+use super::surrogate::{PolicyBatch, PolicyStep};
+use crate::error::{Error, Result};
+use crate::nn::host::scalar;
+use crate::nn::GaussianPolicy;
+
+/// PPO's settings as the update needs them.
+#[derive(Clone, Copy, Debug)]
+pub struct PpoParams {
+    /// Ratio clip.
+    pub clip: f64,
+    /// Epochs.
+    pub epochs: usize,
+    /// Learning rate.
+    pub lr: f64,
+    /// Minibatch size.
+    pub minibatch: usize,
+    /// Entropy weight.
+    pub entropy_weight: f64,
+}
+
+/// PPO epochs of the clipped surrogate on `batch` with Adam; `order` shuffles the minibatches.
+pub fn ppo_update(
+    mut policy: GaussianPolicy,
+    optim: &mut ModuleOptimizer,
+    batch: &PolicyBatch,
+    p: &PpoParams,
+    mut shuffle: impl FnMut(&mut Vec<usize>),
+) -> Result<(GaussianPolicy, PolicyStep)> {
+    let mut order: Vec<usize> = (0..batch.n).collect();
+    for _ in 0..p.epochs {
+        shuffle(&mut order);
+        for chunk in order.chunks(p.minibatch) {
+            let b = batch.rows(chunk);
+            let mean = policy.forward(b.s.clone(), b.c.clone());
+            let ratio = (policy.log_prob(mean, b.a.clone()) - b.old_logp.clone()).exp();
+            let clipped = ratio.clone().clamp(1.0 - p.clip, 1.0 + p.clip);
+            let obj = (ratio * b.adv.clone())
+                .min_pair(clipped * b.adv.clone())
+                .mean()
+                + policy.entropy().mul_scalar(p.entropy_weight);
+            let loss = obj.neg();
+            let l = scalar(loss.clone().detach());
+            if !l.is_finite() {
+                return Err(Error::Numeric(format!("non-finite PPO loss ({l})")));
+            }
+            let grads = GradientsParams::from_grads(loss.backward(), &policy);
+            policy = optim.step(p.lr, policy, grads);
+        }
+    }
+    let inner = batch.inner();
+    let valid = policy.valid();
+    let kl = scalar(inner.kl(&valid));
+    let entropy = scalar(valid.entropy());
+    Ok((
+        policy,
+        PolicyStep {
+            kl,
+            improvement: 0.0,
+            accepted: true,
+            entropy,
+        },
+    ))
+}

@@ -1,0 +1,226 @@
+//! The lock-step episode runner used by training and evaluation, and the training rollout that
+//! samples the stochastic policy.
+//!
+//! All environments of a batch step together so that a controller sees one batch of states per
+//! step: one forward pass of a network for every live episode.
+
+use rand::Rng;
+use rand_distr::StandardNormal;
+
+use super::samples::{onehot, EpisodeSpan, Generated};
+use crate::error::{Error, Result};
+use crate::nn::host::{matrix, values};
+use crate::nn::{GaussianPolicy, Normaliser};
+use crate::sim::SimRng;
+use crate::task::{Task, TaskEnv, TaskSpec};
+use burn::tensor::Device;
+
+/// One finished evaluation episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeResult {
+    /// The task's episode.
+    pub episode: usize,
+    /// Its label.
+    pub label: usize,
+    /// Reached the horizon or the road's end without failure.
+    pub success: bool,
+    /// Ended by a collision.
+    pub collided: bool,
+    /// Distance travelled.
+    pub distance: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Positions, one per state.
+    pub positions: Vec<(f64, f64)>,
+    /// The label the episode realised (see [`TaskEnv::realised_label`]).
+    pub realised: Option<usize>,
+}
+
+/// One lock-step request to a controller: the live environments' slots, their episodes, step
+/// indices, raw states (`slots.len() x state_size`) and previous raw actions.
+pub struct StepRequest<'a> {
+    /// Environment slots (stable for an episode's duration).
+    pub slots: &'a [usize],
+    /// Their episodes.
+    pub episodes: &'a [usize],
+    /// Their step index within the episode.
+    pub t: &'a [usize],
+    /// Raw states.
+    pub states: &'a [f32],
+    /// Previous raw actions (zero at the first step).
+    pub prev: &'a [f32],
+}
+
+/// Run `episodes` to their end in lock step on `envs` (grown as needed), asking `act` for the raw
+/// actions of every live environment at once. Non-finite actions are an error.
+pub fn run_episodes<T: Task>(
+    task: &T,
+    envs: &mut Vec<T::Env>,
+    episodes: &[usize],
+    act: &mut dyn FnMut(&StepRequest, &mut [f32]) -> Result<()>,
+) -> Result<Vec<EpisodeResult>> {
+    let spec = task.spec();
+    let (sd, ad) = (spec.state_size, spec.action_size);
+    while envs.len() < episodes.len() {
+        envs.push(task.make_env()?);
+    }
+    let mut results: Vec<EpisodeResult> = Vec::with_capacity(episodes.len());
+    for (k, &ep) in episodes.iter().enumerate() {
+        envs[k].reset(ep)?;
+        results.push(EpisodeResult {
+            episode: ep,
+            label: task.label(ep),
+            success: false,
+            collided: false,
+            distance: 0.0,
+            steps: 0,
+            positions: vec![envs[k].position()],
+            realised: envs[k].realised_label(),
+        });
+    }
+    let mut live: Vec<usize> = (0..episodes.len()).collect();
+    let mut prev = vec![0f32; episodes.len() * ad];
+    let (mut states, mut prevs, mut ts, mut eps, mut actions) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    while !live.is_empty() {
+        states.resize(live.len() * sd, 0.0);
+        prevs.clear();
+        ts.clear();
+        eps.clear();
+        for (j, &k) in live.iter().enumerate() {
+            let st = &mut states[j * sd..(j + 1) * sd];
+            envs[k].state(st);
+            if let Some(i) = st.iter().position(|x| !x.is_finite()) {
+                return Err(Error::Numeric(format!(
+                    "episode {} step {}: the environment returned a non-finite state value {} at index {i}",
+                    episodes[k], results[k].steps, st[i]
+                )));
+            }
+            prevs.extend_from_slice(&prev[k * ad..(k + 1) * ad]);
+            ts.push(results[k].steps);
+            eps.push(episodes[k]);
+        }
+        actions.clear();
+        actions.resize(live.len() * ad, 0.0);
+        act(
+            &StepRequest {
+                slots: &live,
+                episodes: &eps,
+                t: &ts,
+                states: &states,
+                prev: &prevs,
+            },
+            &mut actions,
+        )?;
+        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(Error::Numeric(format!(
+                "the controller returned a non-finite action ({}) for episode {}",
+                actions[i],
+                eps[i / ad]
+            )));
+        }
+        let mut still = Vec::with_capacity(live.len());
+        for (j, &k) in live.iter().enumerate() {
+            let a = &actions[j * ad..(j + 1) * ad];
+            let step = envs[k].step(a);
+            prev[k * ad..(k + 1) * ad].copy_from_slice(a);
+            let r = &mut results[k];
+            r.steps += 1;
+            r.distance = step.distance;
+            r.positions.push(envs[k].position());
+            if step.done {
+                r.success = !step.failed;
+                r.collided = step.collided;
+                r.realised = envs[k].realised_label();
+            } else {
+                still.push(k);
+            }
+        }
+        live = still;
+    }
+    Ok(results)
+}
+
+/// The episodes `0..n` of `split_episodes` cycled to `n` (all of them once if `n` is `None`).
+pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Vec<usize> {
+    match n {
+        None => split_episodes.to_vec(),
+        Some(n) => split_episodes.iter().copied().cycle().take(n).collect(),
+    }
+}
+
+/// Roll out `policy` (the inference copy on `idev`) from the episodes `eps` with their labels
+/// fixed, sampling its actions with `rng`, on `envs` (grown as needed); the generated samples.
+#[allow(clippy::too_many_arguments)]
+pub fn sample<T: Task>(
+    task: &T,
+    envs: &mut Vec<T::Env>,
+    eps: &[usize],
+    policy: &GaussianPolicy,
+    norm: &Normaliser,
+    spec: &TaskSpec,
+    rng: &mut SimRng,
+    idev: &Device,
+) -> Result<Generated> {
+    let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
+    let std: Vec<f32> = values(policy.log_std.val())
+        .iter()
+        .map(|l| l.exp())
+        .collect();
+    let labels: Vec<usize> = eps.iter().map(|&e| task.label(e)).collect();
+    let m = eps.len();
+    let mut per: Vec<Generated> = (0..m).map(|_| Generated::default()).collect();
+    let mut noise = vec![0f32; m * ad];
+    let results = run_episodes(
+        task,
+        envs,
+        eps,
+        &mut |req: &StepRequest, out: &mut [f32]| {
+            let live = req.slots.len();
+            let mut s = req.states.to_vec();
+            norm.apply(&mut s);
+            let c: Vec<usize> = req.slots.iter().map(|&j| labels[j]).collect();
+            let mean =
+                values(policy.forward(matrix(&s, sd, idev), matrix(&onehot(&c, k), k, idev)));
+            for x in noise[..live * ad].iter_mut() {
+                *x = rng.sample::<f32, _>(StandardNormal);
+            }
+            for (j, &slot) in req.slots.iter().enumerate() {
+                let g = &mut per[slot];
+                g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
+                for d in 0..ad {
+                    let sample = mean[j * ad + d] + std[d] * noise[j * ad + d];
+                    let raw = spec.raw_action(d, sample);
+                    out[j * ad + d] = raw;
+                    g.sample.push(sample);
+                    g.a.push(raw * spec.action_scale[d]);
+                    g.prev.push(req.prev[j * ad + d] * spec.action_scale[d]);
+                }
+                g.c.push(labels[slot]);
+            }
+            Ok(())
+        },
+    )?;
+    // The state after the last step, for bootstrapping episodes cut by the horizon.
+    let mut out = Generated::default();
+    for (slot, (g, r)) in per.into_iter().zip(&results).enumerate() {
+        let start = out.c.len();
+        let mut last = vec![0f32; sd];
+        envs[slot].state(&mut last);
+        norm.apply(&mut last);
+        out.episodes.push(EpisodeSpan {
+            start,
+            len: g.c.len(),
+            failed: !r.success,
+            last,
+        });
+        out.s.extend(g.s);
+        out.sample.extend(g.sample);
+        out.a.extend(g.a);
+        out.prev.extend(g.prev);
+        out.c.extend(g.c);
+        out.successes += usize::from(r.success);
+        out.distance += r.distance;
+    }
+    Ok(out)
+}

@@ -1,0 +1,114 @@
+//! The samples the networks train on: the expert data prepared for them (normalised states,
+//! scaled actions) and one iteration's generated data; row gathers, one-hot labels and the
+//! finiteness check every loss goes through.
+
+use crate::error::{Error, Result};
+use crate::nn::Normaliser;
+use crate::task::{ExpertData, TaskSpec};
+
+/// Expert data prepared for the networks.
+pub struct ExpertSamples {
+    /// `n x state` normalised states.
+    pub s: Vec<f32>,
+    /// `n x actions` scaled actions.
+    pub a: Vec<f32>,
+    /// `n x actions` scaled previous actions.
+    pub prev: Vec<f32>,
+    /// Labels.
+    pub c: Vec<usize>,
+    /// The episode of each step.
+    pub episode: Vec<usize>,
+}
+
+impl ExpertSamples {
+    /// Normalise and scale `d`.
+    pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser) -> Self {
+        let mut s = d.states;
+        norm.apply(&mut s);
+        ExpertSamples {
+            s,
+            a: spec.scale_actions(&d.actions),
+            prev: spec.scale_actions(&d.prev_actions),
+            c: d.labels,
+            episode: d.episode,
+        }
+    }
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.c.len()
+    }
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.c.is_empty()
+    }
+}
+
+/// One generated episode within [`Generated`].
+pub struct EpisodeSpan {
+    /// First step.
+    pub start: usize,
+    /// Steps.
+    pub len: usize,
+    /// Ended by a failure (no bootstrap from the last state).
+    pub failed: bool,
+    /// The normalised state after the last step.
+    pub last: Vec<f32>,
+}
+
+/// Generated data of one iteration (normalised states, scaled actions).
+#[derive(Default)]
+pub struct Generated {
+    /// `n x state` normalised states.
+    pub s: Vec<f32>,
+    /// `n x actions` the policy's samples (scaled, before clipping to the action range).
+    pub sample: Vec<f32>,
+    /// `n x actions` the actions applied (clipped), scaled.
+    pub a: Vec<f32>,
+    /// `n x actions` previous actions applied, scaled.
+    pub prev: Vec<f32>,
+    /// The generating label of each step.
+    pub c: Vec<usize>,
+    /// The episodes, in order.
+    pub episodes: Vec<EpisodeSpan>,
+    /// Episodes without failure.
+    pub successes: usize,
+    /// Sum of the episodes' distances.
+    pub distance: f64,
+}
+
+/// One-hot rows of `labels` over `k` labels.
+pub fn onehot(labels: &[usize], k: usize) -> Vec<f32> {
+    let mut v = vec![0f32; labels.len() * k];
+    for (i, &c) in labels.iter().enumerate() {
+        v[i * k + c] = 1.0;
+    }
+    v
+}
+
+/// Rows `idx` of the row-major `src` with `cols` columns.
+pub fn gather(src: &[f32], cols: usize, idx: &[usize]) -> Vec<f32> {
+    let mut out = Vec::with_capacity(idx.len() * cols);
+    for &i in idx {
+        out.extend_from_slice(&src[i * cols..(i + 1) * cols]);
+    }
+    out
+}
+
+/// `v`, or a numerical error naming `what` and the (0-based) `iteration`.
+pub fn finite(v: f64, what: &str, iteration: usize) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::Numeric(format!(
+            "{what} is not finite ({v}) at iteration {}",
+            iteration + 1
+        )))
+    }
+}
+
+/// Index of the largest value (the first of equals).
+pub fn argmax(v: &[f32]) -> usize {
+    (0..v.len())
+        .max_by(|&a, &b| v[a].total_cmp(&v[b]).then(b.cmp(&a)))
+        .unwrap_or(0)
+}

@@ -1,0 +1,200 @@
+//! The selector C(c | s, a_prev): its objective, its update and its accuracy on expert data.
+//!
+//! The objective of Algorithm 1 (minimised) is `(1 - omega) * sum_c C(c | s, a_prev) log D(s, a, c)`
+//! on generated data (D fixed; the exact expectation over labels, whose gradient flows through C)
+//! `+ lambda_E * R_E + lambda_G(t) * R_G`, the cross entropies on expert data and on generated
+//! data with the generating label.
+
+use burn::optim::ModuleOptimizer;
+use burn::tensor::activation::{log_softmax, softmax, softplus};
+use burn::tensor::{Device, Tensor};
+use rand::Rng;
+
+use super::config::TrainConfig;
+use super::minibatch::{descend, minibatches, Mean};
+use super::samples::{argmax, gather, onehot, ExpertSamples, Generated};
+use crate::error::Result;
+use crate::nn::host::{matrix, scalar, values};
+use crate::nn::{ConditionedNet, Discriminator};
+use crate::sim::SimRng;
+use crate::task::TaskSpec;
+
+/// The selector's inputs of one minibatch: generated states, previous actions, log D under every
+/// label (D fixed) and generating labels (one-hot); expert states, previous actions and labels.
+pub struct SelectorInputs {
+    /// Generated states `[n, state]`.
+    pub gen_s: Tensor<2>,
+    /// Their previous actions `[n, actions]`.
+    pub gen_prev: Tensor<2>,
+    /// log D(s, a, c) for every label `[n, labels]` (constants).
+    pub gen_log_d: Tensor<2>,
+    /// Generating labels c_j, one-hot `[n, labels]`.
+    pub gen_c: Tensor<2>,
+    /// Expert states `[m, state]`.
+    pub exp_s: Tensor<2>,
+    /// Their previous actions.
+    pub exp_prev: Tensor<2>,
+    /// Expert labels, one-hot.
+    pub exp_c: Tensor<2>,
+}
+
+/// The terms of the selector objective.
+pub struct SelectorTerms {
+    /// `(1 - omega) * adversarial + lambda_E * R_E + lambda_G * R_G`.
+    pub loss: Tensor<1>,
+    /// `mean sum_c C(c | s, a_prev) log D(s, a, c)` on generated data.
+    pub adversarial: Tensor<1>,
+    /// Cross entropy on expert data.
+    pub r_e: Tensor<1>,
+    /// Cross entropy on generated data with the generating label.
+    pub r_g: Tensor<1>,
+}
+
+/// The selector objective (minimised). The adversarial term is the exact expectation over
+/// labels and its gradient flows through C into the selector.
+pub fn selector_loss(
+    selector: &ConditionedNet,
+    x: &SelectorInputs,
+    omega: f64,
+    lambda_e: f64,
+    lambda_g: f64,
+) -> SelectorTerms {
+    let logp = log_softmax(selector.forward(x.gen_s.clone(), x.gen_prev.clone()), 1);
+    let adversarial = (logp.clone().exp() * x.gen_log_d.clone()).sum_dim(1).mean();
+    let r_g = (logp * x.gen_c.clone()).sum_dim(1).mean().neg();
+    let le = log_softmax(selector.forward(x.exp_s.clone(), x.exp_prev.clone()), 1);
+    let r_e = (le * x.exp_c.clone()).sum_dim(1).mean().neg();
+    let loss = adversarial.clone().mul_scalar(1.0 - omega)
+        + r_e.clone().mul_scalar(lambda_e)
+        + r_g.clone().mul_scalar(lambda_g);
+    SelectorTerms {
+        loss,
+        adversarial,
+        r_e,
+        r_g,
+    }
+}
+
+/// Label probabilities C(c | s, a_prev) (`n x labels`) of normalised states and scaled previous
+/// actions; `selector` is the inference copy on `idev`.
+pub fn probabilities(
+    selector: &ConditionedNet,
+    s: &[f32],
+    prev: &[f32],
+    spec: &TaskSpec,
+    idev: &Device,
+) -> Vec<f32> {
+    let (sd, ad) = (spec.state_size, spec.action_size);
+    values(softmax(
+        selector.forward(matrix(s, sd, idev), matrix(prev, ad, idev)),
+        1,
+    ))
+}
+
+/// Share of rows whose argmax of `probs` (`n x k`) is the label.
+pub fn accuracy(probs: &[f32], labels: &[usize], k: usize) -> f64 {
+    if labels.is_empty() {
+        return 0.0;
+    }
+    let hits = (0..labels.len())
+        .filter(|&i| argmax(&probs[i * k..(i + 1) * k]) == labels[i])
+        .count();
+    hits as f64 / labels.len() as f64
+}
+
+/// What a selector update did (means over its minibatches).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SelectorStats {
+    /// The whole objective.
+    pub loss: f64,
+    /// Its adversarial term.
+    pub adversarial: f64,
+    /// R_E.
+    pub r_e: f64,
+    /// R_G.
+    pub r_g: f64,
+}
+
+/// `config.selector_epochs` epochs of Adam on the selector objective over the generated data,
+/// each minibatch with as many expert steps drawn at random; `disc` (the inference copy on
+/// `idev`) gives the fixed log D of every generated pair under every label.
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    selector: &mut ConditionedNet,
+    opt: &mut ModuleOptimizer,
+    disc: &Discriminator,
+    g: &Generated,
+    expert: &ExpertSamples,
+    lambda_g: f64,
+    spec: &TaskSpec,
+    config: &TrainConfig,
+    rng: &mut SimRng,
+    devices: (&Device, &Device),
+    iteration: usize,
+) -> Result<SelectorStats> {
+    let (dev, idev) = devices;
+    let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
+    let n = g.c.len();
+    // log D(s, a, c) of the generated pairs under every label, with D fixed
+    let (s_i, a_i) = (matrix(&g.s, sd, idev), matrix(&g.a, ad, idev));
+    let mut log_d = vec![0f32; n * k];
+    for c in 0..k {
+        let l = disc.forward(
+            s_i.clone(),
+            a_i.clone(),
+            matrix(&onehot(&vec![c; n], k), k, idev),
+        );
+        for (j, v) in values(softplus(l.neg(), 1.0)).into_iter().enumerate() {
+            log_d[j * k + c] = -v;
+        }
+    }
+    let ne = expert.len();
+    let e = expert;
+    let mut m = [Mean::default(); 4];
+    minibatches(
+        rng,
+        n,
+        config.selector_epochs,
+        config.minibatch,
+        |_, chunk, rng| {
+            let b = chunk.len();
+            let gc: Vec<usize> = chunk.iter().map(|&i| g.c[i]).collect();
+            let e_idx: Vec<usize> = (0..b).map(|_| rng.random_range(0..ne)).collect();
+            let ec: Vec<usize> = e_idx.iter().map(|&i| e.c[i]).collect();
+            let terms = selector_loss(
+                selector,
+                &SelectorInputs {
+                    gen_s: matrix(&gather(&g.s, sd, chunk), sd, dev),
+                    gen_prev: matrix(&gather(&g.prev, ad, chunk), ad, dev),
+                    gen_log_d: matrix(&gather(&log_d, k, chunk), k, dev),
+                    gen_c: matrix(&onehot(&gc, k), k, dev),
+                    exp_s: matrix(&gather(&e.s, sd, &e_idx), sd, dev),
+                    exp_prev: matrix(&gather(&e.prev, ad, &e_idx), ad, dev),
+                    exp_c: matrix(&onehot(&ec, k), k, dev),
+                },
+                config.omega,
+                config.lambda_e,
+                lambda_g,
+            );
+            m[1].add(scalar(terms.adversarial.detach()));
+            m[2].add(scalar(terms.r_e.detach()));
+            m[3].add(scalar(terms.r_g.detach()));
+            let l = descend(
+                opt,
+                config.selector_lr,
+                selector,
+                terms.loss,
+                "the selector loss",
+                iteration,
+            )?;
+            m[0].add(l);
+            Ok(())
+        },
+    )?;
+    Ok(SelectorStats {
+        loss: m[0].get(),
+        adversarial: m[1].get(),
+        r_e: m[2].get(),
+        r_g: m[3].get(),
+    })
+}

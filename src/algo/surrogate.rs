@@ -1,0 +1,135 @@
+//! The data of one policy update and the quantities both policy optimisers need: the
+//! importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` and the mean
+//! KL(old || new) of the diagonal Gaussian policy.
+
+use burn::tensor::{Device, Tensor, TensorData};
+
+use crate::nn::host::matrix;
+use crate::nn::GaussianPolicy;
+
+/// The samples of one policy update (host vectors, row-major).
+#[derive(Clone, Debug, Default)]
+pub struct PolicyData {
+    /// `n x state` normalised states.
+    pub s: Vec<f32>,
+    /// `n x labels` one-hot labels.
+    pub c: Vec<f32>,
+    /// `n x actions` scaled actions taken.
+    pub a: Vec<f32>,
+    /// `n` advantages (normalised by the caller).
+    pub adv: Vec<f32>,
+}
+
+/// Tensors of a [`PolicyData`] on one device, with the old policy's means and log-probabilities.
+pub struct PolicyBatch {
+    pub(crate) s: Tensor<2>,
+    pub(crate) c: Tensor<2>,
+    pub(crate) a: Tensor<2>,
+    pub(crate) adv: Tensor<2>,
+    pub(crate) old_mean: Tensor<2>,
+    pub(crate) old_logp: Tensor<2>,
+    pub(crate) old_log_std: Tensor<1>,
+    pub(crate) n: usize,
+}
+
+/// What one policy update did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PolicyStep {
+    /// Mean KL(old || new) of the accepted step (0 if rejected).
+    pub kl: f64,
+    /// Surrogate improvement of the accepted step.
+    pub improvement: f64,
+    /// Whether a step was taken.
+    pub accepted: bool,
+    /// Policy entropy after the step (nats).
+    pub entropy: f64,
+}
+
+impl PolicyBatch {
+    /// Move `d` to `device` and record `policy`'s means and log-probabilities as the old policy.
+    pub fn new(
+        d: &PolicyData,
+        state: usize,
+        labels: usize,
+        policy: &GaussianPolicy,
+        device: &Device,
+    ) -> Self {
+        let n = d.adv.len();
+        let actions = d.a.len() / n.max(1);
+        let s = matrix(&d.s, state, device);
+        let c = matrix(&d.c, labels, device);
+        let a = matrix(&d.a, actions, device);
+        let adv = matrix(&d.adv, 1, device);
+        let old_mean = policy.forward(s.clone(), c.clone()).detach();
+        let old_logp = policy.log_prob(old_mean.clone(), a.clone()).detach();
+        let old_log_std = policy.log_std.val().detach();
+        PolicyBatch {
+            s,
+            c,
+            a,
+            adv,
+            old_mean,
+            old_logp,
+            old_log_std,
+            n,
+        }
+    }
+
+    /// Surrogate `mean(ratio * adv) + entropy_weight * H` of `policy` (a scalar tensor).
+    pub fn surrogate(&self, policy: &GaussianPolicy, entropy_weight: f64) -> Tensor<1> {
+        let mean = policy.forward(self.s.clone(), self.c.clone());
+        let ratio = (policy.log_prob(mean, self.a.clone()) - self.old_logp.clone()).exp();
+        (ratio * self.adv.clone()).mean() + policy.entropy().mul_scalar(entropy_weight)
+    }
+
+    /// Mean KL(old || policy) over the batch (a scalar tensor).
+    pub fn kl(&self, policy: &GaussianPolicy) -> Tensor<1> {
+        let mean = policy.forward(self.s.clone(), self.c.clone());
+        let [n, m] = mean.dims();
+        let ls1 = policy.log_std.val().unsqueeze::<2>().expand([n, m]);
+        let ls0 = self.old_log_std.clone().unsqueeze::<2>().expand([n, m]);
+        let var1 = ls1.clone().mul_scalar(2.0).exp();
+        let var0 = ls0.clone().mul_scalar(2.0).exp();
+        let d = (self.old_mean.clone() - mean).square();
+        let kl = ls1 - ls0 + (var0 + d) / var1.mul_scalar(2.0) - 0.5;
+        kl.sum_dim(1).mean()
+    }
+}
+
+impl PolicyBatch {
+    /// The same batch on the inner (non-autodiff) device.
+    pub fn inner(&self) -> PolicyBatch {
+        PolicyBatch {
+            s: self.s.clone().inner(),
+            c: self.c.clone().inner(),
+            a: self.a.clone().inner(),
+            adv: self.adv.clone().inner(),
+            old_mean: self.old_mean.clone().inner(),
+            old_logp: self.old_logp.clone().inner(),
+            old_log_std: self.old_log_std.clone().inner(),
+            n: self.n,
+        }
+    }
+
+    /// The rows `idx` of the batch.
+    pub fn rows(&self, idx: &[usize]) -> PolicyBatch {
+        let device = self.s.device();
+        let ids = Tensor::<1, burn::tensor::Int>::from_data(
+            TensorData::new(
+                idx.iter().map(|&i| i as i64).collect::<Vec<_>>(),
+                [idx.len()],
+            ),
+            &device,
+        );
+        PolicyBatch {
+            s: self.s.clone().select(0, ids.clone()),
+            c: self.c.clone().select(0, ids.clone()),
+            a: self.a.clone().select(0, ids.clone()),
+            adv: self.adv.clone().select(0, ids.clone()),
+            old_mean: self.old_mean.clone().select(0, ids.clone()),
+            old_logp: self.old_logp.clone().select(0, ids),
+            old_log_std: self.old_log_std.clone(),
+            n: idx.len(),
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! The generator's value net V(s, c): advantages and returns of generated episodes by GAE, and
+//! the net's regression onto the returns.
+
+use burn::optim::ModuleOptimizer;
+use burn::tensor::Device;
+
+use super::config::TrainConfig;
+use super::gae::gae;
+use super::minibatch::{descend, minibatches, Mean};
+use super::samples::{gather, onehot, Generated};
+use crate::error::Result;
+use crate::nn::host::{matrix, values};
+use crate::nn::ConditionedNet;
+use crate::sim::SimRng;
+use crate::task::TaskSpec;
+
+/// The value net predicts returns divided by this.
+pub const VALUE_SCALE: f32 = 10.0;
+
+/// Advantages (normalised to zero mean and unit variance over the batch) and returns of every
+/// generated step by GAE, per episode, bootstrapping episodes cut by the horizon from the state
+/// after their last step; `vnet` is the inference copy on `idev`.
+pub fn advantages(
+    vnet: &ConditionedNet,
+    g: &Generated,
+    rewards: &[f32],
+    spec: &TaskSpec,
+    config: &TrainConfig,
+    idev: &Device,
+) -> (Vec<f32>, Vec<f32>) {
+    let (sd, k) = (spec.state_size, spec.labels);
+    let n = g.c.len();
+    let c_hot = onehot(&g.c, k);
+    let v_all = values(vnet.forward(matrix(&g.s, sd, idev), matrix(&c_hot, k, idev)));
+    let mut adv = Vec::with_capacity(n);
+    let mut ret = Vec::with_capacity(n);
+    for ep in &g.episodes {
+        let (start, len) = (ep.start, ep.len);
+        let label = g.c.get(start).copied().unwrap_or(0);
+        let v_last = values(vnet.forward(
+            matrix(&ep.last, sd, idev),
+            matrix(&onehot(&[label], k), k, idev),
+        ))[0];
+        let mut v: Vec<f32> = v_all[start..start + len]
+            .iter()
+            .map(|x| x * VALUE_SCALE)
+            .collect();
+        v.push(v_last * VALUE_SCALE);
+        let (a, r) = gae(
+            &rewards[start..start + len],
+            &v,
+            ep.failed,
+            config.gamma as f32,
+            config.gae_lambda as f32,
+        );
+        adv.extend(a);
+        ret.extend(r);
+    }
+    let mean_adv = adv.iter().map(|&x| x as f64).sum::<f64>() / n.max(1) as f64;
+    let std_adv = (adv
+        .iter()
+        .map(|&x| (x as f64 - mean_adv).powi(2))
+        .sum::<f64>()
+        / n.max(1) as f64)
+        .sqrt()
+        .max(1e-8);
+    let adv = adv
+        .iter()
+        .map(|&x| ((x as f64 - mean_adv) / std_adv) as f32)
+        .collect();
+    (adv, ret)
+}
+
+/// `config.value_epochs` epochs of Adam on the squared error of V(s, c) against the returns
+/// `ret` / [`VALUE_SCALE`]; returns the mean loss.
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    value: &mut ConditionedNet,
+    opt: &mut ModuleOptimizer,
+    g: &Generated,
+    ret: &[f32],
+    spec: &TaskSpec,
+    config: &TrainConfig,
+    rng: &mut SimRng,
+    dev: &Device,
+    iteration: usize,
+) -> Result<f64> {
+    let (sd, k) = (spec.state_size, spec.labels);
+    let c_hot = onehot(&g.c, k);
+    let mut mean = Mean::default();
+    minibatches(
+        rng,
+        g.c.len(),
+        config.value_epochs,
+        config.minibatch,
+        |_, chunk, _| {
+            let s = matrix(&gather(&g.s, sd, chunk), sd, dev);
+            let c = matrix(&gather(&c_hot, k, chunk), k, dev);
+            let target: Vec<f32> = chunk.iter().map(|&i| ret[i] / VALUE_SCALE).collect();
+            let loss = (value.forward(s, c) - matrix(&target, 1, dev))
+                .square()
+                .mean();
+            mean.add(descend(
+                opt,
+                config.value_lr,
+                value,
+                loss,
+                "the value loss",
+                iteration,
+            )?);
+            Ok(())
+        },
+    )?;
+    Ok(mean.get())
+}

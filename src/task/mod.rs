@@ -1,0 +1,126 @@
+//! Tasks: the interface the algorithms run against, and its implementations.
+//!
+//! A [`Task`] owns labelled expert episodes and makes environments that can be reset from any of
+//! them; the algorithms see only flat `f32` states and actions, so a second task (the miniature
+//! RTS game) plugs in beside [`highway::HighwayTask`] without touching them. [`line::LineTask`] is
+//! a tiny task for tests and for reading how a task is built.
+
+pub mod highway;
+pub mod line;
+
+pub use highway::HighwayTask;
+
+use crate::data::Split;
+use crate::error::Result;
+
+/// Sizes and scales of a task.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct TaskSpec {
+    /// Task name, saved with models.
+    pub name: String,
+    /// Length of a state vector.
+    pub state_size: usize,
+    /// Length of an action vector.
+    pub action_size: usize,
+    /// Number of skill labels K.
+    pub labels: usize,
+    /// Networks see `action * action_scale` (so that actions are of order one) and the policy
+    /// acts in those units.
+    pub action_scale: Vec<f32>,
+    /// Per dimension `[min, max]` of a raw action.
+    pub action_range: Vec<[f32; 2]>,
+}
+
+impl TaskSpec {
+    /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.
+    pub fn scale_actions(&self, raw: &[f32]) -> Vec<f32> {
+        raw.iter()
+            .enumerate()
+            .map(|(i, x)| x * self.action_scale[i % self.action_size])
+            .collect()
+    }
+
+    /// Dimension `d` of a scaled action as a raw action, clipped to the action range.
+    pub fn raw_action(&self, d: usize, scaled: f32) -> f32 {
+        (scaled / self.action_scale[d]).clamp(self.action_range[d][0], self.action_range[d][1])
+    }
+}
+
+/// What one environment step reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnvStep {
+    /// The episode has ended.
+    pub done: bool,
+    /// It ended in failure (collision, off the road): no bootstrap from the last state.
+    pub failed: bool,
+    /// It ended by a collision.
+    pub collided: bool,
+    /// Progress measure since reset (for driving, metres along the road).
+    pub distance: f64,
+}
+
+/// Per-step expert data of one split, flattened row-major.
+#[derive(Clone, Debug, Default)]
+pub struct ExpertData {
+    /// `n x state_size` states (raw, not normalised).
+    pub states: Vec<f32>,
+    /// `n x action_size` actions (raw).
+    pub actions: Vec<f32>,
+    /// `n x action_size` previous actions (raw; zero at an episode's first step).
+    pub prev_actions: Vec<f32>,
+    /// Label of each step (the episode's label).
+    pub labels: Vec<usize>,
+    /// The episode (as `Task::episodes` lists it) each step belongs to.
+    pub episode: Vec<usize>,
+}
+
+impl ExpertData {
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+}
+
+/// One environment instance of a task.
+pub trait TaskEnv {
+    /// Start from expert episode `episode` (one of `Task::episodes`).
+    fn reset(&mut self, episode: usize) -> Result<()>;
+    /// Write the current state (length `state_size`).
+    fn state(&self, out: &mut [f32]);
+    /// Apply a raw action.
+    fn step(&mut self, action: &[f32]) -> EnvStep;
+    /// Position of the agent, for the position-distribution metric.
+    fn position(&self) -> (f64, f64);
+    /// The label the episode has realised so far, if the task can tell (for driving: the ego's
+    /// lane relative to its start lane, -1 = left, 0 = keep, +1 = right).
+    fn realised_label(&self) -> Option<usize>;
+}
+
+/// A labelled imitation task.
+pub trait Task {
+    /// Its environment type.
+    type Env: TaskEnv;
+    /// Sizes and scales.
+    fn spec(&self) -> TaskSpec;
+    /// Identity of the expert data (for driving, the demo set's checksum), saved with a model.
+    fn fingerprint(&self) -> String;
+    /// Episode indices of `split`.
+    fn episodes(&self, split: Split) -> Vec<usize>;
+    /// Label of episode `ep`.
+    fn label(&self, ep: usize) -> usize;
+    /// Steps of episode `ep`.
+    fn horizon(&self, ep: usize) -> usize;
+    /// Per-step expert data of `split`.
+    fn expert(&self, split: Split) -> ExpertData;
+    /// The expert's positions over episode `ep` (one per state).
+    fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)>;
+    /// The expert's recorded action at step `t` of episode `ep`.
+    fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]);
+    /// A new environment.
+    fn make_env(&self) -> Result<Self::Env>;
+}

@@ -1,0 +1,124 @@
+// Type-checked by `tsc -p tests/js` in `make test` (never run): the whole JS API of the wasm
+// package against its generated declarations, pkg/triple_gail.d.ts. The @ts-expect-error lines
+// prove the types are real: tsc fails if a wrong call type-checks.
+import init, {
+  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain,
+} from '../../pkg/triple_gail.js';
+import type {
+  Overrides, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
+  TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
+  SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
+} from '../../pkg/triple_gail.js';
+
+declare const wasmBytes: Uint8Array;
+declare const ngsimText: string;
+
+export async function everything(): Promise<number> {
+  await init();
+  initSync({ module: wasmBytes });
+
+  // the simulator
+  const simConfig: Overrides<SimConfig> = { seed: 1, density: 30, idm: { timeHeadway: 1.2 } };
+  const sim = new Simulator(simConfig);
+  new Simulator(undefined);
+  sim.reset(3);
+  sim.reset(undefined);
+  const step: StepInfo = sim.step(sim.autopilotAction());
+  const outcome: Outcome | null | undefined = step.outcome;
+  const done: boolean = step.done && step.collided && step.offRoad && step.success;
+  const dist: number = step.distanceM + step.steps + sim.info().distanceM;
+  const obs: Float32Array = sim.observation();
+  const cars: Float32Array = sim.vehicles();
+  const n: number = sim.vehicleCount + sim.observationSize + sim.timeS + obs.length + cars.length;
+  const ego: EgoView = sim.ego();
+  const lane: number = ego.lane + ego.x + ego.y + ego.speed + ego.heading + ego.accel + ego.steering;
+  const road: RoadView = sim.road();
+  const w: number = road.laneWidthM + road.lengthM + road.rampEndM + road.lanes + road.rampLane;
+  const full: SimConfig = sim.config();
+  const mode: TrafficMode = full.mode;
+  const seed: number = full.seed + full.density + full.road.laneWidthM + full.speedRange[1];
+
+  // demonstrations
+  const synth: Overrides<SyntheticConfig> = { seed: 1, perSkill: 6, testPerSkill: 2 };
+  const demos = DemoSet.synthetic(synth);
+  const opts: Overrides<NgsimOptions> = { location: 'i-80', testShare: 0.25 };
+  DemoSet.fromNgsim(ngsimText, opts);
+  DemoSet.fromNgsim(ngsimText, undefined);
+  const split: Split = 'test';
+  const counts: SkillCounts = demos.counts(split);
+  demos.counts(undefined);
+  const total: number = counts.left + counts.keep + counts.right + demos.length + demos.sceneCount;
+  const idx: Uint32Array = demos.indices('train');
+  const info: DemoInfo = demos.info(idx[0]);
+  const label: number = info.label + info.frames + info.startFrame + info.vehicle + info.scene;
+  const skill: string = info.skill;
+  const event: number | null | undefined = info.eventFrame;
+  const track: Float32Array = demos.track(0);
+  const o2: Float32Array = demos.observations(0);
+  const acts: Float32Array = demos.actions(0);
+  const sum: string = demos.checksum();
+  sim.resetFromDemo(demos, 0);
+  sim.resetFromDemo(demos, 0, true);
+
+  // training
+  const preset: Preset = 'web';
+  const algorithm: Algorithm = 'triple-gail';
+  const trainConfig: Overrides<TrainConfig> = { algorithm, preset, seed: 1, trpo: { maxKl: 0.02 } };
+  const t = new Trainer(trainConfig, demos);
+  const m: IterationMetrics = t.iterate();
+  const loss: number = m.discLoss + m.selectorLoss + m.valueLoss + m.meanReward + m.policyKl
+    + m.selectionAccuracy + m.envSteps + m.seconds + m.iteration;
+  const evalOptions: EvalOptions = { episodes: 3, split: 'test', demoLabels: false };
+  const r: EvalReport = t.evaluate(evalOptions);
+  t.evaluate(undefined);
+  const kl: PerSkill = r.klPerSkill;
+  const score: number = r.successRate + r.meanDistanceM + r.collisionRate + r.episodes + r.meanSteps
+    + kl.left + kl.keep + kl.right + r.laneChangeCompletion.right;
+  const sel: number | null | undefined = r.selectionAccuracy;
+  const state: Float32Array = Trainer.state(obs, new Float32Array([5]));
+  const d: Decision = t.act(state, new Float32Array(2));
+  const d2: Decision = t.act(state, new Float32Array(2), 2);
+  const probs: Float32Array = d.probabilities;
+  const a: Float32Array = d2.action;
+  const cfg: TrainConfig = t.config;
+  const iters: number = cfg.iterations + cfg.omega + cfg.lambdaG.max + cfg.generator.input[0]
+    + t.iteration + t.stateSize;
+  const bytes: Uint8Array = t.save();
+  const u: Trainer = Trainer.load(bytes, demos);
+
+  // deployment
+  const agent: Agent = Agent.load(bytes);
+  const agent2: Agent = u.agent();
+  const s: AgentStep = agent.step(sim);
+  const chosen: number = s.label + s.argmax + s.action[0] + s.probabilities[0];
+  const d3: Decision = agent2.act(state, new Float32Array(2));
+  const sizes: number = agent.stateSize + agent.hysteresisSteps;
+
+  // benchmarks
+  const sb: SimBench = benchSim(30, 1);
+  const tb: TrainBench = benchTrain('web', 1);
+  const speed: number = sb.vehicleStepsPerS + sb.ratioToIntegrationOnly + tb.secondsPerIteration
+    + tb.ratioToReplay;
+
+  // wrong types do not compile
+  // @ts-expect-error an unknown field
+  new Simulator({ dencity: 3 });
+  // @ts-expect-error a string for a number
+  new Simulator({ density: 'high' });
+  // @ts-expect-error not a traffic mode
+  new Simulator({ mode: 'teleport' });
+  // @ts-expect-error not a preset
+  new Trainer({ preset: 'huge' }, demos);
+  // @ts-expect-error not a split
+  demos.indices('dev');
+  // @ts-expect-error reports are not strings
+  const wrong: string = r.successRate;
+  // @ts-expect-error metrics have no such field
+  m.notAMetric;
+
+  agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free();
+  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed]
+    .map(Number).reduce((x, y) => x + y, 0)
+    + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
+    + probs.length + a.length + d3.label;
+}
