@@ -95,6 +95,9 @@ impl RngState {
     }
 }
 
+/// A model file's sections: name and bytes, in file order.
+pub type Sections<'a> = Vec<(String, &'a [u8])>;
+
 /// Serialise `header` (whose `sections` are filled in here) and the section bytes.
 pub fn encode(mut header: Header, sections: Vec<(&str, Vec<u8>)>) -> Vec<u8> {
     header.sections = sections
@@ -118,7 +121,7 @@ pub fn encode(mut header: Header, sections: Vec<(&str, Vec<u8>)>) -> Vec<u8> {
 }
 
 /// Check and split a model file into its header and sections.
-pub fn decode(bytes: &[u8]) -> Result<(Header, Vec<(String, &[u8])>)> {
+pub fn decode(bytes: &[u8]) -> Result<(Header, Sections<'_>)> {
     let bad = |m: String| Err(Error::Model(m));
     if bytes.len() < 16 + 32 {
         return bad(format!(
@@ -229,7 +232,7 @@ pub fn save(header: Header, nets: &Players, opts: &Optimisers) -> Result<Vec<u8>
 pub struct ModelFile<'a> {
     /// The header.
     pub header: Header,
-    sections: Vec<(String, &'a [u8])>,
+    sections: Sections<'a>,
 }
 
 impl<'a> ModelFile<'a> {

@@ -158,7 +158,7 @@ pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench>
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
         preset,
-        iterations: iterations,
+        iterations,
         first_iteration_s,
         seconds_per_iteration: secs / iterations as f64,
         env_steps_per_s,

@@ -45,8 +45,8 @@ impl Normaliser {
     pub fn apply(&self, rows: &mut [f32]) {
         let d = self.mean.len();
         for r in rows.chunks_mut(d) {
-            for i in 0..d {
-                r[i] = ((r[i] - self.mean[i]) / self.std[i]).clamp(-STATE_CLIP, STATE_CLIP);
+            for (x, (m, s)) in r.iter_mut().zip(self.mean.iter().zip(&self.std)) {
+                *x = ((*x - m) / s).clamp(-STATE_CLIP, STATE_CLIP);
             }
         }
     }

@@ -182,7 +182,7 @@ fn write_dataset(
 
 /// Record a reactive-traffic scene on the I-80 road and write it as NGSIM CSV.
 pub fn scene(seed: u64, seconds: f64, density: f64, out: &Path) -> Result<()> {
-    if !(seconds >= 1.0 && seconds <= 3600.0) {
+    if !(1.0..=3600.0).contains(&seconds) {
         return Err(Error::Config(format!(
             "--seconds must be in [1, 3600], got {seconds}"
         )));
