@@ -141,11 +141,13 @@ pub fn run_episodes<T: Task>(
     Ok(results)
 }
 
-/// The episodes `0..n` of `split_episodes` cycled to `n` (all of them once if `n` is `None`).
-pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Vec<usize> {
+/// The episodes `0..n` of `split_episodes` cycled to `n` (all of them once if `n` is `None`);
+/// `n = 0` is an error.
+pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Result<Vec<usize>> {
     match n {
-        None => split_episodes.to_vec(),
-        Some(n) => split_episodes.iter().copied().cycle().take(n).collect(),
+        None => Ok(split_episodes.to_vec()),
+        Some(0) => Err(Error::Config("episodes must be at least 1".into())),
+        Some(n) => Ok(split_episodes.iter().copied().cycle().take(n).collect()),
     }
 }
 

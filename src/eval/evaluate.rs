@@ -53,7 +53,7 @@ pub fn evaluate_agent<T: Task>(
             spec.state_size
         )));
     }
-    let eps = pick_episodes(&task.episodes(split), episodes);
+    let eps = pick_episodes(&task.episodes(split), episodes)?;
     if eps.is_empty() {
         return Err(Error::Data(format!(
             "the {split:?} split has no demonstrations"

@@ -42,6 +42,7 @@ impl PerSkill {
 /// What `triple-gail eval --json` prints and `Trainer.evaluate()` returns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(target_arch = "wasm32", tsify(missing_as_null))]
 #[serde(rename_all = "camelCase")]
 pub struct EvalReport {
     /// Episodes evaluated.

@@ -47,6 +47,7 @@ impl Outcome {
 /// What one step reports.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(target_arch = "wasm32", tsify(missing_as_null))]
 #[serde(rename_all = "camelCase")]
 pub struct StepInfo {
     /// Whether the episode has ended.

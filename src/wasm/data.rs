@@ -53,6 +53,7 @@ impl Default for NgsimOptions {
 /// What `DemoSet.info` returns of one demonstration.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(target_arch = "wasm32", tsify(missing_as_null))]
 #[serde(rename_all = "camelCase")]
 pub struct DemoInfo {
     /// "left", "keep" or "right".

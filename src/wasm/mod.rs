@@ -27,7 +27,15 @@ use convert::{from_value, to_js};
 const TS_TYPES: &'static str = r#"
 /** Any subset of the fields of `T`, nested objects included: a config's overrides. */
 export type Overrides<T> = {
-  [K in keyof T]?: T[K] extends readonly unknown[] ? T[K] : T[K] extends object ? Overrides<T[K]> : T[K];
+  [K in keyof T]?: Exclude<T[K], undefined> extends readonly unknown[] ? T[K]
+    : Exclude<T[K], undefined> extends object ? Overrides<Exclude<T[K], undefined>> : T[K];
+};
+
+/** `T` with every field present, nested objects included: a config as the core reports it (the
+ *  declarations mark fields with defaults optional, as they are when passed in). */
+export type Complete<T> = {
+  [K in keyof T]-?: Exclude<T[K], undefined> extends readonly unknown[] ? Exclude<T[K], undefined>
+    : Exclude<T[K], undefined> extends object ? Complete<Exclude<T[K], undefined>> : Exclude<T[K], undefined>;
 };
 
 /** `Trainer.act` and `Agent.act`: the selector's argmax label and probabilities, and the

@@ -134,7 +134,7 @@ impl Simulator {
     }
 
     /// The configuration in effect.
-    #[wasm_bindgen(unchecked_return_type = "SimConfig")]
+    #[wasm_bindgen(unchecked_return_type = "Complete<SimConfig>")]
     pub fn config(&self) -> Result<JsValue, JsError> {
         to_js(self.env.config())
     }

@@ -63,9 +63,6 @@ impl Trainer {
         #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
         let o: EvalOptions = from_js(options, "evaluate options")?;
-        if o.episodes == Some(0) {
-            return Err(JsError::new("episodes must be at least 1"));
-        }
         let report = evaluate_agent(
             &self.inner.agent(),
             self.inner.task(),
@@ -121,7 +118,7 @@ impl Trainer {
     }
 
     /// The full configuration (preset values filled in).
-    #[wasm_bindgen(getter, unchecked_return_type = "TrainConfig")]
+    #[wasm_bindgen(getter, unchecked_return_type = "Complete<TrainConfig>")]
     pub fn config(&self) -> Result<JsValue, JsError> {
         to_js(self.inner.config())
     }

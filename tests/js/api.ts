@@ -5,7 +5,7 @@ import init, {
   initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain,
 } from '../../pkg/triple_gail.js';
 import type {
-  Overrides, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
+  Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
 } from '../../pkg/triple_gail.js';
@@ -18,7 +18,7 @@ export async function everything(): Promise<number> {
   initSync({ module: wasmBytes });
 
   // the simulator
-  const simConfig: Overrides<SimConfig> = { seed: 1, density: 30, idm: { timeHeadway: 1.2 } };
+  const simConfig: Overrides<SimConfig> = { seed: 1, density: 30, idm: { timeHeadway: 1.2 }, road: { laneWidthM: 3.5 } };
   const sim = new Simulator(simConfig);
   new Simulator(undefined);
   sim.reset(3);
@@ -34,7 +34,7 @@ export async function everything(): Promise<number> {
   const lane: number = ego.lane + ego.x + ego.y + ego.speed + ego.heading + ego.accel + ego.steering;
   const road: RoadView = sim.road();
   const w: number = road.laneWidthM + road.lengthM + road.rampEndM + road.lanes + road.rampLane;
-  const full: SimConfig = sim.config();
+  const full: Complete<SimConfig> = sim.config();
   const mode: TrafficMode = full.mode;
   const seed: number = full.seed + full.density + full.road.laneWidthM + full.speedRange[1];
 
@@ -80,7 +80,7 @@ export async function everything(): Promise<number> {
   const d2: Decision = t.act(state, new Float32Array(2), 2);
   const probs: Float32Array = d.probabilities;
   const a: Float32Array = d2.action;
-  const cfg: TrainConfig = t.config;
+  const cfg: Complete<TrainConfig> = t.config;
   const iters: number = cfg.iterations + cfg.omega + cfg.lambdaG.max + cfg.generator.input[0]
     + t.iteration + t.stateSize;
   const bytes: Uint8Array = t.save();
@@ -107,6 +107,8 @@ export async function everything(): Promise<number> {
   new Simulator({ density: 'high' });
   // @ts-expect-error not a traffic mode
   new Simulator({ mode: 'teleport' });
+  // @ts-expect-error a nested field of the wrong type
+  new Simulator({ road: { laneWidthM: 'wide' } });
   // @ts-expect-error not a preset
   new Trainer({ preset: 'huge' }, demos);
   // @ts-expect-error not a split

@@ -60,6 +60,8 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   assert.equal(r.episodes, 3);
   for (const k of ['successRate', 'meanDistanceM', 'selectionAccuracy']) assert.equal(typeof r[k], 'number', k);
   assert.deepEqual(Object.keys(r.klPerSkill).sort(), ['keep', 'left', 'right']);
+  assert.throws(() => t.evaluate({ episodes: 0 }), /episodes must be at least 1/);
+  assert.throws(() => t.evaluate({ split: 'dev' }), /field `split`: unknown variant `dev`/);
   const state = Trainer.state(new Float32Array(37).fill(0.5), new Float32Array([5, 5.2]));
   assert.equal(state.length, t.stateSize);
   const d = t.act(state, new Float32Array([0, 0]));

@@ -267,11 +267,6 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             json,
         } => {
             let split = enum_arg(&split, "--split", "train or test")?;
-            if episodes == Some(0) {
-                return Err(triple_gail::Error::Config(
-                    "--episodes must be at least 1".into(),
-                ));
-            }
             print(
                 &crate::train_cmd::eval(
                     model.as_deref(),

@@ -154,7 +154,7 @@ pub fn eval(
     let task = task(demos_seed)?;
     match model {
         None => {
-            let eps = pick_episodes(&task.episodes(split), episodes);
+            let eps = pick_episodes(&task.episodes(split), episodes)?;
             evaluate_expert(&task, &eps)
         }
         Some(p) => {
