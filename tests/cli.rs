@@ -60,15 +60,16 @@ fn demos_builds_the_benchmark() {
     let (ok, out, err) = cli(&["demos", "--seed", "1", "--json"]);
     assert!(ok, "{err}");
     let v = json(&out);
-    assert_eq!(v["demos"], 150);
-    assert_eq!(v["perSkill"]["left"], 50);
-    assert_eq!(v["perSkill"]["keep"], 50);
-    assert_eq!(v["perSkill"]["right"], 50);
-    assert_eq!(v["frames"], 150 * 130);
-    assert_eq!(
-        v["train"].as_u64().unwrap() + v["test"].as_u64().unwrap(),
-        150
-    );
+    // the paper's 150 training demonstrations, 50 per skill, plus 17 validation and 50 test
+    // demonstrations per skill from scenes of their own
+    assert_eq!(v["demos"], 3 * (50 + 17 + 50));
+    for (split, n) in [("train", 50), ("validation", 17), ("test", 50)] {
+        for skill in ["left", "keep", "right"] {
+            assert_eq!(v[split][skill], n, "{split} {skill}: {v}");
+        }
+    }
+    assert_eq!(v["perSkill"]["left"], 117);
+    assert_eq!(v["frames"], 351 * 130);
     assert!(v["expertReplaySuccess"].as_f64().unwrap() >= 0.99);
 }
 
@@ -176,7 +177,8 @@ fn eval_of_the_expert_replay() {
     let v = json(&out);
     assert_eq!(v["successRate"], 1.0, "{v}");
     assert!(v["selectionAccuracy"].is_null());
-    assert_eq!(v["episodes"], 51);
+    assert_eq!(v["episodes"], 150);
+    assert_eq!(v["skillSuccessRate"], 1.0, "{v}");
 }
 
 #[test]
@@ -231,4 +233,145 @@ fn a_resumed_run_continues_exactly() {
     assert_eq!(ra, rb);
     let (ok, _, err) = cli(&["train", "--resume", model.to_str().unwrap(), "--seed", "4"]);
     assert!(!ok && err.contains("--seed"), "{err}");
+}
+
+#[test]
+fn trivial_controllers_and_every_algorithm_from_the_cli() {
+    let (ok, out, err) = cli(&["eval", "--controller", "zero", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    let skill = v["skillSuccessRate"].as_f64().unwrap();
+    assert!(skill <= 0.34, "a controller that never changes lanes: {v}");
+    assert!(v["selectionAccuracy"].is_null());
+    let (ok, _, err) = cli(&["eval", "--controller", "fly", "--json"]);
+    assert!(
+        !ok && err.contains("--controller must be zero, keep or autopilot"),
+        "{err}"
+    );
+    let (ok, _, err) = cli(&["eval", "--controller", "keep", "--expert"]);
+    assert!(!ok && err.contains("cannot be used with"), "{err}");
+    let dir = std::env::temp_dir().join(format!("tg-algos-{}", std::process::id()));
+    for algo in ["bc", "gail", "cgail", "triple-gail"] {
+        let d = dir.join(algo);
+        let (ok, _, err) = cli(&[
+            "train",
+            "--algo",
+            algo,
+            "--preset",
+            "web",
+            "--iterations",
+            "1",
+            "--quiet",
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(ok, "{algo}: {err}");
+        let (ok, out, err) = cli(&[
+            "eval",
+            "--model",
+            d.join("model.bin").to_str().unwrap(),
+            "--split",
+            "validation",
+            "--json",
+        ]);
+        assert!(ok, "{algo}: {err}");
+        let v = json(&out);
+        assert_eq!(v["episodes"], 51, "{algo}: {v}");
+        let has_selector = algo == "cgail" || algo == "triple-gail";
+        assert_eq!(
+            v["selectionAccuracy"].is_number(),
+            has_selector,
+            "{algo}: {v}"
+        );
+        let rows = std::fs::read_to_string(d.join("metrics.jsonl")).unwrap();
+        let m = json(rows.lines().next().unwrap());
+        assert_eq!(
+            m["envSteps"].as_f64().unwrap() == 0.0,
+            algo == "bc",
+            "{algo}: {m}"
+        );
+    }
+    let (ok, _, err) = cli(&["train", "--algo", "dagger", "--quiet"]);
+    assert!(
+        !ok && err.contains("bc, gail, cgail or triple-gail"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_experiment_grid_runs_resumes_and_renders() {
+    let dir = std::env::temp_dir().join(format!("tg-exp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let args = [
+        "experiment",
+        "--preset",
+        "web",
+        "--iterations",
+        "2",
+        "--seeds",
+        "2",
+        "--variants",
+        "bc,cgail,triple-gail",
+        "--curve-every",
+        "1",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    let (ok, out, err) = cli(&args);
+    assert!(ok, "{err}");
+    let runs = std::fs::read_dir(dir.join("runs")).unwrap().count();
+    assert_eq!(runs, 6, "3 variants x 2 seeds");
+    let t1 = std::fs::read_to_string(dir.join("table1.md")).unwrap();
+    for row in [
+        "| BC | 2 |",
+        "| CGAIL | 2 |",
+        "| Triple-GAIL | 2 |",
+        "| Triple-GAIL+label | 2 |",
+        "| zero controller",
+    ] {
+        assert!(t1.contains(row), "{row} in\n{t1}");
+    }
+    let t2 = std::fs::read_to_string(dir.join("table2.md")).unwrap();
+    assert!(
+        t2.contains("| Triple-GAIL | 2 |") && t2.contains("| rule:"),
+        "{t2}"
+    );
+    assert!(out.contains("skill success"), "the tables are printed");
+    let fig = std::fs::read_to_string(dir.join("fig2.svg")).unwrap();
+    assert!(
+        fig.matches("<polyline").count() > 100,
+        "trajectories are drawn"
+    );
+    assert!(std::fs::read_to_string(dir.join("curves.svg"))
+        .unwrap()
+        .contains("triple-gail"));
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("runs/triple-gail-s1.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(run["curve"].as_array().unwrap().len(), 2);
+    assert!(run["testLabel"].is_object() && run["traces"].is_array());
+    // resumable: a finished run is kept, a missing one is redone
+    let kept = std::fs::metadata(dir.join("runs/bc-s1.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    std::fs::remove_file(dir.join("runs/cgail-s2.json")).unwrap();
+    let (ok, _, err) = cli(&args);
+    assert!(ok, "{err}");
+    assert!(dir.join("runs/cgail-s2.json").exists());
+    let again = std::fs::metadata(dir.join("runs/bc-s1.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(kept, again);
+    let (ok, _, err) = cli(&[
+        "experiment",
+        "--variants",
+        "dagger",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("unknown variant `dagger`"), "{err}");
 }

@@ -160,18 +160,20 @@ mod demos {
     #[wasm_bindgen_test]
     fn synthetic_benchmark_and_reset_from_demo() {
         let set = DemoSet::synthetic(obj("{\"seed\": 1}")).unwrap();
-        assert_eq!(set.length(), 150);
-        let c = set.counts(JsValue::UNDEFINED).unwrap();
+        assert_eq!(set.length(), 351);
+        let c = set.counts(JsValue::from("train")).unwrap();
         for k in ["left", "keep", "right"] {
             assert_eq!(get(&c, k).as_f64(), Some(50.0), "{k}");
         }
+        let v = set.counts(JsValue::from("validation")).unwrap();
+        assert_eq!(get(&v, "keep").as_f64(), Some(17.0));
         // same checksum as the native build and datasets/
         assert_eq!(
             set.checksum(),
             include_str!("../datasets/i80-synthetic/checksum.txt").trim()
         );
         let test = set.indices("test".into()).unwrap();
-        assert_eq!(test.length(), 51);
+        assert_eq!(test.length(), 150);
         let i = test.get_index(0) as usize;
         let info = set.info(i).unwrap();
         assert_eq!(get(&info, "split").as_string().as_deref(), Some("test"));
@@ -193,7 +195,7 @@ mod demos {
         assert_eq!(get(&last, "success").as_bool(), Some(true));
         sim.reset_from_demo(&set, i, Some(true)).unwrap();
         assert!(sim.step(&actions[0..2]).is_ok());
-        let e = message(sim.reset_from_demo(&set, 150, None).unwrap_err());
+        let e = message(sim.reset_from_demo(&set, 351, None).unwrap_err());
         assert!(e.contains("out of range"), "{e}");
     }
 
@@ -226,7 +228,10 @@ mod trainer {
     use triple_gail::wasm::{DemoSet, Trainer};
 
     fn small_set() -> DemoSet {
-        DemoSet::synthetic(obj(r#"{"seed": 1, "perSkill": 6, "testPerSkill": 2}"#)).unwrap()
+        DemoSet::synthetic(obj(
+            r#"{"seed": 1, "perSkill": 6, "validationPerSkill": 2, "testPerSkill": 2}"#,
+        ))
+        .unwrap()
     }
 
     fn config() -> JsValue {

@@ -6,6 +6,7 @@
 use burn::tensor::Device;
 
 use super::checkpoint::ModelFile;
+use super::config::TrainConfig;
 use super::samples::{argmax, onehot};
 use super::selector;
 use crate::error::{Error, Result};
@@ -42,17 +43,20 @@ pub struct Agent {
     policy: GaussianPolicy,
     selector: ConditionedNet,
     hysteresis_steps: usize,
+    conditioned: bool,
+    has_selector: bool,
     dev: Device,
 }
 
 impl Agent {
-    /// An agent of inference copies (`valid()`) of the networks on `dev`.
+    /// An agent of inference copies (`valid()`) of the networks on `dev`, deployed as `config`
+    /// says (its hysteresis, whether the generator sees a label, whether a selector picks it).
     pub fn new(
         spec: TaskSpec,
         norm: Normaliser,
         policy: GaussianPolicy,
         selector: ConditionedNet,
-        hysteresis_steps: usize,
+        config: &TrainConfig,
         dev: Device,
     ) -> Self {
         Agent {
@@ -60,7 +64,9 @@ impl Agent {
             norm,
             policy,
             selector,
-            hysteresis_steps,
+            hysteresis_steps: config.hysteresis_steps,
+            conditioned: config.is_conditioned(),
+            has_selector: config.has_selector(),
             dev,
         }
     }
@@ -76,7 +82,7 @@ impl Agent {
             h.normaliser,
             nets.policy,
             nets.selector,
-            h.config.hysteresis_steps,
+            &h.config,
             dev,
         ))
     }
@@ -88,6 +94,15 @@ impl Agent {
     /// The state normaliser.
     pub fn normaliser(&self) -> &Normaliser {
         &self.norm
+    }
+    /// Whether a trained selector picks the label (`cgail`, `triple-gail`); without one the
+    /// probabilities are uniform and the label means nothing.
+    pub fn has_selector(&self) -> bool {
+        self.has_selector
+    }
+    /// Whether the generator acts on the label.
+    pub fn is_conditioned(&self) -> bool {
+        self.conditioned
     }
     /// A new deployment rule for one episode.
     pub fn hysteresis(&self) -> Hysteresis {
@@ -101,15 +116,27 @@ impl Agent {
         s
     }
 
-    /// Label probabilities (`n x labels`) of normalised states and raw previous actions.
+    /// Label probabilities (`n x labels`) of normalised states and raw previous actions
+    /// (uniform without a selector).
     pub fn probabilities(&self, s: &[f32], prev: &[f32]) -> Vec<f32> {
+        let k = self.spec.labels;
+        if !self.has_selector {
+            return vec![1.0 / k as f32; s.len() / self.spec.state_size * k];
+        }
         let prev = self.spec.scale_actions(prev);
         selector::probabilities(&self.selector, s, &prev, &self.spec, &self.dev)
     }
 
     /// The generator's mean actions (raw, clipped to the action range; `n x actions`) of
-    /// normalised states under `labels`.
+    /// normalised states under `labels` (ignored by an unconditioned generator).
     pub fn actions(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        let blind;
+        let labels = if self.conditioned {
+            labels
+        } else {
+            blind = vec![0; labels.len()];
+            &blind
+        };
         let (sd, ad, k) = (
             self.spec.state_size,
             self.spec.action_size,

@@ -1,5 +1,6 @@
-//! Warm starts before the first iteration: behaviour cloning of the policy means and cross
-//! entropy of the selector on the expert training data.
+//! Behaviour cloning and the warm starts: the policy's mean regressed onto the expert's actions,
+//! and the selector's cross entropy on the expert's labels (R_E), both on the expert training
+//! data.
 
 use burn::tensor::activation::log_softmax;
 use burn::tensor::Device;
@@ -13,13 +14,15 @@ use crate::nn::host::matrix;
 use crate::sim::SimRng;
 use crate::task::TaskSpec;
 
-/// `config.bc_epochs` epochs of both warm starts (policy, then selector, on each minibatch) at
-/// `config.bc_lr`; returns the last epoch's mean behaviour-cloning squared error (scaled units).
+/// Epochs of the warm starts: `policy` epochs of behaviour cloning of the policy and `selector`
+/// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
+/// returns the last policy epoch's mean squared error (scaled units), 0 without one.
 #[allow(clippy::too_many_arguments)]
 pub fn warm_start(
     nets: &mut Players,
     opts: &mut Optimisers,
     expert: &ExpertSamples,
+    (policy_epochs, selector_epochs): (usize, usize),
     spec: &TaskSpec,
     config: &TrainConfig,
     rng: &mut SimRng,
@@ -32,41 +35,45 @@ pub fn warm_start(
     minibatches(
         rng,
         e.len(),
-        config.bc_epochs,
+        policy_epochs.max(selector_epochs),
         config.minibatch,
         |epoch, chunk, _| {
-            if epoch != epoch_mean.0 {
-                epoch_mean = (epoch, Mean::default());
-            }
             let s = matrix(&gather(&e.s, sd, chunk), sd, dev);
-            let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c[i]).collect();
-            let c = matrix(&onehot(&c_idx, k), k, dev);
-            let a = matrix(&gather(&e.a, ad, chunk), ad, dev);
-            let prev = matrix(&gather(&e.prev, ad, chunk), ad, dev);
-            let loss = (nets.policy.forward(s.clone(), c.clone()) - a)
-                .square()
-                .mean();
-            let l = descend(
-                &mut opts.policy,
-                config.bc_lr,
-                &mut nets.policy,
-                loss,
-                "the BC loss",
-                iteration,
-            )?;
-            epoch_mean.1.add(l);
-            let ce = (log_softmax(nets.selector.forward(s, prev), 1) * c)
-                .sum_dim(1)
-                .mean()
-                .neg();
-            descend(
-                &mut opts.selector,
-                config.bc_lr,
-                &mut nets.selector,
-                ce,
-                "the selector's warm-start loss",
-                iteration,
-            )?;
+            if epoch < policy_epochs {
+                if epoch != epoch_mean.0 {
+                    epoch_mean = (epoch, Mean::default());
+                }
+                let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c_net[i]).collect();
+                let c = matrix(&onehot(&c_idx, k), k, dev);
+                let a = matrix(&gather(&e.a, ad, chunk), ad, dev);
+                let loss = (nets.policy.forward(s.clone(), c) - a).square().mean();
+                let l = descend(
+                    &mut opts.policy,
+                    config.bc_lr,
+                    &mut nets.policy,
+                    loss,
+                    "the BC loss",
+                    iteration,
+                )?;
+                epoch_mean.1.add(l);
+            }
+            if epoch < selector_epochs {
+                let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c[i]).collect();
+                let c = matrix(&onehot(&c_idx, k), k, dev);
+                let prev = matrix(&gather(&e.prev, ad, chunk), ad, dev);
+                let ce = (log_softmax(nets.selector.forward(s, prev), 1) * c)
+                    .sum_dim(1)
+                    .mean()
+                    .neg();
+                descend(
+                    &mut opts.selector,
+                    config.bc_lr,
+                    &mut nets.selector,
+                    ce,
+                    "the selector's warm-start loss",
+                    iteration,
+                )?;
+            }
             Ok(())
         },
     )?;

@@ -54,15 +54,17 @@ pub struct DiscStats {
 }
 
 /// `config.disc_epochs` epochs of Adam on the discriminator loss over the generated data `g`,
-/// each minibatch against as many expert triples drawn at random; `probs` are the selector's
-/// label probabilities of the generated steps (`n x labels`).
+/// each minibatch against as many expert triples drawn at random. With `probs`, the selector's
+/// label probabilities of the generated steps (`n x labels`), the generated triples weigh omega
+/// and the selector-labelled ones 1 - omega (Triple-GAIL); without, the generated triples weigh 1
+/// (GAIL, CGAIL).
 #[allow(clippy::too_many_arguments)]
 pub fn update(
     disc: &mut Discriminator,
     opt: &mut ModuleOptimizer,
     g: &Generated,
     expert: &ExpertSamples,
-    probs: &[f32],
+    probs: Option<&[f32]>,
     spec: &TaskSpec,
     config: &TrainConfig,
     rng: &mut SimRng,
@@ -70,7 +72,7 @@ pub fn update(
     iteration: usize,
 ) -> Result<DiscStats> {
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
-    let omega = config.omega;
+    let omega = if probs.is_some() { config.omega } else { 1.0 };
     let ne = expert.len();
     let e = expert;
     let (mut loss_m, mut de, mut dg) = (Mean::default(), Mean::default(), Mean::default());
@@ -82,7 +84,7 @@ pub fn update(
         |_, chunk, rng| {
             let b = chunk.len();
             let e_idx: Vec<usize> = (0..b).map(|_| rng.random_range(0..ne)).collect();
-            let ec: Vec<usize> = e_idx.iter().map(|&i| e.c[i]).collect();
+            let ec: Vec<usize> = e_idx.iter().map(|&i| e.c_net[i]).collect();
             let le = disc.forward(
                 matrix(&gather(&e.s, sd, &e_idx), sd, dev),
                 matrix(&gather(&e.a, ad, &e_idx), ad, dev),
@@ -95,8 +97,8 @@ pub fn update(
             // expert: -log(1 - D) = softplus(l); generated: -log D = softplus(-l)
             let mut loss = softplus(le.clone(), 1.0).mean()
                 + softplus(lg.clone().neg(), 1.0).mean().mul_scalar(omega);
-            let p = gather(probs, k, chunk);
-            for c in 0..k {
+            let p = probs.map(|p| gather(p, k, chunk)).unwrap_or_default();
+            for c in (0..k).filter(|_| probs.is_some()) {
                 let lc = disc.forward(
                     gs.clone(),
                     ga.clone(),

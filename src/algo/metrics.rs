@@ -42,7 +42,8 @@ pub struct IterationMetrics {
     pub rollout_success: f64,
     /// Mean distance of the rollouts (m).
     pub rollout_distance_m: f64,
-    /// Per-step selector accuracy (argmax) on the held-out expert data.
+    /// Per-step selector accuracy (argmax) on the validation demonstrations (0 without a
+    /// selector).
     pub selection_accuracy: f64,
     /// Environment steps this iteration.
     pub env_steps: f64,

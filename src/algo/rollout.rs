@@ -52,12 +52,13 @@ pub struct StepRequest<'a> {
 }
 
 /// Run `episodes` to their end in lock step on `envs` (grown as needed), asking `act` for the raw
-/// actions of every live environment at once. Non-finite actions are an error.
+/// actions of every live environment at once (it also gets the environments, indexed by the
+/// request's slots, for controllers that read the world). Non-finite actions are an error.
 pub fn run_episodes<T: Task>(
     task: &T,
     envs: &mut Vec<T::Env>,
     episodes: &[usize],
-    act: &mut dyn FnMut(&StepRequest, &mut [f32]) -> Result<()>,
+    act: &mut dyn FnMut(&StepRequest, &mut [T::Env], &mut [f32]) -> Result<()>,
 ) -> Result<Vec<EpisodeResult>> {
     let spec = task.spec();
     let (sd, ad) = (spec.state_size, spec.action_size);
@@ -110,6 +111,7 @@ pub fn run_episodes<T: Task>(
                 states: &states,
                 prev: &prevs,
             },
+            envs.as_mut_slice(),
             &mut actions,
         )?;
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
@@ -152,7 +154,8 @@ pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Result<Vec<u
 }
 
 /// Roll out `policy` (the inference copy on `idev`) from the episodes `eps` with their labels
-/// fixed, sampling its actions with `rng`, on `envs` (grown as needed); the generated samples.
+/// fixed (label 0 throughout if not `conditioned`), sampling its actions with `rng`, on `envs`
+/// (grown as needed); the generated samples.
 #[allow(clippy::too_many_arguments)]
 pub fn sample<T: Task>(
     task: &T,
@@ -161,6 +164,7 @@ pub fn sample<T: Task>(
     policy: &GaussianPolicy,
     norm: &Normaliser,
     spec: &TaskSpec,
+    conditioned: bool,
     rng: &mut SimRng,
     idev: &Device,
 ) -> Result<Generated> {
@@ -169,7 +173,10 @@ pub fn sample<T: Task>(
         .iter()
         .map(|l| l.exp())
         .collect();
-    let labels: Vec<usize> = eps.iter().map(|&e| task.label(e)).collect();
+    let labels: Vec<usize> = eps
+        .iter()
+        .map(|&e| if conditioned { task.label(e) } else { 0 })
+        .collect();
     let m = eps.len();
     let mut per: Vec<Generated> = (0..m).map(|_| Generated::default()).collect();
     let mut noise = vec![0f32; m * ad];
@@ -177,7 +184,7 @@ pub fn sample<T: Task>(
         task,
         envs,
         eps,
-        &mut |req: &StepRequest, out: &mut [f32]| {
+        &mut |req: &StepRequest, _, out: &mut [f32]| {
             let live = req.slots.len();
             let mut s = req.states.to_vec();
             norm.apply(&mut s);

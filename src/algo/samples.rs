@@ -16,20 +16,29 @@ pub struct ExpertSamples {
     pub prev: Vec<f32>,
     /// Labels.
     pub c: Vec<usize>,
+    /// The labels the generator and the discriminator see: `c`, or 0 everywhere for an
+    /// unconditioned algorithm (a constant label input is no label).
+    pub c_net: Vec<usize>,
     /// The episode of each step.
     pub episode: Vec<usize>,
 }
 
 impl ExpertSamples {
-    /// Normalise and scale `d`.
-    pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser) -> Self {
+    /// Normalise and scale `d`; `conditioned` says whether the networks see its labels.
+    pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser, conditioned: bool) -> Self {
         let mut s = d.states;
         norm.apply(&mut s);
+        let c_net = if conditioned {
+            d.labels.clone()
+        } else {
+            vec![0; d.labels.len()]
+        };
         ExpertSamples {
             s,
             a: spec.scale_actions(&d.actions),
             prev: spec.scale_actions(&d.prev_actions),
             c: d.labels,
+            c_net,
             episode: d.episode,
         }
     }
@@ -66,7 +75,7 @@ pub struct Generated {
     pub a: Vec<f32>,
     /// `n x actions` previous actions applied, scaled.
     pub prev: Vec<f32>,
-    /// The generating label of each step.
+    /// The generating label of each step, as the networks see it (0 when unconditioned).
     pub c: Vec<usize>,
     /// The episodes, in order.
     pub episodes: Vec<EpisodeSpan>,

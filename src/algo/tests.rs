@@ -424,6 +424,7 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
             &SyntheticConfig {
                 seed: 2,
                 per_skill: 6,
+                validation_per_skill: 1,
                 test_per_skill: 2,
                 ..Default::default()
             },
@@ -493,6 +494,7 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
     // no warm start, so that the failing iteration is the first thing that could train
     let config = TrainConfig {
         bc_epochs: 0,
+        selector_warm_epochs: 0,
         ..line_config()
     };
     let mut t = Trainer::new(LineTask { nan_after: Some(5) }, config.clone()).unwrap();

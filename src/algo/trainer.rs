@@ -22,7 +22,7 @@ use web_time::Instant;
 
 use super::agent::Agent;
 use super::checkpoint::{self, Header, ModelFile, RngState};
-use super::config::{PolicyOptimizer, TrainConfig};
+use super::config::{Algorithm, PolicyOptimizer, TrainConfig};
 use super::metrics::IterationMetrics;
 use super::players::{Optimisers, Players};
 use super::ppo::{ppo_update, PpoParams};
@@ -51,7 +51,7 @@ pub struct Trainer<T: Task> {
     iteration: usize,
     env_steps: u64,
     expert_train: ExpertSamples,
-    expert_test: ExpertSamples,
+    expert_val: ExpertSamples,
     train_eps: Vec<usize>,
     envs: Vec<T::Env>,
     warm: bool,
@@ -105,9 +105,10 @@ impl<T: Task> Trainer<T> {
         let idev = dev.clone().inner();
         dev.seed(config.seed);
         let nets = Players::new(&config, &spec, &dev);
-        let test = task.expert(Split::Test);
-        let expert_train = ExpertSamples::new(train, &spec, &norm);
-        let expert_test = ExpertSamples::new(test, &spec, &norm);
+        let val = task.expert(Split::Validation);
+        let cond = config.is_conditioned();
+        let expert_train = ExpertSamples::new(train, &spec, &norm, cond);
+        let expert_val = ExpertSamples::new(val, &spec, &norm, cond);
         let train_eps = task.episodes(Split::Train);
         Ok(Trainer {
             rng: SimRng::seed_from_u64(config.seed ^ 0x7472_6970_6c65),
@@ -122,7 +123,7 @@ impl<T: Task> Trainer<T> {
             iteration,
             env_steps,
             expert_train,
-            expert_test,
+            expert_val,
             train_eps,
             envs: Vec::new(),
             warm,
@@ -167,16 +168,27 @@ impl<T: Task> Trainer<T> {
             self.norm.clone(),
             self.nets.policy.valid(),
             self.nets.selector.valid(),
-            self.config.hysteresis_steps,
+            &self.config,
             self.idev.clone(),
         )
     }
 
-    /// Per-step argmax accuracy of the selector on the expert data of `split`.
+    /// Per-step argmax accuracy of the selector on the expert data of `split` (0 for an
+    /// algorithm without a selector). Training reports it on the validation split; the test split
+    /// is read here only when a caller asks for it.
     pub fn step_accuracy(&self, split: Split) -> f64 {
+        if !self.config.has_selector() {
+            return 0.0;
+        }
+        let test;
         let e = match split {
             Split::Train => &self.expert_train,
-            Split::Test => &self.expert_test,
+            Split::Validation => &self.expert_val,
+            Split::Test => {
+                test =
+                    ExpertSamples::new(self.task.expert(Split::Test), &self.spec, &self.norm, true);
+                &test
+            }
         };
         let p = selector::probabilities(
             &self.nets.selector.valid(),
@@ -209,11 +221,19 @@ impl<T: Task> Trainer<T> {
         let (dev, idev) = (self.dev.clone(), self.idev.clone());
         if !self.warm {
             self.warm = true;
-            if cfg.bc_epochs > 0 {
+            let epochs = match cfg.algorithm {
+                Algorithm::Bc => (0, 0),
+                Algorithm::Gail => (cfg.bc_epochs, 0),
+                Algorithm::Cgail | Algorithm::TripleGail => {
+                    (cfg.bc_epochs, cfg.selector_warm_epochs)
+                }
+            };
+            if epochs != (0, 0) {
                 m.bc_loss = bc::warm_start(
                     &mut self.nets,
                     &mut self.opts,
                     &self.expert_train,
+                    epochs,
                     &spec,
                     &cfg,
                     &mut self.rng,
@@ -221,6 +241,22 @@ impl<T: Task> Trainer<T> {
                     it,
                 )?;
             }
+        }
+        if cfg.algorithm == Algorithm::Bc {
+            // behaviour cloning: one epoch on the expert data, no environment
+            m.bc_loss = bc::warm_start(
+                &mut self.nets,
+                &mut self.opts,
+                &self.expert_train,
+                (1, 0),
+                &spec,
+                &cfg,
+                &mut self.rng,
+                &dev,
+                it,
+            )?;
+            m.total_env_steps = self.env_steps as f64;
+            return Ok(self.finish(m, t0));
         }
 
         // 1. rollouts from sampled training demonstrations
@@ -234,6 +270,7 @@ impl<T: Task> Trainer<T> {
             &self.nets.policy.valid(),
             &self.norm,
             &spec,
+            cfg.is_conditioned(),
             &mut self.rng,
             &idev,
         )?;
@@ -279,15 +316,17 @@ impl<T: Task> Trainer<T> {
             it,
         )?;
 
-        // 4. discriminator, 5. selector
-        let probs =
-            selector::probabilities(&self.nets.selector.valid(), &g.s, &g.prev, &spec, &idev);
+        // 4. discriminator, 5. selector (Triple-GAIL's selector labels generated pairs for D)
+        let triple = cfg.algorithm == Algorithm::TripleGail;
+        let probs = triple.then(|| {
+            selector::probabilities(&self.nets.selector.valid(), &g.s, &g.prev, &spec, &idev)
+        });
         let d = gail::update(
             &mut self.nets.disc,
             &mut self.opts.disc,
             &g,
             &self.expert_train,
-            &probs,
+            probs.as_deref(),
             &spec,
             &cfg,
             &mut self.rng,
@@ -297,30 +336,36 @@ impl<T: Task> Trainer<T> {
         m.disc_loss = d.loss;
         m.d_expert = d.d_expert;
         m.d_generated = d.d_generated;
-        m.lambda_g = cfg.lambda_g.at(it);
-        let s = selector::update(
-            &mut self.nets.selector,
-            &mut self.opts.selector,
-            &self.nets.disc.valid(),
-            &g,
-            &self.expert_train,
-            m.lambda_g,
-            &spec,
-            &cfg,
-            &mut self.rng,
-            (&dev, &idev),
-            it,
-        )?;
-        m.selector_loss = s.loss;
-        m.selector_adversarial = s.adversarial;
-        m.r_e = s.r_e;
-        m.r_g = s.r_g;
-        m.selection_accuracy = self.step_accuracy(Split::Test);
+        if triple {
+            m.lambda_g = cfg.lambda_g.at(it);
+            let s = selector::update(
+                &mut self.nets.selector,
+                &mut self.opts.selector,
+                &self.nets.disc.valid(),
+                &g,
+                &self.expert_train,
+                m.lambda_g,
+                &spec,
+                &cfg,
+                &mut self.rng,
+                (&dev, &idev),
+                it,
+            )?;
+            m.selector_loss = s.loss;
+            m.selector_adversarial = s.adversarial;
+            m.r_e = s.r_e;
+            m.r_g = s.r_g;
+        }
+        Ok(self.finish(m, t0))
+    }
 
+    /// Close iteration `m`: the validation accuracy, the counters, the wall time.
+    fn finish(&mut self, mut m: IterationMetrics, t0: Instant) -> IterationMetrics {
+        m.selection_accuracy = self.step_accuracy(Split::Validation);
         self.iteration += 1;
         m.iteration = self.iteration as f64;
         m.seconds = t0.elapsed().as_secs_f64();
-        Ok(m)
+        m
     }
 
     /// The policy update of iteration `it` by the configured optimiser.

@@ -17,13 +17,15 @@ use crate::sim::world::{Driver, World};
 use crate::sim::{Env, ReplayStart, Scene, SimRng, StepInfo};
 
 /// Which part of a dataset a demonstration belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "lowercase")]
 pub enum Split {
     /// Used for training.
     Train,
-    /// Held out for evaluation.
+    /// Held out for tuning and training logs.
+    Validation,
+    /// Held out for evaluation; read by `eval` and the experiment only.
     Test,
 }
 
@@ -294,30 +296,44 @@ pub fn skill_of(k: usize) -> Skill {
 }
 
 /// Demonstrations of every labelled window of the cars in one scene (a loaded NGSIM file). The
-/// split is by time: windows that end before the frame at `1 - test_share` of the scene are
-/// training data, windows that start after it are test data, and windows across it are dropped,
-/// so the two splits share no time window.
+/// split is by time: windows that end before the frame at `1 - validation_share - test_share` of
+/// the scene are training data, windows between it and the frame at `1 - test_share` validation
+/// data, windows after that test data; windows across a cut are dropped, so the splits share no
+/// time window.
 pub fn from_scene(
     scene: Scene,
     rules: &super::label::LabelRules,
+    validation_share: f64,
     test_share: f64,
 ) -> Result<DemoSet> {
     rules.validate().map_err(Error::Config)?;
-    if !(0.0..1.0).contains(&test_share) {
+    for (name, v) in [
+        ("validationShare", validation_share),
+        ("testShare", test_share),
+    ] {
+        if !(0.0..1.0).contains(&v) {
+            return Err(Error::Config(format!("{name} must be in [0, 1), got {v}")));
+        }
+    }
+    if validation_share + test_share >= 1.0 {
         return Err(Error::Config(format!(
-            "testShare must be in [0, 1), got {test_share}"
+            "validationShare + testShare must be below 1, got {}",
+            validation_share + test_share
         )));
     }
     let (first, last) = (scene.first_frame(), scene.last_frame());
-    let cut = first + ((last - first) as f64 * (1.0 - test_share)).round() as u32;
+    let at = |share: f64| first + ((last - first) as f64 * (1.0 - share)).round() as u32;
+    let (cut_val, cut_test) = (at(validation_share + test_share), at(test_share));
     let scene = Arc::new(scene);
     let mut demos = Vec::new();
     for t in scene.tracks.iter().filter(|t| t.class == VehicleClass::Car) {
         for w in super::label::windows(t, rules) {
-            let end = w.start_frame + w.frames;
-            let split = if end <= cut {
+            let (start, end) = (w.start_frame, w.start_frame + w.frames);
+            let split = if end <= cut_val {
                 Split::Train
-            } else if w.start_frame >= cut {
+            } else if start >= cut_val && end <= cut_test {
+                Split::Validation
+            } else if start >= cut_test {
                 Split::Test
             } else {
                 continue;

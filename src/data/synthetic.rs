@@ -31,9 +31,11 @@ use crate::sim::{SimConfig, SimRng};
 pub struct SyntheticConfig {
     /// Seed of the whole dataset.
     pub seed: u64,
-    /// Demonstrations per skill (train + test).
+    /// Training demonstrations per skill (the paper's 50).
     pub per_skill: usize,
-    /// Of which held out for testing.
+    /// Validation demonstrations per skill, from their own scenes (for tuning and training logs).
+    pub validation_per_skill: usize,
+    /// Test demonstrations per skill, from their own scenes (read by evaluation only).
     pub test_per_skill: usize,
     /// Traffic densities of the scenes (vehicles per km per lane), used in turn.
     pub densities: Vec<f64>,
@@ -56,7 +58,8 @@ impl Default for SyntheticConfig {
         SyntheticConfig {
             seed: 1,
             per_skill: 50,
-            test_per_skill: 17,
+            validation_per_skill: 17,
+            test_per_skill: 50,
             densities: vec![15.0, 25.0, 40.0],
             scene_seconds: 50.0,
             max_per_scene: 3,
@@ -78,11 +81,13 @@ impl SyntheticConfig {
                 self.per_skill
             ));
         }
-        if self.test_per_skill >= self.per_skill {
-            return bad(format!(
-                "testPerSkill ({}) must be below perSkill ({})",
-                self.test_per_skill, self.per_skill
-            ));
+        for (name, n) in [
+            ("validationPerSkill", self.validation_per_skill),
+            ("testPerSkill", self.test_per_skill),
+        ] {
+            if n == 0 || n > 10_000 {
+                return bad(format!("{name} must be in 1..=10000, got {n}"));
+            }
         }
         if self.densities.is_empty()
             || self
@@ -120,6 +125,18 @@ impl SyntheticConfig {
     }
 }
 
+/// The split of scene k is `SCENE_CYCLE[k % 7]`: three training scenes, one validation scene,
+/// three test scenes, so that the splits share no scene (hence no time window of traffic).
+pub const SCENE_CYCLE: [Split; 7] = [
+    Split::Train,
+    Split::Train,
+    Split::Train,
+    Split::Validation,
+    Split::Test,
+    Split::Test,
+    Split::Test,
+];
+
 /// SplitMix64 of `seed` and `k`: independent, well-mixed seeds for scene k.
 pub fn splitmix(seed: u64, k: u64) -> u64 {
     let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(k + 1));
@@ -132,34 +149,28 @@ pub fn splitmix(seed: u64, k: u64) -> u64 {
 pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -> Result<DemoSet> {
     config.validate()?;
     let frames = (config.scene_seconds / crate::sim::DT).round() as u32;
-    let quota = |split: Split| {
-        if split == Split::Test {
-            config.test_per_skill
-        } else {
-            config.per_skill - config.test_per_skill
-        }
+    let quota = |split: Split| match split {
+        Split::Train => config.per_skill,
+        Split::Validation => config.validation_per_skill,
+        Split::Test => config.test_per_skill,
     };
     let mut have = std::collections::HashMap::<(Split, Skill), usize>::new();
     let mut scenes = Vec::new();
     let mut demos: Vec<Demo> = Vec::new();
-    let needed = 3 * config.per_skill;
+    let needed = 3 * (config.per_skill + config.validation_per_skill + config.test_per_skill);
     for k in 0..config.max_scenes {
         if demos.len() >= needed {
             break;
         }
-        let split = if k % 3 == 2 {
-            Split::Test
-        } else {
-            Split::Train
-        };
+        let split = SCENE_CYCLE[k % SCENE_CYCLE.len()];
         if Skill::ALL
             .iter()
             .all(|&s| have.get(&(split, s)).copied().unwrap_or(0) >= quota(split))
         {
             continue;
         }
-        // Scenes come in triples (two train, one test) of one density, so both splits see every density.
-        let density = config.densities[(k / 3) % config.densities.len()];
+        // Scenes come in cycles of one density, so every split sees every density.
+        let density = config.densities[(k / SCENE_CYCLE.len()) % config.densities.len()];
         let seed = splitmix(config.seed, k as u64);
         let sim = config.sim_config(seed, density);
         let mut rng = SimRng::seed_from_u64(seed);
@@ -210,16 +221,8 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
             found.join(", ")
         )));
     }
-    // Order: train before test, then by skill, for stable indices.
-    demos.sort_by_key(|d| {
-        (
-            d.split == Split::Test,
-            d.skill,
-            d.scene,
-            d.vehicle,
-            d.start_frame,
-        )
-    });
+    // Order: train, validation, test, then by skill, for stable indices.
+    demos.sort_by_key(|d| (d.split, d.skill, d.scene, d.vehicle, d.start_frame));
     Ok(DemoSet {
         name: format!("i80-synthetic seed {}", config.seed),
         scenes,
@@ -236,22 +239,28 @@ mod tests {
     fn benchmark_is_deterministic_balanced_and_replayable() {
         let config = SyntheticConfig::default();
         let set = generate(&config, &mut |_, _| {}).unwrap();
-        let c = set.counts(None);
-        assert_eq!((c.left, c.keep, c.right), (50, 50, 50));
-        let t = set.counts(Some(Split::Test));
-        assert_eq!((t.left, t.keep, t.right), (17, 17, 17));
+        for (split, n) in [
+            (Split::Train, 50),
+            (Split::Validation, 17),
+            (Split::Test, 50),
+        ] {
+            let c = set.counts(Some(split));
+            assert_eq!((c.left, c.keep, c.right), (n, n, n), "{split:?}");
+        }
         // the splits share no scene, hence no scene time window
-        let train: std::collections::HashSet<_> = set
-            .demos
-            .iter()
-            .filter(|d| d.split == Split::Train)
-            .map(|d| d.scene)
-            .collect();
-        assert!(set
-            .demos
-            .iter()
-            .filter(|d| d.split == Split::Test)
-            .all(|d| !train.contains(&d.scene)));
+        let scenes_of = |s: Split| -> std::collections::HashSet<usize> {
+            set.demos
+                .iter()
+                .filter(|d| d.split == s)
+                .map(|d| d.scene)
+                .collect()
+        };
+        let (tr, va, te) = (
+            scenes_of(Split::Train),
+            scenes_of(Split::Validation),
+            scenes_of(Split::Test),
+        );
+        assert!(tr.is_disjoint(&va) && tr.is_disjoint(&te) && va.is_disjoint(&te));
         // every lane-change demo holds exactly its one event, keeping demos none
         for d in &set.demos {
             let track = set.scenes[d.scene].track(d.vehicle).unwrap();
@@ -290,7 +299,8 @@ mod tests {
     #[test]
     fn expert_observations_match_the_env_during_replay() {
         let config = SyntheticConfig {
-            per_skill: 3,
+            per_skill: 2,
+            validation_per_skill: 1,
             test_per_skill: 1,
             ..Default::default()
         };
@@ -318,7 +328,8 @@ mod tests {
     #[test]
     fn reset_from_demo_with_reactive_traffic() {
         let config = SyntheticConfig {
-            per_skill: 4,
+            per_skill: 3,
+            validation_per_skill: 1,
             test_per_skill: 1,
             ..Default::default()
         };
@@ -356,7 +367,7 @@ mod tests {
                 ..Default::default()
             },
             SyntheticConfig {
-                test_per_skill: 60,
+                test_per_skill: 0,
                 ..Default::default()
             },
             SyntheticConfig {

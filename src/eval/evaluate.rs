@@ -1,35 +1,112 @@
 //! Evaluation of a controller on a task's demonstrations: a deployed [`Agent`] (the selector
-//! picks the label at every step, with hysteresis, and the generator acts with its mean) or the
-//! expert replaying its recorded actions, both scored by the same [`summarise`].
+//! picks the label at every step, with hysteresis, and the generator acts with its mean), the
+//! expert replaying its recorded actions, or a trivial controller, all scored by the same
+//! [`summarise`]; and the selection accuracies of an agent's selector or of a rule.
+
+use serde::{Deserialize, Serialize};
 
 use crate::algo::rollout::{pick_episodes, run_episodes, StepRequest};
+use crate::algo::samples::argmax;
 use crate::algo::{Agent, Hysteresis};
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::task::Task;
+use crate::task::{ExpertData, HighwayTask, Task};
 
-use super::metrics::{summarise, EvalReport};
+use super::metrics::{summarise, EvalReport, SelectionAccuracy};
 
-/// Per-step accuracy of `agent`'s deployed selector (argmax with hysteresis, restarted at each
-/// episode) along the expert demonstrations of `split`.
-pub fn selection_accuracy<T: Task>(agent: &Agent, task: &T, split: Split) -> f64 {
-    let e = task.expert(split);
-    if e.is_empty() {
-        return 0.0;
+/// The three accuracies of per-step labels `chosen` against the expert's along `e` (`steps` the
+/// deployment rule needs for a new label).
+fn accuracies<T: Task>(
+    task: &T,
+    e: &ExpertData,
+    steps: usize,
+    mut chosen: impl FnMut(usize) -> usize,
+) -> SelectionAccuracy {
+    let n = e.len();
+    if n == 0 {
+        return SelectionAccuracy::default();
     }
-    let k = agent.spec().labels;
-    let p = agent.probabilities(&agent.normalise(&e.states), &e.prev_actions);
-    let mut h = agent.hysteresis();
-    let mut hits = 0;
-    for i in 0..e.len() {
+    let mut h = Hysteresis::new(steps);
+    let (mut raw, mut hyst, mut pre, mut pre_n) = (0, 0, 0, 0);
+    let mut t = 0;
+    for i in 0..n {
         if i == 0 || e.episode[i] != e.episode[i - 1] {
             h.reset();
+            t = 0;
         }
-        hits += usize::from(
-            h.update(crate::algo::samples::argmax(&p[i * k..(i + 1) * k])) == e.labels[i],
-        );
+        let c = chosen(i);
+        raw += usize::from(c == e.labels[i]);
+        hyst += usize::from(h.update(c) == e.labels[i]);
+        if task.crossing(e.episode[i]).is_none_or(|x| t < x) {
+            pre += usize::from(c == e.labels[i]);
+            pre_n += 1;
+        }
+        t += 1;
     }
-    hits as f64 / e.len() as f64
+    SelectionAccuracy {
+        raw: raw as f64 / n as f64,
+        hysteresis: hyst as f64 / n as f64,
+        pre_crossing: pre as f64 / pre_n.max(1) as f64,
+    }
+}
+
+/// The selection accuracies of `agent`'s selector along the expert demonstrations of `split`
+/// (`None` for an agent without a selector).
+pub fn selection_accuracy<T: Task>(
+    agent: &Agent,
+    task: &T,
+    split: Split,
+) -> Option<SelectionAccuracy> {
+    if !agent.has_selector() {
+        return None;
+    }
+    let e = task.expert(split);
+    let k = agent.spec().labels;
+    let p = agent.probabilities(&agent.normalise(&e.states), &e.prev_actions);
+    Some(accuracies(task, &e, agent.hysteresis().steps(), |i| {
+        argmax(&p[i * k..(i + 1) * k])
+    }))
+}
+
+/// Half a lane (m): the rule below calls a lateral displacement beyond it a lane change.
+const RULE_THRESHOLD_M: f64 = 1.85;
+
+/// The accuracies of a rule that reads the label from the lateral displacement since the
+/// episode's start (left beyond -1.85 m, right beyond +1.85 m, keep otherwise), with the
+/// deployment rule of `steps`: what Table II gives away for free once a lane change has happened.
+pub fn label_rule_accuracy<T: Task>(task: &T, split: Split, steps: usize) -> SelectionAccuracy {
+    let e = task.expert(split);
+    let mut cache: Option<(usize, Vec<(f64, f64)>)> = None;
+    let mut t = 0;
+    accuracies(task, &e, steps, |i| {
+        let ep = e.episode[i];
+        if cache.as_ref().is_none_or(|(c, _)| *c != ep) {
+            cache = Some((ep, task.expert_positions(ep)));
+            t = 0;
+        }
+        let pos = &cache.as_ref().expect("set above").1;
+        let dy = pos[t.min(pos.len() - 1)].1 - pos[0].1;
+        t += 1;
+        if dy < -RULE_THRESHOLD_M {
+            0
+        } else if dy > RULE_THRESHOLD_M {
+            2
+        } else {
+            1
+        }
+    })
+}
+
+/// One evaluated episode for drawing: the demonstration's label, the positions and, per step,
+/// the label the generator drove with.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trace {
+    /// The demonstration's label.
+    pub label: usize,
+    /// Positions (x, y) in m, one per state.
+    pub points: Vec<(f32, f32)>,
+    /// The label driven with at each step.
+    pub selected: Vec<u8>,
 }
 
 /// Evaluate `agent` on `split`: at every step the selector picks the label from (s_t, a_{t-1})
@@ -43,6 +120,17 @@ pub fn evaluate_agent<T: Task>(
     episodes: Option<usize>,
     demo_labels: bool,
 ) -> Result<EvalReport> {
+    Ok(evaluate_traced(agent, task, split, episodes, demo_labels)?.0)
+}
+
+/// [`evaluate_agent`], with every episode's [`Trace`].
+pub fn evaluate_traced<T: Task>(
+    agent: &Agent,
+    task: &T,
+    split: Split,
+    episodes: Option<usize>,
+    demo_labels: bool,
+) -> Result<(EvalReport, Vec<Trace>)> {
     let spec = task.spec();
     if agent.spec() != &spec {
         return Err(Error::Model(format!(
@@ -61,13 +149,14 @@ pub fn evaluate_agent<T: Task>(
     }
     let k = spec.labels;
     let mut hyst: Vec<Hysteresis> = vec![agent.hysteresis(); eps.len()];
+    let mut selected: Vec<Vec<u8>> = vec![Vec::new(); eps.len()];
     let task_labels: Vec<usize> = eps.iter().map(|&e| task.label(e)).collect();
     let mut envs = Vec::new();
     let results = run_episodes(
         task,
         &mut envs,
         &eps,
-        &mut |req: &StepRequest, out: &mut [f32]| {
+        &mut |req: &StepRequest, _, out: &mut [f32]| {
             let s = agent.normalise(req.states);
             let p = agent.probabilities(&s, req.prev);
             let labels: Vec<usize> = req
@@ -75,30 +164,112 @@ pub fn evaluate_agent<T: Task>(
                 .iter()
                 .enumerate()
                 .map(|(j, &slot)| {
-                    if demo_labels {
-                        return task_labels[slot];
-                    }
-                    if req.t[j] == 0 {
-                        hyst[slot].reset();
-                    }
-                    hyst[slot].update(crate::algo::samples::argmax(&p[j * k..(j + 1) * k]))
+                    let c = if demo_labels {
+                        task_labels[slot]
+                    } else {
+                        if req.t[j] == 0 {
+                            hyst[slot].reset();
+                        }
+                        hyst[slot].update(argmax(&p[j * k..(j + 1) * k]))
+                    };
+                    selected[slot].push(c as u8);
+                    c
                 })
                 .collect();
             out.copy_from_slice(&agent.actions(&s, &labels));
             Ok(())
         },
     )?;
-    let acc = selection_accuracy(agent, task, split);
-    Ok(summarise(task, &results, Some(acc)))
+    let traces = results
+        .iter()
+        .zip(selected)
+        .map(|(r, selected)| Trace {
+            label: r.label,
+            points: r
+                .positions
+                .iter()
+                .map(|&(x, y)| (x as f32, y as f32))
+                .collect(),
+            selected,
+        })
+        .collect();
+    let report = summarise(task, &results, selection_accuracy(agent, task, split));
+    Ok((report, traces))
+}
+
+/// A position rounded to 0.1 m, plenty for drawing and short in JSON.
+fn decimetres(x: f64, y: f64) -> (f32, f32) {
+    (
+        ((x * 10.0).round() / 10.0) as f32,
+        ((y * 10.0).round() / 10.0) as f32,
+    )
+}
+
+/// The expert's own episodes as [`Trace`]s (its recorded positions, coloured by its label).
+pub fn expert_traces<T: Task>(task: &T, split: Split) -> Vec<Trace> {
+    task.episodes(split)
+        .into_iter()
+        .map(|ep| {
+            let points: Vec<(f32, f32)> = task
+                .expert_positions(ep)
+                .into_iter()
+                .map(|(x, y)| decimetres(x, y))
+                .collect();
+            let label = task.label(ep);
+            Trace {
+                label,
+                selected: vec![label as u8; points.len().saturating_sub(1)],
+                points,
+            }
+        })
+        .collect()
 }
 
 /// Evaluate the expert: every episode replays its recorded actions.
 pub fn evaluate_expert<T: Task>(task: &T, episodes: &[usize]) -> Result<EvalReport> {
     let ad = task.spec().action_size;
     let mut envs = Vec::new();
-    let results = run_episodes(task, &mut envs, episodes, &mut |req, out| {
+    let results = run_episodes(task, &mut envs, episodes, &mut |req, _, out| {
         for (j, (&ep, &t)) in req.episodes.iter().zip(req.t).enumerate() {
             task.expert_action(ep, t, &mut out[j * ad..(j + 1) * ad]);
+        }
+        Ok(())
+    })?;
+    Ok(summarise(task, &results, None))
+}
+
+/// A controller that learns nothing, for the rows a benchmark gives away for free.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Controller {
+    /// Constant speed, zero steering.
+    Zero,
+    /// A label-blind IDM lane keeper: car following in its lane, never a lane change.
+    Keep,
+    /// The IDM + MOBIL autopilot, blind to the label; it drives by the synthetic experts' own law,
+    /// so it is a reference, not a floor.
+    Autopilot,
+}
+
+/// Evaluate a trivial controller on the driving task's demonstrations of `split`.
+pub fn evaluate_controller(
+    task: &HighwayTask,
+    controller: Controller,
+    split: Split,
+    episodes: Option<usize>,
+) -> Result<EvalReport> {
+    let eps = pick_episodes(&task.episodes(split), episodes)?;
+    let mut envs = Vec::new();
+    let results = run_episodes(task, &mut envs, &eps, &mut |req, envs, out| {
+        for (j, &slot) in req.slots.iter().enumerate() {
+            let env = envs[slot].env_mut();
+            let a = match controller {
+                Controller::Zero => [0.0, 0.0],
+                Controller::Keep => env.lane_keeper_action(),
+                Controller::Autopilot => env.autopilot_action(),
+            };
+            out[2 * j] = a[0] as f32;
+            out[2 * j + 1] = a[1] as f32;
         }
         Ok(())
     })?;

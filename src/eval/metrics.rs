@@ -8,8 +8,11 @@
 //!   episodes of each label ([`super::kl`]); identical sets give 0.
 //! * **Lane-change completion per skill**: share of the episodes of a label whose ego ended
 //!   in the lane that label names (one lane left, the same lane, one lane right).
-//! * **Selection accuracy** (for models): per-step accuracy of the deployed selector's label (with
-//!   hysteresis) against the demonstration's label along held-out expert demonstrations.
+//! * **Skill success**: success, and the episode ended in the lane its label names.
+//! * **Selection accuracy** (for models with a selector, and for the label-reading rule): per-step
+//!   accuracy of the label against the demonstration's along held-out expert demonstrations, as
+//!   the plain argmax, with the deployment rule (hysteresis), and on the steps before the lane
+//!   crossing only.
 
 use serde::{Deserialize, Serialize};
 
@@ -49,12 +52,21 @@ pub struct EvalReport {
     pub episodes: usize,
     /// Share of successful episodes.
     pub success_rate: f64,
+    /// Share of episodes that succeeded and did the lane change their label names (left: ended one
+    /// lane left; keep: in the start lane; right: one lane right): Table I's headline.
+    pub skill_success_rate: f64,
     /// Share of episodes ended by a collision (the rest of the failures left the road).
     pub collision_rate: f64,
     /// Mean distance travelled (m).
     pub mean_distance_m: f64,
-    /// Selector accuracy on the split's expert demonstrations (absent for the expert).
+    /// Per-step argmax accuracy of the selector along the split's expert demonstrations (Table
+    /// II); absent for controllers without a selector.
     pub selection_accuracy: Option<f64>,
+    /// The same with the deployment rule (hysteresis).
+    pub selection_accuracy_hysteresis: Option<f64>,
+    /// The argmax accuracy on the steps before each lane change's crossing (and every step of a
+    /// keeping demonstration): intent, not hindsight.
+    pub selection_accuracy_pre_crossing: Option<f64>,
     /// KL(expert || rollout) of the position distribution per skill (nats).
     pub kl_per_skill: PerSkill,
     /// Share of each skill's episodes that ended in the lane the skill names.
@@ -63,11 +75,24 @@ pub struct EvalReport {
     pub mean_steps: f64,
 }
 
+/// The three selection accuracies of a label source along expert demonstrations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct SelectionAccuracy {
+    /// Per-step argmax.
+    pub raw: f64,
+    /// With the deployment rule.
+    pub hysteresis: f64,
+    /// Argmax before the crossing only.
+    pub pre_crossing: f64,
+}
+
 /// Aggregate finished episodes into a report; expert positions come from the task.
 pub fn summarise<T: Task>(
     task: &T,
     results: &[EpisodeResult],
-    selection_accuracy: Option<f64>,
+    selection: Option<SelectionAccuracy>,
 ) -> EvalReport {
     let n = results.len().max(1) as f64;
     let kl = PerSkill::from_fn(|c| {
@@ -89,9 +114,16 @@ pub fn summarise<T: Task>(
     EvalReport {
         episodes: results.len(),
         success_rate: results.iter().filter(|r| r.success).count() as f64 / n,
+        skill_success_rate: results
+            .iter()
+            .filter(|r| r.success && r.realised == Some(r.label))
+            .count() as f64
+            / n,
         collision_rate: results.iter().filter(|r| r.collided).count() as f64 / n,
         mean_distance_m: results.iter().map(|r| r.distance).sum::<f64>() / n,
-        selection_accuracy,
+        selection_accuracy: selection.map(|s| s.raw),
+        selection_accuracy_hysteresis: selection.map(|s| s.hysteresis),
+        selection_accuracy_pre_crossing: selection.map(|s| s.pre_crossing),
         kl_per_skill: kl,
         lane_change_completion: completion,
         mean_steps: results.iter().map(|r| r.steps as f64).sum::<f64>() / n,

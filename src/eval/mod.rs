@@ -3,11 +3,16 @@
 
 pub mod bench;
 pub mod evaluate;
+pub mod experiment;
+pub mod figures;
 pub mod kl;
 pub mod metrics;
 
-pub use evaluate::{evaluate_agent, evaluate_expert, selection_accuracy};
-pub use metrics::{EvalReport, PerSkill};
+pub use evaluate::{
+    evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,
+    label_rule_accuracy, selection_accuracy, Controller, Trace,
+};
+pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 
 #[cfg(test)]
 mod tests;

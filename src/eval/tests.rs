@@ -34,17 +34,19 @@ fn a_short_run_from_scratch_learns_to_select_skills() {
     let _g = burn_lock();
     let task = HighwayTask::new(benchmark()).unwrap();
     let config = quick(
-        serde_json::json!({"bcEpochs": 0, "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
+        serde_json::json!({"bcEpochs": 0, "selectorWarmEpochs": 0, "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
     );
     let mut t = Trainer::new(task, config).unwrap();
-    let before = t.step_accuracy(Split::Test);
+    let before = t.step_accuracy(Split::Validation);
     let mut last = None;
     for _ in 0..6 {
         last = Some(t.iterate().unwrap());
     }
     let m = last.unwrap();
     assert_eq!(m.iteration, 6.0);
-    let after = selection_accuracy(&t.agent(), t.task(), Split::Test);
+    let after = selection_accuracy(&t.agent(), t.task(), Split::Validation)
+        .unwrap()
+        .hysteresis;
     eprintln!("held-out selection accuracy {before:.3} -> {after:.3}");
     assert!(after > 0.6, "well above chance (1/3): {after}");
     assert!(after > before + 0.15, "{before} -> {after}");
@@ -76,4 +78,90 @@ fn the_trainer_runs_against_another_task() {
         r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
         "{r:?}"
     );
+}
+
+/// A variant of the line-task config.
+fn line_variant(over: serde_json::Value) -> crate::algo::TrainConfig {
+    let mut v = serde_json::to_value(line_config()).unwrap();
+    for (k, x) in over.as_object().unwrap() {
+        v[k] = x.clone();
+    }
+    crate::algo::TrainConfig::from_json(v).unwrap()
+}
+
+#[test]
+fn every_algorithm_learns_the_line_task() {
+    let _g = burn_lock();
+    let task = LineTask { nan_after: None };
+    for (name, over, selects) in [
+        (
+            "bc",
+            serde_json::json!({"algorithm": "bc", "iterations": 300}),
+            false,
+        ),
+        (
+            "bc+label",
+            serde_json::json!({"algorithm": "bc", "conditioned": true, "iterations": 300}),
+            false,
+        ),
+        ("gail", serde_json::json!({"algorithm": "gail"}), false),
+        ("cgail", serde_json::json!({"algorithm": "cgail"}), true),
+        (
+            "triple-gail",
+            serde_json::json!({"algorithm": "triple-gail"}),
+            true,
+        ),
+        (
+            "triple-gail without R_E",
+            serde_json::json!({"lambdaE": 0.0, "selectorWarmEpochs": 0}),
+            false,
+        ),
+    ] {
+        let config = line_variant(over);
+        let iterations = if config.algorithm == crate::algo::Algorithm::Bc {
+            300
+        } else {
+            5
+        };
+        let mut t = Trainer::new(task.clone(), config).unwrap();
+        for _ in 0..iterations {
+            t.iterate().unwrap();
+        }
+        let labels = name.contains("+label");
+        let r = evaluate_agent(&t.agent(), &task, Split::Test, None, labels).unwrap();
+        eprintln!("{name}: {r:?}");
+        assert!(r.success_rate > 0.99, "{name}: {r:?}");
+        assert!(
+            r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
+            "{name} learns both directions: {r:?}"
+        );
+        if selects {
+            let acc = r.selection_accuracy.unwrap();
+            assert!(acc > 0.6, "{name}'s selector reads the cue: {acc}");
+        }
+    }
+}
+
+#[test]
+fn trivial_rows_and_the_label_rule_on_the_benchmark() {
+    use super::{evaluate_controller, label_rule_accuracy, Controller};
+    let task = HighwayTask::new(benchmark()).unwrap();
+    for c in [Controller::Zero, Controller::Keep, Controller::Autopilot] {
+        let r = evaluate_controller(&task, c, Split::Test, None).unwrap();
+        eprintln!("{c:?}: {r:?}");
+        assert!(r.selection_accuracy.is_none());
+        // a controller that never changes lanes can only succeed at keeping demonstrations
+        if c != Controller::Autopilot {
+            assert!(r.skill_success_rate <= 0.34, "{c:?}: {r:?}");
+            assert!(r.lane_change_completion.left < 0.1 && r.lane_change_completion.right < 0.1);
+        }
+        assert!(r.skill_success_rate <= r.success_rate);
+    }
+    let expert = evaluate_expert(&task, &task.episodes(Split::Test)).unwrap();
+    assert!(expert.skill_success_rate > 0.95, "{expert:?}");
+    let rule = label_rule_accuracy(&task, Split::Test, 3);
+    eprintln!("label rule: {rule:?}");
+    // once a lane change has happened its sign gives the label away; before it, it cannot
+    assert!(rule.raw > 0.6, "{rule:?}");
+    assert!(rule.pre_crossing < rule.raw, "{rule:?}");
 }

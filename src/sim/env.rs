@@ -293,6 +293,17 @@ impl Env {
         self.driver.act(&mut self.world, 0).0
     }
 
+    /// The action of a label-blind lane keeper for the ego: IDM car following in its lane and
+    /// the lane-centre steering controller, never a lane change (a trivial baseline).
+    pub fn lane_keeper_action(&self) -> [f64; 2] {
+        let ego = &self.world.vehicles[0];
+        let lane = self.world.road.lane_at(ego.y);
+        [
+            self.driver.accel(&self.world, 0),
+            self.driver.steering(&self.world.road, ego, lane),
+        ]
+    }
+
     /// Length of the observation vector.
     pub fn observation_size(&self) -> usize {
         self.observer.size()

@@ -230,6 +230,10 @@ impl HighwayEnv {
     pub fn env(&self) -> &Env {
         &self.env
     }
+    /// The simulator, to ask its built-in drivers for an action.
+    pub fn env_mut(&mut self) -> &mut Env {
+        &mut self.env
+    }
 }
 
 impl Task for HighwayTask {
@@ -296,6 +300,12 @@ impl Task for HighwayTask {
             .chunks(2)
             .map(|p| (p[0] as f64, p[1] as f64))
             .collect()
+    }
+
+    fn crossing(&self, ep: usize) -> Option<usize> {
+        let d = &self.set.demos[ep];
+        d.event_frame
+            .map(|f| f.saturating_sub(d.start_frame) as usize)
     }
 
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {

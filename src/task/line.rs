@@ -104,6 +104,7 @@ impl Task for LineTask {
         match split {
             Split::Train => (0..9).collect(),
             Split::Test => (9..15).collect(),
+            Split::Validation => (15..18).collect(),
         }
     }
     fn label(&self, ep: usize) -> usize {

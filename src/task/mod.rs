@@ -121,6 +121,12 @@ pub trait Task {
     fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)>;
     /// The expert's recorded action at step `t` of episode `ep`.
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]);
+    /// The step at which episode `ep`'s expert realises its label, if it does so at one step
+    /// (for driving: the lane crossing of a lane change); a selector that is right only from then
+    /// on reads the outcome rather than the intent.
+    fn crossing(&self, _ep: usize) -> Option<usize> {
+        None
+    }
     /// A new environment.
     fn make_env(&self) -> Result<Self::Env>;
 }

@@ -27,6 +27,8 @@ pub struct NgsimOptions {
     pub min_rows: usize,
     /// Road geometry.
     pub road: Road,
+    /// Share of the file's time (before the test share) held out for validation.
+    pub validation_share: f64,
     /// Share of the file's time (at its end) held out for testing.
     pub test_share: f64,
     /// Labelling rules.
@@ -43,6 +45,7 @@ impl Default for NgsimOptions {
             smoothing_frames: l.smoothing_frames,
             min_rows: l.min_rows,
             road: l.road,
+            validation_share: 1.0 / 6.0,
             test_share: 1.0 / 3.0,
             rules: LabelRules::default(),
             name: "ngsim".into(),
@@ -128,6 +131,7 @@ impl DemoSet {
         Ok(DemoSet::from_core(from_scene(
             scene,
             &o.rules,
+            o.validation_share,
             o.test_share,
         )?))
     }

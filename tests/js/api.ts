@@ -39,7 +39,7 @@ export async function everything(): Promise<number> {
   const seed: number = full.seed + full.density + full.road.laneWidthM + full.speedRange[1];
 
   // demonstrations
-  const synth: Overrides<SyntheticConfig> = { seed: 1, perSkill: 6, testPerSkill: 2 };
+  const synth: Overrides<SyntheticConfig> = { seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 };
   const demos = DemoSet.synthetic(synth);
   const opts: Overrides<NgsimOptions> = { location: 'i-80', testShare: 0.25 };
   DemoSet.fromNgsim(ngsimText, opts);

@@ -49,7 +49,7 @@ test('bad input throws Error with a clear message', () => {
 
 test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
-  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, testPerSkill: 2 });
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });
   const t = new Trainer({ algorithm: 'triple-gail', preset: 'web', seed: 1, episodesPerIteration: 4, bcEpochs: 1 }, set);
   const m = t.iterate();
   for (const k of ['discLoss', 'selectorLoss', 'valueLoss', 'meanReward', 'policyKl', 'selectionAccuracy', 'envSteps', 'seconds']) {
@@ -85,7 +85,7 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
 
 test('Agent: a saved model drives a Simulator, with the deployment rule in the core', async () => {
   const { DemoSet, Trainer, Agent } = await import('../../pkg/triple_gail.js');
-  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, testPerSkill: 2 });
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });
   const t = new Trainer({ preset: 'web', seed: 2, iterations: 1, episodesPerIteration: 4, bcEpochs: 3 }, set);
   t.iterate();
   const agent = Agent.load(t.save());

@@ -55,9 +55,9 @@ test('the page streams traffic and play/pause works', async () => {
   assert.ok(Number(await page.textContent('#hud-cars')) > 5);
   // the demonstration picker replays a labelled demo, the ego coloured by its label
   await page.click('#load-demos');
-  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 150 demos'), null, { timeout: 60000 });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 60000 });
   const options = await page.$$eval('#demo option', (os) => os.map((o) => o.textContent));
-  assert.equal(options.length, 150);
+  assert.equal(options.length, 351);
   const right = options.findIndex((t) => t.includes('right'));
   await page.selectOption('#demo', String(right));
   await page.waitForTimeout(300);
@@ -94,7 +94,7 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
     w.postMessage({
       type: 'train',
       config: { preset: 'web', seed: 1, iterations: 2, episodesPerIteration: 4, bcEpochs: 1 },
-      demos: { seed: 1, perSkill: 6, testPerSkill: 2 },
+      demos: { seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 },
     });
   }));
   assert.equal(out.metrics.length, 2);

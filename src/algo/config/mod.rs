@@ -12,13 +12,42 @@ use crate::nn::{DiscShape, NetShape};
 
 mod validate;
 
-/// The training algorithm. The baselines (BC, GAIL, CGAIL) join this list with their issue.
+/// The training algorithm: the paper's and its baselines, on the same networks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
+    /// Behaviour cloning: the policy's mean regressed onto the expert's actions, one epoch per
+    /// iteration, no environment steps (unconditioned unless `conditioned`).
+    Bc,
+    /// GAIL: pi(a | s) against D(s, a), no labels and no selector.
+    Gail,
+    /// Conditional GAIL: generator and discriminator conditioned on the demonstrations' labels; at
+    /// deployment the label comes from a classifier trained once by cross entropy
+    /// (`selectorWarmEpochs`) and then frozen.
+    Cgail,
     /// The three-player algorithm of the paper (Algorithm 1).
     TripleGail,
+}
+
+impl Algorithm {
+    /// Every algorithm, in the tables' order.
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Bc,
+        Algorithm::Gail,
+        Algorithm::Cgail,
+        Algorithm::TripleGail,
+    ];
+
+    /// The CLI's and JS's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Bc => "bc",
+            Algorithm::Gail => "gail",
+            Algorithm::Cgail => "cgail",
+            Algorithm::TripleGail => "triple-gail",
+        }
+    }
 }
 
 /// A named starting point for the configuration.
@@ -186,11 +215,21 @@ pub struct TrainConfig {
     pub selector_lr: f64,
     /// Epochs of the selector per iteration.
     pub selector_epochs: usize,
-    /// Epochs of behaviour cloning of the generator (and of cross entropy for the selector) on the
-    /// expert data before the first iteration; 0 turns the warm start off.
+    /// Epochs of behaviour cloning of the generator on the expert data before the first
+    /// iteration; 0 turns the generator's warm start off. (For `bc` it is the learning rate's
+    /// companion only: BC trains one epoch per iteration.)
     pub bc_epochs: usize,
-    /// Adam learning rate of the warm start.
+    /// Epochs of cross entropy of the selector on the expert data before the first iteration
+    /// (R_E's warm start, its own switch so that an ablation without R_E gets none of it); for
+    /// `cgail` the classifier's whole training.
+    #[serde(default = "default_selector_warm_epochs")]
+    pub selector_warm_epochs: usize,
+    /// Adam learning rate of the warm starts and of `bc`.
     pub bc_lr: f64,
+    /// Whether the generator and the discriminator see the label: `null` is the algorithm's own
+    /// choice (`bc`, `gail`: no; `cgail`, `triple-gail`: yes); `bc` with `true` is BC+label.
+    #[serde(default)]
+    pub conditioned: Option<bool>,
     /// Deployment: a new label is adopted once it has been the selector's argmax for this many
     /// consecutive steps (1 = plain argmax).
     pub hysteresis_steps: usize,
@@ -210,7 +249,7 @@ impl TrainConfig {
             preset: p,
             seed: 1,
             iterations: 300,
-            episodes_per_iteration: 99,
+            episodes_per_iteration: 150,
             gamma: 0.99,
             gae_lambda: 0.95,
             optimizer: PolicyOptimizer::Trpo,
@@ -230,7 +269,9 @@ impl TrainConfig {
             selector_lr: 1e-3,
             selector_epochs: 1,
             bc_epochs: 20,
+            selector_warm_epochs: 20,
             bc_lr: 1e-3,
+            conditioned: None,
             hysteresis_steps: 3,
             generator: NetShape::paper(),
             selector: NetShape::paper(),
@@ -282,6 +323,25 @@ impl TrainConfig {
         })?;
         config.validate()?;
         Ok(config)
+    }
+}
+
+fn default_selector_warm_epochs() -> usize {
+    20
+}
+
+impl TrainConfig {
+    /// Whether the generator and discriminator are given the label.
+    pub fn is_conditioned(&self) -> bool {
+        self.conditioned.unwrap_or(matches!(
+            self.algorithm,
+            Algorithm::Cgail | Algorithm::TripleGail
+        ))
+    }
+
+    /// Whether the model has a trained selector that picks the label at deployment.
+    pub fn has_selector(&self) -> bool {
+        matches!(self.algorithm, Algorithm::Cgail | Algorithm::TripleGail)
     }
 }
 

@@ -1,6 +1,6 @@
 //! The ranges of every training config field; the error names the first bad one.
 
-use super::TrainConfig;
+use super::{Algorithm, TrainConfig};
 use crate::error::{Error, Result};
 
 impl TrainConfig {
@@ -153,6 +153,30 @@ impl TrainConfig {
             "discriminator",
             format!("{d:?}"),
             "widths in 1..=4096",
+        )?;
+        check(
+            self.selector_warm_epochs <= 1000,
+            "selectorWarmEpochs",
+            self.selector_warm_epochs,
+            "0..=1000",
+        )?;
+        check(
+            self.algorithm != Algorithm::Cgail || self.selector_warm_epochs > 0,
+            "selectorWarmEpochs",
+            self.selector_warm_epochs,
+            "at least 1 for cgail, whose classifier it trains",
+        )?;
+        check(
+            self.conditioned != Some(false) || !self.has_selector(),
+            "conditioned",
+            "false",
+            "true or null for cgail and triple-gail, whose generator follows a selected label",
+        )?;
+        check(
+            self.conditioned != Some(true) || self.algorithm != Algorithm::Gail,
+            "conditioned",
+            "true",
+            "false or null for gail (conditioned GAIL is cgail)",
         )?;
         Ok(())
     }

@@ -76,7 +76,8 @@ enum Command {
     },
     /// Train on the synthetic I-80 benchmark; writes DIR/model.bin and DIR/metrics.jsonl.
     Train {
-        /// Algorithm.
+        /// Algorithm: bc, gail, cgail or triple-gail (ablations and +label rows by --config, see
+        /// the README).
         #[arg(long, default_value = "triple-gail")]
         algo: String,
         /// Preset: paper, web or quick.
@@ -105,15 +106,20 @@ enum Command {
         #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
         resume: Option<std::path::PathBuf>,
     },
-    /// Evaluate a model (or the expert replaying its actions) with the paper's metrics.
+    /// Evaluate a model, the expert replaying its actions, or a trivial controller, with the
+    /// paper's metrics.
     Eval {
         /// The model file.
-        #[arg(long, required_unless_present = "expert", conflicts_with = "expert")]
+        #[arg(long, required_unless_present_any = ["expert", "controller"], conflicts_with_all = ["expert", "controller"])]
         model: Option<std::path::PathBuf>,
         /// Evaluate the expert's recorded actions instead.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "controller")]
         expert: bool,
-        /// Split: train or test.
+        /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
+        /// label-blind IDM lane keeper) or autopilot (IDM + MOBIL, label-blind).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Split: train, validation or test.
         #[arg(long, default_value = "test")]
         split: String,
         /// Episodes (cycling through the split); all of the split once by default.
@@ -128,6 +134,46 @@ enum Command {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+    },
+    /// The grid of Tables I and II: every variant x seeds, resumable, both cores; writes
+    /// DIR/runs/*.json, DIR/table1.md, DIR/table2.md, DIR/fig2.svg and DIR/curves.svg.
+    Experiment {
+        /// Preset: paper, web or quick.
+        #[arg(long, default_value = "quick")]
+        preset: String,
+        /// Training seeds 1..=N of every variant.
+        #[arg(long, default_value_t = 5)]
+        seeds: u64,
+        /// Output directory.
+        #[arg(long, default_value = "results/quick")]
+        out: std::path::PathBuf,
+        /// Runs at once (each a process).
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+        /// Override the preset's iterations.
+        #[arg(long)]
+        iterations: Option<usize>,
+        /// Only these variants (comma-separated; default all).
+        #[arg(long, value_delimiter = ',')]
+        variants: Option<Vec<String>>,
+        /// Validation points of the learning curves every this many iterations.
+        #[arg(long, default_value_t = 10)]
+        curve_every: usize,
+        /// Seed of the synthetic benchmark.
+        #[arg(long, default_value_t = 1)]
+        demos_seed: u64,
+        /// Render the tables and figures from the run files under --out, training nothing.
+        #[arg(long)]
+        render: bool,
+        /// (internal) Train and evaluate one variant with --seed in this process.
+        #[arg(long, hide = true)]
+        run: Option<String>,
+        /// (internal) The seed of --run.
+        #[arg(long, hide = true, default_value_t = 1)]
+        seed: u64,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Benchmarks.
     Bench {
@@ -244,7 +290,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             quiet,
             resume,
         } => crate::train_cmd::train(crate::train_cmd::TrainArgs {
-            algorithm: enum_arg(&algo, "--algo", "triple-gail")?,
+            algorithm: enum_arg(&algo, "--algo", "bc, gail, cgail or triple-gail")?,
             preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
             seed,
             iterations,
@@ -260,16 +306,21 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
         Command::Eval {
             model,
             expert: _,
+            controller,
             split,
             episodes,
             demos_seed,
             demo_labels,
             json,
         } => {
-            let split = enum_arg(&split, "--split", "train or test")?;
+            let split = enum_arg(&split, "--split", "train, validation or test")?;
+            let controller = controller
+                .map(|c| enum_arg(&c, "--controller", "zero, keep or autopilot"))
+                .transpose()?;
             print(
                 &crate::train_cmd::eval(
                     model.as_deref(),
+                    controller,
                     split,
                     episodes,
                     demos_seed,
@@ -277,6 +328,41 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 )?,
                 json,
             );
+        }
+        Command::Experiment {
+            preset,
+            seeds,
+            out,
+            jobs,
+            iterations,
+            variants,
+            curve_every,
+            demos_seed,
+            render,
+            run,
+            seed,
+            quiet,
+        } => {
+            let grid = triple_gail::eval::experiment::GridSettings {
+                preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
+                iterations,
+                curve_every,
+            };
+            if let Some(v) = run {
+                crate::experiment_cmd::run_one(&v, seed, &grid, &out, demos_seed)?;
+            } else if render {
+                crate::experiment_cmd::render(&out)?;
+            } else {
+                crate::experiment_cmd::experiment(crate::experiment_cmd::ExperimentArgs {
+                    grid,
+                    seeds,
+                    out: &out,
+                    jobs,
+                    variants,
+                    demos_seed,
+                    quiet,
+                })?;
+            }
         }
         Command::Bench {
             what:

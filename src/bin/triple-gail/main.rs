@@ -6,6 +6,8 @@ mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod data_cmd;
 #[cfg(not(target_arch = "wasm32"))]
+mod experiment_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod train_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -10,7 +10,9 @@ use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig, Trainer};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::Split;
-use triple_gail::eval::{evaluate_agent, evaluate_expert, EvalReport};
+use triple_gail::eval::{
+    evaluate_agent, evaluate_controller, evaluate_expert, Controller, EvalReport,
+};
 use triple_gail::task::{HighwayTask, Task};
 use triple_gail::{Error, Result};
 
@@ -143,15 +145,19 @@ pub fn train(a: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// Evaluate a model file, or the expert with `model = None`.
+/// Evaluate a model file, a trivial controller, or the expert with neither.
 pub fn eval(
     model: Option<&Path>,
+    controller: Option<Controller>,
     split: Split,
     episodes: Option<usize>,
     demos_seed: u64,
     demo_labels: bool,
 ) -> Result<EvalReport> {
     let task = task(demos_seed)?;
+    if let Some(c) = controller {
+        return evaluate_controller(&task, c, split, episodes);
+    }
     match model {
         None => {
             let eps = pick_episodes(&task.episodes(split), episodes)?;

@@ -1,0 +1,251 @@
+//! `experiment`: the grid of Tables I and II (every variant x seeds) with one progress bar,
+//! resumable (finished runs are kept as files), each run a child process so that the runs are
+//! independent and both cores work; then the tables and figures from the run files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use triple_gail::data::synthetic::{generate, SyntheticConfig};
+use triple_gail::data::Split;
+use triple_gail::eval::experiment::{self, Baselines, GridSettings, RunRecord};
+use triple_gail::eval::{
+    evaluate_controller, evaluate_expert, expert_traces, figures, label_rule_accuracy, Controller,
+};
+use triple_gail::task::{HighwayTask, Task};
+use triple_gail::{Error, Result};
+
+fn task(demos_seed: u64) -> Result<HighwayTask> {
+    let set = generate(
+        &SyntheticConfig {
+            seed: demos_seed,
+            ..Default::default()
+        },
+        &mut |_, _| {},
+    )?;
+    HighwayTask::new(Arc::new(set))
+}
+
+fn io(p: &Path, e: std::io::Error) -> Error {
+    Error::Data(format!("{}: {e}", p.display()))
+}
+
+fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_vec(v).expect("serialisable")).map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+fn run_file(out: &Path, variant: &str, seed: u64) -> PathBuf {
+    out.join("runs").join(format!("{variant}-s{seed}.json"))
+}
+
+/// Options of `experiment`.
+pub struct ExperimentArgs<'a> {
+    pub grid: GridSettings,
+    pub seeds: u64,
+    pub out: &'a Path,
+    pub jobs: usize,
+    pub variants: Option<Vec<String>>,
+    pub demos_seed: u64,
+    pub quiet: bool,
+}
+
+/// One run in this process (what the children do).
+pub fn run_one(
+    variant: &str,
+    seed: u64,
+    grid: &GridSettings,
+    out: &Path,
+    demos_seed: u64,
+) -> Result<()> {
+    let task = task(demos_seed)?;
+    let v = experiment::variant(variant)?;
+    let record = experiment::run(&task, grid, &v, seed, seed == 1, &mut |_, _| {})?;
+    write_json(&run_file(out, variant, seed), &record)
+}
+
+/// The whole grid, then the tables and figures.
+pub fn experiment(a: ExperimentArgs) -> Result<()> {
+    let names: Vec<String> = match &a.variants {
+        Some(v) => {
+            for n in v {
+                experiment::variant(n)?;
+            }
+            v.clone()
+        }
+        None => experiment::variants()
+            .iter()
+            .map(|v| v.name.to_string())
+            .collect(),
+    };
+    if a.seeds == 0 || a.jobs == 0 {
+        return Err(Error::Config(
+            "--seeds and --jobs must be at least 1".into(),
+        ));
+    }
+    let runs_dir = a.out.join("runs");
+    let logs = a.out.join("logs");
+    for d in [&runs_dir, &logs] {
+        std::fs::create_dir_all(d).map_err(|e| io(d, e))?;
+    }
+    let baselines_file = a.out.join("baselines.json");
+    if !baselines_file.exists() {
+        let task = task(a.demos_seed)?;
+        let c = |k| evaluate_controller(&task, k, Split::Test, None);
+        let b = Baselines {
+            zero: c(Controller::Zero)?,
+            keep: c(Controller::Keep)?,
+            autopilot: c(Controller::Autopilot)?,
+            expert: evaluate_expert(&task, &task.episodes(Split::Test))?,
+            label_rule: label_rule_accuracy(&task, Split::Test, 3),
+        };
+        write_json(&baselines_file, &b)?;
+    }
+    let mut todo: Vec<(String, u64)> = Vec::new();
+    for seed in 1..=a.seeds {
+        for n in &names {
+            if !run_file(a.out, n, seed).exists() {
+                todo.push((n.clone(), seed));
+            }
+        }
+    }
+    let total = names.len() as u64 * a.seeds;
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, eta {eta} {msg}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
+    );
+    bar.set_position(total - todo.len() as u64);
+    bar.enable_steady_tick(std::time::Duration::from_millis(500));
+    let exe = std::env::current_exe().map_err(Error::Io)?;
+    let preset_name = serde_json::to_value(a.grid.preset)
+        .expect("a preset serialises")
+        .as_str()
+        .expect("a string")
+        .to_string();
+    let mut running: Vec<(String, u64, Child)> = Vec::new();
+    let mut failed = Vec::new();
+    todo.reverse();
+    while !todo.is_empty() || !running.is_empty() {
+        while running.len() < a.jobs {
+            let Some((v, seed)) = todo.pop() else { break };
+            let log = logs.join(format!("{v}-s{seed}.log"));
+            let file = std::fs::File::create(&log).map_err(|e| io(&log, e))?;
+            let mut cmd = Command::new(&exe);
+            cmd.args(["experiment", "--run", &v, "--seed", &seed.to_string()])
+                .args(["--preset", &preset_name])
+                .args(["--curve-every", &a.grid.curve_every.to_string()]);
+            if let Some(n) = a.grid.iterations {
+                cmd.args(["--iterations", &n.to_string()]);
+            }
+            let child = cmd
+                .args(["--demos-seed", &a.demos_seed.to_string()])
+                .arg("--out")
+                .arg(a.out)
+                .stdout(Stdio::null())
+                .stderr(file)
+                .spawn()
+                .map_err(Error::Io)?;
+            running.push((v, seed, child));
+        }
+        bar.set_message(
+            running
+                .iter()
+                .map(|(v, s, _)| format!("{v}-s{s}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let mut still = Vec::new();
+        for (v, s, mut c) in running {
+            match c.try_wait().map_err(Error::Io)? {
+                Some(status) => {
+                    if !status.success() {
+                        failed.push(format!(
+                            "{v}-s{s} (see {})",
+                            logs.join(format!("{v}-s{s}.log")).display()
+                        ));
+                    }
+                    bar.inc(1);
+                }
+                None => still.push((v, s, c)),
+            }
+        }
+        running = still;
+    }
+    bar.finish_and_clear();
+    if !failed.is_empty() {
+        return Err(Error::Data(format!("runs failed: {}", failed.join(", "))));
+    }
+    render(a.out)
+}
+
+/// Tables I and II, Figure 2 and the learning curves from the run files under `out`.
+pub fn render(out: &Path) -> Result<()> {
+    let runs_dir = out.join("runs");
+    let mut runs: Vec<RunRecord> = Vec::new();
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(&runs_dir)
+        .map_err(|e| io(&runs_dir, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    entries.sort();
+    for p in entries {
+        let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
+        runs.push(
+            serde_json::from_str(&text)
+                .map_err(|e| Error::Data(format!("{}: {e}", p.display())))?,
+        );
+    }
+    let bf = out.join("baselines.json");
+    let base: Baselines =
+        serde_json::from_str(&std::fs::read_to_string(&bf).map_err(|e| io(&bf, e))?)
+            .map_err(|e| Error::Data(format!("{}: {e}", bf.display())))?;
+    let t1 = experiment::table1(&runs, &base);
+    let t2 = experiment::table2(&runs, &base);
+    let write = |name: &str, s: &str| {
+        let p = out.join(name);
+        std::fs::write(&p, s).map_err(|e| io(&p, e))
+    };
+    write("table1.md", &t1)?;
+    write("table2.md", &t2)?;
+    let demos = runs
+        .first()
+        .map(|r| r.fingerprint.clone())
+        .unwrap_or_default();
+    let task = task(1)?;
+    let mut panels = Vec::new();
+    if task.fingerprint() == demos {
+        panels.push(("expert".to_string(), expert_traces(&task, Split::Test)));
+    }
+    for (title, v) in [
+        ("BC", "bc"),
+        ("GAIL", "gail"),
+        ("CGAIL", "cgail"),
+        ("Triple-GAIL", "triple-gail"),
+    ] {
+        if let Some(tr) = runs.iter().find(|r| r.variant == v && r.traces.is_some()) {
+            panels.push((title.to_string(), tr.traces.clone().expect("checked")));
+        }
+    }
+    write("fig2.svg", &figures::fig2(&panels))?;
+    let names: Vec<&str> = experiment::variants().iter().map(|v| v.name).collect();
+    write("curves.svg", &figures::curves(&runs, &names))?;
+    println!("{t1}\n{t2}");
+    eprintln!(
+        "wrote {}/table1.md, table2.md, fig2.svg and curves.svg from {} runs",
+        out.display(),
+        runs.len()
+    );
+    Ok(())
+}

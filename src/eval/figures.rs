@@ -1,0 +1,194 @@
+//! The experiment's figures as plain SVG: Figure 2 (test trajectories on the road, coloured by
+//! the label driven with, beside the expert's) and the learning curves (validation skill success
+//! and selection accuracy over iterations, mean over seeds).
+
+use std::fmt::Write as _;
+
+use super::evaluate::Trace;
+use super::experiment::RunRecord;
+
+/// Skill colours, as in the paper's Figure 2: left blue, keep green, right red.
+pub const SKILL_COLOURS: [&str; 3] = ["#1f6fd1", "#2a9d3c", "#d62728"];
+const PANEL_W: f64 = 300.0;
+const PANEL_H: f64 = 150.0;
+const DX_MAX: f64 = 400.0;
+const DY_MAX: f64 = 8.0;
+
+fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace]) {
+    let px = |dx: f64| x0 + 30.0 + dx.clamp(0.0, DX_MAX) / DX_MAX * (PANEL_W - 40.0);
+    // y across the road grows to the right of the driver; up on the page is left
+    let py =
+        |dy: f64| 30.0 + (dy.clamp(-DY_MAX, DY_MAX) + DY_MAX) / (2.0 * DY_MAX) * (PANEL_H - 40.0);
+    let _ = write!(
+        out,
+        r##"<g><text x="{:.1}" y="18" font-size="13" font-family="sans-serif">{title}</text><rect x="{:.1}" y="30" width="{:.1}" height="{:.1}" fill="#f7f7f7" stroke="#999"/>"##,
+        x0 + 30.0,
+        x0 + 30.0,
+        PANEL_W - 40.0,
+        PANEL_H - 40.0
+    );
+    for lane in [-3.7, 3.7] {
+        let _ = write!(
+            out,
+            r##"<line x1="{:.1}" x2="{:.1}" y1="{y:.1}" y2="{y:.1}" stroke="#ccc" stroke-dasharray="4 3"/>"##,
+            px(0.0),
+            px(DX_MAX),
+            y = py(lane)
+        );
+    }
+    for t in traces {
+        let Some(&(x_0, y_0)) = t.points.first() else {
+            continue;
+        };
+        let mut i = 0;
+        while i + 1 < t.points.len() {
+            let c = t.selected.get(i).copied().unwrap_or(t.label as u8) as usize;
+            let mut pts = String::new();
+            let mut j = i;
+            while j < t.points.len() {
+                let (x, y) = t.points[j];
+                let _ = write!(
+                    pts,
+                    "{:.1},{:.1} ",
+                    px((x - x_0) as f64),
+                    py((y - y_0) as f64)
+                );
+                if j + 1 >= t.points.len()
+                    || t.selected.get(j).copied().unwrap_or(t.label as u8) as usize != c
+                {
+                    break;
+                }
+                j += 1;
+            }
+            let _ = write!(
+                out,
+                r#"<polyline points="{pts}" fill="none" stroke="{}" stroke-width="1" stroke-opacity="0.7"/>"#,
+                SKILL_COLOURS[c.min(2)]
+            );
+            i = j.max(i + 1);
+        }
+    }
+    let _ = write!(
+        out,
+        r##"<text x="{:.1}" y="{:.1}" font-size="10" font-family="sans-serif" fill="#555">dis. along the road 0-400 m; across -8..8 m (left up)</text></g>"##,
+        x0 + 30.0,
+        PANEL_H + 2.0
+    );
+}
+
+/// Figure 2: one panel per `(title, traces)`.
+pub fn fig2(panels: &[(String, Vec<Trace>)]) -> String {
+    let w = PANEL_W * panels.len() as f64;
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{:.0}" viewBox="0 0 {w:.0} {:.0}">"#,
+        PANEL_H + 30.0,
+        PANEL_H + 30.0
+    );
+    for (k, (title, traces)) in panels.iter().enumerate() {
+        panel(&mut s, k as f64 * PANEL_W, title, traces);
+    }
+    let _ = write!(
+        s,
+        r#"<text x="30" y="{:.0}" font-size="11" font-family="sans-serif"><tspan fill="{}">left</tspan> <tspan fill="{}">keep</tspan> <tspan fill="{}">right</tspan>: the label the generator drove with (the selector's, after hysteresis; the demonstration's for the expert and for models without a selector)</text></svg>"#,
+        PANEL_H + 22.0,
+        SKILL_COLOURS[0],
+        SKILL_COLOURS[1],
+        SKILL_COLOURS[2]
+    );
+    s
+}
+
+/// Line colours of the learning curves, one per variant in turn.
+const LINE_COLOURS: [&str; 10] = [
+    "#444", "#999", "#e377c2", "#ff7f0e", "#d62728", "#9467bd", "#8c564b", "#17becf", "#bcbd22",
+    "#1f77b4",
+];
+
+/// The learning curves: validation skill success (left) and selection accuracy (right) against
+/// iterations, the mean over each variant's seeds.
+pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
+    let (w, h) = (420.0, 240.0);
+    let max_it = runs
+        .iter()
+        .flat_map(|r| r.curve.iter().map(|p| p.iteration))
+        .max()
+        .unwrap_or(1) as f64;
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}">"#,
+        2.0 * w + 160.0,
+        h + 40.0
+    );
+    for (k, title) in ["validation skill success", "validation selection accuracy"]
+        .iter()
+        .enumerate()
+    {
+        let x0 = k as f64 * w + 40.0;
+        let px = |it: f64| x0 + it / max_it * (w - 60.0);
+        let py = |v: f64| 20.0 + (1.0 - v.clamp(0.0, 1.0)) * (h - 40.0);
+        let _ = write!(
+            s,
+            r##"<text x="{x0:.0}" y="14" font-size="12" font-family="sans-serif">{title} (0-1) over {max_it:.0} iterations</text><rect x="{x0:.0}" y="20" width="{:.0}" height="{:.0}" fill="none" stroke="#999"/>"##,
+            w - 60.0,
+            h - 40.0
+        );
+        for (vi, name) in variants.iter().enumerate() {
+            let of: Vec<&RunRecord> = runs.iter().filter(|r| r.variant == *name).collect();
+            let Some(first) = of.first() else { continue };
+            let mut pts = String::new();
+            for (pi, p) in first.curve.iter().enumerate() {
+                let vals: Vec<f64> = of
+                    .iter()
+                    .filter_map(|r| r.curve.get(pi))
+                    .filter_map(|q| {
+                        if k == 0 {
+                            Some(q.skill_success)
+                        } else {
+                            q.selection_accuracy
+                        }
+                    })
+                    .collect();
+                if vals.is_empty() {
+                    continue;
+                }
+                let m = vals.iter().sum::<f64>() / vals.len() as f64;
+                let _ = write!(pts, "{:.1},{:.1} ", px(p.iteration as f64), py(m));
+            }
+            if !pts.is_empty() {
+                let _ = write!(
+                    s,
+                    r#"<polyline points="{pts}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+                    LINE_COLOURS[vi % LINE_COLOURS.len()]
+                );
+            }
+        }
+    }
+    for (vi, name) in variants.iter().enumerate() {
+        let _ = write!(
+            s,
+            r#"<text x="{:.0}" y="{:.0}" font-size="11" font-family="sans-serif" fill="{}">{name}</text>"#,
+            2.0 * w + 30.0,
+            30.0 + 16.0 * vi as f64,
+            LINE_COLOURS[vi % LINE_COLOURS.len()]
+        );
+    }
+    s + "</svg>"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_two_draws_one_coloured_polyline_per_label_run() {
+        let t = Trace {
+            label: 0,
+            points: vec![(0.0, 5.0), (10.0, 5.0), (20.0, 4.0), (30.0, 2.0)],
+            selected: vec![1, 1, 0],
+        };
+        let svg = fig2(&[("model".into(), vec![t])]);
+        assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
+        // keep for two steps, then left
+        assert_eq!(svg.matches("<polyline").count(), 2, "{svg}");
+        assert!(svg.contains(SKILL_COLOURS[1]) && svg.contains(SKILL_COLOURS[0]));
+    }
+}
