@@ -70,6 +70,25 @@ fn demos_builds_the_benchmark() {
     }
     assert_eq!(v["perSkill"]["left"], 117);
     assert_eq!(v["frames"], 351 * 130);
+    // the committed dataset files are what the generator writes
+    let dir = std::env::temp_dir().join(format!("tg-demos-{}", std::process::id()));
+    let (ok, _, err) = cli(&[
+        "demos",
+        "--seed",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    for f in ["config.json", "demos.csv", "checksum.txt"] {
+        let want = std::fs::read_to_string(format!("datasets/i80-synthetic/{f}")).unwrap();
+        let got = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            got == want,
+            "datasets/i80-synthetic/{f} is stale: regenerate it"
+        );
+    }
     assert!(v["expertReplaySuccess"].as_f64().unwrap() >= 0.99);
 }
 
@@ -374,4 +393,102 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         dir.to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("unknown variant `dagger`"), "{err}");
+}
+
+#[test]
+fn a_benchmark_from_ngsim_files_trains_and_evaluates_end_to_end() {
+    let dir = std::env::temp_dir().join(format!("tg-ngsim-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // two time periods: the shipped sample and a minute of recorded traffic in the same format
+    let period = dir.join("period-2.csv");
+    let (ok, _, err) = cli(&[
+        "scene",
+        "--seed",
+        "11",
+        "--seconds",
+        "60",
+        "--density",
+        "30",
+        "--out",
+        period.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let bench = dir.join("bench");
+    let (ok, out, err) = cli(&[
+        "demos",
+        "--ngsim",
+        "datasets/ngsim-sample/i80-sample.csv",
+        period.to_str().unwrap(),
+        "--validation-share",
+        "0.25",
+        "--test-share",
+        "0.25",
+        "--out",
+        bench.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["scenes"], 2, "{v}");
+    for split in ["train", "validation", "test"] {
+        let n: u64 = ["left", "keep", "right"]
+            .iter()
+            .map(|s| v[split][*s].as_u64().unwrap())
+            .sum();
+        assert!(n > 0, "{split} has demonstrations: {v}");
+    }
+    assert!(v["expertReplaySuccess"].as_f64().unwrap() > 0.9, "{v}");
+    for f in ["ngsim.json", "demos.csv", "checksum.txt"] {
+        assert!(bench.join(f).exists(), "{f}");
+    }
+    let model_dir = dir.join("run");
+    let (ok, _, err) = cli(&[
+        "train",
+        "--demos",
+        bench.to_str().unwrap(),
+        "--preset",
+        "web",
+        "--iterations",
+        "1",
+        "--quiet",
+        "--out",
+        model_dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--demos",
+        bench.to_str().unwrap(),
+        "--model",
+        model_dir.join("model.bin").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(
+        json(&out)["episodes"].as_u64(),
+        Some(
+            v["test"]
+                .as_object()
+                .unwrap()
+                .values()
+                .map(|x| x.as_u64().unwrap())
+                .sum()
+        )
+    );
+    // a changed file no longer matches the recorded checksum
+    let text = std::fs::read_to_string(&period).unwrap();
+    let keep: Vec<&str> = text.lines().take(text.lines().count() / 2).collect();
+    std::fs::write(&period, keep.join("\n") + "\n").unwrap();
+    let (ok, _, err) = cli(&[
+        "eval",
+        "--demos",
+        bench.to_str().unwrap(),
+        "--controller",
+        "zero",
+    ]);
+    assert!(
+        !ok && (err.contains("checksum") || err.contains("period-2.csv")),
+        "{err}"
+    );
 }

@@ -227,6 +227,25 @@ impl DemoSet {
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 
+    /// One set of the demonstrations of `sets`, their scenes in turn (a benchmark of several
+    /// NGSIM files, one scene each).
+    pub fn merge(name: &str, sets: Vec<DemoSet>) -> DemoSet {
+        let mut out = DemoSet {
+            name: name.into(),
+            scenes: Vec::new(),
+            demos: Vec::new(),
+        };
+        for s in sets {
+            let offset = out.scenes.len();
+            out.scenes.extend(s.scenes);
+            out.demos.extend(s.demos.into_iter().map(|mut d| {
+                d.scene += offset;
+                d
+            }));
+        }
+        out
+    }
+
     /// Total number of frames over all demonstrations.
     pub fn frames(&self) -> usize {
         self.demos.iter().map(|d| d.frames as usize).sum()

@@ -221,7 +221,7 @@ const TABLE1: [(&str, &str, bool, Option<&str>); 13] = [
         false,
         Some("6.8 ± 3.2 | 81.7 ± 3.1 | 3827 / 4008 / 2581"),
     ),
-    ("BC+label", "bc+label", false, None),
+    ("BC+label", "bc+label", true, None),
     (
         "GAIL",
         "gail",

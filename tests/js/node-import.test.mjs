@@ -129,3 +129,24 @@ test('Agent: a saved model drives a Simulator, with the deployment rule in the c
   assert.throws(() => set.indices('dev'), /unknown variant `dev`/);
   agent.free(); t.free(); sim.free(); set.free();
 });
+
+test('every algorithm trains and evaluates from JS', async () => {
+  const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });
+  for (const algorithm of ['bc', 'gail', 'cgail', 'triple-gail']) {
+    const t = new Trainer({ algorithm, preset: 'web', seed: 1, episodesPerIteration: 4, bcEpochs: 1, selectorWarmEpochs: 1 }, set);
+    const m = t.iterate();
+    assert.equal(m.envSteps === 0, algorithm === 'bc', `${algorithm} env steps ${m.envSteps}`);
+    const r = t.evaluate({ split: 'validation' });
+    assert.equal(r.episodes, 6, algorithm);
+    assert.ok(r.skillSuccessRate >= 0 && r.skillSuccessRate <= r.successRate, algorithm);
+    const selects = algorithm === 'cgail' || algorithm === 'triple-gail';
+    assert.equal(typeof r.selectionAccuracy === 'number', selects, `${algorithm}: ${r.selectionAccuracy}`);
+    assert.equal(r.selectionAccuracyHysteresis === null, !selects, algorithm);
+    assert.equal(t.config.algorithm, algorithm);
+    t.free();
+  }
+  assert.throws(() => new Trainer({ algorithm: 'dagger' }, set), /field `algorithm`: unknown variant `dagger`/);
+  assert.throws(() => new Trainer({ algorithm: 'cgail', selectorWarmEpochs: 0 }, set), /selectorWarmEpochs/);
+  set.free();
+});

@@ -7,6 +7,8 @@ use serde::Serialize;
 
 use triple_gail::sim::{Env, SimConfig};
 
+use crate::data_cmd::DemoSource;
+
 #[derive(Parser)]
 #[command(
     name = "triple-gail",
@@ -43,8 +45,22 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Build the synthetic I-80 benchmark (150 demonstrations, 50 per skill).
+    /// Build the synthetic I-80 benchmark (150 training, 51 validation and 150 test
+    /// demonstrations), or with --ngsim a benchmark from real NGSIM files.
     Demos {
+        /// NGSIM trajectory files (.txt or .csv), one time period each; each is split by time
+        /// into train, validation and test.
+        #[arg(long, num_args = 1..)]
+        ngsim: Vec<std::path::PathBuf>,
+        /// The `Location` to keep (e.g. i-80) from files that hold several.
+        #[arg(long)]
+        location: Option<String>,
+        /// Share of each period held out for validation (before the test share).
+        #[arg(long, default_value_t = 1.0 / 6.0)]
+        validation_share: f64,
+        /// Share of each period (at its end) held out for testing.
+        #[arg(long, default_value_t = 1.0 / 3.0)]
+        test_share: f64,
         /// Dataset seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -95,6 +111,9 @@ enum Command {
         /// Seed of the synthetic benchmark.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
+        /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
+        #[arg(long)]
+        demos: Option<std::path::PathBuf>,
         /// Output directory (default runs/PRESET-sSEED, or the resumed model's directory).
         #[arg(long)]
         out: Option<std::path::PathBuf>,
@@ -128,6 +147,9 @@ enum Command {
         /// Seed of the synthetic benchmark the model was trained on.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
+        /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
+        #[arg(long)]
+        demos: Option<std::path::PathBuf>,
         /// Drive the generator with each demonstration's label instead of the selector's.
         #[arg(long, conflicts_with = "expert")]
         demo_labels: bool,
@@ -162,6 +184,9 @@ enum Command {
         /// Seed of the synthetic benchmark.
         #[arg(long, default_value_t = 1)]
         demos_seed: u64,
+        /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
+        #[arg(long)]
+        demos: Option<std::path::PathBuf>,
         /// Render the tables and figures from the run files under --out, training nothing.
         #[arg(long)]
         render: bool,
@@ -271,14 +296,31 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             json,
         } => print(&crate::data_cmd::inspect(&file, location)?, json),
         Command::Demos {
+            ngsim,
+            location,
+            validation_share,
+            test_share,
             seed,
             out,
             scenes,
             json,
-        } => print(
-            &crate::data_cmd::demos(seed, out.as_deref(), scenes, !json)?,
-            json,
-        ),
+        } => {
+            let report = if ngsim.is_empty() {
+                crate::data_cmd::demos(seed, out.as_deref(), scenes, !json)?
+            } else {
+                crate::data_cmd::ngsim_demos(
+                    crate::data_cmd::NgsimBenchmark {
+                        files: ngsim,
+                        location,
+                        validation_share,
+                        test_share,
+                        rules: Default::default(),
+                    },
+                    out.as_deref(),
+                )?
+            };
+            print(&report, json)
+        }
         Command::Train {
             algo,
             preset,
@@ -286,6 +328,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             iterations,
             config,
             demos_seed,
+            demos,
             out,
             quiet,
             resume,
@@ -295,7 +338,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             seed,
             iterations,
             config: config.as_deref(),
-            demos_seed,
+            demos: &DemoSource::new(demos, demos_seed),
             out: &out.unwrap_or_else(|| match resume.as_deref().and_then(|p| p.parent()) {
                 Some(dir) => dir.to_path_buf(),
                 None => format!("runs/{preset}-s{seed}").into(),
@@ -310,6 +353,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             split,
             episodes,
             demos_seed,
+            demos,
             demo_labels,
             json,
         } => {
@@ -323,7 +367,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     controller,
                     split,
                     episodes,
-                    demos_seed,
+                    &DemoSource::new(demos, demos_seed),
                     demo_labels,
                 )?,
                 json,
@@ -338,6 +382,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             variants,
             curve_every,
             demos_seed,
+            demos,
             render,
             run,
             seed,
@@ -348,10 +393,11 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 iterations,
                 curve_every,
             };
+            let demos = DemoSource::new(demos, demos_seed);
             if let Some(v) = run {
-                crate::experiment_cmd::run_one(&v, seed, &grid, &out, demos_seed)?;
+                crate::experiment_cmd::run_one(&v, seed, &grid, &out, &demos)?;
             } else if render {
-                crate::experiment_cmd::render(&out)?;
+                crate::experiment_cmd::render(&out, &demos)?;
             } else {
                 crate::experiment_cmd::experiment(crate::experiment_cmd::ExperimentArgs {
                     grid,
@@ -359,7 +405,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     out: &out,
                     jobs,
                     variants,
-                    demos_seed,
+                    demos: &demos,
                     quiet,
                 })?;
             }

@@ -5,6 +5,7 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use triple_gail::data::demo::from_scene;
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
 use triple_gail::data::ngsim::{read_ngsim, write_csv, LoadOptions};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
@@ -121,6 +122,15 @@ pub fn demos(
         bar.set_message(msg.to_string());
     })?;
     bar.finish_and_clear();
+    report_of(set, out, ("config.json", &config), scenes)
+}
+
+fn report_of<C: Serialize>(
+    set: DemoSet,
+    out: Option<&Path>,
+    config: (&str, &C),
+    scenes: bool,
+) -> Result<DemosReport> {
     let mut env = Env::new(SimConfig::default())?;
     let success = set.expert_replay_success(&mut env)?;
     let report = DemosReport {
@@ -135,29 +145,121 @@ pub fn demos(
         checksum: set.checksum(),
     };
     if let Some(dir) = out {
-        write_dataset(dir, &config, &set, &report, scenes)?;
+        write_dataset(dir, config, &set, &report, scenes)?;
     }
     Ok(report)
 }
 
-fn write_dataset(
+/// How a benchmark directory built from NGSIM files (`demos --ngsim`) is rebuilt: `ngsim.json`.
+#[derive(Clone, Debug, serde::Deserialize, Serialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct NgsimBenchmark {
+    /// The files, one time period (scene) each, as absolute paths.
+    pub files: Vec<std::path::PathBuf>,
+    /// The `Location` kept from files that hold several.
+    pub location: Option<String>,
+    /// Share of each period's time (before the test share) held out for validation.
+    pub validation_share: f64,
+    /// Share of each period's time (at its end) held out for testing.
+    pub test_share: f64,
+    /// Labelling rules.
+    pub rules: LabelRules,
+}
+
+impl NgsimBenchmark {
+    /// Read the files and cut their demonstrations, each period split by time.
+    pub fn build(&self) -> Result<DemoSet> {
+        let mut sets = Vec::new();
+        for f in &self.files {
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| Error::Data(format!("{}: {e}", f.display())))?;
+            let name = f.display().to_string();
+            let opts = LoadOptions {
+                location: self.location.clone(),
+                ..Default::default()
+            };
+            let scene =
+                read_ngsim(&text, &name, &opts).map_err(|e| Error::Data(format!("{name}: {e}")))?;
+            sets.push(from_scene(
+                scene,
+                &self.rules,
+                self.validation_share,
+                self.test_share,
+            )?);
+        }
+        Ok(DemoSet::merge("ngsim", sets))
+    }
+}
+
+/// `demos --ngsim FILE...`: a benchmark directory from real trajectory files, with the same
+/// labelling rules and splits by time within each period.
+pub fn ngsim_demos(bench: NgsimBenchmark, out: Option<&Path>) -> Result<DemosReport> {
+    let mut bench = bench;
+    bench.files = bench
+        .files
+        .iter()
+        .map(|f| {
+            f.canonicalize()
+                .map_err(|e| Error::Data(format!("{}: {e}", f.display())))
+        })
+        .collect::<Result<_>>()?;
+    let set = bench.build()?;
+    if set.demos.is_empty() {
+        return Err(Error::Data(
+            "the files hold no labelled window (see `inspect`)".into(),
+        ));
+    }
+    report_of(set, out, ("ngsim.json", &bench), false)
+}
+
+/// The demonstrations of a benchmark directory (`demos --out DIR`, synthetic or from NGSIM
+/// files), rebuilt from its config and checked against its checksum.
+pub fn load_demos(dir: &Path) -> Result<DemoSet> {
+    let read = |name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))
+    };
+    let parse =
+        |name: &str, text: &str| Error::Config(format!("{}: {text}", dir.join(name).display()));
+    let set = if dir.join("ngsim.json").exists() {
+        let b: NgsimBenchmark = serde_json::from_str(&read("ngsim.json")?)
+            .map_err(|e| parse("ngsim.json", &e.to_string()))?;
+        b.build()?
+    } else {
+        let c: SyntheticConfig = serde_json::from_str(&read("config.json")?)
+            .map_err(|e| parse("config.json", &e.to_string()))?;
+        generate(&c, &mut |_, _| {})?
+    };
+    let want = read("checksum.txt")?;
+    if set.checksum() != want.trim() {
+        return Err(Error::Data(format!(
+            "{}: the rebuilt demonstrations' checksum {} is not the recorded {}",
+            dir.display(),
+            set.checksum(),
+            want.trim()
+        )));
+    }
+    Ok(set)
+}
+
+fn write_dataset<C: Serialize>(
     dir: &Path,
-    config: &SyntheticConfig,
+    (config_name, config): (&str, &C),
     set: &DemoSet,
     report: &DemosReport,
     scenes: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(dir)?;
     std::fs::write(
-        dir.join("config.json"),
+        dir.join(config_name),
         serde_json::to_string_pretty(config).expect("serializable") + "\n",
     )?;
     let mut csv = String::from("index,split,skill,scene,vehicle,start_frame,frames,event_frame\n");
     for (i, d) in set.demos.iter().enumerate() {
-        let split = if d.split == Split::Train {
-            "train"
-        } else {
-            "test"
+        let split = match d.split {
+            Split::Train => "train",
+            Split::Validation => "validation",
+            Split::Test => "test",
         };
         let ev = d.event_frame.map_or(String::new(), |f| f.to_string());
         csv.push_str(&format!(
@@ -205,4 +307,48 @@ pub fn scene(seed: u64, seconds: f64, density: f64, out: &Path) -> Result<()> {
     );
     std::fs::write(out, write_csv(&scene, "synthetic-i80"))?;
     Ok(())
+}
+
+/// Where a command's demonstrations come from: the synthetic benchmark of a seed, or a benchmark
+/// directory (`--demos DIR`).
+#[derive(Clone, Debug)]
+pub enum DemoSource {
+    /// `SyntheticConfig` of this seed.
+    Synthetic(u64),
+    /// A directory written by `demos --out` (synthetic or `--ngsim`).
+    Dir(std::path::PathBuf),
+}
+
+impl DemoSource {
+    /// `--demos DIR` if given, else `--demos-seed`.
+    pub fn new(dir: Option<std::path::PathBuf>, seed: u64) -> Self {
+        dir.map_or(DemoSource::Synthetic(seed), DemoSource::Dir)
+    }
+
+    /// The demonstrations.
+    pub fn load(&self) -> Result<DemoSet> {
+        match self {
+            DemoSource::Synthetic(seed) => generate(
+                &SyntheticConfig {
+                    seed: *seed,
+                    ..Default::default()
+                },
+                &mut |_, _| {},
+            ),
+            DemoSource::Dir(d) => load_demos(d),
+        }
+    }
+
+    /// The driving task over them.
+    pub fn task(&self) -> Result<triple_gail::task::HighwayTask> {
+        triple_gail::task::HighwayTask::new(std::sync::Arc::new(self.load()?))
+    }
+
+    /// The command-line arguments that name this source (for child processes).
+    pub fn args(&self) -> Vec<std::ffi::OsString> {
+        match self {
+            DemoSource::Synthetic(s) => vec!["--demos-seed".into(), s.to_string().into()],
+            DemoSource::Dir(d) => vec!["--demos".into(), d.clone().into_os_string()],
+        }
+    }
 }

@@ -4,29 +4,18 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::experiment::{self, Baselines, GridSettings, RunRecord};
 use triple_gail::eval::{
     evaluate_controller, evaluate_expert, expert_traces, figures, label_rule_accuracy, Controller,
 };
-use triple_gail::task::{HighwayTask, Task};
-use triple_gail::{Error, Result};
+use triple_gail::task::Task;
 
-fn task(demos_seed: u64) -> Result<HighwayTask> {
-    let set = generate(
-        &SyntheticConfig {
-            seed: demos_seed,
-            ..Default::default()
-        },
-        &mut |_, _| {},
-    )?;
-    HighwayTask::new(Arc::new(set))
-}
+use crate::data_cmd::DemoSource;
+use triple_gail::{Error, Result};
 
 fn io(p: &Path, e: std::io::Error) -> Error {
     Error::Data(format!("{}: {e}", p.display()))
@@ -49,7 +38,7 @@ pub struct ExperimentArgs<'a> {
     pub out: &'a Path,
     pub jobs: usize,
     pub variants: Option<Vec<String>>,
-    pub demos_seed: u64,
+    pub demos: &'a DemoSource,
     pub quiet: bool,
 }
 
@@ -59,9 +48,9 @@ pub fn run_one(
     seed: u64,
     grid: &GridSettings,
     out: &Path,
-    demos_seed: u64,
+    demos: &DemoSource,
 ) -> Result<()> {
-    let task = task(demos_seed)?;
+    let task = demos.task()?;
     let v = experiment::variant(variant)?;
     let record = experiment::run(&task, grid, &v, seed, seed == 1, &mut |_, _| {})?;
     write_json(&run_file(out, variant, seed), &record)
@@ -93,7 +82,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     }
     let baselines_file = a.out.join("baselines.json");
     if !baselines_file.exists() {
-        let task = task(a.demos_seed)?;
+        let task = a.demos.task()?;
         let c = |k| evaluate_controller(&task, k, Split::Test, None);
         let b = Baselines {
             zero: c(Controller::Zero)?,
@@ -149,7 +138,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
                 cmd.args(["--iterations", &n.to_string()]);
             }
             let child = cmd
-                .args(["--demos-seed", &a.demos_seed.to_string()])
+                .args(a.demos.args())
                 .arg("--out")
                 .arg(a.out)
                 .stdout(Stdio::null())
@@ -187,11 +176,11 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     if !failed.is_empty() {
         return Err(Error::Data(format!("runs failed: {}", failed.join(", "))));
     }
-    render(a.out)
+    render(a.out, a.demos)
 }
 
 /// Tables I and II, Figure 2 and the learning curves from the run files under `out`.
-pub fn render(out: &Path) -> Result<()> {
+pub fn render(out: &Path, demos: &DemoSource) -> Result<()> {
     let runs_dir = out.join("runs");
     let mut runs: Vec<RunRecord> = Vec::new();
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&runs_dir)
@@ -219,13 +208,13 @@ pub fn render(out: &Path) -> Result<()> {
     };
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
-    let demos = runs
+    let trained_on = runs
         .first()
         .map(|r| r.fingerprint.clone())
         .unwrap_or_default();
-    let task = task(1)?;
+    let task = demos.task()?;
     let mut panels = Vec::new();
-    if task.fingerprint() == demos {
+    if task.fingerprint() == trained_on {
         panels.push(("expert".to_string(), expert_traces(&task, Split::Test)));
     }
     for (title, v) in [

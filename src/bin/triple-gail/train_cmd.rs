@@ -2,31 +2,19 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig, Trainer};
-use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::{
     evaluate_agent, evaluate_controller, evaluate_expert, Controller, EvalReport,
 };
-use triple_gail::task::{HighwayTask, Task};
-use triple_gail::{Error, Result};
+use triple_gail::task::Task;
 
-/// The synthetic I-80 benchmark of `seed` as a task.
-fn task(demos_seed: u64) -> Result<HighwayTask> {
-    let set = generate(
-        &SyntheticConfig {
-            seed: demos_seed,
-            ..Default::default()
-        },
-        &mut |_, _| {},
-    )?;
-    HighwayTask::new(Arc::new(set))
-}
+use crate::data_cmd::DemoSource;
+use triple_gail::{Error, Result};
 
 /// Options of `train`.
 pub struct TrainArgs<'a> {
@@ -35,7 +23,7 @@ pub struct TrainArgs<'a> {
     pub seed: u64,
     pub iterations: Option<usize>,
     pub config: Option<&'a Path>,
-    pub demos_seed: u64,
+    pub demos: &'a DemoSource,
     pub out: &'a Path,
     pub quiet: bool,
     pub resume: Option<&'a Path>,
@@ -73,12 +61,12 @@ pub fn train(a: TrainArgs) -> Result<()> {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-            (Trainer::new(task(a.demos_seed)?, config)?, total, metrics)
+            (Trainer::new(a.demos.task()?, config)?, total, metrics)
         }
         Some(p) => {
             let bytes =
                 std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
-            let t = Trainer::load(task(a.demos_seed)?, &bytes).map_err(|e| match e {
+            let t = Trainer::load(a.demos.task()?, &bytes).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
@@ -151,10 +139,10 @@ pub fn eval(
     controller: Option<Controller>,
     split: Split,
     episodes: Option<usize>,
-    demos_seed: u64,
+    demos: &DemoSource,
     demo_labels: bool,
 ) -> Result<EvalReport> {
-    let task = task(demos_seed)?;
+    let task = demos.task()?;
     if let Some(c) = controller {
         return evaluate_controller(&task, c, split, episodes);
     }
