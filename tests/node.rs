@@ -202,8 +202,19 @@ mod demos {
     #[wasm_bindgen_test]
     fn ngsim_text_and_bad_input() {
         let text = include_str!("../datasets/ngsim-sample/i80-sample.csv");
-        let set = DemoSet::from_ngsim(text, JsValue::UNDEFINED).unwrap();
+        // the sample is 25 s long: too short to split three ways by time, so all of it trains
+        let set =
+            DemoSet::from_ngsim(text, obj(r#"{"validationShare": 0, "testShare": 0}"#)).unwrap();
         assert!(set.length() > 0);
+        let e = message(
+            DemoSet::from_ngsim(text, obj(r#"{"validationShare": 0.6, "testShare": 0.5}"#))
+                .err()
+                .unwrap(),
+        );
+        assert!(
+            e.contains("validationShare + testShare must be below 1"),
+            "{e}"
+        );
         let e = message(
             DemoSet::from_ngsim("Vehicle_ID,Frame_ID\n1,2\n", JsValue::UNDEFINED)
                 .err()

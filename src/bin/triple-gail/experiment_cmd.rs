@@ -31,6 +31,14 @@ fn run_file(out: &Path, variant: &str, seed: u64) -> PathBuf {
     out.join("runs").join(format!("{variant}-s{seed}.json"))
 }
 
+/// Figure 2's panels beside the expert's: (title, variant).
+const FIG2: [(&str, &str); 4] = [
+    ("BC", "bc"),
+    ("GAIL", "gail"),
+    ("CGAIL", "cgail"),
+    ("Triple-GAIL", "triple-gail"),
+];
+
 /// Options of `experiment`.
 pub struct ExperimentArgs<'a> {
     pub grid: GridSettings,
@@ -52,7 +60,9 @@ pub fn run_one(
 ) -> Result<()> {
     let task = demos.task()?;
     let v = experiment::variant(variant)?;
-    let record = experiment::run(&task, grid, &v, seed, seed == 1, &mut |_, _| {})?;
+    // Figure 2 draws the first seed of the four algorithms
+    let traces = seed == 1 && FIG2.iter().any(|(_, n)| *n == variant);
+    let record = experiment::run(&task, grid, &v, seed, traces, &mut |_, _| {})?;
     write_json(&run_file(out, variant, seed), &record)
 }
 
@@ -217,12 +227,7 @@ pub fn render(out: &Path, demos: &DemoSource) -> Result<()> {
     if task.fingerprint() == trained_on {
         panels.push(("expert".to_string(), expert_traces(&task, Split::Test)));
     }
-    for (title, v) in [
-        ("BC", "bc"),
-        ("GAIL", "gail"),
-        ("CGAIL", "cgail"),
-        ("Triple-GAIL", "triple-gail"),
-    ] {
+    for (title, v) in FIG2 {
         if let Some(tr) = runs.iter().find(|r| r.variant == v && r.traces.is_some()) {
             panels.push((title.to_string(), tr.traces.clone().expect("checked")));
         }
