@@ -51,6 +51,11 @@ pub struct StepRequest<'a> {
     pub prev: &'a [f32],
 }
 
+/// A controller of lock-step episodes: given the request, the environments and the action
+/// buffer (`slots.len() x action_size`), write the raw actions.
+pub type ActFn<'a, T> =
+    dyn FnMut(&StepRequest, &mut [<T as Task>::Env], &mut [f32]) -> Result<()> + 'a;
+
 /// Run `episodes` to their end in lock step on `envs` (grown as needed), asking `act` for the raw
 /// actions of every live environment at once (it also gets the environments, indexed by the
 /// request's slots, for controllers that read the world). Non-finite actions are an error.
@@ -58,7 +63,7 @@ pub fn run_episodes<T: Task>(
     task: &T,
     envs: &mut Vec<T::Env>,
     episodes: &[usize],
-    act: &mut dyn FnMut(&StepRequest, &mut [T::Env], &mut [f32]) -> Result<()>,
+    act: &mut ActFn<'_, T>,
 ) -> Result<Vec<EpisodeResult>> {
     let spec = task.spec();
     let (sd, ad) = (spec.state_size, spec.action_size);
