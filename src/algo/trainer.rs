@@ -229,32 +229,12 @@ impl<T: Task> Trainer<T> {
                 }
             };
             if epochs != (0, 0) {
-                m.bc_loss = bc::warm_start(
-                    &mut self.nets,
-                    &mut self.opts,
-                    &self.expert_train,
-                    epochs,
-                    &spec,
-                    &cfg,
-                    &mut self.rng,
-                    &dev,
-                    it,
-                )?;
+                m.bc_loss = self.clone_expert(epochs, it)?;
             }
         }
         if cfg.algorithm == Algorithm::Bc {
             // behaviour cloning: one epoch on the expert data, no environment
-            m.bc_loss = bc::warm_start(
-                &mut self.nets,
-                &mut self.opts,
-                &self.expert_train,
-                (1, 0),
-                &spec,
-                &cfg,
-                &mut self.rng,
-                &dev,
-                it,
-            )?;
+            m.bc_loss = self.clone_expert((1, 0), it)?;
             m.total_env_steps = self.env_steps as f64;
             return Ok(self.finish(m, t0));
         }
@@ -366,6 +346,22 @@ impl<T: Task> Trainer<T> {
         m.iteration = self.iteration as f64;
         m.seconds = t0.elapsed().as_secs_f64();
         m
+    }
+
+    /// `(policy, selector)` epochs of supervised learning on the expert training data
+    /// ([`bc::warm_start`]); the last policy epoch's loss.
+    fn clone_expert(&mut self, epochs: (usize, usize), it: usize) -> Result<f64> {
+        bc::warm_start(
+            &mut self.nets,
+            &mut self.opts,
+            &self.expert_train,
+            epochs,
+            &self.spec,
+            &self.config,
+            &mut self.rng,
+            &self.dev,
+            it,
+        )
     }
 
     /// The policy update of iteration `it` by the configured optimiser.

@@ -219,26 +219,26 @@ const TABLE1: [(&str, &str, bool, Option<&str>); 13] = [
         "BC",
         "bc",
         false,
-        Some("6.8 ± 3.2 | 81.7 ± 3.1 | 3827 / 4008 / 2581"),
+        Some("6.8 ± 3.2; 81.7 ± 3.1; 3827 / 4008 / 2581"),
     ),
     ("BC+label", "bc+label", true, None),
     (
         "GAIL",
         "gail",
         false,
-        Some("73.9 ± 1.3 | 168.4 ± 5.2 | 1764 / 1893 / 606"),
+        Some("73.9 ± 1.3; 168.4 ± 5.2; 1764 / 1893 / 606"),
     ),
     (
         "CGAIL",
         "cgail",
         false,
-        Some("65.5 ± 0.9 | 149.8 ± 7.2 | 1297 / 1892 / 977"),
+        Some("65.5 ± 0.9; 149.8 ± 7.2; 1297 / 1892 / 977"),
     ),
     (
         "Triple-GAIL",
         "triple-gail",
         false,
-        Some("80.9 ± 1.2 | 179.6 ± 3.6 | 447 / 685 / 392"),
+        Some("80.9 ± 1.2; 179.6 ± 3.6; 447 / 685 / 392"),
     ),
     ("CGAIL+label", "cgail", true, None),
     ("Triple-GAIL+label", "triple-gail", true, None),
@@ -290,7 +290,7 @@ fn table1_row(name: &str, rs: &[&EvalReport], seeds: &str, paper: &str) -> Strin
 /// the runs' seeds, then the trivial rows and the expert.
 pub fn table1(runs: &[RunRecord], base: &Baselines) -> String {
     let mut s = String::from(
-        "| algorithm | seeds | skill success (%) | success (%) | mean distance (m) | KL left | KL keep | KL right | paper: success / distance / KL |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| algorithm | seeds | skill success (%) | success (%) | mean distance (m) | KL left | KL keep | KL right | paper: success %; distance m; KL left / keep / right |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, variant, label, paper) in TABLE1 {
         let rs = reports(runs, variant, label);
@@ -307,7 +307,7 @@ pub fn table1(runs: &[RunRecord], base: &Baselines) -> String {
             &base.autopilot,
             "",
         ),
-        ("expert replay", &base.expert, "100 | 210 ± 2.1 | 0 / 0 / 0"),
+        ("expert replay", &base.expert, "100; 210 ± 2.1; 0 / 0 / 0"),
     ] {
         s += &table1_row(name, &[r], "-", paper);
     }

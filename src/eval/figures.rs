@@ -14,7 +14,7 @@ const PANEL_H: f64 = 150.0;
 const DX_MAX: f64 = 400.0;
 const DY_MAX: f64 = 8.0;
 
-fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace]) {
+fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace], by_label: bool) {
     let px = |dx: f64| x0 + 30.0 + dx.clamp(0.0, DX_MAX) / DX_MAX * (PANEL_W - 40.0);
     // y across the road grows to the right of the driver; up on the page is left
     let py =
@@ -42,7 +42,14 @@ fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace]) {
         };
         let mut i = 0;
         while i + 1 < t.points.len() {
-            let c = t.selected.get(i).copied().unwrap_or(t.label as u8) as usize;
+            let at = |k: usize| {
+                if by_label {
+                    t.label
+                } else {
+                    t.selected.get(k).copied().unwrap_or(t.label as u8) as usize
+                }
+            };
+            let c = at(i);
             let mut pts = String::new();
             let mut j = i;
             while j < t.points.len() {
@@ -53,9 +60,7 @@ fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace]) {
                     px((x - x_0) as f64),
                     py((y - y_0) as f64)
                 );
-                if j + 1 >= t.points.len()
-                    || t.selected.get(j).copied().unwrap_or(t.label as u8) as usize != c
-                {
+                if j + 1 >= t.points.len() || at(j) != c {
                     break;
                 }
                 j += 1;
@@ -76,16 +81,16 @@ fn panel(out: &mut String, x0: f64, title: &str, traces: &[Trace]) {
     );
 }
 
-/// Figure 2: one panel per `(title, traces)`.
-pub fn fig2(panels: &[(String, Vec<Trace>)]) -> String {
+/// Figure 2: one panel per `(title, traces, colour by the demonstration's label)`.
+pub fn fig2(panels: &[(String, Vec<Trace>, bool)]) -> String {
     let w = PANEL_W * panels.len() as f64;
     let mut s = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{:.0}" viewBox="0 0 {w:.0} {:.0}">"#,
         PANEL_H + 30.0,
         PANEL_H + 30.0
     );
-    for (k, (title, traces)) in panels.iter().enumerate() {
-        panel(&mut s, k as f64 * PANEL_W, title, traces);
+    for (k, (title, traces, by_label)) in panels.iter().enumerate() {
+        panel(&mut s, k as f64 * PANEL_W, title, traces, *by_label);
     }
     let _ = write!(
         s,
@@ -131,6 +136,16 @@ pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
             w - 60.0,
             h - 40.0
         );
+        for v in [0.25, 0.5, 0.75] {
+            let y = py(v);
+            let _ = write!(
+                s,
+                r##"<line x1="{x0:.0}" x2="{:.0}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{:.0}" y="{:.1}" font-size="9" font-family="sans-serif" fill="#777">{v}</text>"##,
+                x0 + w - 60.0,
+                x0 - 24.0,
+                y + 3.0,
+            );
+        }
         for (vi, name) in variants.iter().enumerate() {
             let of: Vec<&RunRecord> = runs.iter().filter(|r| r.variant == *name).collect();
             let Some(first) = of.first() else { continue };
@@ -185,10 +200,13 @@ mod tests {
             points: vec![(0.0, 5.0), (10.0, 5.0), (20.0, 4.0), (30.0, 2.0)],
             selected: vec![1, 1, 0],
         };
-        let svg = fig2(&[("model".into(), vec![t])]);
+        let svg = fig2(&[("model".into(), vec![t.clone()], false)]);
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
         // keep for two steps, then left
         assert_eq!(svg.matches("<polyline").count(), 2, "{svg}");
         assert!(svg.contains(SKILL_COLOURS[1]) && svg.contains(SKILL_COLOURS[0]));
+        // a model without a selector is coloured by the demonstration's label: one run
+        let svg = fig2(&[("model".into(), vec![t], true)]);
+        assert_eq!(svg.matches("<polyline").count(), 1, "{svg}");
     }
 }

@@ -225,11 +225,20 @@ pub fn render(out: &Path, demos: &DemoSource) -> Result<()> {
     let task = demos.task()?;
     let mut panels = Vec::new();
     if task.fingerprint() == trained_on {
-        panels.push(("expert".to_string(), expert_traces(&task, Split::Test)));
+        panels.push((
+            "expert".to_string(),
+            expert_traces(&task, Split::Test),
+            true,
+        ));
     }
     for (title, v) in FIG2 {
         if let Some(tr) = runs.iter().find(|r| r.variant == v && r.traces.is_some()) {
-            panels.push((title.to_string(), tr.traces.clone().expect("checked")));
+            let by_label = !tr.config.has_selector();
+            panels.push((
+                title.to_string(),
+                tr.traces.clone().expect("checked"),
+                by_label,
+            ));
         }
     }
     write("fig2.svg", &figures::fig2(&panels))?;
