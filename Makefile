@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg demo test lint test-native test-wasm test-js bench fmt
+.PHONY: setup-wasm setup-browser pkg demo test lint test-native test-wasm test-js bench fuzz fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -39,6 +39,10 @@ test-wasm: setup-wasm
 test-js: pkg setup-browser
 	node --test tests/js/
 	tests/js/node_modules/.bin/tsc -p tests/js
+
+## fuzz: 100,000 seeded cases (25,000 each of NGSIM text, model files, configs, actions); zero panics
+fuzz:
+	FUZZ_CASES=25000 cargo test --release --test fuzz -- --nocapture
 
 ## bench: simulator and training throughput, natively and in wasm under Node, with ratios
 bench: pkg

@@ -186,10 +186,23 @@ fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
         .to_vec())
 }
 
+/// `f`, with a panic inside it (burn panics on some malformed records instead of returning an
+/// error; found by `tests/fuzz.rs`) turned into the error that section `name` is malformed. Native
+/// builds unwind; wasm32 aborts on a panic, so there the panic hook reports it instead.
+fn guarded<T>(name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
+        Err(Error::Model(format!(
+            "section `{name}` is malformed (its record could not be decoded)"
+        )))
+    })
+}
+
 fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
-    adam()
-        .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
+    guarded(name, || {
+        adam()
+            .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+            .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
+    })
 }
 
 fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
@@ -202,12 +215,14 @@ fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
 }
 
 fn load_record<M: Module>(m: M, name: &str, bytes: &[u8]) -> Result<M> {
-    let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
-    m.try_load_record(record).map_err(|e| {
-        Error::Model(format!(
-            "section `{name}` does not fit the configured network: {e:?}"
-        ))
+    guarded(name, || {
+        let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+            .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
+        m.try_load_record(record).map_err(|e| {
+            Error::Model(format!(
+                "section `{name}` does not fit the configured network: {e:?}"
+            ))
+        })
     })
 }
 
