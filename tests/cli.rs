@@ -492,3 +492,53 @@ fn a_benchmark_from_ngsim_files_trains_and_evaluates_end_to_end() {
         "{err}"
     );
 }
+
+#[test]
+fn two_shards_merged_give_the_single_run() {
+    let base = std::env::temp_dir().join(format!("tg-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (one, two) = (base.join("one"), base.join("sharded"));
+    let grid = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "experiment",
+            "--preset",
+            "web",
+            "--iterations",
+            "1",
+            "--seeds",
+            "2",
+            "--variants",
+            "bc,gail",
+            "--curve-every",
+            "1",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = cli(&args);
+        assert!(ok, "{err}");
+    };
+    grid(&one, &[]);
+    grid(&two, &["--shard", "0/2"]);
+    let count = || std::fs::read_dir(two.join("runs")).unwrap().count();
+    assert_eq!(count(), 2, "half of the 4 runs");
+    assert!(!two.join("table1.md").exists(), "a shard renders nothing");
+    grid(&two, &["--shard", "1/2"]);
+    assert_eq!(count(), 4);
+    let (ok, _, err) = cli(&["experiment", "--merge", "--out", two.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for f in ["table1.md", "table2.md"] {
+        let a = std::fs::read_to_string(one.join(f)).unwrap();
+        let b = std::fs::read_to_string(two.join(f)).unwrap();
+        assert_eq!(a, b, "{f}: 2 shards = 1 run");
+    }
+    let (ok, _, err) = cli(&[
+        "experiment",
+        "--shard",
+        "2/2",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("--shard must be I/N"), "{err}");
+}

@@ -86,7 +86,8 @@ function render() {
     const c = SKILL_COLOURS[Math.max(0, drive.current)];
     draw(ctx, road, sim.vehicles(), { egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label] });
     const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
-    $('hud-skill').textContent = drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
+    $('hud-skill').textContent = !agent.hasSelector ? 'none (no selector)'
+      : drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
   } else if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
   else draw(ctx, road, sim.vehicles());
   const ego = sim.ego();
@@ -186,20 +187,21 @@ $('train').addEventListener('click', () => {
     if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
     if (m.type === 'metrics') {
       const x = m.metrics;
-      $('train-status').textContent = `iteration ${x.iteration}: selection accuracy ${x.selectionAccuracy.toFixed(3)}, `
+      $('train-status').textContent = `iteration ${x.iteration}: validation selection accuracy ${x.selectionAccuracy.toFixed(3)}, `
         + `rollout success ${x.rolloutSuccess.toFixed(2)}, D(expert) ${x.dExpert.toFixed(2)}, ${x.seconds.toFixed(1)} s`;
     }
     if (m.type === 'done') {
       const r = m.report;
-      $('train-status').textContent = `done: test success ${r.successRate.toFixed(2)}, selection accuracy `
-        + `${r.selectionAccuracy.toFixed(3)}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
+      const acc = r.selectionAccuracy == null ? 'none (no selector)' : r.selectionAccuracy.toFixed(3);
+      $('train-status').textContent = `done: test success ${r.successRate.toFixed(2)}, skill success `
+        + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
       modelBytes = m.model;
       $('drive').disabled = false;
       done();
     }
     if (m.type === 'error') { $('train-status').textContent = `error: ${m.message}`; done(); }
   };
-  worker.postMessage({ type: 'train', config: { preset: 'web', seed }, demos: { seed: 1 } });
+  worker.postMessage({ type: 'train', config: { preset: 'web', seed, algorithm: $('algorithm').value }, demos: { seed: 1 } });
 });
 $('train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
 $('drive').addEventListener('click', () => {

@@ -81,6 +81,13 @@ impl Agent {
         HIGHWAY_STATE_SIZE
     }
 
+    /// Whether a trained selector picks the label (`cgail`, `triple-gail`); without one the
+    /// probabilities are uniform and the label means nothing.
+    #[wasm_bindgen(getter, js_name = hasSelector)]
+    pub fn has_selector(&self) -> bool {
+        self.inner.has_selector()
+    }
+
     /// The deployment rule: a new label is adopted after this many consecutive argmax steps.
     #[wasm_bindgen(getter, js_name = hysteresisSteps)]
     pub fn hysteresis_steps(&self) -> usize {

@@ -92,7 +92,7 @@ export async function everything(): Promise<number> {
   const s: AgentStep = agent.step(sim);
   const chosen: number = s.label + s.argmax + s.action[0] + s.probabilities[0];
   const d3: Decision = agent2.act(state, new Float32Array(2));
-  const sizes: number = agent.stateSize + agent.hysteresisSteps;
+  const sizes: number = agent.stateSize + agent.hysteresisSteps + Number(agent.hasSelector);
 
   // benchmarks
   const sb: SimBench = benchSim(30, 1);

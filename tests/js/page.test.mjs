@@ -104,12 +104,16 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.equal(out.report.episodes, 6);
   assert.ok(out.report.successRate >= 0 && out.report.successRate <= 1);
   assert.ok(out.isBytes && out.bytes > 1000);
-  // the page's own button: progress is reported while the canvas keeps drawing
+  // every algorithm can be picked; the page's own button trains the chosen one while the canvas
+  // keeps drawing
+  const algos = await page.$$eval('#algorithm option', (os) => os.map((o) => o.value));
+  assert.deepEqual(algos.sort(), ['bc', 'cgail', 'gail', 'triple-gail']);
+  await page.selectOption('#algorithm', 'triple-gail');
   await page.click('#train');
   await page.waitForFunction(() => /^iteration \d+/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
   await page.click('#train-stop');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
-  assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, selection accuracy \d\.\d{3}/);
+  assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, skill success \d\.\d\d, selection accuracy \d\.\d{3}/);
   // the trained model drives the ego through the test demos, its selected skill on the HUD
   await page.click('#drive');
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });

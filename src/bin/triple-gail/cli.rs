@@ -3,10 +3,10 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use serde::Serialize;
 
 use triple_gail::sim::{Env, SimConfig};
 
+use crate::args::{enum_arg, print};
 use crate::data_cmd::DemoSource;
 
 #[derive(Parser)]
@@ -187,9 +187,14 @@ enum Command {
         /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
         #[arg(long)]
         demos: Option<std::path::PathBuf>,
-        /// Render the tables and figures from the run files under --out, training nothing.
+        /// Render the tables and figures from the run files under --out (from any set of
+        /// shards, or copied in from other machines), training nothing.
+        #[arg(long, alias = "render")]
+        merge: bool,
+        /// Run one shard I/N of the grid (runs k with k % N == I, I from 0), as a plain process
+        /// that writes its run files; see scripts/slurm-experiment.sh.
         #[arg(long)]
-        render: bool,
+        shard: Option<String>,
         /// (internal) Train and evaluate one variant with --seed in this process.
         #[arg(long, hide = true)]
         run: Option<String>,
@@ -233,24 +238,6 @@ enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
-}
-
-fn print<T: Serialize + std::fmt::Debug>(v: &T, json: bool) {
-    if json {
-        println!("{}", serde_json::to_string(v).expect("serializable"));
-    } else {
-        println!("{v:#?}");
-    }
-}
-
-/// Parse a kebab/lowercase serde enum from a command-line value.
-fn enum_arg<T: serde::de::DeserializeOwned>(
-    v: &str,
-    flag: &str,
-    want: &str,
-) -> Result<T, triple_gail::Error> {
-    serde_json::from_value(serde_json::Value::String(v.into()))
-        .map_err(|_| triple_gail::Error::Config(format!("{flag} must be {want}, got \"{v}\"")))
 }
 
 /// Entry point: errors go to stderr with a non-zero exit status.
@@ -383,7 +370,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             curve_every,
             demos_seed,
             demos,
-            render,
+            merge,
+            shard,
             run,
             seed,
             quiet,
@@ -396,7 +384,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             let demos = DemoSource::new(demos, demos_seed);
             if let Some(v) = run {
                 crate::experiment_cmd::run_one(&v, seed, &grid, &out, &demos)?;
-            } else if render {
+            } else if merge {
                 crate::experiment_cmd::render(&out, &demos)?;
             } else {
                 crate::experiment_cmd::experiment(crate::experiment_cmd::ExperimentArgs {
@@ -407,6 +395,10 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     variants,
                     demos: &demos,
                     quiet,
+                    shard: shard
+                        .as_deref()
+                        .map(crate::experiment_cmd::parse_shard)
+                        .transpose()?,
                 })?;
             }
         }

@@ -48,6 +48,19 @@ pub struct ExperimentArgs<'a> {
     pub variants: Option<Vec<String>>,
     pub demos: &'a DemoSource,
     pub quiet: bool,
+    /// Run only the grid's runs `k` with `k % n == i` (`--shard i/n`), and render nothing.
+    pub shard: Option<(usize, usize)>,
+}
+
+/// `I/N` with `I < N`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || Error::Config(format!("--shard must be I/N with 0 <= I < N, got \"{s}\""));
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
 }
 
 /// One run in this process (what the children do).
@@ -104,14 +117,21 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         write_json(&baselines_file, &b)?;
     }
     let mut todo: Vec<(String, u64)> = Vec::new();
+    let mut total = 0;
+    let mut k = 0;
     for seed in 1..=a.seeds {
         for n in &names {
+            let mine = a.shard.is_none_or(|(i, m)| k % m == i);
+            k += 1;
+            if !mine {
+                continue;
+            }
+            total += 1;
             if !run_file(a.out, n, seed).exists() {
                 todo.push((n.clone(), seed));
             }
         }
     }
-    let total = names.len() as u64 * a.seeds;
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
@@ -185,6 +205,13 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     bar.finish_and_clear();
     if !failed.is_empty() {
         return Err(Error::Data(format!("runs failed: {}", failed.join(", "))));
+    }
+    if let Some((i, n)) = a.shard {
+        eprintln!(
+            "shard {i}/{n} done; `experiment --merge --out {}` renders the tables once every shard is",
+            a.out.display()
+        );
+        return Ok(());
     }
     render(a.out, a.demos)
 }

@@ -2,6 +2,8 @@
 //! The only clap code; every command calls the core library and prints JSON with `--json`.
 
 #[cfg(not(target_arch = "wasm32"))]
+mod args;
+#[cfg(not(target_arch = "wasm32"))]
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod data_cmd;
