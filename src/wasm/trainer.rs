@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::agent::Agent;
-use super::convert::{decision_to_js, from_js, object_from_js, to_js};
+use super::convert::{from_js, object_from_js, to_js};
 use super::data::DemoSet;
 use crate::algo::{self, TrainConfig};
 use crate::data::Split;
@@ -84,11 +84,7 @@ impl Trainer {
         prev_action: &[f32],
         label: Option<u32>,
     ) -> Result<JsValue, JsError> {
-        let d = self
-            .inner
-            .agent()
-            .act(state, prev_action, label.map(|l| l as usize))?;
-        decision_to_js(&d, None)
+        self.agent().act(state, prev_action, label)
     }
 
     /// The current model, frozen for deployment (`agent.step(simulator)` drives with it).
