@@ -400,14 +400,16 @@ fn a_benchmark_from_ngsim_files_trains_and_evaluates_end_to_end() {
     let dir = std::env::temp_dir().join(format!("tg-ngsim-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    // two time periods: the shipped sample and a minute of recorded traffic in the same format
+    // two time periods: the shipped sample (25 s: too short to give every split a window that
+    // reaches the end of the road within its time limit) and three minutes of recorded traffic
+    // in the same format
     let period = dir.join("period-2.csv");
     let (ok, _, err) = cli(&[
         "scene",
         "--seed",
         "11",
         "--seconds",
-        "60",
+        "180",
         "--density",
         "30",
         "--out",

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
-use crate::task::{Task, TaskEnv, TaskSpec};
+use crate::task::{Horizon, Task, TaskEnv, TaskSpec};
 use burn::tensor::Device;
 
 /// One finished evaluation episode.
@@ -22,8 +22,10 @@ pub struct EpisodeResult {
     pub episode: usize,
     /// Its label.
     pub label: usize,
-    /// Reached the horizon or the road's end without failure.
+    /// Reached its goal (for driving, the destination) within the horizon.
     pub success: bool,
+    /// Ended in failure (collision, off the road), not by the horizon.
+    pub failed: bool,
     /// Ended by a collision.
     pub collided: bool,
     /// Distance travelled.
@@ -63,6 +65,7 @@ pub fn run_episodes<T: Task>(
     task: &T,
     envs: &mut Vec<T::Env>,
     episodes: &[usize],
+    horizon: Horizon,
     act: &mut ActFn<'_, T>,
 ) -> Result<Vec<EpisodeResult>> {
     let spec = task.spec();
@@ -72,11 +75,12 @@ pub fn run_episodes<T: Task>(
     }
     let mut results: Vec<EpisodeResult> = Vec::with_capacity(episodes.len());
     for (k, &ep) in episodes.iter().enumerate() {
-        envs[k].reset(ep)?;
+        envs[k].reset(ep, horizon)?;
         results.push(EpisodeResult {
             episode: ep,
             label: task.label(ep),
             success: false,
+            failed: false,
             collided: false,
             distance: 0.0,
             steps: 0,
@@ -136,7 +140,8 @@ pub fn run_episodes<T: Task>(
             r.distance = step.distance;
             r.positions.push(envs[k].position());
             if step.done {
-                r.success = !step.failed;
+                r.success = step.success;
+                r.failed = step.failed;
                 r.collided = step.collided;
                 r.realised = envs[k].realised_label();
             } else {
@@ -189,6 +194,7 @@ pub fn sample<T: Task>(
         task,
         envs,
         eps,
+        Horizon::Demo,
         &mut |req: &StepRequest, _, out: &mut [f32]| {
             let live = req.slots.len();
             let mut s = req.states.to_vec();
@@ -225,7 +231,7 @@ pub fn sample<T: Task>(
         out.episodes.push(EpisodeSpan {
             start,
             len: g.c.len(),
-            failed: !r.success,
+            failed: r.failed,
             last,
         });
         out.s.extend(g.s);
@@ -233,7 +239,7 @@ pub fn sample<T: Task>(
         out.a.extend(g.a);
         out.prev.extend(g.prev);
         out.c.extend(g.c);
-        out.successes += usize::from(r.success);
+        out.successes += usize::from(!r.failed);
         out.distance += r.distance;
     }
     Ok(out)

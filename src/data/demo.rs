@@ -16,6 +16,10 @@ use crate::sim::vehicle::{Vehicle, VehicleClass, ACTION_SIZE};
 use crate::sim::world::{Driver, World};
 use crate::sim::{Env, ReplayStart, Scene, SimRng, StepInfo};
 
+/// An evaluated episode may take this many times its demonstration's duration to reach the
+/// destination.
+pub const TIME_LIMIT_FACTOR: f64 = 1.5;
+
 /// Which part of a dataset a demonstration belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
@@ -169,6 +173,25 @@ impl DemoSet {
         })
     }
 
+    /// The evaluation time limit of demonstration `i` (steps): half as long again as the
+    /// demonstration ([`TIME_LIMIT_FACTOR`]), at most until its scene ends. An evaluated episode
+    /// succeeds only by reaching the destination within it.
+    pub fn time_limit(&self, i: usize) -> Result<u32> {
+        let d = self.get(i)?;
+        let left = self.scenes[d.scene]
+            .last_frame()
+            .saturating_sub(d.start_frame);
+        let limit = (d.horizon() as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
+        Ok(limit.min(left).max(d.horizon()))
+    }
+
+    /// [`start`](Self::start) with the evaluation time limit as horizon.
+    pub fn eval_start(&self, i: usize) -> Result<ReplayStart> {
+        let mut start = self.start(i)?;
+        start.horizon = self.time_limit(i)?;
+        Ok(start)
+    }
+
     /// Reset `env` from demonstration `i`: the ego at the demo's start state, every other vehicle
     /// replaying the scene, for the demo's horizon.
     pub fn reset_env(&self, env: &mut Env, i: usize) -> Result<()> {
@@ -318,7 +341,8 @@ pub fn skill_of(k: usize) -> Skill {
 /// split is by time: windows that end before the frame at `1 - validation_share - test_share` of
 /// the scene are training data, windows between it and the frame at `1 - test_share` validation
 /// data, windows after that test data; windows across a cut are dropped, so the splits share no
-/// time window.
+/// time window. A window counts until the end of its evaluation time limit
+/// ([`DemoSet::time_limit`]), which must fit in the scene.
 pub fn from_scene(
     scene: Scene,
     rules: &super::label::LabelRules,
@@ -346,8 +370,14 @@ pub fn from_scene(
     let scene = Arc::new(scene);
     let mut demos = Vec::new();
     for t in scene.tracks.iter().filter(|t| t.class == VehicleClass::Car) {
-        for w in super::label::windows(t, rules) {
-            let (start, end) = (w.start_frame, w.start_frame + w.frames);
+        for w in super::label::windows(t, rules, scene.road.length_m) {
+            // The scene must go on for the whole evaluation time limit, and the traffic an
+            // evaluation replays belongs to the window's own split.
+            let limit = ((w.frames - 1) as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
+            if w.start_frame + limit > last {
+                continue;
+            }
+            let (start, end) = (w.start_frame, w.start_frame + limit + 1);
             let split = if end <= cut_val {
                 Split::Train
             } else if start >= cut_val && end <= cut_test {

@@ -104,6 +104,10 @@ pub struct LabelRules {
     /// Windows in which the vehicle is ever slower than this (m/s) are dropped: a car waiting in
     /// a queue has no driving to imitate.
     pub min_speed_mps: f64,
+    /// When true (the default), a vehicle's one window ends at the frame its front first reaches
+    /// the end of the road, so that the ego drives from the window's start to a fixed destination,
+    /// the end of the segment, as in the paper's simulator; false tiles windows anywhere.
+    pub to_road_end: bool,
 }
 
 impl Default for LabelRules {
@@ -116,6 +120,7 @@ impl Default for LabelRules {
             keep_after: 30,
             keep_before: 50,
             min_speed_mps: 5.0,
+            to_road_end: true,
         }
     }
 }
@@ -188,8 +193,13 @@ pub struct Window {
     pub event_frame: Option<u32>,
 }
 
-/// All labelled windows of a track under `rules`.
-pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
+/// All labelled windows of a track under `rules`, on a road `road_length_m` long.
+pub fn windows(track: &Track, rules: &LabelRules, road_length_m: f64) -> Vec<Window> {
+    if rules.to_road_end {
+        return destination_window(track, rules, road_length_m)
+            .into_iter()
+            .collect();
+    }
     let events = track_changes(track, rules);
     let (first, last) = (track.first_frame as i64, track.last_frame() as i64);
     let w = rules.window as i64;
@@ -251,6 +261,54 @@ pub fn windows(track: &Track, rules: &LabelRules) -> Vec<Window> {
     out
 }
 
+/// The window of `track` that ends at the frame its front first reaches `dest` (m), if the
+/// track gets there and the window follows the rules: no event (keeping, with `keep_after`
+/// frames since the last event before it), or exactly one, `event_offset_range` frames in and
+/// followed by at least `min_dwell` frames inside the window; never slower than `min_speed_mps`.
+fn destination_window(track: &Track, rules: &LabelRules, dest: f64) -> Option<Window> {
+    let arrive = track
+        .points
+        .iter()
+        .position(|p| p.x + 0.5 * track.length >= dest)?;
+    let w = rules.window as usize;
+    let a = (arrive + 1).checked_sub(w)?;
+    let start = track.first_frame + a as u32;
+    let end = start + rules.window; // exclusive
+    if track.points[a..a + w]
+        .iter()
+        .any(|p| p.speed < rules.min_speed_mps)
+    {
+        return None;
+    }
+    let events = track_changes(track, rules);
+    let inside: Vec<&LaneChange> = events
+        .iter()
+        .filter(|e| e.frame >= start && e.frame < end)
+        .collect();
+    let window = |skill, event_frame| Window {
+        vehicle: track.id,
+        start_frame: start,
+        frames: rules.window,
+        skill,
+        event_frame,
+    };
+    match inside.as_slice() {
+        [] => {
+            let recent = events
+                .iter()
+                .any(|e| e.frame < start && e.frame + rules.keep_after > start);
+            (!recent).then(|| window(Skill::Keep, None))
+        }
+        [e] => {
+            let offset = e.frame - start;
+            let [lo, hi] = rules.event_offset_range;
+            let fits = (lo..=hi).contains(&offset) && offset + rules.min_dwell <= rules.window;
+            fits.then(|| window(e.skill(), Some(e.frame)))
+        }
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,6 +336,13 @@ mod tests {
             width: 1.8,
             first_frame: 1000,
             points,
+        }
+    }
+
+    fn free() -> LabelRules {
+        LabelRules {
+            to_road_end: false,
+            ..Default::default()
         }
     }
 
@@ -320,7 +385,7 @@ mod tests {
     fn windows_follow_the_rules() {
         // 400 frames: a left change at frame 1000+200, nothing else
         let t = track(&seq(&[(3, 200), (2, 200)]));
-        let ws = windows(&t, &LabelRules::default());
+        let ws = windows(&t, &free(), 1e9);
         let lc: Vec<_> = ws.iter().filter(|w| w.skill != Skill::Keep).collect();
         assert_eq!(lc.len(), 1);
         assert_eq!(lc[0].skill, Skill::Left);
@@ -338,13 +403,13 @@ mod tests {
     fn event_near_the_track_start_shifts_the_window() {
         // change after 25 frames: the window must start at the track start (offset 25)
         let t = track(&seq(&[(5, 25), (6, 150)]));
-        let ws = windows(&t, &LabelRules::default());
+        let ws = windows(&t, &free(), 1e9);
         let lc: Vec<_> = ws.iter().filter(|w| w.skill == Skill::Right).collect();
         assert_eq!(lc.len(), 1);
         assert_eq!(lc[0].start_frame, 1000);
         // change after only 15 frames: no lane-change window fits the offset range
         let t = track(&seq(&[(5, 15), (6, 150)]));
-        assert!(windows(&t, &LabelRules::default())
+        assert!(windows(&t, &free(), 1e9)
             .iter()
             .all(|w| w.skill == Skill::Keep));
     }
@@ -353,7 +418,7 @@ mod tests {
     fn two_close_events_share_no_window() {
         // changes at 150 (3->2) and 230 (2->1): each window must exclude the other event
         let t = track(&seq(&[(3, 150), (2, 80), (1, 200)]));
-        let ws: Vec<_> = windows(&t, &LabelRules::default())
+        let ws: Vec<_> = windows(&t, &free(), 1e9)
             .into_iter()
             .filter(|w| w.skill == Skill::Left)
             .collect();
@@ -368,14 +433,37 @@ mod tests {
     }
 
     #[test]
+    fn destination_windows_end_where_the_vehicle_arrives() {
+        // the test track moves 1 m per frame from x = 0 at frame 1000 (see `track`)
+        let t = track(&seq(&[(3, 200), (2, 200)]));
+        let rules = LabelRules::default();
+        let front = |k: usize| t.points[k].x + 0.5 * t.length;
+        // arrival 30 frames after the change: a left-change window ending at arrival
+        let k = 299;
+        let ws = windows(&t, &rules, front(k));
+        assert_eq!(ws.len(), 1, "{ws:?}");
+        assert_eq!(ws[0].skill, Skill::Left);
+        assert_eq!(ws[0].start_frame + ws[0].frames - 1, 1000 + k as u32);
+        assert_eq!(ws[0].event_frame, Some(1200));
+        // arrival long after the change: keeping
+        let late = windows(&t, &rules, front(390));
+        assert_eq!(late.len(), 1);
+        assert_eq!(late[0].skill, Skill::Keep);
+        // the change 10 s in: outside the offset range, no window
+        assert!(windows(&t, &rules, front(229)).is_empty());
+        // never reached
+        assert!(windows(&t, &rules, 1e6).is_empty());
+    }
+
+    #[test]
     fn windows_with_a_stopped_vehicle_are_dropped() {
         let mut t = track(&seq(&[(3, 200), (2, 200)]));
-        assert!(windows(&t, &LabelRules::default())
+        assert!(windows(&t, &free(), 1e9)
             .iter()
             .any(|w| w.skill == Skill::Left));
         // the car stands still for a moment during the lane change
         t.points[180].speed = 0.5;
-        let ws = windows(&t, &LabelRules::default());
+        let ws = windows(&t, &free(), 1e9);
         assert!(ws.iter().all(|w| w.skill == Skill::Keep), "{ws:?}");
         assert!(!ws.is_empty(), "keeping windows elsewhere survive");
     }

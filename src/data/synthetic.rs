@@ -14,7 +14,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::demo::{make_demo, Demo, DemoSet, Split};
+use super::demo::{make_demo, Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
 use super::label::{windows, LabelRules, Skill};
 use super::ngsim::i80_road;
 use crate::error::{Error, Result};
@@ -61,8 +61,8 @@ impl Default for SyntheticConfig {
             validation_per_skill: 17,
             test_per_skill: 50,
             densities: vec![15.0, 25.0, 40.0],
-            scene_seconds: 50.0,
-            max_per_scene: 3,
+            scene_seconds: 80.0,
+            max_per_scene: 4,
             max_scenes: 300,
             speed_range: [18.0, 30.0],
             road: i80_road(),
@@ -154,6 +154,9 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
         Split::Validation => config.validation_per_skill,
         Split::Test => config.test_per_skill,
     };
+    // The evaluation time limit of a window (see `DemoSet::time_limit`).
+    let limit =
+        |w: &crate::data::label::Window| ((w.frames - 1) as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
     let mut have = std::collections::HashMap::<(Split, Skill), usize>::new();
     let mut scenes = Vec::new();
     let mut demos: Vec<Demo> = Vec::new();
@@ -183,12 +186,13 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
             .tracks
             .iter()
             .filter(|t| t.class == VehicleClass::Car)
-            .flat_map(|t| windows(t, &config.rules))
+            .flat_map(|t| windows(t, &config.rules, config.road.length_m))
+            // The scene must go on for the whole evaluation time limit.
+            .filter(|w| w.start_frame + limit(w) < frames)
             .collect();
         cands.sort_by_key(|w| (w.vehicle, w.start_frame));
         cands.shuffle(&mut rng);
-        let scene = Arc::new(scene);
-        let idx = scenes.len();
+        let mut chosen = Vec::new();
         let mut taken = std::collections::HashMap::<Skill, usize>::new();
         for w in cands {
             let h = have.entry((split, w.skill)).or_default();
@@ -196,11 +200,23 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
             if *h >= quota(split) || *t >= config.max_per_scene {
                 continue;
             }
-            demos.push(make_demo(&scene, idx, &w, split)?);
+            chosen.push(w);
             *h += 1;
             *t += 1;
         }
-        if !taken.is_empty() {
+        if !chosen.is_empty() {
+            // Keep only the frames the chosen windows replay, up to their time limits.
+            let lo = chosen.iter().map(|w| w.start_frame).min().unwrap_or(0);
+            let hi = chosen
+                .iter()
+                .map(|w| w.start_frame + limit(w))
+                .max()
+                .unwrap_or(0);
+            let scene = Arc::new(scene.trimmed(lo, hi));
+            let idx = scenes.len();
+            for w in &chosen {
+                demos.push(make_demo(&scene, idx, w, split)?);
+            }
             scenes.push(scene);
         }
         progress(

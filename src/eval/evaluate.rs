@@ -10,7 +10,7 @@ use crate::algo::samples::argmax;
 use crate::algo::{Agent, Hysteresis};
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::task::{ExpertData, HighwayTask, Task};
+use crate::task::{ExpertData, HighwayTask, Horizon, Task};
 
 use super::metrics::{summarise, EvalReport, SelectionAccuracy};
 
@@ -156,6 +156,7 @@ pub fn evaluate_traced<T: Task>(
         task,
         &mut envs,
         &eps,
+        Horizon::Evaluation,
         &mut |req: &StepRequest, _, out: &mut [f32]| {
             let s = agent.normalise(req.states);
             let p = agent.probabilities(&s, req.prev);
@@ -229,12 +230,18 @@ pub fn expert_traces<T: Task>(task: &T, split: Split) -> Vec<Trace> {
 pub fn evaluate_expert<T: Task>(task: &T, episodes: &[usize]) -> Result<EvalReport> {
     let ad = task.spec().action_size;
     let mut envs = Vec::new();
-    let results = run_episodes(task, &mut envs, episodes, &mut |req, _, out| {
-        for (j, (&ep, &t)) in req.episodes.iter().zip(req.t).enumerate() {
-            task.expert_action(ep, t, &mut out[j * ad..(j + 1) * ad]);
-        }
-        Ok(())
-    })?;
+    let results = run_episodes(
+        task,
+        &mut envs,
+        episodes,
+        Horizon::Evaluation,
+        &mut |req, _, out| {
+            for (j, (&ep, &t)) in req.episodes.iter().zip(req.t).enumerate() {
+                task.expert_action(ep, t, &mut out[j * ad..(j + 1) * ad]);
+            }
+            Ok(())
+        },
+    )?;
     Ok(summarise(task, &results, None))
 }
 
@@ -260,18 +267,24 @@ pub fn evaluate_controller(
 ) -> Result<EvalReport> {
     let eps = pick_episodes(&task.episodes(split), episodes)?;
     let mut envs = Vec::new();
-    let results = run_episodes(task, &mut envs, &eps, &mut |req, envs, out| {
-        for (j, &slot) in req.slots.iter().enumerate() {
-            let env = envs[slot].env_mut();
-            let a = match controller {
-                Controller::Zero => [0.0, 0.0],
-                Controller::Keep => env.lane_keeper_action(),
-                Controller::Autopilot => env.autopilot_action(),
-            };
-            out[2 * j] = a[0] as f32;
-            out[2 * j + 1] = a[1] as f32;
-        }
-        Ok(())
-    })?;
+    let results = run_episodes(
+        task,
+        &mut envs,
+        &eps,
+        Horizon::Evaluation,
+        &mut |req, envs, out| {
+            for (j, &slot) in req.slots.iter().enumerate() {
+                let env = envs[slot].env_mut();
+                let a = match controller {
+                    Controller::Zero => [0.0, 0.0],
+                    Controller::Keep => env.lane_keeper_action(),
+                    Controller::Autopilot => env.autopilot_action(),
+                };
+                out[2 * j] = a[0] as f32;
+                out[2 * j + 1] = a[1] as f32;
+            }
+            Ok(())
+        },
+    )?;
     Ok(summarise(task, &results, None))
 }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::driver::DriverModel;
+use super::driver::{DriverModel, DriverVariation};
 use super::idm::Idm;
 use super::mobil::Mobil;
 use super::road::{Road, THROUGH_LANES};
@@ -42,6 +42,8 @@ pub struct SimConfig {
     pub idm: Idm,
     /// Lane-change parameters.
     pub mobil: Mobil,
+    /// How drivers differ from each other, and the noise on their actions.
+    pub drivers: DriverVariation,
 }
 
 impl Default for SimConfig {
@@ -62,6 +64,7 @@ impl Default for SimConfig {
             road: Road::default(),
             idm: Default::default(),
             mobil: Default::default(),
+            drivers: Default::default(),
         }
     }
 }
@@ -76,9 +79,10 @@ impl SimConfig {
             truck_share: self.truck_share,
             warmup_s: self.warmup_s,
             driver: DriverModel {
-                idm: self.idm.clone(),
+                idm: self.idm,
                 mobil: self.mobil.clone(),
             },
+            drivers: self.drivers.clone(),
         }
     }
 

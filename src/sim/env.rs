@@ -38,9 +38,11 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// Whether the outcome counts as a success (no collision, stayed on the road).
+    /// Whether the outcome counts as a success: the ego reached the end of the segment (its
+    /// destination) without collision or leaving the road; running out of time is a failure
+    /// to arrive, though not a crash.
     pub fn success(self) -> bool {
-        matches!(self, Outcome::ReachedEnd | Outcome::TimeLimit)
+        matches!(self, Outcome::ReachedEnd)
     }
 }
 
@@ -58,7 +60,7 @@ pub struct StepInfo {
     pub collided: bool,
     /// Ended by leaving the road.
     pub off_road: bool,
-    /// Ended without collision or leaving the road.
+    /// Ended at the destination (the end of the segment) without collision or leaving the road.
     pub success: bool,
     /// Distance travelled along the road since reset (m).
     pub distance_m: f64,
@@ -196,6 +198,7 @@ impl Env {
             d.desired_speed = (v.speed + 2.0).max(min_speed);
             d.target_lane = self.world.road.lane_at(v.y).min(super::road::RAMP_LANE);
             d.next_decision_s = self.rng.random_range(0.0..period);
+            d.style = self.config.drivers.sample(&mut self.rng);
         }
         self.traffic = Box::new(ReactiveTraffic::adopting(
             self.config.reactive(),

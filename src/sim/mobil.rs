@@ -56,13 +56,24 @@ pub struct LaneChangeAccels {
 impl Mobil {
     /// Incentive of a change (m/s^2), or `None` when it is unsafe.
     pub fn incentive(&self, a: &LaneChangeAccels) -> Option<f64> {
-        if a.new_follower_after < -self.max_braking_imposed {
+        self.incentive_for(a, self.politeness, self.max_braking_imposed)
+    }
+
+    /// Incentive for a driver of its own `politeness` who may impose at most `max_braking`
+    /// (m/s^2, positive) on the new follower, or `None` when it is unsafe.
+    pub fn incentive_for(
+        &self,
+        a: &LaneChangeAccels,
+        politeness: f64,
+        max_braking: f64,
+    ) -> Option<f64> {
+        if a.new_follower_after < -max_braking {
             return None;
         }
         let own = a.own_after - a.own_now;
         let others = (a.new_follower_after - a.new_follower_now)
             + (a.old_follower_after - a.old_follower_now);
-        Some(own + self.politeness * others)
+        Some(own + politeness * others)
     }
 
     /// Whether a change with these accelerations should be made (safe and above the threshold).

@@ -109,12 +109,7 @@ mod tests {
     fn hand_built_scene() {
         let road = Road::default();
         let mut w = World::new(road.clone(), 0.1);
-        let d = |l| Driver {
-            desired_speed: 30.0,
-            target_lane: l,
-            next_decision_s: 0.0,
-            replayed: false,
-        };
+        let d = |l| Driver::ego(30.0, l);
         let mut ego = Vehicle::new(0, 100.0, road.lane_center(3) + 0.37, 20.0);
         ego.length = 5.0;
         ego.heading = 0.01;

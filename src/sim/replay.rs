@@ -7,7 +7,7 @@ use super::base::SimRng;
 use super::scene::Scene;
 use super::traffic::{TrafficMode, TrafficModel, TrafficStats};
 use super::vehicle::Vehicle;
-use super::world::{Driver, World};
+use super::world::{Driver, Style, World};
 
 /// Where a replayed episode starts (a demonstration's start, or a recorded car's): the scene, its
 /// first frame, the ego's state there, the recorded vehicle the ego replaces (left out of the
@@ -78,6 +78,7 @@ impl ReplayTraffic {
                     target_lane: lane,
                     next_decision_s: f64::INFINITY,
                     replayed: true,
+                    style: Style::NEUTRAL,
                 },
             );
         }

@@ -101,6 +101,11 @@ impl Scene {
         mut tracks: Vec<Track>,
     ) -> Self {
         tracks.sort_by_key(|t| (t.first_frame, t.id));
+        // Recording grows the point vectors by doubling; a kept scene holds no spare capacity.
+        for t in &mut tracks {
+            t.points.shrink_to_fit();
+        }
+        tracks.shrink_to_fit();
         Scene {
             name: name.into(),
             dt,
@@ -132,6 +137,35 @@ impl Scene {
     /// Track of vehicle `id`.
     pub fn track(&self, id: u32) -> Option<&Track> {
         self.tracks.iter().find(|t| t.id == id)
+    }
+
+    /// The scene cut to frames `lo..=hi`: tracks outside dropped, the others shortened; frame
+    /// numbers stay as they were.
+    pub fn trimmed(&self, lo: u32, hi: u32) -> Scene {
+        let tracks = self
+            .tracks
+            .iter()
+            .filter(|t| t.first_frame <= hi && t.last_frame() >= lo)
+            .map(|t| {
+                let a = lo.saturating_sub(t.first_frame) as usize;
+                let b = (hi.min(t.last_frame()) - t.first_frame) as usize;
+                Track {
+                    id: t.id,
+                    class: t.class,
+                    length: t.length,
+                    width: t.width,
+                    first_frame: t.first_frame.max(lo),
+                    points: t.points[a..=b].to_vec(),
+                }
+            })
+            .collect();
+        Scene::new(
+            self.name.clone(),
+            self.dt,
+            self.road.clone(),
+            self.actions_recorded,
+            tracks,
+        )
     }
 
     /// Indices of the tracks present at `frame`.

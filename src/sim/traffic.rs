@@ -6,7 +6,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::base::SimRng;
-use super::driver::DriverModel;
+use super::driver::{DriverModel, DriverVariation};
 use super::road::{Road, RAMP_LANE};
 use super::vehicle::{Vehicle, VehicleClass};
 use super::world::{Driver, World};
@@ -65,6 +65,8 @@ pub struct ReactiveConfig {
     pub warmup_s: f64,
     /// Driver logic.
     pub driver: DriverModel,
+    /// How drivers differ from each other, and the noise on their actions.
+    pub drivers: DriverVariation,
 }
 
 impl Default for ReactiveConfig {
@@ -76,6 +78,7 @@ impl Default for ReactiveConfig {
             truck_share: 0.06,
             warmup_s: 10.0,
             driver: DriverModel::default(),
+            drivers: DriverVariation::default(),
         }
     }
 }
@@ -117,7 +120,8 @@ impl ReactiveConfig {
             ));
         }
         self.driver.idm.validate()?;
-        self.driver.mobil.validate()
+        self.driver.mobil.validate()?;
+        self.drivers.validate()
     }
 }
 
@@ -210,6 +214,7 @@ impl ReactiveTraffic {
         v.x = x_rear + 0.5 * v.length;
         v.speed = desired;
         let phase = rng.random_range(0.0..self.config.driver.mobil.decision_period_s);
+        let style = self.config.drivers.sample(rng);
         (
             v,
             Driver {
@@ -217,6 +222,7 @@ impl ReactiveTraffic {
                 target_lane: lane,
                 next_decision_s: phase,
                 replayed: false,
+                style,
             },
         )
     }
@@ -301,7 +307,7 @@ impl TrafficModel for ReactiveTraffic {
         let driver = self.config.driver.clone();
         for i in first..n {
             let (u, change) = driver.act(w, i);
-            self.controls[i] = u;
+            self.controls[i] = self.config.drivers.perturb(u, rng);
             match change {
                 Some(-1) => self.stats.lane_changes_left += 1,
                 Some(_) => self.stats.lane_changes_right += 1,
@@ -395,6 +401,72 @@ mod tests {
                 for i in 0..w.vehicles.len() {
                     assert!(w.on_road(i), "vehicle off road: {:?}", w.vehicles[i]);
                 }
+            }
+        }
+    }
+
+    /// Seconds each on-ramp car stood (slower than 1 m/s) within 30 m of the ramp's end, the
+    /// largest over all cars, in `seconds` of I-80 traffic; and the merges seen.
+    fn ramp_standing(seed: u64, density: f64, seconds: f64) -> (f64, u32) {
+        let config = ReactiveConfig {
+            density,
+            ..Default::default()
+        };
+        let road = Road {
+            lane_width_m: 3.7,
+            length_m: 503.0,
+            ramp_end_m: 213.0,
+        };
+        let mut w = World::new(road, DT);
+        let mut rng = SimRng::seed_from_u64(seed);
+        let mut t = ReactiveTraffic::new(config);
+        t.populate(&mut w, &mut rng);
+        let mut stood = std::collections::HashMap::<u32, f64>::new();
+        let mut on_ramp = std::collections::HashSet::<u32>::new();
+        let mut merged = 0;
+        for _ in 0..(seconds / DT) as usize {
+            t.step(&mut w, &mut rng);
+            w.time_s += DT;
+            w.reindex();
+            let hits = w.collisions();
+            assert!(
+                hits.is_empty(),
+                "density {density}: collision at {:.1} s: {:?}",
+                w.time_s,
+                hits.iter()
+                    .map(|&(a, b)| (w.vehicles[a], w.drivers[a], w.vehicles[b], w.drivers[b]))
+                    .collect::<Vec<_>>()
+            );
+            let mut now = std::collections::HashSet::new();
+            for (v, d) in w.vehicles.iter().zip(&w.drivers) {
+                if d.target_lane == RAMP_LANE {
+                    now.insert(v.id);
+                    if v.speed < 1.0 && w.road.ramp_end_m - v.x < 30.0 {
+                        *stood.entry(v.id).or_default() += DT;
+                    }
+                } else if on_ramp.contains(&v.id) {
+                    merged += 1;
+                }
+            }
+            on_ramp = now;
+        }
+        (stood.values().copied().fold(0.0, f64::max), merged)
+    }
+
+    #[test]
+    fn ramp_cars_merge_instead_of_queueing() {
+        // Before the forced-merge rule, cars queued at the ramp's end for the whole run.
+        for seed in 1..=3 {
+            for density in [15.0, 25.0, 40.0, 60.0] {
+                let (stood, merged) = ramp_standing(seed, density, 300.0);
+                assert!(
+                    merged >= 30,
+                    "seed {seed} density {density}: {merged} merges"
+                );
+                assert!(
+                    stood <= 8.0,
+                    "seed {seed} density {density}: a car stood {stood:.1} s at the ramp's end"
+                );
             }
         }
     }

@@ -20,6 +20,39 @@ pub struct Driver {
     pub next_decision_s: f64,
     /// Whether this vehicle's motion is replayed from a scene.
     pub replayed: bool,
+    /// How this driver departs from the shared law.
+    pub style: Style,
+}
+
+/// One driver's departure from the shared IDM + MOBIL law: multipliers on the IDM's time
+/// headway, jam gap and comfort acceleration, and an addition to MOBIL's politeness. Drivers
+/// differ as NGSIM's do, so a skill is a distribution of behaviours, not one law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Style {
+    /// Multiplier on the desired time headway.
+    pub headway: f64,
+    /// Multiplier on the jam gap.
+    pub jam_gap: f64,
+    /// Multiplier on the comfort acceleration.
+    pub accel: f64,
+    /// Added to the MOBIL politeness factor.
+    pub politeness: f64,
+}
+
+impl Style {
+    /// The shared law itself.
+    pub const NEUTRAL: Style = Style {
+        headway: 1.0,
+        jam_gap: 1.0,
+        accel: 1.0,
+        politeness: 0.0,
+    };
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style::NEUTRAL
+    }
 }
 
 impl Driver {
@@ -30,6 +63,7 @@ impl Driver {
             target_lane: lane,
             next_decision_s: 0.0,
             replayed: false,
+            style: Style::NEUTRAL,
         }
     }
 }
@@ -323,12 +357,7 @@ mod tests {
     use super::*;
 
     fn driver(lane: u8) -> Driver {
-        Driver {
-            desired_speed: 30.0,
-            target_lane: lane,
-            next_decision_s: 0.0,
-            replayed: false,
-        }
+        Driver::ego(30.0, lane)
     }
 
     #[test]

@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 
-use super::{EnvStep, ExpertData, Task, TaskEnv, TaskSpec};
+use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::sim::observe::OBS_SIZE;
@@ -185,8 +185,11 @@ pub struct HighwayEnv {
 }
 
 impl TaskEnv for HighwayEnv {
-    fn reset(&mut self, episode: usize) -> Result<()> {
-        self.set.reset_env(&mut self.env, episode)?;
+    fn reset(&mut self, episode: usize, horizon: Horizon) -> Result<()> {
+        match horizon {
+            Horizon::Demo => self.set.reset_env(&mut self.env, episode)?,
+            Horizon::Evaluation => self.env.reset_replay(&self.set.eval_start(episode)?),
+        }
         self.history.reset(&self.env);
         self.start_lane = self.lane();
         Ok(())
@@ -203,6 +206,7 @@ impl TaskEnv for HighwayEnv {
             done: info.done,
             failed: info.collided || info.off_road,
             collided: info.collided,
+            success: info.success,
             distance: info.distance_m,
         }
     }

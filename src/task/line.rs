@@ -2,7 +2,7 @@
 //! label says go left (to -1), stay (at 0) or go right (to +1), and whose state carries a cue that
 //! tells the label from the situation, as the highway's history features do.
 
-use super::{EnvStep, ExpertData, Task, TaskEnv, TaskSpec};
+use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::Split;
 use crate::error::Result;
 
@@ -46,7 +46,7 @@ pub fn line_expert(c: usize, x: f32, v: f32) -> f32 {
 }
 
 impl TaskEnv for LineEnv {
-    fn reset(&mut self, ep: usize) -> Result<()> {
+    fn reset(&mut self, ep: usize, _: Horizon) -> Result<()> {
         self.x = (ep as f32 * 0.37).sin() * 0.1;
         self.cue = (ep % 3) as f32 - 1.0;
         self.v = 0.0;
@@ -64,10 +64,12 @@ impl TaskEnv for LineEnv {
         self.x += 0.2 * self.v;
         self.t += 1;
         let failed = self.x.abs() > 3.0;
+        let done = failed || self.t >= LINE_H;
         EnvStep {
-            done: failed || self.t >= LINE_H,
+            done,
             failed,
             collided: false,
+            success: done && !failed,
             distance: self.t as f64,
         }
     }
@@ -117,7 +119,7 @@ impl Task for LineTask {
         let mut d = ExpertData::default();
         for ep in self.episodes(split) {
             let mut env = LineEnv::new(None);
-            env.reset(ep).unwrap();
+            env.reset(ep, Horizon::Demo).unwrap();
             let mut prev = 0.0;
             for t in 0..LINE_H {
                 let mut s = [0f32; 3];
@@ -137,7 +139,7 @@ impl Task for LineTask {
     }
     fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)> {
         let mut env = LineEnv::new(None);
-        env.reset(ep).unwrap();
+        env.reset(ep, Horizon::Demo).unwrap();
         let mut out = vec![env.position()];
         for _ in 0..LINE_H {
             let a = [line_expert(self.label(ep), env.x, env.v)];
@@ -148,7 +150,7 @@ impl Task for LineTask {
     }
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
         let mut env = LineEnv::new(None);
-        env.reset(ep).unwrap();
+        env.reset(ep, Horizon::Demo).unwrap();
         for _ in 0..t {
             let a = [line_expert(self.label(ep), env.x, env.v)];
             env.step(&a);

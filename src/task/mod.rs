@@ -56,8 +56,20 @@ pub struct EnvStep {
     pub failed: bool,
     /// It ended by a collision.
     pub collided: bool,
+    /// It ended by reaching its goal (for driving, the destination), which is success.
+    pub success: bool,
     /// Progress measure since reset (for driving, metres along the road).
     pub distance: f64,
+}
+
+/// How long an episode may run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Horizon {
+    /// The demonstration's length: training rollouts, which the expert data covers.
+    #[default]
+    Demo,
+    /// The evaluation time limit, in which an episode succeeds by reaching its goal.
+    Evaluation,
 }
 
 /// Per-step expert data of one split, flattened row-major.
@@ -88,8 +100,8 @@ impl ExpertData {
 
 /// One environment instance of a task.
 pub trait TaskEnv {
-    /// Start from expert episode `episode` (one of `Task::episodes`).
-    fn reset(&mut self, episode: usize) -> Result<()>;
+    /// Start from expert episode `episode` (one of `Task::episodes`), to run for `horizon`.
+    fn reset(&mut self, episode: usize, horizon: Horizon) -> Result<()>;
     /// Write the current state (length `state_size`).
     fn state(&self, out: &mut [f32]);
     /// Apply a raw action.

@@ -52,7 +52,8 @@ impl Simulator {
     }
 
     /// Reset from demonstration `index` of `demos` (Algorithm 1, line 3): the ego at the demo's
-    /// start state, every other vehicle replaying the scene, for the demo's horizon.
+    /// start state, every other vehicle replaying the scene, until the destination or the
+    /// evaluation time limit (1.5 times the demonstration's duration).
     /// With `reactive = true` the other vehicles start from the scene and then drive by IDM +
     /// MOBIL, reacting to the ego.
     #[wasm_bindgen(js_name = resetFromDemo)]
@@ -62,7 +63,7 @@ impl Simulator {
         index: usize,
         reactive: Option<bool>,
     ) -> Result<(), JsError> {
-        let start = demos.inner.start(index)?;
+        let start = demos.inner.eval_start(index)?;
         if reactive.unwrap_or(false) {
             self.env.reset_reactive(&start);
         } else {

@@ -57,7 +57,7 @@ pub fn inspect(file: &Path, location: Option<String>) -> Result<Inspection> {
                 _ => lc.right += 1,
             }
         }
-        for win in windows(t, &rules) {
+        for win in windows(t, &rules, scene.road.length_m) {
             match win.skill {
                 Skill::Left => w.left += 1,
                 Skill::Keep => w.keep += 1,
