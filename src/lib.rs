@@ -2,7 +2,7 @@
 //! simulator, natively and in WebAssembly.
 //!
 //! The layers, each importing only those above it in this list (see ARCHITECTURE.md):
-//! [`sim`] (the world) and [`data`] (demonstrations), [`nn`] (burn modules), [`task`] (what the
+//! [`sim`] (the world), [`rts`] (Mini-RTS, the second task's game) and [`data`] (demonstrations), [`nn`] (burn modules), [`task`] (what the
 //! algorithms run against), [`algo`] (Algorithm 1 and its baselines), [`eval`] (metrics and
 //! benchmarks), and [`wasm`], the only wasm-bindgen code. The native CLI is `src/bin/triple-gail`.
 
@@ -13,6 +13,7 @@ pub mod data;
 pub mod error;
 pub mod eval;
 pub mod nn;
+pub mod rts;
 pub mod sim;
 pub mod task;
 pub mod wasm;

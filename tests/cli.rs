@@ -544,3 +544,53 @@ fn two_shards_merged_give_the_single_run() {
     ]);
     assert!(!ok && err.contains("--shard must be I/N"), "{err}");
 }
+
+#[test]
+fn rts_play_and_bench_report_as_documented() {
+    let (ok, out, err) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        "simple",
+        "--b",
+        "hit-n-run",
+        "--games",
+        "40",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    let n = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    assert_eq!(n("games"), 40.0);
+    assert_eq!(n("wins") + n("losses") + n("ties"), 40.0);
+    assert!((n("winRate") - n("wins") / (n("wins") + n("losses"))).abs() < 1e-12);
+    assert!(n("meanTicks") > 0.0 && n("ticksPerS") > 0.0);
+    // the same seed replays the same games
+    let (_, again, _) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        "simple",
+        "--b",
+        "hit-n-run",
+        "--games",
+        "40",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(json(&again)["wins"], v["wins"]);
+    let (ok, _, err) = cli(&["rts", "play", "--a", "simpel", "--b", "simple"]);
+    assert!(!ok && err.contains("unknown player `simpel`"), "{err}");
+    let (ok, _, err) = cli(&[
+        "rts", "play", "--a", "simple", "--b", "simple", "--games", "0",
+    ]);
+    assert!(!ok && err.contains("games must be at least 1"), "{err}");
+    let (ok, out, err) = cli(&["bench", "rts", "--games", "20", "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["games"], 20);
+    assert!(v["ticksPerS"].as_f64().unwrap() > 0.0 && v["ratioToElf"].as_f64().unwrap() > 0.0);
+}

@@ -4,8 +4,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use triple_gail::sim::{Env, SimConfig};
-
 use crate::args::{enum_arg, print};
 use crate::data_cmd::DemoSource;
 
@@ -210,10 +208,24 @@ enum Command {
         #[command(subcommand)]
         what: BenchWhat,
     },
+    /// Mini-RTS, the second task.
+    Rts {
+        #[command(subcommand)]
+        what: crate::rts_cmd::RtsWhat,
+    },
 }
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Mini-RTS engine throughput: ticks per second of whole SIMPLE vs HIT_N_RUN games, one core.
+    Rts {
+        /// Games to play.
+        #[arg(long, default_value_t = 200)]
+        games: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Training throughput: seconds per iteration and env steps per second.
     Train {
         /// Preset: paper, web or quick.
@@ -254,23 +266,15 @@ pub fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), triple_gail::Error> {
     match cli.command {
+        Command::Rts { what } => crate::rts_cmd::run(what)?,
+        Command::Bench {
+            what: BenchWhat::Rts { games, json },
+        } => print(&crate::rts_cmd::bench(games)?, json),
         Command::Sim {
             seed,
             density,
             json,
-        } => {
-            let mut env = Env::new(SimConfig {
-                seed,
-                density,
-                ..Default::default()
-            })?;
-            let mut info = env.info();
-            while !info.done {
-                let a = env.autopilot_action();
-                info = env.step(a);
-            }
-            print(&info, json);
-        }
+        } => print(&crate::data_cmd::autopilot_episode(seed, density)?, json),
         Command::Scene {
             seed,
             seconds,

@@ -352,3 +352,18 @@ impl DemoSource {
         }
     }
 }
+
+/// `sim`: one reactive episode with the ego on the built-in autopilot; its final report.
+pub fn autopilot_episode(seed: u64, density: f64) -> Result<triple_gail::sim::StepInfo> {
+    let mut env = triple_gail::sim::Env::new(triple_gail::sim::SimConfig {
+        seed,
+        density,
+        ..Default::default()
+    })?;
+    let mut info = env.info();
+    while !info.done {
+        let a = env.autopilot_action();
+        info = env.step(a);
+    }
+    Ok(info)
+}

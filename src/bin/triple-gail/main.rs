@@ -10,6 +10,8 @@ mod data_cmd;
 #[cfg(not(target_arch = "wasm32"))]
 mod experiment_cmd;
 #[cfg(not(target_arch = "wasm32"))]
+mod rts_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod train_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]

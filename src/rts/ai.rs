@@ -1,0 +1,226 @@
+//! Players: the built-in AIs SIMPLE and HIT_N_RUN (ELF `game_MC/rule_ai.h`), which see the enemy's
+//! unit lists without fog and decide every 20 ticks, and the loop that plays a game between two
+//! players.
+
+use serde::{Deserialize, Serialize};
+
+use super::fog::{visible_enemies, Fog};
+use super::game::{Game, Outcome};
+use super::rules::{apply, Action, ActionSet};
+use super::units::{Kind, Order};
+
+/// Ticks between two decisions of a built-in AI (ELF's default).
+pub const AI_FRAME_SKIP: u32 = 20;
+/// Ticks between two decisions of a learned agent (ELF's default).
+pub const AGENT_FRAME_SKIP: u32 = 50;
+
+/// Anything that decides for one side of a game.
+pub trait Player {
+    /// The decision of player `me` now.
+    fn decide(&mut self, game: &Game, me: u8) -> ActionSet;
+    /// Ticks between two decisions.
+    fn frame_skip(&self) -> u32;
+}
+
+/// The built-in AIs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BuiltIn {
+    /// Builds melee units and attacks with five of them; defends what it sees.
+    Simple,
+    /// Builds range units and harasses with two or more.
+    HitNRun,
+}
+
+/// What both built-in AIs count before deciding.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Census {
+    /// My workers.
+    pub workers: usize,
+    /// My barracks, built or being built.
+    pub barracks: usize,
+    /// My melee units.
+    pub melee: usize,
+    /// My range units.
+    pub range: usize,
+    /// Enemy workers, melee and range units (no fog).
+    pub enemy_workers: usize,
+    /// Enemy melee units.
+    pub enemy_melee: usize,
+    /// Enemy range units.
+    pub enemy_range: usize,
+    /// Whether an enemy is visible or has attacked my economy and lives.
+    pub threatened: bool,
+}
+
+impl Census {
+    /// Count for player `me`.
+    pub fn of(g: &Game, me: u8) -> Census {
+        let mut c = Census::default();
+        for u in &g.units {
+            let mine = u.owner == me;
+            match (mine, u.kind) {
+                (true, Kind::Worker) => {
+                    c.workers += 1;
+                    if matches!(u.order, Order::Build { .. }) {
+                        c.barracks += 1;
+                    }
+                }
+                (true, Kind::Barracks) => c.barracks += 1,
+                (true, Kind::Melee) => c.melee += 1,
+                (true, Kind::Range) => c.range += 1,
+                (false, Kind::Worker) => c.enemy_workers += 1,
+                (false, Kind::Melee) => c.enemy_melee += 1,
+                (false, Kind::Range) => c.enemy_range += 1,
+                _ => {}
+            }
+        }
+        let fog = Fog::of(g, me);
+        let seen = visible_enemies(g, me, &fog).next().is_some();
+        let attacker = g.economy_attacker[me as usize].is_some_and(|t| g.index_of(t).is_some());
+        c.threatened = seen || attacker;
+        c
+    }
+}
+
+impl BuiltIn {
+    /// Parse `simple` or `hit-n-run`.
+    pub fn parse(s: &str) -> Option<BuiltIn> {
+        match s {
+            "simple" => Some(BuiltIn::Simple),
+            "hit-n-run" => Some(BuiltIn::HitNRun),
+            _ => None,
+        }
+    }
+}
+
+impl Player for BuiltIn {
+    fn decide(&mut self, g: &Game, me: u8) -> ActionSet {
+        let c = Census::of(g, me);
+        let mut set = ActionSet::default();
+        let mut res = g.resource[me as usize];
+        if c.workers < 3 && res >= 50 {
+            set.add(Action::BuildWorker);
+            res -= 50;
+        }
+        if c.workers >= 3 && c.barracks == 0 && res >= 200 {
+            set.add(Action::BuildBarrack);
+            res -= 200;
+        }
+        match self {
+            BuiltIn::Simple => {
+                if c.barracks >= 1 && res >= 100 {
+                    set.add(Action::BuildMelee);
+                }
+                if c.melee >= 5 {
+                    set.add(Action::Attack);
+                }
+                if c.threatened {
+                    set.add(Action::AttackInRange);
+                    set.add(Action::Defend);
+                }
+            }
+            BuiltIn::HitNRun => {
+                if c.barracks >= 1 && res >= 100 {
+                    set.add(Action::BuildRange);
+                }
+                if c.range >= 2 {
+                    if c.enemy_melee + c.enemy_range + c.enemy_workers == 0 {
+                        set.add(Action::Attack);
+                    } else {
+                        set.add(Action::HitAndRun);
+                    }
+                }
+                if c.threatened {
+                    set.add(Action::Defend);
+                }
+            }
+        }
+        set
+    }
+
+    fn frame_skip(&self) -> u32 {
+        AI_FRAME_SKIP
+    }
+}
+
+/// A scripted strategy over the 9 global actions: the targeted experts are two of these.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Script {
+    /// Workers to keep.
+    pub workers: usize,
+    /// Barracks to build.
+    pub barracks: usize,
+    /// The troop to train (melee or range).
+    pub troop: Kind,
+    /// Attack the enemy base once this many troops stand ready.
+    pub attack_at: usize,
+    /// Harass with range units while the enemy has troops.
+    pub hit_and_run: bool,
+    /// Turn on what threatens the economy.
+    pub defend: bool,
+    /// Troops fight what they see.
+    pub attack_in_range: bool,
+    /// Ticks between two decisions.
+    pub frame_skip: u32,
+}
+
+impl Player for Script {
+    fn decide(&mut self, g: &Game, me: u8) -> ActionSet {
+        let c = Census::of(g, me);
+        let mut set = ActionSet::default();
+        let mut res = g.resource[me as usize];
+        if c.workers < self.workers && res >= 50 {
+            set.add(Action::BuildWorker);
+            res -= 50;
+        }
+        if c.workers >= self.workers.min(3) && c.barracks < self.barracks && res >= 200 {
+            set.add(Action::BuildBarrack);
+            res -= 200;
+        }
+        if c.barracks >= 1 && res >= 100 {
+            set.add(if self.troop == Kind::Range {
+                Action::BuildRange
+            } else {
+                Action::BuildMelee
+            });
+        }
+        let troops = c.melee + c.range;
+        if troops >= self.attack_at {
+            set.add(Action::Attack);
+        } else if self.hit_and_run && c.range >= 1 && c.enemy_melee + c.enemy_range > 0 {
+            set.add(Action::HitAndRun);
+        }
+        if c.threatened {
+            if self.attack_in_range {
+                set.add(Action::AttackInRange);
+            }
+            if self.defend {
+                set.add(Action::Defend);
+            }
+        }
+        set
+    }
+
+    fn frame_skip(&self) -> u32 {
+        self.frame_skip
+    }
+}
+
+/// Play `game` to its end between `players[0]` and `players[1]`; each decides on the ticks its
+/// frame skip divides.
+pub fn play(game: &mut Game, players: [&mut dyn Player; 2]) -> Outcome {
+    let [a, b] = players;
+    let mut ps: [&mut dyn Player; 2] = [a, b];
+    while !game.done() {
+        for (me, p) in ps.iter_mut().enumerate() {
+            if game.tick % p.frame_skip() == 0 {
+                let set = p.decide(game, me as u8);
+                apply(game, me as u8, set);
+            }
+        }
+        game.step();
+    }
+    game.outcome().expect("the loop ends when the game does")
+}

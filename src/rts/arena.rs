@@ -1,0 +1,91 @@
+//! Matches of many games between two players, with win rates as ELF counts them (ties excluded)
+//! and the engine's speed in ticks per second.
+
+use serde::{Deserialize, Serialize};
+
+use super::ai::{play, BuiltIn, Player};
+use super::game::{Game, Outcome};
+use crate::error::{Error, Result};
+
+/// The result of a match, from player a's side.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct MatchReport {
+    /// Games played.
+    pub games: usize,
+    /// Games a won.
+    pub wins: usize,
+    /// Games a lost.
+    pub losses: usize,
+    /// Games without a winner (both bases fell at once, or 30,000 ticks).
+    pub ties: usize,
+    /// wins / (wins + losses), as ELF reports it (0 when every game tied).
+    pub win_rate: f64,
+    /// Mean game length (ticks).
+    pub mean_ticks: f64,
+    /// Engine ticks per wall-clock second over the match (decisions included).
+    pub ticks_per_s: f64,
+}
+
+/// The seed of game `k` of a match seeded `seed`.
+pub fn game_seed(seed: u64, k: usize) -> u64 {
+    seed.wrapping_mul(1_000_003).wrapping_add(k as u64)
+}
+
+/// Play `games` games between `a` and `b` (fresh players from the factories for every game); a
+/// plays side 0 in even games and side 1 in odd ones, so neither side's start decides.
+pub fn run_match(
+    a: &mut dyn FnMut() -> Box<dyn Player>,
+    b: &mut dyn FnMut() -> Box<dyn Player>,
+    games: usize,
+    seed: u64,
+) -> Result<MatchReport> {
+    if games == 0 {
+        return Err(Error::Config("games must be at least 1".into()));
+    }
+    let (mut wins, mut losses, mut ties, mut ticks) = (0, 0, 0, 0u64);
+    let t0 = web_time::Instant::now();
+    for k in 0..games {
+        let mut g = Game::new(game_seed(seed, k));
+        let (mut pa, mut pb) = (a(), b());
+        let side = (k % 2) as u8;
+        let outcome = if side == 0 {
+            play(&mut g, [pa.as_mut(), pb.as_mut()])
+        } else {
+            play(&mut g, [pb.as_mut(), pa.as_mut()])
+        };
+        ticks += g.tick as u64;
+        match outcome {
+            Outcome::Win(p) if p == side => wins += 1,
+            Outcome::Win(_) => losses += 1,
+            Outcome::Tie => ties += 1,
+        }
+    }
+    let secs = t0.elapsed().as_secs_f64().max(1e-9);
+    Ok(MatchReport {
+        games,
+        wins,
+        losses,
+        ties,
+        win_rate: if wins + losses > 0 {
+            wins as f64 / (wins + losses) as f64
+        } else {
+            0.0
+        },
+        mean_ticks: ticks as f64 / games as f64,
+        ticks_per_s: ticks as f64 / secs,
+    })
+}
+
+/// A built-in player by name: `simple`, `hit-n-run`.
+pub fn builtin_player(name: &str) -> Result<Box<dyn Player>> {
+    BuiltIn::parse(name)
+        .map(|b| Box::new(b) as Box<dyn Player>)
+        .ok_or_else(|| {
+            Error::Config(format!(
+                "unknown player `{name}`: expected simple, hit-n-run, expert-simple, \
+                 expert-hit-n-run or model:PATH"
+            ))
+        })
+}

@@ -1,0 +1,353 @@
+//! The engine's rules, each on a hand-built scenario, and whole games.
+
+use super::ai::{play, BuiltIn, Player, Script};
+use super::arena::run_match;
+use super::combat::damage;
+use super::fog::Fog;
+use super::game::{Game, Outcome};
+use super::map::{starting_layout, MAP};
+use super::rules::{apply, Action, ActionSet};
+use super::units::{GatherPhase, Kind, Order};
+use rand::SeedableRng;
+
+/// A game with a base for each player far apart, so it does not end by itself, and a resource
+/// patch each in the far corners.
+fn arena() -> Game {
+    let mut g = Game::empty();
+    g.add_unit(0, Kind::Base, 2.0, 2.0);
+    g.add_unit(1, Kind::Base, 17.0, 17.0);
+    g.add_unit(0, Kind::Resource, 0.0, 19.0);
+    g.add_unit(1, Kind::Resource, 19.0, 0.0);
+    g
+}
+
+fn run(g: &mut Game, ticks: u32) {
+    for _ in 0..ticks {
+        g.step();
+    }
+}
+
+#[test]
+fn damage_is_attack_minus_defence() {
+    assert_eq!(damage(15, 2), 13); // melee on a base
+    assert_eq!(damage(2, 2), 0); // a worker cannot hurt a base
+    assert_eq!(damage(10, 0), 10);
+    let mut g = arena();
+    let m = g.add_unit(0, Kind::Melee, 10.0, 10.0);
+    let t = g.add_unit(1, Kind::Melee, 11.0, 10.0);
+    let i = g.index_of(m).unwrap();
+    g.units[i].order = Order::Attack { target: t };
+    g.step();
+    assert_eq!(
+        g.unit(t).unwrap().hp,
+        100 - 14,
+        "15 - def 1, at once in range 1"
+    );
+}
+
+#[test]
+fn attacks_wait_for_the_cooldown() {
+    let mut g = arena();
+    let m = g.add_unit(0, Kind::Melee, 10.0, 10.0);
+    // a barracks does not fight back, so only m's cooldown matters
+    let t = g.add_unit(1, Kind::Barracks, 11.0, 10.0);
+    let i = g.index_of(m).unwrap();
+    g.units[i].order = Order::Attack { target: t };
+    let mut hits = Vec::new();
+    let mut hp = 200;
+    for k in 0..46 {
+        g.step();
+        let now = g.unit(t).unwrap().hp;
+        if now < hp {
+            hits.push(k);
+            hp = now;
+        }
+    }
+    assert_eq!(hits, vec![0, 15, 30, 45], "melee cooldown 15");
+}
+
+#[test]
+fn range_units_fire_bullets_that_fly() {
+    let mut g = arena();
+    let r = g.add_unit(0, Kind::Range, 5.0, 10.0);
+    let t = g.add_unit(1, Kind::Barracks, 9.0, 10.0);
+    let i = g.index_of(r).unwrap();
+    g.units[i].order = Order::Attack { target: t };
+    g.step();
+    assert_eq!(g.bullets.len(), 1, "fired from 4 cells: in range 5");
+    assert_eq!(g.unit(t).unwrap().hp, 200);
+    let mut ticks = 1;
+    while g.unit(t).unwrap().hp == 200 {
+        g.step();
+        ticks += 1;
+        assert!(ticks < 40, "the bullet arrives");
+    }
+    // 4 cells at 0.2 per tick, hitting within 0.3
+    assert!((17..=20).contains(&ticks), "{ticks}");
+    assert_eq!(g.unit(t).unwrap().hp, 200 - 9);
+}
+
+#[test]
+fn a_hit_idle_unit_fights_back() {
+    let mut g = arena();
+    let a = g.add_unit(0, Kind::Melee, 10.0, 10.0);
+    let b = g.add_unit(1, Kind::Worker, 11.0, 10.0);
+    let i = g.index_of(a).unwrap();
+    g.units[i].order = Order::Attack { target: b };
+    g.step();
+    assert_eq!(g.unit(b).unwrap().order, Order::Attack { target: a });
+    assert_eq!(g.economy_attacker[1], Some(a), "a worker is the economy");
+}
+
+#[test]
+fn a_gathering_trip_brings_five() {
+    let mut g = arena();
+    let res = g.add_unit(0, Kind::Resource, 5.0, 2.0);
+    g.units.retain(|u| !(u.kind == Kind::Resource && u.id == 3));
+    let w = g.add_unit(0, Kind::Worker, 3.0, 2.0);
+    let i = g.index_of(w).unwrap();
+    g.units[i].order = Order::Gather {
+        resource: res,
+        phase: GatherPhase::ToResource,
+    };
+    let start = g.resource[0];
+    let mut first = None;
+    for k in 0..400 {
+        g.step();
+        if first.is_none() && g.resource[0] > start {
+            first = Some(k);
+        }
+    }
+    let first = first.expect("a trip completes");
+    // walk ~1 cell, harvest 40 ticks, walk back ~2 cells: at least the harvest time
+    assert!((40..100).contains(&first), "{first}");
+    assert_eq!((g.resource[0] - start) % 5, 0);
+    assert!(g.resource[0] - start >= 15, "several trips in 400 ticks");
+    assert_eq!(
+        g.unit(res).unwrap().hp,
+        1000 - (g.resource[0] - start) - carried(&g, w)
+    );
+}
+
+fn carried(g: &Game, w: u32) -> i32 {
+    match g.unit(w).unwrap().order {
+        Order::Gather {
+            phase: GatherPhase::ToBase(c),
+            ..
+        } => c,
+        _ => 0,
+    }
+}
+
+#[test]
+fn training_costs_and_takes_fifty_ticks() {
+    let mut g = arena();
+    g.resource[0] = 120;
+    let base = g.units[0].id;
+    apply(&mut g, 0, ActionSet::one(Action::BuildWorker));
+    assert_eq!(g.resource[0], 70, "the cost is paid when training starts");
+    let busy = g.unit(base).unwrap().order;
+    assert!(
+        matches!(
+            busy,
+            Order::Train {
+                kind: Kind::Worker,
+                ..
+            }
+        ),
+        "{busy:?}"
+    );
+    // a busy base takes no second order
+    apply(&mut g, 0, ActionSet::one(Action::BuildWorker));
+    assert_eq!(g.resource[0], 70);
+    run(&mut g, 50);
+    assert_eq!(g.count(0, Kind::Worker), 0, "not before 50 ticks");
+    g.step();
+    assert_eq!(g.count(0, Kind::Worker), 1);
+    // too poor: nothing happens
+    g.resource[0] = 40;
+    apply(&mut g, 0, ActionSet::one(Action::BuildWorker));
+    assert_eq!(g.resource[0], 40);
+    assert_eq!(g.unit(base).unwrap().order, Order::Idle);
+}
+
+#[test]
+fn a_worker_builds_barracks_near_the_base() {
+    let mut g = arena();
+    g.units.retain(|u| !(u.kind == Kind::Resource && u.id == 3));
+    let res = g.add_unit(0, Kind::Resource, 2.0, 6.0);
+    let w = g.add_unit(0, Kind::Worker, 3.0, 4.0);
+    g.resource[0] = 250;
+    apply(&mut g, 0, ActionSet::default()); // idle workers gather
+    apply(&mut g, 0, ActionSet::one(Action::BuildBarrack));
+    let order = g.unit(w).unwrap().order;
+    assert!(
+        matches!(order, Order::Build { done_at: None, .. }),
+        "{order:?}"
+    );
+    let mut paid_at = None;
+    for k in 0..300 {
+        g.step();
+        if paid_at.is_none() && g.resource[0] < 250 {
+            paid_at = Some(k);
+        }
+        if g.count(0, Kind::Barracks) == 1 {
+            let paid = paid_at.expect("paid before done");
+            assert!(k - paid >= 40, "built over 40 ticks: {paid} .. {k}");
+            assert_eq!(g.resource[0], 50);
+            let b = g.units.iter().find(|u| u.kind == Kind::Barracks).unwrap();
+            let (x, y) = b.cell();
+            assert!((x - 2).abs() <= 3 && (y - 2).abs() <= 3 && x >= 2 && y >= 2);
+            assert!(g.unit(res).is_some());
+            return;
+        }
+    }
+    panic!("no barracks in 300 ticks");
+}
+
+#[test]
+fn fog_is_manhattan_vision_of_own_units() {
+    let mut g = Game::empty();
+    g.add_unit(0, Kind::Worker, 10.0, 10.0); // vision 3
+    let f = Fog::of(&g, 0);
+    assert!(f.sees(10, 10) && f.sees(13, 10) && f.sees(11, 12) && f.sees(10, 7));
+    assert!(!f.sees(14, 10) && !f.sees(12, 12) && !f.sees(0, 0));
+    assert!(
+        !Fog::of(&g, 1).sees(10, 10),
+        "the other player sees nothing"
+    );
+}
+
+#[test]
+fn losing_the_base_loses_and_both_at_once_ties() {
+    let mut g = arena();
+    let b1 = g.units[1].id;
+    g.units[1].hp = 5;
+    let m = g.add_unit(0, Kind::Melee, 16.0, 17.0);
+    let i = g.index_of(m).unwrap();
+    g.units[i].order = Order::Attack { target: b1 };
+    g.step();
+    assert_eq!(g.outcome(), Some(Outcome::Win(0)));
+    let mut g = arena();
+    g.units[0].hp = 0;
+    g.units[1].hp = 0;
+    g.step();
+    assert_eq!(g.outcome(), Some(Outcome::Tie));
+    let mut g = arena();
+    g.max_tick = 10;
+    run(&mut g, 9);
+    assert!(!g.done());
+    g.step();
+    assert_eq!(g.outcome(), Some(Outcome::Tie), "the tick limit ties");
+}
+
+#[test]
+fn starting_layouts_are_mirrored_and_in_range() {
+    let mut flips = std::collections::HashSet::new();
+    for seed in 0..200 {
+        let mut rng = super::game::RtsRng::seed_from_u64(seed);
+        let l = starting_layout(&mut rng);
+        let base = |o| {
+            l.iter()
+                .find(|p| p.owner == o && p.kind == Kind::Base)
+                .unwrap()
+        };
+        let (b0, b1) = (base(0), base(1));
+        // before mirroring player 0 is in [0,6]^2 and player 1 in [13,19]^2
+        let side = |v: i32| {
+            if v <= 6 {
+                0
+            } else if v >= 13 {
+                1
+            } else {
+                9
+            }
+        };
+        assert_ne!(side(b0.x), 9);
+        assert_eq!(side(b0.x) + side(b1.x), 1);
+        assert_eq!(side(b0.y) + side(b1.y), 1);
+        flips.insert((side(b0.x), side(b0.y)));
+        for p in &l {
+            assert!((0..MAP).contains(&p.x) && (0..MAP).contains(&p.y));
+        }
+        assert_eq!(l.iter().filter(|p| p.kind == Kind::Resource).count(), 2);
+    }
+    assert_eq!(flips.len(), 4, "all four mirrorings occur");
+}
+
+fn census_over(ai: BuiltIn, seed: u64, ticks: u32) -> (usize, usize, usize, usize) {
+    let mut g = Game::new(seed);
+    let mut me = ai;
+    let mut idle = Script {
+        workers: 0,
+        barracks: 0,
+        troop: Kind::Melee,
+        attack_at: usize::MAX,
+        hit_and_run: false,
+        defend: false,
+        attack_in_range: false,
+        frame_skip: 50,
+    };
+    let mut built = (0, 0, 0, 0);
+    while g.tick < ticks && !g.done() {
+        for (p, pl) in [&mut me as &mut dyn Player, &mut idle]
+            .iter_mut()
+            .enumerate()
+        {
+            if g.tick % pl.frame_skip() == 0 {
+                let set = pl.decide(&g, p as u8);
+                apply(&mut g, p as u8, set);
+            }
+        }
+        g.step();
+        built.0 = built.0.max(g.count(0, Kind::Worker));
+        built.1 = built.1.max(g.count(0, Kind::Barracks));
+        built.2 = built.2.max(g.count(0, Kind::Melee));
+        built.3 = built.3.max(g.count(0, Kind::Range));
+    }
+    built
+}
+
+#[test]
+fn each_ai_follows_its_build_order() {
+    // against an opponent that does nothing, over 4,000 ticks
+    for seed in 1..=5 {
+        let (w, b, m, r) = census_over(BuiltIn::Simple, seed, 4000);
+        assert_eq!(
+            (w, b),
+            (3, 1),
+            "SIMPLE keeps 3 workers and one barracks (seed {seed})"
+        );
+        assert!(
+            m >= 2 && r <= 1,
+            "SIMPLE trains melee (r only from the start): {m} {r}"
+        );
+        let (w, b, m, r) = census_over(BuiltIn::HitNRun, seed, 4000);
+        assert_eq!((w, b), (3, 1), "HIT_N_RUN keeps 3 workers and one barracks");
+        assert!(r >= 2 && m <= 1, "HIT_N_RUN trains range: {m} {r}");
+    }
+}
+
+#[test]
+fn games_are_deterministic_and_end() {
+    let play_one = |seed| {
+        let mut g = Game::new(seed);
+        let (mut a, mut b) = (BuiltIn::Simple, BuiltIn::HitNRun);
+        let o = play(&mut g, [&mut a, &mut b]);
+        (o, g.tick, g.resource)
+    };
+    assert_eq!(play_one(7), play_one(7));
+    let many: std::collections::HashSet<_> = (0..20).map(|s| play_one(s).1).collect();
+    assert!(many.len() > 10, "different seeds, different games");
+    let r = run_match(
+        &mut || Box::new(BuiltIn::Simple),
+        &mut || Box::new(BuiltIn::Simple),
+        100,
+        1,
+    )
+    .unwrap();
+    assert_eq!(r.wins + r.losses + r.ties, 100);
+    // the same AI on both sides, each side in turn: about even
+    assert!((0.35..=0.65).contains(&r.win_rate), "{r:?}");
+    assert!(r.mean_ticks > 500.0 && r.mean_ticks < 30_000.0, "{r:?}");
+}
