@@ -547,7 +547,7 @@ fn two_shards_merged_give_the_single_run() {
 
 #[test]
 fn rts_play_and_bench_report_as_documented() {
-    let (ok, out, err) = cli(&[
+    let args = [
         "rts",
         "play",
         "--a",
@@ -559,7 +559,8 @@ fn rts_play_and_bench_report_as_documented() {
         "--seed",
         "3",
         "--json",
-    ]);
+    ];
+    let (ok, out, err) = cli(&args);
     assert!(ok, "{err}");
     let v = json(&out);
     let n = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
@@ -568,19 +569,7 @@ fn rts_play_and_bench_report_as_documented() {
     assert!((n("winRate") - n("wins") / (n("wins") + n("losses"))).abs() < 1e-12);
     assert!(n("meanTicks") > 0.0 && n("ticksPerS") > 0.0);
     // the same seed replays the same games
-    let (_, again, _) = cli(&[
-        "rts",
-        "play",
-        "--a",
-        "simple",
-        "--b",
-        "hit-n-run",
-        "--games",
-        "40",
-        "--seed",
-        "3",
-        "--json",
-    ]);
+    let (_, again, _) = cli(&args);
     assert_eq!(json(&again)["wins"], v["wins"]);
     let (ok, _, err) = cli(&["rts", "play", "--a", "simpel", "--b", "simple"]);
     assert!(!ok && err.contains("unknown player `simpel`"), "{err}");

@@ -156,8 +156,8 @@ pub struct Script {
     pub troop: Kind,
     /// Attack the enemy base once this many troops stand ready.
     pub attack_at: usize,
-    /// Harass with range units while the enemy has troops.
-    pub hit_and_run: bool,
+    /// Harass (HIT_AND_RUN) once this many range units stand ready; 0 never.
+    pub harass_at: usize,
     /// Turn on what threatens the economy.
     pub defend: bool,
     /// Troops fight what they see.
@@ -179,7 +179,9 @@ impl Player for Script {
             set.add(Action::BuildBarrack);
             res -= 200;
         }
-        if c.barracks >= 1 && res >= 100 {
+        // Troops wait while the resource is saved for a further barracks.
+        let saving = c.barracks < self.barracks && c.workers >= self.workers.min(3);
+        if c.barracks >= 1 && !saving && res >= 100 {
             set.add(if self.troop == Kind::Range {
                 Action::BuildRange
             } else {
@@ -187,9 +189,10 @@ impl Player for Script {
             });
         }
         let troops = c.melee + c.range;
-        if troops >= self.attack_at {
+        let enemy_left = c.enemy_melee + c.enemy_range + c.enemy_workers;
+        if troops >= self.attack_at || (troops > 0 && enemy_left == 0) {
             set.add(Action::Attack);
-        } else if self.hit_and_run && c.range >= 1 && c.enemy_melee + c.enemy_range > 0 {
+        } else if self.harass_at > 0 && c.range >= self.harass_at {
             set.add(Action::HitAndRun);
         }
         if c.threatened {

@@ -275,15 +275,15 @@ fn starting_layouts_are_mirrored_and_in_range() {
     assert_eq!(flips.len(), 4, "all four mirrorings occur");
 }
 
-fn census_over(ai: BuiltIn, seed: u64, ticks: u32) -> (usize, usize, usize, usize) {
+fn census_over(mut me: impl Player, seed: u64, ticks: u32) -> (usize, usize, usize, usize) {
     let mut g = Game::new(seed);
-    let mut me = ai;
+    // an economy and no army
     let mut idle = Script {
-        workers: 0,
+        workers: 3,
         barracks: 0,
         troop: Kind::Melee,
         attack_at: usize::MAX,
-        hit_and_run: false,
+        harass_at: 0,
         defend: false,
         attack_in_range: false,
         frame_skip: 50,
@@ -310,7 +310,7 @@ fn census_over(ai: BuiltIn, seed: u64, ticks: u32) -> (usize, usize, usize, usiz
 
 #[test]
 fn each_ai_follows_its_build_order() {
-    // against an opponent that does nothing, over 4,000 ticks
+    // against an opponent that gathers and never fights, over 4,000 ticks
     for seed in 1..=5 {
         let (w, b, m, r) = census_over(BuiltIn::Simple, seed, 4000);
         assert_eq!(
@@ -325,6 +325,25 @@ fn each_ai_follows_its_build_order() {
         let (w, b, m, r) = census_over(BuiltIn::HitNRun, seed, 4000);
         assert_eq!((w, b), (3, 1), "HIT_N_RUN keeps 3 workers and one barracks");
         assert!(r >= 2 && m <= 1, "HIT_N_RUN trains range: {m} {r}");
+        if seed == 5 {
+            // the opponent starts without workers here, so the script's first troop attacks
+            // at once (nothing else of the enemy is left) and wins before it builds anything
+            continue;
+        }
+        let script = Script {
+            workers: 5,
+            barracks: 2,
+            troop: Kind::Range,
+            attack_at: usize::MAX,
+            harass_at: 0,
+            // never engages, so nothing it trains is lost to the opponent's starting units
+            defend: false,
+            attack_in_range: false,
+            frame_skip: 50,
+        };
+        let (w, b, m, r) = census_over(script, seed, 4500);
+        assert_eq!((w, b), (5, 2), "a script keeps its workers and barracks");
+        assert!(r >= 2 && m <= 1, "and trains its troop: {m} {r}");
     }
 }
 

@@ -363,27 +363,43 @@ mod tests {
     use crate::sim::DT;
     use rand::SeedableRng;
 
+    fn start(config: ReactiveConfig, road: Road, seed: u64) -> (World, ReactiveTraffic, SimRng) {
+        let mut w = World::new(road, DT);
+        let mut rng = SimRng::seed_from_u64(seed);
+        let mut t = ReactiveTraffic::new(config);
+        t.populate(&mut w, &mut rng);
+        (w, t, rng)
+    }
+
+    /// One step of traffic, which must leave no two vehicles overlapping.
+    fn advance(t: &mut ReactiveTraffic, w: &mut World, rng: &mut SimRng, what: &str) {
+        t.step(w, rng);
+        w.time_s += DT;
+        w.reindex();
+        let hits = w.collisions();
+        assert!(
+            hits.is_empty(),
+            "{what}: collision at {:.1} s: {:?}",
+            w.time_s,
+            hits.iter()
+                .map(|&(a, b)| (w.vehicles[a], w.drivers[a], w.vehicles[b], w.drivers[b]))
+                .collect::<Vec<_>>()
+        );
+    }
+
     fn run(seed: u64, density: f64, seconds: f64) -> (TrafficStats, usize, World) {
         let config = ReactiveConfig {
             density,
             ..Default::default()
         };
-        let mut w = World::new(Road::default(), DT);
-        let mut rng = SimRng::seed_from_u64(seed);
-        let mut t = ReactiveTraffic::new(config);
-        t.populate(&mut w, &mut rng);
+        let (mut w, mut t, mut rng) = start(config, Road::default(), seed);
         let mut max_cars = 0;
-        for step in 0..(seconds / DT) as usize {
-            t.step(&mut w, &mut rng);
-            w.time_s += DT;
-            w.reindex();
-            let hits = w.collisions();
-            assert!(
-                hits.is_empty(),
-                "seed {seed} density {density}: collision at step {step}: {:?}",
-                hits.iter()
-                    .map(|&(a, b)| (w.vehicles[a], w.vehicles[b]))
-                    .collect::<Vec<_>>()
+        for _ in 0..(seconds / DT) as usize {
+            advance(
+                &mut t,
+                &mut w,
+                &mut rng,
+                &format!("seed {seed} density {density}"),
             );
             max_cars = max_cars.max(w.vehicles.len());
         }
@@ -417,25 +433,16 @@ mod tests {
             length_m: 503.0,
             ramp_end_m: 213.0,
         };
-        let mut w = World::new(road, DT);
-        let mut rng = SimRng::seed_from_u64(seed);
-        let mut t = ReactiveTraffic::new(config);
-        t.populate(&mut w, &mut rng);
+        let (mut w, mut t, mut rng) = start(config, road, seed);
         let mut stood = std::collections::HashMap::<u32, f64>::new();
         let mut on_ramp = std::collections::HashSet::<u32>::new();
         let mut merged = 0;
         for _ in 0..(seconds / DT) as usize {
-            t.step(&mut w, &mut rng);
-            w.time_s += DT;
-            w.reindex();
-            let hits = w.collisions();
-            assert!(
-                hits.is_empty(),
-                "density {density}: collision at {:.1} s: {:?}",
-                w.time_s,
-                hits.iter()
-                    .map(|&(a, b)| (w.vehicles[a], w.drivers[a], w.vehicles[b], w.drivers[b]))
-                    .collect::<Vec<_>>()
+            advance(
+                &mut t,
+                &mut w,
+                &mut rng,
+                &format!("seed {seed} density {density}"),
             );
             let mut now = std::collections::HashSet::new();
             for (v, d) in w.vehicles.iter().zip(&w.drivers) {
