@@ -478,6 +478,24 @@ fn a_benchmark_from_ngsim_files_trains_and_evaluates_end_to_end() {
                 .sum()
         )
     );
+    // the marginal policy's mean drives the same episodes; it excludes the true labels
+    let (b, m) = (
+        bench.to_str().unwrap(),
+        model_dir.join("model.bin").to_str().unwrap().to_string(),
+    );
+    let (ok, mixed, err) = cli(&["eval", "--demos", b, "--model", &m, "--mixture", "--json"]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&mixed)["episodes"], json(&out)["episodes"]);
+    let (ok, _, err) = cli(&[
+        "eval",
+        "--demos",
+        b,
+        "--model",
+        &m,
+        "--mixture",
+        "--demo-labels",
+    ]);
+    assert!(!ok && err.contains("cannot be used with"), "{err}");
     // a changed file no longer matches the recorded checksum
     let text = std::fs::read_to_string(&period).unwrap();
     let keep: Vec<&str> = text.lines().take(text.lines().count() / 2).collect();

@@ -152,6 +152,40 @@ impl Agent {
             .collect()
     }
 
+    /// The mean action of the model's marginal policy, sum_c C(c|s) pi(a|s,c), for normalised
+    /// states and label probabilities `p` (`n x labels`): the generator's means under every label,
+    /// weighted by the selector's probabilities, then clipped (raw; `n x actions`).
+    pub fn mixture_actions(&self, s: &[f32], p: &[f32]) -> Vec<f32> {
+        let (sd, ad, k) = (
+            self.spec.state_size,
+            self.spec.action_size,
+            self.spec.labels,
+        );
+        let n = s.len() / sd;
+        if !self.conditioned {
+            return self.actions(s, &vec![0; n]);
+        }
+        // One forward pass over the states repeated once per label.
+        let rows: Vec<f32> = (0..k).flat_map(|_| s.iter().copied()).collect();
+        let labels: Vec<usize> = (0..k).flat_map(|c| std::iter::repeat_n(c, n)).collect();
+        let mean = values(self.policy.forward(
+            matrix(&rows, sd, &self.dev),
+            matrix(&onehot(&labels, k), k, &self.dev),
+        ));
+        let mut out = vec![0f32; n * ad];
+        for c in 0..k {
+            for j in 0..n {
+                for d in 0..ad {
+                    out[j * ad + d] += p[j * k + c] * mean[(c * n + j) * ad + d];
+                }
+            }
+        }
+        out.iter()
+            .enumerate()
+            .map(|(i, &m)| self.spec.raw_action(i % ad, m))
+            .collect()
+    }
+
     /// The selector's label and the generator's mean action for one raw state and previous raw
     /// action; with `drive` the generator acts with that label instead of the argmax (`label`
     /// and `probabilities` still report the selector). Bad lengths and values are errors.

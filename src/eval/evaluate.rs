@@ -109,27 +109,42 @@ pub struct Trace {
     pub selected: Vec<u8>,
 }
 
-/// Evaluate `agent` on `split`: at every step the selector picks the label from (s_t, a_{t-1})
-/// with hysteresis, or with `demo_labels` each demonstration's own label drives the generator
-/// (the paper's "+label" rows). `episodes` cycles through the split's demonstrations (all of them
-/// once if `None`).
+/// What drives an evaluated generator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Drive {
+    /// The selector's label at every step, by argmax with hysteresis (the deployment the paper
+    /// describes).
+    #[default]
+    Selector,
+    /// The mean action of the marginal policy sum_c C(c|s) pi(a|s,c): the generator's means under
+    /// every label weighted by the selector's probabilities, so an unsure selector blends skills
+    /// instead of committing to a wrong one.
+    Mixture,
+    /// Each demonstration's own label (the paper's "+label" rows).
+    DemoLabel,
+}
+
+/// Evaluate `agent` on `split`, its generator driven as `drive` says. `episodes` cycles through
+/// the split's demonstrations (all of them once if `None`).
 pub fn evaluate_agent<T: Task>(
     agent: &Agent,
     task: &T,
     split: Split,
     episodes: Option<usize>,
-    demo_labels: bool,
+    drive: Drive,
 ) -> Result<EvalReport> {
-    Ok(evaluate_traced(agent, task, split, episodes, demo_labels)?.0)
+    Ok(evaluate_traced(agent, task, split, episodes, drive)?.0)
 }
 
-/// [`evaluate_agent`], with every episode's [`Trace`].
+/// [`evaluate_agent`], with every episode's [`Trace`] (under `Mixture`, the label a trace shows
+/// is the selector's deployed label).
 pub fn evaluate_traced<T: Task>(
     agent: &Agent,
     task: &T,
     split: Split,
     episodes: Option<usize>,
-    demo_labels: bool,
+    drive: Drive,
 ) -> Result<(EvalReport, Vec<Trace>)> {
     let spec = task.spec();
     if agent.spec() != &spec {
@@ -165,7 +180,7 @@ pub fn evaluate_traced<T: Task>(
                 .iter()
                 .enumerate()
                 .map(|(j, &slot)| {
-                    let c = if demo_labels {
+                    let c = if drive == Drive::DemoLabel {
                         task_labels[slot]
                     } else {
                         if req.t[j] == 0 {
@@ -177,7 +192,11 @@ pub fn evaluate_traced<T: Task>(
                     c
                 })
                 .collect();
-            out.copy_from_slice(&agent.actions(&s, &labels));
+            if drive == Drive::Mixture {
+                out.copy_from_slice(&agent.mixture_actions(&s, &p));
+            } else {
+                out.copy_from_slice(&agent.actions(&s, &labels));
+            }
             Ok(())
         },
     )?;

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
-use super::evaluate::{evaluate_agent, evaluate_traced, Trace};
+use super::evaluate::{evaluate_agent, evaluate_traced, Drive, Trace};
 use super::metrics::{EvalReport, SelectionAccuracy};
 use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
@@ -149,7 +149,7 @@ pub fn run<T: Task + Clone>(
         t.iterate()?;
         progress(i + 1, n);
         if (i + 1) % curve_every.max(1) == 0 || i + 1 == n {
-            let r = evaluate_agent(&t.agent(), task, Split::Validation, None, false)?;
+            let r = evaluate_agent(&t.agent(), task, Split::Validation, None, Drive::Selector)?;
             curve.push(CurvePoint {
                 iteration: i + 1,
                 skill_success: r.skill_success_rate,
@@ -158,10 +158,10 @@ pub fn run<T: Task + Clone>(
         }
     }
     let agent = t.agent();
-    let (test, trace) = evaluate_traced(&agent, task, Split::Test, None, false)?;
+    let (test, trace) = evaluate_traced(&agent, task, Split::Test, None, Drive::Selector)?;
     let test_label = agent
         .is_conditioned()
-        .then(|| evaluate_agent(&agent, task, Split::Test, None, true))
+        .then(|| evaluate_agent(&agent, task, Split::Test, None, Drive::DemoLabel))
         .transpose()?;
     Ok(RunRecord {
         variant: variant.name.into(),

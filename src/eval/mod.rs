@@ -10,7 +10,7 @@ pub mod metrics;
 
 pub use evaluate::{
     evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,
-    label_rule_accuracy, selection_accuracy, Controller, Trace,
+    label_rule_accuracy, selection_accuracy, Controller, Drive, Trace,
 };
 pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 

@@ -7,7 +7,7 @@ use crate::data::Split;
 use crate::task::line::LineTask;
 use crate::task::{HighwayTask, Task};
 
-use super::{evaluate_agent, evaluate_expert, selection_accuracy};
+use super::{evaluate_agent, evaluate_expert, selection_accuracy, Drive};
 
 #[test]
 fn expert_replay_scores_full_success_and_zero_kl() {
@@ -69,7 +69,7 @@ fn the_trainer_runs_against_another_task() {
     for _ in 0..5 {
         t.iterate().unwrap();
     }
-    let r = evaluate_agent(&t.agent(), &task, Split::Test, None, false).unwrap();
+    let r = evaluate_agent(&t.agent(), &task, Split::Test, None, Drive::Selector).unwrap();
     assert_eq!(r.episodes, 6);
     assert!(r.success_rate > 0.99, "{r:?}");
     let expert = evaluate_expert(&task, &task.episodes(Split::Test)).unwrap();
@@ -128,7 +128,12 @@ fn every_algorithm_learns_the_line_task() {
             t.iterate().unwrap();
         }
         let labels = name.contains("+label");
-        let r = evaluate_agent(&t.agent(), &task, Split::Test, None, labels).unwrap();
+        let drive = if labels {
+            Drive::DemoLabel
+        } else {
+            Drive::Selector
+        };
+        let r = evaluate_agent(&t.agent(), &task, Split::Test, None, drive).unwrap();
         eprintln!("{name}: {r:?}");
         assert!(r.success_rate > 0.99, "{name}: {r:?}");
         assert!(
@@ -164,4 +169,30 @@ fn trivial_rows_and_the_label_rule_on_the_benchmark() {
     // once a lane change has happened its sign gives the label away; before it, it cannot
     assert!(rule.raw > 0.6, "{rule:?}");
     assert!(rule.pre_crossing < rule.raw, "{rule:?}");
+}
+
+#[test]
+fn the_mixture_weights_the_generators_skills_by_the_selector() {
+    let _g = burn_lock();
+    let task = LineTask { nan_after: None };
+    let t = Trainer::new(task.clone(), line_config()).unwrap();
+    let agent = t.agent();
+    let s = agent.normalise(&[0.3, -0.2, 1.0, -0.1, 0.4, -1.0]);
+    let per_label: Vec<Vec<f32>> = (0..3).map(|c| agent.actions(&s, &[c, c])).collect();
+    // one-hot probabilities give that label's action
+    let onehot = [0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let m = agent.mixture_actions(&s, &onehot);
+    assert!((m[0] - per_label[1][0]).abs() < 1e-5 && (m[1] - per_label[2][1]).abs() < 1e-5);
+    // uniform probabilities give the mean of the three (no clipping at these small actions)
+    let third = [1.0 / 3.0; 6];
+    let m = agent.mixture_actions(&s, &third);
+    for j in 0..2 {
+        let mean = (0..3).map(|c| per_label[c][j]).sum::<f32>() / 3.0;
+        if mean.abs() < 0.99 {
+            assert!((m[j] - mean).abs() < 1e-5, "{m:?} {per_label:?}");
+        }
+    }
+    // and evaluation can be driven by it
+    let r = evaluate_agent(&agent, &task, Split::Test, None, Drive::Mixture).unwrap();
+    assert_eq!(r.episodes, 6);
 }

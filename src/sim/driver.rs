@@ -416,3 +416,48 @@ impl DriverModel {
         ([a, s], change)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn drivers_differ_within_their_ranges_and_none_is_the_shared_law() {
+        let v = DriverVariation::default();
+        let mut rng = SimRng::seed_from_u64(1);
+        let styles: Vec<Style> = (0..200).map(|_| v.sample(&mut rng)).collect();
+        for s in &styles {
+            assert!((0.7..=1.3).contains(&s.headway) && (0.67..=1.33).contains(&s.jam_gap));
+            assert!((0.5..=1.0).contains(&s.accel) && (0.0..=0.5).contains(&s.politeness));
+        }
+        let spread = |f: fn(&Style) -> f64| {
+            let (lo, hi) = styles
+                .iter()
+                .map(f)
+                .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+            hi - lo
+        };
+        assert!(spread(|s| s.headway) > 0.5 && spread(|s| s.accel) > 0.4);
+        let none = DriverVariation::none();
+        assert_eq!(none.sample(&mut rng), Style::NEUTRAL);
+        assert_eq!(none.perturb([1.0, 0.01], &mut rng), [1.0, 0.01]);
+        assert_ne!(v.perturb([1.0, 0.01], &mut rng), [1.0, 0.01]);
+        // a style changes the law: half the comfort acceleration, half the free-road pickup
+        let model = DriverModel::default();
+        let mut d = Driver::ego(30.0, 3);
+        let full = model.idm_for(&d).accel(10.0, 30.0, None);
+        d.style.accel = 0.5;
+        assert!((model.idm_for(&d).accel(10.0, 30.0, None) - 0.5 * full).abs() < 1e-12);
+        let bad = DriverVariation {
+            headway: [1.2, 0.8],
+            ..Default::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("drivers.headway"));
+        let bad = DriverVariation {
+            accel_noise: f64::NAN,
+            ..Default::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("accelNoise"));
+    }
+}

@@ -63,6 +63,8 @@ export interface EvalOptions {
   split?: Split;
   /** Drive the generator with each demonstration's own label (the paper's "+label" rows). */
   demoLabels?: boolean;
+  /** Act with the marginal policy's mean, sum_c C(c|s) pi(a|s,c), instead of the selector's argmax. */
+  mixture?: boolean;
 }
 "#;
 

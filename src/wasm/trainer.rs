@@ -9,7 +9,7 @@ use super::convert::{from_js, object_from_js, to_js};
 use super::data::DemoSet;
 use crate::algo::{self, TrainConfig};
 use crate::data::Split;
-use crate::eval::evaluate_agent;
+use crate::eval::{evaluate_agent, Drive};
 use crate::task::highway::{state_from, HIGHWAY_STATE_SIZE};
 use crate::task::HighwayTask;
 
@@ -23,6 +23,8 @@ struct EvalOptions {
     split: Option<Split>,
     /// Drive the generator with each demonstration's own label.
     demo_labels: bool,
+    /// Act with the marginal policy's mean instead of the selector's argmax label.
+    mixture: bool,
 }
 
 /// Trains the selector, generator and discriminator on a `DemoSet`.
@@ -68,7 +70,16 @@ impl Trainer {
             self.inner.task(),
             o.split.unwrap_or(Split::Test),
             o.episodes,
-            o.demo_labels,
+            match (o.demo_labels, o.mixture) {
+                (true, true) => {
+                    return Err(JsError::new(
+                        "evaluate options: demoLabels and mixture exclude each other",
+                    ))
+                }
+                (true, false) => Drive::DemoLabel,
+                (false, true) => Drive::Mixture,
+                (false, false) => Drive::Selector,
+            },
         )?;
         to_js(&report)
     }

@@ -68,7 +68,7 @@ export async function everything(): Promise<number> {
   const m: IterationMetrics = t.iterate();
   const loss: number = m.discLoss + m.selectorLoss + m.valueLoss + m.meanReward + m.policyKl
     + m.selectionAccuracy + m.envSteps + m.seconds + m.iteration;
-  const evalOptions: EvalOptions = { episodes: 3, split: 'test', demoLabels: false };
+  const evalOptions: EvalOptions = { episodes: 3, split: 'test', demoLabels: false, mixture: false };
   const r: EvalReport = t.evaluate(evalOptions);
   t.evaluate(undefined);
   const kl: PerSkill = r.klPerSkill;

@@ -61,6 +61,9 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   for (const k of ['successRate', 'meanDistanceM', 'selectionAccuracy']) assert.equal(typeof r[k], 'number', k);
   assert.deepEqual(Object.keys(r.klPerSkill).sort(), ['keep', 'left', 'right']);
   assert.throws(() => t.evaluate({ episodes: 0 }), /episodes must be at least 1/);
+  const mix = t.evaluate({ episodes: 3, mixture: true });
+  assert.equal(mix.episodes, 3);
+  assert.throws(() => t.evaluate({ mixture: true, demoLabels: true }), /demoLabels and mixture exclude each other/);
   assert.throws(() => t.evaluate({ split: 'dev' }), /field `split`: unknown variant `dev`/);
   const state = Trainer.state(new Float32Array(37).fill(0.5), new Float32Array([5, 5.2]));
   assert.equal(state.length, t.stateSize);

@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use triple_gail::eval::Drive;
+
 use crate::args::{enum_arg, print};
 use crate::data_cmd::DemoSource;
 
@@ -151,6 +153,10 @@ enum Command {
         /// Drive the generator with each demonstration's label instead of the selector's.
         #[arg(long, conflicts_with = "expert")]
         demo_labels: bool,
+        /// Act with the marginal policy's mean (the selector's probabilities weighting the
+        /// generator's skills) instead of the selector's argmax label.
+        #[arg(long, conflicts_with_all = ["expert", "demo_labels"])]
+        mixture: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -346,9 +352,15 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             demos_seed,
             demos,
             demo_labels,
+            mixture,
             json,
         } => {
             let split = enum_arg(&split, "--split", "train, validation or test")?;
+            let drive = match (demo_labels, mixture) {
+                (true, _) => Drive::DemoLabel,
+                (_, true) => Drive::Mixture,
+                _ => Drive::Selector,
+            };
             let controller = controller
                 .map(|c| enum_arg(&c, "--controller", "zero, keep or autopilot"))
                 .transpose()?;
@@ -359,7 +371,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     split,
                     episodes,
                     &DemoSource::new(demos, demos_seed),
-                    demo_labels,
+                    drive,
                 )?,
                 json,
             );

@@ -9,7 +9,7 @@ use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig, Trainer};
 use triple_gail::data::Split;
 use triple_gail::eval::{
-    evaluate_agent, evaluate_controller, evaluate_expert, Controller, EvalReport,
+    evaluate_agent, evaluate_controller, evaluate_expert, Controller, Drive, EvalReport,
 };
 use triple_gail::task::Task;
 
@@ -140,7 +140,7 @@ pub fn eval(
     split: Split,
     episodes: Option<usize>,
     demos: &DemoSource,
-    demo_labels: bool,
+    drive: Drive,
 ) -> Result<EvalReport> {
     let task = demos.task()?;
     if let Some(c) = controller {
@@ -158,7 +158,7 @@ pub fn eval(
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
-            evaluate_agent(&agent, &task, split, episodes, demo_labels)
+            evaluate_agent(&agent, &task, split, episodes, drive)
         }
     }
 }
