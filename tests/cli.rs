@@ -601,3 +601,47 @@ fn rts_play_and_bench_report_as_documented() {
     assert_eq!(v["games"], 20);
     assert!(v["ticksPerS"].as_f64().unwrap() > 0.0 && v["ratioToElf"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn rts_experts_play_and_rts_demos_write_the_committed_dataset() {
+    let (ok, out, err) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        "expert-simple",
+        "--b",
+        "simple",
+        "--games",
+        "60",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let matched = json(&out)["winRate"].as_f64().unwrap();
+    let (ok, out, err) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        "expert-simple",
+        "--b",
+        "hit-n-run",
+        "--games",
+        "60",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let mismatched = json(&out)["winRate"].as_f64().unwrap();
+    assert!(matched > mismatched, "{matched} vs {mismatched}");
+    let dir = std::env::temp_dir().join(format!("tg-rts-demos-{}", std::process::id()));
+    let (ok, out, err) = cli(&["rts", "demos", "--out", dir.to_str().unwrap(), "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["splits"].as_array().unwrap().len(), 6);
+    for f in ["config.json", "demos.csv", "checksum.txt"] {
+        let want = std::fs::read_to_string(format!("datasets/minirts/{f}")).unwrap();
+        let got = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(got == want, "datasets/minirts/{f} is stale: regenerate it");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let (ok, _, err) = cli(&["rts", "demos", "--test", "0"]);
+    assert!(!ok && err.contains("at least one game"), "{err}");
+}

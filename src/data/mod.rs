@@ -6,6 +6,7 @@ pub mod demo;
 pub mod inverse;
 pub mod label;
 pub mod ngsim;
+pub mod rts_demo;
 pub mod synthetic;
 
 pub use demo::{Demo, DemoSet, SkillCounts, Split};

@@ -144,7 +144,8 @@ impl Player for BuiltIn {
     }
 }
 
-/// A scripted strategy over the 9 global actions: the targeted experts are two of these.
+/// A scripted strategy that, like the built-in AIs, sets several of the 9 global actions at once
+/// (the targeted experts, `expert::Expert`, take one action per decision, as a learned agent does).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct Script {

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ai::{play, BuiltIn, Player};
+use super::expert::Expert;
 use super::game::{Game, Outcome};
 use crate::error::{Error, Result};
 
@@ -77,8 +78,14 @@ pub fn run_match(
     })
 }
 
-/// A built-in player by name: `simple`, `hit-n-run`.
+/// A scripted player by name: the built-in AIs `simple` and `hit-n-run`, and the targeted experts
+/// `expert-simple` and `expert-hit-n-run`.
 pub fn builtin_player(name: &str) -> Result<Box<dyn Player>> {
+    match name {
+        "expert-simple" => return Ok(Box::new(Expert::anti_simple())),
+        "expert-hit-n-run" => return Ok(Box::new(Expert::anti_hit_n_run())),
+        _ => {}
+    }
     BuiltIn::parse(name)
         .map(|b| Box::new(b) as Box<dyn Player>)
         .ok_or_else(|| {

@@ -6,6 +6,8 @@
 pub mod ai;
 pub mod arena;
 pub mod combat;
+pub mod expert;
+pub mod features;
 pub mod fog;
 pub mod game;
 pub mod map;

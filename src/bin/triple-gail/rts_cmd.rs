@@ -3,6 +3,9 @@
 use clap::Subcommand;
 use serde::Serialize;
 
+use std::path::Path;
+
+use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet, RtsSplitSummary};
 use triple_gail::rts::arena::{builtin_player, run_match, MatchReport};
 use triple_gail::rts::Player;
 use triple_gail::Result;
@@ -29,6 +32,27 @@ pub enum RtsWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Record the targeted experts' games against their targets (datasets/minirts).
+    Demos {
+        /// Seed of the set.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Training games per label.
+        #[arg(long, default_value_t = 40)]
+        train: usize,
+        /// Validation games per label.
+        #[arg(long, default_value_t = 10)]
+        validation: usize,
+        /// Test games per label.
+        #[arg(long, default_value_t = 40)]
+        test: usize,
+        /// Write config.json, demos.csv and checksum.txt here.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Run an `rts` subcommand.
@@ -41,8 +65,53 @@ pub fn run(what: RtsWhat) -> Result<()> {
             seed,
             json,
         } => print(&play(&a, &b, games, seed)?, json),
+        RtsWhat::Demos {
+            seed,
+            train,
+            validation,
+            test,
+            out,
+            json,
+        } => {
+            let config = RtsDemoConfig {
+                seed,
+                train,
+                validation,
+                test,
+            };
+            print(&demos(&config, out.as_deref())?, json)
+        }
     }
     Ok(())
+}
+
+/// What `rts demos` prints.
+#[derive(Debug, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RtsDemosReport {
+    /// SHA-256 of the set.
+    pub checksum: String,
+    /// Per split and label: games, the expert's win rate, decisions.
+    pub splits: Vec<RtsSplitSummary>,
+}
+
+/// `rts demos`: generate the set of `config`, writing it under `out` if given.
+pub fn demos(config: &RtsDemoConfig, out: Option<&Path>) -> Result<RtsDemosReport> {
+    let set = RtsDemoSet::generate(config)?;
+    let report = RtsDemosReport {
+        checksum: set.checksum(),
+        splits: set.summary(),
+    };
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(
+            dir.join("config.json"),
+            serde_json::to_string_pretty(config).expect("serializable") + "\n",
+        )?;
+        std::fs::write(dir.join("demos.csv"), set.index_csv())?;
+        std::fs::write(dir.join("checksum.txt"), format!("{}\n", report.checksum))?;
+    }
+    Ok(report)
 }
 
 /// A factory of fresh players named `name`.
