@@ -137,16 +137,26 @@ impl Agent {
             blind = vec![0; labels.len()];
             &blind
         };
-        let (sd, ad, k) = (
-            self.spec.state_size,
-            self.spec.action_size,
-            self.spec.labels,
-        );
+        let (sd, k) = (self.spec.state_size, self.spec.labels);
         let mean = values(self.policy.forward(
             matrix(s, sd, &self.dev),
             matrix(&onehot(labels, k), k, &self.dev),
         ));
-        mean.iter()
+        self.raw_actions(&mean)
+    }
+
+    /// Raw actions from the generator's outputs (`n x actions`): means clipped to the action
+    /// range, or on a discrete task the one-hot of each row's most likely choice (greedy, as ELF
+    /// evaluates).
+    fn raw_actions(&self, out: &[f32]) -> Vec<f32> {
+        let ad = self.spec.action_size;
+        if self.spec.discrete {
+            return out
+                .chunks(ad)
+                .flat_map(|row| self.spec.one_hot(argmax(row)))
+                .collect();
+        }
+        out.iter()
             .enumerate()
             .map(|(i, &m)| self.spec.raw_action(i % ad, m))
             .collect()
@@ -168,10 +178,18 @@ impl Agent {
         // One forward pass over the states repeated once per label.
         let rows: Vec<f32> = (0..k).flat_map(|_| s.iter().copied()).collect();
         let labels: Vec<usize> = (0..k).flat_map(|c| std::iter::repeat_n(c, n)).collect();
-        let mean = values(self.policy.forward(
+        let mut mean = values(self.policy.forward(
             matrix(&rows, sd, &self.dev),
             matrix(&onehot(&labels, k), k, &self.dev),
         ));
+        if self.spec.discrete {
+            // mix choice probabilities, not logits
+            for row in mean.chunks_mut(ad) {
+                let m = row.iter().fold(f32::NEG_INFINITY, |a, &x| a.max(x));
+                let z: f32 = row.iter().map(|&x| (x - m).exp()).sum();
+                row.iter_mut().for_each(|x| *x = (*x - m).exp() / z);
+            }
+        }
         let mut out = vec![0f32; n * ad];
         for c in 0..k {
             for j in 0..n {
@@ -180,10 +198,7 @@ impl Agent {
                 }
             }
         }
-        out.iter()
-            .enumerate()
-            .map(|(i, &m)| self.spec.raw_action(i % ad, m))
-            .collect()
+        self.raw_actions(&out)
     }
 
     /// The selector's label and the generator's mean action for one raw state and previous raw

@@ -1,4 +1,5 @@
-//! Behaviour cloning and the warm starts: the policy's mean regressed onto the expert's actions,
+//! Behaviour cloning and the warm starts: the policy's mean regressed onto the expert's actions
+//! (on a discrete task: the cross entropy of its logits against the expert's choices),
 //! and the selector's cross entropy on the expert's labels (R_E), both on the expert training
 //! data.
 
@@ -16,7 +17,8 @@ use crate::task::TaskSpec;
 
 /// Epochs of the warm starts: `policy` epochs of behaviour cloning of the policy and `selector`
 /// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
-/// returns the last policy epoch's mean squared error (scaled units), 0 without one.
+/// returns the last policy epoch's mean squared error (scaled units; cross entropy on a discrete
+/// task), 0 without one.
 #[allow(clippy::too_many_arguments)]
 pub fn warm_start(
     nets: &mut Players,
@@ -46,7 +48,12 @@ pub fn warm_start(
                 let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c_net[i]).collect();
                 let c = matrix(&onehot(&c_idx, k), k, dev);
                 let a = matrix(&gather(&e.a, ad, chunk), ad, dev);
-                let loss = (nets.policy.forward(s.clone(), c) - a).square().mean();
+                let out = nets.policy.forward(s.clone(), c);
+                let loss = if spec.discrete {
+                    (log_softmax(out, 1) * a).sum_dim(1).mean().neg()
+                } else {
+                    (out - a).square().mean()
+                };
                 let l = descend(
                     &mut opts.policy,
                     config.bc_lr,

@@ -36,13 +36,13 @@ pub fn ppo_update(
         shuffle(&mut order);
         for chunk in order.chunks(p.minibatch) {
             let b = batch.rows(chunk);
-            let mean = policy.forward(b.s.clone(), b.c.clone());
-            let ratio = (policy.log_prob(mean, b.a.clone()) - b.old_logp.clone()).exp();
+            let out = policy.forward(b.s.clone(), b.c.clone());
+            let ratio = (b.log_prob(&policy, out.clone(), b.a.clone()) - b.old_logp.clone()).exp();
             let clipped = ratio.clone().clamp(1.0 - p.clip, 1.0 + p.clip);
             let obj = (ratio * b.adv.clone())
                 .min_pair(clipped * b.adv.clone())
                 .mean()
-                + policy.entropy().mul_scalar(p.entropy_weight);
+                + b.entropy(&policy, out).mul_scalar(p.entropy_weight);
             let loss = obj.neg();
             let l = scalar(loss.clone().detach());
             if !l.is_finite() {
@@ -55,7 +55,7 @@ pub fn ppo_update(
     let inner = batch.inner();
     let valid = policy.valid();
     let kl = scalar(inner.kl(&valid));
-    let entropy = scalar(valid.entropy());
+    let entropy = scalar(inner.entropy_of(&valid));
     Ok((
         policy,
         PolicyStep {

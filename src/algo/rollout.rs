@@ -8,6 +8,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 
 use super::samples::{onehot, EpisodeSpan, Generated};
+use super::surrogate::probabilities;
 use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{GaussianPolicy, Normaliser};
@@ -200,8 +201,25 @@ pub fn sample<T: Task>(
             let mut s = req.states.to_vec();
             norm.apply(&mut s);
             let c: Vec<usize> = req.slots.iter().map(|&j| labels[j]).collect();
-            let mean =
-                values(policy.forward(matrix(&s, sd, idev), matrix(&onehot(&c, k), k, idev)));
+            let net_out = policy.forward(matrix(&s, sd, idev), matrix(&onehot(&c, k), k, idev));
+            if spec.discrete {
+                let p = values(probabilities(net_out));
+                for (j, &slot) in req.slots.iter().enumerate() {
+                    let choice = sample_choice(&p[j * ad..(j + 1) * ad], rng.random::<f32>());
+                    let g = &mut per[slot];
+                    g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
+                    for d in 0..ad {
+                        let v = f32::from(u8::from(d == choice));
+                        out[j * ad + d] = v;
+                        g.sample.push(v);
+                        g.a.push(v);
+                        g.prev.push(req.prev[j * ad + d]);
+                    }
+                    g.c.push(labels[slot]);
+                }
+                return Ok(());
+            }
+            let mean = values(net_out);
             for x in noise[..live * ad].iter_mut() {
                 *x = rng.sample::<f32, _>(StandardNormal);
             }
@@ -243,4 +261,17 @@ pub fn sample<T: Task>(
         out.distance += r.distance;
     }
     Ok(out)
+}
+
+/// The choice a uniform draw `u` in [0, 1) picks from probabilities `p` (the last one if rounding
+/// leaves `u` above their sum).
+pub fn sample_choice(p: &[f32], u: f32) -> usize {
+    let mut acc = 0.0;
+    for (i, &x) in p.iter().enumerate() {
+        acc += x;
+        if u < acc {
+            return i;
+        }
+    }
+    p.len() - 1
 }

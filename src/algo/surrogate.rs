@@ -1,7 +1,9 @@
 //! The data of one policy update and the quantities both policy optimisers need: the
 //! importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` and the mean
-//! KL(old || new) of the diagonal Gaussian policy.
+//! KL(old || new), for the diagonal Gaussian policy or, on a discrete task, the categorical one
+//! (the network's outputs are then logits and an action is a one-hot vector).
 
+use burn::tensor::activation::{log_softmax, softmax};
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::nn::host::matrix;
@@ -30,6 +32,8 @@ pub struct PolicyBatch {
     pub(crate) old_logp: Tensor<2>,
     pub(crate) old_log_std: Tensor<1>,
     pub(crate) n: usize,
+    /// Categorical policy (discrete task).
+    pub(crate) discrete: bool,
 }
 
 /// What one policy update did.
@@ -49,8 +53,7 @@ impl PolicyBatch {
     /// Move `d` to `device` and record `policy`'s means and log-probabilities as the old policy.
     pub fn new(
         d: &PolicyData,
-        state: usize,
-        labels: usize,
+        (state, labels, discrete): (usize, usize, bool),
         policy: &GaussianPolicy,
         device: &Device,
     ) -> Self {
@@ -61,7 +64,7 @@ impl PolicyBatch {
         let a = matrix(&d.a, actions, device);
         let adv = matrix(&d.adv, 1, device);
         let old_mean = policy.forward(s.clone(), c.clone()).detach();
-        let old_logp = policy.log_prob(old_mean.clone(), a.clone()).detach();
+        let old_logp = log_prob(policy, discrete, old_mean.clone(), a.clone()).detach();
         let old_log_std = policy.log_std.val().detach();
         PolicyBatch {
             s,
@@ -72,19 +75,52 @@ impl PolicyBatch {
             old_logp,
             old_log_std,
             n,
+            discrete,
+        }
+    }
+
+    /// log pi(a | s, c) per row (`[batch, 1]`) from the policy's outputs `out`.
+    pub fn log_prob(&self, policy: &GaussianPolicy, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+        log_prob(policy, self.discrete, out, a)
+    }
+
+    /// The policy's entropy (nats; for a categorical policy the mean over the batch of
+    /// outputs `out`), a scalar tensor.
+    pub fn entropy(&self, policy: &GaussianPolicy, out: Tensor<2>) -> Tensor<1> {
+        if self.discrete {
+            let lp = log_softmax(out, 1);
+            (lp.clone().exp() * lp).sum_dim(1).mean().neg()
+        } else {
+            policy.entropy()
         }
     }
 
     /// Surrogate `mean(ratio * adv) + entropy_weight * H` of `policy` (a scalar tensor).
     pub fn surrogate(&self, policy: &GaussianPolicy, entropy_weight: f64) -> Tensor<1> {
-        let mean = policy.forward(self.s.clone(), self.c.clone());
-        let ratio = (policy.log_prob(mean, self.a.clone()) - self.old_logp.clone()).exp();
-        (ratio * self.adv.clone()).mean() + policy.entropy().mul_scalar(entropy_weight)
+        let out = policy.forward(self.s.clone(), self.c.clone());
+        let ratio =
+            (self.log_prob(policy, out.clone(), self.a.clone()) - self.old_logp.clone()).exp();
+        (ratio * self.adv.clone()).mean() + self.entropy(policy, out).mul_scalar(entropy_weight)
+    }
+
+    /// The policy's entropy on this batch (nats), a scalar tensor.
+    pub fn entropy_of(&self, policy: &GaussianPolicy) -> Tensor<1> {
+        let out = if self.discrete {
+            policy.forward(self.s.clone(), self.c.clone())
+        } else {
+            self.old_mean.clone()
+        };
+        self.entropy(policy, out)
     }
 
     /// Mean KL(old || policy) over the batch (a scalar tensor).
     pub fn kl(&self, policy: &GaussianPolicy) -> Tensor<1> {
         let mean = policy.forward(self.s.clone(), self.c.clone());
+        if self.discrete {
+            let lp0 = log_softmax(self.old_mean.clone(), 1);
+            let lp1 = log_softmax(mean, 1);
+            return (lp0.clone().exp() * (lp0 - lp1)).sum_dim(1).mean();
+        }
         let [n, m] = mean.dims();
         let ls1 = policy.log_std.val().unsqueeze::<2>().expand([n, m]);
         let ls0 = self.old_log_std.clone().unsqueeze::<2>().expand([n, m]);
@@ -108,6 +144,7 @@ impl PolicyBatch {
             old_logp: self.old_logp.clone().inner(),
             old_log_std: self.old_log_std.clone().inner(),
             n: self.n,
+            discrete: self.discrete,
         }
     }
 
@@ -130,6 +167,22 @@ impl PolicyBatch {
             old_logp: self.old_logp.clone().select(0, ids),
             old_log_std: self.old_log_std.clone(),
             n: idx.len(),
+            discrete: self.discrete,
         }
     }
+}
+
+/// log pi(a | s, c) per row: Gaussian from the means `out`, or categorical from the logits `out`
+/// and one-hot actions `a`.
+fn log_prob(policy: &GaussianPolicy, discrete: bool, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+    if discrete {
+        (log_softmax(out, 1) * a).sum_dim(1)
+    } else {
+        policy.log_prob(out, a)
+    }
+}
+
+/// Choice probabilities of categorical logits (`[batch, choices]`).
+pub fn probabilities(logits: Tensor<2>) -> Tensor<2> {
+    softmax(logits, 1)
 }

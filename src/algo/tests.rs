@@ -58,75 +58,97 @@ fn onehots(rng: &mut SimRng, n: usize, k: usize) -> Vec<f32> {
     v
 }
 
-fn policy_batch(seed: u64, n: usize) -> (GaussianPolicy, PolicyBatch, Device) {
+/// A random policy and batch: Gaussian over 2 dimensions, or (`discrete`) categorical over 4
+/// choices with one-hot actions.
+fn policy_batch(seed: u64, n: usize, discrete: bool) -> (GaussianPolicy, PolicyBatch, Device) {
     let dev = Device::default().autodiff();
     dev.seed(seed);
     let mut rng = SimRng::seed_from_u64(seed);
-    let policy = GaussianPolicy::new(&tiny(), 3, 3, 2, -0.5, &dev);
+    let ad = if discrete { 4 } else { 2 };
+    let policy = GaussianPolicy::new(&tiny(), 3, 3, ad, -0.5, &dev);
     let data = PolicyData {
         s: randn(&mut rng, n * 3),
         c: onehots(&mut rng, n, 3),
-        a: randn(&mut rng, n * 2),
+        a: if discrete {
+            onehots(&mut rng, n, ad)
+        } else {
+            randn(&mut rng, n * ad)
+        },
         adv: randn(&mut rng, n),
     };
-    let batch = PolicyBatch::new(&data, 3, 3, &policy, &dev);
+    let batch = PolicyBatch::new(&data, (3, 3, discrete), &policy, &dev);
     (policy, batch, dev)
 }
 
 #[test]
 fn fisher_vector_product_matches_the_hessian_of_the_kl() {
     let _g = burn_lock();
-    let (policy, batch, _) = policy_batch(3, 16);
-    let theta = flat::params(&policy);
-    let mut rng = SimRng::seed_from_u64(9);
-    let v = randn(&mut rng, theta.len());
-    let fv = fisher_vector_product(&policy, &batch, &v, 0.0);
-    // Hessian-vector product of KL(old || theta) at theta_old by central differences of its
-    // autodiff gradient.
-    let grad_at = |h: f32| {
-        let moved: Vec<f32> = theta.iter().zip(&v).map(|(t, x)| t + h * x).collect();
-        let p = flat::assign(policy.clone(), &moved);
-        let g = GradientsParams::from_grads(batch.kl(&p).backward(), &p);
-        flat::grads(&p, &g)
-    };
-    let h = 1e-3;
-    let (gp, gm) = (grad_at(h), grad_at(-h));
-    let hv: Vec<f32> = gp
-        .iter()
-        .zip(&gm)
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect();
-    let err: f64 = fv
-        .iter()
-        .zip(&hv)
-        .map(|(a, b)| ((a - b) as f64).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let norm: f64 = hv.iter().map(|x| (*x as f64).powi(2)).sum::<f64>().sqrt();
-    assert!(norm > 1e-3, "a meaningful Hessian-vector product ({norm})");
-    assert!(
-        err / norm < 0.03,
-        "relative error {} (|Hv| {norm})",
-        err / norm
-    );
-    // the log-std block is exactly 2 v
-    let m = 2;
-    for k in theta.len() - m..theta.len() {
-        assert!((fv[k] - 2.0 * v[k]).abs() < 1e-5);
+    for discrete in [false, true] {
+        let (policy, batch, _) = policy_batch(3, 16, discrete);
+        let theta = flat::params(&policy);
+        let m = policy.log_std.val().dims()[0];
+        let net = theta.len() - m;
+        let mut rng = SimRng::seed_from_u64(9);
+        let v = randn(&mut rng, theta.len());
+        let fv = fisher_vector_product(&policy, &batch, &v, 0.0);
+        // Hessian-vector product of KL(old || theta) at theta_old by central differences of its
+        // autodiff gradient.
+        let grad_at = |h: f32| {
+            let moved: Vec<f32> = theta.iter().zip(&v).map(|(t, x)| t + h * x).collect();
+            let p = flat::assign(policy.clone(), &moved);
+            let g = GradientsParams::from_grads(batch.kl(&p).backward(), &p);
+            flat::grads(&p, &g)
+        };
+        let h = 1e-3;
+        let (gp, gm) = (grad_at(h), grad_at(-h));
+        let hv: Vec<f32> = gp
+            .iter()
+            .zip(&gm)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect();
+        let err: f64 = fv[..net]
+            .iter()
+            .zip(&hv[..net])
+            .map(|(a, b)| ((a - b) as f64).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let norm: f64 = hv[..net]
+            .iter()
+            .map(|x| (*x as f64).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(norm > 1e-3, "a meaningful Hessian-vector product ({norm})");
         assert!(
-            (hv[k] - 2.0 * v[k]).abs() < 2e-2 * (1.0 + v[k].abs()),
-            "{} vs {}",
-            hv[k],
-            v[k]
+            err / norm < 0.03,
+            "discrete {discrete}: relative error {} (|Hv| {norm})",
+            err / norm
         );
+        for k in net..theta.len() {
+            // the log-std block is exactly 2 v (for the categorical policy it is unused: its
+            // Hessian is 0 and 2 v keeps the system positive definite)
+            assert!((fv[k] - 2.0 * v[k]).abs() < 1e-5);
+            let want = if discrete { 0.0 } else { 2.0 * v[k] };
+            assert!(
+                (hv[k] - want).abs() < 2e-2 * (1.0 + v[k].abs()),
+                "{} vs {}",
+                hv[k],
+                v[k]
+            );
+        }
     }
 }
 
 #[test]
 fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
     let _g = burn_lock();
-    for (seed, max_kl) in [(1, 0.01), (2, 0.05), (4, 0.001)] {
-        let (policy, batch, _) = policy_batch(seed, 64);
+    for (seed, max_kl, discrete) in [
+        (1, 0.01, false),
+        (2, 0.05, false),
+        (4, 0.001, false),
+        (1, 0.01, true),
+        (2, 0.05, true),
+    ] {
+        let (policy, batch, _) = policy_batch(seed, 64, discrete);
         let before = batch.surrogate(&policy.valid(), 0.0);
         let p = TrpoParams {
             max_kl,
@@ -526,25 +548,31 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
 #[test]
 fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
     let _g = burn_lock();
-    let (policy, batch, _) = policy_batch(6, 64);
-    let before = scalar(batch.surrogate(&policy.valid(), 0.0));
-    let mut opt = burn::optim::AdamConfig::new().init();
-    let p = super::ppo::PpoParams {
-        clip: 0.2,
-        epochs: 5,
-        lr: 3e-3,
-        minibatch: 16,
-        entropy_weight: 0.0,
-    };
-    let mut rng = SimRng::seed_from_u64(1);
-    let (new, step) = super::ppo::ppo_update(policy, &mut opt, &batch, &p, |o| {
-        use rand::seq::SliceRandom;
-        o.shuffle(&mut rng)
-    })
-    .unwrap();
-    let after = scalar(batch.surrogate(&new.valid(), 0.0));
-    assert!(after > before, "surrogate {before} -> {after}");
-    assert!(step.kl > 0.0 && step.kl < 0.5, "{step:?}");
+    for discrete in [false, true] {
+        let (policy, batch, _) = policy_batch(6, 64, discrete);
+        let before = scalar(batch.surrogate(&policy.valid(), 0.0));
+        let mut opt = burn::optim::AdamConfig::new().init();
+        let p = super::ppo::PpoParams {
+            clip: 0.2,
+            epochs: 5,
+            lr: 3e-3,
+            minibatch: 16,
+            entropy_weight: 0.01,
+        };
+        let mut rng = SimRng::seed_from_u64(1);
+        let (new, step) = super::ppo::ppo_update(policy, &mut opt, &batch, &p, |o| {
+            use rand::seq::SliceRandom;
+            o.shuffle(&mut rng)
+        })
+        .unwrap();
+        let after = scalar(batch.surrogate(&new.valid(), 0.0));
+        assert!(after > before, "surrogate {before} -> {after}");
+        assert!(step.kl > 0.0 && step.kl < 0.5, "{step:?}");
+        assert!(step.entropy.is_finite() && step.entropy > 0.0, "{step:?}");
+        if discrete {
+            assert!(step.entropy <= (4f64).ln() + 1e-6, "{step:?}");
+        }
+    }
     // and the trainer runs with it
     let mut t = Trainer::new(
         LineTask { nan_after: None },
@@ -556,4 +584,20 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
     .unwrap();
     let m = t.iterate().unwrap();
     assert!(m.policy_kl.is_finite() && m.step_accepted == 1.0);
+}
+
+#[test]
+fn a_uniform_draw_picks_the_choice_its_cumulative_probability_covers() {
+    use super::rollout::sample_choice;
+    let p = [0.2, 0.5, 0.3];
+    assert_eq!(sample_choice(&p, 0.0), 0);
+    assert_eq!(sample_choice(&p, 0.19), 0);
+    assert_eq!(sample_choice(&p, 0.21), 1);
+    assert_eq!(sample_choice(&p, 0.69), 1);
+    assert_eq!(sample_choice(&p, 0.71), 2);
+    assert_eq!(
+        sample_choice(&[0.5, 0.4999], 0.99995),
+        1,
+        "rounding: the last"
+    );
 }

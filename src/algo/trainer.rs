@@ -278,7 +278,12 @@ impl<T: Task> Trainer<T> {
             a: g.sample.clone(),
             adv,
         };
-        let batch = PolicyBatch::new(&data, spec.state_size, spec.labels, &self.nets.policy, &dev);
+        let batch = PolicyBatch::new(
+            &data,
+            (spec.state_size, spec.labels, spec.discrete),
+            &self.nets.policy,
+            &dev,
+        );
         let step = self.policy_step(&batch, it)?;
         m.policy_kl = step.kl;
         m.policy_improvement = step.improvement;

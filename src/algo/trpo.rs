@@ -1,10 +1,13 @@
-//! TRPO, the paper's policy optimiser, on the Gaussian generator.
+//! TRPO, the paper's policy optimiser, on the Gaussian generator (or, on a discrete task, the
+//! categorical one).
 //!
 //! TRPO maximises the importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` under
 //! `mean KL(old || new) <= max_kl`. burn has no second-order gradients, so the Fisher-vector
 //! product uses the analytic Fisher of a diagonal Gaussian with state-independent log-std:
 //! `F v = [J^T diag(sigma^-2) J v_mean / N ; 2 v_logstd]`, where J is the Jacobian of the action
-//! means over the batch. `J v` comes from a forward difference of the means and `J^T u` from one
+//! means over the batch; for a categorical policy `F v = J^T (diag(p) - p p^T) J v / N` with J the
+//! Jacobian of the logits and p the old choice probabilities (the log-std entries, unused, keep
+//! `2 v`). `J v` comes from a forward difference of the means and `J^T u` from one
 //! backward pass of `sum(mean * u)`. Conjugate gradient solves `(F + damping I) x = g`; the step
 //! `x * sqrt(2 max_kl / x.Fx)` is backtracked (halving) until the KL is within `kl_tolerance *
 //! max_kl` and the surrogate improves; otherwise the old parameters are kept.
@@ -13,7 +16,7 @@ use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 
-use super::surrogate::{PolicyBatch, PolicyStep};
+use super::surrogate::{probabilities, PolicyBatch, PolicyStep};
 use crate::error::{Error, Result};
 use crate::nn::flat;
 use crate::nn::host::scalar;
@@ -43,17 +46,24 @@ pub fn fisher_vector_product(
         let inner_s = batch.s.clone().inner();
         let inner_c = batch.c.clone().inner();
         let jv = (moved.forward(inner_s, inner_c) - batch.old_mean.clone().inner()).div_scalar(eps);
-        // u = diag(sigma^-2) J v / N
         let [n, am] = jv.dims();
-        let inv_var = batch
-            .old_log_std
-            .clone()
-            .inner()
-            .mul_scalar(-2.0)
-            .exp()
-            .unsqueeze::<2>()
-            .expand([n, am]);
-        let u = (jv * inv_var).div_scalar(batch.n as f64);
+        let u = if batch.discrete {
+            // u = (diag(p) - p p^T) J v / N, the categorical Fisher in logit space
+            let p = probabilities(batch.old_mean.clone().inner());
+            let pjv = (p.clone() * jv.clone()).sum_dim(1).expand([n, am]);
+            (p * (jv - pjv)).div_scalar(batch.n as f64)
+        } else {
+            // u = diag(sigma^-2) J v / N
+            let inv_var = batch
+                .old_log_std
+                .clone()
+                .inner()
+                .mul_scalar(-2.0)
+                .exp()
+                .unsqueeze::<2>()
+                .expand([n, am]);
+            (jv * inv_var).div_scalar(batch.n as f64)
+        };
         let u = Tensor::from_data(u.into_data(), &batch.s.device());
         // J^T u by one backward pass of sum(mean * u).
         let mean = policy.forward(batch.s.clone(), batch.c.clone());
@@ -134,9 +144,10 @@ pub fn trpo_step(
     if g.iter().any(|x| !x.is_finite()) {
         return Err(Error::Numeric("non-finite policy gradient".into()));
     }
-    let entropy = |pol: &GaussianPolicy| scalar(pol.entropy());
+    let inner_batch = batch.inner();
+    let entropy = |valid: &GaussianPolicy| scalar(inner_batch.entropy_of(valid));
     if flat::dot(&g, &g) < 1e-24 {
-        let h = entropy(&policy);
+        let h = entropy(&policy.valid());
         return Ok((
             policy,
             PolicyStep {
@@ -159,7 +170,6 @@ pub fn trpo_step(
     }
     let scale = (2.0 * p.max_kl / xfx).sqrt() as f32;
     let theta0 = flat::params(&policy);
-    let inner_batch = batch.inner();
     let mut frac = 1f32;
     for _ in 0..p.backtracks {
         let theta: Vec<f32> = theta0
@@ -189,7 +199,7 @@ pub fn trpo_step(
         }
         frac *= 0.5;
     }
-    let h = entropy(&policy);
+    let h = entropy(&policy.valid());
     Ok((
         policy,
         PolicyStep {

@@ -97,6 +97,7 @@ impl Task for LineTask {
             labels: 3,
             action_scale: vec![1.0],
             action_range: vec![[-1.0, 1.0]],
+            discrete: false,
         }
     }
     fn fingerprint(&self) -> String {

@@ -30,6 +30,11 @@ pub struct TaskSpec {
     pub action_scale: Vec<f32>,
     /// Per dimension `[min, max]` of a raw action.
     pub action_range: Vec<[f32; 2]>,
+    /// Discrete actions: an action is a one-hot vector over `action_size` choices, and the
+    /// policy is categorical over them (its network outputs logits); otherwise a diagonal
+    /// Gaussian over the scaled action.
+    #[serde(default)]
+    pub discrete: bool,
 }
 
 impl TaskSpec {
@@ -39,6 +44,13 @@ impl TaskSpec {
             .enumerate()
             .map(|(i, x)| x * self.action_scale[i % self.action_size])
             .collect()
+    }
+
+    /// The one-hot vector of choice `i` (length `action_size`), a discrete task's raw action.
+    pub fn one_hot(&self, i: usize) -> Vec<f32> {
+        let mut v = vec![0.0; self.action_size];
+        v[i] = 1.0;
+        v
     }
 
     /// Dimension `d` of a scaled action as a raw action, clipped to the action range.
