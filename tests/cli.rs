@@ -645,3 +645,57 @@ fn rts_experts_play_and_rts_demos_write_the_committed_dataset() {
     let (ok, _, err) = cli(&["rts", "demos", "--test", "0"]);
     assert!(!ok && err.contains("at least one game"), "{err}");
 }
+
+#[test]
+fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
+    let dir = std::env::temp_dir().join(format!("tg-rts-train-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, _, err) = cli(&[
+        "train",
+        "--task",
+        "rts",
+        "--algo",
+        "triple-gail",
+        "--iterations",
+        "2",
+        "--quiet",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{err}");
+    let model = dir.join("model.bin");
+    let m = model.to_str().unwrap();
+    let (ok, stdout, err) = cli(&[
+        "eval", "--task", "rts", "--model", m, "--games", "6", "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&stdout);
+    for k in ["vsSimple", "vsHitNRun"] {
+        assert_eq!(v[k]["report"]["games"], 6, "{v}");
+        let acc = v[k]["selectionAccuracy"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&acc), "{v}");
+    }
+    let model_player = format!("model:{m}");
+    let (ok, stdout, err) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        &model_player,
+        "--b",
+        "simple",
+        "--games",
+        "4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&stdout)["games"], 4);
+    // a driving model is refused by the RTS commands, and an unknown task is named
+    let (ok, _, err) = cli(&["eval", "--task", "chess", "--model", m]);
+    assert!(
+        !ok && err.contains("--task must be driving or rts"),
+        "{err}"
+    );
+    let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
+    assert!(!ok && err.contains("needs --model"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,6 +7,7 @@ pub mod experiment;
 pub mod figures;
 pub mod kl;
 pub mod metrics;
+pub mod rts;
 
 pub use evaluate::{
     evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,

@@ -1,14 +1,16 @@
 //! Tasks: the interface the algorithms run against, and its implementations.
 //!
 //! A [`Task`] owns labelled expert episodes and makes environments that can be reset from any of
-//! them; the algorithms see only flat `f32` states and actions, so a second task (the miniature
-//! RTS game) plugs in beside [`highway::HighwayTask`] without touching them. [`line::LineTask`] is
+//! them; the algorithms see only flat `f32` states and actions, so the second task, Mini-RTS
+//! ([`rts::RtsTask`], discrete actions), plugs in beside [`highway::HighwayTask`]. [`line::LineTask`] is
 //! a tiny task for tests and for reading how a task is built.
 
 pub mod highway;
 pub mod line;
+pub mod rts;
 
 pub use highway::HighwayTask;
+pub use rts::RtsTask;
 
 use crate::data::Split;
 use crate::error::Result;

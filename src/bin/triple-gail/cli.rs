@@ -4,8 +4,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use triple_gail::eval::Drive;
-
 use crate::args::{enum_arg, print};
 use crate::data_cmd::DemoSource;
 
@@ -90,77 +88,12 @@ enum Command {
         #[arg(long)]
         out: std::path::PathBuf,
     },
-    /// Train on the synthetic I-80 benchmark; writes DIR/model.bin and DIR/metrics.jsonl.
-    Train {
-        /// Algorithm: bc, gail, cgail or triple-gail (ablations and +label rows by --config, see
-        /// the README).
-        #[arg(long, default_value = "triple-gail")]
-        algo: String,
-        /// Preset: paper, web or quick.
-        #[arg(long, default_value = "quick")]
-        preset: String,
-        /// Seed of the run.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Override the preset's number of iterations.
-        #[arg(long)]
-        iterations: Option<usize>,
-        /// JSON file of config overrides (camelCase, as in JS).
-        #[arg(long)]
-        config: Option<std::path::PathBuf>,
-        /// Seed of the synthetic benchmark.
-        #[arg(long, default_value_t = 1)]
-        demos_seed: u64,
-        /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
-        #[arg(long)]
-        demos: Option<std::path::PathBuf>,
-        /// Output directory (default runs/PRESET-sSEED, or the resumed model's directory).
-        #[arg(long)]
-        out: Option<std::path::PathBuf>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Continue the run saved in this model file (its config; --iterations sets the new
-        /// total) exactly where it stopped.
-        #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
-        resume: Option<std::path::PathBuf>,
-    },
+    /// Train on the synthetic I-80 benchmark (or, with --task rts, on the Mini-RTS
+    /// demonstrations); writes DIR/model.bin and DIR/metrics.jsonl.
+    Train(crate::train_cmd::TrainCli),
     /// Evaluate a model, the expert replaying its actions, or a trivial controller, with the
-    /// paper's metrics.
-    Eval {
-        /// The model file.
-        #[arg(long, required_unless_present_any = ["expert", "controller"], conflicts_with_all = ["expert", "controller"])]
-        model: Option<std::path::PathBuf>,
-        /// Evaluate the expert's recorded actions instead.
-        #[arg(long, conflicts_with = "controller")]
-        expert: bool,
-        /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
-        /// label-blind IDM lane keeper) or autopilot (IDM + MOBIL, label-blind).
-        #[arg(long)]
-        controller: Option<String>,
-        /// Split: train, validation or test.
-        #[arg(long, default_value = "test")]
-        split: String,
-        /// Episodes (cycling through the split); all of the split once by default.
-        #[arg(long)]
-        episodes: Option<usize>,
-        /// Seed of the synthetic benchmark the model was trained on.
-        #[arg(long, default_value_t = 1)]
-        demos_seed: u64,
-        /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
-        #[arg(long)]
-        demos: Option<std::path::PathBuf>,
-        /// Drive the generator with each demonstration's label instead of the selector's.
-        #[arg(long, conflicts_with = "expert")]
-        demo_labels: bool,
-        /// Act with the marginal policy's mean (the selector's probabilities weighting the
-        /// generator's skills) instead of the selector's argmax label.
-        #[arg(long, conflicts_with_all = ["expert", "demo_labels"])]
-        mixture: bool,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    /// paper's metrics (with --task rts: a model's win rates).
+    Eval(crate::train_cmd::EvalCli),
     /// The grid of Tables I and II: every variant x seeds, resumable, both cores; writes
     /// DIR/runs/*.json, DIR/table1.md, DIR/table2.md, DIR/fig2.svg and DIR/curves.svg.
     Experiment {
@@ -318,64 +251,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             };
             print(&report, json)
         }
-        Command::Train {
-            algo,
-            preset,
-            seed,
-            iterations,
-            config,
-            demos_seed,
-            demos,
-            out,
-            quiet,
-            resume,
-        } => crate::train_cmd::train(crate::train_cmd::TrainArgs {
-            algorithm: enum_arg(&algo, "--algo", "bc, gail, cgail or triple-gail")?,
-            preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
-            seed,
-            iterations,
-            config: config.as_deref(),
-            demos: &DemoSource::new(demos, demos_seed),
-            out: &out.unwrap_or_else(|| match resume.as_deref().and_then(|p| p.parent()) {
-                Some(dir) => dir.to_path_buf(),
-                None => format!("runs/{preset}-s{seed}").into(),
-            }),
-            quiet,
-            resume: resume.as_deref(),
-        })?,
-        Command::Eval {
-            model,
-            expert: _,
-            controller,
-            split,
-            episodes,
-            demos_seed,
-            demos,
-            demo_labels,
-            mixture,
-            json,
-        } => {
-            let split = enum_arg(&split, "--split", "train, validation or test")?;
-            let drive = match (demo_labels, mixture) {
-                (true, _) => Drive::DemoLabel,
-                (_, true) => Drive::Mixture,
-                _ => Drive::Selector,
-            };
-            let controller = controller
-                .map(|c| enum_arg(&c, "--controller", "zero, keep or autopilot"))
-                .transpose()?;
-            print(
-                &crate::train_cmd::eval(
-                    model.as_deref(),
-                    controller,
-                    split,
-                    episodes,
-                    &DemoSource::new(demos, demos_seed),
-                    drive,
-                )?,
-                json,
-            );
-        }
+        Command::Train(t) => crate::train_cmd::train_cli(t)?,
+        Command::Eval(e) => crate::train_cmd::eval_cli(e)?,
         Command::Experiment {
             preset,
             seeds,

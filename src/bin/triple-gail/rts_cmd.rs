@@ -6,6 +6,7 @@ use serde::Serialize;
 use std::path::Path;
 
 use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet, RtsSplitSummary};
+use triple_gail::eval::rts::AgentPlayer;
 use triple_gail::rts::arena::{builtin_player, run_match, MatchReport};
 use triple_gail::rts::Player;
 use triple_gail::Result;
@@ -114,16 +115,31 @@ pub fn demos(config: &RtsDemoConfig, out: Option<&Path>) -> Result<RtsDemosRepor
     Ok(report)
 }
 
-/// A factory of fresh players named `name`.
-fn factory(name: &str) -> Result<impl FnMut() -> Box<dyn Player>> {
+/// A factory of fresh players named `name`: a scripted player, or `model:PATH` (a model trained
+/// with `--task rts`, its selector choosing the label).
+fn factory(name: &str) -> Result<Box<dyn FnMut() -> Box<dyn Player>>> {
+    if let Some(path) = name.strip_prefix("model:") {
+        let agent = std::rc::Rc::new(crate::train_cmd::load_agent(Path::new(path))?);
+        if !agent.spec().discrete {
+            return Err(triple_gail::Error::Config(format!(
+                "{path}: a model of task `{}`, not minirts",
+                agent.spec().name
+            )));
+        }
+        return Ok(Box::new(move || {
+            Box::new(AgentPlayer::new(agent.clone(), None)) as Box<dyn Player>
+        }));
+    }
     builtin_player(name)?;
     let name = name.to_string();
-    Ok(move || builtin_player(&name).expect("checked above"))
+    Ok(Box::new(move || {
+        builtin_player(&name).expect("checked above")
+    }))
 }
 
 /// `rts play --a A --b B`.
 pub fn play(a: &str, b: &str, games: usize, seed: u64) -> Result<MatchReport> {
-    run_match(&mut factory(a)?, &mut factory(b)?, games, seed)
+    run_match(&mut *factory(a)?, &mut *factory(b)?, games, seed)
 }
 
 /// What `bench rts` prints.

@@ -3,6 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::algo::rollout::pick_episodes;
@@ -13,8 +14,212 @@ use triple_gail::eval::{
 };
 use triple_gail::task::Task;
 
+use crate::args::{enum_arg, print};
 use crate::data_cmd::DemoSource;
+use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+use triple_gail::eval::rts::{evaluate_rts, RtsDrive};
+use triple_gail::task::RtsTask;
 use triple_gail::{Error, Result};
+
+/// The options of `train`.
+#[derive(Args)]
+pub struct TrainCli {
+    /// Algorithm: bc, gail, cgail or triple-gail (ablations and +label rows by --config, see
+    /// the README).
+    #[arg(long, default_value = "triple-gail")]
+    pub algo: String,
+    /// Preset: paper, web or quick.
+    #[arg(long, default_value = "quick")]
+    pub preset: String,
+    /// Seed of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Override the preset's number of iterations.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// JSON file of config overrides (camelCase, as in JS).
+    #[arg(long)]
+    pub config: Option<std::path::PathBuf>,
+    /// Task: driving (the I-80 benchmark) or rts (Mini-RTS).
+    #[arg(long, default_value = "driving")]
+    pub task: String,
+    /// Seed of the synthetic benchmark (for rts: of the demonstrations).
+    #[arg(long, default_value_t = 1)]
+    pub demos_seed: u64,
+    /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files; for rts an
+    /// `rts demos --out DIR` directory) instead.
+    #[arg(long)]
+    pub demos: Option<std::path::PathBuf>,
+    /// Output directory (default runs/PRESET-sSEED, or the resumed model's directory).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Continue the run saved in this model file (its config; --iterations sets the new
+    /// total) exactly where it stopped.
+    #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
+    pub resume: Option<std::path::PathBuf>,
+}
+
+/// The options of `eval`.
+#[derive(Args)]
+pub struct EvalCli {
+    /// The model file.
+    #[arg(long, required_unless_present_any = ["expert", "controller"],
+        conflicts_with_all = ["expert", "controller"])]
+    pub model: Option<std::path::PathBuf>,
+    /// Evaluate the expert's recorded actions instead.
+    #[arg(long, conflicts_with = "controller")]
+    pub expert: bool,
+    /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
+    /// label-blind IDM lane keeper) or autopilot (IDM + MOBIL, label-blind).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Task: driving (the I-80 benchmark) or rts (Mini-RTS: win rates against both built-in AIs
+    /// over fresh games).
+    #[arg(long, default_value = "driving")]
+    pub task: String,
+    /// rts: games per opponent.
+    #[arg(long, default_value_t = 1000)]
+    pub games: usize,
+    /// rts: seed of the games.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Split: train, validation or test.
+    #[arg(long, default_value = "test")]
+    pub split: String,
+    /// Episodes (cycling through the split); all of the split once by default.
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Seed of the synthetic benchmark the model was trained on.
+    #[arg(long, default_value_t = 1)]
+    pub demos_seed: u64,
+    /// A benchmark directory (`demos --out DIR`, synthetic or from NGSIM files) instead.
+    #[arg(long)]
+    pub demos: Option<std::path::PathBuf>,
+    /// Drive the generator with each demonstration's label instead of the selector's.
+    #[arg(long, conflicts_with = "expert")]
+    pub demo_labels: bool,
+    /// Act with the marginal policy's mean (the selector's probabilities weighting the
+    /// generator's skills) instead of the selector's argmax label.
+    #[arg(long, conflicts_with_all = ["expert", "demo_labels"])]
+    pub mixture: bool,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The tasks `train` and `eval` run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskKind {
+    /// The I-80 driving benchmark.
+    Driving,
+    /// Mini-RTS.
+    Rts,
+}
+
+/// The Mini-RTS task over the demonstrations of `--demos DIR` (its config.json) or of the
+/// default config with seed `--demos-seed`.
+pub fn rts_task(demos: &DemoSource) -> Result<RtsTask> {
+    let config = match demos {
+        DemoSource::Synthetic(seed) => RtsDemoConfig {
+            seed: *seed,
+            ..Default::default()
+        },
+        DemoSource::Dir(d) => {
+            let p = d.join("config.json");
+            let text = std::fs::read_to_string(&p)
+                .map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+            serde_json::from_str(&text)
+                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?
+        }
+    };
+    Ok(RtsTask::new(std::sync::Arc::new(RtsDemoSet::generate(
+        &config,
+    )?)))
+}
+
+/// `train`.
+pub fn train_cli(t: TrainCli) -> Result<()> {
+    let task: TaskKind = enum_arg(&t.task, "--task", "driving or rts")?;
+    let demos = DemoSource::new(t.demos, t.demos_seed);
+    let out = t
+        .out
+        .unwrap_or_else(|| match t.resume.as_deref().and_then(|p| p.parent()) {
+            Some(dir) => dir.to_path_buf(),
+            None => format!("runs/{}-s{}", t.preset, t.seed).into(),
+        });
+    let a = TrainArgs {
+        algorithm: enum_arg(&t.algo, "--algo", "bc, gail, cgail or triple-gail")?,
+        preset: enum_arg(&t.preset, "--preset", "paper, web or quick")?,
+        seed: t.seed,
+        iterations: t.iterations,
+        config: t.config.as_deref(),
+        out: &out,
+        quiet: t.quiet,
+        resume: t.resume.as_deref(),
+    };
+    match task {
+        TaskKind::Driving => train(a, demos.task()?),
+        TaskKind::Rts => train(a, rts_task(&demos)?),
+    }
+}
+
+/// `eval`.
+pub fn eval_cli(e: EvalCli) -> Result<()> {
+    let task: TaskKind = enum_arg(&e.task, "--task", "driving or rts")?;
+    if task == TaskKind::Rts {
+        let Some(model) = e.model.as_deref() else {
+            return Err(Error::Config(
+                "eval --task rts needs --model (the experts are `rts play` players)".into(),
+            ));
+        };
+        let drive = if e.demo_labels {
+            RtsDrive::TrueLabel
+        } else {
+            RtsDrive::Selector
+        };
+        print(
+            &evaluate_rts(&load_agent(model)?, e.games, e.seed, drive)?,
+            e.json,
+        );
+        return Ok(());
+    }
+    let split = enum_arg(&e.split, "--split", "train, validation or test")?;
+    let drive = match (e.demo_labels, e.mixture) {
+        (true, _) => Drive::DemoLabel,
+        (_, true) => Drive::Mixture,
+        _ => Drive::Selector,
+    };
+    let controller = e
+        .controller
+        .map(|c| enum_arg(&c, "--controller", "zero, keep or autopilot"))
+        .transpose()?;
+    let demos = DemoSource::new(e.demos, e.demos_seed);
+    print(
+        &eval(
+            e.model.as_deref(),
+            controller,
+            split,
+            e.episodes,
+            &demos,
+            drive,
+        )?,
+        e.json,
+    );
+    Ok(())
+}
+
+/// The agent of a model file, errors naming the file.
+pub fn load_agent(p: &Path) -> Result<Agent> {
+    let bytes = std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+    Agent::from_model_file(&bytes).map_err(|e| match e {
+        Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
+        e => e,
+    })
+}
 
 /// Options of `train`.
 pub struct TrainArgs<'a> {
@@ -23,14 +228,13 @@ pub struct TrainArgs<'a> {
     pub seed: u64,
     pub iterations: Option<usize>,
     pub config: Option<&'a Path>,
-    pub demos: &'a DemoSource,
     pub out: &'a Path,
     pub quiet: bool,
     pub resume: Option<&'a Path>,
 }
 
-/// Train, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
-pub fn train(a: TrainArgs) -> Result<()> {
+/// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
+pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
     let mut v = match a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -61,12 +265,12 @@ pub fn train(a: TrainArgs) -> Result<()> {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-            (Trainer::new(a.demos.task()?, config)?, total, metrics)
+            (Trainer::new(task, config)?, total, metrics)
         }
         Some(p) => {
             let bytes =
                 std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
-            let t = Trainer::load(a.demos.task()?, &bytes).map_err(|e| match e {
+            let t = Trainer::load(task, &bytes).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
@@ -151,14 +355,6 @@ pub fn eval(
             let eps = pick_episodes(&task.episodes(split), episodes)?;
             evaluate_expert(&task, &eps)
         }
-        Some(p) => {
-            let bytes =
-                std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
-            let agent = Agent::from_model_file(&bytes).map_err(|e| match e {
-                Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
-                e => e,
-            })?;
-            evaluate_agent(&agent, &task, split, episodes, drive)
-        }
+        Some(p) => evaluate_agent(&load_agent(p)?, &task, split, episodes, drive),
     }
 }

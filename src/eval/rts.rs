@@ -1,0 +1,176 @@
+//! Table III's measure: a trained model's win rate against SIMPLE and against HIT_N_RUN over
+//! fresh games (not the demonstration games), ties excluded as in ELF, and how often its
+//! selector names the AI it faces.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::algo::agent::{Agent, Hysteresis};
+use crate::data::rts_demo::target_of;
+use crate::error::{Error, Result};
+use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
+use crate::rts::arena::{run_match, MatchReport};
+use crate::rts::features::{compact, observe};
+use crate::rts::rules::{Action, ActionSet, ACTIONS};
+use crate::rts::Game;
+
+/// Which label the generator plays with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RtsDrive {
+    /// The selector's (after the deployment rule).
+    #[default]
+    Selector,
+    /// The true label: the one whose expert was built for the opponent (the "+label" rows).
+    TrueLabel,
+}
+
+/// What the players of one match share: decisions, right labels, the first error.
+#[derive(Debug, Default)]
+struct Tally {
+    decisions: usize,
+    right: usize,
+    error: Option<Error>,
+}
+
+/// A trained model playing one side: every 50 ticks the selector names a label from the state
+/// and the previous action, and the generator's most likely action is played.
+pub struct AgentPlayer {
+    agent: Rc<Agent>,
+    rule: Hysteresis,
+    prev: Vec<f32>,
+    drive: Option<usize>,
+    truth: Option<usize>,
+    tally: Rc<RefCell<Tally>>,
+}
+
+impl AgentPlayer {
+    /// A player of `agent`; with `drive` the generator plays that label.
+    pub fn new(agent: Rc<Agent>, drive: Option<usize>) -> Self {
+        let rule = agent.hysteresis();
+        AgentPlayer {
+            agent,
+            rule,
+            prev: vec![0.0; ACTIONS],
+            drive,
+            truth: None,
+            tally: Rc::default(),
+        }
+    }
+
+    fn choose(&mut self, g: &Game, me: u8) -> Result<Action> {
+        let state = compact(&observe(g, me), g.resource[me as usize]);
+        let (label, action) = match self.drive {
+            Some(c) => {
+                let d = self.agent.act(&state, &self.prev, Some(c))?;
+                (d.label, d.action)
+            }
+            None if self.agent.has_selector() => {
+                let s = self.agent.step(&mut self.rule, &state, &self.prev)?;
+                (s.selected, s.decision.action)
+            }
+            None => {
+                let d = self.agent.act(&state, &self.prev, Some(0))?;
+                (usize::MAX, d.action)
+            }
+        };
+        let mut t = self.tally.borrow_mut();
+        t.decisions += 1;
+        t.right += usize::from(Some(label) == self.truth);
+        self.prev.copy_from_slice(&action);
+        let i = (0..ACTIONS).find(|&i| action[i] == 1.0).unwrap_or(0);
+        Ok(Action::from_index(i).unwrap_or(Action::Start))
+    }
+}
+
+impl Player for AgentPlayer {
+    fn decide(&mut self, g: &Game, me: u8) -> ActionSet {
+        match self.choose(g, me) {
+            Ok(a) => ActionSet::one(a),
+            Err(e) => {
+                self.tally.borrow_mut().error.get_or_insert(e);
+                ActionSet::one(Action::Start)
+            }
+        }
+    }
+
+    fn frame_skip(&self) -> u32 {
+        AGENT_FRAME_SKIP
+    }
+}
+
+/// One opponent's row of an RTS evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RtsMatch {
+    /// The opponent.
+    pub opponent: BuiltIn,
+    /// The match, from the model's side.
+    pub report: MatchReport,
+    /// Fraction of decisions at which the selector named the opponent's label (0 without a
+    /// selector).
+    pub selection_accuracy: f64,
+}
+
+/// A model's win rates against both built-in AIs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RtsEvaluation {
+    /// Against SIMPLE.
+    pub vs_simple: RtsMatch,
+    /// Against HIT_N_RUN.
+    pub vs_hit_n_run: RtsMatch,
+}
+
+/// Play `games` games of `agent` against each built-in AI (match seed `seed`; the model takes
+/// each side in turn).
+pub fn evaluate_rts(
+    agent: &Agent,
+    games: usize,
+    seed: u64,
+    drive: RtsDrive,
+) -> Result<RtsEvaluation> {
+    if !agent.spec().discrete || agent.spec().action_size != ACTIONS {
+        return Err(Error::Config(format!(
+            "the model is for task `{}`, not minirts",
+            agent.spec().name
+        )));
+    }
+    let agent = Rc::new(agent.clone());
+    let mut rows = Vec::new();
+    for (label, opponent) in [(0, BuiltIn::Simple), (1, BuiltIn::HitNRun)] {
+        debug_assert_eq!(target_of(label), opponent);
+        let tally: Rc<RefCell<Tally>> = Rc::default();
+        let mut me = || {
+            let drive = (drive == RtsDrive::TrueLabel).then_some(label);
+            let mut p = AgentPlayer::new(agent.clone(), drive);
+            p.truth = Some(label);
+            p.tally = tally.clone();
+            Box::new(p) as Box<dyn Player>
+        };
+        let mut them = || Box::new(opponent) as Box<dyn Player>;
+        let report = run_match(&mut me, &mut them, games, seed)?;
+        let t = tally.take();
+        if let Some(e) = t.error {
+            return Err(e);
+        }
+        let selection_accuracy = if agent.has_selector() {
+            t.right as f64 / t.decisions.max(1) as f64
+        } else {
+            0.0
+        };
+        rows.push(RtsMatch {
+            opponent,
+            report,
+            selection_accuracy,
+        });
+    }
+    let vs_hit_n_run = rows.pop().expect("two rows");
+    let vs_simple = rows.pop().expect("two rows");
+    Ok(RtsEvaluation {
+        vs_simple,
+        vs_hit_n_run,
+    })
+}
