@@ -699,3 +699,47 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     assert!(!ok && err.contains("needs --model"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_experiment_renders_table_three_for_the_rts_task() {
+    let dir = std::env::temp_dir().join(format!("tg-rts-exp-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, stdout, err) = cli(&[
+        "experiment",
+        "--task",
+        "rts",
+        "--seeds",
+        "1",
+        "--iterations",
+        "1",
+        "--games",
+        "4",
+        "--variants",
+        "bc,triple-gail",
+        "--out",
+        out,
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    for row in [
+        "| BC |",
+        "| Triple-GAIL |",
+        "| Triple-GAIL+label |",
+        "| Expert matched |",
+    ] {
+        assert!(stdout.contains(row), "{row}:\n{stdout}");
+    }
+    for f in [
+        "table3.md",
+        "curves.svg",
+        "scripted.json",
+        "runs/bc-s1.json",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // rendering again from the run files alone gives the same table
+    let (ok, again, err) = cli(&["experiment", "--task", "rts", "--merge", "--out", out]);
+    assert!(ok, "{err}");
+    assert_eq!(again, stdout);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use super::evaluate::Trace;
-use super::experiment::RunRecord;
+use super::experiment::{CurvePoint, RunRecord};
 
 /// Skill colours, as in the paper's Figure 2: left blue, keep green, right red.
 pub const SKILL_COLOURS: [&str; 3] = ["#1f6fd1", "#2a9d3c", "#d62728"];
@@ -112,10 +112,24 @@ const LINE_COLOURS: [&str; 10] = [
 /// The learning curves: validation skill success (left) and selection accuracy (right) against
 /// iterations, the mean over each variant's seeds.
 pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
+    let named: Vec<(&str, &[CurvePoint])> = runs
+        .iter()
+        .map(|r| (r.variant.as_str(), r.curve.as_slice()))
+        .collect();
+    curves_of(
+        &named,
+        variants,
+        ["validation skill success", "validation selection accuracy"],
+    )
+}
+
+/// Learning curves of `(variant, curve)` runs: the curve points' `skill_success` (left) and
+/// `selection_accuracy` (right) under `titles`, the mean over each variant's runs.
+pub fn curves_of(runs: &[(&str, &[CurvePoint])], variants: &[&str], titles: [&str; 2]) -> String {
     let (w, h) = (420.0, 240.0);
     let max_it = runs
         .iter()
-        .flat_map(|r| r.curve.iter().map(|p| p.iteration))
+        .flat_map(|r| r.1.iter().map(|p| p.iteration))
         .max()
         .unwrap_or(1) as f64;
     let mut s = format!(
@@ -123,10 +137,7 @@ pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
         2.0 * w + 160.0,
         h + 40.0
     );
-    for (k, title) in ["validation skill success", "validation selection accuracy"]
-        .iter()
-        .enumerate()
-    {
+    for (k, title) in titles.iter().enumerate() {
         let x0 = k as f64 * w + 40.0;
         let px = |it: f64| x0 + it / max_it * (w - 60.0);
         let py = |v: f64| 20.0 + (1.0 - v.clamp(0.0, 1.0)) * (h - 40.0);
@@ -147,13 +158,14 @@ pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
             );
         }
         for (vi, name) in variants.iter().enumerate() {
-            let of: Vec<&RunRecord> = runs.iter().filter(|r| r.variant == *name).collect();
+            let of: Vec<&[CurvePoint]> =
+                runs.iter().filter(|r| r.0 == *name).map(|r| r.1).collect();
             let Some(first) = of.first() else { continue };
             let mut pts = String::new();
-            for (pi, p) in first.curve.iter().enumerate() {
+            for (pi, p) in first.iter().enumerate() {
                 let vals: Vec<f64> = of
                     .iter()
-                    .filter_map(|r| r.curve.get(pi))
+                    .filter_map(|r| r.get(pi))
                     .filter_map(|q| {
                         if k == 0 {
                             Some(q.skill_success)

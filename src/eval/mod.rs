@@ -8,6 +8,7 @@ pub mod figures;
 pub mod kl;
 pub mod metrics;
 pub mod rts;
+pub mod rts_experiment;
 
 pub use evaluate::{
     evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,

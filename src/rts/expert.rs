@@ -156,6 +156,49 @@ impl Player for Expert {
     }
 }
 
+/// A player that learns nothing: one uniformly random action every 50 ticks (Table III's floor;
+/// `Start` alone is [`Idle`]).
+#[derive(Clone, Debug)]
+pub struct RandomPlayer {
+    rng: super::game::RtsRng,
+}
+
+impl RandomPlayer {
+    /// A random player seeded `seed`.
+    pub fn new(seed: u64) -> Self {
+        use rand::SeedableRng;
+        RandomPlayer {
+            rng: super::game::RtsRng::seed_from_u64(seed),
+        }
+    }
+}
+
+impl Player for RandomPlayer {
+    fn decide(&mut self, _: &Game, _: u8) -> ActionSet {
+        use rand::Rng;
+        let i = self.rng.random_range(0..super::rules::ACTIONS);
+        ActionSet::one(Action::from_index(i).expect("in range"))
+    }
+
+    fn frame_skip(&self) -> u32 {
+        AGENT_FRAME_SKIP
+    }
+}
+
+/// A player that only ever plays START: its idle workers gather, nothing else happens.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Idle;
+
+impl Player for Idle {
+    fn decide(&mut self, _: &Game, _: u8) -> ActionSet {
+        ActionSet::one(Action::Start)
+    }
+
+    fn frame_skip(&self) -> u32 {
+        AGENT_FRAME_SKIP
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

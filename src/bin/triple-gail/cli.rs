@@ -132,6 +132,12 @@ enum Command {
         /// that writes its run files; see scripts/slurm-experiment.sh.
         #[arg(long)]
         shard: Option<String>,
+        /// Task: driving (Tables I and II) or rts (Table III).
+        #[arg(long, default_value = "driving")]
+        task: String,
+        /// rts: test games per AI and model (the learning curve plays a tenth, at least 50).
+        #[arg(long, default_value_t = 1000)]
+        games: usize,
         /// (internal) Train and evaluate one variant with --seed in this process.
         #[arg(long, hide = true)]
         run: Option<String>,
@@ -268,7 +274,10 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             run,
             seed,
             quiet,
+            task,
+            games,
         } => {
+            let task = enum_arg(&task, "--task", "driving or rts")?;
             let grid = triple_gail::eval::experiment::GridSettings {
                 preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
                 iterations,
@@ -276,9 +285,9 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             };
             let demos = DemoSource::new(demos, demos_seed);
             if let Some(v) = run {
-                crate::experiment_cmd::run_one(&v, seed, &grid, &out, &demos)?;
+                crate::experiment_cmd::run_one(&v, seed, &grid, &out, &demos, (task, games))?;
             } else if merge {
-                crate::experiment_cmd::render(&out, &demos)?;
+                crate::experiment_cmd::render(&out, &demos, task)?;
             } else {
                 crate::experiment_cmd::experiment(crate::experiment_cmd::ExperimentArgs {
                     grid,
@@ -288,6 +297,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     variants,
                     demos: &demos,
                     quiet,
+                    task,
+                    games,
                     shard: shard
                         .as_deref()
                         .map(crate::experiment_cmd::parse_shard)

@@ -15,6 +15,10 @@ use triple_gail::eval::{
 use triple_gail::task::Task;
 
 use crate::data_cmd::DemoSource;
+use crate::train_cmd::{rts_task, TaskKind};
+use triple_gail::eval::rts_experiment::{
+    run_rts, scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
+};
 use triple_gail::{Error, Result};
 
 fn io(p: &Path, e: std::io::Error) -> Error {
@@ -50,6 +54,15 @@ pub struct ExperimentArgs<'a> {
     pub quiet: bool,
     /// Run only the grid's runs `k` with `k % n == i` (`--shard i/n`), and render nothing.
     pub shard: Option<(usize, usize)>,
+    /// Driving (Tables I and II) or RTS (Table III).
+    pub task: TaskKind,
+    /// RTS: test games per AI and model.
+    pub games: usize,
+}
+
+/// The validation games per AI of an RTS learning-curve point.
+fn curve_games(games: usize) -> usize {
+    (games / 10).max(50)
 }
 
 /// `I/N` with `I < N`.
@@ -70,9 +83,15 @@ pub fn run_one(
     grid: &GridSettings,
     out: &Path,
     demos: &DemoSource,
+    (kind, games): (TaskKind, usize),
 ) -> Result<()> {
-    let task = demos.task()?;
     let v = experiment::variant(variant)?;
+    if kind == TaskKind::Rts {
+        let task = rts_task(demos)?;
+        let record = run_rts(&task, grid, &v, seed, (games, curve_games(games)))?;
+        return write_json(&run_file(out, variant, seed), &record);
+    }
+    let task = demos.task()?;
     // Figure 2 draws the first seed of the four algorithms
     let traces = seed == 1 && FIG2.iter().any(|(_, n)| *n == variant);
     let record = experiment::run(&task, grid, &v, seed, traces, &mut |_, _| {})?;
@@ -88,11 +107,15 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
             }
             v.clone()
         }
+        None if a.task == TaskKind::Rts => RTS_VARIANTS.iter().map(|v| v.to_string()).collect(),
         None => experiment::variants()
             .iter()
             .map(|v| v.name.to_string())
             .collect(),
     };
+    if a.task == TaskKind::Rts && a.games == 0 {
+        return Err(Error::Config("--games must be at least 1".into()));
+    }
     if a.seeds == 0 || a.jobs == 0 {
         return Err(Error::Config(
             "--seeds and --jobs must be at least 1".into(),
@@ -104,7 +127,12 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         std::fs::create_dir_all(d).map_err(|e| io(d, e))?;
     }
     let baselines_file = a.out.join("baselines.json");
-    if !baselines_file.exists() {
+    let scripted_file = a.out.join("scripted.json");
+    if a.task == TaskKind::Rts {
+        if !scripted_file.exists() {
+            write_json(&scripted_file, &scripted_rows(a.games, a.seeds)?)?;
+        }
+    } else if !baselines_file.exists() {
         let task = a.demos.task()?;
         let c = |k| evaluate_controller(&task, k, Split::Test, None);
         let b = Baselines {
@@ -164,6 +192,9 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
             cmd.args(["experiment", "--run", &v, "--seed", &seed.to_string()])
                 .args(["--preset", &preset_name])
                 .args(["--curve-every", &a.grid.curve_every.to_string()]);
+            if a.task == TaskKind::Rts {
+                cmd.args(["--task", "rts", "--games", &a.games.to_string()]);
+            }
             if let Some(n) = a.grid.iterations {
                 cmd.args(["--iterations", &n.to_string()]);
             }
@@ -213,19 +244,19 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         );
         return Ok(());
     }
-    render(a.out, a.demos)
+    render(a.out, a.demos, a.task)
 }
 
-/// Tables I and II, Figure 2 and the learning curves from the run files under `out`.
-pub fn render(out: &Path, demos: &DemoSource) -> Result<()> {
+/// Every run file under `out/runs`, in name order.
+fn read_runs<T: serde::de::DeserializeOwned>(out: &Path) -> Result<Vec<T>> {
     let runs_dir = out.join("runs");
-    let mut runs: Vec<RunRecord> = Vec::new();
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&runs_dir)
         .map_err(|e| io(&runs_dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     entries.sort();
+    let mut runs = Vec::new();
     for p in entries {
         let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
         runs.push(
@@ -233,6 +264,49 @@ pub fn render(out: &Path, demos: &DemoSource) -> Result<()> {
                 .map_err(|e| Error::Data(format!("{}: {e}", p.display())))?,
         );
     }
+    Ok(runs)
+}
+
+/// Table III and its learning curves from the RTS run files under `out`.
+fn render_rts(out: &Path) -> Result<()> {
+    let runs: Vec<RtsRunRecord> = read_runs(out)?;
+    let sf = out.join("scripted.json");
+    let scripted: Vec<ScriptedRow> =
+        serde_json::from_str(&std::fs::read_to_string(&sf).map_err(|e| io(&sf, e))?)
+            .map_err(|e| Error::Data(format!("{}: {e}", sf.display())))?;
+    let t3 = table3(&runs, &scripted);
+    let p = out.join("table3.md");
+    std::fs::write(&p, &t3).map_err(|e| io(&p, e))?;
+    let named: Vec<(&str, &[experiment::CurvePoint])> = runs
+        .iter()
+        .map(|r| (r.variant.as_str(), r.curve.as_slice()))
+        .collect();
+    let svg = figures::curves_of(
+        &named,
+        &RTS_VARIANTS,
+        [
+            "validation win rate (mean of both AIs)",
+            "validation selection accuracy",
+        ],
+    );
+    let p = out.join("curves.svg");
+    std::fs::write(&p, svg).map_err(|e| io(&p, e))?;
+    println!("{t3}");
+    eprintln!(
+        "wrote {}/table3.md and curves.svg from {} runs",
+        out.display(),
+        runs.len()
+    );
+    Ok(())
+}
+
+/// Tables I and II, Figure 2 and the learning curves from the run files under `out` (Table III
+/// and its curves for the RTS task).
+pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
+    if kind == TaskKind::Rts {
+        return render_rts(out);
+    }
+    let runs: Vec<RunRecord> = read_runs(out)?;
     let bf = out.join("baselines.json");
     let base: Baselines =
         serde_json::from_str(&std::fs::read_to_string(&bf).map_err(|e| io(&bf, e))?)

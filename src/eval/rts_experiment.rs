@@ -1,0 +1,341 @@
+//! Table III as a grid: every algorithm variant trained on the Mini-RTS demonstrations over
+//! several seeds, each model playing fresh games against SIMPLE and HIT_N_RUN (test match seed
+//! [`TEST_SEED`]; the learning curve uses validation games, seed [`VALIDATION_SEED`]), beside the
+//! scripted rows: the experts matched and mismatched, the built-in AIs, and two players that learn
+//! nothing.
+
+use serde::{Deserialize, Serialize};
+use web_time::Instant;
+
+use super::experiment::{mean_std, run_config, CurvePoint, GridSettings, Variant};
+use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation};
+use crate::algo::Trainer;
+use crate::error::Result;
+use crate::rts::ai::{BuiltIn, Player};
+use crate::rts::arena::{game_seed, run_match, MatchReport};
+use crate::rts::expert::{Expert, Idle, RandomPlayer};
+use crate::task::{RtsTask, Task};
+
+/// The variants of Table III (the driving grid's names).
+pub const RTS_VARIANTS: [&str; 7] = [
+    "bc",
+    "bc+label",
+    "gail",
+    "cgail",
+    "triple-gail",
+    "triple-gail-no-re",
+    "triple-gail-no-rg",
+];
+
+/// Match seed of the final evaluation's games.
+pub const TEST_SEED: u64 = 1;
+/// Match seed of the learning curve's games (none shared with the test games).
+pub const VALIDATION_SEED: u64 = 2;
+
+/// One trained and evaluated RTS run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RtsRunRecord {
+    /// The variant.
+    pub variant: String,
+    /// The training seed.
+    pub seed: u64,
+    /// The full config.
+    pub config: crate::algo::TrainConfig,
+    /// Fingerprint of the demonstrations.
+    pub fingerprint: String,
+    /// Wall time of training and evaluation (s).
+    pub seconds: f64,
+    /// Against both AIs, labels from the model's selector (or none).
+    pub test: RtsEvaluation,
+    /// Against both AIs with the true label (conditioned models only).
+    pub test_label: Option<RtsEvaluation>,
+    /// Validation win rate (mean of both AIs, as `skill_success`) and selection accuracy over
+    /// training.
+    pub curve: Vec<CurvePoint>,
+}
+
+/// Train `variant` with `seed` on the RTS task, playing `curve_games` validation games per AI every
+/// `grid.curve_every` iterations and `games` test games per AI at the end.
+pub fn run_rts(
+    task: &RtsTask,
+    grid: &GridSettings,
+    variant: &Variant,
+    seed: u64,
+    (games, curve_games): (usize, usize),
+) -> Result<RtsRunRecord> {
+    let t0 = Instant::now();
+    let config = run_config(grid, variant, seed)?;
+    let mut t = Trainer::new(task.clone(), config.clone())?;
+    let n = config.iterations;
+    let mut curve = Vec::new();
+    for i in 0..n {
+        t.iterate()?;
+        if (i + 1) % grid.curve_every.max(1) == 0 || i + 1 == n {
+            let agent = t.agent();
+            let e = evaluate_rts(&agent, curve_games, VALIDATION_SEED, RtsDrive::Selector)?;
+            curve.push(CurvePoint {
+                iteration: i + 1,
+                skill_success: (e.vs_simple.report.win_rate + e.vs_hit_n_run.report.win_rate) / 2.0,
+                selection_accuracy: agent.has_selector().then(|| {
+                    (e.vs_simple.selection_accuracy + e.vs_hit_n_run.selection_accuracy) / 2.0
+                }),
+            });
+        }
+    }
+    let agent = t.agent();
+    let test = evaluate_rts(&agent, games, TEST_SEED, RtsDrive::Selector)?;
+    let test_label = agent
+        .is_conditioned()
+        .then(|| evaluate_rts(&agent, games, TEST_SEED, RtsDrive::TrueLabel))
+        .transpose()?;
+    Ok(RtsRunRecord {
+        variant: variant.name.into(),
+        seed,
+        config,
+        fingerprint: task.fingerprint(),
+        seconds: t0.elapsed().as_secs_f64(),
+        test,
+        test_label,
+        curve,
+    })
+}
+
+/// A scripted row of Table III: its win rates against SIMPLE and HIT_N_RUN, one per match seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ScriptedRow {
+    /// The row's name.
+    pub name: String,
+    /// Win rates against SIMPLE, one per match seed.
+    pub vs_simple: Vec<f64>,
+    /// Win rates against HIT_N_RUN, one per match seed.
+    pub vs_hit_n_run: Vec<f64>,
+    /// Games per match.
+    pub games: usize,
+}
+
+/// The rows that learn nothing, each over `seeds` matches of `games` games per AI.
+pub fn scripted_rows(games: usize, seeds: u64) -> Result<Vec<ScriptedRow>> {
+    type Make = fn(u64) -> Box<dyn Player>;
+    let rows: [(&str, Make, Make); 6] = [
+        (
+            "Expert matched",
+            |_| Box::new(Expert::anti_simple()),
+            |_| Box::new(Expert::anti_hit_n_run()),
+        ),
+        (
+            "Expert mismatched",
+            |_| Box::new(Expert::anti_hit_n_run()),
+            |_| Box::new(Expert::anti_simple()),
+        ),
+        (
+            "SIMPLE (built-in)",
+            |_| Box::new(BuiltIn::Simple),
+            |_| Box::new(BuiltIn::Simple),
+        ),
+        (
+            "HIT_N_RUN (built-in)",
+            |_| Box::new(BuiltIn::HitNRun),
+            |_| Box::new(BuiltIn::HitNRun),
+        ),
+        (
+            "random actions (learns nothing)",
+            |k| Box::new(RandomPlayer::new(k)),
+            |k| Box::new(RandomPlayer::new(k)),
+        ),
+        (
+            "START only (learns nothing)",
+            |_| Box::new(Idle),
+            |_| Box::new(Idle),
+        ),
+    ];
+    let mut out = Vec::new();
+    for (name, vs_s, vs_h) in rows {
+        let mut row = ScriptedRow {
+            name: name.into(),
+            vs_simple: Vec::new(),
+            vs_hit_n_run: Vec::new(),
+            games,
+        };
+        for seed in 1..=seeds {
+            for (make, opp, into) in [
+                (vs_s, BuiltIn::Simple, &mut row.vs_simple),
+                (vs_h, BuiltIn::HitNRun, &mut row.vs_hit_n_run),
+            ] {
+                let mut k = 0;
+                let mut me = || {
+                    k += 1;
+                    make(game_seed(seed ^ 0x5eed, k))
+                };
+                let mut them = || Box::new(opp) as Box<dyn Player>;
+                let r: MatchReport = run_match(&mut me, &mut them, games, TEST_SEED + seed)?;
+                into.push(r.win_rate);
+            }
+        }
+        out.push(row);
+    }
+    Ok(out)
+}
+
+/// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
+const TABLE3: [(&str, &str, bool, &str); 9] = [
+    ("BC", "bc", false, "42.7 ± 5.6 | 31.5 ± 3.8"),
+    ("BC+label", "bc+label", true, "-"),
+    ("GAIL", "gail", false, "60.4 ± 7.2 | 52.4 ± 6.4"),
+    ("CGAIL", "cgail", false, "67.5 ± 5.6 | 60.5 ± 6.3"),
+    (
+        "Triple-GAIL",
+        "triple-gail",
+        false,
+        "73.9 ± 3.2 | 68.3 ± 5.6",
+    ),
+    ("Triple-GAIL \\R_E", "triple-gail-no-re", false, "-"),
+    ("Triple-GAIL \\R_G", "triple-gail-no-rg", false, "-"),
+    ("CGAIL+label", "cgail", true, "69.5 ± 6.9 | 62.7 ± 7.3"),
+    (
+        "Triple-GAIL+label",
+        "triple-gail",
+        true,
+        "78.9 ± 3.2 | 76.3 ± 6.6",
+    ),
+];
+
+fn pct(v: &[f64]) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    let (m, s) = mean_std(v);
+    format!("{:.1} ± {:.1}", 100.0 * m, 100.0 * s)
+}
+
+/// Table III as Markdown: win % (ties excluded) against each AI, mean ± std over seeds, the
+/// selector's accuracy, and the paper's numbers.
+pub fn table3(runs: &[RtsRunRecord], scripted: &[ScriptedRow]) -> String {
+    let mut s = String::from(
+        "| Algorithm | vs SIMPLE | vs HIT_N_RUN | selection accuracy (vs S / vs H) | seeds | paper (vs S / vs H) |\n|---|---|---|---|---|---|\n",
+    );
+    for (row, variant, label, paper) in TABLE3 {
+        let of: Vec<&RtsEvaluation> = runs
+            .iter()
+            .filter(|r| r.variant == variant)
+            .filter_map(|r| {
+                if label {
+                    r.test_label.as_ref()
+                } else {
+                    Some(&r.test)
+                }
+            })
+            .collect();
+        if of.is_empty() {
+            continue;
+        }
+        let ws: Vec<f64> = of.iter().map(|e| e.vs_simple.report.win_rate).collect();
+        let wh: Vec<f64> = of.iter().map(|e| e.vs_hit_n_run.report.win_rate).collect();
+        let sel = if label
+            || !runs
+                .iter()
+                .any(|r| r.variant == variant && r.config.has_selector())
+        {
+            "-".to_string()
+        } else {
+            let a: Vec<f64> = of.iter().map(|e| e.vs_simple.selection_accuracy).collect();
+            let b: Vec<f64> = of
+                .iter()
+                .map(|e| e.vs_hit_n_run.selection_accuracy)
+                .collect();
+            format!("{} / {}", pct(&a), pct(&b))
+        };
+        s += &format!(
+            "| {row} | {} | {} | {sel} | {} | {} |\n",
+            pct(&ws),
+            pct(&wh),
+            of.len(),
+            paper.replace(" | ", " / ")
+        );
+    }
+    for r in scripted {
+        let paper = match r.name.as_str() {
+            "Expert matched" => "95.2 ± 1.7 / 90.6 ± 4.9",
+            "Expert mismatched" => "38.2 ± 4.5 / 54.3 ± 5.9",
+            _ => "-",
+        };
+        s += &format!(
+            "| {} | {} | {} | - | {} matches | {paper} |\n",
+            r.name,
+            pct(&r.vs_simple),
+            pct(&r.vs_hit_n_run),
+            r.vs_simple.len()
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+    use crate::eval::experiment::variant;
+
+    #[test]
+    fn scripted_rows_measure_the_experts_and_the_floors() {
+        let rows = scripted_rows(40, 2).unwrap();
+        let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!(names.len(), 6, "{names:?}");
+        for r in &rows {
+            assert_eq!(
+                (r.vs_simple.len(), r.vs_hit_n_run.len(), r.games),
+                (2, 2, 40)
+            );
+            assert!(r
+                .vs_simple
+                .iter()
+                .chain(&r.vs_hit_n_run)
+                .all(|w| (0.0..=1.0).contains(w)));
+        }
+        let idle = rows.iter().find(|r| r.name.starts_with("START")).unwrap();
+        assert!(idle
+            .vs_simple
+            .iter()
+            .chain(&idle.vs_hit_n_run)
+            .all(|&w| w == 0.0));
+        let matched = &rows[0];
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(mean(&matched.vs_simple) > mean(&idle.vs_simple) + 0.4);
+    }
+
+    #[test]
+    fn a_run_trains_evaluates_and_renders_into_table_three() {
+        let _g = crate::algo::tests::burn_lock();
+        let set = RtsDemoSet::generate(&RtsDemoConfig {
+            seed: 2,
+            train: 3,
+            validation: 1,
+            test: 1,
+        })
+        .unwrap();
+        let task = RtsTask::new(std::sync::Arc::new(set));
+        let grid = GridSettings {
+            preset: crate::algo::Preset::Quick,
+            iterations: Some(2),
+            curve_every: 1,
+        };
+        let tg = run_rts(&task, &grid, &variant("triple-gail").unwrap(), 1, (6, 4)).unwrap();
+        assert_eq!(tg.curve.len(), 2);
+        assert!(tg.curve.iter().all(|p| p.selection_accuracy.is_some()));
+        assert_eq!(tg.test.vs_simple.report.games, 6);
+        assert!(tg.test_label.is_some(), "conditioned: the +label row too");
+        let bc = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (6, 4)).unwrap();
+        assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
+        let table = table3(&[tg, bc], &scripted_rows(10, 1).unwrap());
+        for row in [
+            "| BC |",
+            "| Triple-GAIL |",
+            "| Triple-GAIL+label |",
+            "| Expert matched |",
+        ] {
+            assert!(table.contains(row), "{row} in\n{table}");
+        }
+        assert!(!table.contains("| GAIL |"), "no runs, no row");
+    }
+}
