@@ -35,8 +35,8 @@ impl Default for RtsDemoConfig {
     fn default() -> Self {
         RtsDemoConfig {
             seed: 1,
-            train: 40,
-            validation: 10,
+            train: 200,
+            validation: 20,
             test: 40,
         }
     }

@@ -49,6 +49,27 @@ pub struct RtsEnv {
 }
 
 impl RtsEnv {
+    /// An environment without demonstrations, for games started with [`RtsEnv::start`] (it
+    /// cannot be reset from an episode).
+    pub fn detached() -> Self {
+        RtsEnv {
+            set: Arc::new(RtsDemoSet {
+                config: Default::default(),
+                demos: Vec::new(),
+            }),
+            game: Game::empty(),
+            side: 0,
+            opponent: BuiltIn::Simple,
+            steps: 0,
+            limit: 0,
+        }
+    }
+
+    /// The built-in AI played against.
+    pub fn opponent(&self) -> BuiltIn {
+        self.opponent
+    }
+
     /// A game seeded `seed` against `opponent`, the agent on `side`, ending with the game (at most
     /// 30,000 ticks) or after `limit` decisions.
     pub fn start(&mut self, seed: u64, side: u8, opponent: BuiltIn, limit: usize) {
@@ -217,11 +238,7 @@ impl Task for RtsTask {
     fn make_env(&self) -> Result<RtsEnv> {
         Ok(RtsEnv {
             set: self.set.clone(),
-            game: Game::empty(),
-            side: 0,
-            opponent: BuiltIn::Simple,
-            steps: 0,
-            limit: 0,
+            ..RtsEnv::detached()
         })
     }
 }

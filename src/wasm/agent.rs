@@ -5,10 +5,11 @@
 use wasm_bindgen::prelude::*;
 
 use super::convert::decision_to_js;
+use super::rts::RtsGame;
 use super::sim::Simulator;
 use crate::algo::{self, Hysteresis};
 use crate::error::Error;
-use crate::task::highway::{EpisodeTracker, HIGHWAY_STATE_SIZE};
+use crate::task::highway::EpisodeTracker;
 
 /// A frozen policy and selector with the deployment rule, from `Trainer.agent()` or
 /// `Agent.load(bytes)`.
@@ -17,6 +18,7 @@ pub struct Agent {
     inner: algo::Agent,
     tracker: EpisodeTracker,
     rule: Hysteresis,
+    prev: Vec<f32>,
 }
 
 impl Agent {
@@ -26,6 +28,7 @@ impl Agent {
             rule: inner.hysteresis(),
             inner,
             tracker: EpisodeTracker::default(),
+            prev: Vec::new(),
         }
     }
 }
@@ -37,9 +40,9 @@ impl Agent {
     /// demonstrations are needed. Truncated or corrupted bytes throw.
     pub fn load(bytes: &[u8]) -> Result<Agent, JsError> {
         let a = algo::Agent::from_model_file(bytes)?;
-        if a.spec().name != "highway" {
+        if a.spec().name != "highway" && a.spec().name != "minirts" {
             return Err(Error::Model(format!(
-                "this is a model of task `{}`; an Agent drives a highway Simulator",
+                "this is a model of task `{}`; an Agent drives a highway Simulator or plays an RtsGame",
                 a.spec().name
             ))
             .into());
@@ -52,6 +55,11 @@ impl Agent {
     /// restarts whenever the simulator is at step 0.
     #[wasm_bindgen(unchecked_return_type = "AgentStep")]
     pub fn step(&mut self, sim: &Simulator) -> Result<JsValue, JsError> {
+        if self.inner.spec().discrete {
+            return Err(JsError::new(
+                "this is a Mini-RTS model: it plays an RtsGame (agent.playRts(game))",
+            ));
+        }
         let o = self.tracker.observe(sim.env())?;
         if o.new_episode {
             self.rule.reset();
@@ -75,10 +83,38 @@ impl Agent {
         decision_to_js(&d, None)
     }
 
+    /// One decision in `game` (a Mini-RTS model): the selector's label through the deployment
+    /// rule, the generator's most likely action, played for the next 50 ticks. Returns the
+    /// decision (`action` one-hot over the 9 actions, `label` 0 = anti-SIMPLE, 1 =
+    /// anti-HIT_N_RUN). A new game (tick 0) restarts the rule and the previous action.
+    #[wasm_bindgen(js_name = playRts, unchecked_return_type = "AgentStep")]
+    pub fn play_rts(&mut self, game: &mut RtsGame) -> Result<JsValue, JsError> {
+        if !self.inner.spec().discrete {
+            return Err(JsError::new(
+                "this is a driving model: it drives a Simulator (agent.step(sim))",
+            ));
+        }
+        if game.tick() == 0 || self.prev.len() != self.inner.spec().action_size {
+            self.rule.reset();
+            self.prev = vec![0.0; self.inner.spec().action_size];
+        }
+        let state = game.state_vec();
+        let s = self.inner.step(&mut self.rule, &state, &self.prev)?;
+        let a = s
+            .decision
+            .action
+            .iter()
+            .position(|&x| x == 1.0)
+            .unwrap_or(0);
+        game.step(a as u32)?;
+        self.prev.clone_from(&s.decision.action);
+        decision_to_js(&s.decision, Some(s.selected))
+    }
+
     /// Length of a state.
     #[wasm_bindgen(getter, js_name = stateSize)]
     pub fn state_size(&self) -> usize {
-        HIGHWAY_STATE_SIZE
+        self.inner.spec().state_size
     }
 
     /// Whether a trained selector picks the label (`cgail`, `triple-gail`); without one the

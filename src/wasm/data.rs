@@ -10,6 +10,7 @@ use super::convert::{from_js, from_value, to_js};
 use crate::data::demo::from_scene;
 use crate::data::label::LabelRules;
 use crate::data::ngsim::{read_ngsim, LoadOptions};
+use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{self, Split};
 use crate::sim::road::Road;
@@ -77,10 +78,12 @@ pub struct DemoInfo {
     pub event_frame: Option<u32>,
 }
 
-/// Labelled demonstrations with their scenes.
+/// Labelled demonstrations: driving demonstrations with their scenes, or (`DemoSet.minirts`)
+/// Mini-RTS games.
 #[wasm_bindgen]
 pub struct DemoSet {
     pub(crate) inner: Arc<data::DemoSet>,
+    pub(crate) rts: Option<Arc<RtsDemoSet>>,
 }
 
 impl DemoSet {
@@ -88,6 +91,7 @@ impl DemoSet {
     pub fn from_core(inner: data::DemoSet) -> Self {
         DemoSet {
             inner: Arc::new(inner),
+            rts: None,
         }
     }
     /// The core set (Rust side).
@@ -136,10 +140,48 @@ impl DemoSet {
         )?))
     }
 
-    /// Number of demonstrations.
+    /// `DemoSet.minirts(config?)`: the Mini-RTS demonstrations (each targeted expert's games
+    /// against its AI), generated from `{ seed, train, validation, test }` (games per label;
+    /// every field optional, the committed `datasets/minirts` by default). Such a set has no
+    /// driving demonstrations or scenes; it is for `new Trainer({ task: 'rts' }, set)`.
+    pub fn minirts(
+        #[wasm_bindgen(
+            unchecked_param_type = "{ seed?: number, train?: number, validation?: number, test?: number } | undefined"
+        )]
+        config: JsValue,
+    ) -> Result<DemoSet, JsError> {
+        let over = super::convert::object_from_js(config, "DemoSet.minirts config")?;
+        let mut full = serde_json::to_value(RtsDemoConfig::default()).expect("serialises");
+        if let (Some(f), Some(o)) = (full.as_object_mut(), over.as_object()) {
+            for (k, x) in o {
+                f.insert(k.clone(), x.clone());
+            }
+        }
+        let config: RtsDemoConfig = serde_json::from_value(full)
+            .map_err(|e| JsError::new(&format!("invalid DemoSet.minirts config: {e}")))?;
+        Ok(DemoSet {
+            inner: Arc::new(data::DemoSet {
+                name: "minirts".into(),
+                scenes: Vec::new(),
+                demos: Vec::new(),
+            }),
+            rts: Some(Arc::new(RtsDemoSet::generate(&config)?)),
+        })
+    }
+
+    /// The task these demonstrations are for: `'driving'` or `'rts'`.
+    #[wasm_bindgen(getter)]
+    pub fn task(&self) -> String {
+        if self.rts.is_some() { "rts" } else { "driving" }.into()
+    }
+
+    /// Number of demonstrations (for Mini-RTS: games).
     #[wasm_bindgen(getter)]
     pub fn length(&self) -> usize {
-        self.inner.demos.len()
+        match &self.rts {
+            Some(r) => r.demos.len(),
+            None => self.inner.demos.len(),
+        }
     }
 
     /// Number of scenes.
@@ -207,6 +249,9 @@ impl DemoSet {
     /// SHA-256 over the demonstrations (hex), as the checksum.txt of each dataset in datasets/
     /// records it.
     pub fn checksum(&self) -> String {
-        self.inner.checksum()
+        match &self.rts {
+            Some(r) => r.checksum(),
+            None => self.inner.checksum(),
+        }
     }
 }

@@ -10,11 +10,13 @@
 mod agent;
 mod convert;
 mod data;
+mod rts;
 mod sim;
 mod trainer;
 
 pub use agent::Agent;
 pub use data::DemoSet;
+pub use rts::RtsGame;
 pub use sim::Simulator;
 pub use trainer::Trainer;
 
@@ -53,6 +55,41 @@ export interface AgentStep {
   label: number;
   argmax: number;
   probabilities: Float32Array;
+}
+
+/** Options of `Trainer.evaluate` on the RTS task. */
+export interface RtsEvalOptions {
+  /** Games per built-in AI (100 by default). */
+  games?: number;
+  /** Match seed: 1 the test games (default), 2 the validation games. */
+  seed?: number;
+  /** Play with the true label (the opponent's) instead of the selector's. */
+  demoLabels?: boolean;
+}
+
+/** A match from the model's side; ties are excluded from `winRate` as in ELF. */
+export interface MatchReport {
+  games: number;
+  wins: number;
+  losses: number;
+  ties: number;
+  winRate: number;
+  meanTicks: number;
+  ticksPerS: number;
+}
+
+/** One built-in AI's row of an RTS evaluation. */
+export interface RtsMatch {
+  opponent: 'simple' | 'hit-n-run';
+  report: MatchReport;
+  /** Fraction of decisions at which the selector named the opponent's label. */
+  selectionAccuracy: number;
+}
+
+/** `Trainer.evaluate` on the RTS task: win rates against both built-in AIs. */
+export interface RtsEvaluation {
+  vsSimple: RtsMatch;
+  vsHitNRun: RtsMatch;
 }
 
 /** Options of `Trainer.evaluate`. */

@@ -8,10 +8,13 @@ use super::agent::Agent;
 use super::convert::{from_js, object_from_js, to_js};
 use super::data::DemoSet;
 use crate::algo::{self, TrainConfig};
+use crate::data::rts_demo::RTS_STATE_SIZE;
 use crate::data::Split;
+use crate::eval::rts::{evaluate_rts, RtsDrive};
+use crate::eval::rts_experiment::TEST_SEED;
 use crate::eval::{evaluate_agent, Drive};
 use crate::task::highway::{state_from, HIGHWAY_STATE_SIZE};
-use crate::task::HighwayTask;
+use crate::task::{HighwayTask, RtsTask};
 
 /// Options of `Trainer.evaluate`; every field optional.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -27,13 +30,70 @@ struct EvalOptions {
     mixture: bool,
 }
 
-/// Trains the selector, generator and discriminator on a `DemoSet`.
+/// Options of `Trainer.evaluate` on the RTS task; every field optional.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+struct RtsEvalOptions {
+    /// Games per built-in AI.
+    games: usize,
+    /// Match seed (1 is the test games, 2 the validation games).
+    seed: u64,
+    /// Play each game with the true label (the opponent's) instead of the selector's.
+    demo_labels: bool,
+}
+
+impl Default for RtsEvalOptions {
+    fn default() -> Self {
+        RtsEvalOptions {
+            games: 100,
+            seed: TEST_SEED,
+            demo_labels: false,
+        }
+    }
+}
+
+/// The task a trainer works on.
+enum Inner {
+    Driving(Box<algo::Trainer<HighwayTask>>),
+    Rts(Box<algo::Trainer<RtsTask>>),
+}
+
+/// Run `$e` with `$t` bound to the inner trainer, whichever its task.
+macro_rules! each {
+    ($self:expr, $t:ident => $e:expr) => {
+        match &$self.inner {
+            Inner::Driving($t) => $e,
+            Inner::Rts($t) => $e,
+        }
+    };
+}
+
+/// Trains the selector, generator and discriminator on a `DemoSet` (driving) or on the Mini-RTS
+/// demonstrations.
 ///
 /// `new Trainer({ algorithm: 'triple-gail', preset: 'web', seed: 1, ... }, demoSet)`: the config is
 /// the CLI's (camelCase); fields other than `preset` override the preset's values.
+/// `new Trainer({ task: 'rts', ... }, DemoSet.minirts({ train: 40 }))`: the Mini-RTS task.
 #[wasm_bindgen]
 pub struct Trainer {
-    inner: algo::Trainer<HighwayTask>,
+    inner: Inner,
+}
+
+/// Split `config` into the task (`task`: driving or rts) and the training config.
+fn split_config(config: JsValue) -> Result<(bool, TrainConfig), JsError> {
+    let mut v = object_from_js(config, "training config")?;
+    let obj = v.as_object_mut().expect("an object");
+    let rts = match obj.remove("task") {
+        None => false,
+        Some(serde_json::Value::String(t)) if t == "driving" => false,
+        Some(serde_json::Value::String(t)) if t == "rts" => true,
+        Some(t) => {
+            return Err(JsError::new(&format!(
+                "invalid training config: task must be 'driving' or 'rts', got {t}"
+            )))
+        }
+    };
+    Ok((rts, TrainConfig::from_json(v)?))
 }
 
 #[wasm_bindgen]
@@ -41,33 +101,91 @@ impl Trainer {
     /// A fresh trainer for `demos` (networks initialised from the config's seed).
     #[wasm_bindgen(constructor)]
     pub fn new(
-        #[wasm_bindgen(unchecked_param_type = "Overrides<TrainConfig> | undefined")]
+        #[wasm_bindgen(
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: 'driving' | 'rts' }) | undefined"
+        )]
         config: JsValue,
         demos: &DemoSet,
     ) -> Result<Trainer, JsError> {
-        let config = TrainConfig::from_json(object_from_js(config, "training config")?)?;
-        let task = HighwayTask::new(demos.inner.clone())?;
-        Ok(Trainer {
-            inner: algo::Trainer::new(task, config)?,
-        })
+        let (rts, config) = split_config(config)?;
+        let inner = match (rts, &demos.rts) {
+            (true, Some(set)) => Inner::Rts(Box::new(algo::Trainer::new(
+                RtsTask::new(set.clone()),
+                config,
+            )?)),
+            (false, None) => Inner::Driving(Box::new(algo::Trainer::new(
+                HighwayTask::new(demos.inner.clone())?,
+                config,
+            )?)),
+            (true, None) => {
+                return Err(JsError::new(
+                    "task 'rts' needs Mini-RTS demonstrations: DemoSet.minirts()",
+                ))
+            }
+            (false, Some(_)) => {
+                return Err(JsError::new(
+                    "these are Mini-RTS demonstrations: pass { task: 'rts' }",
+                ))
+            }
+        };
+        Ok(Trainer { inner })
+    }
+
+    /// The task: `'driving'` or `'rts'`.
+    #[wasm_bindgen(getter)]
+    pub fn task(&self) -> String {
+        match self.inner {
+            Inner::Driving(_) => "driving".into(),
+            Inner::Rts(_) => "rts".into(),
+        }
     }
 
     /// Run one iteration; returns its metrics.
     #[wasm_bindgen(unchecked_return_type = "IterationMetrics")]
     pub fn iterate(&mut self) -> Result<JsValue, JsError> {
-        to_js(&self.inner.iterate()?)
+        match &mut self.inner {
+            Inner::Driving(t) => to_js(&t.iterate()?),
+            Inner::Rts(t) => to_js(&t.iterate()?),
+        }
     }
 
-    /// The paper's metrics of the current model, on the test split by default.
+    /// The RTS task's measure of the current model: its win rates against both built-in AIs
+    /// over fresh games (options `{ games: 100, seed: 1, demoLabels: false }`).
+    #[wasm_bindgen(js_name = evaluateRts, unchecked_return_type = "RtsEvaluation")]
+    pub fn evaluate_rts(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "RtsEvalOptions | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let Inner::Rts(t) = &self.inner else {
+            return Err(JsError::new(
+                "evaluateRts is for the RTS task; a driving trainer has evaluate()",
+            ));
+        };
+        let o: RtsEvalOptions = from_js(options, "evaluateRts options")?;
+        let drive = if o.demo_labels {
+            RtsDrive::TrueLabel
+        } else {
+            RtsDrive::Selector
+        };
+        to_js(&evaluate_rts(&t.agent(), o.games, o.seed, drive)?)
+    }
+
+    /// The paper's metrics of the current model, on the test split by default (driving; an RTS
+    /// trainer has `evaluateRts`).
     #[wasm_bindgen(unchecked_return_type = "EvalReport")]
     pub fn evaluate(
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
+        let Inner::Driving(t) = &self.inner else {
+            return Err(JsError::new(
+                "evaluate is for the driving task; an RTS trainer has evaluateRts()",
+            ));
+        };
         let o: EvalOptions = from_js(options, "evaluate options")?;
         let report = evaluate_agent(
-            &self.inner.agent(),
-            self.inner.task(),
+            &t.agent(),
+            t.task(),
             o.split.unwrap_or(Split::Test),
             o.episodes,
             match (o.demo_labels, o.mixture) {
@@ -87,7 +205,9 @@ impl Trainer {
     /// The selector's label and the generator's mean action for one state (`stateSize` values,
     /// see `Trainer.state`) and the previous action `[acceleration, steering]`; labels 0 = left,
     /// 1 = keep, 2 = right. With `label` the generator drives with that label instead of the
-    /// selector's argmax.
+    /// selector's argmax. On the RTS task: a state from `RtsGame.state()`, the previous action
+    /// one-hot (9 values, zeros at the start), labels 0 = anti-SIMPLE, 1 = anti-HIT_N_RUN, and the
+    /// action the one-hot of the most likely of the 9 actions.
     #[wasm_bindgen(unchecked_return_type = "Decision")]
     pub fn act(
         &self,
@@ -100,7 +220,7 @@ impl Trainer {
 
     /// The current model, frozen for deployment (`agent.step(simulator)` drives with it).
     pub fn agent(&self) -> Agent {
-        Agent::from_core(self.inner.agent())
+        Agent::from_core(each!(self, t => t.agent()))
     }
 
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
@@ -115,32 +235,42 @@ impl Trainer {
     /// Length of a state.
     #[wasm_bindgen(getter, js_name = stateSize)]
     pub fn state_size(&self) -> usize {
-        HIGHWAY_STATE_SIZE
+        match self.inner {
+            Inner::Driving(_) => HIGHWAY_STATE_SIZE,
+            Inner::Rts(_) => RTS_STATE_SIZE,
+        }
     }
 
     /// Iterations done.
     #[wasm_bindgen(getter)]
     pub fn iteration(&self) -> usize {
-        self.inner.iteration()
+        each!(self, t => t.iteration())
     }
 
     /// The full configuration (preset values filled in).
     #[wasm_bindgen(getter, unchecked_return_type = "Complete<TrainConfig>")]
     pub fn config(&self) -> Result<JsValue, JsError> {
-        to_js(self.inner.config())
+        each!(self, t => to_js(t.config()))
     }
 
     /// The model file as bytes (config, normaliser, networks, optimiser states, checksum).
     pub fn save(&self) -> Result<Vec<u8>, JsError> {
-        Ok(self.inner.save()?)
+        Ok(each!(self, t => t.save())?)
     }
 
     /// A trainer restored from `save()` bytes for the same demonstrations; truncated or
     /// corrupted bytes throw.
     pub fn load(bytes: &[u8], demos: &DemoSet) -> Result<Trainer, JsError> {
-        let task = HighwayTask::new(demos.inner.clone())?;
-        Ok(Trainer {
-            inner: algo::Trainer::load(task, bytes)?,
-        })
+        let inner = match &demos.rts {
+            Some(set) => Inner::Rts(Box::new(algo::Trainer::load(
+                RtsTask::new(set.clone()),
+                bytes,
+            )?)),
+            None => Inner::Driving(Box::new(algo::Trainer::load(
+                HighwayTask::new(demos.inner.clone())?,
+                bytes,
+            )?)),
+        };
+        Ok(Trainer { inner })
     }
 }

@@ -2,12 +2,13 @@
 // package against its generated declarations, pkg/triple_gail.d.ts. The @ts-expect-error lines
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
-  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain,
+  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
+  RtsEvaluation, RtsEvalOptions, MatchReport,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -118,9 +119,30 @@ export async function everything(): Promise<number> {
   // @ts-expect-error metrics have no such field
   m.notAMetric;
 
+  // Mini-RTS
+  const game = new RtsGame({ seed: 2, opponent: 'hit-n-run', side: 1 });
+  const over: boolean = game.step(5);
+  const result: 'win' | 'loss' | 'tie' | null = game.outcome;
+  const planes: Float32Array = game.observation();
+  const units: Float32Array = game.units();
+  const seen: Uint8Array = game.visible();
+  // @ts-expect-error not a built-in AI
+  new RtsGame({ opponent: 'rush' });
+  const rtsSet = DemoSet.minirts({ train: 3 });
+  const rt = new Trainer({ task: 'rts', algorithm: 'bc' }, rtsSet);
+  // @ts-expect-error not a task
+  new Trainer({ task: 'chess' }, rtsSet);
+  const rtsOpts: RtsEvalOptions = { games: 10, seed: 2 };
+  const ev: RtsEvaluation = rt.evaluateRts(rtsOpts);
+  const rep: MatchReport = ev.vsSimple.report;
+  const rate: number = rep.winRate + ev.vsHitNRun.selectionAccuracy;
+  const played: AgentStep = Agent.load(rt.save()).playRts(game);
+  const rtsSum = [over, result, planes.length, units.length, seen.length, rate, played.label].length;
+  game.free(); rt.free(); rtsSet.free();
+
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free();
   return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
-    + probs.length + a.length + d3.label;
+    + probs.length + a.length + d3.label + rtsSum;
 }

@@ -153,3 +153,74 @@ test('every algorithm trains and evaluates from JS', async () => {
   assert.throws(() => new Trainer({ algorithm: 'cgail', selectorWarmEpochs: 0 }, set), /selectorWarmEpochs/);
   set.free();
 });
+
+test('RtsGame: a game against a built-in AI, with observation, units, fog and outcome', async () => {
+  const { RtsGame } = await import('../../pkg/triple_gail.js');
+  const play = (seed) => {
+    const g = new RtsGame({ seed, opponent: 'hit-n-run', side: 1 });
+    assert.equal(g.outcome, null);
+    assert.equal(g.observation().length, 22 * 20 * 20);
+    assert.equal(g.state().length, 806);
+    assert.equal(g.visible().length, 400);
+    const u = g.units();
+    assert.ok(u instanceof Float32Array && u.length % 6 === 0 && u.length >= 6 * 4);
+    let steps = 0;
+    // DEFEND forever: the AI wins, the game ends
+    while (!g.step(8)) steps++;
+    assert.ok(['win', 'loss', 'tie'].includes(g.outcome), g.outcome);
+    assert.throws(() => g.step(0), /the game is over/);
+    const r = [g.outcome, g.tick, steps];
+    g.free();
+    return r;
+  };
+  assert.deepEqual(play(4), play(4), 'same seed, same game');
+  const g = new RtsGame();
+  assert.equal(g.opponent, 'simple');
+  assert.throws(() => g.step(9), /action must be 0-8/);
+  assert.throws(() => new RtsGame({ opponent: 'rush' }), /rush/);
+  assert.throws(() => new RtsGame({ side: 2 }), /side must be 0 or 1/);
+  assert.throws(() => g.resource(3), /player must be 0 or 1/);
+  assert.equal(g.resource(0), 200);
+  g.free();
+});
+
+test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a model that plays', async () => {
+  const { DemoSet, Trainer, Agent, RtsGame, Simulator: Sim } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.minirts({ train: 3, validation: 1, test: 1 });
+  assert.equal(set.task, 'rts');
+  assert.equal(set.length, 10);
+  for (const algorithm of ['bc', 'gail', 'cgail', 'triple-gail']) {
+    const t = new Trainer({ task: 'rts', algorithm, preset: 'web', episodesPerIteration: 2, bcEpochs: 1, selectorWarmEpochs: 1 }, set);
+    assert.equal(t.task, 'rts');
+    assert.equal(t.stateSize, 806);
+    const m = t.iterate();
+    assert.ok(Number.isFinite(m.seconds), algorithm);
+    const e = t.evaluateRts({ games: 4, seed: 2 });
+    assert.throws(() => t.evaluate(), /evaluateRts/);
+    for (const row of [e.vsSimple, e.vsHitNRun]) {
+      assert.equal(row.report.games, 4, algorithm);
+      assert.ok(row.selectionAccuracy >= 0 && row.selectionAccuracy <= 1, algorithm);
+    }
+    if (algorithm === 'triple-gail') {
+      const d = t.act(new RtsGame({ seed: 1 }).state(), new Float32Array(9));
+      assert.equal(d.action.length, 9);
+      assert.equal(d.action.reduce((a, b) => a + b, 0), 1, 'one-hot');
+      assert.equal(d.probabilities.length, 2);
+      const agent = Agent.load(t.save());
+      const g = new RtsGame({ seed: 5 });
+      const s = agent.playRts(g);
+      assert.ok(s.label === 0 || s.label === 1);
+      assert.equal(g.tick, 50);
+      assert.throws(() => agent.step(new Sim()), /Mini-RTS model/);
+      const again = Trainer.load(t.save(), set);
+      assert.equal(again.iteration, 1);
+    }
+    t.free();
+  }
+  const driving = DemoSet.synthetic({ seed: 1, perSkill: 2, validationPerSkill: 1, testPerSkill: 1 });
+  assert.throws(() => new Trainer({ task: 'rts' }, driving), /DemoSet.minirts/);
+  assert.throws(() => new Trainer({}, set), /pass \{ task: 'rts' \}/);
+  assert.throws(() => new Trainer({ task: 'chess' }, set), /task must be 'driving' or 'rts'/);
+  assert.throws(() => DemoSet.minirts({ train: 0 }), /at least one game/);
+  assert.throws(() => DemoSet.minirts({ trian: 3 }), /trian/);
+});

@@ -39,10 +39,10 @@ pub enum RtsWhat {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Training games per label.
-        #[arg(long, default_value_t = 40)]
+        #[arg(long, default_value_t = 200)]
         train: usize,
         /// Validation games per label.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 20)]
         validation: usize,
         /// Test games per label.
         #[arg(long, default_value_t = 40)]
