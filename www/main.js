@@ -1,6 +1,7 @@
 // The page: a requestAnimationFrame loop that steps the wasm simulator and draws it.
 import init, { Simulator, DemoSet, Agent } from '../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from './render.js';
+import { initRts } from './rts.js';
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('road');
@@ -164,6 +165,7 @@ $('density').addEventListener('change', () => { makeSim(); });
 try {
   await init();
   makeSim();
+  initRts();
   status.textContent = 'ready';
   requestAnimationFrame(frame);
 } catch (e) {

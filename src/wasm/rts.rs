@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::convert::from_js;
+use crate::data::rts_demo::expert_of;
 use crate::rts::ai::BuiltIn;
 use crate::rts::features::{compact, observe};
 use crate::rts::fog::Fog;
@@ -90,6 +91,20 @@ impl RtsGame {
         let mut one = [0f32; ACTIONS];
         one[action as usize] = 1.0;
         Ok(self.env.step(&one).done)
+    }
+
+    /// Let the targeted expert of `label` (0 = anti-SIMPLE, 1 = anti-HIT_N_RUN) choose the
+    /// player's action for the next 50 ticks; returns the action it chose (0-8).
+    #[wasm_bindgen(js_name = stepExpert)]
+    pub fn step_expert(&mut self, label: u32) -> Result<u32, JsError> {
+        if label > 1 {
+            return Err(JsError::new(&format!(
+                "label must be 0 (anti-SIMPLE) or 1 (anti-HIT_N_RUN), got {label}"
+            )));
+        }
+        let a = expert_of(label as usize).choose(self.env.game(), self.env.side()) as u32;
+        self.step(a)?;
+        Ok(a)
     }
 
     /// The player's 22 x 20 x 20 feature planes (fog applied), indexed `(c * 20 + y) * 20 + x`.

@@ -181,7 +181,13 @@ test('RtsGame: a game against a built-in AI, with observation, units, fog and ou
   assert.throws(() => new RtsGame({ side: 2 }), /side must be 0 or 1/);
   assert.throws(() => g.resource(3), /player must be 0 or 1/);
   assert.equal(g.resource(0), 200);
-  g.free();
+  // the experts play through the same rule layer
+  const e = new RtsGame({ seed: 6, opponent: 'simple' });
+  const acts = new Set();
+  while (e.outcome === null) acts.add(e.stepExpert(0));
+  assert.ok(acts.size >= 3 && [...acts].every((a) => a >= 0 && a <= 8), [...acts].join());
+  assert.throws(() => new RtsGame().stepExpert(2), /label must be 0/);
+  g.free(); e.free();
 });
 
 test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a model that plays', async () => {

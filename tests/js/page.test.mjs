@@ -125,3 +125,40 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows its selector', async () => {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 1100 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const rtsSnap = () => page.evaluate(() => document.getElementById('rts-canvas').toDataURL());
+  // the expert plays against SIMPLE: the ticks advance and the map changes
+  await page.selectOption('#rts-speed', '60');
+  await page.waitForFunction(() => Number(document.getElementById('rts-tick').textContent) >= 500, null, { timeout: 30000 });
+  const a = await rtsSnap();
+  await page.waitForTimeout(600);
+  assert.notEqual(await rtsSnap(), a, 'the game moves');
+  assert.ok((await page.textContent('#rts-action')).length > 1);
+  // pause freezes it
+  await page.click('#rts-pause');
+  await page.waitForTimeout(200);
+  const t = await page.textContent('#rts-tick');
+  await page.waitForTimeout(400);
+  assert.equal(await page.textContent('#rts-tick'), t, 'paused');
+  await page.click('#rts-pause');
+  // train Triple-GAIL for two iterations in the Worker, then the model plays with its selector
+  await page.fill('#rts-iterations', '2');
+  await page.click('#rts-train');
+  await page.waitForFunction(() => document.getElementById('rts-train-status').textContent.startsWith('done'), null, { timeout: 180000 });
+  assert.match(await page.textContent('#rts-train-status'), /wins \d+% vs SIMPLE, \d+% vs HIT_N_RUN/);
+  assert.equal(await page.inputValue('#rts-player'), 'model');
+  await page.selectOption('#rts-opponent', 'hit-n-run');
+  await page.click('#rts-start');
+  await page.waitForFunction(() => /anti-(SIMPLE|HIT_N_RUN) \d+%/.test(document.getElementById('rts-probs').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#rts-label'), /^anti-(SIMPLE|HIT_N_RUN)$/);
+  await page.locator('#rts').screenshot({ path: join(root, 'target', 'page-rts.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -1,0 +1,178 @@
+// The Mini-RTS panel: a game against a built-in AI on a canvas (units by type and owner, health
+// bars, fog shading), played by a targeted expert, random actions or a model trained in the
+// Worker; the model's selector label and probabilities are shown as it plays.
+import { RtsGame, Agent } from '../pkg/triple_gail.js';
+
+const $ = (id) => document.getElementById(id);
+export const ACTION_NAMES = ['START', 'BUILD_WORKER', 'BUILD_BARRACK', 'BUILD_MELEE', 'BUILD_RANGE',
+  'ATTACK', 'ATTACK_IN_RANGE', 'HIT_AND_RUN', 'DEFEND'];
+export const RTS_LABELS = ['anti-SIMPLE', 'anti-HIT_N_RUN'];
+const CELL = 20;
+// owner colours (player / enemy), distinct from the label colours of the bars
+const OWNER = ['#3b82f6', '#ef4444'];
+const LABEL_COLOURS = ['#a855f7', '#f59e0b'];
+
+let game = null;
+let agent = null;
+let running = false;
+let last = 0;
+let info = { action: '-', label: null, probs: null };
+
+/** Draw `g` (an RtsGame) onto the 2D context `ctx` of a 400x400 canvas. */
+export function drawRts(ctx, g) {
+  ctx.fillStyle = '#6b8f5e';
+  ctx.fillRect(0, 0, 20 * CELL, 20 * CELL);
+  const seen = g.visible();
+  ctx.fillStyle = 'rgba(20, 24, 28, 0.55)';
+  for (let i = 0; i < 400; i++) {
+    if (!seen[i]) ctx.fillRect((i % 20) * CELL, Math.floor(i / 20) * CELL, CELL, CELL);
+  }
+  const u = g.units();
+  const me = g.side;
+  for (let k = 0; k < u.length; k += 6) {
+    const [owner, kind, x, y, hp] = [u[k + 1], u[k + 2], u[k + 3], u[k + 4], u[k + 5]];
+    const mine = owner === me;
+    const cx = (x + 0.5) * CELL; const cy = (y + 0.5) * CELL;
+    const cell = Math.floor(y + 0.5) * 20 + Math.floor(x + 0.5);
+    if (!mine && !seen[cell]) continue; // the fog hides enemy units (and their resource)
+    ctx.fillStyle = kind === 0 ? '#facc15' : OWNER[mine ? 0 : 1];
+    ctx.strokeStyle = '#111';
+    ctx.beginPath();
+    if (kind === 0 || kind === 4 || kind === 5) { // resource, barracks, base: squares
+      const s = kind === 5 ? 16 : kind === 4 ? 13 : 10;
+      ctx.rect(cx - s / 2, cy - s / 2, s, s);
+    } else if (kind === 3) { // range: triangle
+      ctx.moveTo(cx, cy - 6); ctx.lineTo(cx + 6, cy + 5); ctx.lineTo(cx - 6, cy + 5); ctx.closePath();
+    } else { // worker small circle, melee big circle
+      ctx.arc(cx, cy, kind === 1 ? 4 : 6.5, 0, 2 * Math.PI);
+    }
+    ctx.fill(); ctx.stroke();
+    if (kind !== 0) { // health bar
+      ctx.fillStyle = '#111'; ctx.fillRect(cx - 8, cy - 12, 16, 3);
+      ctx.fillStyle = hp > 0.5 ? '#22c55e' : hp > 0.25 ? '#eab308' : '#dc2626';
+      ctx.fillRect(cx - 8, cy - 12, 16 * Math.max(0, hp), 3);
+    }
+  }
+}
+
+function drawProbs(probs, label) {
+  const el = $('rts-probs');
+  if (!probs) { el.textContent = 'no selector'; return; }
+  el.replaceChildren(...RTS_LABELS.map((name, i) => {
+    const row = document.createElement('div');
+    row.className = 'prob';
+    const bar = document.createElement('span');
+    bar.className = 'bar';
+    bar.style.width = `${(100 * probs[i]).toFixed(0)}%`;
+    bar.style.background = LABEL_COLOURS[i];
+    row.append(`${i === label ? '▶ ' : ''}${name} ${(100 * probs[i]).toFixed(0)}% `, bar);
+    return row;
+  }));
+}
+
+function hud() {
+  $('rts-tick').textContent = game ? game.tick : 0;
+  $('rts-res').textContent = game ? `${game.resource(game.side)} / ${game.resource(1 - game.side)}` : '-';
+  $('rts-action').textContent = info.action;
+  $('rts-label').textContent = info.label === null ? '-' : RTS_LABELS[info.label];
+  $('rts-outcome').textContent = game?.outcome ?? 'playing';
+}
+
+/** Start a new game with the panel's seed and opponent. */
+export function newGame() {
+  if (game) game.free();
+  const seed = Math.max(0, Math.floor(Number($('rts-seed').value) || 0));
+  game = new RtsGame({ seed, opponent: $('rts-opponent').value });
+  info = { action: '-', label: null, probs: null };
+  drawProbs(null, null);
+  running = true;
+  hud();
+}
+
+function decide() {
+  const who = $('rts-player').value;
+  if (who === 'model' && agent) {
+    const s = agent.playRts(game);
+    info = { action: ACTION_NAMES[s.action.indexOf(1)], label: s.label, probs: s.probabilities };
+    drawProbs(agent.hasSelector ? s.probabilities : null, s.label);
+  } else if (who === 'random') {
+    const a = Math.floor(Math.random() * 9);
+    game.step(a);
+    info = { action: ACTION_NAMES[a], label: null, probs: null };
+  } else {
+    const label = who === 'expert-simple' ? 0 : 1;
+    info = { action: ACTION_NAMES[game.stepExpert(label)], label: null, probs: null };
+  }
+}
+
+/** One animation frame: decisions at the chosen rate, then a redraw. */
+export function rtsFrame(now, ctx) {
+  if (!game) return;
+  const perSecond = Number($('rts-speed').value);
+  if (running && game.outcome === null && now - last >= 1000 / perSecond) {
+    last = now;
+    decide();
+  }
+  drawRts(ctx, game);
+  hud();
+}
+
+/** Keep the model bytes a Worker trained on the RTS task. */
+export function setModel(bytes) {
+  if (agent) agent.free();
+  agent = Agent.load(bytes);
+  const opt = $('rts-player').querySelector('option[value=model]');
+  opt.disabled = false;
+  $('rts-player').value = 'model';
+}
+
+export function pause() { running = !running; return running; }
+
+/** Wire the panel's controls; training runs in the module Worker. */
+export function initRts() {
+  const canvas = $('rts-canvas');
+  const ctx = canvas.getContext('2d');
+  $('rts-start').addEventListener('click', newGame);
+  $('rts-pause').addEventListener('click', () => {
+    $('rts-pause').textContent = pause() ? 'Pause' : 'Play';
+  });
+  let worker = null;
+  $('rts-train').addEventListener('click', () => {
+    if (worker) return;
+    worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
+    $('rts-train').disabled = true;
+    $('rts-train-stop').disabled = false;
+    $('rts-train-status').textContent = 'recording the experts\' games';
+    const done = () => {
+      worker.terminate(); worker = null;
+      $('rts-train').disabled = false; $('rts-train-stop').disabled = true;
+    };
+    worker.onmessage = (e) => {
+      const m = e.data;
+      if (m.type === 'ready') $('rts-train-status').textContent = `training on ${m.demos} games`;
+      if (m.type === 'metrics') {
+        const x = m.metrics;
+        $('rts-train-status').textContent = `iteration ${x.iteration}: rollout selection accuracy `
+          + `${x.selectionAccuracy.toFixed(3)}, D(expert) ${x.dExpert.toFixed(2)}, ${x.seconds.toFixed(1)} s`;
+      }
+      if (m.type === 'done') {
+        const r = m.report;
+        $('rts-train-status').textContent = `done: wins ${(100 * r.vsSimple.report.winRate).toFixed(0)}% vs SIMPLE, `
+          + `${(100 * r.vsHitNRun.report.winRate).toFixed(0)}% vs HIT_N_RUN (${r.vsSimple.report.games} validation games each)`;
+        setModel(m.model);
+        done();
+      }
+      if (m.type === 'error') { $('rts-train-status').textContent = `error: ${m.message}`; done(); }
+    };
+    const iterations = Math.max(1, Math.floor(Number($('rts-iterations').value) || 1));
+    worker.postMessage({
+      type: 'train', task: 'rts', iterations,
+      config: { preset: 'web', seed: 1, algorithm: $('rts-algorithm').value },
+      demos: { train: 40, validation: 10, test: 10 },
+    });
+  });
+  $('rts-train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
+  newGame();
+  const loop = (now) => { rtsFrame(now, ctx); requestAnimationFrame(loop); };
+  requestAnimationFrame(loop);
+}
