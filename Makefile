@@ -50,6 +50,7 @@ bench: pkg
 	@echo "simulator, native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
 	@echo "simulator, wasm (node):"; node scripts/bench-wasm.mjs sim | tee target/bench-wasm.json
 	@echo "mini-rts, native:"; target/release/triple-gail bench rts --json | tee target/bench-rts.json
+	@echo "mini-rts, wasm (node):"; node scripts/bench-wasm.mjs rts 200 | tee target/bench-rts-wasm.json
 	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json
 	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
 	@node scripts/bench-summary.mjs

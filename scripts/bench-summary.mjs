@@ -9,3 +9,6 @@ const [tn, tw] = [load('bench-train-native.json'), load('bench-train-wasm.json')
 console.log(`training (${tn.preset}): wasm/native env-steps/s ${(tw.envStepsPerS / tn.envStepsPerS).toFixed(2)}, `
   + `iteration time wasm/native ${(tw.secondsPerIteration / tn.secondsPerIteration).toFixed(2)}; `
   + `training env-steps/s as a share of replay-only env-steps/s: native ${tn.ratioToReplay.toFixed(3)}, wasm ${tw.ratioToReplay.toFixed(3)}`);
+const [rn, rw] = [load('bench-rts.json'), load('bench-rts-wasm.json')];
+console.log(`mini-rts: native ${(rn.ticksPerS / 1e6).toFixed(2)} M ticks/s (${rn.ratioToElf.toFixed(0)}x ELF's 40,000 frames/s), `
+  + `wasm ${(rw.ticksPerS / 1e6).toFixed(2)} M ticks/s, wasm/native ${(rw.ticksPerS / rn.ticksPerS).toFixed(2)}`);

@@ -339,3 +339,37 @@ mod tests {
         assert!(!table.contains("| GAIL |"), "no runs, no row");
     }
 }
+
+#[cfg(test)]
+mod learning {
+    use super::*;
+    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+    use crate::eval::experiment::variant;
+
+    /// Behaviour cloning on a small budget wins clearly more often than the players that learn
+    /// nothing (random actions win about 15% against SIMPLE, START only never).
+    #[test]
+    fn bc_on_the_experts_games_beats_random_play() {
+        let _g = crate::algo::tests::burn_lock();
+        let set = RtsDemoSet::generate(&RtsDemoConfig {
+            seed: 1,
+            train: 100,
+            validation: 1,
+            test: 1,
+        })
+        .unwrap();
+        let task = RtsTask::new(std::sync::Arc::new(set));
+        let grid = GridSettings {
+            preset: crate::algo::Preset::Quick,
+            iterations: Some(40),
+            curve_every: 40,
+        };
+        let r = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (200, 50)).unwrap();
+        let (s, h) = (
+            r.test.vs_simple.report.win_rate,
+            r.test.vs_hit_n_run.report.win_rate,
+        );
+        eprintln!("BC: {s:.3} vs SIMPLE, {h:.3} vs HIT_N_RUN");
+        assert!(s > 0.28 && h > 0.25, "BC wins {s:.3} / {h:.3}");
+    }
+}

@@ -117,6 +117,15 @@ pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
     to_js(&crate::eval::bench::sim_throughput(density, seconds)?)
 }
 
+/// Mini-RTS engine throughput in this wasm build: `games` whole SIMPLE vs HIT_N_RUN games (seed
+/// 1), as `triple-gail bench rts` measures natively.
+#[wasm_bindgen(js_name = benchRts, unchecked_return_type = "MatchReport")]
+pub fn bench_rts(games: usize) -> Result<JsValue, JsError> {
+    let mut a = || Box::new(crate::rts::BuiltIn::Simple) as Box<dyn crate::rts::Player>;
+    let mut b = || Box::new(crate::rts::BuiltIn::HitNRun) as Box<dyn crate::rts::Player>;
+    to_js(&crate::rts::arena::run_match(&mut a, &mut b, games, 1)?)
+}
+
 /// Training throughput of `preset` in this wasm build.
 #[wasm_bindgen(js_name = benchTrain, unchecked_return_type = "TrainBench")]
 pub fn bench_train(

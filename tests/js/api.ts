@@ -2,7 +2,7 @@
 // package against its generated declarations, pkg/triple_gail.d.ts. The @ts-expect-error lines
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
-  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame,
+  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
@@ -137,7 +137,8 @@ export async function everything(): Promise<number> {
   const rep: MatchReport = ev.vsSimple.report;
   const rate: number = rep.winRate + ev.vsHitNRun.selectionAccuracy;
   const played: AgentStep = Agent.load(rt.save()).playRts(game);
-  const rtsSum = [over, result, planes.length, units.length, seen.length, rate, played.label].length;
+  const engine: MatchReport = benchRts(2);
+  const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label].length;
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free();

@@ -155,7 +155,10 @@ test('every algorithm trains and evaluates from JS', async () => {
 });
 
 test('RtsGame: a game against a built-in AI, with observation, units, fog and outcome', async () => {
-  const { RtsGame } = await import('../../pkg/triple_gail.js');
+  const { RtsGame, benchRts } = await import('../../pkg/triple_gail.js');
+  const b = benchRts(4);
+  assert.equal(b.games, 4);
+  assert.ok(b.ticksPerS > 0 && b.meanTicks > 0);
   const play = (seed) => {
     const g = new RtsGame({ seed, opponent: 'hit-n-run', side: 1 });
     assert.equal(g.outcome, null);
