@@ -174,3 +174,67 @@ pub fn evaluate_rts(
         vs_hit_n_run,
     })
 }
+
+/// How well a rule reads the opponent from what the player sees, on the expert's games of a
+/// split: at each decision, enemy range units in sight mean HIT_N_RUN, enemy melee units in sight
+/// mean SIMPLE (range first), and nothing in sight the first label; `remember` keeps the last
+/// sighting instead.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct RtsLabelRule {
+    /// Fraction of decisions the rule labels right, from what is in sight now.
+    pub accuracy: f64,
+    /// The same, remembering the last sighting.
+    pub accuracy_with_memory: f64,
+    /// Fraction of decisions with an enemy troop in sight.
+    pub troops_in_sight: f64,
+    /// Decisions counted.
+    pub decisions: usize,
+}
+
+/// The label rule over the expert's games of `split` in `task` (replayed exactly).
+pub fn rts_label_rule(
+    task: &crate::task::RtsTask,
+    split: crate::data::Split,
+) -> Result<RtsLabelRule> {
+    use crate::rts::fog::visible_enemies;
+    use crate::rts::units::Kind;
+    use crate::task::{Horizon, Task, TaskEnv};
+    let mut env = task.make_env()?;
+    let (mut n, mut right, mut right_mem, mut seen) = (0usize, 0usize, 0usize, 0usize);
+    let mut a = vec![0f32; ACTIONS];
+    for ep in task.episodes(split) {
+        env.reset(ep, Horizon::Evaluation)?;
+        let label = task.label(ep);
+        let mut memory = None;
+        for t in 0..task.horizon(ep) {
+            let g = env.game();
+            let me = env.side();
+            let fog = crate::rts::fog::Fog::of(g, me);
+            let kinds: Vec<Kind> = visible_enemies(g, me, &fog).map(|u| u.kind).collect();
+            let now = if kinds.contains(&Kind::Range) {
+                Some(1)
+            } else if kinds.contains(&Kind::Melee) {
+                Some(0)
+            } else {
+                None
+            };
+            if now.is_some() {
+                memory = now;
+                seen += 1;
+            }
+            right += usize::from(now.unwrap_or(0) == label);
+            right_mem += usize::from(memory.unwrap_or(0) == label);
+            n += 1;
+            task.expert_action(ep, t, &mut a);
+            env.step(&a);
+        }
+    }
+    let d = n.max(1) as f64;
+    Ok(RtsLabelRule {
+        accuracy: right as f64 / d,
+        accuracy_with_memory: right_mem as f64 / d,
+        troops_in_sight: seen as f64 / d,
+        decisions: n,
+    })
+}

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
 use super::experiment::{mean_std, run_config, CurvePoint, GridSettings, Variant};
-use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation};
+use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, RtsLabelRule};
 use crate::algo::Trainer;
 use crate::error::Result;
 use crate::rts::ai::{BuiltIn, Player};
@@ -210,8 +210,13 @@ fn pct(v: &[f64]) -> String {
 }
 
 /// Table III as Markdown: win % (ties excluded) against each AI, mean ± std over seeds, the
-/// selector's accuracy, and the paper's numbers.
-pub fn table3(runs: &[RtsRunRecord], scripted: &[ScriptedRow]) -> String {
+/// selector's accuracy, and the paper's numbers; the label rule's accuracy on the expert's test
+/// games closes it.
+pub fn table3(
+    runs: &[RtsRunRecord],
+    scripted: &[ScriptedRow],
+    rule: Option<&RtsLabelRule>,
+) -> String {
     let mut s = String::from(
         "| Algorithm | vs SIMPLE | vs HIT_N_RUN | selection accuracy (vs S / vs H) | seeds | paper (vs S / vs H) |\n|---|---|---|---|---|---|\n",
     );
@@ -266,6 +271,14 @@ pub fn table3(runs: &[RtsRunRecord], scripted: &[ScriptedRow]) -> String {
             pct(&r.vs_simple),
             pct(&r.vs_hit_n_run),
             r.vs_simple.len()
+        );
+    }
+    if let Some(r) = rule {
+        s += &format!(
+            "| label rule: enemy range in sight = HIT_N_RUN, melee = SIMPLE (on the experts' test games) | - | - | {:.1} (remembering sightings: {:.1}); a troop in sight at {:.1}% of decisions | - | - |\n",
+            100.0 * r.accuracy,
+            100.0 * r.accuracy_with_memory,
+            100.0 * r.troops_in_sight
         );
     }
     s
@@ -327,7 +340,10 @@ mod tests {
         assert!(tg.test_label.is_some(), "conditioned: the +label row too");
         let bc = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (6, 4)).unwrap();
         assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
-        let table = table3(&[tg, bc], &scripted_rows(10, 1).unwrap());
+        let rule = crate::eval::rts::rts_label_rule(&task, crate::data::Split::Test).unwrap();
+        assert!(rule.decisions > 0 && (0.0..=1.0).contains(&rule.accuracy));
+        assert!(rule.accuracy_with_memory >= 0.0 && rule.troops_in_sight <= 1.0);
+        let table = table3(&[tg, bc], &scripted_rows(10, 1).unwrap(), Some(&rule));
         for row in [
             "| BC |",
             "| Triple-GAIL |",

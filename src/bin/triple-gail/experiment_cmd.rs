@@ -16,6 +16,7 @@ use triple_gail::task::Task;
 
 use crate::data_cmd::DemoSource;
 use crate::train_cmd::{rts_task, TaskKind};
+use triple_gail::eval::rts::rts_label_rule;
 use triple_gail::eval::rts_experiment::{
     run_rts, scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
 };
@@ -268,13 +269,19 @@ fn read_runs<T: serde::de::DeserializeOwned>(out: &Path) -> Result<Vec<T>> {
 }
 
 /// Table III and its learning curves from the RTS run files under `out`.
-fn render_rts(out: &Path) -> Result<()> {
+fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     let runs: Vec<RtsRunRecord> = read_runs(out)?;
     let sf = out.join("scripted.json");
     let scripted: Vec<ScriptedRow> =
         serde_json::from_str(&std::fs::read_to_string(&sf).map_err(|e| io(&sf, e))?)
             .map_err(|e| Error::Data(format!("{}: {e}", sf.display())))?;
-    let t3 = table3(&runs, &scripted);
+    let task = rts_task(demos)?;
+    let trained_on = runs.first().map(|r| r.fingerprint.clone());
+    let rule = match trained_on {
+        Some(f) if f == task.fingerprint() => Some(rts_label_rule(&task, Split::Test)?),
+        _ => None,
+    };
+    let t3 = table3(&runs, &scripted, rule.as_ref());
     let p = out.join("table3.md");
     std::fs::write(&p, &t3).map_err(|e| io(&p, e))?;
     let named: Vec<(&str, &[experiment::CurvePoint])> = runs
@@ -304,7 +311,7 @@ fn render_rts(out: &Path) -> Result<()> {
 /// and its curves for the RTS task).
 pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     if kind == TaskKind::Rts {
-        return render_rts(out);
+        return render_rts(out, demos);
     }
     let runs: Vec<RunRecord> = read_runs(out)?;
     let bf = out.join("baselines.json");
