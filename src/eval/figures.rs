@@ -201,6 +201,121 @@ pub fn curves_of(runs: &[(&str, &[CurvePoint])], variants: &[&str], titles: [&st
     s + "</svg>"
 }
 
+/// One Mini-RTS frame as an SVG group at `x0`: the map (20 x 20 cells of 12 px), cells the
+/// player `me` does not see shaded, units by type (squares: base, barracks, resource; circles:
+/// worker, melee; triangles: range) and owner, with health bars.
+fn rts_frame(out: &mut String, x0: f64, title: &str, g: &crate::rts::Game, me: u8) {
+    use crate::rts::units::Kind;
+    const C: f64 = 12.0;
+    let fog = crate::rts::fog::Fog::of(g, me);
+    let _ = write!(
+        out,
+        r##"<g><text x="{x0:.0}" y="14" font-size="12" font-family="sans-serif">{title}</text><rect x="{x0:.0}" y="20" width="240" height="240" fill="#6b8f5e"/>"##
+    );
+    for y in 0..20 {
+        for x in 0..20 {
+            if !fog.sees(x, y) {
+                let _ = write!(
+                    out,
+                    r##"<rect x="{:.0}" y="{:.0}" width="12" height="12" fill="#14181c" fill-opacity="0.55"/>"##,
+                    x0 + x as f64 * C,
+                    20.0 + y as f64 * C
+                );
+            }
+        }
+    }
+    for u in &g.units {
+        let mine = u.owner == me;
+        if !mine && !fog.sees_unit(u) {
+            continue;
+        }
+        let (cx, cy) = (x0 + (u.x + 0.5) * C, 20.0 + (u.y + 0.5) * C);
+        let fill = match (u.kind, mine) {
+            (Kind::Resource, _) => "#facc15",
+            (_, true) => "#3b82f6",
+            (_, false) => "#ef4444",
+        };
+        let shape = match u.kind {
+            Kind::Base | Kind::Barracks | Kind::Resource => {
+                let s = match u.kind {
+                    Kind::Base => 10.0,
+                    Kind::Barracks => 8.0,
+                    _ => 6.0,
+                };
+                format!(
+                    r#"<rect x="{:.1}" y="{:.1}" width="{s}" height="{s}""#,
+                    cx - s / 2.0,
+                    cy - s / 2.0
+                )
+            }
+            Kind::Range => format!(
+                r#"<polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}""#,
+                cx,
+                cy - 4.0,
+                cx + 4.0,
+                cy + 3.5,
+                cx - 4.0,
+                cy + 3.5
+            ),
+            Kind::Worker | Kind::Melee => format!(
+                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{}""#,
+                if u.kind == Kind::Worker { 2.5 } else { 4.0 }
+            ),
+        };
+        let _ = write!(
+            out,
+            r##"{shape} fill="{fill}" stroke="#111" stroke-width="0.6"/>"##
+        );
+        if u.kind != Kind::Resource {
+            let hp = (u.hp as f64 / u.kind.stats().hp as f64).clamp(0.0, 1.0);
+            let _ = write!(
+                out,
+                r##"<rect x="{:.1}" y="{:.1}" width="10" height="1.8" fill="#111"/><rect x="{:.1}" y="{:.1}" width="{:.1}" height="1.8" fill="#22c55e"/>"##,
+                cx - 5.0,
+                cy - 7.5,
+                cx - 5.0,
+                cy - 7.5,
+                10.0 * hp
+            );
+        }
+    }
+    let _ = write!(out, "</g>");
+}
+
+/// The paper's Fig. 3: frames of one game of the anti-SIMPLE expert (blue, side 0) against SIMPLE
+/// at the given ticks (the game's last tick if it ends before), seen from the expert's side.
+pub fn rts_frames(seed: u64, ticks: &[u32]) -> String {
+    use crate::rts::ai::{BuiltIn, Player};
+    use crate::rts::expert::Expert;
+    use crate::rts::rules::apply;
+    let mut g = crate::rts::Game::new(seed);
+    let (mut e, mut b) = (Expert::anti_simple(), BuiltIn::Simple);
+    let w = 260.0;
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="280">"#,
+        w * ticks.len() as f64
+    );
+    for (k, &at) in ticks.iter().enumerate() {
+        while !g.done() && g.tick < at {
+            if g.tick % e.frame_skip() == 0 {
+                let set = e.decide(&g, 0);
+                apply(&mut g, 0, set);
+            }
+            if g.tick % b.frame_skip() == 0 {
+                let set = b.decide(&g, 1);
+                apply(&mut g, 1, set);
+            }
+            g.step();
+        }
+        let title = match g.outcome() {
+            Some(o) => format!("tick {} (end: {o:?})", g.tick),
+            None => format!("tick {}", g.tick),
+        };
+        rts_frame(&mut s, 10.0 + w * k as f64, &title, &g, 0);
+    }
+    s + "</svg>"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,5 +335,18 @@ mod tests {
         // a model without a selector is coloured by the demonstration's label: one run
         let svg = fig2(&[("model".into(), vec![t], true)]);
         assert_eq!(svg.matches("<polyline").count(), 1, "{svg}");
+    }
+
+    #[test]
+    fn rts_frames_draw_each_tick_with_units_and_fog() {
+        let svg = rts_frames(3, &[0, 400, 100_000]);
+        assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
+        assert_eq!(svg.matches("<g>").count(), 3);
+        assert!(svg.contains("tick 0") && svg.contains("tick 400") && svg.contains("(end: "));
+        assert!(
+            svg.contains("#3b82f6") && svg.contains("#facc15"),
+            "own units and resources"
+        );
+        assert!(svg.contains("fill-opacity=\"0.55\""), "fog shading");
     }
 }

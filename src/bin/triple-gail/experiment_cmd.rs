@@ -298,9 +298,11 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     );
     let p = out.join("curves.svg");
     std::fs::write(&p, svg).map_err(|e| io(&p, e))?;
+    let p = out.join("fig3.svg");
+    std::fs::write(&p, figures::rts_frames(1, &[600, 1500, 30_000])).map_err(|e| io(&p, e))?;
     println!("{t3}");
     eprintln!(
-        "wrote {}/table3.md and curves.svg from {} runs",
+        "wrote {}/table3.md, curves.svg and fig3.svg from {} runs",
         out.display(),
         runs.len()
     );
