@@ -53,6 +53,7 @@ bench: pkg
 	@echo "mini-rts, wasm (node):"; node scripts/bench-wasm.mjs rts 200 | tee target/bench-rts-wasm.json
 	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json
 	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
+	@echo "training (web preset), mini-rts, native:"; target/release/triple-gail bench train --task rts --preset web --json | tee target/bench-train-rts.json
 	@node scripts/bench-summary.mjs
 
 fmt:

@@ -12,3 +12,6 @@ console.log(`training (${tn.preset}): wasm/native env-steps/s ${(tw.envStepsPerS
 const [rn, rw] = [load('bench-rts.json'), load('bench-rts-wasm.json')];
 console.log(`mini-rts: native ${(rn.ticksPerS / 1e6).toFixed(2)} M ticks/s (${rn.ratioToElf.toFixed(0)}x ELF's 40,000 frames/s), `
   + `wasm ${(rw.ticksPerS / 1e6).toFixed(2)} M ticks/s, wasm/native ${(rw.ticksPerS / rn.ticksPerS).toFixed(2)}`);
+const tr = load('bench-train-rts.json');
+console.log(`training (${tr.preset}): a Mini-RTS iteration takes ${(tr.secondsPerIteration / tn.secondsPerIteration).toFixed(2)}x a driving one `
+  + `(${tr.secondsPerIteration.toFixed(2)} s against ${tn.secondsPerIteration.toFixed(2)} s, native)`);

@@ -697,6 +697,24 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     );
     let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
     assert!(!ok && err.contains("needs --model"), "{err}");
+    let (ok, stdout, err) = cli(&[
+        "bench",
+        "train",
+        "--task",
+        "rts",
+        "--preset",
+        "web",
+        "--iterations",
+        "1",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&stdout);
+    assert_eq!(v["task"], "minirts");
+    assert!(
+        v["secondsPerIteration"].as_f64().unwrap() > 0.0
+            && v["ratioToReplay"].as_f64().unwrap() > 0.0
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

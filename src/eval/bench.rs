@@ -102,6 +102,8 @@ pub fn sim_throughput(density: f64, seconds: f64) -> Result<SimBench> {
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct TrainBench {
+    /// The task measured (`highway` or `minirts`).
+    pub task: String,
     /// The preset measured.
     pub preset: Preset,
     /// Iterations timed (after a first, untimed one that includes the warm start).
@@ -122,13 +124,38 @@ pub struct TrainBench {
 /// Time `iterations` (1..=1000) training iterations of `preset` on the synthetic I-80 benchmark
 /// (seed 1).
 pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench> {
+    check_iterations(iterations)?;
+    let set = generate(&Default::default(), &mut |_, _| {})?;
+    train_throughput_on(
+        HighwayTask::new(std::sync::Arc::new(set))?,
+        preset,
+        iterations,
+    )
+}
+
+/// [`train_throughput`] on the Mini-RTS task (the committed demonstrations, `datasets/minirts`).
+pub fn rts_train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench> {
+    check_iterations(iterations)?;
+    let set = crate::data::rts_demo::RtsDemoSet::generate(&Default::default())?;
+    train_throughput_on(
+        crate::task::RtsTask::new(std::sync::Arc::new(set)),
+        preset,
+        iterations,
+    )
+}
+
+fn check_iterations(iterations: usize) -> Result<()> {
     if !(1..=1000).contains(&iterations) {
         return Err(Error::Config(format!(
             "iterations must be in 1..=1000, got {iterations}"
         )));
     }
-    let set = generate(&Default::default(), &mut |_, _| {})?;
-    let task = HighwayTask::new(std::sync::Arc::new(set))?;
+    Ok(())
+}
+
+/// Time `iterations` training iterations of `preset` on `task`, against the same episodes
+/// replaying the expert's actions.
+fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> Result<TrainBench> {
     let config = TrainConfig::preset(preset);
     // baseline: the expert's own actions over as many episodes as one iteration rolls out
     let eps: Vec<usize> = task
@@ -145,6 +172,7 @@ pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench>
         rounds += 1;
     }
     let replay_env_steps_per_s = replay_steps / t0.elapsed().as_secs_f64();
+    let name = task.spec().name;
     let mut trainer = Trainer::new(task, config)?;
     let t1 = Instant::now();
     trainer.iterate()?;
@@ -157,6 +185,7 @@ pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench>
     }
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
+        task: name,
         preset,
         iterations,
         first_iteration_s,

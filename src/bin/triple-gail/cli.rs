@@ -179,6 +179,9 @@ enum BenchWhat {
         /// Iterations to time (after one untimed iteration with the warm start).
         #[arg(long, default_value_t = 3)]
         iterations: usize,
+        /// Task: driving or rts.
+        #[arg(long, default_value = "driving")]
+        task: String,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -311,14 +314,16 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 BenchWhat::Train {
                     preset,
                     iterations,
+                    task,
                     json,
                 },
         } => {
             let preset = enum_arg(&preset, "--preset", "paper, web or quick")?;
-            print(
-                &triple_gail::eval::bench::train_throughput(preset, iterations)?,
-                json,
-            );
+            let bench = match enum_arg(&task, "--task", "driving or rts")? {
+                crate::train_cmd::TaskKind::Driving => triple_gail::eval::bench::train_throughput,
+                crate::train_cmd::TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
+            };
+            print(&bench(preset, iterations)?, json);
         }
         Command::Bench {
             what:
