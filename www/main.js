@@ -1,7 +1,11 @@
 // The page: a requestAnimationFrame loop that steps the wasm simulator and draws it.
-import init, { Simulator, DemoSet, Agent } from '../pkg/triple_gail.js';
+import init, { Simulator, DemoSet, Agent, variants } from '../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from './render.js';
 import { initRts } from './rts.js';
+import { Charts } from './charts.js';
+import { catchAll, showError, download } from './ui.js';
+
+catchAll();
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('road');
@@ -151,7 +155,7 @@ $('load-demos').addEventListener('click', () => {
       loadDemos();
     } catch (e) {
       status.textContent = `error: ${e.message}`;
-      console.error(e);
+      showError(e.message, 'demonstrations');
       $('load-demos').disabled = false;
     }
   }, 20);
@@ -162,50 +166,113 @@ $('traffic').addEventListener('click', () => { replay = null; drive = null; $('d
 $('density').addEventListener('input', () => { $('density-out').textContent = $('density').value; });
 $('density').addEventListener('change', () => { makeSim(); });
 
+let variantList = [];
 try {
   await init();
+  variantList = variants();
+  $('algorithm').replaceChildren(...variantList.map((v) => {
+    const o = document.createElement('option');
+    o.value = v.name;
+    o.textContent = v.name;
+    return o;
+  }));
+  $('algorithm').value = 'triple-gail';
   makeSim();
   initRts();
   status.textContent = 'ready';
   requestAnimationFrame(frame);
 } catch (e) {
   status.textContent = `error: ${e.message}`;
-  console.error(e);
+  showError(e.message, 'start');
 }
 
 // Training runs in a module Worker so that the page keeps drawing.
 let worker = null;
 let modelBytes = null;
-$('train').addEventListener('click', () => {
-  if (worker) return;
-  worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
-  const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
-  $('train').disabled = true;
-  $('train-stop').disabled = false;
-  $('train-status').textContent = 'building demonstrations';
-  const done = () => { worker.terminate(); worker = null; $('train').disabled = false; $('train-stop').disabled = true; };
-  worker.onmessage = (e) => {
-    const m = e.data;
-    if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
-    if (m.type === 'metrics') {
-      const x = m.metrics;
-      $('train-status').textContent = `iteration ${x.iteration}: validation selection accuracy ${x.selectionAccuracy.toFixed(3)}, `
-        + `rollout success ${x.rolloutSuccess.toFixed(2)}, D(expert) ${x.dExpert.toFixed(2)}, ${x.seconds.toFixed(1)} s`;
-    }
-    if (m.type === 'done') {
-      const r = m.report;
-      const acc = r.selectionAccuracy == null ? 'none (no selector)' : r.selectionAccuracy.toFixed(3);
-      $('train-status').textContent = `done: test success ${r.successRate.toFixed(2)}, skill success `
-        + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
-      modelBytes = m.model;
-      $('drive').disabled = false;
-      done();
-    }
-    if (m.type === 'error') { $('train-status').textContent = `error: ${m.message}`; done(); }
+const charts = new Charts($('charts'));
+const trainButtons = (busy) => {
+  $('train').disabled = busy;
+  $('stop').disabled = !busy;
+  $('resume').disabled = busy || !worker;
+};
+let started = 0; let firstIt = 0;
+function onWorker(e) {
+  const m = e.data;
+  if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
+  if (m.type === 'metrics') {
+    const x = m.metrics;
+    charts.push(x);
+    const done = x.iteration - firstIt;
+    const rate = done / ((performance.now() - started) / 1000);
+    $('progress').max = m.total;
+    $('progress').value = x.iteration;
+    $('train-status').textContent = `iteration ${x.iteration}/${m.total}, ${rate.toFixed(2)} it/s, `
+      + `${((m.total - x.iteration) / rate).toFixed(0)} s left; validation selection accuracy ${x.selectionAccuracy.toFixed(3)}`;
+  }
+  if (m.type === 'done') {
+    const r = m.report;
+    const acc = r.selectionAccuracy == null ? 'none (no selector)' : r.selectionAccuracy.toFixed(3);
+    $('train-status').textContent = `done at iteration ${m.iteration}: test success ${r.successRate.toFixed(2)}, skill success `
+      + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
+    const rows = [['success', r.successRate], ['skill success', r.skillSuccessRate], ['selection accuracy', r.selectionAccuracy],
+      ['mean distance (m)', r.meanDistanceM], ['collisions', r.collisionRate], ['episodes', r.episodes]];
+    $('metrics-table').tBodies[0].replaceChildren(...rows.map(([k, v]) => {
+      const tr = document.createElement('tr');
+      tr.innerHTML = `<td>${k}</td><td>${v == null ? '-' : Number(v).toFixed(3)}</td>`;
+      return tr;
+    }));
+    $('metrics-table').hidden = false;
+    modelBytes = m.model;
+    $('drive').disabled = false;
+    $('save-model').disabled = false;
+    trainButtons(false);
+  }
+  if (m.type === 'error') { showError(m.message, 'training'); $('train-status').textContent = `error: ${m.message}`; trainButtons(false); }
+}
+function trainConfig() {
+  const v = variantList.find((x) => x.name === $('algorithm').value);
+  return {
+    ...v.overrides,
+    preset: $('preset').value,
+    seed: Math.max(0, Math.floor(Number($('train-seed').value) || 0)),
+    omega: Number($('omega').value),
   };
-  worker.postMessage({ type: 'train', config: { preset: 'web', seed, algorithm: $('algorithm').value }, demos: { seed: 1 } });
+}
+$('train').addEventListener('click', () => {
+  if (worker) worker.terminate();
+  worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
+  worker.onmessage = onWorker;
+  worker.onerror = (e) => { showError(e.message, 'worker'); trainButtons(false); };
+  charts.reset();
+  started = performance.now(); firstIt = 0;
+  trainButtons(true);
+  $('train-status').textContent = 'building demonstrations';
+  const iterations = Math.max(1, Math.floor(Number($('iterations').value) || 1));
+  worker.postMessage({ type: 'train', config: trainConfig(), demos: { seed: 1 }, iterations });
 });
-$('train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
+$('stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
+$('resume').addEventListener('click', () => {
+  const iterations = Math.max(1, Math.floor(Number($('iterations').value) || 1));
+  started = performance.now(); firstIt = Number($('progress').value);
+  trainButtons(true);
+  worker.postMessage({ type: 'resume', iterations });
+});
+$('save-model').addEventListener('click', () => download(modelBytes, `triple-gail-${$('algorithm').value}.bin`));
+$('load-model').addEventListener('change', async (e) => {
+  const f = e.target.files[0];
+  if (!f) return;
+  try {
+    const bytes = new Uint8Array(await f.arrayBuffer());
+    const a = Agent.load(bytes); // throws on a corrupted or foreign file
+    a.free();
+    modelBytes = bytes;
+    $('drive').disabled = false;
+    $('save-model').disabled = false;
+    $('train-status').textContent = `loaded ${f.name} (${bytes.length} bytes)`;
+  } catch (err) {
+    showError(err.message, f.name);
+  }
+});
 $('drive').addEventListener('click', () => {
   try {
     if (!demos) loadDemos(); // the worker trained on this set
@@ -215,7 +282,6 @@ $('drive').addEventListener('click', () => {
     drive = { order: [...demos.indices('test')] };
     startDrive(0);
   } catch (e) {
-    $('train-status').textContent = `error: ${e.message}`;
-    console.error(e);
+    showError(e.message, 'drive');
   }
 });

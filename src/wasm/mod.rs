@@ -117,6 +117,17 @@ pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
     to_js(&crate::eval::bench::sim_throughput(density, seconds)?)
 }
 
+/// Every training variant the CLI's experiment has, in its tables' order: `[{ name, overrides }]`,
+/// the overrides being a training config's fields (`new Trainer({ ...overrides, preset }, demos)`).
+#[wasm_bindgen(unchecked_return_type = "{ name: string, overrides: Overrides<TrainConfig> }[]")]
+pub fn variants() -> Result<JsValue, JsError> {
+    let v: Vec<serde_json::Value> = crate::eval::experiment::variants()
+        .into_iter()
+        .map(|v| serde_json::json!({ "name": v.name, "overrides": v.overrides }))
+        .collect();
+    to_js(&v)
+}
+
 /// Mini-RTS engine throughput in this wasm build: `games` whole SIMPLE vs HIT_N_RUN games (seed
 /// 1), as `triple-gail bench rts` measures natively.
 #[wasm_bindgen(js_name = benchRts, unchecked_return_type = "MatchReport")]

@@ -2,7 +2,7 @@
 // package against its generated declarations, pkg/triple_gail.d.ts. The @ts-expect-error lines
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
-  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts,
+  initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts, variants,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
@@ -138,6 +138,9 @@ export async function everything(): Promise<number> {
   const rate: number = rep.winRate + ev.vsHitNRun.selectionAccuracy;
   const played: AgentStep = Agent.load(rt.save()).playRts(game);
   const engine: MatchReport = benchRts(2);
+  const vs = variants();
+  const firstVariant = new Trainer({ ...vs[0].overrides, preset: 'web' }, demos);
+  firstVariant.free();
   const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label].length;
   game.free(); rt.free(); rtsSet.free();
 

@@ -150,6 +150,11 @@ test('every algorithm trains and evaluates from JS', async () => {
     t.free();
   }
   assert.throws(() => new Trainer({ algorithm: 'dagger' }, set), /field `algorithm`: unknown variant `dagger`/);
+  // the experiment's variants, as the page's algorithm form lists them, each a valid config
+  const { variants } = await import('../../pkg/triple_gail.js');
+  const vs = variants();
+  assert.ok(vs.length >= 7 && vs.some((v) => v.name === 'triple-gail-no-re'));
+  for (const v of vs) new Trainer({ ...v.overrides, preset: 'web', bcEpochs: 1, selectorWarmEpochs: 1 }, set).free();
   assert.throws(() => new Trainer({ algorithm: 'cgail', selectorWarmEpochs: 0 }, set), /selectorWarmEpochs/);
   set.free();
 });

@@ -104,16 +104,42 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.equal(out.report.episodes, 6);
   assert.ok(out.report.successRate >= 0 && out.report.successRate <= 1);
   assert.ok(out.isBytes && out.bytes > 1000);
-  // every algorithm can be picked; the page's own button trains the chosen one while the canvas
-  // keeps drawing
+  // every variant of the CLI can be picked; the page's own form trains the chosen one while the
+  // canvas keeps drawing, with the progress bar and the charts following the iterations
   const algos = await page.$$eval('#algorithm option', (os) => os.map((o) => o.value));
-  assert.deepEqual(algos.sort(), ['bc', 'cgail', 'gail', 'triple-gail']);
+  for (const a of ['bc', 'bc+label', 'gail', 'cgail', 'triple-gail', 'triple-gail-no-re', 'triple-gail-no-rg']) {
+    assert.ok(algos.includes(a), `${a} in ${algos}`);
+  }
   await page.selectOption('#algorithm', 'triple-gail');
+  await page.fill('#iterations', '3');
+  const blankChart = await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL());
   await page.click('#train');
-  await page.waitForFunction(() => /^iteration \d+/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
-  await page.click('#train-stop');
+  await page.waitForFunction(() => document.getElementById('progress').value >= 1, null, { timeout: 120000 });
+  assert.match(await page.textContent('#train-status'), /^iteration \d+\/3, [\d.]+ it\/s, \d+ s left/);
+  assert.equal(await page.$$eval('#charts canvas', (cs) => cs.length), 6);
+  assert.notEqual(await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL()), blankChart, 'the chart draws');
+  await page.click('#stop');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
   assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, skill success \d\.\d\d, selection accuracy \d\.\d{3}/);
+  assert.equal(await page.isVisible('#metrics-table'), true);
+  // resume continues the same run to the total
+  const stoppedAt = await page.evaluate(() => document.getElementById('progress').value);
+  assert.ok(stoppedAt < 3, `stopped at ${stoppedAt}`);
+  await page.click('#resume');
+  await page.waitForFunction(() => /^done at iteration 3/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
+  // the model round-trips through Download and Load
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#save-model')]);
+  const saved = join(root, 'target', 'page-model.bin');
+  await dl.saveAs(saved);
+  await page.setInputFiles('#load-model', saved);
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('loaded page-model.bin'), null, { timeout: 30000 });
+  // a corrupted model file is refused in the error panel, and the page goes on
+  const { readFileSync, writeFileSync } = await import('node:fs');
+  const bad = readFileSync(saved); bad[bad.length >> 1] ^= 0xff;
+  writeFileSync(join(root, 'target', 'corrupt.bin'), bad);
+  await page.setInputFiles('#load-model', join(root, 'target', 'corrupt.bin'));
+  await page.waitForSelector('#error-panel:not([hidden])', { timeout: 10000 });
+  assert.match(await page.textContent('#error-panel'), /corrupt\.bin: .+/);
   // the trained model drives the ego through the test demos, its selected skill on the HUD
   await page.click('#drive');
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
