@@ -761,3 +761,23 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
     assert_eq!(again, stdout);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_pretrained_model_of_the_page_scores_as_documented() {
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--model",
+        "www/models/triple-gail-web.bin",
+        "--split",
+        "test",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    let n = |k: &str| v[k].as_f64().unwrap();
+    // www/models/README.md: success 94.7%, skill success 80.0%, selection accuracy 93.4%
+    assert_eq!(n("episodes"), 150.0);
+    assert!((n("skillSuccessRate") - 0.800).abs() < 0.02, "{v}");
+    assert!((n("successRate") - 0.947).abs() < 0.02, "{v}");
+    assert!((n("selectionAccuracy") - 0.934).abs() < 0.02, "{v}");
+}

@@ -273,6 +273,21 @@ $('load-model').addEventListener('change', async (e) => {
     showError(err.message, f.name);
   }
 });
+// A model trained by the documented command (www/models/README.md), so a visitor sees a good
+// driver without training first.
+$('pretrained').addEventListener('click', async () => {
+  try {
+    const r = await fetch(new URL('./models/triple-gail-web.bin', import.meta.url));
+    if (!r.ok) throw new Error(`models/triple-gail-web.bin: HTTP ${r.status}`);
+    modelBytes = new Uint8Array(await r.arrayBuffer());
+    $('save-model').disabled = false;
+    $('drive').disabled = false;
+    $('train-status').textContent = `pretrained model (${modelBytes.length} bytes): Triple-GAIL, web preset, seed 1`;
+    $('drive').click();
+  } catch (e) {
+    showError(e.message, 'pretrained model');
+  }
+});
 $('drive').addEventListener('click', () => {
   try {
     if (!demos) loadDemos(); // the worker trained on this set

@@ -65,6 +65,11 @@ test('the page streams traffic and play/pause works', async () => {
   const e = await snap(page);
   await page.waitForTimeout(500);
   assert.notEqual(await snap(page), e, 'the demo replays');
+  // the pretrained model drives the test demonstrations at once, its skill on the HUD
+  await page.click('#pretrained');
+  await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/);
+  assert.match(await page.textContent('#train-status'), /^pretrained model \(\d+ bytes\)/);
   mkdirSync(join(root, 'target'), { recursive: true });
   await page.screenshot({ path: join(root, 'target', 'page.png') });
   assert.deepEqual(errors, [], 'no console errors');
