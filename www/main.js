@@ -66,7 +66,31 @@ function driveStep() {
   return info;
 }
 
+// Keyboard driving: arrows or WASD give the ego's action in live traffic; a loaded model's
+// selector says which skill it thinks the driver is doing.
+let keyboard = false;
+const keys = new Set();
+const KEYMAP = { ArrowUp: 'up', KeyW: 'up', ArrowDown: 'down', KeyS: 'down', ArrowLeft: 'left', KeyA: 'left', ArrowRight: 'right', KeyD: 'right' };
+let watcher = null; // Agent reading the driver's skill
+function keyboardStep() {
+  const ego = sim.ego();
+  const accel = keys.has('up') ? 2.5 : keys.has('down') ? -5 : 0;
+  const turn = (keys.has('right') ? 1 : 0) - (keys.has('left') ? 1 : 0);
+  // steering returns to the road's direction when no arrow is held
+  const steer = Math.max(-0.5, Math.min(0.5, 0.04 * turn - 0.8 * ego.heading));
+  if (watcher) {
+    const d = watcher.step(sim);
+    $('hud-skill').textContent = watcher.hasSelector
+      ? `${SKILL_NAMES[d.label]} (${[...d.probabilities].map((x) => x.toFixed(2)).join(' / ')})` : 'none (no selector)';
+  }
+  const info = sim.step(new Float32Array([accel, steer]));
+  stepsThisSecond += 1;
+  if (info.done) { episodes += 1; makeSim(); }
+  return info;
+}
+
 function stepOnce() {
+  if (keyboard) return keyboardStep();
   if (drive) return driveStep();
   if (replay) {
     const t = replay.t;
@@ -273,6 +297,26 @@ $('load-model').addEventListener('change', async (e) => {
     showError(err.message, f.name);
   }
 });
+$('drive-keyboard').addEventListener('click', () => {
+  keyboard = !keyboard;
+  $('drive-keyboard').setAttribute('aria-pressed', String(keyboard));
+  $('drive-keyboard').textContent = keyboard ? 'Stop driving' : 'Drive it yourself (arrows / WASD)';
+  replay = null; drive = null;
+  if (watcher) { watcher.free(); watcher = null; }
+  if (keyboard) {
+    makeSim();
+    if (modelBytes) watcher = Agent.load(modelBytes);
+    $('demo-info').textContent = modelBytes ? 'you drive; the model\'s selector reads your skill' : 'you drive (load or train a model to see its selector read your skill)';
+    canvas.focus();
+  } else $('demo-info').textContent = '';
+});
+window.addEventListener('keydown', (e) => {
+  if (!keyboard || !KEYMAP[e.code]) return;
+  keys.add(KEYMAP[e.code]);
+  e.preventDefault();
+});
+window.addEventListener('keyup', (e) => { if (KEYMAP[e.code]) keys.delete(KEYMAP[e.code]); });
+
 // A model trained by the documented command (www/models/README.md), so a visitor sees a good
 // driver without training first.
 $('pretrained').addEventListener('click', async () => {
@@ -293,7 +337,7 @@ $('drive').addEventListener('click', () => {
     if (!demos) loadDemos(); // the worker trained on this set
     if (agent) agent.free();
     agent = Agent.load(modelBytes);
-    replay = null;
+    replay = null; keyboard = false;
     drive = { order: [...demos.indices('test')] };
     startDrive(0);
   } catch (e) {

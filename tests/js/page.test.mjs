@@ -70,6 +70,25 @@ test('the page streams traffic and play/pause works', async () => {
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
   assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/);
   assert.match(await page.textContent('#train-status'), /^pretrained model \(\d+ bytes\)/);
+  // keyboard driving: the up arrow speeds the ego up, the down arrow slows it, and the selector of
+  // the loaded (pretrained) model reads the driver's skill
+  await page.click('#drive-keyboard');
+  assert.equal(await page.getAttribute('#drive-keyboard', 'aria-pressed'), 'true');
+  await page.waitForTimeout(300);
+  const speed = async () => Number(await page.textContent('#hud-speed'));
+  const v0 = await speed();
+  await page.keyboard.down('ArrowUp');
+  await page.waitForTimeout(1500);
+  await page.keyboard.up('ArrowUp');
+  const v1 = await speed();
+  assert.ok(v1 > v0 + 1, `accelerates: ${v0} -> ${v1}`);
+  await page.keyboard.down('KeyS');
+  await page.waitForTimeout(1000);
+  await page.keyboard.up('KeyS');
+  const v2 = await speed();
+  assert.ok(v2 < v1 - 1, `brakes: ${v1} -> ${v2}`);
+  assert.match(await page.textContent('#hud-skill'), /^(left|keep|right) \(/);
+  await page.click('#drive-keyboard');
   mkdirSync(join(root, 'target'), { recursive: true });
   await page.screenshot({ path: join(root, 'target', 'page.png') });
   assert.deepEqual(errors, [], 'no console errors');
