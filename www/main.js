@@ -251,7 +251,20 @@ function onWorker(e) {
     $('save-model').disabled = false;
     trainButtons(false);
   }
-  if (m.type === 'error') { showError(m.message, 'training'); $('train-status').textContent = `error: ${m.message}`; trainButtons(false); }
+  if (m.type === 'ngsim-ready') {
+    const c = m.counts;
+    $('ngsim-summary').textContent = `${m.name}: ${m.length} demonstrations (left ${c.all.left}, keep ${c.all.keep}, right ${c.all.right}; `
+      + `train ${c.train.left + c.train.keep + c.train.right}, validation ${c.validation.left + c.validation.keep + c.validation.right}, `
+      + `test ${c.test.left + c.test.keep + c.test.right})`;
+    const opt = $('demo-source').querySelector('option[value=uploaded]');
+    opt.disabled = m.length === 0;
+    if (m.length > 0) $('demo-source').value = 'uploaded';
+  }
+  if (m.type === 'error') {
+    showError(m.message, m.context === 'ngsim' || m.context?.includes('.') ? m.context : 'training');
+    if (m.context === 'train' || m.context === 'resume') { $('train-status').textContent = `error: ${m.message}`; trainButtons(false); }
+    else $('ngsim-summary').textContent = 'the file was refused (see the error panel)';
+  }
 }
 function trainConfig() {
   const v = variantList.find((x) => x.name === $('algorithm').value);
@@ -262,17 +275,29 @@ function trainConfig() {
     omega: Number($('omega').value),
   };
 }
+function getWorker() {
+  if (!worker) {
+    worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
+    worker.onmessage = onWorker;
+    worker.onerror = (e) => { showError(e.message, 'worker'); trainButtons(false); };
+  }
+  return worker;
+}
+$('ngsim-file').addEventListener('change', async (e) => {
+  const f = e.target.files[0];
+  if (!f) return;
+  $('ngsim-summary').textContent = `reading ${f.name} in the Worker...`;
+  getWorker().postMessage({ type: 'ngsim', text: await f.text(), location: $('ngsim-location').value, name: f.name });
+});
 $('train').addEventListener('click', () => {
-  if (worker) worker.terminate();
-  worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = onWorker;
-  worker.onerror = (e) => { showError(e.message, 'worker'); trainButtons(false); };
+  getWorker();
   charts.reset();
   started = performance.now(); firstIt = 0;
   trainButtons(true);
   $('train-status').textContent = 'building demonstrations';
   const iterations = Math.max(1, Math.floor(Number($('iterations').value) || 1));
-  worker.postMessage({ type: 'train', config: trainConfig(), demos: { seed: 1 }, iterations });
+  const source = $('demo-source').value === 'uploaded' ? 'uploaded' : { seed: 1 };
+  worker.postMessage({ type: 'train', config: trainConfig(), demos: source, iterations });
 });
 $('stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
 $('resume').addEventListener('click', () => {

@@ -212,3 +212,41 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a bad one is refused with its line', async () => {
+  const { execFileSync } = await import('node:child_process');
+  const { readFileSync, writeFileSync } = await import('node:fs');
+  mkdirSync(join(root, 'target'), { recursive: true });
+  const csv = join(root, 'target', 'upload-scene.csv');
+  // two minutes of synthetic I-80 traffic in the NGSIM CSV form, written by the CLI
+  execFileSync('cargo', ['run', '--release', '--quiet', '--', 'scene', '--seed', '3', '--seconds', '120', '--density', '25', '--out', csv], { cwd: root, stdio: 'pipe' });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  await page.setInputFiles('#ngsim-file', csv);
+  await page.waitForFunction(() => /demonstrations \(left/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 60000 });
+  const summary = await page.textContent('#ngsim-summary');
+  const n = Number(summary.match(/: (\d+) demonstrations/)[1]);
+  assert.ok(n > 50, summary);
+  assert.equal(await page.inputValue('#demo-source'), 'uploaded');
+  // the page stays responsive while the Worker works: the traffic keeps moving
+  await page.fill('#iterations', '1');
+  await page.selectOption('#algorithm', 'bc');
+  await page.click('#train');
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
+  assert.match(await page.textContent('#train-status'), /test success/);
+  // a malformed file: the error panel names the line, nothing freezes
+  const lines = readFileSync(csv, 'utf8').split('\n');
+  lines[50] = lines[50].replace(/^([^,]*),[^,]*,/, '$1,abc,');
+  const bad = join(root, 'target', 'upload-bad.csv');
+  writeFileSync(bad, lines.slice(0, 400).join('\n'));
+  await page.setInputFiles('#ngsim-file', bad);
+  await page.waitForSelector('#error-panel:not([hidden])', { timeout: 30000 });
+  assert.match(await page.textContent('#error-panel'), /upload-bad\.csv: line 51: column 2 \(frame id\): `abc` is not a number/);
+  assert.match(await page.textContent('#ngsim-summary'), /refused/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
