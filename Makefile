@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg demo test lint test-native test-wasm test-js bench fuzz fmt
+.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-wasm test-js bench fuzz fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -36,7 +36,16 @@ test-native:
 test-wasm: setup-wasm
 	MIN_WASM_TESTS=9 scripts/wasm-test.sh
 
-test-js: pkg setup-browser
+## site: a self-contained static site in target/site (page, package, pretrained model; relative paths)
+site: pkg
+	rm -rf target/site
+	mkdir -p target/site/pkg
+	cp -r www target/site/www
+	cp pkg/triple_gail.js pkg/triple_gail_bg.wasm pkg/triple_gail.d.ts pkg/package.json target/site/pkg/
+	cp LICENSE* target/site/ 2>/dev/null || true
+	printf '<!doctype html><meta charset="utf-8"><meta http-equiv="refresh" content="0; url=www/"><a href="www/">triple-gail</a>\n' > target/site/index.html
+
+test-js: site setup-browser
 	node --test tests/js/
 	tests/js/node_modules/.bin/tsc -p tests/js
 

@@ -1,0 +1,50 @@
+// `make site` writes a self-contained folder that works from any static host: served here by a
+// plain static file server (python3 -m http.server), the page loads, plays, and the pretrained
+// model drives, with no console error.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { spawn } from 'node:child_process';
+import { join, resolve, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const site = join(root, 'target', 'site');
+const PORT = 19080 + (process.pid % 1000);
+let server, browser;
+
+before(async () => {
+  assert.ok(existsSync(join(site, 'www', 'index.html')), 'run `make site` first (make test-js does)');
+  server = spawn('python3', ['-m', 'http.server', String(PORT), '--bind', '127.0.0.1', '--directory', site], { stdio: 'ignore' });
+  // wait until it answers
+  for (let k = 0; k < 100; k++) {
+    try { if ((await fetch(`http://127.0.0.1:${PORT}/`)).ok) break; } catch { /* not yet */ }
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+test('the static site works from a plain file server', async () => {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForURL(/\/www\/$/);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  await page.click('#pretrained');
+  await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 60000 });
+  assert.ok(Number(await page.textContent('#rts-tick')) >= 0);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
