@@ -3,7 +3,7 @@ import init, { Simulator, DemoSet, Agent, variants } from '../pkg/triple_gail.js
 import { draw, SKILL_COLOURS } from './render.js';
 import { initRts } from './rts.js';
 import { Charts } from './charts.js';
-import { catchAll, showError, download } from './ui.js';
+import { catchAll, showError, download, keepModel, keptModel } from './ui.js';
 
 catchAll();
 
@@ -191,6 +191,7 @@ $('density').addEventListener('input', () => { $('density-out').textContent = $(
 $('density').addEventListener('change', () => { makeSim(); });
 
 let variantList = [];
+let booted = false;
 try {
   await init();
   variantList = variants();
@@ -203,8 +204,8 @@ try {
   $('algorithm').value = 'triple-gail';
   makeSim();
   initRts();
-  status.textContent = 'ready';
   requestAnimationFrame(frame);
+  booted = true;
 } catch (e) {
   status.textContent = `error: ${e.message}`;
   showError(e.message, 'start');
@@ -250,6 +251,7 @@ function onWorker(e) {
     $('drive').disabled = false;
     $('save-model').disabled = false;
     trainButtons(false);
+    keepModel(modelBytes, `${$('algorithm').value}, trained in the page`).catch((e) => showError(e.message, 'keeping the model'));
   }
   if (m.type === 'ngsim-ready') {
     const c = m.counts;
@@ -318,6 +320,7 @@ $('load-model').addEventListener('change', async (e) => {
     $('drive').disabled = false;
     $('save-model').disabled = false;
     $('train-status').textContent = `loaded ${f.name} (${bytes.length} bytes)`;
+    await keepModel(bytes, f.name);
   } catch (err) {
     showError(err.message, f.name);
   }
@@ -369,3 +372,20 @@ $('drive').addEventListener('click', () => {
     showError(e.message, 'drive');
   }
 });
+
+// The last model trained or loaded here survives a reload (IndexedDB); the page is ready after.
+if (booted) {
+  const kept = await keptModel().catch(() => null);
+  if (kept) {
+    try {
+      Agent.load(kept.bytes).free();
+      modelBytes = kept.bytes;
+      $('drive').disabled = false;
+      $('save-model').disabled = false;
+      $('train-status').textContent = `restored the last model (${kept.label}, ${kept.bytes.length} bytes)`;
+    } catch (e) {
+      showError(e.message, 'the kept model');
+    }
+  }
+  status.textContent = 'ready';
+}

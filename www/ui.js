@@ -32,3 +32,37 @@ export function download(bytes, name) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
+
+/** The model kept across reloads, in IndexedDB (`triple-gail` / `models` / `last`). */
+function db() {
+  return new Promise((ok, fail) => {
+    const r = indexedDB.open('triple-gail', 1);
+    r.onupgradeneeded = () => r.result.createObjectStore('models');
+    r.onsuccess = () => ok(r.result);
+    r.onerror = () => fail(r.error);
+  });
+}
+
+/** Keep `bytes` (with a `label` saying what it is) as the last model. */
+export async function keepModel(bytes, label) {
+  const d = await db();
+  await new Promise((ok, fail) => {
+    const tx = d.transaction('models', 'readwrite');
+    tx.objectStore('models').put({ bytes, label, savedAt: Date.now() }, 'last');
+    tx.oncomplete = ok;
+    tx.onerror = () => fail(tx.error);
+  });
+  d.close();
+}
+
+/** The last kept model, `{ bytes, label, savedAt }`, or null. */
+export async function keptModel() {
+  const d = await db();
+  const v = await new Promise((ok, fail) => {
+    const r = d.transaction('models').objectStore('models').get('last');
+    r.onsuccess = () => ok(r.result ?? null);
+    r.onerror = () => fail(r.error);
+  });
+  d.close();
+  return v;
+}

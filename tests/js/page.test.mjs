@@ -164,6 +164,11 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   await page.setInputFiles('#load-model', join(root, 'target', 'corrupt.bin'));
   await page.waitForSelector('#error-panel:not([hidden])', { timeout: 10000 });
   assert.match(await page.textContent('#error-panel'), /corrupt\.bin: .+/);
+  // the last good model is kept across a reload (IndexedDB)
+  await page.reload();
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  assert.match(await page.textContent('#train-status'), /^restored the last model \(page-model\.bin, \d+ bytes\)/);
+  assert.equal(await page.isDisabled('#drive'), false);
   // the trained model drives the ego through the test demos, its selected skill on the HUD
   await page.click('#drive');
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
