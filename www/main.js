@@ -110,15 +110,18 @@ function stepOnce() {
   return info;
 }
 
+/** The camera: metres of road across the view (the zoom), the whole road for 'all'. */
+const view = () => ($('zoom').value === 'all' ? {} : { viewM: Number($('zoom').value) });
+
 function render() {
   if (drive) {
     const c = SKILL_COLOURS[Math.max(0, drive.current)];
-    draw(ctx, road, sim.vehicles(), { egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label] });
+    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag: drive.current >= 0 ? SKILL_NAMES[drive.current] : '' });
     const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
     $('hud-skill').textContent = !agent.hasSelector ? 'none (no selector)'
       : drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
-  } else if (replay) draw(ctx, road, sim.vehicles(), { egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label] });
-  else draw(ctx, road, sim.vehicles());
+  } else if (replay) draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label], tag: `demo: ${SKILL_NAMES[replay.label]}` });
+  else draw(ctx, road, sim.vehicles(), { ...view(), tag: keyboard ? 'you' : 'autopilot' });
   const ego = sim.ego();
   $('hud-time').textContent = sim.timeS.toFixed(1);
   $('hud-speed').textContent = ego.speed.toFixed(1);

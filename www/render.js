@@ -1,27 +1,46 @@
-// Canvas drawing of the road and the vehicles. Units in: metres; the view fits the road's length.
+// Canvas drawing of the road and the vehicles: a camera that follows the ego (metres across the
+// view set by the zoom), an overview inset of the whole road, fading trails, and the ego's tag.
+import { SKILL_COLOURS, EGO, TRAFFIC, REPLAYED, BRAKING, CHANGING, ASPHALT, VERGE } from './palette.js';
 
+export { SKILL_COLOURS };
 const FLAG_EGO = 1, FLAG_CHANGING = 2, FLAG_BRAKING = 4, FLAG_REPLAYED = 8;
 
-/** Colours of the skill labels (0 left, 1 keep, 2 right), as in the paper's figure. */
-export const SKILL_COLOURS = ['#4f7dff', '#3fbf5f', '#ff4f4f'];
-
-/** Draw `road` ({laneWidthM, lengthM, rampEndM, lanes}) and `cars` (6 floats each). */
-export function draw(ctx, road, cars, opts = {}) {
-  const { width, height } = ctx.canvas;
-  const margin = 10;
-  const roadW = road.lanes * road.laneWidthM;
-  const sx = (width - 2 * margin) / road.lengthM;
-  const sy = (height - 2 * margin) / roadW;
-  const s = Math.min(sx, sy * 4); // lateral scale may stretch up to 4x for legibility
-  const ly = Math.min(sy, s * 4);
-  const X = (x) => margin + x * sx;
-  const Y = (y) => margin + y * ly;
-  ctx.fillStyle = '#2b2f33';
-  ctx.fillRect(0, 0, width, height);
-  // pavement: six through lanes plus the ramp up to its end
-  ctx.fillStyle = '#50565c';
+function roadPath(ctx, road, X, Y, sx, ly) {
+  ctx.fillStyle = ASPHALT;
   ctx.fillRect(X(0), Y(0), road.lengthM * sx, 6 * road.laneWidthM * ly);
   ctx.fillRect(X(0), Y(6 * road.laneWidthM), road.rampEndM * sx, road.laneWidthM * ly);
+}
+
+function egoOf(cars) {
+  for (let k = 0; k + 5 < cars.length; k += 6) if (cars[k + 5] & FLAG_EGO) return [cars[k], cars[k + 1]];
+  return null;
+}
+
+/**
+ * Draw `road` ({laneWidthM, lengthM, rampEndM, lanes}) and `cars` (6 floats each). Options:
+ * `viewM` (metres of road across the main view; the whole road if absent or larger), `egoColour`,
+ * `trail` (x, y pairs) and `trailColour`, `tag` (text over the ego).
+ */
+export function draw(ctx, road, cars, opts = {}) {
+  const { width, height } = ctx.canvas;
+  ctx.fillStyle = VERGE;
+  ctx.fillRect(0, 0, width, height);
+  const inset = 28; // the overview strip at the top
+  const margin = 8;
+  const roadW = road.lanes * road.laneWidthM;
+  const ego = egoOf(cars);
+  const viewM = Math.min(opts.viewM ?? road.lengthM, road.lengthM);
+  let x0 = 0;
+  if (ego && viewM < road.lengthM) x0 = Math.max(0, Math.min(road.lengthM - viewM, ego[0] - viewM / 3));
+  const sx = (width - 2 * margin) / viewM;
+  const ly = (height - inset - 2 * margin) / roadW;
+  const X = (x) => margin + (x - x0) * sx;
+  const Y = (y) => inset + margin + y * ly;
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(0, inset, width, height - inset);
+  ctx.clip();
+  roadPath(ctx, road, X, Y, sx, ly);
   ctx.strokeStyle = '#e8e8e8';
   ctx.lineWidth = 1;
   for (let l = 1; l < road.lanes; l++) {
@@ -36,33 +55,55 @@ export function draw(ctx, road, cars, opts = {}) {
   ctx.strokeStyle = '#ffffff';
   ctx.lineWidth = 2;
   ctx.strokeRect(X(0), Y(0), road.lengthM * sx, 6 * road.laneWidthM * ly);
+  // the trail fades from old (transparent) to recent (opaque)
   const trail = opts.trail;
   if (trail && trail.length > 3) {
-    ctx.strokeStyle = opts.trailColour || '#ffb000';
+    const n = trail.length / 2;
     ctx.lineWidth = 2;
-    ctx.beginPath();
-    ctx.moveTo(X(trail[0]), Y(trail[1]));
-    for (let k = 2; k < trail.length; k += 2) ctx.lineTo(X(trail[k]), Y(trail[k + 1]));
-    ctx.stroke();
+    ctx.strokeStyle = opts.trailColour || EGO;
+    for (let k = 1; k < n; k++) {
+      ctx.globalAlpha = 0.15 + 0.85 * (k / n);
+      ctx.beginPath();
+      ctx.moveTo(X(trail[2 * k - 2]), Y(trail[2 * k - 1]));
+      ctx.lineTo(X(trail[2 * k]), Y(trail[2 * k + 1]));
+      ctx.stroke();
+    }
+    ctx.globalAlpha = 1;
   }
   for (let k = 0; k + 5 < cars.length; k += 6) {
     const [x, y, h, len, wid, flags] = [cars[k], cars[k + 1], cars[k + 2], cars[k + 3], cars[k + 4], cars[k + 5]];
+    if (X(x) < -50 || X(x) > width + 50) continue;
     ctx.save();
     ctx.translate(X(x), Y(y));
     ctx.scale(sx, ly);
     ctx.rotate(h);
-    let fill = '#cfd8e3';
-    if (flags & FLAG_REPLAYED) fill = '#aab6c4';
-    if (flags & FLAG_CHANGING) fill = '#7fd4ff';
-    if (flags & FLAG_BRAKING) fill = '#ff5a5a';
-    if (flags & FLAG_EGO) fill = opts.egoColour || '#ffb000';
-    ctx.fillStyle = fill;
+    const isEgo = flags & FLAG_EGO;
+    ctx.fillStyle = isEgo ? (opts.egoColour || EGO) : flags & FLAG_REPLAYED ? REPLAYED : TRAFFIC;
     ctx.fillRect(-len / 2, -wid / 2, len, wid);
-    if (flags & FLAG_EGO) {
-      ctx.lineWidth = 0.4;
-      ctx.strokeStyle = '#ffffff';
+    if (flags & FLAG_BRAKING) { ctx.fillStyle = BRAKING; ctx.fillRect(-len / 2, -wid / 2, Math.min(0.8, len / 4), wid); }
+    if ((flags & FLAG_CHANGING) || isEgo) {
+      ctx.lineWidth = 0.35;
+      ctx.strokeStyle = isEgo ? '#ffffff' : CHANGING;
       ctx.strokeRect(-len / 2, -wid / 2, len, wid);
     }
     ctx.restore();
+    if (isEgo && opts.tag) {
+      ctx.font = 'bold 12px sans-serif';
+      ctx.fillStyle = '#ffffff';
+      ctx.fillText(opts.tag, X(x) - 10, Y(y) - wid * ly / 2 - 4);
+    }
   }
+  ctx.restore();
+  // overview inset: the whole road, the camera's window, the ego
+  const osx = (width - 2 * margin) / road.lengthM;
+  const oly = (inset - 8) / roadW;
+  const OX = (x) => margin + x * osx;
+  const OY = (y) => 4 + y * oly;
+  roadPath(ctx, road, OX, OY, osx, oly);
+  ctx.strokeStyle = '#ffffff';
+  ctx.lineWidth = 1;
+  ctx.strokeRect(OX(x0), 3, viewM * osx, inset - 6);
+  ctx.fillStyle = TRAFFIC;
+  for (let k = 0; k + 5 < cars.length; k += 6) ctx.fillRect(OX(cars[k]) - 1, OY(cars[k + 1]) - 1, 2, 2);
+  if (ego) { ctx.fillStyle = opts.egoColour || EGO; ctx.fillRect(OX(ego[0]) - 2, OY(ego[1]) - 2, 4, 4); }
 }
