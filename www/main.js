@@ -134,13 +134,19 @@ function render() {
 function frame(now) {
   const elapsed = Math.min(0.25, (now - lastFrame) / 1000);
   lastFrame = now;
-  if (playing) {
+  const turbo = $('speed').value === 'turbo';
+  if (playing && turbo) {
+    // as many steps as fit in 12 ms of this frame, drawing nothing but the HUD's counters
+    const until = performance.now() + 12;
+    while (performance.now() < until) stepOnce();
+    $('hud-episodes').textContent = String(episodes);
+  } else if (playing) {
     carry += elapsed * Number($('speed').value) / 0.1;
     let n = Math.floor(carry);
     carry -= n;
     while (n-- > 0) stepOnce();
   }
-  render();
+  if (!(playing && turbo)) render();
   if (now - lastRate > 1000) {
     $('hud-sps').textContent = String(Math.round(stepsThisSecond * 1000 / (now - lastRate)));
     stepsThisSecond = 0;
@@ -149,6 +155,11 @@ function frame(now) {
   requestAnimationFrame(frame);
 }
 
+$('step').addEventListener('click', () => {
+  if (playing) $('play').click();
+  stepOnce();
+  render();
+});
 $('play').addEventListener('click', () => {
   playing = !playing;
   $('play').textContent = playing ? 'Pause' : 'Play';

@@ -49,6 +49,18 @@ test('the page streams traffic and play/pause works', async () => {
   await page.click('#play');
   await page.waitForTimeout(500);
   assert.notEqual(await snap(page), d, 'canvas moves again after play');
+  // single step while paused: one step of 0.1 s
+  await page.click('#play');
+  const t0 = Number(await page.textContent('#hud-time'));
+  await page.click('#step');
+  assert.equal(Number(await page.textContent('#hud-time')), Math.round((t0 + 0.1) * 10) / 10);
+  await page.click('#play');
+  // turbo runs without drawing, far faster than real time (10 steps/s)
+  await page.selectOption('#speed', 'turbo');
+  await page.waitForTimeout(2500);
+  const sps = Number(await page.textContent('#hud-sps'));
+  assert.ok(sps > 200, `turbo: ${sps} steps/s`);
+  await page.selectOption('#speed', '1');
   // a new seed resets the episode
   await page.fill('#seed', '42');
   await page.click('#reset');
