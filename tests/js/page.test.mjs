@@ -102,6 +102,7 @@ test('the page streams traffic and play/pause works', async () => {
   assert.match(await page.textContent('#hud-skill'), /^(left|keep|right) \(/);
   await page.click('#drive-keyboard');
   mkdirSync(join(root, 'target'), { recursive: true });
+  await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: join(root, 'target', 'page.png') });
   assert.deepEqual(errors, [], 'no console errors');
   await page.close();
@@ -188,6 +189,8 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   const before = await snap(page);
   await page.waitForTimeout(500);
   assert.notEqual(await snap(page), before, 'the model drives');
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.waitForTimeout(300);
   await page.screenshot({ path: join(root, 'target', 'page-model.png') });
   assert.deepEqual(errors, []);
   await page.close();
