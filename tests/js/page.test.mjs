@@ -270,3 +270,36 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the web preset trained in the page reaches the documented quality while the page stays responsive', async () => {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  // the form's defaults: Triple-GAIL, web preset, seed 1, 30 iterations, the synthetic benchmark
+  assert.equal(await page.inputValue('#algorithm'), 'triple-gail');
+  assert.equal(await page.inputValue('#preset'), 'web');
+  assert.equal(await page.inputValue('#iterations'), '30');
+  const t0 = Date.now();
+  await page.click('#train');
+  await page.waitForFunction(() => document.getElementById('progress').value >= 5, null, { timeout: 120000 });
+  // responsive while the Worker trains: the road keeps moving and a click takes effect at once
+  const a = await snap(page);
+  await page.waitForTimeout(400);
+  assert.notEqual(await snap(page), a, 'the view moves during training');
+  const c0 = Date.now();
+  await page.click('#play');
+  assert.equal(await page.textContent('#play'), 'Play');
+  assert.ok(Date.now() - c0 < 1000, `a click took ${Date.now() - c0} ms`);
+  await page.click('#play');
+  await page.waitForFunction(() => /^done at iteration 30/.test(document.getElementById('train-status').textContent), null, { timeout: 300000 });
+  const text = await page.textContent('#train-status');
+  const [, success, skill, sel] = text.match(/test success (\d\.\d\d), skill success (\d\.\d\d), selection accuracy (\d\.\d{3})/).map(Number);
+  // README ("Training in the page"): success 0.93, skill success 0.79, selection accuracy 0.933
+  assert.ok(Math.abs(skill - 0.79) <= 0.02 && Math.abs(success - 0.93) <= 0.02 && Math.abs(sel - 0.933) <= 0.02, text);
+  console.log(`web preset in Chromium: ${((Date.now() - t0) / 1000).toFixed(1)} s for 30 iterations; ${text}`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
