@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-wasm test-js bench fuzz fmt
+.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-wasm test-js bench fuzz stress fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -52,6 +52,10 @@ test-js: site setup-browser
 ## fuzz: 100,000 seeded cases (25,000 each of NGSIM text, model files, configs, actions); zero panics
 fuzz:
 	FUZZ_CASES=25000 cargo test --release --test fuzz -- --nocapture
+
+## stress: 10,000 reactive episodes across densities 5-80 and resets from every demonstration
+stress:
+	STRESS_EPISODES=10000 cargo test --release --test stress -- --nocapture
 
 ## bench: simulator and training throughput, natively and in wasm under Node, with ratios
 bench: pkg
