@@ -82,6 +82,7 @@ function keyboardStep() {
     const d = watcher.step(sim);
     $('hud-skill').textContent = watcher.hasSelector
       ? `${SKILL_NAMES[d.label]} (${[...d.probabilities].map((x) => x.toFixed(2)).join(' / ')})` : 'none (no selector)';
+    skillBars(watcher.hasSelector ? d.probabilities : null);
   }
   const info = sim.step(new Float32Array([accel, steer]));
   stepsThisSecond += 1;
@@ -110,6 +111,20 @@ function stepOnce() {
   return info;
 }
 
+/** The selector's probabilities as three bars in the skill colours (empty without a selector). */
+function skillBars(probs) {
+  const el = $('skill-bars');
+  if (!probs) { el.replaceChildren(); return; }
+  el.replaceChildren(...[...probs].map((p, i) => {
+    const b = document.createElement('span');
+    b.className = 'skill-bar';
+    b.title = `${SKILL_NAMES[i]} ${(100 * p).toFixed(0)}%`;
+    b.style.height = `${Math.max(1, Math.round(18 * p))}px`;
+    b.style.background = SKILL_COLOURS[i];
+    return b;
+  }));
+}
+
 /** The camera: metres of road across the view (the zoom), the whole road for 'all'. */
 const view = () => ($('zoom').value === 'all' ? {} : { viewM: Number($('zoom').value) });
 
@@ -118,6 +133,7 @@ function render() {
     const c = SKILL_COLOURS[Math.max(0, drive.current)];
     draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag: drive.current >= 0 ? SKILL_NAMES[drive.current] : '' });
     const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
+    skillBars(agent.hasSelector ? drive.probs : null);
     $('hud-skill').textContent = !agent.hasSelector ? 'none (no selector)'
       : drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
   } else if (replay) draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label], tag: `demo: ${SKILL_NAMES[replay.label]}` });

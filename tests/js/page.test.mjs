@@ -82,6 +82,7 @@ test('the page streams traffic and play/pause works', async () => {
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
   assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/);
   assert.match(await page.textContent('#train-status'), /^pretrained model \(\d+ bytes\)/);
+  assert.equal(await page.$$eval('#skill-bars .skill-bar', (bs) => bs.length), 3, 'the selector as three bars');
   // keyboard driving: the up arrow speeds the ego up, the down arrow slows it, and the selector of
   // the loaded (pretrained) model reads the driver's skill
   await page.click('#drive-keyboard');
