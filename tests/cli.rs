@@ -604,32 +604,22 @@ fn rts_play_and_bench_report_as_documented() {
 
 #[test]
 fn rts_experts_play_and_rts_demos_write_the_committed_dataset() {
-    let (ok, out, err) = cli(&[
-        "rts",
-        "play",
-        "--a",
-        "expert-simple",
-        "--b",
-        "simple",
-        "--games",
-        "60",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
-    let matched = json(&out)["winRate"].as_f64().unwrap();
-    let (ok, out, err) = cli(&[
-        "rts",
-        "play",
-        "--a",
-        "expert-simple",
-        "--b",
-        "hit-n-run",
-        "--games",
-        "60",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
-    let mismatched = json(&out)["winRate"].as_f64().unwrap();
+    let rate = |b: &str| {
+        let (ok, out, err) = cli(&[
+            "rts",
+            "play",
+            "--a",
+            "expert-simple",
+            "--b",
+            b,
+            "--games",
+            "60",
+            "--json",
+        ]);
+        assert!(ok, "{err}");
+        json(&out)["winRate"].as_f64().unwrap()
+    };
+    let (matched, mismatched) = (rate("simple"), rate("hit-n-run"));
     assert!(matched > mismatched, "{matched} vs {mismatched}");
     let dir = std::env::temp_dir().join(format!("tg-rts-demos-{}", std::process::id()));
     let (ok, out, err) = cli(&["rts", "demos", "--out", dir.to_str().unwrap(), "--json"]);

@@ -284,10 +284,33 @@ pub fn table3(
     s
 }
 
+/// A small RTS task of `train` games per label (seed `seed`) and a quick grid of `iterations`.
+#[cfg(test)]
+fn small(
+    seed: u64,
+    train: usize,
+    iterations: usize,
+    curve_every: usize,
+) -> (RtsTask, GridSettings) {
+    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+    let set = RtsDemoSet::generate(&RtsDemoConfig {
+        seed,
+        train,
+        validation: 1,
+        test: 1,
+    })
+    .expect("a valid config");
+    let grid = GridSettings {
+        preset: crate::algo::Preset::Quick,
+        iterations: Some(iterations),
+        curve_every,
+    };
+    (RtsTask::new(std::sync::Arc::new(set)), grid)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
     use crate::eval::experiment::variant;
 
     #[test]
@@ -320,19 +343,7 @@ mod tests {
     #[test]
     fn a_run_trains_evaluates_and_renders_into_table_three() {
         let _g = crate::algo::tests::burn_lock();
-        let set = RtsDemoSet::generate(&RtsDemoConfig {
-            seed: 2,
-            train: 3,
-            validation: 1,
-            test: 1,
-        })
-        .unwrap();
-        let task = RtsTask::new(std::sync::Arc::new(set));
-        let grid = GridSettings {
-            preset: crate::algo::Preset::Quick,
-            iterations: Some(2),
-            curve_every: 1,
-        };
+        let (task, grid) = small(2, 3, 2, 1);
         let tg = run_rts(&task, &grid, &variant("triple-gail").unwrap(), 1, (6, 4)).unwrap();
         assert_eq!(tg.curve.len(), 2);
         assert!(tg.curve.iter().all(|p| p.selection_accuracy.is_some()));
@@ -359,7 +370,6 @@ mod tests {
 #[cfg(test)]
 mod learning {
     use super::*;
-    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
     use crate::eval::experiment::variant;
 
     /// Behaviour cloning on a small budget wins clearly more often than the players that learn
@@ -367,19 +377,7 @@ mod learning {
     #[test]
     fn bc_on_the_experts_games_beats_random_play() {
         let _g = crate::algo::tests::burn_lock();
-        let set = RtsDemoSet::generate(&RtsDemoConfig {
-            seed: 1,
-            train: 100,
-            validation: 1,
-            test: 1,
-        })
-        .unwrap();
-        let task = RtsTask::new(std::sync::Arc::new(set));
-        let grid = GridSettings {
-            preset: crate::algo::Preset::Quick,
-            iterations: Some(40),
-            curve_every: 40,
-        };
+        let (task, grid) = small(1, 100, 40, 40);
         let r = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (200, 50)).unwrap();
         let (s, h) = (
             r.test.vs_simple.report.win_rate,

@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launch, openPage } from './browser.mjs';
 import { serve } from '../../scripts/serve.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
@@ -13,12 +13,7 @@ let server, browser;
 
 before(async () => {
   server = await serve(root, PORT);
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
-    // playwright gives every launch a fresh temporary profile
-  });
+  browser = await launch();
 });
 
 after(async () => {
@@ -29,12 +24,7 @@ after(async () => {
 const snap = (page) => page.evaluate(() => document.getElementById('road').toDataURL());
 
 test('the page streams traffic and play/pause works', async () => {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 520 } });
-  const errors = [];
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 520 });
   const a = await snap(page);
   await page.waitForTimeout(600);
   const b = await snap(page);
@@ -110,12 +100,7 @@ test('the page streams traffic and play/pause works', async () => {
 });
 
 test('the trainer runs in a module Worker, and the page trains with it', async () => {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 560 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 560 });
   const out = await page.evaluate(() => new Promise((resolve, reject) => {
     const w = new Worker('./trainer-worker.js', { type: 'module' });
     const metrics = [];
@@ -198,12 +183,7 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
 });
 
 test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows its selector', async () => {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 1100 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 1100 });
   const rtsSnap = () => page.evaluate(() => document.getElementById('rts-canvas').toDataURL());
   // the expert plays against SIMPLE: the ticks advance and the map changes
   await page.selectOption('#rts-speed', '60');
@@ -241,12 +221,7 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
   const csv = join(root, 'target', 'upload-scene.csv');
   // two minutes of synthetic I-80 traffic in the NGSIM CSV form, written by the CLI
   execFileSync('cargo', ['run', '--release', '--quiet', '--', 'scene', '--seed', '3', '--seconds', '120', '--density', '25', '--out', csv], { cwd: root, stdio: 'pipe' });
-  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 700 });
   await page.setInputFiles('#ngsim-file', csv);
   await page.waitForFunction(() => /demonstrations \(left/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 60000 });
   const summary = await page.textContent('#ngsim-summary');
@@ -273,12 +248,7 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
 });
 
 test('the web preset trained in the page reaches the documented quality while the page stays responsive', async () => {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 700 });
   // the form's defaults: Triple-GAIL, web preset, seed 1, 30 iterations, the synthetic benchmark
   assert.equal(await page.inputValue('#algorithm'), 'triple-gail');
   assert.equal(await page.inputValue('#preset'), 'web');

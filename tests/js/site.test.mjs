@@ -7,7 +7,7 @@ import { existsSync } from 'node:fs';
 import { spawn } from 'node:child_process';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launch, openPage } from './browser.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const site = join(root, 'target', 'site');
@@ -22,11 +22,7 @@ before(async () => {
     try { if ((await fetch(`http://127.0.0.1:${PORT}/`)).ok) break; } catch { /* not yet */ }
     await new Promise((r) => setTimeout(r, 100));
   }
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
-  });
+  browser = await launch();
 });
 
 after(async () => {
@@ -35,13 +31,8 @@ after(async () => {
 });
 
 test('the static site works from a plain file server', async () => {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 700 } });
-  const errors = [];
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto(`http://127.0.0.1:${PORT}/`);
-  await page.waitForURL(/\/www\/$/);
-  await page.waitForFunction(() => document.getElementById('status').textContent === 'ready', null, { timeout: 30000 });
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`);
+  assert.match(page.url(), /\/www\/$/, 'the site root leads to the page');
   await page.click('#pretrained');
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 60000 });
   assert.ok(Number(await page.textContent('#rts-tick')) >= 0);
