@@ -128,6 +128,28 @@ pub fn run_config(grid: &GridSettings, variant: &Variant, seed: u64) -> Result<T
     TrainConfig::from_json(over)
 }
 
+/// Train `config` on `task`, with a learning-curve point from `point` (given the trainer and the
+/// iterations done) every `curve_every` iterations and at the end.
+pub fn train_with_curve<T: Task + Clone>(
+    task: &T,
+    config: &TrainConfig,
+    curve_every: usize,
+    progress: &mut dyn FnMut(usize, usize),
+    point: &mut dyn FnMut(&Trainer<T>, usize) -> Result<CurvePoint>,
+) -> Result<(Trainer<T>, Vec<CurvePoint>)> {
+    let mut t = Trainer::new(task.clone(), config.clone())?;
+    let n = config.iterations;
+    let mut curve = Vec::new();
+    for i in 0..n {
+        t.iterate()?;
+        progress(i + 1, n);
+        if (i + 1) % curve_every.max(1) == 0 || i + 1 == n {
+            curve.push(point(&t, i + 1)?);
+        }
+    }
+    Ok((t, curve))
+}
+
 /// Train `variant` with `seed` on `task`, evaluating on the validation split every
 /// `grid.curve_every` iterations and on the test split at the end; `traces` keeps the test
 /// episodes.
@@ -140,23 +162,15 @@ pub fn run<T: Task + Clone>(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<RunRecord> {
     let t0 = Instant::now();
-    let curve_every = grid.curve_every;
     let config = run_config(grid, variant, seed)?;
-    let mut t = Trainer::new(task.clone(), config.clone())?;
-    let n = config.iterations;
-    let mut curve = Vec::new();
-    for i in 0..n {
-        t.iterate()?;
-        progress(i + 1, n);
-        if (i + 1) % curve_every.max(1) == 0 || i + 1 == n {
-            let r = evaluate_agent(&t.agent(), task, Split::Validation, None, Drive::Selector)?;
-            curve.push(CurvePoint {
-                iteration: i + 1,
-                skill_success: r.skill_success_rate,
-                selection_accuracy: r.selection_accuracy,
-            });
-        }
-    }
+    let (t, curve) = train_with_curve(task, &config, grid.curve_every, progress, &mut |t, i| {
+        let r = evaluate_agent(&t.agent(), task, Split::Validation, None, Drive::Selector)?;
+        Ok(CurvePoint {
+            iteration: i,
+            skill_success: r.skill_success_rate,
+            selection_accuracy: r.selection_accuracy,
+        })
+    })?;
     let agent = t.agent();
     let (test, trace) = evaluate_traced(&agent, task, Split::Test, None, Drive::Selector)?;
     let test_label = agent

@@ -7,9 +7,10 @@
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
-use super::experiment::{mean_std, run_config, CurvePoint, GridSettings, Variant};
+use super::experiment::{
+    mean_std, run_config, train_with_curve, CurvePoint, GridSettings, Variant,
+};
 use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, RtsLabelRule};
-use crate::algo::Trainer;
 use crate::error::Result;
 use crate::rts::ai::{BuiltIn, Player};
 use crate::rts::arena::{game_seed, run_match, MatchReport};
@@ -66,23 +67,23 @@ pub fn run_rts(
 ) -> Result<RtsRunRecord> {
     let t0 = Instant::now();
     let config = run_config(grid, variant, seed)?;
-    let mut t = Trainer::new(task.clone(), config.clone())?;
-    let n = config.iterations;
-    let mut curve = Vec::new();
-    for i in 0..n {
-        t.iterate()?;
-        if (i + 1) % grid.curve_every.max(1) == 0 || i + 1 == n {
+    let (t, curve) = train_with_curve(
+        task,
+        &config,
+        grid.curve_every,
+        &mut |_, _| {},
+        &mut |t, i| {
             let agent = t.agent();
             let e = evaluate_rts(&agent, curve_games, VALIDATION_SEED, RtsDrive::Selector)?;
-            curve.push(CurvePoint {
-                iteration: i + 1,
+            Ok(CurvePoint {
+                iteration: i,
                 skill_success: (e.vs_simple.report.win_rate + e.vs_hit_n_run.report.win_rate) / 2.0,
                 selection_accuracy: agent.has_selector().then(|| {
                     (e.vs_simple.selection_accuracy + e.vs_hit_n_run.selection_accuracy) / 2.0
                 }),
-            });
-        }
-    }
+            })
+        },
+    )?;
     let agent = t.agent();
     let test = evaluate_rts(&agent, games, TEST_SEED, RtsDrive::Selector)?;
     let test_label = agent
