@@ -34,7 +34,7 @@ test-native:
 	cargo test --release
 
 test-wasm: setup-wasm
-	MIN_WASM_TESTS=9 scripts/wasm-test.sh
+	MIN_WASM_TESTS=10 scripts/wasm-test.sh
 
 ## site: a self-contained static site in target/site (page, package, pretrained model; relative paths)
 site: pkg

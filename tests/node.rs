@@ -317,3 +317,17 @@ mod trainer {
         assert!(message(Trainer::load(&[1, 2, 3], &set).err().unwrap()).contains("too short"));
     }
 }
+
+#[path = "agreement_rows.rs"]
+mod rows;
+
+/// The wasm side of the native/wasm agreement (`tests/agreement.rs`): the pretrained model's
+/// decisions on test states equal the fixture the native build reproduces, within 1e-5.
+#[wasm_bindgen_test]
+fn the_pretrained_models_decisions_agree_with_the_native_build() {
+    let (p, a) = rows::decisions();
+    let (fp, fa) = rows::fixture();
+    let (dp, da) = (rows::max_diff(&p, &fp), rows::max_diff(&a, &fa));
+    wasm_bindgen_test::console_log!("wasm vs native: probabilities {dp:e}, actions {da:e}");
+    assert!(dp <= rows::TOLERANCE && da <= rows::TOLERANCE, "{dp} {da}");
+}
