@@ -86,9 +86,41 @@ function keyboardStep() {
   }
   const info = sim.step(new Float32Array([accel, steer]));
   stepsThisSecond += 1;
-  if (info.done) { episodes += 1; makeSim(); }
+  if (recording) $('record-info').textContent = `recording: ${sim.recordedFrames} frames`;
+  if (info.done) {
+    if (recording) stopRecording(); // keep the drive before the next episode replaces it
+    episodes += 1;
+    makeSim();
+  }
   return info;
 }
+
+// Recording a drive: every vehicle and the ego, exported as NGSIM CSV or sent to the Worker's
+// labelling pipeline like an uploaded file.
+let recording = false;
+let recordedCsv = null;
+function stopRecording() {
+  recordedCsv = sim.recordingCsv();
+  recording = false;
+  $('record').textContent = 'Record';
+  $('record').setAttribute('aria-pressed', 'false');
+  $('export-csv').disabled = false;
+  $('record-to-demos').disabled = false;
+  $('record-info').textContent = `recorded ${sim.recordedFrames} frames (${recordedCsv.length} bytes of NGSIM CSV)`;
+}
+$('record').addEventListener('click', () => {
+  if (recording) { stopRecording(); return; }
+  if (!keyboard) $('drive-keyboard').click();
+  sim.startRecording();
+  recording = true;
+  $('record').textContent = 'Stop recording';
+  $('record').setAttribute('aria-pressed', 'true');
+});
+$('export-csv').addEventListener('click', () => download(new TextEncoder().encode(recordedCsv), 'my-drive.csv'));
+$('record-to-demos').addEventListener('click', () => {
+  $('ngsim-summary').textContent = 'labelling the recorded drive in the Worker...';
+  getWorker().postMessage({ type: 'ngsim', text: recordedCsv, location: 'synthetic-i80', name: 'my-drive.csv' });
+});
 
 function stepOnce() {
   if (keyboard) return keyboardStep();

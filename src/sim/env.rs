@@ -80,6 +80,7 @@ pub struct Env {
     steps: u32,
     horizon: u32,
     outcome: Option<Outcome>,
+    recorder: Option<super::record::Recorder>,
 }
 
 impl Env {
@@ -98,6 +99,7 @@ impl Env {
             steps: 0,
             horizon: config.max_steps,
             outcome: None,
+            recorder: None,
             config,
         };
         env.reset(None);
@@ -209,6 +211,7 @@ impl Env {
     }
 
     fn begin(&mut self, horizon: u32) {
+        self.recorder = None;
         self.world.time_s = 0.0;
         for d in self.world.drivers.iter_mut().filter(|d| !d.replayed) {
             d.next_decision_s = d
@@ -252,14 +255,37 @@ impl Env {
     /// ended the state no longer changes and the final info is returned again.
     pub fn step(&mut self, action: [f64; 2]) -> StepInfo {
         if self.outcome.is_none() {
+            if let Some(r) = self.recorder.as_mut() {
+                r.before(&self.world);
+            }
             self.traffic.step(&mut self.world, &mut self.rng);
             self.world.vehicles[0].step(action[0], action[1], DT);
             self.world.time_s += DT;
             self.world.reindex();
             self.steps += 1;
             self.check_outcome();
+            if let Some(r) = self.recorder.as_mut() {
+                r.after(&self.world);
+            }
         }
         self.info()
+    }
+
+    /// Record the episode from now on, every vehicle and the ego (a new recording each call).
+    pub fn start_recording(&mut self) {
+        self.recorder = Some(Default::default());
+    }
+
+    /// The recording so far (`None` unless recording), as a scene whose exact actions replay it.
+    pub fn recording(&self) -> Option<super::scene::Scene> {
+        self.recorder
+            .as_ref()
+            .map(|r| r.scene("recorded drive", &self.world.road))
+    }
+
+    /// Frames recorded so far (0 unless recording).
+    pub fn recorded_frames(&self) -> u32 {
+        self.recorder.as_ref().map_or(0, |r| r.frames())
     }
 
     fn check_outcome(&mut self) {
@@ -488,5 +514,35 @@ mod tests {
         ] {
             assert!(matches!(Env::new(c), Err(Error::Config(_))));
         }
+    }
+
+    #[test]
+    fn a_recording_holds_every_vehicle_and_replays_the_egos_drive_exactly() {
+        let mut env = Env::new(SimConfig::default()).unwrap();
+        assert!(env.recording().is_none());
+        env.start_recording();
+        let ego = env.ego().id;
+        let mut n = 0;
+        while !env.step(env.lane_keeper_action()).done && n < 200 {
+            n += 1;
+        }
+        let scene = env.recording().unwrap();
+        assert_eq!(env.recorded_frames() as usize, n + 1);
+        let t = scene.track(ego).expect("the ego is recorded");
+        assert_eq!(t.points.len(), n + 1);
+        assert!(scene.tracks.len() > 20, "the traffic too");
+        // replaying the recorded actions from the first point reproduces the drive
+        let mut v = t.vehicle_at(t.first_frame).unwrap();
+        for p in &t.points[..t.points.len() - 1] {
+            v.step(p.accel, p.steering, DT);
+        }
+        let last = t.points.last().unwrap();
+        assert!((last.x - t.points[0].x) > 10.0);
+        assert!(
+            (v.x - last.x).abs() < 1e-9 && (v.y - last.y).abs() < 1e-9,
+            "{v:?} vs {last:?}"
+        );
+        env.reset(None);
+        assert!(env.recording().is_none(), "a reset ends the recording");
     }
 }

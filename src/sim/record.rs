@@ -73,3 +73,81 @@ pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Sce
         done,
     )
 }
+
+/// Records an episode as it runs (`Env::start_recording`): every vehicle's state at each frame
+/// and the action it then applied, the ego included, into a scene like `record_reactive`'s.
+#[derive(Clone, Debug, Default)]
+pub struct Recorder {
+    open: std::collections::HashMap<u32, Track>,
+    done: Vec<Track>,
+    before: Vec<(super::vehicle::Vehicle, u8)>,
+    frame: u32,
+}
+
+impl Recorder {
+    /// Note the world before a step.
+    pub fn before(&mut self, world: &World) {
+        self.before.clear();
+        self.before
+            .extend(world.vehicles.iter().map(|v| (*v, world.road.lane_at(v.y))));
+    }
+
+    /// Record the frame noted by `before`, with the actions the step applied (read from `world`
+    /// after it).
+    pub fn after(&mut self, world: &World) {
+        let applied: std::collections::HashMap<u32, [f64; 2]> = world
+            .vehicles
+            .iter()
+            .map(|v| (v.id, [v.accel, v.steering]))
+            .collect();
+        for (v, lane) in self.before.drain(..) {
+            let [accel, steering] = applied.get(&v.id).copied().unwrap_or([0.0, 0.0]);
+            self.open
+                .entry(v.id)
+                .or_insert_with(|| Track {
+                    id: v.id,
+                    class: v.class,
+                    length: v.length,
+                    width: v.width,
+                    first_frame: self.frame,
+                    points: Vec::new(),
+                })
+                .points
+                .push(TrackPoint {
+                    x: v.x,
+                    y: v.y,
+                    speed: v.speed,
+                    accel,
+                    heading: v.heading,
+                    steering,
+                    lane,
+                });
+        }
+        let ended: Vec<u32> = self
+            .open
+            .keys()
+            .copied()
+            .filter(|id| !applied.contains_key(id))
+            .collect();
+        for id in ended {
+            self.done.extend(self.open.remove(&id));
+        }
+        self.frame += 1;
+    }
+
+    /// Frames recorded.
+    pub fn frames(&self) -> u32 {
+        self.frame
+    }
+
+    /// The recording so far as a scene on `road`.
+    pub fn scene(&self, name: &str, road: &super::road::Road) -> Scene {
+        let tracks = self
+            .done
+            .iter()
+            .chain(self.open.values())
+            .cloned()
+            .collect();
+        Scene::new(name, DT, road.clone(), true, tracks)
+    }
+}

@@ -116,6 +116,30 @@ impl Simulator {
         self.env.world().vehicles.len()
     }
 
+    /// Record the episode from now on (every vehicle and the ego, with the exact actions); a reset
+    /// ends the recording.
+    #[wasm_bindgen(js_name = startRecording)]
+    pub fn start_recording(&mut self) {
+        self.env.start_recording();
+    }
+
+    /// Frames recorded so far (0 when not recording).
+    #[wasm_bindgen(getter, js_name = recordedFrames)]
+    pub fn recorded_frames(&self) -> u32 {
+        self.env.recorded_frames()
+    }
+
+    /// The recording so far as the text of an NGSIM CSV file (feet, `Location` =
+    /// `synthetic-i80`), which `DemoSet.fromNgsim` reads back into labelled demonstrations.
+    #[wasm_bindgen(js_name = recordingCsv)]
+    pub fn recording_csv(&self) -> Result<String, JsError> {
+        let scene = self
+            .env
+            .recording()
+            .ok_or_else(|| JsError::new("not recording: call startRecording() first"))?;
+        Ok(crate::data::ngsim::write_csv(&scene, "synthetic-i80"))
+    }
+
     /// The ego's position (m), speed (m/s), heading, lane and last action.
     #[wasm_bindgen(unchecked_return_type = "EgoView")]
     pub fn ego(&self) -> Result<JsValue, JsError> {

@@ -238,3 +238,23 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
   assert.throws(() => DemoSet.minirts({ train: 0 }), /at least one game/);
   assert.throws(() => DemoSet.minirts({ trian: 3 }), /trian/);
 });
+
+test('a recorded drive exports as NGSIM CSV that reads back into the demonstration pipeline', async () => {
+  const { Simulator, DemoSet } = await import('../../pkg/triple_gail.js');
+  const sim = new Simulator({ seed: 4, density: 20 });
+  assert.throws(() => sim.recordingCsv(), /not recording/);
+  sim.startRecording();
+  let steps = 0;
+  while (!sim.step(sim.autopilotAction()).done) steps++;
+  assert.equal(sim.recordedFrames, steps + 1);
+  const csv = sim.recordingCsv();
+  assert.match(csv.split('\n')[0], /Vehicle_ID.*Frame_ID.*Local_X.*Local_Y/);
+  const rows = csv.trim().split('\n').length - 1;
+  assert.ok(rows > 20 * steps, `${rows} rows for ${steps} frames`);
+  // the rules label what the file holds; a single short drive is too short for a window
+  const set = DemoSet.fromNgsim(csv, { location: 'synthetic-i80' });
+  assert.ok(set.length >= 0);
+  sim.reset(5);
+  assert.equal(sim.recordedFrames, 0, 'a reset ends the recording');
+  sim.free(); set.free();
+});

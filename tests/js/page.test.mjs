@@ -91,6 +91,22 @@ test('the page streams traffic and play/pause works', async () => {
   const v2 = await speed();
   assert.ok(v2 < v1 - 1, `brakes: ${v1} -> ${v2}`);
   assert.match(await page.textContent('#hud-skill'), /^(left|keep|right) \(/);
+  // record the drive, export it as NGSIM CSV, and send it through the labelling rules
+  // (3.5 s of driving: NGSIM reading keeps vehicles with at least 30 rows)
+  await page.click('#record');
+  await page.keyboard.down('ArrowUp');
+  await page.waitForTimeout(800);
+  await page.keyboard.up('ArrowUp');
+  await page.waitForTimeout(2700);
+  await page.click('#record');
+  assert.match(await page.textContent('#record-info'), /^recorded \d+ frames/);
+  const [csvDl] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const csvPath = join(root, 'target', 'my-drive.csv');
+  await csvDl.saveAs(csvPath);
+  const { readFileSync: readCsv } = await import('node:fs');
+  assert.match(readCsv(csvPath, 'utf8').split('\n')[0], /Vehicle_ID.*Frame_ID/);
+  await page.click('#record-to-demos');
+  await page.waitForFunction(() => /^my-drive\.csv: \d+ demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
   await page.click('#drive-keyboard');
   mkdirSync(join(root, 'target'), { recursive: true });
   await page.evaluate(() => window.scrollTo(0, 0));
