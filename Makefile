@@ -43,7 +43,7 @@ site: pkg
 	cp -r www target/site/www
 	cp pkg/triple_gail.js pkg/triple_gail_bg.wasm pkg/triple_gail.d.ts pkg/package.json target/site/pkg/
 	cp LICENSE* target/site/ 2>/dev/null || true
-	printf '<!doctype html><meta charset="utf-8"><meta http-equiv="refresh" content="0; url=www/"><a href="www/">triple-gail</a>\n' > target/site/index.html
+	printf '<!doctype html><meta charset="utf-8"><link rel="icon" href="data:,"><meta http-equiv="refresh" content="0; url=www/"><a href="www/">triple-gail</a>\n' > target/site/index.html
 
 test-js: site setup-browser
 	node --test tests/js/

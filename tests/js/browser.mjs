@@ -18,6 +18,8 @@ export async function openPage(browser, url, viewport = { width: 1280, height: 7
   const errors = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   page.on('pageerror', (e) => errors.push(String(e)));
+  // name the resource behind a "Failed to load resource" console error
+  page.on('response', (r) => { if (r.status() >= 400) errors.push(`HTTP ${r.status()} for ${r.url()}`); });
   await page.goto(url);
   await page.waitForFunction(() => document.getElementById('status')?.textContent === 'ready', null, { timeout: 30000 });
   return { page, errors };
