@@ -17,60 +17,18 @@ pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Sce
     for d in world.drivers.iter_mut() {
         d.next_decision_s = d.next_decision_s.rem_euclid(config.mobil.decision_period_s);
     }
-    let mut open: std::collections::HashMap<u32, Track> = std::collections::HashMap::new();
-    let mut done: Vec<Track> = Vec::new();
-    for f in 0..frames {
-        let before: Vec<_> = world
-            .vehicles
-            .iter()
-            .map(|v| (*v, world.road.lane_at(v.y)))
-            .collect();
+    let mut rec = Recorder::default();
+    for _ in 0..frames {
+        rec.before(&world);
         traffic.step(&mut world, rng);
         world.time_s += world.dt;
         world.reindex();
-        let applied: std::collections::HashMap<u32, [f64; 2]> =
-            traffic.last_controls().iter().copied().collect();
-        for (v, lane) in before {
-            let [accel, steering] = applied.get(&v.id).copied().unwrap_or([0.0, 0.0]);
-            let p = TrackPoint {
-                x: v.x,
-                y: v.y,
-                speed: v.speed,
-                accel,
-                heading: v.heading,
-                steering,
-                lane,
-            };
-            open.entry(v.id)
-                .or_insert_with(|| Track {
-                    id: v.id,
-                    class: v.class,
-                    length: v.length,
-                    width: v.width,
-                    first_frame: f,
-                    points: Vec::new(),
-                })
-                .points
-                .push(p);
-        }
-        let alive: std::collections::HashSet<u32> = world.vehicles.iter().map(|v| v.id).collect();
-        let ended: Vec<u32> = open
-            .keys()
-            .copied()
-            .filter(|id| !alive.contains(id))
-            .collect();
-        for id in ended {
-            done.extend(open.remove(&id));
-        }
+        rec.record(&world, traffic.last_controls().iter().copied());
     }
-    done.extend(open.into_values());
     // A track's last point has no successor to move to: keep it only as a state.
-    Scene::new(
-        format!("reactive traffic, density {}", config.density),
-        world.dt,
-        config.road.clone(),
-        true,
-        done,
+    rec.into_scene(
+        &format!("reactive traffic, density {}", config.density),
+        &config.road,
     )
 }
 
@@ -95,11 +53,18 @@ impl Recorder {
     /// Record the frame noted by `before`, with the actions the step applied (read from `world`
     /// after it).
     pub fn after(&mut self, world: &World) {
-        let applied: std::collections::HashMap<u32, [f64; 2]> = world
+        let applied: Vec<(u32, [f64; 2])> = world
             .vehicles
             .iter()
             .map(|v| (v.id, [v.accel, v.steering]))
             .collect();
+        self.record(world, applied);
+    }
+
+    /// Record the frame noted by `before` with the actions `applied` by id (vehicles that left the
+    /// road during the step included); tracks of vehicles no longer in `world` end.
+    fn record(&mut self, world: &World, applied: impl IntoIterator<Item = (u32, [f64; 2])>) {
+        let applied: std::collections::HashMap<u32, [f64; 2]> = applied.into_iter().collect();
         for (v, lane) in self.before.drain(..) {
             let [accel, steering] = applied.get(&v.id).copied().unwrap_or([0.0, 0.0]);
             self.open
@@ -123,11 +88,12 @@ impl Recorder {
                     lane,
                 });
         }
+        let alive: std::collections::HashSet<u32> = world.vehicles.iter().map(|v| v.id).collect();
         let ended: Vec<u32> = self
             .open
             .keys()
             .copied()
-            .filter(|id| !applied.contains_key(id))
+            .filter(|id| !alive.contains(id))
             .collect();
         for id in ended {
             self.done.extend(self.open.remove(&id));
@@ -142,12 +108,12 @@ impl Recorder {
 
     /// The recording so far as a scene on `road`.
     pub fn scene(&self, name: &str, road: &super::road::Road) -> Scene {
-        let tracks = self
-            .done
-            .iter()
-            .chain(self.open.values())
-            .cloned()
-            .collect();
-        Scene::new(name, DT, road.clone(), true, tracks)
+        self.clone().into_scene(name, road)
+    }
+
+    /// The recording as a scene on `road`, without copying its tracks.
+    pub fn into_scene(mut self, name: &str, road: &super::road::Road) -> Scene {
+        self.done.extend(self.open.into_values());
+        Scene::new(name, DT, road.clone(), true, self.done)
     }
 }
