@@ -53,4 +53,37 @@ pub struct IterationMetrics {
     pub bc_loss: f64,
     /// Wall-clock seconds of this iteration.
     pub seconds: f64,
+    /// Of which: the rollouts (simulation and the policy's forward passes).
+    pub rollout_seconds: f64,
+    /// Of which: the rewards -log D and the advantages (the value net's forward pass, GAE).
+    pub reward_seconds: f64,
+    /// Of which: every player's update. Natively the policy's runs beside the three others, so
+    /// the four phases below overlap and sum to more than this.
+    pub update_seconds: f64,
+    /// The policy update (TRPO's gradient, conjugate gradient and line search, or PPO).
+    pub policy_seconds: f64,
+    /// The value net's epochs.
+    pub value_seconds: f64,
+    /// The discriminator's epochs.
+    pub disc_seconds: f64,
+    /// The selector's epochs.
+    pub selector_seconds: f64,
+    /// Of which: the warm start (first iteration) or BC's epoch, and the validation accuracy.
+    pub other_seconds: f64,
+}
+
+impl IterationMetrics {
+    /// The same metrics with every wall-clock field zeroed, for comparing two runs.
+    pub fn without_timings(mut self) -> Self {
+        self.seconds = 0.0;
+        self.rollout_seconds = 0.0;
+        self.reward_seconds = 0.0;
+        self.update_seconds = 0.0;
+        self.policy_seconds = 0.0;
+        self.value_seconds = 0.0;
+        self.disc_seconds = 0.0;
+        self.selector_seconds = 0.0;
+        self.other_seconds = 0.0;
+        self
+    }
 }

@@ -10,6 +10,7 @@ pub mod gae;
 pub mod gail;
 pub mod metrics;
 pub mod minibatch;
+pub mod parallel;
 pub mod players;
 pub mod ppo;
 pub mod rollout;

@@ -157,6 +157,7 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
             backtracks: 10,
             kl_tolerance: 1.5,
             entropy_weight: 0.0,
+            fisher_subsample: 1,
         };
         let (new, step) = trpo_step(policy, &batch, &p).unwrap();
         assert!(
@@ -335,8 +336,7 @@ fn the_same_seed_gives_the_same_run() {
             quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 6})),
         )
         .unwrap();
-        let mut m = t.iterate().unwrap();
-        m.seconds = 0.0;
+        let m = t.iterate().unwrap().without_timings();
         let acts: Vec<_> = (0..50)
             .map(|i| {
                 t.agent()
@@ -363,13 +363,11 @@ fn training_resumed_from_a_model_file_continues_exactly() {
     let config = quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 5}));
     let mut a = Trainer::new(task.clone(), config.clone()).unwrap();
     a.iterate().unwrap();
-    let mut ma = a.iterate().unwrap();
+    let ma = a.iterate().unwrap().without_timings();
     let mut b = Trainer::new(task.clone(), config).unwrap();
     b.iterate().unwrap();
     let mut b = Trainer::load(task, &b.save().unwrap()).unwrap();
-    let mut mb = b.iterate().unwrap();
-    ma.seconds = 0.0;
-    mb.seconds = 0.0;
+    let mb = b.iterate().unwrap().without_timings();
     assert_eq!(
         ma, mb,
         "the resumed run's second iteration is the uninterrupted run's"

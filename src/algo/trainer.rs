@@ -15,15 +15,17 @@
 //! iteration the generator and the selector can be warm-started ([`bc`], `bcEpochs`).
 
 use burn::module::Module;
+use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
 use rand::seq::SliceRandom;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use web_time::Instant;
 
 use super::agent::Agent;
 use super::checkpoint::{self, Header, ModelFile, RngState};
 use super::config::{Algorithm, PolicyOptimizer, TrainConfig};
 use super::metrics::IterationMetrics;
+use super::parallel;
 use super::players::{Optimisers, Players};
 use super::ppo::{ppo_update, PpoParams};
 use super::rollout;
@@ -33,7 +35,7 @@ use super::trpo::{trpo_step, TrpoParams};
 use super::{bc, gail, selector, value};
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::nn::Normaliser;
+use crate::nn::{GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
 use crate::task::{ExpertData, Task, TaskSpec};
 
@@ -240,6 +242,11 @@ impl<T: Task> Trainer<T> {
         }
 
         // 1. rollouts from sampled training demonstrations
+        let mut lap = Instant::now();
+        let mut split = |slot: &mut f64| {
+            *slot = lap.elapsed().as_secs_f64();
+            lap = Instant::now();
+        };
         let mut eps = self.train_eps.clone();
         eps.shuffle(&mut self.rng);
         eps.truncate(cfg.episodes_per_iteration.min(eps.len()));
@@ -260,6 +267,7 @@ impl<T: Task> Trainer<T> {
         m.total_env_steps = self.env_steps as f64;
         m.rollout_success = g.successes as f64 / eps.len() as f64;
         m.rollout_distance_m = g.distance / eps.len() as f64;
+        split(&mut m.rollout_seconds);
 
         // 2. rewards and advantages
         let rewards = gail::rewards(&self.nets.disc.valid(), &g, &spec, cfg.reward_clip, &idev);
@@ -270,6 +278,7 @@ impl<T: Task> Trainer<T> {
         )?;
         let (adv, ret) =
             value::advantages(&self.nets.value.valid(), &g, &rewards, &spec, &cfg, &idev);
+        split(&mut m.reward_seconds);
 
         // 3. policy and value
         let data = PolicyData {
@@ -284,63 +293,102 @@ impl<T: Task> Trainer<T> {
             &self.nets.policy,
             &dev,
         );
-        let step = self.policy_step(&batch, it)?;
-        m.policy_kl = step.kl;
-        m.policy_improvement = step.improvement;
-        m.step_accepted = if step.accepted { 1.0 } else { 0.0 };
-        m.entropy = step.entropy;
-        m.value_loss = value::update(
-            &mut self.nets.value,
-            &mut self.opts.value,
-            &g,
-            &ret,
-            &spec,
-            &cfg,
-            &mut self.rng,
-            &dev,
-            it,
-        )?;
-
-        // 4. discriminator, 5. selector (Triple-GAIL's selector labels generated pairs for D)
+        // The policy step and the other players' updates are independent given the rollouts
+        // (the selector's probabilities for D come from its state before the update; the
+        // selector's adversarial term reads the updated D), so natively the policy step, the
+        // value net's epochs and the discriminator-then-selector epochs run at once; each has
+        // its own RNG, so the result does not depend on the schedule.
         let triple = cfg.algorithm == Algorithm::TripleGail;
         let probs = triple.then(|| {
             selector::probabilities(&self.nets.selector.valid(), &g.s, &g.prev, &spec, &idev)
         });
-        let d = gail::update(
-            &mut self.nets.disc,
+        let mut policy_rng = SimRng::seed_from_u64(self.rng.random());
+        let mut value_rng = SimRng::seed_from_u64(self.rng.random());
+        let Players {
+            policy,
+            value: vnet,
+            selector: snet,
+            disc,
+        } = &mut self.nets;
+        let (popt, vopt, sopt, dopt) = (
+            &mut self.opts.policy,
+            &mut self.opts.value,
+            &mut self.opts.selector,
             &mut self.opts.disc,
-            &g,
-            &self.expert_train,
-            probs.as_deref(),
-            &spec,
-            &cfg,
-            &mut self.rng,
-            &dev,
-            it,
-        )?;
+        );
+        let (rng, expert) = (&mut self.rng, &self.expert_train);
+        let (stepped, others) = parallel::join(
+            || {
+                let t = Instant::now();
+                policy_step(policy.clone(), popt, &batch, &cfg, &mut policy_rng, it)
+                    .map(|r| (r, t.elapsed().as_secs_f64()))
+            },
+            || {
+                parallel::join(
+                    || {
+                        let t = Instant::now();
+                        value::update(vnet, vopt, &g, &ret, &spec, &cfg, &mut value_rng, &dev, it)
+                            .map(|v| (v, t.elapsed().as_secs_f64()))
+                    },
+                    || -> Result<(gail::DiscStats, selector::SelectorStats, [f64; 2])> {
+                        let t = Instant::now();
+                        let d = gail::update(
+                            disc,
+                            dopt,
+                            &g,
+                            expert,
+                            probs.as_deref(),
+                            &spec,
+                            &cfg,
+                            rng,
+                            &dev,
+                            it,
+                        )?;
+                        let td = t.elapsed().as_secs_f64();
+                        let s = if triple {
+                            selector::update(
+                                snet,
+                                sopt,
+                                &disc.valid(),
+                                &g,
+                                expert,
+                                cfg.lambda_g.at(it),
+                                &spec,
+                                &cfg,
+                                rng,
+                                (&dev, &idev),
+                                it,
+                            )?
+                        } else {
+                            Default::default()
+                        };
+                        Ok((d, s, [td, t.elapsed().as_secs_f64() - td]))
+                    },
+                )
+            },
+        );
+        let ((new_policy, step), tp) = stepped?;
+        let (v, tv) = others.0?;
+        let (d, s, [td, ts]) = others.1?;
+        *policy = new_policy;
+        m.policy_kl = step.kl;
+        m.policy_improvement = step.improvement;
+        m.step_accepted = if step.accepted { 1.0 } else { 0.0 };
+        m.entropy = step.entropy;
+        m.value_loss = v;
         m.disc_loss = d.loss;
         m.d_expert = d.d_expert;
         m.d_generated = d.d_generated;
         if triple {
             m.lambda_g = cfg.lambda_g.at(it);
-            let s = selector::update(
-                &mut self.nets.selector,
-                &mut self.opts.selector,
-                &self.nets.disc.valid(),
-                &g,
-                &self.expert_train,
-                m.lambda_g,
-                &spec,
-                &cfg,
-                &mut self.rng,
-                (&dev, &idev),
-                it,
-            )?;
             m.selector_loss = s.loss;
             m.selector_adversarial = s.adversarial;
             m.r_e = s.r_e;
             m.r_g = s.r_g;
         }
+        (m.policy_seconds, m.value_seconds) = (tp, tv);
+        (m.disc_seconds, m.selector_seconds) = (td, ts);
+        split(&mut m.update_seconds);
         Ok(self.finish(m, t0))
     }
 
@@ -350,6 +398,7 @@ impl<T: Task> Trainer<T> {
         self.iteration += 1;
         m.iteration = self.iteration as f64;
         m.seconds = t0.elapsed().as_secs_f64();
+        m.other_seconds = m.seconds - (m.rollout_seconds + m.reward_seconds + m.update_seconds);
         m
     }
 
@@ -367,46 +416,6 @@ impl<T: Task> Trainer<T> {
             &self.dev,
             it,
         )
-    }
-
-    /// The policy update of iteration `it` by the configured optimiser.
-    fn policy_step(&mut self, batch: &PolicyBatch, it: usize) -> Result<PolicyStep> {
-        let cfg = &self.config;
-        let numeric = |e: Error| Error::Numeric(format!("{e} at iteration {}", it + 1));
-        let (p, s) = match cfg.optimizer {
-            PolicyOptimizer::Trpo => trpo_step(
-                self.nets.policy.clone(),
-                batch,
-                &TrpoParams {
-                    max_kl: cfg.trpo.max_kl,
-                    cg_iters: cfg.trpo.cg_iters,
-                    damping: cfg.trpo.damping,
-                    backtracks: cfg.trpo.backtracks,
-                    kl_tolerance: cfg.trpo.kl_tolerance,
-                    entropy_weight: cfg.entropy_weight,
-                },
-            )
-            .map_err(numeric)?,
-            PolicyOptimizer::Ppo => {
-                let rng = &mut self.rng;
-                ppo_update(
-                    self.nets.policy.clone(),
-                    &mut self.opts.policy,
-                    batch,
-                    &PpoParams {
-                        clip: cfg.ppo.clip,
-                        epochs: cfg.ppo.epochs,
-                        lr: cfg.ppo.lr,
-                        minibatch: cfg.minibatch,
-                        entropy_weight: cfg.entropy_weight,
-                    },
-                    |o| o.shuffle(rng),
-                )
-                .map_err(numeric)?
-            }
-        };
-        self.nets.policy = p;
-        Ok(s)
     }
 
     /// The model file (see [`checkpoint`]): config, normaliser, the four networks, their Adam
@@ -459,5 +468,47 @@ impl<T: Task> Trainer<T> {
         t.opts = file.optimisers()?;
         t.rng = rng;
         Ok(t)
+    }
+}
+
+/// The policy update of iteration `it` by the configured optimiser (`opt` and `rng` serve PPO).
+fn policy_step(
+    policy: GaussianPolicy,
+    opt: &mut ModuleOptimizer,
+    batch: &PolicyBatch,
+    cfg: &TrainConfig,
+    rng: &mut SimRng,
+    it: usize,
+) -> Result<(GaussianPolicy, PolicyStep)> {
+    let numeric = |e: Error| Error::Numeric(format!("{e} at iteration {}", it + 1));
+    match cfg.optimizer {
+        PolicyOptimizer::Trpo => trpo_step(
+            policy,
+            batch,
+            &TrpoParams {
+                max_kl: cfg.trpo.max_kl,
+                cg_iters: cfg.trpo.cg_iters,
+                damping: cfg.trpo.damping,
+                backtracks: cfg.trpo.backtracks,
+                kl_tolerance: cfg.trpo.kl_tolerance,
+                entropy_weight: cfg.entropy_weight,
+                fisher_subsample: cfg.trpo.fisher_subsample,
+            },
+        )
+        .map_err(numeric),
+        PolicyOptimizer::Ppo => ppo_update(
+            policy,
+            opt,
+            batch,
+            &PpoParams {
+                clip: cfg.ppo.clip,
+                epochs: cfg.ppo.epochs,
+                lr: cfg.ppo.lr,
+                minibatch: cfg.minibatch,
+                entropy_weight: cfg.entropy_weight,
+            },
+            |o| o.shuffle(rng),
+        )
+        .map_err(numeric),
     }
 }

@@ -10,7 +10,10 @@
 //! `2 v`). `J v` comes from a forward difference of the means and `J^T u` from one
 //! backward pass of `sum(mean * u)`. Conjugate gradient solves `(F + damping I) x = g`; the step
 //! `x * sqrt(2 max_kl / x.Fx)` is backtracked (halving) until the KL is within `kl_tolerance *
-//! max_kl` and the surrogate improves; otherwise the old parameters are kept.
+//! max_kl` and the surrogate improves; otherwise the old parameters are kept. As in OpenAI
+//! baselines, the Fisher-vector products may use a regular subsample of the batch
+//! (`fisherSubsample`); the step's size is then set by the subsample's curvature, and the line
+//! search's KL on the whole batch still bounds it.
 
 use burn::module::Module;
 use burn::optim::GradientsParams;
@@ -128,6 +131,8 @@ pub struct TrpoParams {
     pub kl_tolerance: f64,
     /// Entropy weight.
     pub entropy_weight: f64,
+    /// Fisher-vector products on every this-many-th sample (1 = all).
+    pub fisher_subsample: usize,
 }
 
 /// One TRPO step of `policy` on `batch`; returns the new (or, if no step is acceptable, the old)
@@ -156,12 +161,20 @@ pub fn trpo_step(
             },
         ));
     }
+    let sub;
+    let fisher_batch = if p.fisher_subsample > 1 && batch.n >= 2 * p.fisher_subsample {
+        let rows: Vec<usize> = (0..batch.n).step_by(p.fisher_subsample).collect();
+        sub = batch.rows(&rows);
+        &sub
+    } else {
+        batch
+    };
     let x = conjugate_gradient(
-        |v| fisher_vector_product(&policy, batch, v, p.damping),
+        |v| fisher_vector_product(&policy, fisher_batch, v, p.damping),
         &g,
         p.cg_iters,
     );
-    let fx = fisher_vector_product(&policy, batch, &x, p.damping);
+    let fx = fisher_vector_product(&policy, fisher_batch, &x, p.damping);
     let xfx = flat::dot(&x, &fx);
     if !(xfx.is_finite() && xfx > 0.0) {
         return Err(Error::Numeric(format!(

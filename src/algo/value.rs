@@ -31,13 +31,13 @@ pub fn advantages(
     let (sd, k) = (spec.state_size, spec.labels);
     let n = g.c.len();
     let c_hot = onehot(&g.c, k);
-    let v_all = values(vnet.forward(matrix(&g.s, sd, idev), matrix(&c_hot, k, idev)));
+    let v_all = values(vnet.forward_onehot(matrix(&g.s, sd, idev), matrix(&c_hot, k, idev)));
     let mut adv = Vec::with_capacity(n);
     let mut ret = Vec::with_capacity(n);
     for ep in &g.episodes {
         let (start, len) = (ep.start, ep.len);
         let label = g.c.get(start).copied().unwrap_or(0);
-        let v_last = values(vnet.forward(
+        let v_last = values(vnet.forward_onehot(
             matrix(&ep.last, sd, idev),
             matrix(&onehot(&[label], k), k, idev),
         ))[0];
@@ -97,7 +97,7 @@ pub fn update(
             let s = matrix(&gather(&g.s, sd, chunk), sd, dev);
             let c = matrix(&gather(&c_hot, k, chunk), k, dev);
             let target: Vec<f32> = chunk.iter().map(|&i| ret[i] / VALUE_SCALE).collect();
-            let loss = (value.forward(s, c) - matrix(&target, 1, dev))
+            let loss = (value.forward_onehot(s, c) - matrix(&target, 1, dev))
                 .square()
                 .mean();
             mean.add(descend(

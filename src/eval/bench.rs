@@ -119,6 +119,32 @@ pub struct TrainBench {
     pub replay_env_steps_per_s: f64,
     /// `envStepsPerS / replayEnvStepsPerS`: the share of time that is simulation.
     pub ratio_to_replay: f64,
+    /// Where a timed iteration's time goes: mean seconds per phase.
+    pub phases: Phases,
+}
+
+/// Mean seconds per phase of a training iteration (the `*Seconds` fields of
+/// [`IterationMetrics`](crate::algo::IterationMetrics)).
+#[derive(Clone, Debug, Default, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct Phases {
+    /// Rollouts: simulation and the policy's forward passes.
+    pub rollout: f64,
+    /// Rewards -log D and advantages.
+    pub reward: f64,
+    /// Every player's update (natively the four below run at once, so they sum to more).
+    pub update: f64,
+    /// The policy update.
+    pub policy: f64,
+    /// The value net's epochs.
+    pub value: f64,
+    /// The discriminator's epochs.
+    pub disc: f64,
+    /// The selector's epochs.
+    pub selector: f64,
+    /// The rest (validation accuracy).
+    pub other: f64,
 }
 
 /// Time `iterations` (1..=1000) training iterations of `preset` on the synthetic I-80 benchmark
@@ -178,10 +204,20 @@ fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> R
     trainer.iterate()?;
     let first_iteration_s = t1.elapsed().as_secs_f64();
     let (mut steps, mut secs) = (0.0, 0.0);
+    let mut p = Phases::default();
+    let k = 1.0 / iterations as f64;
     for _ in 0..iterations {
         let m = trainer.iterate()?;
         steps += m.env_steps;
         secs += m.seconds;
+        p.rollout += k * m.rollout_seconds;
+        p.reward += k * m.reward_seconds;
+        p.update += k * m.update_seconds;
+        p.policy += k * m.policy_seconds;
+        p.value += k * m.value_seconds;
+        p.disc += k * m.disc_seconds;
+        p.selector += k * m.selector_seconds;
+        p.other += k * m.other_seconds;
     }
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
@@ -193,5 +229,6 @@ fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> R
         env_steps_per_s,
         replay_env_steps_per_s,
         ratio_to_replay: env_steps_per_s / replay_env_steps_per_s,
+        phases: p,
     })
 }

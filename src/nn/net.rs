@@ -92,4 +92,59 @@ impl ConditionedNet {
         let h = relu(self.j2.forward(relu(self.j1.forward(h))));
         self.out.forward(h)
     }
+
+    /// [`forward`](Self::forward) for a `c` whose rows are one-hot (a label): the same function,
+    /// cheaper. The condition branch and its half of the first joint layer take only `c_size`
+    /// distinct values, so they are computed once per label and each row picks its own by a
+    /// product with `c`; this saves about a third of the paper-sized generator's arithmetic.
+    pub fn forward_onehot(&self, x: Tensor<2>, c: Tensor<2>) -> Tensor<2> {
+        let [_, k] = c.dims();
+        let eye = Tensor::eye(k, &c.device());
+        let per_label = relu(self.c2.forward(relu(self.c1.forward(eye))));
+        let w = self.j1.weight.val();
+        let [inputs, width] = w.dims();
+        let feat = inputs / 2;
+        let wx = w.clone().slice([0..feat, 0..width]);
+        let wc = w.slice([feat..inputs, 0..width]);
+        let x = relu(self.x2.forward(relu(self.x1.forward(x))));
+        let mut h = x.matmul(wx) + c.matmul(per_label.matmul(wc));
+        if let Some(b) = &self.j1.bias {
+            h = h + b.val().unsqueeze::<2>();
+        }
+        let h = relu(self.j2.forward(relu(h)));
+        self.out.forward(h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::tensor::Distribution;
+
+    #[test]
+    fn forward_onehot_is_forward_on_one_hot_rows() {
+        let dev = Device::default();
+        let net = ConditionedNet::new(&NetShape::paper(), 41, 3, 2, &dev);
+        let x = Tensor::<2>::random([50, 41], Distribution::Normal(0.0, 1.0), &dev);
+        let labels: Vec<f32> = (0..50)
+            .flat_map(|i| {
+                let mut r = [0f32; 3];
+                r[i % 3] = 1.0;
+                r
+            })
+            .collect();
+        let c = crate::nn::host::matrix(&labels, 3, &dev);
+        let a = crate::nn::host::values(net.forward(x.clone(), c.clone()));
+        let b = crate::nn::host::values(net.forward_onehot(x, c));
+        let scale = a.iter().fold(0f32, |m, v| m.max(v.abs()));
+        let err = a
+            .iter()
+            .zip(&b)
+            .fold(0f32, |m, (p, q)| m.max((p - q).abs()));
+        assert!(scale > 1e-3, "outputs not all zero ({scale})");
+        assert!(
+            err <= 1e-5 * scale.max(1.0),
+            "max difference {err} at scale {scale}"
+        );
+    }
 }

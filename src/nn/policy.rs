@@ -37,9 +37,9 @@ impl GaussianPolicy {
         }
     }
 
-    /// Action means `[batch, actions]`.
+    /// Action means `[batch, actions]`; `c` holds one-hot labels.
     pub fn forward(&self, s: Tensor<2>, c: Tensor<2>) -> Tensor<2> {
-        self.mean.forward(s, c)
+        self.mean.forward_onehot(s, c)
     }
 
     /// log pi(a | s, c) per row, `[batch, 1]`, from the means of [`forward`](Self::forward).

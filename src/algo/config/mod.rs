@@ -89,6 +89,10 @@ pub struct TrpoConfig {
     pub backtracks: usize,
     /// A step is accepted only if its KL is within this factor of `maxKl`.
     pub kl_tolerance: f64,
+    /// The Fisher-vector products of conjugate gradient use every `fisherSubsample`-th sample of
+    /// the batch (1 = all; OpenAI baselines' TRPO uses every 5th). The gradient, the step's KL
+    /// and the line search always use the whole batch.
+    pub fisher_subsample: usize,
 }
 
 impl Default for TrpoConfig {
@@ -99,6 +103,7 @@ impl Default for TrpoConfig {
             damping: 0.1,
             backtracks: 10,
             kl_tolerance: 1.5,
+            fisher_subsample: 5,
         }
     }
 }
@@ -278,7 +283,12 @@ impl TrainConfig {
             discriminator: DiscShape::paper(),
         };
         match p {
-            Preset::Paper => base,
+            // 150 episodes make about 17,500 samples per iteration; minibatches of 512 halve the
+            // Adam steps (and their per-step cost) of 256 (the paper gives no minibatch size)
+            Preset::Paper => TrainConfig {
+                minibatch: 512,
+                ..base
+            },
             Preset::Web => TrainConfig {
                 iterations: 30,
                 episodes_per_iteration: 24,

@@ -50,6 +50,12 @@ impl TrainConfig {
             "1..=100",
         )?;
         check(
+            (1..=100).contains(&self.trpo.fisher_subsample),
+            "trpo.fisherSubsample",
+            self.trpo.fisher_subsample,
+            "1..=100",
+        )?;
+        check(
             nonneg(self.trpo.damping),
             "trpo.damping",
             self.trpo.damping,
