@@ -765,9 +765,9 @@ fn the_pretrained_model_of_the_page_scores_as_documented() {
     assert!(ok, "{err}");
     let v = json(&out);
     let n = |k: &str| v[k].as_f64().unwrap();
-    // www/models/README.md: success 94.7%, skill success 80.0%, selection accuracy 93.4%
+    // www/models/README.md: success 92.7%, skill success 80.7%, selection accuracy 90.6%
     assert_eq!(n("episodes"), 150.0);
-    assert!((n("skillSuccessRate") - 0.800).abs() < 0.02, "{v}");
-    assert!((n("successRate") - 0.947).abs() < 0.02, "{v}");
-    assert!((n("selectionAccuracy") - 0.934).abs() < 0.02, "{v}");
+    assert!((n("skillSuccessRate") - 0.807).abs() < 0.02, "{v}");
+    assert!((n("successRate") - 0.927).abs() < 0.02, "{v}");
+    assert!((n("selectionAccuracy") - 0.906).abs() < 0.02, "{v}");
 }

@@ -4,10 +4,10 @@
 //! the ego off the pavement. `STRESS_EPISODES` sets the number of reactive episodes (`make test`:
 //! 300; `make stress`: 10,000, with its figures printed).
 //!
-//! Known defect that `make stress` finds (README, "Robustness"): at reset, a ramp car placed near
-//! the ramp's end with too high a speed cannot stop short of it, overruns the end and drives on
-//! the verge (first at episode 339, density 8). Capping such a car's spawn speed fixes it, but it
-//! changes the recorded benchmark, so it lands with the benchmark's regeneration.
+//! What `make stress` found and what fixed it (README, "Robustness"): at reset, a ramp car placed
+//! near the ramp's end with too high a speed could not stop short of it, overran the end and drove
+//! on the verge (3 of 10,000 episodes, first at episode 339, density 8). Ramp cars now spawn no
+//! faster than they can stop from at 3 m/s^2.
 
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::sim::collision::overlap;

@@ -63,7 +63,7 @@ impl Default for SyntheticConfig {
             densities: vec![15.0, 25.0, 40.0],
             scene_seconds: 80.0,
             max_per_scene: 4,
-            max_scenes: 300,
+            max_scenes: 400,
             speed_range: [18.0, 30.0],
             road: i80_road(),
             rules: LabelRules::default(),

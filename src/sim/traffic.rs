@@ -284,6 +284,13 @@ impl TrafficModel for ReactiveTraffic {
                         w.vehicles[i].speed =
                             w.vehicles[i].speed.min(v_eq).min(w.vehicles[j].speed + 2.0);
                     }
+                    if lane == RAMP_LANE {
+                        // A ramp car must be able to stop short of the ramp's end at a
+                        // comfortable 3 m/s^2 (faster, one placed near the end overran it).
+                        let v = &mut w.vehicles[i];
+                        let room = (w.road.ramp_end_m - (v.x + 0.5 * v.length)).max(0.0);
+                        v.speed = v.speed.min((2.0 * 3.0 * room).sqrt());
+                    }
                 }
                 x -= self.draw_spacing(lane, rng);
             }
