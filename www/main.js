@@ -214,9 +214,23 @@ $('play').addEventListener('click', () => {
   $('play').setAttribute('aria-pressed', String(playing));
 });
 $('reset').addEventListener('click', () => { episodes = 0; replay = null; drive = null; makeSim(); render(); });
-// Build the I-80 benchmark on the main thread (about a second) and fill the demo picker.
+// The Worker builds the I-80 benchmark (about a second) and posts it as bytes; the page reads
+// them back (DemoSet.fromBytes) and fills the demo picker.
+let demosWanted = null; // { promise, resolve, reject } while the Worker builds the benchmark
 function loadDemos() {
-  demos = DemoSet.synthetic({ seed: 1 });
+  if (demos) return Promise.resolve(demos);
+  if (!demosWanted) {
+    let resolve; let reject;
+    const promise = new Promise((ok, fail) => { resolve = ok; reject = fail; });
+    demosWanted = { promise, resolve, reject };
+    status.textContent = 'building demonstrations in the Worker...';
+    $('load-demos').disabled = true;
+    getWorker().postMessage({ type: 'benchmark', options: { seed: 1 } });
+  }
+  return demosWanted.promise;
+}
+function benchmarkReady(m) {
+  demos = DemoSet.fromBytes(m.bytes);
   const sel = $('demo');
   sel.innerHTML = '';
   for (let i = 0; i < demos.length; i++) {
@@ -228,23 +242,18 @@ function loadDemos() {
   }
   sel.disabled = false;
   $('replay').disabled = false;
-  $('load-demos').disabled = true;
   const c = demos.counts();
-  status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right})`;
+  status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right}; `
+    + `${(m.heapBytes / 1e6).toFixed(0)} MB in the Worker, ${(m.bytes.length / 1e6).toFixed(0)} MB sent)`;
+  demosWanted.resolve(demos);
+  demosWanted = null;
 }
 $('load-demos').addEventListener('click', () => {
-  status.textContent = 'building demonstrations...';
-  $('load-demos').disabled = true;
-  // let the status paint before the work
-  setTimeout(() => {
-    try {
-      loadDemos();
-    } catch (e) {
-      status.textContent = `error: ${e.message}`;
-      showError(e.message, 'demonstrations');
-      $('load-demos').disabled = false;
-    }
-  }, 20);
+  loadDemos().catch((e) => {
+    status.textContent = `error: ${e.message}`;
+    showError(e.message, 'demonstrations');
+    $('load-demos').disabled = false;
+  });
 });
 $('replay').addEventListener('click', () => { drive = null; startReplay(Number($('demo').value)); });
 $('demo').addEventListener('change', () => { drive = null; startReplay(Number($('demo').value)); });
@@ -315,7 +324,11 @@ function onWorker(e) {
     trainButtons(false);
     keepModel(modelBytes, `${$('algorithm').value}, trained in the page`).catch((e) => showError(e.message, 'keeping the model'));
   }
+  if (m.type === 'benchmark-ready') {
+    try { benchmarkReady(m); } catch (e) { demosWanted?.reject(e); demosWanted = null; }
+  }
   if (m.type === 'ngsim-ready') {
+    showPicker(m);
     const c = m.counts;
     $('ngsim-summary').textContent = `${m.name}: ${m.length} demonstrations (left ${c.all.left}, keep ${c.all.keep}, right ${c.all.right}; `
       + `train ${c.train.left + c.train.keep + c.train.right}, validation ${c.validation.left + c.validation.keep + c.validation.right}, `
@@ -325,9 +338,10 @@ function onWorker(e) {
     if (m.length > 0) $('demo-source').value = 'uploaded';
   }
   if (m.type === 'error') {
+    if (m.context === 'benchmark' && demosWanted) { demosWanted.reject(new Error(m.message)); demosWanted = null; return; }
     showError(m.message, m.context === 'ngsim' || m.context?.includes('.') ? m.context : 'training');
     if (m.context === 'train' || m.context === 'resume') { $('train-status').textContent = `error: ${m.message}`; trainButtons(false); }
-    else $('ngsim-summary').textContent = 'the file was refused (see the error panel)';
+    else $('ngsim-summary').textContent = m.context === 'pick' ? 'nothing kept (see the error panel)' : 'the file was refused (see the error panel)';
   }
 }
 function trainConfig() {
@@ -339,6 +353,25 @@ function trainConfig() {
     omega: Number($('omega').value),
   };
 }
+// The uploaded set's demonstrations, all selected; "Keep" makes the Worker drop the others.
+function showPicker(m) {
+  const list = $('ngsim-demos');
+  list.replaceChildren(...m.demos.map((d, i) => {
+    const o = document.createElement('option');
+    o.value = String(i);
+    o.selected = true;
+    o.textContent = `#${i} ${d.skill} (${d.split}, ${d.frames} frames)`;
+    return o;
+  }));
+  $('ngsim-pick-label').hidden = m.length === 0;
+  $('ngsim-pick').hidden = m.length === 0;
+  $('ngsim-pick').dataset.name = m.name;
+}
+$('ngsim-pick').addEventListener('click', () => {
+  const indices = [...$('ngsim-demos').selectedOptions].map((o) => Number(o.value));
+  $('ngsim-summary').textContent = `keeping ${indices.length} demonstrations...`;
+  getWorker().postMessage({ type: 'pick', indices, name: $('ngsim-pick').dataset.name });
+});
 function getWorker() {
   if (!worker) {
     worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
@@ -422,9 +455,9 @@ $('pretrained').addEventListener('click', async () => {
     showError(e.message, 'pretrained model');
   }
 });
-$('drive').addEventListener('click', () => {
+$('drive').addEventListener('click', async () => {
   try {
-    if (!demos) loadDemos(); // the worker trained on this set
+    await loadDemos(); // the set the worker trained on
     if (agent) agent.free();
     agent = Agent.load(modelBytes);
     replay = null; keyboard = false;

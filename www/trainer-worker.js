@@ -8,17 +8,28 @@
 //      { type: 'resume', iterations }: continue the kept trainer up to `iterations` in total
 //      { type: 'ngsim', text, location, name }: build demonstrations from an NGSIM file's text and
 //      keep them; a later 'train' with demos: 'uploaded' trains on them
+//      { type: 'pick', indices }: keep only these demonstrations of the uploaded set
+//      { type: 'benchmark', options }: build the synthetic I-80 benchmark (DemoSet.synthetic
+//      options) and send it to the page as bytes
 // out: { type: 'ready', demos } after the demonstrations are built,
 //      { type: 'metrics', metrics, total } after every iteration,
 //      { type: 'done', report, model, iteration } with the test-split evaluation (for 'rts': win
 //      rates over 50 validation games per AI) and the model bytes,
-//      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test } },
+//      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
+//      (demos: [{ skill, split, frames }] of each demonstration, for picking),
+//      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
 //      { type: 'error', message, context }
 import init, { DemoSet, Trainer } from '../pkg/triple_gail.js';
 
 let stop = false;
 let kept = null; // { set, trainer, rts }
 let uploaded = null; // DemoSet from an NGSIM file
+const synthetic = new Map(); // DemoSet.synthetic options (JSON) -> the set, built once
+function benchmarkSet(options) {
+  const key = JSON.stringify(options ?? { seed: 1 });
+  if (!synthetic.has(key)) synthetic.set(key, DemoSet.synthetic(options ?? { seed: 1 }));
+  return synthetic.get(key);
+}
 const ready = init();
 
 async function run(total) {
@@ -38,35 +49,59 @@ async function train({ task, config, demos, iterations }) {
   await ready;
   if (kept) {
     kept.trainer.free();
-    if (kept.set !== uploaded) kept.set.free();
+    if (kept.set !== uploaded && ![...synthetic.values()].includes(kept.set)) kept.set.free();
     kept = null;
   }
   const rts = task === 'rts';
   if (demos === 'uploaded' && !uploaded) throw new Error('no NGSIM file uploaded');
   const set = rts ? DemoSet.minirts(demos ?? {})
-    : demos === 'uploaded' ? uploaded : DemoSet.synthetic(demos ?? { seed: 1 });
+    : demos === 'uploaded' ? uploaded : benchmarkSet(demos);
   postMessage({ type: 'ready', demos: set.length });
   const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
   kept = { set, trainer, rts };
   await run(iterations ?? trainer.config.iterations);
 }
 
-async function ngsim({ text, location, name }) {
-  await ready;
-  const set = DemoSet.fromNgsim(text, { location: location || null, name: name || 'ngsim' });
+function keepUploaded(set, name) {
   if (uploaded && kept?.set !== uploaded) uploaded.free();
   uploaded = set;
   const c = (split) => set.counts(split);
+  const demos = [];
+  for (let i = 0; i < set.length; i++) {
+    const d = set.info(i);
+    demos.push({ skill: d.skill, split: d.split, frames: d.frames });
+  }
   postMessage({
-    type: 'ngsim-ready', name, length: set.length,
+    type: 'ngsim-ready', name, length: set.length, demos,
     counts: { all: c(), train: c('train'), validation: c('validation'), test: c('test') },
   });
+}
+
+async function ngsim({ text, location, name }) {
+  await ready;
+  keepUploaded(DemoSet.fromNgsim(text, { location: location || null, name: name || 'ngsim' }), name);
+}
+
+async function pick({ indices, name }) {
+  await ready;
+  if (!uploaded) throw new Error('no NGSIM file uploaded');
+  keepUploaded(uploaded.subset(Uint32Array.from(indices)), name);
+}
+
+// The benchmark is built here, not on the page's thread; the page gets it as bytes.
+async function benchmark({ options }) {
+  await ready;
+  const set = benchmarkSet(options);
+  const bytes = set.toBytes();
+  postMessage({ type: 'benchmark-ready', bytes, length: set.length, heapBytes: set.heapBytes }, [bytes.buffer]);
 }
 
 onmessage = (e) => {
   const msg = e.data;
   const fail = (err) => postMessage({ type: 'error', message: String(err?.message ?? err), context: msg.name ?? msg.type });
   if (msg.type === 'ngsim') ngsim(msg).catch(fail);
+  if (msg.type === 'pick') pick(msg).catch(fail);
+  if (msg.type === 'benchmark') benchmark(msg).catch(fail);
   if (msg.type === 'stop') { stop = true; return; }
   if (msg.type === 'train') train(msg).catch(fail);
   if (msg.type === 'resume') {

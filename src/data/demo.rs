@@ -11,6 +11,7 @@ use super::label::{Skill, Window, SKILLS};
 use crate::error::{Error, Result};
 use crate::sim::observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
 use crate::sim::replay::ReplayTraffic;
+use crate::sim::scene::{Track, TrackPoint};
 use crate::sim::traffic::TrafficModel;
 use crate::sim::vehicle::{Vehicle, VehicleClass, ACTION_SIZE};
 use crate::sim::world::{Driver, World};
@@ -111,6 +112,30 @@ impl DemoSet {
     /// Observation length.
     pub fn obs_size(&self) -> usize {
         OBS_SIZE
+    }
+
+    /// Bytes the set holds on the heap (scenes' tracks and the demonstrations' arrays), a
+    /// lower bound that ignores allocator overhead; `demos --json` reports it as `heapBytes`.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let scenes: usize = self
+            .scenes
+            .iter()
+            .map(|s| {
+                size_of::<Scene>()
+                    + s.name.len()
+                    + s.tracks
+                        .iter()
+                        .map(|t| size_of::<Track>() + t.points.len() * size_of::<TrackPoint>())
+                        .sum::<usize>()
+            })
+            .sum();
+        let demos: usize = self
+            .demos
+            .iter()
+            .map(|d| size_of::<Demo>() + 4 * (d.obs.len() + d.actions.len() + d.positions.len()))
+            .sum();
+        scenes + demos
     }
 
     /// Counts per skill, over the demonstrations of `split` (or all).

@@ -3,6 +3,7 @@
 //! windows -> demonstrations.
 
 pub mod demo;
+pub mod demo_file;
 pub mod inverse;
 pub mod label;
 pub mod ngsim;

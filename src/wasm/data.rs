@@ -116,6 +116,33 @@ impl DemoSet {
         Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
     }
 
+    /// `DemoSet.fromBytes(bytes)`: a driving set from `toBytes()`'s bytes (for example posted
+    /// by a Worker that built it); corrupted bytes throw an error saying so.
+    #[wasm_bindgen(js_name = fromBytes)]
+    pub fn from_bytes(bytes: &[u8]) -> Result<DemoSet, JsError> {
+        Ok(DemoSet::from_core(data::DemoSet::from_bytes(bytes)?))
+    }
+
+    /// The driving set as bytes, for `DemoSet.fromBytes` (a Mini-RTS set throws).
+    #[wasm_bindgen(js_name = toBytes)]
+    pub fn to_bytes(&self) -> Result<Vec<u8>, JsError> {
+        if self.rts.is_some() {
+            return Err(JsError::new(
+                "toBytes: a Mini-RTS set has no byte form; rebuild it with DemoSet.minirts",
+            ));
+        }
+        Ok(self.inner.to_bytes())
+    }
+
+    /// The demonstrations `indices` (each at most once) as a new set, with only their scenes.
+    pub fn subset(&self, indices: &[u32]) -> Result<DemoSet, JsError> {
+        if self.rts.is_some() {
+            return Err(JsError::new("subset: only driving sets can be subset"));
+        }
+        let idx: Vec<usize> = indices.iter().map(|&i| i as usize).collect();
+        Ok(DemoSet::from_core(self.inner.subset(&idx)?))
+    }
+
     /// `DemoSet.fromNgsim(text, options?)`: demonstrations from the text of an NGSIM file (either
     /// form).
     #[wasm_bindgen(js_name = fromNgsim)]
@@ -181,6 +208,15 @@ impl DemoSet {
         match &self.rts {
             Some(r) => r.demos.len(),
             None => self.inner.demos.len(),
+        }
+    }
+
+    /// Bytes the driving set holds in wasm memory (its scenes and demonstrations; 0 for RTS).
+    #[wasm_bindgen(getter, js_name = heapBytes)]
+    pub fn heap_bytes(&self) -> usize {
+        match &self.rts {
+            Some(_) => 0,
+            None => self.inner.heap_bytes(),
         }
     }
 

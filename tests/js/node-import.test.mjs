@@ -258,3 +258,34 @@ test('a recorded drive exports as NGSIM CSV that reads back into the demonstrati
   assert.equal(sim.recordedFrames, 0, 'a reset ends the recording');
   sim.free(); set.free();
 });
+
+test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted bytes are refused', async () => {
+  const { DemoSet, Simulator } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 3, validationPerSkill: 1, testPerSkill: 1 });
+  const bytes = set.toBytes();
+  assert.ok(bytes instanceof Uint8Array && bytes.length > 1000);
+  assert.ok(set.heapBytes > bytes.length / 4, `${set.heapBytes} bytes held, ${bytes.length} sent`);
+  const back = DemoSet.fromBytes(bytes);
+  assert.equal(back.length, set.length);
+  assert.equal(back.sceneCount, set.sceneCount);
+  for (let i = 0; i < set.length; i++) {
+    assert.deepEqual(back.info(i), set.info(i));
+    assert.deepEqual(back.actions(i), set.actions(i));
+  }
+  // the copy replays like the original
+  const sim = new Simulator({ seed: 1 });
+  sim.resetFromDemo(back, 0);
+  assert.ok(sim.step(back.actions(0).slice(0, 2)).done === false);
+  const sub = set.subset(Uint32Array.from([set.length - 1, 0]));
+  assert.equal(sub.length, 2);
+  assert.deepEqual(sub.info(0).skill, set.info(set.length - 1).skill);
+  assert.throws(() => set.subset(Uint32Array.from([0, 0])), /picked twice/);
+  assert.throws(() => set.subset(new Uint32Array(0)), /at least one/);
+  const bad = bytes.slice();
+  bad[bad.length >> 1] ^= 1;
+  assert.throws(() => DemoSet.fromBytes(bad), /checksum does not match/);
+  assert.throws(() => DemoSet.fromBytes(new Uint8Array(10)), /TGDEMOS1/);
+  const rts = DemoSet.minirts({ train: 1, validation: 1, test: 1 });
+  assert.throws(() => rts.toBytes(), /Mini-RTS/);
+  sim.free(); set.free(); back.free(); sub.free(); rts.free();
+});

@@ -58,6 +58,7 @@ test('the page streams traffic and play/pause works', async () => {
   // the demonstration picker replays a labelled demo, the ego coloured by its label
   await page.click('#load-demos');
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 60000 });
+  assert.match(await page.textContent('#status'), /MB in the Worker/);
   const options = await page.$$eval('#demo option', (os) => os.map((o) => o.textContent));
   assert.equal(options.length, 351);
   const right = options.findIndex((t) => t.includes('right'));
@@ -244,6 +245,16 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
   const n = Number(summary.match(/: (\d+) demonstrations/)[1]);
   assert.ok(n > 50, summary);
   assert.equal(await page.inputValue('#demo-source'), 'uploaded');
+  // pick some of them: four of each split; the Worker keeps only those
+  const texts = await page.$$eval('#ngsim-demos option', (os) => os.map((o) => o.textContent));
+  assert.equal(texts.length, n);
+  const picked = ['train', 'validation', 'test'].flatMap((split) =>
+    texts.map((t, i) => [t, i]).filter(([t]) => t.includes(`(${split},`)).slice(0, 4).map(([, i]) => String(i)));
+  assert.equal(picked.length, 12, texts.join('; '));
+  await page.selectOption('#ngsim-demos', picked);
+  await page.click('#ngsim-pick');
+  await page.waitForFunction(() => /: 12 demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#ngsim-summary'), /train 4, validation 4, test 4/);
   // the page stays responsive while the Worker works: the traffic keeps moving
   await page.fill('#iterations', '1');
   await page.selectOption('#algorithm', 'bc');

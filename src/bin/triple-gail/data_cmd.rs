@@ -94,6 +94,8 @@ pub struct DemosReport {
     validation: SkillCounts,
     test: SkillCounts,
     scenes: usize,
+    /// What the set holds in memory (`DemoSet::heap_bytes`).
+    heap_bytes: usize,
     expert_replay_success: f64,
     checksum: String,
 }
@@ -141,6 +143,7 @@ fn report_of<C: Serialize>(
         validation: set.counts(Some(Split::Validation)),
         test: set.counts(Some(Split::Test)),
         scenes: set.scenes.len(),
+        heap_bytes: set.heap_bytes(),
         expert_replay_success: success,
         checksum: set.checksum(),
     };
