@@ -15,3 +15,6 @@ console.log(`mini-rts: native ${(rn.ticksPerS / 1e6).toFixed(2)} M ticks/s (${rn
 const tr = load('bench-train-rts.json');
 console.log(`training (${tr.preset}): a Mini-RTS iteration takes ${(tr.secondsPerIteration / tn.secondsPerIteration).toFixed(2)}x a driving one `
   + `(${tr.secondsPerIteration.toFixed(2)} s against ${tn.secondsPerIteration.toFixed(2)} s, native)`);
+const mem = load('bench-memory.json');
+console.log(`long run (wasm, ${mem.iterations} web-preset iterations): wasm memory ${mem.wasmMemoryMbAt[20].toFixed(0)} MB after iteration 20, `
+  + `${mem.wasmMemoryMbAt[mem.iterations].toFixed(0)} MB at the end (growth ${(100 * mem.growthAfter20).toFixed(1)}%; the benchmark's demonstrations hold ${mem.demoSetMb.toFixed(0)} MB)`);

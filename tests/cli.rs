@@ -242,7 +242,12 @@ fn a_resumed_run_continues_exactly() {
             .lines()
             .map(|l| {
                 let mut v = json(l);
-                v["seconds"] = 0.into();
+                // wall-clock fields (`seconds`, `rolloutSeconds`, ...) differ between runs
+                for (k, x) in v.as_object_mut().unwrap() {
+                    if k == "seconds" || k.ends_with("Seconds") {
+                        *x = 0.into();
+                    }
+                }
                 v
             })
             .collect()
@@ -765,9 +770,9 @@ fn the_pretrained_model_of_the_page_scores_as_documented() {
     assert!(ok, "{err}");
     let v = json(&out);
     let n = |k: &str| v[k].as_f64().unwrap();
-    // www/models/README.md: success 92.7%, skill success 80.7%, selection accuracy 90.6%
+    // www/models/README.md: success 96.7%, skill success 85.3%, selection accuracy 91.0%
     assert_eq!(n("episodes"), 150.0);
-    assert!((n("skillSuccessRate") - 0.807).abs() < 0.02, "{v}");
-    assert!((n("successRate") - 0.927).abs() < 0.02, "{v}");
-    assert!((n("selectionAccuracy") - 0.906).abs() < 0.02, "{v}");
+    assert!((n("skillSuccessRate") - 0.853).abs() < 0.02, "{v}");
+    assert!((n("successRate") - 0.967).abs() < 0.02, "{v}");
+    assert!((n("selectionAccuracy") - 0.910).abs() < 0.02, "{v}");
 }

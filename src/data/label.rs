@@ -18,6 +18,9 @@
 //!   vehicle's event-free stretches without overlap.
 //! * **Moving.** A window in which the vehicle is ever slower than `min_speed_mps` (5 m/s) is
 //!   dropped: a car waiting in a queue has no driving to imitate.
+//! * **Finished.** A window must end in the lane its label names (its start lane, one lane left
+//!   or one lane right): a second change begun in its last second, too short to count as an
+//!   event, would otherwise leave a "left" window ending back in its start lane.
 
 use serde::{Deserialize, Serialize};
 
@@ -257,8 +260,22 @@ pub fn windows(track: &Track, rules: &LabelRules, road_length_m: f64) -> Vec<Win
         track.points[a..a + win.frames as usize]
             .iter()
             .all(|p| p.speed >= rules.min_speed_mps)
+            && ends_in_its_lane(track, win)
     });
     out
+}
+
+/// Whether `win` ends in the lane its skill names, counted from the lane it starts in.
+fn ends_in_its_lane(track: &Track, win: &Window) -> bool {
+    let a = (win.start_frame - track.first_frame) as usize;
+    let lane = |k: usize| track.points[k].lane as i32;
+    let delta = lane(a + win.frames as usize - 1) - lane(a);
+    delta
+        == match win.skill {
+            Skill::Left => -1,
+            Skill::Keep => 0,
+            Skill::Right => 1,
+        }
 }
 
 /// The window of `track` that ends at the frame its front first reaches `dest` (m), if the
@@ -292,7 +309,7 @@ fn destination_window(track: &Track, rules: &LabelRules, dest: f64) -> Option<Wi
         skill,
         event_frame,
     };
-    match inside.as_slice() {
+    let found = match inside.as_slice() {
         [] => {
             let recent = events
                 .iter()
@@ -306,7 +323,8 @@ fn destination_window(track: &Track, rules: &LabelRules, dest: f64) -> Option<Wi
             fits.then(|| window(e.skill(), Some(e.frame)))
         }
         _ => None,
-    }
+    };
+    found.filter(|win| ends_in_its_lane(track, win))
 }
 
 #[cfg(test)]
@@ -379,6 +397,26 @@ mod tests {
                 to: 2
             }]
         );
+    }
+
+    #[test]
+    fn a_window_ends_in_the_lane_its_label_names() {
+        // the destination window: a left change 3.4 s in, then a change back begun 0.6 s before
+        // the end, too short to be an event; without the rule this was a "left" window
+        let rules = LabelRules::default();
+        assert!(rules.to_road_end);
+        let dest = 129.0 + 2.25;
+        let back = track(&seq(&[(6, 34), (5, 90), (6, 6)]));
+        assert!(windows(&back, &rules, dest).is_empty());
+        let held = track(&seq(&[(6, 34), (5, 96)]));
+        let ws = windows(&held, &rules, dest);
+        assert_eq!(ws.len(), 1);
+        assert_eq!(ws[0].skill, Skill::Left);
+        // tiled keeping windows too: one ending mid-flicker is dropped
+        let flicker = track(&seq(&[(3, 129), (2, 1), (3, 130)]));
+        let ws = windows(&flicker, &free(), 1e9);
+        assert!(ws.iter().all(|w| w.start_frame != 1000), "{ws:?}");
+        assert!(ws.iter().any(|w| w.start_frame == 1130), "{ws:?}");
     }
 
     #[test]

@@ -151,11 +151,12 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
     assert.ok(algos.includes(a), `${a} in ${algos}`);
   }
   await page.selectOption('#algorithm', 'triple-gail');
-  await page.fill('#iterations', '3');
+  // enough iterations that Stop lands before the end (an iteration takes a fraction of a second)
+  await page.fill('#iterations', '20');
   const blankChart = await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL());
   await page.click('#train');
   await page.waitForFunction(() => document.getElementById('progress').value >= 1, null, { timeout: 120000 });
-  assert.match(await page.textContent('#train-status'), /^iteration \d+\/3, [\d.]+ it\/s, \d+ s left/);
+  assert.match(await page.textContent('#train-status'), /^iteration \d+\/20, [\d.]+ it\/s, \d+ s left/);
   assert.equal(await page.$$eval('#charts canvas', (cs) => cs.length), 6);
   assert.notEqual(await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL()), blankChart, 'the chart draws');
   await page.click('#stop');
@@ -164,9 +165,9 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.equal(await page.isVisible('#metrics-table'), true);
   // resume continues the same run to the total
   const stoppedAt = await page.evaluate(() => document.getElementById('progress').value);
-  assert.ok(stoppedAt < 3, `stopped at ${stoppedAt}`);
+  assert.ok(stoppedAt < 20, `stopped at ${stoppedAt}`);
   await page.click('#resume');
-  await page.waitForFunction(() => /^done at iteration 3/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
+  await page.waitForFunction(() => /^done at iteration 20/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
   // the model round-trips through Download and Load
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#save-model')]);
   const saved = join(root, 'target', 'page-model.bin');
@@ -245,16 +246,16 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
   const n = Number(summary.match(/: (\d+) demonstrations/)[1]);
   assert.ok(n > 50, summary);
   assert.equal(await page.inputValue('#demo-source'), 'uploaded');
-  // pick some of them: four of each split; the Worker keeps only those
+  // pick some of them: two of each split; the Worker keeps only those
   const texts = await page.$$eval('#ngsim-demos option', (os) => os.map((o) => o.textContent));
   assert.equal(texts.length, n);
   const picked = ['train', 'validation', 'test'].flatMap((split) =>
-    texts.map((t, i) => [t, i]).filter(([t]) => t.includes(`(${split},`)).slice(0, 4).map(([, i]) => String(i)));
-  assert.equal(picked.length, 12, texts.join('; '));
+    texts.map((t, i) => [t, i]).filter(([t]) => t.includes(`(${split},`)).slice(0, 2).map(([, i]) => String(i)));
+  assert.equal(picked.length, 6, texts.join('; '));
   await page.selectOption('#ngsim-demos', picked);
   await page.click('#ngsim-pick');
-  await page.waitForFunction(() => /: 12 demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
-  assert.match(await page.textContent('#ngsim-summary'), /train 4, validation 4, test 4/);
+  await page.waitForFunction(() => /: 6 demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#ngsim-summary'), /train 2, validation 2, test 2/);
   // the page stays responsive while the Worker works: the traffic keeps moving
   await page.fill('#iterations', '1');
   await page.selectOption('#algorithm', 'bc');
@@ -295,8 +296,8 @@ test('the web preset trained in the page reaches the documented quality while th
   await page.waitForFunction(() => /^done at iteration 30/.test(document.getElementById('train-status').textContent), null, { timeout: 300000 });
   const text = await page.textContent('#train-status');
   const [, success, skill, sel] = text.match(/test success (\d\.\d\d), skill success (\d\.\d\d), selection accuracy (\d\.\d{3})/).map(Number);
-  // README ("Training in the page"): success 0.93, skill success 0.79, selection accuracy 0.933
-  assert.ok(Math.abs(skill - 0.79) <= 0.02 && Math.abs(success - 0.93) <= 0.02 && Math.abs(sel - 0.933) <= 0.02, text);
+  // README ("Training in the page"): success 0.96, skill success 0.85, selection accuracy 0.915
+  assert.ok(Math.abs(skill - 0.85) <= 0.02 && Math.abs(success - 0.96) <= 0.02 && Math.abs(sel - 0.915) <= 0.02, text);
   console.log(`web preset in Chromium: ${((Date.now() - t0) / 1000).toFixed(1)} s for 30 iterations; ${text}`);
   assert.deepEqual(errors, []);
   await page.close();
