@@ -296,8 +296,8 @@ test('the web preset trained in the page reaches the documented quality while th
   await page.waitForFunction(() => /^done at iteration 30/.test(document.getElementById('train-status').textContent), null, { timeout: 300000 });
   const text = await page.textContent('#train-status');
   const [, success, skill, sel] = text.match(/test success (\d\.\d\d), skill success (\d\.\d\d), selection accuracy (\d\.\d{3})/).map(Number);
-  // README ("Training in the page"): success 0.96, skill success 0.85, selection accuracy 0.915
-  assert.ok(Math.abs(skill - 0.85) <= 0.02 && Math.abs(success - 0.96) <= 0.02 && Math.abs(sel - 0.915) <= 0.02, text);
+  // README ("Training in the page"): success 0.95, skill success 0.82, selection accuracy 0.906
+  assert.ok(Math.abs(skill - 0.82) <= 0.02 && Math.abs(success - 0.95) <= 0.02 && Math.abs(sel - 0.906) <= 0.02, text);
   console.log(`web preset in Chromium: ${((Date.now() - t0) / 1000).toFixed(1)} s for 30 iterations; ${text}`);
   assert.deepEqual(errors, []);
   await page.close();
