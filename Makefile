@@ -67,6 +67,8 @@ bench: pkg
 	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json
 	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
 	@echo "training (web preset), mini-rts, native:"; target/release/triple-gail bench train --task rts --preset web --json | tee target/bench-train-rts.json
+	@npm ci --prefix scripts/bench-tfjs --no-audit --no-fund --silent
+	@echo "the web policy's training steps, ours (wasm) against TensorFlow.js's wasm backend (node):"; node scripts/bench-tfjs/bench.mjs 300 256 | tee target/bench-tfjs.json
 	@echo "long run, wasm (node): 300 web-preset iterations"; node scripts/bench-wasm.mjs memory 300 | tee target/bench-memory.json
 	@node scripts/bench-summary.mjs
 

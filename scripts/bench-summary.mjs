@@ -18,3 +18,6 @@ console.log(`training (${tr.preset}): a Mini-RTS iteration takes ${(tr.secondsPe
 const mem = load('bench-memory.json');
 console.log(`long run (wasm, ${mem.iterations} web-preset iterations): wasm memory ${mem.wasmMemoryMbAt[20].toFixed(0)} MB after iteration 20, `
   + `${mem.wasmMemoryMbAt[mem.iterations].toFixed(0)} MB at the end (growth ${(100 * mem.growthAfter20).toFixed(1)}%; the benchmark's demonstrations hold ${mem.demoSetMb.toFixed(0)} MB)`);
+const tfjs = load('bench-tfjs.json');
+console.log(`the web policy network (${tfjs.parameters} weights, batch ${tfjs.batch}, Adam): ours ${tfjs.oursStepsPerS.toFixed(0)} steps/s in wasm, `
+  + `TensorFlow.js ${tfjs.tfjsBackend} ${tfjs.tfjsWasmStepsPerS.toFixed(0)} steps/s: ${tfjs.ratio.toFixed(1)}x`);

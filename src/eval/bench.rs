@@ -232,3 +232,69 @@ fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> R
         phases: p,
     })
 }
+
+/// Supervised training steps of the `web` preset's policy network, the peer figure for a
+/// JavaScript user's alternative (`make bench` trains the same layers, batch and Adam with
+/// TensorFlow.js in the same Node run).
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct PolicyStepsBench {
+    /// Adam steps per second (forward, mean squared error, backward, update).
+    pub steps_per_s: f64,
+    /// Steps timed (after 5 untimed ones).
+    pub steps: usize,
+    /// Rows per step.
+    pub batch: usize,
+    /// Weights of the network.
+    pub parameters: usize,
+}
+
+/// Time `steps` (1..=100,000) Adam steps (lr 1e-3) of the web policy's mean network (43 state
+/// features and a one-hot label of 3, 2 outputs) on a fixed random batch of `batch` (1..=65,536)
+/// rows, regressing onto random targets.
+pub fn policy_steps(steps: usize, batch: usize) -> Result<PolicyStepsBench> {
+    use crate::algo::minibatch::descend;
+    use crate::nn::host::matrix;
+    use crate::nn::{GaussianPolicy, NetShape};
+    use burn::module::Module;
+    use burn::tensor::Device;
+    use rand::{Rng, SeedableRng};
+    if !(1..=100_000).contains(&steps) || !(1..=65_536).contains(&batch) {
+        return Err(Error::Config(format!(
+            "steps must be in 1..=100000 and batch in 1..=65536, got {steps} and {batch}"
+        )));
+    }
+    let (sd, k, ad) = (crate::task::highway::HIGHWAY_STATE_SIZE, 3, 2);
+    let dev = Device::default().autodiff();
+    dev.seed(1);
+    let mut policy = GaussianPolicy::new(&NetShape::web(), sd, k, ad, -1.0, &dev);
+    let mut opt = crate::algo::players::adam();
+    let mut rng = crate::sim::SimRng::seed_from_u64(1);
+    let mut rows = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.0..1.0)).collect() };
+    let s = matrix(&rows(batch * sd), sd, &dev);
+    let target = matrix(&rows(batch * ad), ad, &dev);
+    let labels: Vec<f32> = (0..batch)
+        .flat_map(|i| (0..k).map(move |j| if i % k == j { 1.0 } else { 0.0 }))
+        .collect();
+    let c = matrix(&labels, k, &dev);
+    let mut step = |policy: &mut GaussianPolicy| -> Result<f64> {
+        let loss = (policy.forward(s.clone(), c.clone()) - target.clone())
+            .square()
+            .mean();
+        descend(&mut opt, 1e-3, policy, loss, "the benchmark loss", 0)
+    };
+    for _ in 0..5 {
+        step(&mut policy)?;
+    }
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        step(&mut policy)?;
+    }
+    Ok(PolicyStepsBench {
+        steps_per_s: steps as f64 / t0.elapsed().as_secs_f64(),
+        steps,
+        batch,
+        parameters: policy.mean.num_params(),
+    })
+}

@@ -196,3 +196,20 @@ fn the_mixture_weights_the_generators_skills_by_the_selector() {
     let r = evaluate_agent(&agent, &task, Split::Test, None, Drive::Mixture).unwrap();
     assert_eq!(r.episodes, 6);
 }
+
+#[test]
+fn the_policy_steps_bench_trains_the_web_network_and_refuses_bad_sizes() {
+    let b = crate::eval::bench::policy_steps(3, 16).unwrap();
+    assert_eq!((b.steps, b.batch), (3, 16));
+    assert_eq!(
+        b.parameters, 19_618,
+        "the web policy's layers, as make bench gives TF.js"
+    );
+    assert!(b.steps_per_s.is_finite() && b.steps_per_s > 0.0);
+    for (s, n) in [(0, 16), (3, 0), (200_000, 16)] {
+        let e = crate::eval::bench::policy_steps(s, n)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("steps must be in"), "{e}");
+    }
+}

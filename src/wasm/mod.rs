@@ -117,6 +117,13 @@ pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
     to_js(&crate::eval::bench::sim_throughput(density, seconds)?)
 }
 
+/// Adam steps per second of the web policy's network on a batch of `batch` rows in this wasm
+/// build (`make bench` compares TensorFlow.js on the same layers).
+#[wasm_bindgen(js_name = benchPolicySteps, unchecked_return_type = "PolicyStepsBench")]
+pub fn bench_policy_steps(steps: usize, batch: usize) -> Result<JsValue, JsError> {
+    to_js(&crate::eval::bench::policy_steps(steps, batch)?)
+}
+
 /// Every training variant the CLI's experiment has, in its tables' order: `[{ name, overrides }]`,
 /// the overrides being a training config's fields (`new Trainer({ ...overrides, preset }, demos)`).
 #[wasm_bindgen(unchecked_return_type = "{ name: string, overrides: Overrides<TrainConfig> }[]")]

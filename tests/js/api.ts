@@ -3,12 +3,13 @@
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
   initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts, variants,
+  benchPolicySteps,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, RtsEvalOptions, MatchReport,
+  RtsEvaluation, RtsEvalOptions, MatchReport, PolicyStepsBench, Phases,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -100,6 +101,9 @@ export async function everything(): Promise<number> {
   const tb: TrainBench = benchTrain('web', 1);
   const speed: number = sb.vehicleStepsPerS + sb.ratioToIntegrationOnly + tb.secondsPerIteration
     + tb.ratioToReplay;
+  const phases: Phases = tb.phases;
+  const ps: PolicyStepsBench = benchPolicySteps(10, 256);
+  const rates: number = phases.policy + phases.update + ps.stepsPerS + ps.parameters;
 
   // wrong types do not compile
   // @ts-expect-error an unknown field
