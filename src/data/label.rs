@@ -269,13 +269,8 @@ pub fn windows(track: &Track, rules: &LabelRules, road_length_m: f64) -> Vec<Win
 fn ends_in_its_lane(track: &Track, win: &Window) -> bool {
     let a = (win.start_frame - track.first_frame) as usize;
     let lane = |k: usize| track.points[k].lane as i32;
-    let delta = lane(a + win.frames as usize - 1) - lane(a);
-    delta
-        == match win.skill {
-            Skill::Left => -1,
-            Skill::Keep => 0,
-            Skill::Right => 1,
-        }
+    // labels 0, 1, 2 are one lane left, the same lane, one lane right
+    lane(a + win.frames as usize - 1) - lane(a) == win.skill.index() as i32 - 1
 }
 
 /// The window of `track` that ends at the frame its front first reaches `dest` (m), if the
