@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-wasm test-js bench fuzz stress fmt
+.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-gpu test-wasm test-js bench fuzz stress fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -20,8 +20,8 @@ pkg: setup-wasm
 demo: pkg
 	node scripts/serve.mjs $(PORT)
 
-## test: every test: lints, native, wasm under Node, the npm import and its types, the page in Chromium
-test: lint test-native test-wasm test-js
+## test: every test: lints, native, the gpu feature, wasm under Node, the npm import and its types, the page in Chromium
+test: lint test-native test-gpu test-wasm test-js
 
 ## lint: formatting, clippy natively and for wasm32, rustdoc, all with warnings as errors
 lint: setup-wasm
@@ -32,6 +32,12 @@ lint: setup-wasm
 
 test-native:
 	cargo test --release
+
+## test-gpu: the gpu feature (burn's wgpu backend) compiles natively and for wasm32, and the CPU
+## stays the default in it (no GPU here: a GPU request is an error that says why)
+test-gpu: setup-wasm
+	cargo test --features gpu --lib nn::compute
+	cargo check --lib --target wasm32-unknown-unknown --features gpu
 
 test-wasm: setup-wasm
 	MIN_WASM_TESTS=10 scripts/wasm-test.sh

@@ -7,7 +7,8 @@
 #   target/release/triple-gail experiment --merge --out results/paper        # after all finish
 #
 # Each run is single-threaded; give a task one CPU (or two with --jobs 2). On GPU nodes build
-# with the GPU feature once it exists (see the README) and request a GPU per task.
+# with `cargo build --release --features gpu`, request a GPU per task (#SBATCH --gres=gpu:1) and
+# submit with COMPUTE=gpu (README, "On a GPU").
 #SBATCH --job-name=triple-gail
 #SBATCH --cpus-per-task=1
 #SBATCH --mem=2G
@@ -16,6 +17,7 @@ set -euo pipefail
 PRESET=${1:-paper}
 OUT=${2:-results/$PRESET}
 SEEDS=${SEEDS:-5}
+COMPUTE=${COMPUTE:-cpu}
 SHARDS=${SLURM_ARRAY_TASK_COUNT:?run me with sbatch --array=0-(N-1)}
 exec target/release/triple-gail experiment --preset "$PRESET" --seeds "$SEEDS" --out "$OUT" \
-  --jobs 1 --quiet --shard "${SLURM_ARRAY_TASK_ID}/${SHARDS}"
+  --jobs 1 --quiet --compute "$COMPUTE" --shard "${SLURM_ARRAY_TASK_ID}/${SHARDS}"

@@ -328,6 +328,27 @@ fn source_files_stay_readable_in_one_sitting() {
     );
 }
 
+/// `Device::default()` prefers any compiled-in GPU backend and obeys `BURN_DEVICE`; every device
+/// comes from `nn::Compute`, so the CPU stays the default in a build with the `gpu` feature.
+#[test]
+fn devices_come_from_compute_never_from_burns_default() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let offenders: Vec<String> = sources()
+        .iter()
+        .filter(|s| s.path != root.join("nn/compute.rs"))
+        .filter_map(|s| {
+            let text = std::fs::read_to_string(&s.path).unwrap();
+            text.contains("Device::default()")
+                .then(|| s.path.display().to_string())
+        })
+        .collect();
+    assert!(
+        offenders.is_empty(),
+        "use nn::Compute::device (or Device::flex() in tests):\n{}",
+        offenders.join("\n")
+    );
+}
+
 #[test]
 fn the_path_parser_expands_groups() {
     let p = paths(

@@ -102,6 +102,51 @@ fn bench_sim_prints_the_documented_fields() {
     assert_eq!(v["dt"], 0.1);
 }
 
+/// The CPU is the default; `--compute gpu` in this (CPU-only) build says how to get the GPU, for
+/// every command that trains, before doing any work.
+#[test]
+fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
+    let dir = std::env::temp_dir().join(format!("tg-cli-compute-{}", std::process::id()));
+    for args in [
+        vec!["bench", "train", "--iterations", "1", "--compute", "gpu"],
+        vec![
+            "train",
+            "--compute",
+            "gpu",
+            "--quiet",
+            "--iterations",
+            "1",
+            "--out",
+        ],
+        vec![
+            "experiment",
+            "--compute",
+            "gpu",
+            "--run",
+            "bc",
+            "--iterations",
+            "1",
+            "--out",
+        ],
+    ] {
+        let mut args = args;
+        let d = dir.to_string_lossy().into_owned();
+        if args.last() == Some(&"--out") {
+            args.push(&d);
+        }
+        let (ok, _, err) = cli(&args);
+        assert!(!ok, "{args:?}");
+        assert!(err.contains("--features gpu"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let (ok, _, err) = cli(&["bench", "train", "--iterations", "1", "--compute", "tpu"]);
+    assert!(!ok && err.contains("'cpu' or 'gpu', got 'tpu'"), "{err}");
+    let (ok, out, err) = cli(&["bench", "train", "--iterations", "1", "--json"]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["compute"], "cpu");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn train_then_eval_writes_a_model_and_prints_the_metrics() {
     let dir = std::env::temp_dir().join(format!("tg-train-{}", std::process::id()));

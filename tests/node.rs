@@ -286,7 +286,7 @@ mod trainer {
         let label = get(&d, "label").as_f64().unwrap() as usize;
         assert!(label < 3);
         let bytes = t.save().unwrap();
-        let u = Trainer::load(&bytes, &set).unwrap();
+        let u = Trainer::load(&bytes, &set, None).unwrap();
         assert_eq!(u.iteration(), 2);
         let e = u.act(&state, &[0.0, 0.0], None).unwrap();
         let a1: Float32Array = get(&d, "action").dyn_into().unwrap();
@@ -294,7 +294,7 @@ mod trainer {
         assert_eq!(a1.to_vec(), a2.to_vec(), "identical after a round trip");
         let mut bad = bytes.clone();
         bad.truncate(bytes.len() - 7);
-        assert!(message(Trainer::load(&bad, &set).err().unwrap()).contains("checksum"));
+        assert!(message(Trainer::load(&bad, &set, None).err().unwrap()).contains("checksum"));
     }
 
     #[wasm_bindgen_test]
@@ -314,7 +314,7 @@ mod trainer {
             message(t.act(&[f32::NAN; 43], &[0.0, 0.0], None).err().unwrap()).contains("finite")
         );
         assert!(message(t.evaluate(obj(r#"{"split": "dev"}"#)).err().unwrap()).contains("split"));
-        assert!(message(Trainer::load(&[1, 2, 3], &set).err().unwrap()).contains("too short"));
+        assert!(message(Trainer::load(&[1, 2, 3], &set, None).err().unwrap()).contains("too short"));
     }
 }
 

@@ -74,7 +74,7 @@ impl Agent {
     /// The agent of a model file (from `Trainer::save`); its task is the file's.
     pub fn from_model_file(bytes: &[u8]) -> Result<Self> {
         let file = ModelFile::read(bytes)?;
-        let dev = Device::default();
+        let dev = crate::nn::Compute::Cpu.device()?;
         let nets = file.players_on(&dev)?;
         let h = file.header;
         Ok(Agent::new(

@@ -61,7 +61,7 @@ fn onehots(rng: &mut SimRng, n: usize, k: usize) -> Vec<f32> {
 /// A random policy and batch: Gaussian over 2 dimensions, or (`discrete`) categorical over 4
 /// choices with one-hot actions.
 fn policy_batch(seed: u64, n: usize, discrete: bool) -> (GaussianPolicy, PolicyBatch, Device) {
-    let dev = Device::default().autodiff();
+    let dev = Device::flex().autodiff();
     dev.seed(seed);
     let mut rng = SimRng::seed_from_u64(seed);
     let ad = if discrete { 4 } else { 2 };
@@ -182,7 +182,7 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
 #[test]
 fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_term() {
     let _g = burn_lock();
-    let dev = Device::default().autodiff();
+    let dev = Device::flex().autodiff();
     dev.seed(5);
     let mut rng = SimRng::seed_from_u64(5);
     let sel = ConditionedNet::new(&tiny(), 4, 2, 3, &dev);
@@ -239,7 +239,7 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
 #[test]
 fn discriminator_separates_expert_from_random_actions() {
     let _g = burn_lock();
-    let dev = Device::default().autodiff();
+    let dev = Device::flex().autodiff();
     dev.seed(2);
     let mut rng = SimRng::seed_from_u64(2);
     let mut d = Discriminator::new(

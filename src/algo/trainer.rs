@@ -35,7 +35,7 @@ use super::trpo::{trpo_step, TrpoParams};
 use super::{bc, gail, selector, value};
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::nn::{GaussianPolicy, Normaliser};
+use crate::nn::{Compute, GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
 use crate::task::{ExpertData, Task, TaskSpec};
 
@@ -57,12 +57,18 @@ pub struct Trainer<T: Task> {
     train_eps: Vec<usize>,
     envs: Vec<T::Env>,
     warm: bool,
+    compute: Compute,
 }
 
 impl<T: Task> Trainer<T> {
     /// A fresh trainer: validated config, networks initialised from the seed, normaliser fitted
     /// to the expert training data.
     pub fn new(task: T, config: TrainConfig) -> Result<Self> {
+        Self::new_on(task, config, Compute::Cpu)
+    }
+
+    /// [`Trainer::new`] with the networks on `compute` (the CPU by default; see [`Compute`]).
+    pub fn new_on(task: T, config: TrainConfig, compute: Compute) -> Result<Self> {
         config.validate()?;
         let spec = task.spec();
         let train = task.expert(Split::Train);
@@ -84,7 +90,7 @@ impl<T: Task> Trainer<T> {
             )));
         }
         let norm = Normaliser::fit(&train.states, spec.state_size);
-        Self::build(task, config, norm, train, (0, 0), false)
+        Self::build(task, config, norm, train, (0, 0), false, compute)
     }
 
     fn build(
@@ -94,6 +100,7 @@ impl<T: Task> Trainer<T> {
         train: ExpertData,
         (iteration, env_steps): (usize, u64),
         warm: bool,
+        compute: Compute,
     ) -> Result<Self> {
         let spec = task.spec();
         if norm.mean.len() != spec.state_size || norm.std.len() != spec.state_size {
@@ -103,7 +110,7 @@ impl<T: Task> Trainer<T> {
                 spec.state_size
             )));
         }
-        let dev = Device::default().autodiff();
+        let dev = compute.device()?.autodiff();
         let idev = dev.clone().inner();
         dev.seed(config.seed);
         let nets = Players::new(&config, &spec, &dev);
@@ -129,9 +136,14 @@ impl<T: Task> Trainer<T> {
             train_eps,
             envs: Vec::new(),
             warm,
+            compute,
         })
     }
 
+    /// Where the networks run.
+    pub fn compute(&self) -> Compute {
+        self.compute
+    }
     /// The configuration.
     pub fn config(&self) -> &TrainConfig {
         &self.config
@@ -436,8 +448,14 @@ impl<T: Task> Trainer<T> {
     }
 
     /// A trainer restored from a model file for `task`; the file must have been trained on the
-    /// same task and expert data.
+    /// same task and expert data; its networks on the CPU.
     pub fn load(task: T, bytes: &[u8]) -> Result<Self> {
+        Self::load_on(task, bytes, Compute::Cpu)
+    }
+
+    /// [`Trainer::load`] with the networks on `compute`: a model trained on one backend resumes
+    /// on either.
+    pub fn load_on(task: T, bytes: &[u8], compute: Compute) -> Result<Self> {
         let file = ModelFile::read(bytes)?;
         let h = &file.header;
         let spec = task.spec();
@@ -463,6 +481,7 @@ impl<T: Task> Trainer<T> {
             train,
             (h.iteration, h.env_steps),
             true,
+            compute,
         )?;
         t.nets = file.players(t.nets)?;
         t.opts = file.optimisers()?;

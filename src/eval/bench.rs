@@ -8,6 +8,7 @@ use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::synthetic::generate;
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::nn::Compute;
 use crate::sim::{Env, SimConfig, DT};
 use crate::task::{HighwayTask, Task};
 
@@ -104,6 +105,8 @@ pub fn sim_throughput(density: f64, seconds: f64) -> Result<SimBench> {
 pub struct TrainBench {
     /// The task measured (`highway` or `minirts`).
     pub task: String,
+    /// Where the networks ran.
+    pub compute: Compute,
     /// The preset measured.
     pub preset: Preset,
     /// Iterations timed (after a first, untimed one that includes the warm start).
@@ -148,25 +151,31 @@ pub struct Phases {
 }
 
 /// Time `iterations` (1..=1000) training iterations of `preset` on the synthetic I-80 benchmark
-/// (seed 1).
-pub fn train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench> {
+/// (seed 1), the networks on `compute`.
+pub fn train_throughput(preset: Preset, iterations: usize, compute: Compute) -> Result<TrainBench> {
     check_iterations(iterations)?;
     let set = generate(&Default::default(), &mut |_, _| {})?;
     train_throughput_on(
         HighwayTask::new(std::sync::Arc::new(set))?,
         preset,
         iterations,
+        compute,
     )
 }
 
 /// [`train_throughput`] on the Mini-RTS task (the committed demonstrations, `datasets/minirts`).
-pub fn rts_train_throughput(preset: Preset, iterations: usize) -> Result<TrainBench> {
+pub fn rts_train_throughput(
+    preset: Preset,
+    iterations: usize,
+    compute: Compute,
+) -> Result<TrainBench> {
     check_iterations(iterations)?;
     let set = crate::data::rts_demo::RtsDemoSet::generate(&Default::default())?;
     train_throughput_on(
         crate::task::RtsTask::new(std::sync::Arc::new(set)),
         preset,
         iterations,
+        compute,
     )
 }
 
@@ -181,7 +190,12 @@ fn check_iterations(iterations: usize) -> Result<()> {
 
 /// Time `iterations` training iterations of `preset` on `task`, against the same episodes
 /// replaying the expert's actions.
-fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> Result<TrainBench> {
+fn train_throughput_on<T: Task>(
+    task: T,
+    preset: Preset,
+    iterations: usize,
+    compute: Compute,
+) -> Result<TrainBench> {
     let config = TrainConfig::preset(preset);
     // baseline: the expert's own actions over as many episodes as one iteration rolls out
     let eps: Vec<usize> = task
@@ -199,7 +213,7 @@ fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> R
     }
     let replay_env_steps_per_s = replay_steps / t0.elapsed().as_secs_f64();
     let name = task.spec().name;
-    let mut trainer = Trainer::new(task, config)?;
+    let mut trainer = Trainer::new_on(task, config, compute)?;
     let t1 = Instant::now();
     trainer.iterate()?;
     let first_iteration_s = t1.elapsed().as_secs_f64();
@@ -222,6 +236,7 @@ fn train_throughput_on<T: Task>(task: T, preset: Preset, iterations: usize) -> R
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
         task: name,
+        compute,
         preset,
         iterations,
         first_iteration_s,
@@ -258,7 +273,6 @@ pub fn policy_steps(steps: usize, batch: usize) -> Result<PolicyStepsBench> {
     use crate::nn::host::matrix;
     use crate::nn::{GaussianPolicy, NetShape};
     use burn::module::Module;
-    use burn::tensor::Device;
     use rand::{Rng, SeedableRng};
     if !(1..=100_000).contains(&steps) || !(1..=65_536).contains(&batch) {
         return Err(Error::Config(format!(
@@ -266,7 +280,7 @@ pub fn policy_steps(steps: usize, batch: usize) -> Result<PolicyStepsBench> {
         )));
     }
     let (sd, k, ad) = (crate::task::highway::HIGHWAY_STATE_SIZE, 3, 2);
-    let dev = Device::default().autodiff();
+    let dev = Compute::Cpu.device()?.autodiff();
     dev.seed(1);
     let mut policy = GaussianPolicy::new(&NetShape::web(), sd, k, ad, -1.0, &dev);
     let mut opt = crate::algo::players::adam();

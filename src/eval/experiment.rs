@@ -14,6 +14,7 @@ use super::metrics::{EvalReport, SelectionAccuracy};
 use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::nn::Compute;
 use crate::task::Task;
 
 /// A row of the grid: a name and the config overrides that make it.
@@ -115,6 +116,9 @@ pub struct GridSettings {
     pub iterations: Option<usize>,
     /// Validation points of the learning curve every this many iterations.
     pub curve_every: usize,
+    /// Where the networks run (not part of a run's identity: a GPU run of a variant and seed
+    /// replaces a CPU one).
+    pub compute: Compute,
 }
 
 /// The preset's config with the variant's overrides and `seed`.
@@ -132,12 +136,12 @@ pub fn run_config(grid: &GridSettings, variant: &Variant, seed: u64) -> Result<T
 /// iterations done) every `curve_every` iterations and at the end.
 pub fn train_with_curve<T: Task + Clone>(
     task: &T,
-    config: &TrainConfig,
+    (config, compute): (&TrainConfig, Compute),
     curve_every: usize,
     progress: &mut dyn FnMut(usize, usize),
     point: &mut dyn FnMut(&Trainer<T>, usize) -> Result<CurvePoint>,
 ) -> Result<(Trainer<T>, Vec<CurvePoint>)> {
-    let mut t = Trainer::new(task.clone(), config.clone())?;
+    let mut t = Trainer::new_on(task.clone(), config.clone(), compute)?;
     let n = config.iterations;
     let mut curve = Vec::new();
     for i in 0..n {
@@ -163,14 +167,20 @@ pub fn run<T: Task + Clone>(
 ) -> Result<RunRecord> {
     let t0 = Instant::now();
     let config = run_config(grid, variant, seed)?;
-    let (t, curve) = train_with_curve(task, &config, grid.curve_every, progress, &mut |t, i| {
-        let r = evaluate_agent(&t.agent(), task, Split::Validation, None, Drive::Selector)?;
-        Ok(CurvePoint {
-            iteration: i,
-            skill_success: r.skill_success_rate,
-            selection_accuracy: r.selection_accuracy,
-        })
-    })?;
+    let (t, curve) = train_with_curve(
+        task,
+        (&config, grid.compute),
+        grid.curve_every,
+        progress,
+        &mut |t, i| {
+            let r = evaluate_agent(&t.agent(), task, Split::Validation, None, Drive::Selector)?;
+            Ok(CurvePoint {
+                iteration: i,
+                skill_success: r.skill_success_rate,
+                selection_accuracy: r.selection_accuracy,
+            })
+        },
+    )?;
     let agent = t.agent();
     let (test, trace) = evaluate_traced(&agent, task, Split::Test, None, Drive::Selector)?;
     let test_label = agent
@@ -386,6 +396,7 @@ mod tests {
             preset: Preset::Quick,
             iterations: Some(7),
             curve_every: 1,
+            compute: crate::nn::Compute::Cpu,
         };
         for v in variants() {
             let c = run_config(&grid, &v, 3).unwrap();

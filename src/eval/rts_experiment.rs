@@ -69,7 +69,7 @@ pub fn run_rts(
     let config = run_config(grid, variant, seed)?;
     let (t, curve) = train_with_curve(
         task,
-        &config,
+        (&config, grid.compute),
         grid.curve_every,
         &mut |_, _| {},
         &mut |t, i| {
@@ -305,6 +305,7 @@ fn small(
         preset: crate::algo::Preset::Quick,
         iterations: Some(iterations),
         curve_every,
+        compute: crate::nn::Compute::Cpu,
     };
     (RtsTask::new(std::sync::Arc::new(set)), grid)
 }

@@ -1,7 +1,8 @@
-//! burn modules and their helpers: the paper's label-conditioned network, the Gaussian policy,
+//! burn modules and their helpers: where they run (`compute`), the paper's label-conditioned network, the Gaussian policy,
 //! the discriminator, the state normaliser, flat parameter vectors for TRPO and host/tensor
 //! conversions.
 
+pub mod compute;
 pub mod discriminator;
 pub mod flat;
 pub mod host;
@@ -9,6 +10,7 @@ pub mod net;
 pub mod normalise;
 pub mod policy;
 
+pub use compute::Compute;
 pub use discriminator::{DiscShape, Discriminator};
 pub use net::{ConditionedNet, NetShape};
 pub use normalise::Normaliser;

@@ -123,7 +123,7 @@ mod tests {
 
     #[test]
     fn forward_onehot_is_forward_on_one_hot_rows() {
-        let dev = Device::default();
+        let dev = Device::flex();
         let net = ConditionedNet::new(&NetShape::paper(), 41, 3, 2, &dev);
         let x = Tensor::<2>::random([50, 41], Distribution::Normal(0.0, 1.0), &dev);
         let labels: Vec<f32> = (0..50)

@@ -111,6 +111,21 @@ pub fn start() {
     console_error_panic_hook::set_once();
 }
 
+/// Acquire the GPU (WebGPU in a browser) for trainers made with `compute: 'gpu'`; await it once,
+/// before the first such trainer. Rejects with the reason in a package built without the `gpu`
+/// feature (the default package) or where no adapter is available; the CPU needs nothing.
+#[wasm_bindgen(js_name = initGpu)]
+pub async fn init_gpu() -> Result<(), JsError> {
+    crate::nn::compute::init_gpu().await?;
+    Ok(())
+}
+
+/// Whether this package was built with the GPU backend (`wasm-pack build -- --features gpu`).
+#[wasm_bindgen(js_name = gpuCompiled)]
+pub fn gpu_compiled() -> bool {
+    crate::nn::compute::GPU_COMPILED
+}
+
 /// Simulator throughput in this wasm build.
 #[wasm_bindgen(js_name = benchSim, unchecked_return_type = "SimBench")]
 pub fn bench_sim(density: f64, seconds: f64) -> Result<JsValue, JsError> {
@@ -151,5 +166,9 @@ pub fn bench_train(
     iterations: usize,
 ) -> Result<JsValue, JsError> {
     let p: Preset = from_value(preset, "preset")?;
-    to_js(&crate::eval::bench::train_throughput(p, iterations)?)
+    to_js(&crate::eval::bench::train_throughput(
+        p,
+        iterations,
+        crate::nn::Compute::Cpu,
+    )?)
 }

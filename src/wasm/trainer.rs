@@ -13,6 +13,7 @@ use crate::data::Split;
 use crate::eval::rts::{evaluate_rts, RtsDrive};
 use crate::eval::rts_experiment::TEST_SEED;
 use crate::eval::{evaluate_agent, Drive};
+use crate::nn::Compute;
 use crate::task::highway::{state_from, HIGHWAY_STATE_SIZE};
 use crate::task::{HighwayTask, RtsTask};
 
@@ -79,10 +80,20 @@ pub struct Trainer {
     inner: Inner,
 }
 
-/// Split `config` into the task (`task`: driving or rts) and the training config.
-fn split_config(config: JsValue) -> Result<(bool, TrainConfig), JsError> {
+/// Split `config` into the task (`task`: driving or rts), where the networks run (`compute`:
+/// cpu or gpu) and the training config.
+fn split_config(config: JsValue) -> Result<(bool, Compute, TrainConfig), JsError> {
     let mut v = object_from_js(config, "training config")?;
     let obj = v.as_object_mut().expect("an object");
+    let compute = match obj.remove("compute") {
+        None => Compute::Cpu,
+        Some(serde_json::Value::String(c)) => c.parse()?,
+        Some(c) => {
+            return Err(JsError::new(&format!(
+                "invalid training config: compute must be 'cpu' or 'gpu', got {c}"
+            )))
+        }
+    };
     let rts = match obj.remove("task") {
         None => false,
         Some(serde_json::Value::String(t)) if t == "driving" => false,
@@ -93,7 +104,7 @@ fn split_config(config: JsValue) -> Result<(bool, TrainConfig), JsError> {
             )))
         }
     };
-    Ok((rts, TrainConfig::from_json(v)?))
+    Ok((rts, compute, TrainConfig::from_json(v)?))
 }
 
 #[wasm_bindgen]
@@ -102,20 +113,22 @@ impl Trainer {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: 'driving' | 'rts' }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: 'driving' | 'rts', compute?: Compute }) | undefined"
         )]
         config: JsValue,
         demos: &DemoSet,
     ) -> Result<Trainer, JsError> {
-        let (rts, config) = split_config(config)?;
+        let (rts, compute, config) = split_config(config)?;
         let inner = match (rts, &demos.rts) {
-            (true, Some(set)) => Inner::Rts(Box::new(algo::Trainer::new(
+            (true, Some(set)) => Inner::Rts(Box::new(algo::Trainer::new_on(
                 RtsTask::new(set.clone()),
                 config,
+                compute,
             )?)),
-            (false, None) => Inner::Driving(Box::new(algo::Trainer::new(
+            (false, None) => Inner::Driving(Box::new(algo::Trainer::new_on(
                 HighwayTask::new(demos.inner.clone())?,
                 config,
+                compute,
             )?)),
             (true, None) => {
                 return Err(JsError::new(
@@ -129,6 +142,12 @@ impl Trainer {
             }
         };
         Ok(Trainer { inner })
+    }
+
+    /// Where the networks run: `'cpu'` or `'gpu'`.
+    #[wasm_bindgen(getter, unchecked_return_type = "Compute")]
+    pub fn compute(&self) -> String {
+        each!(self, t => t.compute()).name().into()
     }
 
     /// The task: `'driving'` or `'rts'`.
@@ -258,17 +277,24 @@ impl Trainer {
         Ok(each!(self, t => t.save())?)
     }
 
-    /// A trainer restored from `save()` bytes for the same demonstrations; truncated or
-    /// corrupted bytes throw.
-    pub fn load(bytes: &[u8], demos: &DemoSet) -> Result<Trainer, JsError> {
+    /// A trainer restored from `save()` bytes for the same demonstrations, its networks on
+    /// `compute` (`'cpu'` by default); truncated or corrupted bytes throw.
+    pub fn load(
+        bytes: &[u8],
+        demos: &DemoSet,
+        #[wasm_bindgen(unchecked_optional_param_type = "Compute")] compute: Option<String>,
+    ) -> Result<Trainer, JsError> {
+        let compute: Compute = compute.as_deref().unwrap_or("cpu").parse()?;
         let inner = match &demos.rts {
-            Some(set) => Inner::Rts(Box::new(algo::Trainer::load(
+            Some(set) => Inner::Rts(Box::new(algo::Trainer::load_on(
                 RtsTask::new(set.clone()),
                 bytes,
+                compute,
             )?)),
-            None => Inner::Driving(Box::new(algo::Trainer::load(
+            None => Inner::Driving(Box::new(algo::Trainer::load_on(
                 HighwayTask::new(demos.inner.clone())?,
                 bytes,
+                compute,
             )?)),
         };
         Ok(Trainer { inner })

@@ -3,13 +3,13 @@
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
   initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts, variants,
-  benchPolicySteps,
+  benchPolicySteps, initGpu, gpuCompiled,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, RtsEvalOptions, MatchReport, PolicyStepsBench, Phases,
+  RtsEvaluation, RtsEvalOptions, MatchReport, PolicyStepsBench, Phases, Compute,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -116,6 +116,13 @@ export async function everything(): Promise<number> {
   new Simulator({ road: { laneWidthM: 'wide' } });
   // @ts-expect-error not a preset
   new Trainer({ preset: 'huge' }, demos);
+  // where the networks run: the CPU by default, the GPU after initGpu() in a gpu build
+  const where: Compute = gpuCompiled() ? 'gpu' : 'cpu';
+  if (where === 'gpu') await initGpu();
+  const onIt: Compute = new Trainer({ preset: 'web', compute: where }, demos).compute;
+  Trainer.load(bytes, demos, onIt);
+  // @ts-expect-error not a backend
+  new Trainer({ compute: 'tpu' }, demos);
   // @ts-expect-error not a split
   demos.indices('dev');
   // @ts-expect-error reports are not strings

@@ -86,6 +86,24 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   t.free(); u.free(); set.free();
 });
 
+test('compute: the CPU by default; the GPU option refuses clearly in a package without the gpu feature', async () => {
+  const { DemoSet, Trainer, initGpu, gpuCompiled } = await import('../../pkg/triple_gail.js');
+  assert.equal(gpuCompiled(), false, 'the default package is CPU-only');
+  await assert.rejects(initGpu(), { name: 'Error', message: /--features gpu/ });
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 2, validationPerSkill: 1, testPerSkill: 1 });
+  const t = new Trainer({ preset: 'web', episodesPerIteration: 2, bcEpochs: 1 }, set);
+  assert.equal(t.compute, 'cpu');
+  assert.equal(new Trainer({ preset: 'web', compute: 'cpu' }, set).compute, 'cpu');
+  assert.throws(() => new Trainer({ preset: 'web', compute: 'gpu' }, set), { name: 'Error', message: /--features gpu/ });
+  assert.throws(() => new Trainer({ preset: 'web', compute: 'tpu' }, set), /'cpu' or 'gpu', got 'tpu'/);
+  assert.throws(() => new Trainer({ preset: 'web', compute: 1 }, set), /compute must be 'cpu' or 'gpu', got 1/);
+  const bytes = t.save();
+  assert.equal(Trainer.load(bytes, set).compute, 'cpu');
+  assert.equal(Trainer.load(bytes, set, 'cpu').compute, 'cpu');
+  assert.throws(() => Trainer.load(bytes, set, 'gpu'), /--features gpu/);
+  t.free(); set.free();
+});
+
 test('Agent: a saved model drives a Simulator, with the deployment rule in the core', async () => {
   const { DemoSet, Trainer, Agent } = await import('../../pkg/triple_gail.js');
   const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });

@@ -22,7 +22,7 @@ test('every config, report and info type is declared and used by the API', () =>
     'EvalOptions']) {
     assert.match(dts, new RegExp(`export (interface|type) ${name}\\b`), name);
   }
-  for (const name of ['Split', 'Preset', 'Algorithm', 'TrafficMode', 'Outcome', 'PolicyOptimizer']) {
+  for (const name of ['Split', 'Preset', 'Algorithm', 'TrafficMode', 'Outcome', 'PolicyOptimizer', 'Compute']) {
     assert.match(dts, new RegExp(`export type ${name} = "`), `${name} is a string union`);
   }
   for (const sig of [

@@ -147,6 +147,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Where the networks run: cpu, or gpu in a build with `--features gpu`.
+        #[arg(long, default_value = "cpu")]
+        compute: String,
     },
     /// Benchmarks.
     Bench {
@@ -182,6 +185,9 @@ enum BenchWhat {
         /// Task: driving or rts.
         #[arg(long, default_value = "driving")]
         task: String,
+        /// Where the networks run: cpu, or gpu in a build with `--features gpu`.
+        #[arg(long, default_value = "cpu")]
+        compute: String,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -279,12 +285,14 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             quiet,
             task,
             games,
+            compute,
         } => {
             let task = enum_arg(&task, "--task", "driving or rts")?;
             let grid = triple_gail::eval::experiment::GridSettings {
                 preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
                 iterations,
                 curve_every,
+                compute: compute.parse()?,
             };
             let demos = DemoSource::new(demos, demos_seed);
             if let Some(v) = run {
@@ -315,6 +323,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     preset,
                     iterations,
                     task,
+                    compute,
                     json,
                 },
         } => {
@@ -323,7 +332,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 crate::train_cmd::TaskKind::Driving => triple_gail::eval::bench::train_throughput,
                 crate::train_cmd::TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
             };
-            print(&bench(preset, iterations)?, json);
+            print(&bench(preset, iterations, compute.parse()?)?, json);
         }
         Command::Bench {
             what:

@@ -192,7 +192,8 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
             let mut cmd = Command::new(&exe);
             cmd.args(["experiment", "--run", &v, "--seed", &seed.to_string()])
                 .args(["--preset", &preset_name])
-                .args(["--curve-every", &a.grid.curve_every.to_string()]);
+                .args(["--curve-every", &a.grid.curve_every.to_string()])
+                .args(["--compute", a.grid.compute.name()]);
             if a.task == TaskKind::Rts {
                 cmd.args(["--task", "rts", "--games", &a.games.to_string()]);
             }

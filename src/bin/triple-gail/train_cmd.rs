@@ -56,6 +56,10 @@ pub struct TrainCli {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Where the networks run: cpu, or gpu in a build with `--features gpu` (see the README's
+    /// "On a GPU").
+    #[arg(long, default_value = "cpu")]
+    pub compute: String,
     /// Continue the run saved in this model file (its config; --iterations sets the new
     /// total) exactly where it stopped.
     #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
@@ -160,6 +164,7 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
         out: &out,
         quiet: t.quiet,
         resume: t.resume.as_deref(),
+        compute: t.compute.parse()?,
     };
     match task {
         TaskKind::Driving => train(a, demos.task()?),
@@ -231,6 +236,7 @@ pub struct TrainArgs<'a> {
     pub out: &'a Path,
     pub quiet: bool,
     pub resume: Option<&'a Path>,
+    pub compute: triple_gail::nn::Compute,
 }
 
 /// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
@@ -265,12 +271,12 @@ pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-            (Trainer::new(task, config)?, total, metrics)
+            (Trainer::new_on(task, config, a.compute)?, total, metrics)
         }
         Some(p) => {
             let bytes =
                 std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
-            let t = Trainer::load(task, &bytes).map_err(|e| match e {
+            let t = Trainer::load_on(task, &bytes, a.compute).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
