@@ -64,7 +64,7 @@ stress:
 	STRESS_EPISODES=10000 cargo test --release --test stress -- --nocapture
 
 ## bench: simulator and training throughput, natively and in wasm under Node, with ratios
-bench: pkg
+bench: pkg setup-browser
 	@cargo build --release --quiet
 	@echo "simulator, native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
 	@echo "simulator, wasm (node):"; node scripts/bench-wasm.mjs sim | tee target/bench-wasm.json
@@ -76,6 +76,7 @@ bench: pkg
 	@npm ci --prefix scripts/bench-tfjs --no-audit --no-fund --silent
 	@echo "the web policy's training steps, ours (wasm) against TensorFlow.js's wasm backend (node):"; node scripts/bench-tfjs/bench.mjs 300 256 | tee target/bench-tfjs.json
 	@echo "long run, wasm (node): 300 web-preset iterations"; node scripts/bench-wasm.mjs memory 300 | tee target/bench-memory.json
+	@echo "long run, the page's Worker in Chromium: 300 web-preset iterations"; node scripts/bench-page-memory.mjs 300 | tee target/bench-page-memory.json
 	@node scripts/bench-summary.mjs
 
 fmt:

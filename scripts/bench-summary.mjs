@@ -18,6 +18,9 @@ console.log(`training (${tr.preset}): a Mini-RTS iteration takes ${(tr.secondsPe
 const mem = load('bench-memory.json');
 console.log(`long run (wasm, ${mem.iterations} web-preset iterations): wasm memory ${mem.wasmMemoryMbAt[20].toFixed(0)} MB after iteration 20, `
   + `${mem.wasmMemoryMbAt[mem.iterations].toFixed(0)} MB at the end (growth ${(100 * mem.growthAfter20).toFixed(1)}%; the benchmark's demonstrations hold ${mem.demoSetMb.toFixed(0)} MB)`);
+const page = load('bench-page-memory.json');
+console.log(`long run (the page's Worker in Chromium, ${page.iterations} iterations): wasm memory ${page.wasmMemoryMbAt[20].toFixed(0)} MB after iteration 20, `
+  + `${page.wasmMemoryMbAt[page.iterations].toFixed(0)} MB at the end (growth ${(100 * page.growthAfter20).toFixed(1)}%; the demonstrations hold ${page.demoSetMb.toFixed(1)} MB)`);
 const tfjs = load('bench-tfjs.json');
 console.log(`the web policy network (${tfjs.parameters} weights, batch ${tfjs.batch}, Adam): ours ${tfjs.oursStepsPerS.toFixed(0)} steps/s in wasm, `
   + `TensorFlow.js ${tfjs.tfjsBackend} ${tfjs.tfjsWasmStepsPerS.toFixed(0)} steps/s: ${tfjs.ratio.toFixed(1)}x`);

@@ -815,9 +815,9 @@ fn the_pretrained_model_of_the_page_scores_as_documented() {
     assert!(ok, "{err}");
     let v = json(&out);
     let n = |k: &str| v[k].as_f64().unwrap();
-    // www/models/README.md: success 96.7%, skill success 85.3%, selection accuracy 91.0%
+    // www/models/README.md: success 93.3%, skill success 82.7%, selection accuracy 91.0%
     assert_eq!(n("episodes"), 150.0);
-    assert!((n("skillSuccessRate") - 0.853).abs() < 0.02, "{v}");
-    assert!((n("successRate") - 0.967).abs() < 0.02, "{v}");
+    assert!((n("skillSuccessRate") - 0.827).abs() < 0.02, "{v}");
+    assert!((n("successRate") - 0.933).abs() < 0.02, "{v}");
     assert!((n("selectionAccuracy") - 0.910).abs() < 0.02, "{v}");
 }

@@ -314,7 +314,9 @@ mod trainer {
             message(t.act(&[f32::NAN; 43], &[0.0, 0.0], None).err().unwrap()).contains("finite")
         );
         assert!(message(t.evaluate(obj(r#"{"split": "dev"}"#)).err().unwrap()).contains("split"));
-        assert!(message(Trainer::load(&[1, 2, 3], &set, None).err().unwrap()).contains("too short"));
+        assert!(
+            message(Trainer::load(&[1, 2, 3], &set, None).err().unwrap()).contains("too short")
+        );
     }
 }
 

@@ -11,8 +11,10 @@
 //      { type: 'pick', indices }: keep only these demonstrations of the uploaded set
 //      { type: 'benchmark', options }: build the synthetic I-80 benchmark (DemoSet.synthetic
 //      options) and send it to the page as bytes
-// out: { type: 'ready', demos } after the demonstrations are built,
-//      { type: 'metrics', metrics, total } after every iteration,
+// out: { type: 'ready', demos, heapBytes } after the demonstrations are built (heapBytes: what the
+//      driving set holds, DemoSet.heapBytes),
+//      { type: 'metrics', metrics, total, wasmBytes } after every iteration (wasmBytes: the
+//      Worker's wasm memory, which only grows: its high-water mark),
 //      { type: 'done', report, model, iteration } with the test-split evaluation (for 'rts': win
 //      rates over 50 validation games per AI) and the model bytes,
 //      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
@@ -31,12 +33,14 @@ function benchmarkSet(options) {
   return synthetic.get(key);
 }
 const ready = init();
+const wasmBytes = async () => (await ready).memory.buffer.byteLength;
 
 async function run(total) {
   const { trainer, rts } = kept;
   stop = false;
   while (trainer.iteration < total && !stop) {
-    postMessage({ type: 'metrics', metrics: trainer.iterate(), total });
+    const metrics = trainer.iterate();
+    postMessage({ type: 'metrics', metrics, total, wasmBytes: await wasmBytes() });
     // yield so that a 'stop' message can arrive
     await new Promise((r) => setTimeout(r, 0));
   }
@@ -56,7 +60,7 @@ async function train({ task, config, demos, iterations }) {
   if (demos === 'uploaded' && !uploaded) throw new Error('no NGSIM file uploaded');
   const set = rts ? DemoSet.minirts(demos ?? {})
     : demos === 'uploaded' ? uploaded : benchmarkSet(demos);
-  postMessage({ type: 'ready', demos: set.length });
+  postMessage({ type: 'ready', demos: set.length, heapBytes: set.heapBytes });
   const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
   kept = { set, trainer, rts };
   await run(iterations ?? trainer.config.iterations);

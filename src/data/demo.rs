@@ -7,15 +7,11 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::label::{Skill, Window, SKILLS};
+use super::label::{Skill, SKILLS};
 use crate::error::{Error, Result};
-use crate::sim::observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
-use crate::sim::replay::ReplayTraffic;
-use crate::sim::scene::{Track, TrackPoint};
-use crate::sim::traffic::TrafficModel;
-use crate::sim::vehicle::{Vehicle, VehicleClass, ACTION_SIZE};
-use crate::sim::world::{Driver, World};
-use crate::sim::{Env, ReplayStart, Scene, SimRng, StepInfo};
+use crate::sim::observe::OBS_SIZE;
+use crate::sim::vehicle::Vehicle;
+use crate::sim::{Env, ReplayScene, ReplayStart, StepInfo};
 
 /// An evaluated episode may take this many times its demonstration's duration to reach the
 /// destination.
@@ -52,6 +48,9 @@ pub struct Demo {
     pub event_frame: Option<u32>,
     /// Train or test.
     pub split: Split,
+    /// The ego's recorded state at the first frame, exactly (the replay store keeps traffic
+    /// quantised).
+    pub start: Vehicle,
     /// `frames x OBS_SIZE` observations, row-major.
     pub obs: Vec<f32>,
     /// `frames x 2` actions `[acceleration, steering]`, the one applied at each frame.
@@ -102,8 +101,8 @@ impl SkillCounts {
 pub struct DemoSet {
     /// Name (dataset or file).
     pub name: String,
-    /// Scenes the demonstrations are cut from.
-    pub scenes: Vec<Arc<Scene>>,
+    /// The traffic of the scenes the demonstrations are cut from, as replay keeps it.
+    pub scenes: Vec<Arc<ReplayScene>>,
     /// The demonstrations.
     pub demos: Vec<Demo>,
 }
@@ -118,18 +117,7 @@ impl DemoSet {
     /// lower bound that ignores allocator overhead; `demos --json` reports it as `heapBytes`.
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
-        let scenes: usize = self
-            .scenes
-            .iter()
-            .map(|s| {
-                size_of::<Scene>()
-                    + s.name.len()
-                    + s.tracks
-                        .iter()
-                        .map(|t| size_of::<Track>() + t.points.len() * size_of::<TrackPoint>())
-                        .sum::<usize>()
-            })
-            .sum();
+        let scenes: usize = self.scenes.iter().map(|s| s.heap_bytes()).sum();
         let demos: usize = self
             .demos
             .iter()
@@ -170,17 +158,7 @@ impl DemoSet {
 
     /// The ego's recorded state at the demonstration's start.
     pub fn start_state(&self, i: usize) -> Result<Vehicle> {
-        let d = self.get(i)?;
-        let scene = &self.scenes[d.scene];
-        let track = scene
-            .track(d.vehicle)
-            .ok_or_else(|| Error::Data(format!("vehicle {} missing from its scene", d.vehicle)))?;
-        track.vehicle_at(d.start_frame).ok_or_else(|| {
-            Error::Data(format!(
-                "vehicle {} has no row at frame {}",
-                d.vehicle, d.start_frame
-            ))
-        })
+        Ok(self.get(i)?.start)
     }
 
     /// Where demonstration `i`'s episode starts (Algorithm 1, line 3): its scene and first frame,
@@ -204,7 +182,7 @@ impl DemoSet {
     pub fn time_limit(&self, i: usize) -> Result<u32> {
         let d = self.get(i)?;
         let left = self.scenes[d.scene]
-            .last_frame()
+            .last_frame
             .saturating_sub(d.start_frame);
         let limit = (d.horizon() as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
         Ok(limit.min(left).max(d.horizon()))
@@ -300,124 +278,8 @@ impl DemoSet {
     }
 }
 
-/// Cut the demonstration of `window` from `scene`: observations by the simulator's observation
-/// builder with the world as recorded at each frame, and the recorded (or inferred) actions.
-pub fn make_demo(
-    scene: &Arc<Scene>,
-    scene_index: usize,
-    window: &Window,
-    split: Split,
-) -> Result<Demo> {
-    let track = scene
-        .track(window.vehicle)
-        .ok_or_else(|| Error::Data(format!("vehicle {} is not in the scene", window.vehicle)))?;
-    let builder = KinematicFeatures::default();
-    let mut world = World::new(scene.road.clone(), scene.dt);
-    let mut replay = ReplayTraffic::new(scene.clone(), window.start_frame, Some(window.vehicle));
-    let mut rng = <SimRng as rand::SeedableRng>::seed_from_u64(0);
-    let n = window.frames as usize;
-    let mut obs = vec![0f32; n * OBS_SIZE];
-    let mut actions = vec![0f32; n * ACTION_SIZE];
-    let mut positions = vec![0f32; n * 2];
-    for k in 0..n {
-        let f = window.start_frame + k as u32;
-        let ego = track.vehicle_at(f).ok_or_else(|| {
-            Error::Data(format!(
-                "vehicle {} has no row at frame {f}",
-                window.vehicle
-            ))
-        })?;
-        world.clear();
-        world.push(ego, Driver::ego(ego.speed, scene.road.lane_at(ego.y)));
-        world.has_ego = true;
-        if k == 0 {
-            replay.populate(&mut world, &mut rng);
-        } else {
-            replay.step(&mut world, &mut rng);
-        }
-        world.reindex();
-        builder.build(&world, 0, &mut obs[k * OBS_SIZE..(k + 1) * OBS_SIZE]);
-        actions[2 * k] = ego.accel as f32;
-        actions[2 * k + 1] = ego.steering as f32;
-        positions[2 * k] = ego.x as f32;
-        positions[2 * k + 1] = ego.y as f32;
-    }
-    Ok(Demo {
-        scene: scene_index,
-        vehicle: window.vehicle,
-        start_frame: window.start_frame,
-        frames: window.frames,
-        skill: window.skill,
-        event_frame: window.event_frame,
-        split,
-        obs,
-        actions,
-        positions,
-    })
-}
-
 /// Skill of label index `k`, for loops over `0..SKILLS`.
 pub fn skill_of(k: usize) -> Skill {
     debug_assert!(k < SKILLS);
     Skill::from_index(k).expect("label index < 3")
-}
-
-/// Demonstrations of every labelled window of the cars in one scene (a loaded NGSIM file). The
-/// split is by time: windows that end before the frame at `1 - validation_share - test_share` of
-/// the scene are training data, windows between it and the frame at `1 - test_share` validation
-/// data, windows after that test data; windows across a cut are dropped, so the splits share no
-/// time window. A window counts until the end of its evaluation time limit
-/// ([`DemoSet::time_limit`]), which must fit in the scene.
-pub fn from_scene(
-    scene: Scene,
-    rules: &super::label::LabelRules,
-    validation_share: f64,
-    test_share: f64,
-) -> Result<DemoSet> {
-    rules.validate().map_err(Error::Config)?;
-    for (name, v) in [
-        ("validationShare", validation_share),
-        ("testShare", test_share),
-    ] {
-        if !(0.0..1.0).contains(&v) {
-            return Err(Error::Config(format!("{name} must be in [0, 1), got {v}")));
-        }
-    }
-    if validation_share + test_share >= 1.0 {
-        return Err(Error::Config(format!(
-            "validationShare + testShare must be below 1, got {}",
-            validation_share + test_share
-        )));
-    }
-    let (first, last) = (scene.first_frame(), scene.last_frame());
-    let at = |share: f64| first + ((last - first) as f64 * (1.0 - share)).round() as u32;
-    let (cut_val, cut_test) = (at(validation_share + test_share), at(test_share));
-    let scene = Arc::new(scene);
-    let mut demos = Vec::new();
-    for t in scene.tracks.iter().filter(|t| t.class == VehicleClass::Car) {
-        for w in super::label::windows(t, rules, scene.road.length_m) {
-            // The scene must go on for the whole evaluation time limit, and the traffic an
-            // evaluation replays belongs to the window's own split.
-            let limit = ((w.frames - 1) as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
-            if w.start_frame + limit > last {
-                continue;
-            }
-            let (start, end) = (w.start_frame, w.start_frame + limit + 1);
-            let split = if end <= cut_val {
-                Split::Train
-            } else if start >= cut_val && end <= cut_test {
-                Split::Validation
-            } else if start >= cut_test {
-                Split::Test
-            } else {
-                continue;
-            };
-            demos.push(make_demo(&scene, 0, &w, split)?);
-        }
-    }
-    Ok(DemoSet {
-        name: scene.name.clone(),
-        scenes: vec![scene],
-        demos,
-    })
 }

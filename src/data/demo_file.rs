@@ -13,21 +13,22 @@ use super::demo::{Demo, DemoSet};
 use crate::error::{Error, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::ACTION_SIZE;
-use crate::sim::Scene;
+use crate::sim::ReplayScene;
 
-const MAGIC: &[u8; 8] = b"TGDEMOS1";
+/// Version 2: scenes as replay stores (`sim::store`); version 1 held whole scenes.
+const MAGIC: &[u8; 8] = b"TGDEMOS2";
 
 #[derive(Serialize)]
 struct Out<'a> {
     name: &'a str,
-    scenes: Vec<&'a Scene>,
+    scenes: Vec<&'a ReplayScene>,
     demos: &'a [Demo],
 }
 
 #[derive(Deserialize)]
 struct In {
     name: String,
-    scenes: Vec<Scene>,
+    scenes: Vec<ReplayScene>,
     demos: Vec<Demo>,
 }
 
@@ -79,9 +80,15 @@ impl DemoSet {
     /// says what is wrong.
     pub fn from_bytes(bytes: &[u8]) -> Result<DemoSet> {
         let bad = |m: String| Error::Data(format!("demonstration set bytes: {m}"));
+        if bytes.len() >= 8 && &bytes[..8] == b"TGDEMOS1" {
+            return Err(bad(
+                "an older format (TGDEMOS1, whole scenes): build the set again with this version"
+                    .into(),
+            ));
+        }
         if bytes.len() < 40 || &bytes[..8] != MAGIC {
             return Err(bad(
-                "not a demonstration set (no TGDEMOS1 header; was it made by DemoSet.toBytes?)"
+                "not a demonstration set (no TGDEMOS2 header; was it made by DemoSet.toBytes?)"
                     .into(),
             ));
         }
@@ -93,6 +100,9 @@ impl DemoSet {
         }
         let set: In = postcard::from_bytes(payload)
             .map_err(|e| bad(format!("the contents do not decode ({e})")))?;
+        for (k, s) in set.scenes.iter().enumerate() {
+            s.check().map_err(|m| bad(format!("scene {k}: {m}")))?;
+        }
         for (i, d) in set.demos.iter().enumerate() {
             let what = |m: &str| bad(format!("demonstration {i}: {m}"));
             let scene = set
@@ -106,12 +116,16 @@ impl DemoSet {
             if d.actions.len() != n * ACTION_SIZE || d.positions.len() != n * 2 {
                 return Err(what("actions or positions do not match its frames"));
             }
-            let track = scene.tracks.iter().find(|t| t.id == d.vehicle);
-            let covered = track.is_some_and(|t| {
-                t.first_frame <= d.start_frame && d.start_frame + d.frames - 1 <= t.last_frame()
-            });
-            if !covered {
-                return Err(what("its vehicle's track does not cover its frames"));
+            if d.start_frame < scene.first_frame || d.start_frame + d.frames - 1 > scene.last_frame
+            {
+                return Err(what("its frames are outside its scene's"));
+            }
+            let s = &d.start;
+            if ![s.x, s.y, s.speed, s.heading, s.length, s.width]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(what("its start state is not finite"));
             }
         }
         Ok(DemoSet {
@@ -148,7 +162,10 @@ mod tests {
         assert_eq!(back.checksum(), set.checksum());
 
         let err = |b: &[u8]| DemoSet::from_bytes(b).unwrap_err().to_string();
-        assert!(err(b"nonsense").contains("TGDEMOS1"));
+        assert!(err(b"nonsense").contains("TGDEMOS2"));
+        let mut old = bytes.clone();
+        old[..8].copy_from_slice(b"TGDEMOS1");
+        assert!(err(&old).contains("older format"), "{}", err(&old));
         assert!(err(&bytes[..bytes.len() - 7]).contains("checksum"));
         let mut flipped = bytes.clone();
         flipped[bytes.len() / 2] ^= 0x10;
@@ -163,6 +180,21 @@ mod tests {
         let mut broken = set.clone();
         broken.demos[0].scene = 999;
         assert!(err(&broken.to_bytes()).contains("demonstration 0: scene 999"));
+        // ... over a store that is not one (a quantum that is not a number)
+        let mut broken = set.clone();
+        std::sync::Arc::make_mut(&mut broken.scenes[0]).axes[1].quantum = f64::NAN;
+        assert!(
+            err(&broken.to_bytes()).contains("scene 0: axis 1"),
+            "{}",
+            err(&broken.to_bytes())
+        );
+        // ... over a demonstration outside its scene's frames, or with a start that is not finite
+        let mut broken = set.clone();
+        broken.demos[1].start_frame = u32::MAX / 2;
+        assert!(err(&broken.to_bytes()).contains("demonstration 1: its frames are outside"));
+        let mut broken = set.clone();
+        broken.demos[2].start.speed = f64::INFINITY;
+        assert!(err(&broken.to_bytes()).contains("demonstration 2: its start state"));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Data: NGSIM files, inverse dynamics, skill labels, demonstrations and the synthetic I-80
 //! benchmark. Real and synthetic data go through one pipeline: scene (`sim::scene`) -> labelled
-//! windows -> demonstrations.
+//! windows -> demonstrations and the compact replay store of their traffic (`cut`).
 
+pub mod cut;
 pub mod demo;
 pub mod demo_file;
 pub mod inverse;

@@ -8,13 +8,11 @@
 //! in a seeded random order, at most `max_per_scene` per skill, until every skill has its quota in
 //! both splits.
 
-use std::sync::Arc;
-
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::demo::{make_demo, Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
+use super::demo::{Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
 use super::label::{windows, LabelRules, Skill};
 use super::ngsim::i80_road;
 use crate::error::{Error, Result};
@@ -205,19 +203,19 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
             *t += 1;
         }
         if !chosen.is_empty() {
-            // Keep only the frames the chosen windows replay, up to their time limits.
+            // Keep only the frames the chosen windows replay, up to their time limits, and of
+            // them the rows their episodes can see (`data::cut`).
             let lo = chosen.iter().map(|w| w.start_frame).min().unwrap_or(0);
             let hi = chosen
                 .iter()
                 .map(|w| w.start_frame + limit(w))
                 .max()
                 .unwrap_or(0);
-            let scene = Arc::new(scene.trimmed(lo, hi));
-            let idx = scenes.len();
-            for w in &chosen {
-                demos.push(make_demo(&scene, idx, w, split)?);
-            }
-            scenes.push(scene);
+            let scene = scene.trimmed(lo, hi);
+            let windows: Vec<_> = chosen.into_iter().map(|w| (w, split)).collect();
+            let (store, cut) = super::cut::cut(&scene, &windows, scenes.len())?;
+            demos.extend(cut);
+            scenes.push(store);
         }
         progress(
             demos.len() as f64 / needed as f64,
@@ -277,9 +275,19 @@ mod tests {
             scenes_of(Split::Test),
         );
         assert!(tr.is_disjoint(&va) && tr.is_disjoint(&te) && va.is_disjoint(&te));
-        // every lane-change demo holds exactly its one event, keeping demos none
+        // every lane-change demo holds exactly its one event, keeping demos none (on the ego's
+        // rows as the replay store keeps them, which cover its window)
+        let stored: Vec<_> = set.scenes.iter().map(|s| s.to_scene()).collect();
         for d in &set.demos {
-            let track = set.scenes[d.scene].track(d.vehicle).unwrap();
+            let track = stored[d.scene]
+                .tracks
+                .iter()
+                .find(|t| {
+                    t.id == d.vehicle
+                        && t.first_frame <= d.start_frame
+                        && t.last_frame() >= d.start_frame + d.frames - 1
+                })
+                .expect("the ego's window is kept");
             let events: Vec<_> = crate::data::label::track_changes(track, &config.rules)
                 .into_iter()
                 .filter(|e| e.frame >= d.start_frame && e.frame < d.start_frame + d.frames)

@@ -153,7 +153,7 @@ impl Env {
                 let (id, ego) =
                     pick.unwrap_or((u32::MAX, Vehicle::new(0, tx, ty, self.config.ego_speed)));
                 self.reset_replay(&ReplayStart {
-                    scene,
+                    scene: Arc::new(super::store::ReplayScene::whole(&scene)),
                     start_frame: 0,
                     ego,
                     exclude_id: Some(id),

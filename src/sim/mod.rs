@@ -1,5 +1,5 @@
 //! The highway world, with no learning in it: road, vehicles (kinematic bicycle), IDM, MOBIL,
-//! reactive and replay traffic, scenes, collisions, observations, the episode loop and what a page
+//! reactive and replay traffic, scenes and their compact replay store, collisions, observations, the episode loop and what a page
 //! draws of it. Units are metres, seconds and radians throughout; the step is 0.1 s.
 
 pub mod base;
@@ -14,6 +14,7 @@ pub mod record;
 pub mod replay;
 pub mod road;
 pub mod scene;
+pub mod store;
 pub mod traffic;
 pub mod vehicle;
 pub mod view;
@@ -25,5 +26,6 @@ pub use env::{Env, Outcome, StepInfo};
 pub use observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
 pub use replay::ReplayStart;
 pub use scene::{Scene, Track, TrackPoint};
+pub use store::ReplayScene;
 pub use traffic::TrafficMode;
 pub use view::{EgoView, RoadView};

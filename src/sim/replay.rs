@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::base::SimRng;
-use super::scene::Scene;
+use super::store::ReplayScene;
 use super::traffic::{TrafficMode, TrafficModel, TrafficStats};
 use super::vehicle::Vehicle;
 use super::world::{Driver, Style, World};
@@ -14,8 +14,8 @@ use super::world::{Driver, Style, World};
 /// replay) and the episode's horizon in steps.
 #[derive(Clone, Debug)]
 pub struct ReplayStart {
-    /// The recorded traffic.
-    pub scene: Arc<Scene>,
+    /// The recorded traffic, as replay keeps it.
+    pub scene: Arc<ReplayScene>,
     /// The frame the episode starts at.
     pub start_frame: u32,
     /// The ego's state at that frame.
@@ -29,7 +29,7 @@ pub struct ReplayStart {
 /// Plays a scene back from a start frame, leaving one vehicle (the ego's) out.
 #[derive(Clone, Debug)]
 pub struct ReplayTraffic {
-    scene: Arc<Scene>,
+    scene: Arc<ReplayScene>,
     start_frame: u32,
     frame: u32,
     exclude_id: Option<u32>,
@@ -37,7 +37,7 @@ pub struct ReplayTraffic {
 
 impl ReplayTraffic {
     /// Replay `scene` from `start_frame`, without vehicle `exclude_id` (the ego's recorded self).
-    pub fn new(scene: Arc<Scene>, start_frame: u32, exclude_id: Option<u32>) -> Self {
+    pub fn new(scene: Arc<ReplayScene>, start_frame: u32, exclude_id: Option<u32>) -> Self {
         ReplayTraffic {
             scene,
             start_frame,
@@ -47,7 +47,7 @@ impl ReplayTraffic {
     }
 
     /// The scene being replayed.
-    pub fn scene(&self) -> &Arc<Scene> {
+    pub fn scene(&self) -> &Arc<ReplayScene> {
         &self.scene
     }
 
@@ -61,12 +61,10 @@ impl ReplayTraffic {
         w.vehicles.truncate(keep);
         w.drivers.truncate(keep);
         let len = w.road.length_m;
-        for k in self.scene.active_at(self.frame) {
-            let t = &self.scene.tracks[k];
-            if Some(t.id) == self.exclude_id {
+        for v in self.scene.vehicles_at(self.frame) {
+            if Some(v.id) == self.exclude_id {
                 continue;
             }
-            let v = t.vehicle_at(self.frame).expect("active track covers frame");
             if v.x + 0.5 * v.length < 0.0 || v.x - 0.5 * v.length > len {
                 continue;
             }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, from_value, to_js};
-use crate::data::demo::from_scene;
+use crate::data::cut::from_scene;
 use crate::data::label::LabelRules;
 use crate::data::ngsim::{read_ngsim, LoadOptions};
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};

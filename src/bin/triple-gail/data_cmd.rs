@@ -5,7 +5,7 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use triple_gail::data::demo::from_scene;
+use triple_gail::data::cut::from_scene;
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
 use triple_gail::data::ngsim::{read_ngsim, write_csv, LoadOptions};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
@@ -280,7 +280,7 @@ fn write_dataset<C: Serialize>(
         for (k, s) in set.scenes.iter().enumerate() {
             std::fs::write(
                 dir.join(format!("scene-{k:03}.csv")),
-                write_csv(s, "synthetic-i80"),
+                write_csv(&s.to_scene(), "synthetic-i80"),
             )?;
         }
     }
