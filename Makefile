@@ -55,7 +55,8 @@ test-js: site setup-browser
 	node --test tests/js/
 	tests/js/node_modules/.bin/tsc -p tests/js
 
-## fuzz: 100,000 seeded cases (25,000 each of NGSIM text, model files, configs, actions); zero panics
+## fuzz: 125,000 seeded cases (25,000 each of NGSIM text, model files, demonstration-set bytes,
+## configs, actions); zero panics
 fuzz:
 	FUZZ_CASES=25000 cargo test --release --test fuzz -- --nocapture
 

@@ -1,7 +1,7 @@
-//! Seeded fuzzing of everything a user can feed the library: NGSIM text, model files, JSON
-//! configs and actions. Every case must end in `Ok` or in an error whose message names the
+//! Seeded fuzzing of everything a user can feed the library: NGSIM text, model files,
+//! demonstration-set bytes, JSON configs and actions. Every case must end in `Ok` or in an error whose message names the
 //! problem, never in a panic. `make test` runs a sample (`FUZZ_CASES`, default 1,500 per target);
-//! `make fuzz` runs 25,000 per target, 100,000 in all.
+//! `make fuzz` runs 25,000 per target, 125,000 in all.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -211,6 +211,80 @@ fn model_files_never_panic() {
             let a = Agent::from_model_file(b).err().map(|e| e.to_string());
             let t = Trainer::load(task.clone(), b).err().map(|e| e.to_string());
             a.or(t)
+        },
+    );
+}
+
+/// A small benchmark as `DemoSet::to_bytes` writes it.
+fn demo_set_bytes() -> Vec<u8> {
+    let config = SyntheticConfig {
+        per_skill: 1,
+        validation_per_skill: 1,
+        test_per_skill: 1,
+        ..Default::default()
+    };
+    triple_gail::data::synthetic::generate(&config, &mut |_, _| {})
+        .unwrap()
+        .to_bytes()
+}
+
+/// A demonstration set's bytes with the digest (bytes 8..40) recomputed over the payload.
+fn rehash_demo_set(mut b: Vec<u8>) -> Vec<u8> {
+    use sha2::{Digest, Sha256};
+    let digest = Sha256::digest(&b[40..]);
+    b[8..40].copy_from_slice(&digest);
+    b
+}
+
+/// Demonstration-set bytes (what a page's Worker posts, or a user saves): flipped bits, cuts and
+/// valid digests over invalid contents are refused with a message; whatever is accepted replays
+/// without a panic.
+#[test]
+fn demo_set_bytes_never_panic() {
+    use triple_gail::data::DemoSet;
+    let good = demo_set_bytes();
+    assert!(DemoSet::from_bytes(&good).is_ok());
+    let mut env = Env::new(SimConfig::default()).unwrap();
+    fuzz(
+        "demo set bytes",
+        5,
+        |rng| {
+            let mut b = good.clone();
+            match rng.random_range(0..4) {
+                0 => {
+                    for _ in 0..rng.random_range(1..8) {
+                        let i = rng.random_range(0..b.len());
+                        b[i] ^= 1 << rng.random_range(0..8);
+                    }
+                }
+                1 => b.truncate(rng.random_range(0..b.len())),
+                2 => {
+                    // a valid digest over contents changed here and there
+                    for _ in 0..rng.random_range(1..8) {
+                        let i = rng.random_range(40..b.len());
+                        b[i] = rng.random();
+                    }
+                    b = rehash_demo_set(b);
+                }
+                _ => {
+                    // ... or cut short
+                    b.truncate(rng.random_range(41..b.len()));
+                    b = rehash_demo_set(b);
+                }
+            }
+            b
+        },
+        |b| match DemoSet::from_bytes(b) {
+            Err(e) => Some(e.to_string()),
+            Ok(set) => {
+                for i in 0..set.demos.len() {
+                    set.reset_env(&mut env, i).ok()?;
+                    for _ in 0..5 {
+                        env.step([0.5, 0.0]);
+                    }
+                }
+                None
+            }
         },
     );
 }

@@ -116,8 +116,8 @@ impl DemoSet {
             if d.actions.len() != n * ACTION_SIZE || d.positions.len() != n * 2 {
                 return Err(what("actions or positions do not match its frames"));
             }
-            if d.start_frame < scene.first_frame || d.start_frame + d.frames - 1 > scene.last_frame
-            {
+            let last = u64::from(d.start_frame) + u64::from(d.frames) - 1;
+            if d.start_frame < scene.first_frame || last > u64::from(scene.last_frame) {
                 return Err(what("its frames are outside its scene's"));
             }
             let s = &d.start;

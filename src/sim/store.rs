@@ -176,6 +176,7 @@ impl ReplayScene {
     /// Whether the store is one [`keeping`](Self::keeping) can build (finite axes, segments in
     /// order and inside the frames), or what is wrong: for stores read from bytes.
     pub fn check(&self) -> Result<(), String> {
+        self.road.validate().map_err(|e| format!("road: {e}"))?;
         if !(self.dt.is_finite() && self.dt > 0.0) || self.first_frame > self.last_frame {
             return Err(format!(
                 "dt {} or frames {}..={} are invalid",

@@ -58,7 +58,9 @@ test('the page streams traffic and play/pause works', async () => {
   // the demonstration picker replays a labelled demo, the ego coloured by its label
   await page.click('#load-demos');
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 60000 });
-  assert.match(await page.textContent('#status'), /MB in the Worker/);
+  // the benchmark's demonstrations in the Worker: within the speed issue's 30 MB (28 MB, README)
+  const inWorker = Number((await page.textContent('#status')).match(/(\d+) MB in the Worker/)[1]);
+  assert.ok(inWorker <= 30, `${inWorker} MB in the Worker`);
   const options = await page.$$eval('#demo option', (os) => os.map((o) => o.textContent));
   assert.equal(options.length, 351);
   const right = options.findIndex((t) => t.includes('right'));
@@ -296,8 +298,8 @@ test('the web preset trained in the page reaches the documented quality while th
   await page.waitForFunction(() => /^done at iteration 30/.test(document.getElementById('train-status').textContent), null, { timeout: 300000 });
   const text = await page.textContent('#train-status');
   const [, success, skill, sel] = text.match(/test success (\d\.\d\d), skill success (\d\.\d\d), selection accuracy (\d\.\d{3})/).map(Number);
-  // README ("Training in the page"): success 0.95, skill success 0.82, selection accuracy 0.906
-  assert.ok(Math.abs(skill - 0.82) <= 0.02 && Math.abs(success - 0.95) <= 0.02 && Math.abs(sel - 0.906) <= 0.02, text);
+  // README ("Training in the page"): success 0.96, skill success 0.82, selection accuracy 0.901
+  assert.ok(Math.abs(skill - 0.82) <= 0.02 && Math.abs(success - 0.96) <= 0.02 && Math.abs(sel - 0.901) <= 0.02, text);
   console.log(`web preset in Chromium: ${((Date.now() - t0) / 1000).toFixed(1)} s for 30 iterations; ${text}`);
   assert.deepEqual(errors, []);
   await page.close();
