@@ -66,7 +66,7 @@ enum Command {
         /// NGSIM CSV files with --scenes).
         #[arg(long)]
         out: Option<std::path::PathBuf>,
-        /// Also write every scene as an NGSIM CSV file.
+        /// Also write every scene's kept traffic (its replay store, decoded) as an NGSIM CSV file.
         #[arg(long)]
         scenes: bool,
         /// Print JSON.
