@@ -36,7 +36,7 @@ test-native:
 ## test-gpu: the gpu feature (burn's wgpu backend) compiles natively and for wasm32, and the CPU
 ## stays the default in it (no GPU here: a GPU request is an error that says why)
 test-gpu: setup-wasm
-	cargo test --features gpu --lib nn::compute
+	cargo test --profile gpu-test --features gpu --lib nn::compute
 	cargo check --lib --target wasm32-unknown-unknown --features gpu
 
 test-wasm: setup-wasm

@@ -182,30 +182,11 @@ fn model_files_never_panic() {
         "model file",
         2,
         |rng| {
-            let mut b = good.clone();
-            match rng.random_range(0..4) {
-                0 => {
-                    for _ in 0..rng.random_range(1..8) {
-                        let i = rng.random_range(0..b.len());
-                        b[i] ^= 1 << rng.random_range(0..8);
-                    }
-                }
-                1 => b.truncate(rng.random_range(0..b.len())),
-                2 => {
-                    // a valid checksum over invalid contents
-                    for _ in 0..rng.random_range(1..8) {
-                        let i = rng.random_range(8..b.len() - 32);
-                        b[i] = rng.random();
-                    }
-                    b = rehash(b);
-                }
-                _ => {
-                    let cut = rng.random_range(48..b.len());
-                    b.truncate(cut);
-                    b = rehash([b, vec![0; 32]].concat());
-                }
-            }
-            b
+            mutate(rng, &good, 8..good.len() - 32, rehash, |b, rng| {
+                // cut short, with a valid checksum (the digest is the last 32 bytes)
+                let cut = rng.random_range(48..b.len());
+                rehash([&b[..cut], &[0; 32][..]].concat())
+            })
         },
         |b| {
             let a = Agent::from_model_file(b).err().map(|e| e.to_string());
@@ -213,6 +194,38 @@ fn model_files_never_panic() {
             a.or(t)
         },
     );
+}
+
+/// `good` mutated one of four ways: flipped bits; cut short; bytes of `body` replaced, under a
+/// valid checksum (`rehash`); or `cut` (cut short under a valid checksum).
+fn mutate(
+    rng: &mut SimRng,
+    good: &[u8],
+    body: std::ops::Range<usize>,
+    rehash: fn(Vec<u8>) -> Vec<u8>,
+    cut: impl Fn(&[u8], &mut SimRng) -> Vec<u8>,
+) -> Vec<u8> {
+    let mut b = good.to_vec();
+    match rng.random_range(0..4) {
+        0 => {
+            for _ in 0..rng.random_range(1..8) {
+                let i = rng.random_range(0..b.len());
+                b[i] ^= 1 << rng.random_range(0..8);
+            }
+            b
+        }
+        1 => {
+            b.truncate(rng.random_range(0..b.len()));
+            b
+        }
+        2 => {
+            for _ in 0..rng.random_range(1..8) {
+                b[rng.random_range(body.clone())] = rng.random();
+            }
+            rehash(b)
+        }
+        _ => cut(&b, rng),
+    }
 }
 
 /// A small benchmark as `DemoSet::to_bytes` writes it.
@@ -249,30 +262,10 @@ fn demo_set_bytes_never_panic() {
         "demo set bytes",
         5,
         |rng| {
-            let mut b = good.clone();
-            match rng.random_range(0..4) {
-                0 => {
-                    for _ in 0..rng.random_range(1..8) {
-                        let i = rng.random_range(0..b.len());
-                        b[i] ^= 1 << rng.random_range(0..8);
-                    }
-                }
-                1 => b.truncate(rng.random_range(0..b.len())),
-                2 => {
-                    // a valid digest over contents changed here and there
-                    for _ in 0..rng.random_range(1..8) {
-                        let i = rng.random_range(40..b.len());
-                        b[i] = rng.random();
-                    }
-                    b = rehash_demo_set(b);
-                }
-                _ => {
-                    // ... or cut short
-                    b.truncate(rng.random_range(41..b.len()));
-                    b = rehash_demo_set(b);
-                }
-            }
-            b
+            mutate(rng, &good, 40..good.len(), rehash_demo_set, |b, rng| {
+                // cut short, with a valid digest (bytes 8..40)
+                rehash_demo_set(b[..rng.random_range(41..b.len())].to_vec())
+            })
         },
         |b| match DemoSet::from_bytes(b) {
             Err(e) => Some(e.to_string()),

@@ -4,7 +4,9 @@
 //! see ([`replay_store`]): rows in a window's frames (up to its evaluation time limit) of
 //! vehicles within sensing range of any place the ego can have reached by then. The ego's reach
 //! is bounded by its top acceleration and speed in every direction, so dropping the other rows
-//! changes no observation, collision or outcome of an episode. The kept rows go into the compact
+//! changes no observation, collision or outcome of an episode driven from the observation (a
+//! policy, the expert's actions). The IDM-based controllers look for a leader at any distance
+//! and so could, in principle, see a car the store dropped. The kept rows go into the compact
 //! [`ReplayScene`], and the demonstrations' observations are built against that same store, so
 //! the expert's recorded observations are exactly what a replayed episode shows.
 
