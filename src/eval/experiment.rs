@@ -116,8 +116,8 @@ pub struct GridSettings {
     pub iterations: Option<usize>,
     /// Validation points of the learning curve every this many iterations.
     pub curve_every: usize,
-    /// Where the networks run (not part of a run's identity: a GPU run of a variant and seed
-    /// replaces a CPU one).
+    /// Where the networks run. Not part of a run's identity: run files are named by variant and
+    /// seed, so a resumed grid keeps the runs already made, on either backend.
     pub compute: Compute,
 }
 

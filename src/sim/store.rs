@@ -3,7 +3,7 @@
 //! else. A [`ReplayScene`] keeps those four, quantised per scene (`value = origin + q * quantum`,
 //! 16 bits for position and speed, 8 for heading: 7 bytes a row instead of a [`TrackPoint`]'s 56),
 //! and only the rows a caller keeps (a demonstration set keeps the traffic its windows can see,
-//! see `data::demo`). The acceleration of a replayed car is its speed's change to the next frame
+//! see `data::cut`). The acceleration of a replayed car is its speed's change to the next frame
 //! (it drives only the brake-light flag); its steering is 0.
 
 use serde::{Deserialize, Serialize};
@@ -238,19 +238,23 @@ impl ReplayScene {
         self.axes.map(|a| 0.5 * a.quantum)
     }
 
+    /// Axis `a` (x, y or speed) of row `r`, whose 16 bits start at byte `2a`.
+    fn wide(&self, r: &[u8; 7], a: usize) -> f64 {
+        self.axes[a].decode(u16::from_le_bytes([r[2 * a], r[2 * a + 1]]).into())
+    }
+
     /// Segment `s`'s row `k` as a vehicle.
     fn vehicle(&self, s: &Segment, k: usize) -> Vehicle {
         let r = &s.rows[k];
-        let wide =
-            |i: usize, a: usize| self.axes[a].decode(u16::from_le_bytes([r[i], r[i + 1]]).into());
-        let speed = wide(4, 2);
-        let accel = s.rows.get(k + 1).map_or(0.0, |n| {
-            (self.axes[2].decode(u16::from_le_bytes([n[4], n[5]]).into()) - speed) / self.dt
-        });
+        let speed = self.wide(r, 2);
+        let accel = s
+            .rows
+            .get(k + 1)
+            .map_or(0.0, |n| (self.wide(n, 2) - speed) / self.dt);
         Vehicle {
             id: s.id,
-            x: wide(0, 0),
-            y: wide(2, 1),
+            x: self.wide(r, 0),
+            y: self.wide(r, 1),
             heading: self.axes[3].decode(r[6].into()),
             speed,
             accel,
