@@ -1,18 +1,98 @@
-//! Running two independent pieces of work at once: on both cores natively (rayon's pool, which
-//! the CPU backend's matrix products share), one after the other in wasm, which has no threads
-//! here. Callers make the result independent of the order (each side owns its RNG).
+//! Running two pieces of work at once, on both cores natively and one after the other in wasm
+//! (no threads there), and small-tensor work on one thread. Callers make the result independent of the order (each side
+//! owns its RNG, or hands a shared one over in a fixed order).
 
-/// `(a(), b())`, natively in parallel.
-pub fn join<A: Send, B: Send>(
+/// `f()` on one thread natively (the first of [`lanes`]' pools), so that the CPU backend's
+/// kernels do not split small tensors across cores, which costs more than it saves for the
+/// per-step forward passes of a rollout; in wasm simply `f()`.
+pub fn one_lane<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        match lane_pools() {
+            Some([pa, _]) => pa.install(f),
+            None => f(),
+        }
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        f()
+    }
+}
+
+/// The two one-thread pools of [`lanes`], made once (`None` if threads cannot be had).
+#[cfg(not(target_arch = "wasm32"))]
+fn lane_pools() -> Option<&'static [rayon::ThreadPool; 2]> {
+    use std::sync::OnceLock;
+    static LANES: OnceLock<Option<[rayon::ThreadPool; 2]>> = OnceLock::new();
+    LANES
+        .get_or_init(|| {
+            let pool = || rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();
+            Some([pool()?, pool()?])
+        })
+        .as_ref()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+thread_local! {
+    static IN_TURN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `f()` with every [`lanes`] it calls on this thread run one after the other, as in wasm (the
+/// check that the schedule does not change a result).
+pub fn in_turn<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let before = IN_TURN.with(|t| t.replace(true));
+        let r = f();
+        IN_TURN.with(|t| t.set(before));
+        r
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        f()
+    }
+}
+
+/// `(a(), b())` on two lanes: natively each runs on its own one-thread rayon pool, so the CPU
+/// backend's parallel kernels inside it stay on its lane instead of splitting across cores the
+/// other lane is using; in wasm `a` runs, then `b`. `b` may wait for something `a` sends
+/// (never the other way round).
+pub fn lanes<A: Send, B: Send>(
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
     #[cfg(not(target_arch = "wasm32"))]
     {
-        rayon::join(a, b)
+        match lane_pools().filter(|_| !IN_TURN.with(|t| t.get())) {
+            Some([pa, pb]) => std::thread::scope(|s| {
+                let b = s.spawn(|| pb.install(b));
+                let a = pa.install(a);
+                (a, b.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            }),
+            // in turn, `a` first (asked for, or no threads to be had)
+            None => (a(), b()),
+        }
     }
     #[cfg(target_arch = "wasm32")]
     {
         (a(), b())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_second_lane_may_wait_for_the_first() {
+        let (tx, rx) = std::sync::mpsc::sync_channel(1);
+        let (a, b) = lanes(
+            move || {
+                tx.send(41).unwrap();
+                1
+            },
+            move || rx.recv().unwrap() + 1,
+        );
+        assert_eq!((a, b), (1, 42));
     }
 }

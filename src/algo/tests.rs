@@ -357,6 +357,35 @@ fn the_same_seed_gives_the_same_run() {
 }
 
 #[test]
+fn the_two_lane_schedule_does_not_change_what_is_learned() {
+    let _g = burn_lock();
+    let task = HighwayTask::new(benchmark()).unwrap();
+    let config = quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 5}));
+    let run = |in_turn: bool| {
+        let mut t = Trainer::new(task.clone(), config.clone()).unwrap();
+        let mut go = || t.iterate().unwrap().without_timings();
+        let ms: Vec<_> = (0..2)
+            .map(|_| {
+                if in_turn {
+                    crate::algo::parallel::in_turn(&mut go)
+                } else {
+                    go()
+                }
+            })
+            .collect();
+        let e = task.expert(Split::Test);
+        let act = t
+            .agent()
+            .act(&e.states[..43], &e.prev_actions[..2], None)
+            .unwrap();
+        (ms, act)
+    };
+    let (lanes, turn) = (run(false), run(true));
+    assert!(lanes.0[1].selector_loss != 0.0, "the selector was trained");
+    assert_eq!(lanes, turn, "two lanes and in turn learn the same");
+}
+
+#[test]
 fn training_resumed_from_a_model_file_continues_exactly() {
     let _g = burn_lock();
     let task = HighwayTask::new(benchmark()).unwrap();

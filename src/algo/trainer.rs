@@ -262,17 +262,21 @@ impl<T: Task> Trainer<T> {
         let mut eps = self.train_eps.clone();
         eps.shuffle(&mut self.rng);
         eps.truncate(cfg.episodes_per_iteration.min(eps.len()));
-        let g = rollout::sample(
-            &self.task,
-            &mut self.envs,
-            &eps,
-            &self.nets.policy.valid(),
-            &self.norm,
-            &spec,
-            cfg.is_conditioned(),
-            &mut self.rng,
-            &idev,
-        )?;
+        let (task, envs, rng) = (&self.task, &mut self.envs, &mut self.rng);
+        let (policy, norm) = (self.nets.policy.valid(), &self.norm);
+        let g = parallel::one_lane(|| {
+            rollout::sample(
+                task,
+                envs,
+                &eps,
+                &policy,
+                norm,
+                &spec,
+                cfg.is_conditioned(),
+                rng,
+                &idev,
+            )
+        })?;
         let n = g.c.len();
         self.env_steps += n as u64;
         m.env_steps = n as f64;
@@ -282,14 +286,17 @@ impl<T: Task> Trainer<T> {
         split(&mut m.rollout_seconds);
 
         // 2. rewards and advantages
-        let rewards = gail::rewards(&self.nets.disc.valid(), &g, &spec, cfg.reward_clip, &idev);
+        let (disc, value) = (self.nets.disc.valid(), self.nets.value.valid());
+        let (rewards, (adv, ret)) = parallel::one_lane(|| {
+            let r = gail::rewards(&disc, &g, &spec, cfg.reward_clip, &idev);
+            let a = value::advantages(&value, &g, &r, &spec, &cfg, &idev);
+            (r, a)
+        });
         m.mean_reward = finite(
             rewards.iter().map(|&r| r as f64).sum::<f64>() / n.max(1) as f64,
             "the mean reward",
             it,
         )?;
-        let (adv, ret) =
-            value::advantages(&self.nets.value.valid(), &g, &rewards, &spec, &cfg, &idev);
         split(&mut m.reward_seconds);
 
         // 3. policy and value
@@ -307,9 +314,12 @@ impl<T: Task> Trainer<T> {
         );
         // The policy step and the other players' updates are independent given the rollouts
         // (the selector's probabilities for D come from its state before the update; the
-        // selector's adversarial term reads the updated D), so natively the policy step, the
-        // value net's epochs and the discriminator-then-selector epochs run at once; each has
-        // its own RNG, so the result does not depend on the schedule.
+        // selector's adversarial term reads the updated D). Natively they run on two threads
+        // scheduled by their measured costs: the discriminator's epochs and then the policy step
+        // on one, the value net's epochs and then the selector's (once D is updated; it is
+        // handed over with the shared RNG) on the other. Each player has its own RNG or takes
+        // the shared one in a fixed order (D, then the selector), so the result does not depend
+        // on the schedule; wasm runs the two threads' work one after the other.
         let triple = cfg.algorithm == Algorithm::TripleGail;
         let probs = triple.then(|| {
             selector::probabilities(&self.nets.selector.valid(), &g.s, &g.prev, &spec, &idev)
@@ -329,59 +339,68 @@ impl<T: Task> Trainer<T> {
             &mut self.opts.disc,
         );
         let (rng, expert) = (&mut self.rng, &self.expert_train);
-        let (stepped, others) = parallel::join(
+        // D, updated, and the shared RNG, from the first thread to the selector on the second
+        let (hand_over, updated_disc) = std::sync::mpsc::sync_channel(1);
+        let (first, second) = parallel::lanes(
             || {
+                let hand_over = hand_over; // the sender moves to this thread
                 let t = Instant::now();
-                policy_step(policy.clone(), popt, &batch, &cfg, &mut policy_rng, it)
-                    .map(|r| (r, t.elapsed().as_secs_f64()))
+                let d = gail::update(
+                    disc,
+                    dopt,
+                    &g,
+                    expert,
+                    probs.as_deref(),
+                    &spec,
+                    &cfg,
+                    rng,
+                    &dev,
+                    it,
+                );
+                let td = t.elapsed().as_secs_f64();
+                // a failed D update leaves the selector's update undone (the error is returned)
+                let _ = hand_over.send(d.is_ok().then(|| (disc.valid(), rng)));
+                let t = Instant::now();
+                let p = policy_step(policy.clone(), popt, &batch, &cfg, &mut policy_rng, it);
+                (
+                    d.map(|d| (d, td)),
+                    p.map(|r| (r, t.elapsed().as_secs_f64())),
+                )
             },
             || {
-                parallel::join(
-                    || {
+                let updated_disc = updated_disc; // the receiver moves to this thread
+                let t = Instant::now();
+                let v = value::update(vnet, vopt, &g, &ret, &spec, &cfg, &mut value_rng, &dev, it)
+                    .map(|v| (v, t.elapsed().as_secs_f64()));
+                let s = match updated_disc.recv() {
+                    Ok(Some((d, rng))) if triple => {
                         let t = Instant::now();
-                        value::update(vnet, vopt, &g, &ret, &spec, &cfg, &mut value_rng, &dev, it)
-                            .map(|v| (v, t.elapsed().as_secs_f64()))
-                    },
-                    || -> Result<(gail::DiscStats, selector::SelectorStats, [f64; 2])> {
-                        let t = Instant::now();
-                        let d = gail::update(
-                            disc,
-                            dopt,
+                        selector::update(
+                            snet,
+                            sopt,
+                            &d,
                             &g,
                             expert,
-                            probs.as_deref(),
+                            cfg.lambda_g.at(it),
                             &spec,
                             &cfg,
                             rng,
-                            &dev,
+                            (&dev, &idev),
                             it,
-                        )?;
-                        let td = t.elapsed().as_secs_f64();
-                        let s = if triple {
-                            selector::update(
-                                snet,
-                                sopt,
-                                &disc.valid(),
-                                &g,
-                                expert,
-                                cfg.lambda_g.at(it),
-                                &spec,
-                                &cfg,
-                                rng,
-                                (&dev, &idev),
-                                it,
-                            )?
-                        } else {
-                            Default::default()
-                        };
-                        Ok((d, s, [td, t.elapsed().as_secs_f64() - td]))
-                    },
-                )
+                        )
+                        .map(|s| (s, t.elapsed().as_secs_f64()))
+                    }
+                    _ => Ok((selector::SelectorStats::default(), 0.0)),
+                };
+                (v, s)
             },
         );
+        let (disc_done, stepped) = first;
+        let (valued, selected) = second;
+        let (d, td) = disc_done?;
+        let (s, ts) = selected?;
+        let (v, tv) = valued?;
         let ((new_policy, step), tp) = stepped?;
-        let (v, tv) = others.0?;
-        let (d, s, [td, ts]) = others.1?;
         *policy = new_policy;
         m.policy_kl = step.kl;
         m.policy_improvement = step.improvement;

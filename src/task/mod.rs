@@ -128,9 +128,9 @@ pub trait TaskEnv {
 }
 
 /// A labelled imitation task.
-pub trait Task {
+pub trait Task: Send + Sync {
     /// Its environment type.
-    type Env: TaskEnv;
+    type Env: TaskEnv + Send;
     /// Sizes and scales.
     fn spec(&self) -> TaskSpec;
     /// Identity of the expert data (for driving, the demo set's checksum), saved with a model.
