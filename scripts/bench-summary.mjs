@@ -23,4 +23,6 @@ console.log(`long run (the page's Worker in Chromium, ${page.iterations} iterati
   + `${page.wasmMemoryMbAt[page.iterations].toFixed(0)} MB at the end (growth ${(100 * page.growthAfter20).toFixed(1)}%; the demonstrations hold ${page.demoSetMb.toFixed(1)} MB)`);
 const tfjs = load('bench-tfjs.json');
 console.log(`the web policy network (${tfjs.parameters} weights, batch ${tfjs.batch}, Adam): ours ${tfjs.oursStepsPerS.toFixed(0)} steps/s in wasm, `
-  + `TensorFlow.js ${tfjs.tfjsBackend} ${tfjs.tfjsWasmStepsPerS.toFixed(0)} steps/s: ${tfjs.ratio.toFixed(1)}x`);
+  + `TensorFlow.js ${tfjs.tfjsBackend} ${tfjs.tfjsWasmStepsPerS.toFixed(0)} steps/s: ${tfjs.ratio.toFixed(2)}x `
+  + `(median of ${tfjs.rounds - tfjs.warmRounds} alternating rounds after ${tfjs.warmRounds} warm-up ones, ${tfjs.ratioLowest.toFixed(2)}-${tfjs.ratioHighest.toFixed(2)}x; `
+  + `${tfjs.coldRatio.toFixed(2)}x in the first, cold round)`);
