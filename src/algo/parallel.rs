@@ -95,4 +95,46 @@ mod tests {
         );
         assert_eq!((a, b), (1, 42));
     }
+
+    #[test]
+    fn lanes_called_from_several_threads_at_once_all_finish() {
+        // the two pools are shared; a second lane waiting for its first must not hold up
+        // anyone else's first lane
+        let results: Vec<(u64, u64)> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..6u64)
+                .map(|i| {
+                    s.spawn(move || {
+                        let (tx, rx) = std::sync::mpsc::sync_channel(1);
+                        lanes(
+                            move || {
+                                std::thread::sleep(std::time::Duration::from_millis(5));
+                                let inner = one_lane(|| i * 10);
+                                tx.send(inner).unwrap();
+                                i
+                            },
+                            move || rx.recv().unwrap() + 1,
+                        )
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (i, r) in results.into_iter().enumerate() {
+            assert_eq!(r, (i as u64, i as u64 * 10 + 1));
+        }
+    }
+
+    #[test]
+    fn in_turn_runs_the_first_lane_first_on_the_callers_thread() {
+        let caller = std::thread::current().id();
+        let (a, b) = in_turn(|| {
+            lanes(
+                || std::thread::current().id(),
+                || std::thread::current().id(),
+            )
+        });
+        assert_eq!((a, b), (caller, caller));
+        let (a, _) = lanes(|| std::thread::current().id(), || ());
+        assert_ne!(a, caller, "without in_turn the first lane runs on its pool");
+    }
 }
