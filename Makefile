@@ -75,7 +75,7 @@ bench: pkg setup-browser
 	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
 	@echo "training (web preset), mini-rts, native:"; target/release/triple-gail bench train --task rts --preset web --json | tee target/bench-train-rts.json
 	@npm ci --prefix scripts/bench-tfjs --no-audit --no-fund --silent
-	@echo "the web policy's training steps, ours (wasm) against TensorFlow.js's wasm backend (node):"; node scripts/bench-tfjs/bench.mjs 720 256 12 3 | tee target/bench-tfjs.json
+	@echo "the web policy's training steps, ours (wasm) against TensorFlow.js's wasm backend (node):"; node scripts/bench-tfjs/bench.mjs | tee target/bench-tfjs.json
 	@echo "long run, wasm (node): 300 web-preset iterations"; node scripts/bench-wasm.mjs memory 300 | tee target/bench-memory.json
 	@echo "long run, the page's Worker in Chromium: 300 web-preset iterations"; node scripts/bench-page-memory.mjs 300 | tee target/bench-page-memory.json
 	@node scripts/bench-summary.mjs

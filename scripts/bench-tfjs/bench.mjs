@@ -13,7 +13,7 @@ import * as tfl from '@tensorflow/tfjs-layers';
 import { setWasmPaths } from '@tensorflow/tfjs-backend-wasm';
 import { initSync, benchPolicySteps } from '../../pkg/triple_gail.js';
 
-const steps = Number(process.argv[2] || 300);
+const steps = Number(process.argv[2] || 720);
 const batch = Number(process.argv[3] || 256);
 const rounds = Number(process.argv[4] || 12);
 const warm = Number(process.argv[5] || 3);

@@ -1,6 +1,6 @@
 //! Running two pieces of work at once, on both cores natively and one after the other in wasm
-//! (no threads there), and small-tensor work on one thread. Callers make the result independent of the order (each side
-//! owns its RNG, or hands a shared one over in a fixed order).
+//! (no threads there), and small-tensor work on one thread. Callers make the result independent
+//! of the order (each side owns its RNG, or hands a shared one over in a fixed order).
 
 /// `f()` on one thread natively (the first of [`lanes`]' pools), so that the CPU backend's
 /// kernels do not split small tensors across cores, which costs more than it saves for the
