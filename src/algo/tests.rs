@@ -30,6 +30,23 @@ pub(crate) fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
     L.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// Seeds of the learning tests. A learning test runs on several seeds and checks a majority and a
+/// mean, never one seed: AVX-512, AVX2, aarch64 and wasm round the same sums differently, and a
+/// short training run turns the last bit into a different model (issue: the AVX2 machine whose
+/// seed-1 ablation learned one direction only).
+pub(crate) const LEARNING_SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+
+/// How many of `xs` pass `ok`, and whether that is a strict majority.
+pub(crate) fn majority<T>(xs: &[T], ok: impl Fn(&T) -> bool) -> (usize, bool) {
+    let n = xs.iter().filter(|x| ok(x)).count();
+    (n, 2 * n > xs.len())
+}
+
+/// The mean of `f` over `xs`.
+pub(crate) fn mean_of<T>(xs: &[T], f: impl Fn(&T) -> f64) -> f64 {
+    xs.iter().map(f).sum::<f64>() / xs.len().max(1) as f64
+}
+
 pub(crate) fn benchmark() -> Arc<DemoSet> {
     static SET: OnceLock<Arc<DemoSet>> = OnceLock::new();
     SET.get_or_init(|| Arc::new(generate(&SyntheticConfig::default(), &mut |_, _| {}).unwrap()))
@@ -236,12 +253,25 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
     );
 }
 
+/// On three seeds, D learns to tell a label-dependent expert from random actions.
 #[test]
 fn discriminator_separates_expert_from_random_actions() {
     let _g = burn_lock();
+    let accs: Vec<f64> = LEARNING_SEEDS[..3]
+        .iter()
+        .map(|&seed| discriminator_accuracy(seed))
+        .collect();
+    eprintln!("discriminator accuracy per seed: {accs:.3?}");
+    let (n, most) = majority(&accs, |&a| a > 0.8);
+    assert!(most, "above 0.8 on {n} of 3 seeds: {accs:?}");
+    assert!(mean_of(&accs, |&a| a) > 0.8, "{accs:?}");
+}
+
+/// Held-out accuracy of a discriminator trained 300 steps on seed `seed`.
+fn discriminator_accuracy(seed: u64) -> f64 {
     let dev = Device::flex().autodiff();
-    dev.seed(2);
-    let mut rng = SimRng::seed_from_u64(2);
+    dev.seed(seed + 1);
+    let mut rng = SimRng::seed_from_u64(seed + 1);
     let mut d = Discriminator::new(
         &DiscShape {
             branch: 16,
@@ -313,8 +343,7 @@ fn discriminator_separates_expert_from_random_actions() {
         .try_to_vec()
         .unwrap();
     let right = pe.iter().filter(|l| **l < 0.0).count() + pg.iter().filter(|l| **l > 0.0).count();
-    let acc = right as f64 / 1000.0;
-    assert!(acc > 0.8, "discriminator accuracy {acc}");
+    right as f64 / 1000.0
 }
 
 pub(crate) fn quick(over: serde_json::Value) -> TrainConfig {

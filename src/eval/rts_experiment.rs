@@ -375,17 +375,27 @@ mod learning {
     use crate::eval::experiment::variant;
 
     /// Behaviour cloning on a small budget wins clearly more often than the players that learn
-    /// nothing (random actions win about 15% against SIMPLE, START only never).
+    /// nothing (random actions win about 15% against SIMPLE, START only never), on the mean of
+    /// three seeds and on most of them.
     #[test]
     fn bc_on_the_experts_games_beats_random_play() {
+        use crate::algo::tests::{majority, mean_of, LEARNING_SEEDS};
         let _g = crate::algo::tests::burn_lock();
         let (task, grid) = small(1, 100, 40, 40);
-        let r = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (200, 50)).unwrap();
-        let (s, h) = (
-            r.test.vs_simple.report.win_rate,
-            r.test.vs_hit_n_run.report.win_rate,
-        );
-        eprintln!("BC: {s:.3} vs SIMPLE, {h:.3} vs HIT_N_RUN");
-        assert!(s > 0.28 && h > 0.25, "BC wins {s:.3} / {h:.3}");
+        let wins: Vec<(f64, f64)> = LEARNING_SEEDS[..3]
+            .iter()
+            .map(|&seed| {
+                let r = run_rts(&task, &grid, &variant("bc").unwrap(), seed, (200, 50)).unwrap();
+                (
+                    r.test.vs_simple.report.win_rate,
+                    r.test.vs_hit_n_run.report.win_rate,
+                )
+            })
+            .collect();
+        eprintln!("BC wins per seed (vs SIMPLE, vs HIT_N_RUN): {wins:.3?}");
+        let (s, h) = (mean_of(&wins, |w| w.0), mean_of(&wins, |w| w.1));
+        assert!(s > 0.28 && h > 0.25, "BC's mean wins {s:.3} / {h:.3}");
+        let (n, most) = majority(&wins, |w| w.0 > 0.25 && w.1 > 0.22);
+        assert!(most, "BC beats random play on {n} of 3 seeds: {wins:?}");
     }
 }

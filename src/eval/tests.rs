@@ -1,7 +1,9 @@
 //! Training and evaluation together: the expert's own score, a short run that learns to select
 //! skills, and the trainer on a second task, all scored by the evaluation code.
 
-use crate::algo::tests::{benchmark, burn_lock, line_config, quick};
+use crate::algo::tests::{
+    benchmark, burn_lock, line_config, majority, mean_of, quick, LEARNING_SEEDS,
+};
 use crate::algo::Trainer;
 use crate::data::Split;
 use crate::task::line::LineTask;
@@ -29,36 +31,50 @@ fn expert_replay_scores_full_success_and_zero_kl() {
     }
 }
 
+/// From scratch (no warm start), a few iterations teach the selector to read the skill on
+/// held-out demonstrations: on most seeds well above chance, and far above where it started.
 #[test]
 fn a_short_run_from_scratch_learns_to_select_skills() {
     let _g = burn_lock();
     let task = HighwayTask::new(benchmark()).unwrap();
-    let config = quick(
-        serde_json::json!({"bcEpochs": 0, "selectorWarmEpochs": 0, "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
+    let runs: Vec<(f64, f64)> = LEARNING_SEEDS[..3]
+        .iter()
+        .map(|&seed| {
+            let config = quick(
+                serde_json::json!({"seed": seed, "bcEpochs": 0, "selectorWarmEpochs": 0,
+                "iterations": 6, "episodesPerIteration": 12, "selectorEpochs": 3}),
+            );
+            let mut t = Trainer::new(task.clone(), config).unwrap();
+            let before = t.step_accuracy(Split::Validation);
+            let mut last = None;
+            for _ in 0..6 {
+                last = Some(t.iterate().unwrap());
+            }
+            let m = last.unwrap();
+            assert_eq!(m.iteration, 6.0);
+            for v in [
+                m.disc_loss,
+                m.selector_loss,
+                m.value_loss,
+                m.mean_reward,
+                m.entropy,
+            ] {
+                assert!(v.is_finite(), "seed {seed}: {m:?}");
+            }
+            let after = selection_accuracy(&t.agent(), t.task(), Split::Validation)
+                .unwrap()
+                .hysteresis;
+            (before, after)
+        })
+        .collect();
+    eprintln!("held-out selection accuracy, before -> after, per seed: {runs:.3?}");
+    let (n, most) = majority(&runs, |&(b, a)| a > 0.6 && a > b + 0.15);
+    assert!(
+        most,
+        "well above chance (1/3) and the start on {n} of 3 seeds: {runs:?}"
     );
-    let mut t = Trainer::new(task, config).unwrap();
-    let before = t.step_accuracy(Split::Validation);
-    let mut last = None;
-    for _ in 0..6 {
-        last = Some(t.iterate().unwrap());
-    }
-    let m = last.unwrap();
-    assert_eq!(m.iteration, 6.0);
-    let after = selection_accuracy(&t.agent(), t.task(), Split::Validation)
-        .unwrap()
-        .hysteresis;
-    eprintln!("held-out selection accuracy {before:.3} -> {after:.3}");
-    assert!(after > 0.6, "well above chance (1/3): {after}");
-    assert!(after > before + 0.15, "{before} -> {after}");
-    for v in [
-        m.disc_loss,
-        m.selector_loss,
-        m.value_loss,
-        m.mean_reward,
-        m.entropy,
-    ] {
-        assert!(v.is_finite());
-    }
+    let mean = mean_of(&runs, |r| r.1);
+    assert!(mean > 0.7, "mean held-out accuracy {mean}: {runs:?}");
 }
 
 #[test]
@@ -69,15 +85,13 @@ fn the_trainer_runs_against_another_task() {
     for _ in 0..5 {
         t.iterate().unwrap();
     }
+    // what it learns there is checked over seeds by `every_algorithm_learns_the_line_task`
     let r = evaluate_agent(&t.agent(), &task, Split::Test, None, Drive::Selector).unwrap();
     assert_eq!(r.episodes, 6);
-    assert!(r.success_rate > 0.99, "{r:?}");
+    assert!(r.selection_accuracy.is_some(), "{r:?}");
     let expert = evaluate_expert(&task, &task.episodes(Split::Test)).unwrap();
     assert_eq!(expert.lane_change_completion.left, 1.0, "{expert:?}");
-    assert!(
-        r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
-        "{r:?}"
-    );
+    assert_eq!(expert.lane_change_completion.right, 1.0, "{expert:?}");
 }
 
 /// A variant of the line-task config.
@@ -89,60 +103,108 @@ fn line_variant(over: serde_json::Value) -> crate::algo::TrainConfig {
     crate::algo::TrainConfig::from_json(v).unwrap()
 }
 
+/// Every variant learns the line task, on a majority of five seeds (each seed alone may fall on a
+/// bad model on some CPU's rounding):
+/// - every one keeps the point on the line and, driven as it is deployed, reaches both ends;
+/// - the selectors trained with R_E (CGAIL, Triple-GAIL) read the cue;
+/// - without R_E (and without the warm start that is also supervised on the labels) the selector
+///   is given no label's meaning and stays at chance, the paper's point about R_E: here what is
+///   learned is the generator, so that ablation is driven by the true labels.
 #[test]
 fn every_algorithm_learns_the_line_task() {
     let _g = burn_lock();
     let task = LineTask { nan_after: None };
-    for (name, over, selects) in [
+    for (name, over, drive, selects) in [
         (
             "bc",
             serde_json::json!({"algorithm": "bc", "iterations": 300}),
-            false,
+            Drive::Selector,
+            None,
         ),
         (
             "bc+label",
             serde_json::json!({"algorithm": "bc", "conditioned": true, "iterations": 300}),
-            false,
+            Drive::DemoLabel,
+            None,
         ),
-        ("gail", serde_json::json!({"algorithm": "gail"}), false),
-        ("cgail", serde_json::json!({"algorithm": "cgail"}), true),
+        (
+            "gail",
+            serde_json::json!({"algorithm": "gail"}),
+            Drive::Selector,
+            None,
+        ),
+        (
+            "cgail",
+            serde_json::json!({"algorithm": "cgail"}),
+            Drive::Selector,
+            Some(true),
+        ),
         (
             "triple-gail",
             serde_json::json!({"algorithm": "triple-gail"}),
-            true,
+            Drive::Selector,
+            Some(true),
         ),
         (
             "triple-gail without R_E",
             serde_json::json!({"lambdaE": 0.0, "selectorWarmEpochs": 0}),
-            false,
+            Drive::DemoLabel,
+            Some(false),
         ),
     ] {
-        let config = line_variant(over);
-        let iterations = if config.algorithm == crate::algo::Algorithm::Bc {
-            300
-        } else {
-            5
-        };
-        let mut t = Trainer::new(task.clone(), config).unwrap();
-        for _ in 0..iterations {
-            t.iterate().unwrap();
+        let reports: Vec<_> = LEARNING_SEEDS
+            .iter()
+            .map(|&seed| {
+                let mut over = over.clone();
+                over["seed"] = seed.into();
+                let config = line_variant(over);
+                let iterations = if config.algorithm == crate::algo::Algorithm::Bc {
+                    300
+                } else {
+                    5
+                };
+                let mut t = Trainer::new(task.clone(), config).unwrap();
+                for _ in 0..iterations {
+                    t.iterate().unwrap();
+                }
+                let r = evaluate_agent(&t.agent(), &task, Split::Test, None, drive).unwrap();
+                let acc = match drive {
+                    Drive::DemoLabel if selects.is_some() => {
+                        evaluate_agent(&t.agent(), &task, Split::Test, None, Drive::Selector)
+                            .unwrap()
+                            .selection_accuracy
+                    }
+                    _ => r.selection_accuracy,
+                };
+                (r, acc)
+            })
+            .collect();
+        for (seed, (r, acc)) in LEARNING_SEEDS.iter().zip(&reports) {
+            eprintln!("{name} seed {seed}: selection {acc:?}, {r:?}");
         }
-        let labels = name.contains("+label");
-        let drive = if labels {
-            Drive::DemoLabel
-        } else {
-            Drive::Selector
-        };
-        let r = evaluate_agent(&t.agent(), &task, Split::Test, None, drive).unwrap();
-        eprintln!("{name}: {r:?}");
-        assert!(r.success_rate > 0.99, "{name}: {r:?}");
-        assert!(
-            r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5,
-            "{name} learns both directions: {r:?}"
-        );
-        if selects {
-            let acc = r.selection_accuracy.unwrap();
-            assert!(acc > 0.6, "{name}'s selector reads the cue: {acc}");
+        let (n, most) = majority(&reports, |(r, _)| r.success_rate > 0.99);
+        assert!(most, "{name} stays on the line on {n} of 5 seeds");
+        let (n, most) = majority(&reports, |(r, _)| {
+            r.lane_change_completion.left >= 0.5 && r.lane_change_completion.right >= 0.5
+        });
+        assert!(most, "{name} learns both directions on {n} of 5 seeds");
+        let mean = mean_of(&reports, |(r, _)| r.success_rate);
+        assert!(mean > 0.9, "{name}'s mean success {mean}");
+        match selects {
+            None => {}
+            Some(true) => {
+                let (n, most) = majority(&reports, |(_, acc)| acc.unwrap() > 0.6);
+                assert!(most, "{name}'s selector reads the cue on {n} of 5 seeds");
+                let mean = mean_of(&reports, |(_, acc)| acc.unwrap());
+                assert!(mean > 0.75, "{name}'s mean selection accuracy {mean}");
+            }
+            Some(false) => {
+                let (n, most) = majority(&reports, |(_, acc)| acc.unwrap() < 0.5);
+                assert!(
+                    most,
+                    "{name}'s selector stays near chance on {n} of 5 seeds"
+                );
+            }
         }
     }
 }
