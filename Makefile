@@ -48,7 +48,7 @@ test-gpu: setup-wasm
 	cargo check --lib --target wasm32-unknown-unknown --features gpu
 
 test-wasm: setup-wasm
-	MIN_WASM_TESTS=10 scripts/wasm-test.sh
+	MIN_WASM_TESTS=11 scripts/wasm-test.sh
 
 ## site: a self-contained static site in target/site (page, package, pretrained model; relative paths)
 site: pkg
@@ -63,10 +63,12 @@ test-js: site setup-browser
 	node --test tests/js/
 	tests/js/node_modules/.bin/tsc -p tests/js
 
-## fuzz: 125,000 seeded cases (25,000 each of NGSIM text, model files, demonstration-set bytes,
-## configs, actions); zero panics
-fuzz:
+## fuzz: 150,000 seeded native cases (25,000 each of NGSIM text, model files, re-sealed model
+## records, demonstration-set bytes, configs, actions), then 2,000 re-sealed model files and
+## demonstration sets each in the wasm build (where a panic aborts); zero panics
+fuzz: setup-wasm
 	FUZZ_CASES=25000 cargo test --release --test fuzz -- --nocapture
+	FUZZ_CASES=2000 MIN_WASM_TESTS=11 scripts/wasm-test.sh
 
 ## stress: 10,000 reactive episodes across densities 5-80 and resets from every demonstration
 stress:

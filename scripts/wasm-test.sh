@@ -5,7 +5,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-wasm-pack test --node --release -- -- --nocapture 2>&1 | tee "$log"
+# only tests/node.rs: the library's unit tests and the other test files are native (plain #[test]),
+# and building them for wasm32 would cost minutes for nothing
+wasm-pack test --node --release -- --test node -- --nocapture 2>&1 | tee "$log"
 passed=$(grep -Eo 'test result: ok\. [0-9]+ passed' "$log" | awk '{s += $4} END {print s + 0}')
 if grep -q 'test result: FAILED' "$log"; then
   echo "wasm tests failed" >&2; exit 1

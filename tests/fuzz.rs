@@ -13,6 +13,10 @@ use triple_gail::sim::vehicle::action_from;
 use triple_gail::sim::{Env, SimConfig, SimRng};
 use triple_gail::task::line::LineTask;
 
+#[path = "common/tamper.rs"]
+mod tamper;
+use tamper::rehash_demo_set;
+
 fn cases() -> usize {
     std::env::var("FUZZ_CASES")
         .ok()
@@ -196,6 +200,37 @@ fn model_files_never_panic() {
     );
 }
 
+/// Model files whose burn records are tampered with and re-sealed (a valid checksum over them):
+/// a changed byte in a record's metadata, one network's or optimiser's record in another's place,
+/// a record cut short. burn's loaders would panic on many of these (and abort a wasm instance);
+/// each is refused with a message, and what is accepted acts and trains without a panic.
+#[test]
+fn resealed_model_records_never_panic() {
+    let good = model_file();
+    let task = LineTask::default();
+    fuzz(
+        "model records",
+        6,
+        |rng| tamper::tampered_records(rng, &good),
+        |b| {
+            let refused = |e: triple_gail::Error| Some(e.to_string());
+            let agent = match Agent::from_model_file(b) {
+                Ok(a) => a,
+                Err(e) => return refused(e),
+            };
+            let state = vec![0.1f32; agent.spec().state_size];
+            if let Err(e) = agent.act(&state, &[0.0], None) {
+                return refused(e);
+            }
+            let mut t = match Trainer::load(task.clone(), b) {
+                Ok(t) => t,
+                Err(e) => return refused(e),
+            };
+            t.iterate().err().map(|e| e.to_string())
+        },
+    );
+}
+
 /// `good` mutated one of four ways: flipped bits; cut short; bytes of `body` replaced, under a
 /// valid checksum (`rehash`); or `cut` (cut short under a valid checksum).
 fn mutate(
@@ -241,14 +276,6 @@ fn demo_set_bytes() -> Vec<u8> {
         .to_bytes()
 }
 
-/// A demonstration set's bytes with the digest (bytes 8..40) recomputed over the payload.
-fn rehash_demo_set(mut b: Vec<u8>) -> Vec<u8> {
-    use sha2::{Digest, Sha256};
-    let digest = Sha256::digest(&b[40..]);
-    b[8..40].copy_from_slice(&digest);
-    b
-}
-
 /// Demonstration-set bytes (what a page's Worker posts, or a user saves): flipped bits, cuts and
 /// valid digests over invalid contents are refused with a message; whatever is accepted replays
 /// without a panic.
@@ -262,6 +289,9 @@ fn demo_set_bytes_never_panic() {
         "demo set bytes",
         5,
         |rng| {
+            if rng.random_range(0..3) == 0 {
+                return tamper::tampered_demo_set(rng, &good);
+            }
             mutate(rng, &good, 40..good.len(), rehash_demo_set, |b, rng| {
                 // cut short, with a valid digest (bytes 8..40)
                 rehash_demo_set(b[..rng.random_range(41..b.len())].to_vec())

@@ -320,6 +320,80 @@ mod trainer {
     }
 }
 
+#[path = "common/tamper.rs"]
+mod tamper;
+
+/// In wasm a panic aborts the instance: model files and demonstration sets tampered with under
+/// valid checksums are refused with a JS error (or accepted and usable), never a panic. A sample
+/// here (`make test`); `make fuzz` builds it with `FUZZ_CASES` for many more.
+#[wasm_bindgen_test]
+fn tampered_model_files_and_demo_sets_throw_and_never_abort() {
+    use rand::SeedableRng;
+    use triple_gail::sim::SimRng;
+    use triple_gail::wasm::{Agent, DemoSet, Trainer};
+    let cases: usize = option_env!("FUZZ_CASES")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(60);
+    let set = DemoSet::synthetic(obj(
+        r#"{"seed": 1, "perSkill": 2, "validationPerSkill": 1, "testPerSkill": 1}"#,
+    ))
+    .unwrap();
+    let mut t = Trainer::new(
+        obj(r#"{"preset": "web", "seed": 1, "episodesPerIteration": 2, "bcEpochs": 1, "selectorWarmEpochs": 1}"#),
+        &set,
+    )
+    .unwrap();
+    t.iterate().unwrap();
+    let model = t.save().unwrap();
+    let pretrained = include_bytes!("../www/models/triple-gail-web.bin");
+    let mut rng = SimRng::seed_from_u64(7);
+    let mut refused = 0;
+    for k in 0..cases {
+        let (good, trainer): (&[u8], bool) = if k % 2 == 0 {
+            (&model, true)
+        } else {
+            (pretrained, false)
+        };
+        let b = tamper::tampered_records(&mut rng, good);
+        match Agent::load(&b) {
+            Err(e) => {
+                assert!(message(e).len() > 8);
+                refused += 1;
+            }
+            Ok(a) => {
+                let _ = a.act(&vec![0.1; a.state_size()], &[0.0, 0.0], None);
+            }
+        }
+        if trainer {
+            if let Ok(mut u) = Trainer::load(&b, &set, None) {
+                let _ = u.iterate();
+            }
+        }
+    }
+    assert!(
+        refused > cases / 4,
+        "the tampering was refused {refused} of {cases} times"
+    );
+    let good = set.to_bytes().unwrap();
+    let mut refused = 0;
+    for _ in 0..cases {
+        match DemoSet::from_bytes(&tamper::tampered_demo_set(&mut rng, &good)) {
+            Err(e) => {
+                assert!(message(e).len() > 8);
+                refused += 1;
+            }
+            Ok(d) => {
+                let _ = d.subset(&[0]);
+            }
+        }
+    }
+    assert!(
+        refused > 0,
+        "a tampered demonstration set was refused {refused} times"
+    );
+    console_log!("tampered model files and demonstration sets: {cases} each, no abort");
+}
+
 #[path = "agreement_rows.rs"]
 mod rows;
 

@@ -23,6 +23,7 @@ use sha2::{Digest, Sha256};
 
 use super::config::TrainConfig;
 use super::players::{adam, Optimisers, Players};
+use super::records;
 use crate::error::{Error, Result};
 use crate::nn::Normaliser;
 use crate::sim::SimRng;
@@ -189,20 +190,11 @@ fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
 /// `f`, with a panic inside it (burn panics on some malformed records instead of returning an
 /// error; found by `tests/fuzz.rs`) turned into the error that section `name` is malformed. Native
 /// builds unwind; wasm32 aborts on a panic, so there the panic hook reports it instead.
-fn guarded<T>(name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
-        Err(Error::Model(format!(
-            "section `{name}` is malformed (its record could not be decoded)"
-        )))
-    })
-}
-
+/// An Adam state from a section that [`ModelFile::read`] has checked.
 fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
-    guarded(name, || {
-        adam()
-            .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-            .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
-    })
+    adam()
+        .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
 }
 
 fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
@@ -214,15 +206,15 @@ fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
     Ok(bytes.to_vec())
 }
 
+/// `m` with the record of section `name`, once the record is checked against `m`'s own.
 fn load_record<M: Module>(m: M, name: &str, bytes: &[u8]) -> Result<M> {
-    guarded(name, || {
-        let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-            .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
-        m.try_load_record(record).map_err(|e| {
-            Error::Model(format!(
-                "section `{name}` does not fit the configured network: {e:?}"
-            ))
-        })
+    records::check_network(name, bytes, &record_bytes(&m)?)?;
+    let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
+    m.try_load_record(record).map_err(|e| {
+        Error::Model(format!(
+            "section `{name}` does not fit the configured network: {e:?}"
+        ))
     })
 }
 
@@ -270,6 +262,23 @@ impl<'a> ModelFile<'a> {
             return Err(Error::Model(format!(
                 "expected sections {SECTIONS:?}, found {names:?}"
             )));
+        }
+        // Before any network is built: a network section holds 4 bytes a parameter, so a small
+        // file cannot make the reader build (allocate) a large network.
+        let sizes = Players::parameters(&header.config, &header.spec);
+        for ((name, bytes), n) in sections.iter().zip(sizes) {
+            if bytes.len() / 4 < n {
+                return Err(Error::Model(format!(
+                    "section `{name}` holds {} bytes; the configured network has {n} parameters",
+                    bytes.len()
+                )));
+            }
+        }
+        // Every Adam state against the parameters its network's section holds (the networks'
+        // sections are checked against the configured networks when they are built).
+        for k in 0..4 {
+            let params = records::params_of(SECTIONS[k], sections[k].1)?;
+            records::check_optimiser(SECTIONS[k + 4], sections[k + 4].1, &params)?;
         }
         Ok(ModelFile { header, sections })
     }

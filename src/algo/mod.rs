@@ -13,6 +13,7 @@ pub mod minibatch;
 pub mod parallel;
 pub mod players;
 pub mod ppo;
+pub(crate) mod records;
 pub mod rollout;
 pub mod samples;
 pub mod selector;

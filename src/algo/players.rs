@@ -40,6 +40,17 @@ impl Players {
             disc: Discriminator::new(&config.discriminator, sd, ad, k, device),
         }
     }
+
+    /// How many parameters each network of [`Players::new`] has, in its order.
+    pub fn parameters(config: &TrainConfig, spec: &TaskSpec) -> [usize; 4] {
+        let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
+        [
+            GaussianPolicy::parameters(&config.generator, sd, k, ad),
+            ConditionedNet::parameters(&config.generator, sd, k, 1),
+            ConditionedNet::parameters(&config.selector, sd, ad, k),
+            Discriminator::parameters(&config.discriminator, sd, ad, k),
+        ]
+    }
 }
 
 /// The players' Adam states.

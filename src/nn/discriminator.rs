@@ -47,6 +47,22 @@ pub struct Discriminator {
 }
 
 impl Discriminator {
+    /// How many parameters [`Discriminator::new`] makes for these sizes.
+    pub fn parameters(shape: &DiscShape, state: usize, actions: usize, labels: usize) -> usize {
+        use super::net::dense;
+        let b = shape.branch;
+        [
+            dense(state, b),
+            dense(actions, b),
+            dense(labels, b),
+            dense(3 * b, shape.joint[0]),
+            dense(shape.joint[0], shape.joint[1]),
+            dense(shape.joint[1], 1),
+        ]
+        .iter()
+        .fold(0, |n, &k| n.saturating_add(k))
+    }
+
     /// A discriminator of `state`, `actions` and `labels` inputs.
     pub fn new(
         shape: &DiscShape,

@@ -62,7 +62,29 @@ pub struct ConditionedNet {
     out: Linear,
 }
 
+/// Weights and biases of a dense layer from `a` to `b` units.
+pub(crate) fn dense(a: usize, b: usize) -> usize {
+    a.saturating_mul(b).saturating_add(b)
+}
+
 impl ConditionedNet {
+    /// How many parameters [`ConditionedNet::new`] makes for these sizes (what a model file's
+    /// section must hold before the network is built to read it).
+    pub fn parameters(shape: &NetShape, x_size: usize, c_size: usize, out_size: usize) -> usize {
+        let feat = shape.input[1];
+        [
+            dense(x_size, shape.input[0]),
+            dense(shape.input[0], feat),
+            dense(c_size, shape.condition),
+            dense(shape.condition, feat),
+            dense(2 * feat, shape.joint[0]),
+            dense(shape.joint[0], shape.joint[1]),
+            dense(shape.joint[1], out_size),
+        ]
+        .iter()
+        .fold(0, |n, &k| n.saturating_add(k))
+    }
+
     /// A network from `x_size` and `c_size` inputs to `out_size` outputs.
     pub fn new(
         shape: &NetShape,

@@ -22,6 +22,11 @@ pub struct GaussianPolicy {
 }
 
 impl GaussianPolicy {
+    /// How many parameters [`GaussianPolicy::new`] makes for these sizes.
+    pub fn parameters(shape: &NetShape, state: usize, labels: usize, actions: usize) -> usize {
+        ConditionedNet::parameters(shape, state, labels, actions).saturating_add(actions)
+    }
+
     /// A policy from `state` features and `labels` one-hot inputs to `actions` dimensions.
     pub fn new(
         shape: &NetShape,
