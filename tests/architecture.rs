@@ -23,11 +23,28 @@ fn rank(layer: &str) -> Option<usize> {
     RANK.iter().find(|(n, _)| *n == layer).map(|(_, r)| *r)
 }
 
-/// A source file as a module path (`["sim", "env"]`), with its text before any unit tests.
+/// A source file as a module path (`["sim", "env"]`), with its text before anything test-only
+/// (`body`, whose imports the layering reads) and its length before its unit-test module.
 struct Source {
     module: Vec<String>,
     path: PathBuf,
     body: String,
+    lines: usize,
+}
+
+/// Where a file's unit-test module starts: the first `#[cfg(test)]` followed by a `mod` item
+/// (a `#[cfg(test)]` on a helper method does not end the file's code).
+fn test_module_start(text: &str) -> Option<usize> {
+    text.match_indices("#[cfg(test)]")
+        .map(|(i, _)| i)
+        .find(|&i| {
+            let rest = text[i + "#[cfg(test)]".len()..].trim_start();
+            let rest = rest
+                .strip_prefix("pub(crate) ")
+                .or_else(|| rest.strip_prefix("pub "))
+                .unwrap_or(rest);
+            rest.starts_with("mod ")
+        })
 }
 
 fn sources() -> Vec<Source> {
@@ -55,6 +72,9 @@ fn sources() -> Vec<Source> {
                 module.pop();
             }
             let text = std::fs::read_to_string(&p).unwrap();
+            let lines = text[..test_module_start(&text).unwrap_or(text.len())]
+                .lines()
+                .count();
             let body = match text.find("#[cfg(test)]") {
                 Some(i) => text[..i].to_string(),
                 None => text,
@@ -63,6 +83,7 @@ fn sources() -> Vec<Source> {
                 module,
                 path: p,
                 body,
+                lines,
             });
         }
     }
@@ -317,7 +338,7 @@ fn source_files_stay_readable_in_one_sitting() {
         .iter()
         .filter(|s| !s.path.ends_with("tests.rs"))
         .filter_map(|s| {
-            let n = s.body.lines().count();
+            let n = s.lines;
             (n > MAX_LINES).then(|| format!("{} has {n} lines", s.path.display()))
         })
         .collect();
@@ -365,4 +386,13 @@ fn the_path_parser_expands_groups() {
             "triple_gail::eval::x"
         ]
     );
+}
+
+#[test]
+fn the_size_guard_counts_up_to_the_test_module_not_a_test_only_method() {
+    let text =
+        "fn a() {}\n#[cfg(test)]\npub(crate) fn nets() {}\nfn b() {}\n#[cfg(test)]\nmod tests {}\n";
+    let i = test_module_start(text).unwrap();
+    assert_eq!(text[..i].lines().count(), 4);
+    assert_eq!(test_module_start("#[cfg(test)]\nfn only() {}\n"), None);
 }

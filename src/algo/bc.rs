@@ -4,33 +4,34 @@
 //! data.
 
 use burn::tensor::activation::log_softmax;
-use burn::tensor::Device;
 
-use super::config::TrainConfig;
+use super::context::UpdateCtx;
 use super::minibatch::{descend, minibatches, Mean};
 use super::players::{Optimisers, Players};
 use super::samples::{gather, onehot, ExpertSamples};
 use crate::error::Result;
 use crate::nn::host::matrix;
 use crate::sim::SimRng;
-use crate::task::TaskSpec;
 
 /// Epochs of the warm starts: `policy` epochs of behaviour cloning of the policy and `selector`
 /// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
 /// returns the last policy epoch's mean squared error (scaled units; cross entropy on a discrete
 /// task), 0 without one.
-#[allow(clippy::too_many_arguments)]
 pub fn warm_start(
     nets: &mut Players,
     opts: &mut Optimisers,
     expert: &ExpertSamples,
     (policy_epochs, selector_epochs): (usize, usize),
-    spec: &TaskSpec,
-    config: &TrainConfig,
     rng: &mut SimRng,
-    dev: &Device,
-    iteration: usize,
+    ctx: &UpdateCtx,
 ) -> Result<f64> {
+    let UpdateCtx {
+        spec,
+        config,
+        dev,
+        iteration,
+        ..
+    } = *ctx;
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let e = expert;
     let mut epoch_mean = (0, Mean::default());

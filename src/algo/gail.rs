@@ -11,7 +11,7 @@ use burn::tensor::activation::{sigmoid, softplus};
 use burn::tensor::Device;
 use rand::Rng;
 
-use super::config::TrainConfig;
+use super::context::UpdateCtx;
 use super::minibatch::{descend, minibatches, Mean};
 use super::samples::{gather, onehot, ExpertSamples, Generated};
 use crate::error::Result;
@@ -58,19 +58,22 @@ pub struct DiscStats {
 /// label probabilities of the generated steps (`n x labels`), the generated triples weigh omega
 /// and the selector-labelled ones 1 - omega (Triple-GAIL); without, the generated triples weigh 1
 /// (GAIL, CGAIL).
-#[allow(clippy::too_many_arguments)]
 pub fn update(
     disc: &mut Discriminator,
     opt: &mut ModuleOptimizer,
     g: &Generated,
     expert: &ExpertSamples,
     probs: Option<&[f32]>,
-    spec: &TaskSpec,
-    config: &TrainConfig,
     rng: &mut SimRng,
-    dev: &Device,
-    iteration: usize,
+    ctx: &UpdateCtx,
 ) -> Result<DiscStats> {
+    let UpdateCtx {
+        spec,
+        config,
+        dev,
+        iteration,
+        ..
+    } = *ctx;
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let omega = if probs.is_some() { config.omega } else { 1.0 };
     let ne = expert.len();

@@ -6,6 +6,7 @@ pub mod agent;
 pub mod bc;
 pub mod checkpoint;
 pub mod config;
+pub mod context;
 pub mod gae;
 pub mod gail;
 pub mod metrics;
@@ -20,6 +21,7 @@ pub mod selector;
 pub mod surrogate;
 pub mod trainer;
 pub mod trpo;
+pub(crate) mod update;
 pub mod value;
 
 pub use agent::{Agent, Decision, Hysteresis};

@@ -79,6 +79,35 @@ pub fn lanes<A: Send, B: Send>(
     }
 }
 
+/// A hand-over between the two [`lanes`]: the first lane gives a value part-way through its
+/// work, the second takes it when it needs it (natively it waits for it; in wasm, where the first
+/// lane has run to its end before the second starts, it is there). One value, once.
+pub fn hand_over<T: Send>() -> (Giver<T>, Taker<T>) {
+    let (tx, rx) = std::sync::mpsc::sync_channel(1);
+    (Giver(tx), Taker(rx))
+}
+
+/// The first lane's end of a [`hand_over`].
+pub struct Giver<T>(std::sync::mpsc::SyncSender<Option<T>>);
+
+impl<T> Giver<T> {
+    /// Give `v` (`None`: nothing to give, the taker goes without).
+    pub fn give(self, v: Option<T>) {
+        // the taker may be gone (its lane failed); then nobody needs the value
+        let _ = self.0.send(v);
+    }
+}
+
+/// The second lane's end of a [`hand_over`].
+pub struct Taker<T>(std::sync::mpsc::Receiver<Option<T>>);
+
+impl<T> Taker<T> {
+    /// What the giver gave; `None` if it gave nothing or dropped its end without giving.
+    pub fn take(self) -> Option<T> {
+        self.0.recv().ok().flatten()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,6 +3,7 @@
 use burn::module::Module;
 use burn::optim::{GradientsParams, ModuleOptimizer};
 
+use super::config::TrainConfig;
 use super::surrogate::{PolicyBatch, PolicyStep};
 use crate::error::{Error, Result};
 use crate::nn::host::scalar;
@@ -21,6 +22,18 @@ pub struct PpoParams {
     pub minibatch: usize,
     /// Entropy weight.
     pub entropy_weight: f64,
+}
+
+impl From<&TrainConfig> for PpoParams {
+    fn from(c: &TrainConfig) -> Self {
+        PpoParams {
+            clip: c.ppo.clip,
+            epochs: c.ppo.epochs,
+            lr: c.ppo.lr,
+            minibatch: c.minibatch,
+            entropy_weight: c.entropy_weight,
+        }
+    }
 }
 
 /// PPO epochs of the clipped surrogate on `batch` with Adam; `order` shuffles the minibatches.

@@ -7,14 +7,14 @@
 use rand::Rng;
 use rand_distr::StandardNormal;
 
+use super::context::UpdateCtx;
 use super::samples::{onehot, EpisodeSpan, Generated};
 use super::surrogate::probabilities;
 use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
-use crate::task::{Horizon, Task, TaskEnv, TaskSpec};
-use burn::tensor::Device;
+use crate::task::{Horizon, Task, TaskEnv};
 
 /// One finished evaluation episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -164,21 +164,19 @@ pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Result<Vec<u
     }
 }
 
-/// Roll out `policy` (the inference copy on `idev`) from the episodes `eps` with their labels
-/// fixed (label 0 throughout if not `conditioned`), sampling its actions with `rng`, on `envs`
-/// (grown as needed); the generated samples.
-#[allow(clippy::too_many_arguments)]
+/// Roll out `policy` (the inference copy on `ctx.idev`) from the episodes `eps` with their labels
+/// fixed (label 0 throughout if the config is not conditioned), sampling its actions with `rng`,
+/// on `envs` (grown as needed); the generated samples.
 pub fn sample<T: Task>(
     task: &T,
     envs: &mut Vec<T::Env>,
     eps: &[usize],
-    policy: &GaussianPolicy,
-    norm: &Normaliser,
-    spec: &TaskSpec,
-    conditioned: bool,
+    (policy, norm): (&GaussianPolicy, &Normaliser),
     rng: &mut SimRng,
-    idev: &Device,
+    ctx: &UpdateCtx,
 ) -> Result<Generated> {
+    let (spec, idev) = (ctx.spec, ctx.idev);
+    let conditioned = ctx.config.is_conditioned();
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let std: Vec<f32> = values(policy.log_std.val())
         .iter()

@@ -10,7 +10,7 @@ use burn::tensor::activation::{log_softmax, softmax, softplus};
 use burn::tensor::{Device, Tensor};
 use rand::Rng;
 
-use super::config::TrainConfig;
+use super::context::UpdateCtx;
 use super::minibatch::{descend, minibatches, Mean};
 use super::samples::{argmax, gather, onehot, ExpertSamples, Generated};
 use crate::error::Result;
@@ -117,22 +117,25 @@ pub struct SelectorStats {
 
 /// `config.selector_epochs` epochs of Adam on the selector objective over the generated data,
 /// each minibatch with as many expert steps drawn at random; `disc` (the inference copy on
-/// `idev`) gives the fixed log D of every generated pair under every label.
-#[allow(clippy::too_many_arguments)]
+/// `idev`) gives the fixed log D of every generated pair under every label. R_G weighs
+/// `lambdaG` at this iteration.
 pub fn update(
     selector: &mut ConditionedNet,
     opt: &mut ModuleOptimizer,
     disc: &Discriminator,
     g: &Generated,
     expert: &ExpertSamples,
-    lambda_g: f64,
-    spec: &TaskSpec,
-    config: &TrainConfig,
     rng: &mut SimRng,
-    devices: (&Device, &Device),
-    iteration: usize,
+    ctx: &UpdateCtx,
 ) -> Result<SelectorStats> {
-    let (dev, idev) = devices;
+    let UpdateCtx {
+        spec,
+        config,
+        dev,
+        idev,
+        iteration,
+    } = *ctx;
+    let lambda_g = config.lambda_g.at(iteration);
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let n = g.c.len();
     // log D(s, a, c) of the generated pairs under every label, with D fixed

@@ -15,27 +15,25 @@
 //! iteration the generator and the selector can be warm-started ([`bc`], `bcEpochs`).
 
 use burn::module::Module;
-use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
 use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use web_time::Instant;
 
 use super::agent::Agent;
 use super::checkpoint::{self, Header, ModelFile, RngState};
-use super::config::{Algorithm, PolicyOptimizer, TrainConfig};
+use super::config::{Algorithm, TrainConfig};
+use super::context::UpdateCtx;
 use super::metrics::IterationMetrics;
 use super::parallel;
 use super::players::{Optimisers, Players};
-use super::ppo::{ppo_update, PpoParams};
 use super::rollout;
-use super::samples::{finite, onehot, ExpertSamples};
-use super::surrogate::{PolicyBatch, PolicyData, PolicyStep};
-use super::trpo::{trpo_step, TrpoParams};
+use super::samples::{finite, ExpertSamples, Generated};
+use super::update::{update_players, Learn};
 use super::{bc, gail, selector, value};
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::nn::{Compute, GaussianPolicy, Normaliser};
+use crate::nn::{Compute, Normaliser};
 use crate::sim::SimRng;
 use crate::task::{ExpertData, Task, TaskSpec};
 
@@ -229,198 +227,102 @@ impl<T: Task> Trainer<T> {
 
     fn iterate_inner(&mut self) -> Result<IterationMetrics> {
         let t0 = Instant::now();
-        let it = self.iteration;
         let mut m = IterationMetrics::default();
-        let (spec, cfg) = (self.spec.clone(), self.config.clone());
+        let (spec, config) = (self.spec.clone(), self.config.clone());
         let (dev, idev) = (self.dev.clone(), self.idev.clone());
+        let ctx = UpdateCtx {
+            spec: &spec,
+            config: &config,
+            dev: &dev,
+            idev: &idev,
+            iteration: self.iteration,
+        };
         if !self.warm {
             self.warm = true;
-            let epochs = match cfg.algorithm {
+            let epochs = match config.algorithm {
                 Algorithm::Bc => (0, 0),
-                Algorithm::Gail => (cfg.bc_epochs, 0),
+                Algorithm::Gail => (config.bc_epochs, 0),
                 Algorithm::Cgail | Algorithm::TripleGail => {
-                    (cfg.bc_epochs, cfg.selector_warm_epochs)
+                    (config.bc_epochs, config.selector_warm_epochs)
                 }
             };
             if epochs != (0, 0) {
-                m.bc_loss = self.clone_expert(epochs, it)?;
+                m.bc_loss = self.clone_expert(epochs, &ctx)?;
             }
         }
-        if cfg.algorithm == Algorithm::Bc {
+        if config.algorithm == Algorithm::Bc {
             // behaviour cloning: one epoch on the expert data, no environment
-            m.bc_loss = self.clone_expert((1, 0), it)?;
+            m.bc_loss = self.clone_expert((1, 0), &ctx)?;
             m.total_env_steps = self.env_steps as f64;
             return Ok(self.finish(m, t0));
         }
-
-        // 1. rollouts from sampled training demonstrations
         let mut lap = Instant::now();
-        let mut split = |slot: &mut f64| {
-            *slot = lap.elapsed().as_secs_f64();
-            lap = Instant::now();
+        let mut split = || {
+            std::mem::replace(&mut lap, Instant::now())
+                .elapsed()
+                .as_secs_f64()
         };
+        let g = self.collect(&ctx, &mut m)?;
+        m.rollout_seconds = split();
+        let (adv, ret) = self.score(&g, &ctx, &mut m)?;
+        m.reward_seconds = split();
+        let learn = Learn {
+            g: &g,
+            adv,
+            ret,
+            expert: &self.expert_train,
+        };
+        update_players(
+            &mut self.nets,
+            &mut self.opts,
+            &mut self.rng,
+            learn,
+            &ctx,
+            &mut m,
+        )?;
+        m.update_seconds = split();
+        Ok(self.finish(m, t0))
+    }
+
+    /// Step 1: rollouts of the policy from `episodesPerIteration` sampled training
+    /// demonstrations, each with its label fixed.
+    fn collect(&mut self, ctx: &UpdateCtx, m: &mut IterationMetrics) -> Result<Generated> {
         let mut eps = self.train_eps.clone();
         eps.shuffle(&mut self.rng);
-        eps.truncate(cfg.episodes_per_iteration.min(eps.len()));
+        eps.truncate(ctx.config.episodes_per_iteration.min(eps.len()));
         let (task, envs, rng) = (&self.task, &mut self.envs, &mut self.rng);
         let (policy, norm) = (self.nets.policy.valid(), &self.norm);
-        let g = parallel::one_lane(|| {
-            rollout::sample(
-                task,
-                envs,
-                &eps,
-                &policy,
-                norm,
-                &spec,
-                cfg.is_conditioned(),
-                rng,
-                &idev,
-            )
-        })?;
+        let g =
+            parallel::one_lane(|| rollout::sample(task, envs, &eps, (&policy, norm), rng, ctx))?;
         let n = g.c.len();
         self.env_steps += n as u64;
         m.env_steps = n as f64;
         m.total_env_steps = self.env_steps as f64;
         m.rollout_success = g.successes as f64 / eps.len() as f64;
         m.rollout_distance_m = g.distance / eps.len() as f64;
-        split(&mut m.rollout_seconds);
+        Ok(g)
+    }
 
-        // 2. rewards and advantages
+    /// Step 2: the rewards -log D(s, a, c), clipped, and the advantages and returns by GAE.
+    fn score(
+        &self,
+        g: &Generated,
+        ctx: &UpdateCtx,
+        m: &mut IterationMetrics,
+    ) -> Result<(Vec<f32>, Vec<f32>)> {
+        let (spec, cfg, idev) = (ctx.spec, ctx.config, ctx.idev);
         let (disc, value) = (self.nets.disc.valid(), self.nets.value.valid());
-        let (rewards, (adv, ret)) = parallel::one_lane(|| {
-            let r = gail::rewards(&disc, &g, &spec, cfg.reward_clip, &idev);
-            let a = value::advantages(&value, &g, &r, &spec, &cfg, &idev);
+        let (rewards, advantages) = parallel::one_lane(|| {
+            let r = gail::rewards(&disc, g, spec, cfg.reward_clip, idev);
+            let a = value::advantages(&value, g, &r, spec, cfg, idev);
             (r, a)
         });
         m.mean_reward = finite(
-            rewards.iter().map(|&r| r as f64).sum::<f64>() / n.max(1) as f64,
+            rewards.iter().map(|&r| r as f64).sum::<f64>() / g.c.len().max(1) as f64,
             "the mean reward",
-            it,
+            ctx.iteration,
         )?;
-        split(&mut m.reward_seconds);
-
-        // 3. policy and value
-        let data = PolicyData {
-            s: g.s.clone(),
-            c: onehot(&g.c, spec.labels),
-            a: g.sample.clone(),
-            adv,
-        };
-        let batch = PolicyBatch::new(
-            &data,
-            (spec.state_size, spec.labels, spec.discrete),
-            &self.nets.policy,
-            &dev,
-        );
-        // The policy step and the other players' updates are independent given the rollouts
-        // (the selector's probabilities for D come from its state before the update; the
-        // selector's adversarial term reads the updated D). Natively they run on two threads
-        // scheduled by their measured costs: the discriminator's epochs and then the policy step
-        // on one, the value net's epochs and then the selector's (once D is updated; it is
-        // handed over with the shared RNG) on the other. Each player has its own RNG or takes
-        // the shared one in a fixed order (D, then the selector), so the result does not depend
-        // on the schedule; wasm runs the two threads' work one after the other.
-        let triple = cfg.algorithm == Algorithm::TripleGail;
-        let probs = triple.then(|| {
-            selector::probabilities(&self.nets.selector.valid(), &g.s, &g.prev, &spec, &idev)
-        });
-        let mut policy_rng = SimRng::seed_from_u64(self.rng.random());
-        let mut value_rng = SimRng::seed_from_u64(self.rng.random());
-        let Players {
-            policy,
-            value: vnet,
-            selector: snet,
-            disc,
-        } = &mut self.nets;
-        let (popt, vopt, sopt, dopt) = (
-            &mut self.opts.policy,
-            &mut self.opts.value,
-            &mut self.opts.selector,
-            &mut self.opts.disc,
-        );
-        let (rng, expert) = (&mut self.rng, &self.expert_train);
-        // D, updated, and the shared RNG, from the first thread to the selector on the second
-        let (hand_over, updated_disc) = std::sync::mpsc::sync_channel(1);
-        let (first, second) = parallel::lanes(
-            || {
-                let hand_over = hand_over; // the sender moves to this thread
-                let t = Instant::now();
-                let d = gail::update(
-                    disc,
-                    dopt,
-                    &g,
-                    expert,
-                    probs.as_deref(),
-                    &spec,
-                    &cfg,
-                    rng,
-                    &dev,
-                    it,
-                );
-                let td = t.elapsed().as_secs_f64();
-                // a failed D update leaves the selector's update undone (the error is returned)
-                let _ = hand_over.send(d.is_ok().then(|| (disc.valid(), rng)));
-                let t = Instant::now();
-                let p = policy_step(policy.clone(), popt, &batch, &cfg, &mut policy_rng, it);
-                (
-                    d.map(|d| (d, td)),
-                    p.map(|r| (r, t.elapsed().as_secs_f64())),
-                )
-            },
-            || {
-                let updated_disc = updated_disc; // the receiver moves to this thread
-                let t = Instant::now();
-                let v = value::update(vnet, vopt, &g, &ret, &spec, &cfg, &mut value_rng, &dev, it)
-                    .map(|v| (v, t.elapsed().as_secs_f64()));
-                let s = match updated_disc.recv() {
-                    Ok(Some((d, rng))) if triple => {
-                        let t = Instant::now();
-                        selector::update(
-                            snet,
-                            sopt,
-                            &d,
-                            &g,
-                            expert,
-                            cfg.lambda_g.at(it),
-                            &spec,
-                            &cfg,
-                            rng,
-                            (&dev, &idev),
-                            it,
-                        )
-                        .map(|s| (s, t.elapsed().as_secs_f64()))
-                    }
-                    _ => Ok((selector::SelectorStats::default(), 0.0)),
-                };
-                (v, s)
-            },
-        );
-        let (disc_done, stepped) = first;
-        let (valued, selected) = second;
-        let (d, td) = disc_done?;
-        let (s, ts) = selected?;
-        let (v, tv) = valued?;
-        let ((new_policy, step), tp) = stepped?;
-        *policy = new_policy;
-        m.policy_kl = step.kl;
-        m.policy_improvement = step.improvement;
-        m.step_accepted = if step.accepted { 1.0 } else { 0.0 };
-        m.entropy = step.entropy;
-        m.value_loss = v;
-        m.disc_loss = d.loss;
-        m.d_expert = d.d_expert;
-        m.d_generated = d.d_generated;
-        if triple {
-            m.lambda_g = cfg.lambda_g.at(it);
-            m.selector_loss = s.loss;
-            m.selector_adversarial = s.adversarial;
-            m.r_e = s.r_e;
-            m.r_g = s.r_g;
-        }
-        (m.policy_seconds, m.value_seconds) = (tp, tv);
-        (m.disc_seconds, m.selector_seconds) = (td, ts);
-        split(&mut m.update_seconds);
-        Ok(self.finish(m, t0))
+        Ok(advantages)
     }
 
     /// Close iteration `m`: the validation accuracy, the counters, the wall time.
@@ -435,17 +337,14 @@ impl<T: Task> Trainer<T> {
 
     /// `(policy, selector)` epochs of supervised learning on the expert training data
     /// ([`bc::warm_start`]); the last policy epoch's loss.
-    fn clone_expert(&mut self, epochs: (usize, usize), it: usize) -> Result<f64> {
+    fn clone_expert(&mut self, epochs: (usize, usize), ctx: &UpdateCtx) -> Result<f64> {
         bc::warm_start(
             &mut self.nets,
             &mut self.opts,
             &self.expert_train,
             epochs,
-            &self.spec,
-            &self.config,
             &mut self.rng,
-            &self.dev,
-            it,
+            ctx,
         )
     }
 
@@ -506,47 +405,5 @@ impl<T: Task> Trainer<T> {
         t.opts = file.optimisers()?;
         t.rng = rng;
         Ok(t)
-    }
-}
-
-/// The policy update of iteration `it` by the configured optimiser (`opt` and `rng` serve PPO).
-fn policy_step(
-    policy: GaussianPolicy,
-    opt: &mut ModuleOptimizer,
-    batch: &PolicyBatch,
-    cfg: &TrainConfig,
-    rng: &mut SimRng,
-    it: usize,
-) -> Result<(GaussianPolicy, PolicyStep)> {
-    let numeric = |e: Error| Error::Numeric(format!("{e} at iteration {}", it + 1));
-    match cfg.optimizer {
-        PolicyOptimizer::Trpo => trpo_step(
-            policy,
-            batch,
-            &TrpoParams {
-                max_kl: cfg.trpo.max_kl,
-                cg_iters: cfg.trpo.cg_iters,
-                damping: cfg.trpo.damping,
-                backtracks: cfg.trpo.backtracks,
-                kl_tolerance: cfg.trpo.kl_tolerance,
-                entropy_weight: cfg.entropy_weight,
-                fisher_subsample: cfg.trpo.fisher_subsample,
-            },
-        )
-        .map_err(numeric),
-        PolicyOptimizer::Ppo => ppo_update(
-            policy,
-            opt,
-            batch,
-            &PpoParams {
-                clip: cfg.ppo.clip,
-                epochs: cfg.ppo.epochs,
-                lr: cfg.ppo.lr,
-                minibatch: cfg.minibatch,
-                entropy_weight: cfg.entropy_weight,
-            },
-            |o| o.shuffle(rng),
-        )
-        .map_err(numeric),
     }
 }

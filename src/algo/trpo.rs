@@ -19,6 +19,7 @@ use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 
+use super::config::TrainConfig;
 use super::surrogate::{probabilities, PolicyBatch, PolicyStep};
 use crate::error::{Error, Result};
 use crate::nn::flat;
@@ -133,6 +134,20 @@ pub struct TrpoParams {
     pub entropy_weight: f64,
     /// Fisher-vector products on every this-many-th sample (1 = all).
     pub fisher_subsample: usize,
+}
+
+impl From<&TrainConfig> for TrpoParams {
+    fn from(c: &TrainConfig) -> Self {
+        TrpoParams {
+            max_kl: c.trpo.max_kl,
+            cg_iters: c.trpo.cg_iters,
+            damping: c.trpo.damping,
+            backtracks: c.trpo.backtracks,
+            kl_tolerance: c.trpo.kl_tolerance,
+            entropy_weight: c.entropy_weight,
+            fisher_subsample: c.trpo.fisher_subsample,
+        }
+    }
 }
 
 /// One TRPO step of `policy` on `batch`; returns the new (or, if no step is acceptable, the old)

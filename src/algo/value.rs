@@ -5,6 +5,7 @@ use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
 
 use super::config::TrainConfig;
+use super::context::UpdateCtx;
 use super::gae::gae;
 use super::minibatch::{descend, minibatches, Mean};
 use super::samples::{gather, onehot, Generated};
@@ -73,18 +74,21 @@ pub fn advantages(
 
 /// `config.value_epochs` epochs of Adam on the squared error of V(s, c) against the returns
 /// `ret` / [`VALUE_SCALE`]; returns the mean loss.
-#[allow(clippy::too_many_arguments)]
 pub fn update(
     value: &mut ConditionedNet,
     opt: &mut ModuleOptimizer,
     g: &Generated,
     ret: &[f32],
-    spec: &TaskSpec,
-    config: &TrainConfig,
     rng: &mut SimRng,
-    dev: &Device,
-    iteration: usize,
+    ctx: &UpdateCtx,
 ) -> Result<f64> {
+    let UpdateCtx {
+        spec,
+        config,
+        dev,
+        iteration,
+        ..
+    } = *ctx;
     let (sd, k) = (spec.state_size, spec.labels);
     let c_hot = onehot(&g.c, k);
     let mut mean = Mean::default();
