@@ -16,6 +16,27 @@ fn cli(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// The default synthetic benchmark (seed 1) as a benchmark directory holding its demonstrations
+/// as bytes (`demos --bytes`), made once per test run: a command given `--demos` it reads them in
+/// a fraction of a second instead of rebuilding them (about 7 s a command).
+fn bench_dir() -> &'static str {
+    static DIR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("tg-bench-{}", std::process::id()));
+        let d = dir.to_str().unwrap().to_string();
+        let (ok, _, err) = cli(&["demos", "--seed", "1", "--out", &d, "--bytes", "--json"]);
+        assert!(ok, "{err}");
+        d
+    })
+}
+
+/// `cli` on the default benchmark read from [`bench_dir`] (`--demos DIR` after the arguments).
+fn cli_fast(args: &[&str]) -> (bool, String, String) {
+    let mut a = args.to_vec();
+    a.extend(["--demos", bench_dir()]);
+    cli(&a)
+}
+
 fn json(s: &str) -> serde_json::Value {
     serde_json::from_str(s.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
 }
@@ -71,16 +92,11 @@ fn demos_builds_the_benchmark() {
     assert_eq!(v["perSkill"]["left"], 117);
     assert_eq!(v["frames"], 351 * 130);
     // the committed dataset files are what the generator writes
-    let dir = std::env::temp_dir().join(format!("tg-demos-{}", std::process::id()));
-    let (ok, _, err) = cli(&[
-        "demos",
-        "--seed",
-        "1",
-        "--out",
-        dir.to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(ok, "{err}");
+    let dir = std::path::Path::new(bench_dir());
+    assert!(
+        dir.join("demos.bin").exists(),
+        "--bytes writes the demonstrations"
+    );
     for f in ["config.json", "demos.csv", "checksum.txt"] {
         let want = std::fs::read_to_string(format!("datasets/i80-synthetic/{f}")).unwrap();
         let got = std::fs::read_to_string(dir.join(f)).unwrap();
@@ -154,7 +170,7 @@ fn train_then_eval_writes_a_model_and_prints_the_metrics() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(&cfg, r#"{"episodesPerIteration": 6, "bcEpochs": 1}"#).unwrap();
     let d = dir.to_str().unwrap();
-    let (ok, _, err) = cli(&[
+    let (ok, _, err) = cli_fast(&[
         "train",
         "--preset",
         "quick",
@@ -188,7 +204,7 @@ fn train_then_eval_writes_a_model_and_prints_the_metrics() {
         );
     }
     let model = dir.join("model.bin");
-    let (ok, out, err) = cli(&[
+    let (ok, out, err) = cli_fast(&[
         "eval",
         "--model",
         model.to_str().unwrap(),
@@ -216,14 +232,14 @@ fn train_then_eval_writes_a_model_and_prints_the_metrics() {
     bytes[n / 2] ^= 1;
     let bad = dir.join("bad.bin");
     std::fs::write(&bad, bytes).unwrap();
-    let (ok, _, err) = cli(&["eval", "--model", bad.to_str().unwrap(), "--json"]);
+    let (ok, _, err) = cli_fast(&["eval", "--model", bad.to_str().unwrap(), "--json"]);
     assert!(
         !ok && err.contains("bad.bin") && err.contains("checksum"),
         "{err}"
     );
     // an invalid override names the field
     std::fs::write(&cfg, r#"{"omega": 2}"#).unwrap();
-    let (ok, _, err) = cli(&[
+    let (ok, _, err) = cli_fast(&[
         "train",
         "--config",
         cfg.to_str().unwrap(),
@@ -239,6 +255,19 @@ fn eval_of_the_expert_replay() {
     let (ok, out, err) = cli(&["eval", "--expert", "--json"]);
     assert!(ok, "{err}");
     let v = json(&out);
+    // the benchmark read from its bytes is the one rebuilt from its config
+    let (ok, fast, err) = cli_fast(&["eval", "--expert", "--json"]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&fast), v);
+    // bytes that do not match the recorded checksum are refused
+    let bad = std::env::temp_dir().join(format!("tg-bench-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&bad).unwrap();
+    for f in ["config.json", "demos.csv", "demos.bin"] {
+        std::fs::copy(std::path::Path::new(bench_dir()).join(f), bad.join(f)).unwrap();
+    }
+    std::fs::write(bad.join("checksum.txt"), "0".repeat(64)).unwrap();
+    let (ok, _, err) = cli(&["eval", "--expert", "--demos", bad.to_str().unwrap()]);
+    assert!(!ok && err.contains("checksum"), "{err}");
     assert_eq!(v["successRate"], 1.0, "{v}");
     assert!(v["selectionAccuracy"].is_null());
     assert_eq!(v["episodes"], 150);
@@ -253,7 +282,7 @@ fn a_resumed_run_continues_exactly() {
     std::fs::create_dir_all(&base).unwrap();
     std::fs::write(&over, r#"{"episodesPerIteration": 4, "bcEpochs": 1}"#).unwrap();
     let train = |dir: &std::path::Path, iterations: &str| {
-        let (ok, _, err) = cli(&[
+        let (ok, _, err) = cli_fast(&[
             "train",
             "--preset",
             "web",
@@ -306,23 +335,23 @@ fn a_resumed_run_continues_exactly() {
 
 #[test]
 fn trivial_controllers_and_every_algorithm_from_the_cli() {
-    let (ok, out, err) = cli(&["eval", "--controller", "zero", "--json"]);
+    let (ok, out, err) = cli_fast(&["eval", "--controller", "zero", "--json"]);
     assert!(ok, "{err}");
     let v = json(&out);
     let skill = v["skillSuccessRate"].as_f64().unwrap();
     assert!(skill <= 0.34, "a controller that never changes lanes: {v}");
     assert!(v["selectionAccuracy"].is_null());
-    let (ok, _, err) = cli(&["eval", "--controller", "fly", "--json"]);
+    let (ok, _, err) = cli_fast(&["eval", "--controller", "fly", "--json"]);
     assert!(
         !ok && err.contains("--controller must be zero, keep or autopilot"),
         "{err}"
     );
-    let (ok, _, err) = cli(&["eval", "--controller", "keep", "--expert"]);
+    let (ok, _, err) = cli_fast(&["eval", "--controller", "keep", "--expert"]);
     assert!(!ok && err.contains("cannot be used with"), "{err}");
     let dir = std::env::temp_dir().join(format!("tg-algos-{}", std::process::id()));
     for algo in ["bc", "gail", "cgail", "triple-gail"] {
         let d = dir.join(algo);
-        let (ok, _, err) = cli(&[
+        let (ok, _, err) = cli_fast(&[
             "train",
             "--algo",
             algo,
@@ -335,7 +364,7 @@ fn trivial_controllers_and_every_algorithm_from_the_cli() {
             d.to_str().unwrap(),
         ]);
         assert!(ok, "{algo}: {err}");
-        let (ok, out, err) = cli(&[
+        let (ok, out, err) = cli_fast(&[
             "eval",
             "--model",
             d.join("model.bin").to_str().unwrap(),
@@ -360,7 +389,7 @@ fn trivial_controllers_and_every_algorithm_from_the_cli() {
             "{algo}: {m}"
         );
     }
-    let (ok, _, err) = cli(&["train", "--algo", "dagger", "--quiet"]);
+    let (ok, _, err) = cli_fast(&["train", "--algo", "dagger", "--quiet"]);
     assert!(
         !ok && err.contains("bc, gail, cgail or triple-gail"),
         "{err}"
@@ -387,7 +416,7 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         "--out",
         dir.to_str().unwrap(),
     ];
-    let (ok, out, err) = cli(&args);
+    let (ok, out, err) = cli_fast(&args);
     assert!(ok, "{err}");
     let runs = std::fs::read_dir(dir.join("runs")).unwrap().count();
     assert_eq!(runs, 6, "3 variants x 2 seeds");
@@ -427,7 +456,7 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         .modified()
         .unwrap();
     std::fs::remove_file(dir.join("runs/cgail-s2.json")).unwrap();
-    let (ok, _, err) = cli(&args);
+    let (ok, _, err) = cli_fast(&args);
     assert!(ok, "{err}");
     assert!(dir.join("runs/cgail-s2.json").exists());
     let again = std::fs::metadata(dir.join("runs/bc-s1.json"))
@@ -435,7 +464,7 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         .modified()
         .unwrap();
     assert_eq!(kept, again);
-    let (ok, _, err) = cli(&[
+    let (ok, _, err) = cli_fast(&[
         "experiment",
         "--variants",
         "dagger",
@@ -586,7 +615,7 @@ fn two_shards_merged_give_the_single_run() {
             out.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        let (ok, _, err) = cli(&args);
+        let (ok, _, err) = cli_fast(&args);
         assert!(ok, "{err}");
     };
     grid(&one, &[]);
@@ -603,7 +632,7 @@ fn two_shards_merged_give_the_single_run() {
         let b = std::fs::read_to_string(two.join(f)).unwrap();
         assert_eq!(a, b, "{f}: 2 shards = 1 run");
     }
-    let (ok, _, err) = cli(&[
+    let (ok, _, err) = cli_fast(&[
         "experiment",
         "--shard",
         "2/2",

@@ -69,6 +69,10 @@ enum Command {
         /// Also write every scene's kept traffic (its replay store, decoded) as an NGSIM CSV file.
         #[arg(long)]
         scenes: bool,
+        /// Also write the demonstrations themselves as checked bytes (demos.bin, about 30 MB for
+        /// the synthetic benchmark), which `--demos DIR` then reads instead of rebuilding them.
+        #[arg(long, requires = "out")]
+        bytes: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -248,10 +252,12 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             seed,
             out,
             scenes,
+            bytes,
             json,
         } => {
+            let extras = crate::data_cmd::Extras { scenes, bytes };
             let report = if ngsim.is_empty() {
-                crate::data_cmd::demos(seed, out.as_deref(), scenes, !json)?
+                crate::data_cmd::demos(seed, out.as_deref(), extras, !json)?
             } else {
                 crate::data_cmd::ngsim_demos(
                     crate::data_cmd::NgsimBenchmark {
@@ -262,6 +268,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                         rules: Default::default(),
                     },
                     out.as_deref(),
+                    extras,
                 )?
             };
             print(&report, json)

@@ -100,11 +100,21 @@ pub struct DemosReport {
     checksum: String,
 }
 
+/// What a benchmark directory holds beyond its config, index and checksum.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Extras {
+    /// Every scene's kept traffic as an NGSIM CSV file.
+    pub scenes: bool,
+    /// The demonstrations themselves as checked bytes (`demos.bin`, what `DemoSet::to_bytes`
+    /// writes), which [`load_demos`] reads instead of rebuilding them.
+    pub bytes: bool,
+}
+
 /// Build the benchmark, check it by expert replay, and optionally write it out.
 pub fn demos(
     seed: u64,
     out: Option<&Path>,
-    scenes: bool,
+    extras: Extras,
     show_progress: bool,
 ) -> Result<DemosReport> {
     let config = SyntheticConfig {
@@ -124,14 +134,14 @@ pub fn demos(
         bar.set_message(msg.to_string());
     })?;
     bar.finish_and_clear();
-    report_of(set, out, ("config.json", &config), scenes)
+    report_of(set, out, ("config.json", &config), extras)
 }
 
 fn report_of<C: Serialize>(
     set: DemoSet,
     out: Option<&Path>,
     config: (&str, &C),
-    scenes: bool,
+    extras: Extras,
 ) -> Result<DemosReport> {
     let mut env = Env::new(SimConfig::default())?;
     let success = set.expert_replay_success(&mut env)?;
@@ -148,7 +158,7 @@ fn report_of<C: Serialize>(
         checksum: set.checksum(),
     };
     if let Some(dir) = out {
-        write_dataset(dir, config, &set, &report, scenes)?;
+        write_dataset(dir, config, &set, &report, extras)?;
     }
     Ok(report)
 }
@@ -196,7 +206,11 @@ impl NgsimBenchmark {
 
 /// `demos --ngsim FILE...`: a benchmark directory from real trajectory files, with the same
 /// labelling rules and splits by time within each period.
-pub fn ngsim_demos(bench: NgsimBenchmark, out: Option<&Path>) -> Result<DemosReport> {
+pub fn ngsim_demos(
+    bench: NgsimBenchmark,
+    out: Option<&Path>,
+    extras: Extras,
+) -> Result<DemosReport> {
     let mut bench = bench;
     bench.files = bench
         .files
@@ -212,11 +226,12 @@ pub fn ngsim_demos(bench: NgsimBenchmark, out: Option<&Path>) -> Result<DemosRep
             "the files hold no labelled window (see `inspect`)".into(),
         ));
     }
-    report_of(set, out, ("ngsim.json", &bench), false)
+    report_of(set, out, ("ngsim.json", &bench), extras)
 }
 
 /// The demonstrations of a benchmark directory (`demos --out DIR`, synthetic or from NGSIM
-/// files), rebuilt from its config and checked against its checksum.
+/// files): read from its `demos.bin` if it has one (`demos --bytes`), else rebuilt from its
+/// config; either way checked against its checksum.
 pub fn load_demos(dir: &Path) -> Result<DemoSet> {
     let read = |name: &str| {
         let p = dir.join(name);
@@ -224,7 +239,12 @@ pub fn load_demos(dir: &Path) -> Result<DemoSet> {
     };
     let parse =
         |name: &str, text: &str| Error::Config(format!("{}: {text}", dir.join(name).display()));
-    let set = if dir.join("ngsim.json").exists() {
+    let bin = dir.join("demos.bin");
+    let set = if bin.exists() {
+        let bytes =
+            std::fs::read(&bin).map_err(|e| Error::Data(format!("{}: {e}", bin.display())))?;
+        DemoSet::from_bytes(&bytes).map_err(|e| Error::Data(format!("{}: {e}", bin.display())))?
+    } else if dir.join("ngsim.json").exists() {
         let b: NgsimBenchmark = serde_json::from_str(&read("ngsim.json")?)
             .map_err(|e| parse("ngsim.json", &e.to_string()))?;
         b.build()?
@@ -250,7 +270,7 @@ fn write_dataset<C: Serialize>(
     (config_name, config): (&str, &C),
     set: &DemoSet,
     report: &DemosReport,
-    scenes: bool,
+    extras: Extras,
 ) -> Result<()> {
     std::fs::create_dir_all(dir)?;
     std::fs::write(
@@ -276,7 +296,10 @@ fn write_dataset<C: Serialize>(
     }
     std::fs::write(dir.join("demos.csv"), csv)?;
     std::fs::write(dir.join("checksum.txt"), format!("{}\n", report.checksum))?;
-    if scenes {
+    if extras.bytes {
+        std::fs::write(dir.join("demos.bin"), set.to_bytes())?;
+    }
+    if extras.scenes {
         for (k, s) in set.scenes.iter().enumerate() {
             std::fs::write(
                 dir.join(format!("scene-{k:03}.csv")),
