@@ -22,7 +22,8 @@ fn cli(args: &[&str]) -> (bool, String, String) {
 fn bench_dir() -> &'static str {
     static DIR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("tg-bench-{}", std::process::id()));
+        // in cargo's temporary directory for tests, rewritten by every run
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("bench");
         let d = dir.to_str().unwrap().to_string();
         let (ok, _, err) = cli(&["demos", "--seed", "1", "--out", &d, "--bytes", "--json"]);
         assert!(ok, "{err}");
@@ -260,7 +261,7 @@ fn eval_of_the_expert_replay() {
     assert!(ok, "{err}");
     assert_eq!(json(&fast), v);
     // bytes that do not match the recorded checksum are refused
-    let bad = std::env::temp_dir().join(format!("tg-bench-bad-{}", std::process::id()));
+    let bad = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("bench-bad");
     std::fs::create_dir_all(&bad).unwrap();
     for f in ["config.json", "demos.csv", "demos.bin"] {
         std::fs::copy(std::path::Path::new(bench_dir()).join(f), bad.join(f)).unwrap();

@@ -69,8 +69,8 @@ enum Command {
         /// Also write every scene's kept traffic (its replay store, decoded) as an NGSIM CSV file.
         #[arg(long)]
         scenes: bool,
-        /// Also write the demonstrations themselves as checked bytes (demos.bin, about 30 MB for
-        /// the synthetic benchmark), which `--demos DIR` then reads instead of rebuilding them.
+        /// Also write the demonstrations themselves as checked bytes (demos.bin, 27 MB for the
+        /// synthetic benchmark), which `--demos DIR` then reads instead of rebuilding them.
         #[arg(long, requires = "out")]
         bytes: bool,
         /// Print JSON.
