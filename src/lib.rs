@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod algo;
+pub mod choice;
 pub mod data;
 pub mod error;
 pub mod eval;

@@ -157,7 +157,10 @@ fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
         assert!(!err.contains("panicked"), "{err}");
     }
     let (ok, _, err) = cli(&["bench", "train", "--iterations", "1", "--compute", "tpu"]);
-    assert!(!ok && err.contains("'cpu' or 'gpu', got 'tpu'"), "{err}");
+    assert!(
+        !ok && err.contains("invalid value 'tpu'") && err.contains("[possible values: cpu, gpu]"),
+        "{err}"
+    );
     let (ok, out, err) = cli(&["bench", "train", "--iterations", "1", "--json"]);
     assert!(ok, "{err}");
     assert_eq!(json(&out)["compute"], "cpu");
@@ -249,6 +252,25 @@ fn train_then_eval_writes_a_model_and_prints_the_metrics() {
         "--quiet",
     ]);
     assert!(!ok && err.contains("omega"), "{err}");
+}
+
+#[test]
+fn help_lists_every_choice() {
+    let (ok, out, err) = cli(&["train", "--help"]);
+    assert!(ok, "{err}");
+    for list in [
+        "[possible values: bc, gail, cgail, triple-gail]",
+        "[possible values: paper, web, quick]",
+        "[possible values: driving, rts]",
+        "[possible values: cpu, gpu]",
+    ] {
+        assert!(out.contains(list), "{list} in\n{out}");
+    }
+    let (ok, out, _) = cli(&["eval", "--help"]);
+    assert!(
+        ok && out.contains("[possible values: train, validation, test]"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -344,7 +366,7 @@ fn trivial_controllers_and_every_algorithm_from_the_cli() {
     assert!(v["selectionAccuracy"].is_null());
     let (ok, _, err) = cli_fast(&["eval", "--controller", "fly", "--json"]);
     assert!(
-        !ok && err.contains("--controller must be zero, keep or autopilot"),
+        !ok && err.contains("[possible values: zero, keep, autopilot]"),
         "{err}"
     );
     let (ok, _, err) = cli_fast(&["eval", "--controller", "keep", "--expert"]);
@@ -392,7 +414,7 @@ fn trivial_controllers_and_every_algorithm_from_the_cli() {
     }
     let (ok, _, err) = cli_fast(&["train", "--algo", "dagger", "--quiet"]);
     assert!(
-        !ok && err.contains("bc, gail, cgail or triple-gail"),
+        !ok && err.contains("[possible values: bc, gail, cgail, triple-gail]"),
         "{err}"
     );
 }
@@ -762,7 +784,8 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     // a driving model is refused by the RTS commands, and an unknown task is named
     let (ok, _, err) = cli(&["eval", "--task", "chess", "--model", m]);
     assert!(
-        !ok && err.contains("--task must be driving or rts"),
+        !ok && err.contains("invalid value 'chess'")
+            && err.contains("[possible values: driving, rts]"),
         "{err}"
     );
     let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);

@@ -25,13 +25,7 @@ pub fn warm_start(
     rng: &mut SimRng,
     ctx: &UpdateCtx,
 ) -> Result<f64> {
-    let UpdateCtx {
-        spec,
-        config,
-        dev,
-        iteration,
-        ..
-    } = *ctx;
+    let (spec, config, dev, iteration) = (ctx.spec, ctx.config, ctx.dev, ctx.iteration);
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let e = expert;
     let mut epoch_mean = (0, Mean::default());

@@ -67,13 +67,7 @@ pub fn update(
     rng: &mut SimRng,
     ctx: &UpdateCtx,
 ) -> Result<DiscStats> {
-    let UpdateCtx {
-        spec,
-        config,
-        dev,
-        iteration,
-        ..
-    } = *ctx;
+    let (spec, config, dev, iteration) = (ctx.spec, ctx.config, ctx.dev, ctx.iteration);
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let omega = if probs.is_some() { config.omega } else { 1.0 };
     let ne = expert.len();

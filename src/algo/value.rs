@@ -82,13 +82,7 @@ pub fn update(
     rng: &mut SimRng,
     ctx: &UpdateCtx,
 ) -> Result<f64> {
-    let UpdateCtx {
-        spec,
-        config,
-        dev,
-        iteration,
-        ..
-    } = *ctx;
+    let (spec, config, dev, iteration) = (ctx.spec, ctx.config, ctx.dev, ctx.iteration);
     let (sd, k) = (spec.state_size, spec.labels);
     let c_hot = onehot(&g.c, k);
     let mut mean = Mean::default();

@@ -30,6 +30,8 @@ pub enum Split {
     Test,
 }
 
+crate::choice::choice!(Split { Train => "train", Validation => "validation", Test => "test" });
+
 /// One labelled demonstration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]

@@ -277,6 +277,8 @@ pub enum Controller {
     Autopilot,
 }
 
+crate::choice::choice!(Controller { Zero => "zero", Keep => "keep", Autopilot => "autopilot" });
+
 /// Evaluate a trivial controller on the driving task's demonstrations of `split`.
 pub fn evaluate_controller(
     task: &HighwayTask,

@@ -28,13 +28,12 @@ pub enum Compute {
     Gpu,
 }
 
+crate::choice::choice!(Compute { Cpu => "cpu", Gpu => "gpu" });
+
 impl Compute {
     /// The backend's name, as the CLI and JS spell it.
     pub fn name(self) -> &'static str {
-        match self {
-            Compute::Cpu => "cpu",
-            Compute::Gpu => "gpu",
-        }
+        crate::choice::Choice::name(self)
     }
 
     /// The device to build networks on (without autodiff). The GPU device is acquired on first

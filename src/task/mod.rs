@@ -15,6 +15,18 @@ pub use rts::RtsTask;
 use crate::data::Split;
 use crate::error::Result;
 
+/// Which task a command or a trainer runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskKind {
+    /// The I-80 driving benchmark ([`HighwayTask`]).
+    Driving,
+    /// Mini-RTS ([`RtsTask`]).
+    Rts,
+}
+
+crate::choice::choice!(TaskKind { Driving => "driving", Rts => "rts" });
+
 /// Sizes and scales of a task.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]

@@ -50,6 +50,13 @@ impl Algorithm {
     }
 }
 
+crate::choice::choice!(Algorithm {
+    Bc => "bc",
+    Gail => "gail",
+    Cgail => "cgail",
+    TripleGail => "triple-gail",
+});
+
 /// A named starting point for the configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
@@ -62,6 +69,8 @@ pub enum Preset {
     /// For tests and smoke runs: a few minutes natively.
     Quick,
 }
+
+crate::choice::choice!(Preset { Paper => "paper", Web => "web", Quick => "quick" });
 
 /// The policy optimiser.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -320,7 +329,8 @@ impl TrainConfig {
             None => Preset::Quick,
             Some(p) => serde_json::from_value(p.clone()).map_err(|_| {
                 Error::Config(format!(
-                    "field `preset`: expected \"paper\", \"web\" or \"quick\", got {p}"
+                    "field `preset`: expected one of {}, got {p}",
+                    crate::choice::names::<Preset>().join(", ")
                 ))
             })?,
         };

@@ -1,6 +1,8 @@
 //! Small helpers of the command line: output and enum arguments.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use serde::Serialize;
+use triple_gail::choice::{names, Choice};
 
 /// Print `v` as JSON, or as Rust debug output.
 pub fn print<T: Serialize + std::fmt::Debug>(v: &T, json: bool) {
@@ -11,12 +13,14 @@ pub fn print<T: Serialize + std::fmt::Debug>(v: &T, json: bool) {
     }
 }
 
-/// Parse a kebab/lowercase serde enum from a command-line value.
-pub fn enum_arg<T: serde::de::DeserializeOwned>(
-    v: &str,
-    flag: &str,
-    want: &str,
-) -> Result<T, triple_gail::Error> {
-    serde_json::from_value(serde_json::Value::String(v.into()))
-        .map_err(|_| triple_gail::Error::Config(format!("{flag} must be {want}, got \"{v}\"")))
+/// A clap parser for one of the core's named choices: `--help` lists the names, and anything
+/// else is refused with them before any work starts.
+pub fn choice<T: Choice + Clone + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(names::<T>()).map(|s| {
+        T::ALL
+            .iter()
+            .copied()
+            .find(|v| v.name() == s)
+            .expect("a listed name")
+    })
 }

@@ -4,8 +4,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::args::{enum_arg, print};
+use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
+use triple_gail::algo::Preset;
+use triple_gail::nn::Compute;
+use triple_gail::task::TaskKind;
 
 #[derive(Parser)]
 #[command(
@@ -101,9 +104,9 @@ enum Command {
     /// The grid of Tables I and II: every variant x seeds, resumable, both cores; writes
     /// DIR/runs/*.json, DIR/table1.md, DIR/table2.md, DIR/fig2.svg and DIR/curves.svg.
     Experiment {
-        /// Preset: paper, web or quick.
-        #[arg(long, default_value = "quick")]
-        preset: String,
+        /// Preset.
+        #[arg(long, default_value = "quick", value_parser = choice::<Preset>())]
+        preset: Preset,
         /// Training seeds 1..=N of every variant.
         #[arg(long, default_value_t = 5)]
         seeds: u64,
@@ -137,8 +140,8 @@ enum Command {
         #[arg(long)]
         shard: Option<String>,
         /// Task: driving (Tables I and II) or rts (Table III).
-        #[arg(long, default_value = "driving")]
-        task: String,
+        #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
+        task: TaskKind,
         /// rts: test games per AI and model (the learning curve plays a tenth, at least 50).
         #[arg(long, default_value_t = 1000)]
         games: usize,
@@ -152,8 +155,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Where the networks run: cpu, or gpu in a build with `--features gpu`.
-        #[arg(long, default_value = "cpu")]
-        compute: String,
+        #[arg(long, default_value = "cpu", value_parser = choice::<Compute>())]
+        compute: Compute,
     },
     /// Benchmarks.
     Bench {
@@ -180,18 +183,18 @@ enum BenchWhat {
     },
     /// Training throughput: seconds per iteration and env steps per second.
     Train {
-        /// Preset: paper, web or quick.
-        #[arg(long, default_value = "web")]
-        preset: String,
+        /// Preset.
+        #[arg(long, default_value = "web", value_parser = choice::<Preset>())]
+        preset: Preset,
         /// Iterations to time (after one untimed iteration with the warm start).
         #[arg(long, default_value_t = 3)]
         iterations: usize,
-        /// Task: driving or rts.
-        #[arg(long, default_value = "driving")]
-        task: String,
+        /// Task.
+        #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
+        task: TaskKind,
         /// Where the networks run: cpu, or gpu in a build with `--features gpu`.
-        #[arg(long, default_value = "cpu")]
-        compute: String,
+        #[arg(long, default_value = "cpu", value_parser = choice::<Compute>())]
+        compute: Compute,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -294,12 +297,11 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             games,
             compute,
         } => {
-            let task = enum_arg(&task, "--task", "driving or rts")?;
             let grid = triple_gail::eval::experiment::GridSettings {
-                preset: enum_arg(&preset, "--preset", "paper, web or quick")?,
+                preset,
                 iterations,
                 curve_every,
-                compute: compute.parse()?,
+                compute,
             };
             let demos = DemoSource::new(demos, demos_seed);
             if let Some(v) = run {
@@ -334,12 +336,11 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     json,
                 },
         } => {
-            let preset = enum_arg(&preset, "--preset", "paper, web or quick")?;
-            let bench = match enum_arg(&task, "--task", "driving or rts")? {
-                crate::train_cmd::TaskKind::Driving => triple_gail::eval::bench::train_throughput,
-                crate::train_cmd::TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
+            let bench = match task {
+                TaskKind::Driving => triple_gail::eval::bench::train_throughput,
+                TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
             };
-            print(&bench(preset, iterations, compute.parse()?)?, json);
+            print(&bench(preset, iterations, compute)?, json);
         }
         Command::Bench {
             what:

@@ -7,19 +7,21 @@ use std::process::{Child, Command, Stdio};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use triple_gail::data::DemoSet;
 use triple_gail::data::Split;
 use triple_gail::eval::experiment::{self, Baselines, GridSettings, RunRecord};
 use triple_gail::eval::{
     evaluate_controller, evaluate_expert, expert_traces, figures, label_rule_accuracy, Controller,
 };
-use triple_gail::task::Task;
+use triple_gail::task::{HighwayTask, Task};
 
 use crate::data_cmd::DemoSource;
-use crate::train_cmd::{rts_task, TaskKind};
+use crate::train_cmd::rts_task;
 use triple_gail::eval::rts::rts_label_rule;
 use triple_gail::eval::rts_experiment::{
     run_rts, scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
 };
+use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
 fn io(p: &Path, e: std::io::Error) -> Error {
@@ -30,6 +32,28 @@ fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, serde_json::to_vec(v).expect("serialisable")).map_err(|e| io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// The driving benchmark `set` as a directory under `out` that holds its demonstrations as bytes
+/// (`benchmark-CHECKSUM/`, as `demos --bytes` writes and `--demos DIR` reads), so that the grid's
+/// runs read it in a fraction of a second instead of each rebuilding it (about 7 s a run). Files
+/// are written through temporary names: shards started at once never read a half-written one.
+fn share_benchmark(out: &Path, set: &DemoSet) -> Result<DemoSource> {
+    let sum = set.checksum();
+    let dir = out.join(format!("benchmark-{}", &sum[..16.min(sum.len())]));
+    std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+    let put = |name: &str, bytes: &[u8]| -> Result<()> {
+        let p = dir.join(name);
+        if std::fs::read(&p).is_ok_and(|b| b == bytes) {
+            return Ok(());
+        }
+        let tmp = dir.join(format!("{name}.{}.tmp", std::process::id()));
+        std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
+        std::fs::rename(&tmp, &p).map_err(|e| io(&p, e))
+    };
+    put("demos.bin", &set.to_bytes())?;
+    put("checksum.txt", format!("{sum}\n").as_bytes())?;
+    Ok(DemoSource::Dir(dir))
 }
 
 fn run_file(out: &Path, variant: &str, seed: u64) -> PathBuf {
@@ -129,22 +153,20 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     }
     let baselines_file = a.out.join("baselines.json");
     let scripted_file = a.out.join("scripted.json");
-    if a.task == TaskKind::Rts {
+    let shared;
+    let demos = if a.task == TaskKind::Rts {
         if !scripted_file.exists() {
             write_json(&scripted_file, &scripted_rows(a.games, a.seeds)?)?;
         }
-    } else if !baselines_file.exists() {
-        let task = a.demos.task()?;
-        let c = |k| evaluate_controller(&task, k, Split::Test, None);
-        let b = Baselines {
-            zero: c(Controller::Zero)?,
-            keep: c(Controller::Keep)?,
-            autopilot: c(Controller::Autopilot)?,
-            expert: evaluate_expert(&task, &task.episodes(Split::Test))?,
-            label_rule: label_rule_accuracy(&task, Split::Test, 3),
-        };
-        write_json(&baselines_file, &b)?;
-    }
+        a.demos
+    } else {
+        let set = std::sync::Arc::new(a.demos.load()?);
+        shared = share_benchmark(a.out, &set)?;
+        if !baselines_file.exists() {
+            write_json(&baselines_file, &baselines(&HighwayTask::new(set)?)?)?;
+        }
+        &shared
+    };
     let mut todo: Vec<(String, u64)> = Vec::new();
     let mut total = 0;
     let mut k = 0;
@@ -201,7 +223,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
                 cmd.args(["--iterations", &n.to_string()]);
             }
             let child = cmd
-                .args(a.demos.args())
+                .args(demos.args())
                 .arg("--out")
                 .arg(a.out)
                 .stdout(Stdio::null())
@@ -246,7 +268,19 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         );
         return Ok(());
     }
-    render(a.out, a.demos, a.task)
+    render(a.out, demos, a.task)
+}
+
+/// The rows that learn nothing, on the test split.
+fn baselines(task: &HighwayTask) -> Result<Baselines> {
+    let c = |k| evaluate_controller(task, k, Split::Test, None);
+    Ok(Baselines {
+        zero: c(Controller::Zero)?,
+        keep: c(Controller::Keep)?,
+        autopilot: c(Controller::Autopilot)?,
+        expert: evaluate_expert(task, &task.episodes(Split::Test))?,
+        label_rule: label_rule_accuracy(task, Split::Test, 3),
+    })
 }
 
 /// Every run file under `out/runs`, in name order.

@@ -12,9 +12,11 @@ use triple_gail::data::Split;
 use triple_gail::eval::{
     evaluate_agent, evaluate_controller, evaluate_expert, Controller, Drive, EvalReport,
 };
-use triple_gail::task::Task;
+use triple_gail::nn::Compute;
+use triple_gail::task::{Task, TaskKind};
 
-use crate::args::{enum_arg, print};
+use crate::args::{choice, print};
+use triple_gail::choice::Choice;
 use crate::data_cmd::DemoSource;
 use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use triple_gail::eval::rts::{evaluate_rts, RtsDrive};
@@ -24,13 +26,12 @@ use triple_gail::{Error, Result};
 /// The options of `train`.
 #[derive(Args)]
 pub struct TrainCli {
-    /// Algorithm: bc, gail, cgail or triple-gail (ablations and +label rows by --config, see
-    /// the README).
-    #[arg(long, default_value = "triple-gail")]
-    pub algo: String,
-    /// Preset: paper, web or quick.
-    #[arg(long, default_value = "quick")]
-    pub preset: String,
+    /// Algorithm (ablations and +label rows by --config, see the README).
+    #[arg(long, default_value = "triple-gail", value_parser = choice::<Algorithm>())]
+    pub algo: Algorithm,
+    /// Preset.
+    #[arg(long, default_value = "quick", value_parser = choice::<Preset>())]
+    pub preset: Preset,
     /// Seed of the run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -41,8 +42,8 @@ pub struct TrainCli {
     #[arg(long)]
     pub config: Option<std::path::PathBuf>,
     /// Task: driving (the I-80 benchmark) or rts (Mini-RTS).
-    #[arg(long, default_value = "driving")]
-    pub task: String,
+    #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
+    pub task: TaskKind,
     /// Seed of the synthetic benchmark (for rts: of the demonstrations).
     #[arg(long, default_value_t = 1)]
     pub demos_seed: u64,
@@ -58,8 +59,8 @@ pub struct TrainCli {
     pub quiet: bool,
     /// Where the networks run: cpu, or gpu in a build with `--features gpu` (see the README's
     /// "On a GPU").
-    #[arg(long, default_value = "cpu")]
-    pub compute: String,
+    #[arg(long, default_value = "cpu", value_parser = choice::<Compute>())]
+    pub compute: Compute,
     /// Continue the run saved in this model file (its config; --iterations sets the new
     /// total) exactly where it stopped.
     #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
@@ -78,21 +79,21 @@ pub struct EvalCli {
     pub expert: bool,
     /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
     /// label-blind IDM lane keeper) or autopilot (IDM + MOBIL, label-blind).
-    #[arg(long)]
-    pub controller: Option<String>,
+    #[arg(long, value_parser = choice::<Controller>())]
+    pub controller: Option<Controller>,
     /// Task: driving (the I-80 benchmark) or rts (Mini-RTS: win rates against both built-in AIs
     /// over fresh games).
-    #[arg(long, default_value = "driving")]
-    pub task: String,
+    #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
+    pub task: TaskKind,
     /// rts: games per opponent.
     #[arg(long, default_value_t = 1000)]
     pub games: usize,
     /// rts: seed of the games.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Split: train, validation or test.
-    #[arg(long, default_value = "test")]
-    pub split: String,
+    /// Split.
+    #[arg(long, default_value = "test", value_parser = choice::<Split>())]
+    pub split: Split,
     /// Episodes (cycling through the split); all of the split once by default.
     #[arg(long)]
     pub episodes: Option<usize>,
@@ -112,16 +113,6 @@ pub struct EvalCli {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The tasks `train` and `eval` run on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TaskKind {
-    /// The I-80 driving benchmark.
-    Driving,
-    /// Mini-RTS.
-    Rts,
 }
 
 /// The Mini-RTS task over the demonstrations of `--demos DIR` (its config.json) or of the
@@ -147,24 +138,24 @@ pub fn rts_task(demos: &DemoSource) -> Result<RtsTask> {
 
 /// `train`.
 pub fn train_cli(t: TrainCli) -> Result<()> {
-    let task: TaskKind = enum_arg(&t.task, "--task", "driving or rts")?;
+    let task = t.task;
     let demos = DemoSource::new(t.demos, t.demos_seed);
     let out = t
         .out
         .unwrap_or_else(|| match t.resume.as_deref().and_then(|p| p.parent()) {
             Some(dir) => dir.to_path_buf(),
-            None => format!("runs/{}-s{}", t.preset, t.seed).into(),
+            None => format!("runs/{}-s{}", t.preset.name(), t.seed).into(),
         });
     let a = TrainArgs {
-        algorithm: enum_arg(&t.algo, "--algo", "bc, gail, cgail or triple-gail")?,
-        preset: enum_arg(&t.preset, "--preset", "paper, web or quick")?,
+        algorithm: t.algo,
+        preset: t.preset,
         seed: t.seed,
         iterations: t.iterations,
         config: t.config.as_deref(),
         out: &out,
         quiet: t.quiet,
         resume: t.resume.as_deref(),
-        compute: t.compute.parse()?,
+        compute: t.compute,
     };
     match task {
         TaskKind::Driving => train(a, demos.task()?),
@@ -174,8 +165,7 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
 
 /// `eval`.
 pub fn eval_cli(e: EvalCli) -> Result<()> {
-    let task: TaskKind = enum_arg(&e.task, "--task", "driving or rts")?;
-    if task == TaskKind::Rts {
+    if e.task == TaskKind::Rts {
         let Some(model) = e.model.as_deref() else {
             return Err(Error::Config(
                 "eval --task rts needs --model (the experts are `rts play` players)".into(),
@@ -192,16 +182,13 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         );
         return Ok(());
     }
-    let split = enum_arg(&e.split, "--split", "train, validation or test")?;
+    let split = e.split;
     let drive = match (e.demo_labels, e.mixture) {
         (true, _) => Drive::DemoLabel,
         (_, true) => Drive::Mixture,
         _ => Drive::Selector,
     };
-    let controller = e
-        .controller
-        .map(|c| enum_arg(&c, "--controller", "zero, keep or autopilot"))
-        .transpose()?;
+    let controller = e.controller;
     let demos = DemoSource::new(e.demos, e.demos_seed);
     print(
         &eval(
