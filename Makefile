@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := demo
 PORT ?= 8080
 
-.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-gpu test-wasm test-js test-avx512 bench fuzz stress fmt
+.PHONY: setup-wasm setup-browser pkg site demo test lint test-native test-gpu test-wasm test-js bench fuzz stress fmt
 
 setup-wasm:
 	@scripts/setup.sh wasm
@@ -34,12 +34,6 @@ lint: setup-wasm
 
 test-native:
 	cargo test --release
-
-## test-avx512: the library's tests (the learning tests among them) with burn's AVX-512 kernels
-## (the opt-in `avx512` feature), on a CPU that has them; elsewhere it says so and stops
-test-avx512:
-	@grep -qw avx512f /proc/cpuinfo || { echo "test-avx512: this CPU has no AVX-512; the default build already runs the AVX2 kernels every x86-64 test uses"; exit 1; }
-	cargo test --release --features avx512 --lib
 
 ## test-gpu: the gpu feature (burn's wgpu backend) compiles natively and for wasm32, and the CPU
 ## stays the default in it (no GPU here: a GPU request is an error that says why)

@@ -10,10 +10,9 @@ use triple_gail::task::{HighwayTask, Task};
 
 /// The fixture both builds must reproduce within [`TOLERANCE`].
 pub const FIXTURE: &str = include_str!("fixtures/pretrained-decisions.json");
-/// Largest difference allowed between the builds. The fixture holds within it for every CPU path
-/// the project runs on: native x86-64 with AVX2 kernels (the default build, with or without
-/// AVX-512 in the CPU), with burn's AVX-512 kernels (`--features avx512`), and wasm's simd128
-/// kernels; the measured differences are below 1e-6. Inference only: no training amplifies them.
+/// Largest difference allowed between the builds. The fixture holds within it on every CPU path
+/// the project runs on: native x86-64 with AVX-512 and with AVX2 only, and wasm's simd128
+/// kernels (measured differences below 1e-6). Inference only: no training amplifies them.
 pub const TOLERANCE: f32 = 1e-5;
 
 /// `(probabilities, actions)`: 3 and 2 values per row, 100 rows.

@@ -187,9 +187,6 @@ fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
         .to_vec())
 }
 
-/// `f`, with a panic inside it (burn panics on some malformed records instead of returning an
-/// error; found by `tests/fuzz.rs`) turned into the error that section `name` is malformed. Native
-/// builds unwind; wasm32 aborts on a panic, so there the panic hook reports it instead.
 /// An Adam state from a section that [`ModelFile::read`] has checked.
 fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
     adam()

@@ -32,7 +32,7 @@ pub(crate) fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
 
 /// Seeds of the learning tests. A learning test runs on several seeds and checks a majority and a
 /// mean, never one seed: AVX-512, AVX2, aarch64 and wasm round the same sums differently, and a
-/// short training run turns the last bit into a different model (issue: the AVX2 machine whose
+/// short training run turns the last bit into a different model (as on the AVX2 machine whose
 /// seed-1 ablation learned one direction only).
 pub(crate) const LEARNING_SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 

@@ -16,8 +16,8 @@ use triple_gail::nn::Compute;
 use triple_gail::task::{Task, TaskKind};
 
 use crate::args::{choice, print};
-use triple_gail::choice::Choice;
 use crate::data_cmd::DemoSource;
+use triple_gail::choice::Choice;
 use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use triple_gail::eval::rts::{evaluate_rts, RtsDrive};
 use triple_gail::task::RtsTask;
