@@ -25,21 +25,23 @@ demo: pkg
 test:
 	@scripts/test.sh lint test-native test-gpu test-wasm test-js
 
-## lint: formatting, clippy natively and for wasm32, rustdoc, all with warnings as errors
+## lint: formatting, clippy natively and for wasm32, rustdoc, all with warnings as errors. The
+## wasm32 clippy has the gpu feature on: that checks the gpu build for wasm32 (make test-gpu
+## builds and runs it natively), and wasm32 has no code of its own without the feature (the
+## featureless code is linted natively and built for wasm32 by test-wasm and pkg)
 lint: setup-wasm
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
-	cargo clippy --target wasm32-unknown-unknown --all-targets -- -D warnings
+	cargo clippy --target wasm32-unknown-unknown --all-targets --features gpu -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 
 test-native:
 	cargo test --release
 
-## test-gpu: the gpu feature (burn's wgpu backend) compiles natively and for wasm32, and the CPU
-## stays the default in it (no GPU here: a GPU request is an error that says why)
-test-gpu: setup-wasm
+## test-gpu: the gpu feature (burn's wgpu backend) natively: the CPU stays the default in it (no
+## GPU here: a GPU request is an error that says why); lint checks it for wasm32
+test-gpu:
 	cargo test --profile gpu-test --features gpu --lib nn::compute
-	cargo check --lib --target wasm32-unknown-unknown --features gpu
 
 test-wasm: setup-wasm
 	MIN_WASM_TESTS=11 scripts/wasm-test.sh
