@@ -113,7 +113,6 @@ pub(crate) fn check_network(section: &str, bytes: &[u8], template: &[u8]) -> Res
             ),
         ));
     }
-    let mut params = Params::new();
     for (g, w) in got.tensors.iter().zip(&want.tensors) {
         if g.shape != w.shape {
             return Err(bad(
@@ -124,13 +123,8 @@ pub(crate) fn check_network(section: &str, bytes: &[u8], template: &[u8]) -> Res
                 ),
             ));
         }
-        finite(section, g)?;
-        let id =
-            g.id.ok_or_else(|| bad(section, format!("tensor `{}` has no parameter id", g.name)))?;
-        if params.insert(id, g.shape.clone()).is_some() {
-            return Err(bad(section, format!("parameter id {id} is used twice")));
-        }
     }
+    let params = params_in(section, &got)?;
     let keys = |m: &BTreeMap<String, Scalar>| m.keys().cloned().collect::<Vec<_>>();
     if keys(&got.scalars) != keys(&want.scalars) || got.metadata != want.metadata {
         return Err(bad(
@@ -198,7 +192,21 @@ pub(crate) fn check_optimiser(section: &str, bytes: &[u8], params: &Params) -> R
 /// The parameters of a network's record, read without a template (for the Adam states of a
 /// file whose networks are checked when they are built).
 pub(crate) fn params_of(section: &str, bytes: &[u8]) -> Result<Params> {
-    check_network(section, bytes, bytes)
+    params_in(section, &layout(section, bytes)?)
+}
+
+/// A record's parameters (id -> shape), each finite f32 with an id of its own.
+fn params_in(section: &str, l: &Layout) -> Result<Params> {
+    let mut params = Params::new();
+    for e in &l.tensors {
+        finite(section, e)?;
+        let id =
+            e.id.ok_or_else(|| bad(section, format!("tensor `{}` has no parameter id", e.name)))?;
+        if params.insert(id, e.shape.clone()).is_some() {
+            return Err(bad(section, format!("parameter id {id} is used twice")));
+        }
+    }
+    Ok(params)
 }
 
 #[cfg(test)]
