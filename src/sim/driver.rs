@@ -152,6 +152,19 @@ impl DriverVariation {
 
 /// Room a vehicle waiting at the ramp's end keeps before it: `MERGE_ROOM_M`, and three lengths
 /// for a truck (which turns less).
+/// The largest heading (rad) the lane-centre controller commands a vehicle of `length` m:
+/// asin(2 / length), at most 0.3, so that its front swings at most about 1 m off its track.
+fn max_heading(length: f64) -> f64 {
+    let s = (2.0 / length.max(1.0)).min(1.0);
+    // asin(0.2956) exceeds 0.3 by far more than asin's rounding error, so every car shorter than
+    // 6.76 m gets 0.3 exactly, as asin(s).min(0.3) gives it, without the call.
+    if s >= 0.2956 {
+        0.3
+    } else {
+        s.asin().min(0.3)
+    }
+}
+
 fn merge_room(v: &Vehicle) -> f64 {
     MERGE_ROOM_M.max(3.0 * v.length)
 }
@@ -287,7 +300,7 @@ impl DriverModel {
         let lat_speed = (lat_err / TAU_LATERAL).clamp(-MAX_LATERAL_SPEED, MAX_LATERAL_SPEED);
         let speed = v.speed.max(1.0);
         // A long vehicle turns less, so that its front swings at most about 1 m off its track.
-        let max_heading = (2.0 / v.length.max(1.0)).min(1.0).asin().min(0.3);
+        let max_heading = max_heading(v.length);
         let heading_cmd = (lat_speed / speed)
             .clamp(-1.0, 1.0)
             .asin()
@@ -299,6 +312,12 @@ impl DriverModel {
 
     /// MOBIL decision for vehicle `i`: the lane to change into, if any.
     pub fn decide_lane(&self, w: &World, i: usize) -> Option<u8> {
+        self.decide(w, i).0
+    }
+
+    /// [`DriverModel::decide_lane`], with the vehicle's IDM acceleration in its current lanes when
+    /// the decision computed it (what `accel` returns while no lane change begins).
+    fn decide(&self, w: &World, i: usize) -> (Option<u8>, Option<f64>) {
         let v = &w.vehicles[i];
         let d = &w.drivers[i];
         let cur = d.target_lane;
@@ -311,7 +330,7 @@ impl DriverModel {
         if (v.speed < self.mobil.min_speed && urge == 0.0)
             || (v.y - w.road.lane_center(cur)).abs() > 0.3
         {
-            return None;
+            return (None, None);
         }
         let idm = self.idm_for(d);
         let politeness = self.mobil.politeness + d.style.politeness;
@@ -385,7 +404,7 @@ impl DriverModel {
                 }
             }
         }
-        best.map(|(_, l)| l)
+        (best.map(|(_, l)| l), Some(own_now))
     }
 
     /// Full driver step for vehicle `i`: maybe decide a lane change, then return
@@ -400,8 +419,12 @@ impl DriverModel {
         let urgent = w.drivers[i].target_lane == RAMP_LANE
             && !w.drivers[i].replayed
             && merge_urge(&w.road, &w.vehicles[i]) > 0.0;
+        let mut own = None;
         if due || urgent {
-            if let Some(lane) = self.decide_lane(w, i) {
+            let (lane, own_now) = self.decide(w, i);
+            own = own_now;
+            if let Some(lane) = lane {
+                own = None;
                 change = Some(if lane < w.drivers[i].target_lane {
                     -1
                 } else {
@@ -411,7 +434,7 @@ impl DriverModel {
                 w.index_insert(i, lane);
             }
         }
-        let a = self.accel(w, i);
+        let a = own.unwrap_or_else(|| self.accel(w, i));
         let s = self.steering(&w.road, &w.vehicles[i], w.drivers[i].target_lane);
         ([a, s], change)
     }
@@ -420,6 +443,19 @@ impl DriverModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn max_heading_is_the_formula_without_its_call() {
+        for k in 0..=4000 {
+            let length = 0.5 + k as f64 * 0.005;
+            let formula = (2.0 / length.max(1.0)).min(1.0).asin().min(0.3);
+            assert_eq!(
+                max_heading(length).to_bits(),
+                formula.to_bits(),
+                "length {length}"
+            );
+        }
+    }
     use rand::SeedableRng;
 
     #[test]

@@ -80,10 +80,12 @@ pub mod flags {
     pub const REPLAYED: u32 = 8;
 }
 
-/// Vehicles sorted by x within each lane.
+/// Vehicles sorted by x within each lane, with their positions as of the last `reindex` beside
+/// them (one contiguous array a lane, so that a neighbour search reads no vehicle it passes over).
 #[derive(Clone, Debug, Default)]
 pub struct LaneIndex {
     lanes: [Vec<u32>; LANES],
+    xs: [Vec<f64>; LANES],
 }
 
 impl LaneIndex {
@@ -206,39 +208,108 @@ impl World {
             }
         }
         let vs = &self.vehicles;
-        for l in self.index.lanes.iter_mut() {
+        for (l, xs) in self.index.lanes.iter_mut().zip(self.index.xs.iter_mut()) {
             // Lists are nearly sorted from the previous step, so this is close to linear.
             l.sort_by(|&a, &b| {
                 key(vs, a)
                     .partial_cmp(&key(vs, b))
                     .unwrap_or(std::cmp::Ordering::Equal)
             });
+            xs.clear();
+            xs.extend(l.iter().map(|&j| vs[j as usize].x));
         }
     }
 
     /// List vehicle `i` in `lane` as well (used when it starts a lane change mid-step).
     pub fn index_insert(&mut self, i: usize, lane: u8) {
         let vs = &self.vehicles;
-        let list = &mut self.index.lanes[(lane - 1) as usize];
+        let k = (lane - 1) as usize;
+        let list = &mut self.index.lanes[k];
         if list.contains(&(i as u32)) {
             return;
         }
-        let k = key(vs, i as u32);
-        let pos = list.partition_point(|&j| key(vs, j) < k);
+        let key_i = key(vs, i as u32);
+        let pos = list.partition_point(|&j| key(vs, j) < key_i);
         list.insert(pos, i as u32);
+        self.index.xs[k].insert(pos, vs[i].x);
+    }
+
+    /// In tests and debug builds, that every listed position is the vehicle's current one: true
+    /// from a `reindex` until the vehicles next move (a traffic step computes every driver's
+    /// action before it moves any).
+    fn check_current(&self, lane: u8) {
+        if cfg!(any(test, debug_assertions)) {
+            let k = (lane - 1) as usize;
+            let current = self.index.lanes[k]
+                .iter()
+                .zip(&self.index.xs[k])
+                .all(|(&j, &x)| self.vehicles[j as usize].x == x);
+            assert!(
+                current,
+                "lane {lane}: a neighbour search after the vehicles moved"
+            );
+        }
     }
 
     /// Nearest vehicle ahead of position `x` in `lane`, other than `exclude`: (index, bumper gap from
-    /// a vehicle of length `len` centred at `x`).
+    /// a vehicle of length `len` centred at `x`). The search reads the positions of the last
+    /// `reindex` (debug builds check they are current); after the vehicles have moved, before the
+    /// next `reindex`, use [`World::leader_at_moved`].
     pub fn leader_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
+        self.check_current(lane);
+        let k = (lane - 1) as usize;
+        let (list, xs) = (&self.index.lanes[k], &self.index.xs[k]);
+        let start = xs.partition_point(|&xj| xj <= x);
+        // Vehicles at exactly x (other than `exclude`) count as ahead: scan back over ties.
+        let mut s = start;
+        while s > 0 && xs[s - 1] == x {
+            s -= 1;
+        }
+        self.first_other(&list[s..], x, len, exclude)
+    }
+
+    /// [`World::leader_at`] for vehicles that have moved since the last `reindex`: the order is
+    /// that of the index, the positions the vehicles' current ones.
+    pub fn leader_at_moved(
+        &self,
+        lane: u8,
+        x: f64,
+        len: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
         let list = self.index.lane(lane);
         let start = list.partition_point(|&j| self.vehicles[j as usize].x <= x);
-        // Vehicles at exactly x (other than `exclude`) count as ahead: scan back over ties.
-        let mut k = start;
-        while k > 0 && self.vehicles[list[k - 1] as usize].x == x {
-            k -= 1;
+        let mut s = start;
+        while s > 0 && self.vehicles[list[s - 1] as usize].x == x {
+            s -= 1;
         }
-        list[k..]
+        self.first_other(&list[s..], x, len, exclude)
+    }
+
+    /// Nearest vehicle behind position `x` in `lane`, other than `exclude`: (index, bumper gap).
+    /// Like [`World::leader_at`], it reads the positions of the last `reindex`.
+    pub fn follower_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
+        self.check_current(lane);
+        let k = (lane - 1) as usize;
+        let end = self.index.xs[k].partition_point(|&xj| xj < x);
+        self.first_other_behind(&self.index.lanes[k][..end], x, len, exclude)
+    }
+
+    /// [`World::follower_at`] for vehicles that have moved since the last `reindex`.
+    pub fn follower_at_moved(
+        &self,
+        lane: u8,
+        x: f64,
+        len: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
+        let list = self.index.lane(lane);
+        let end = list.partition_point(|&j| self.vehicles[j as usize].x < x);
+        self.first_other_behind(&list[..end], x, len, exclude)
+    }
+
+    fn first_other(&self, ahead: &[u32], x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
+        ahead
             .iter()
             .map(|&j| j as usize)
             .find(|&j| j != exclude)
@@ -248,11 +319,14 @@ impl World {
             })
     }
 
-    /// Nearest vehicle behind position `x` in `lane`, other than `exclude`: (index, bumper gap).
-    pub fn follower_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
-        let list = self.index.lane(lane);
-        let end = list.partition_point(|&j| self.vehicles[j as usize].x < x);
-        list[..end]
+    fn first_other_behind(
+        &self,
+        behind: &[u32],
+        x: f64,
+        len: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
+        behind
             .iter()
             .rev()
             .map(|&j| j as usize)
