@@ -27,10 +27,10 @@ pub fn parse<T: Choice>(s: &str, what: &str) -> Result<T> {
         .copied()
         .find(|v| v.name() == s)
         .ok_or_else(|| {
-            Error::Config(format!(
-                "{what} must be one of {}, got \"{s}\"",
-                names::<T>().join(", ")
-            ))
+            Error::config(
+                what,
+                format!("must be one of {}, got \"{s}\"", names::<T>().join(", ")),
+            )
         })
 }
 

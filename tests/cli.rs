@@ -494,7 +494,7 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(!ok && err.contains("unknown variant `dagger`"), "{err}");
+    assert!(!ok && err.contains("variant `dagger` is unknown"), "{err}");
 }
 
 #[test]
@@ -692,7 +692,7 @@ fn rts_play_and_bench_report_as_documented() {
     let (_, again, _) = cli(&args);
     assert_eq!(json(&again)["wins"], v["wins"]);
     let (ok, _, err) = cli(&["rts", "play", "--a", "simpel", "--b", "simple"]);
-    assert!(!ok && err.contains("unknown player `simpel`"), "{err}");
+    assert!(!ok && err.contains("`simpel` is unknown"), "{err}");
     let (ok, _, err) = cli(&[
         "rts", "play", "--a", "simple", "--b", "simple", "--games", "0",
     ]);
@@ -735,7 +735,10 @@ fn rts_experts_play_and_rts_demos_write_the_committed_dataset() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     let (ok, _, err) = cli(&["rts", "demos", "--test", "0"]);
-    assert!(!ok && err.contains("at least one game"), "{err}");
+    assert!(
+        !ok && err.contains("must each be at least one game"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -789,7 +792,10 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
         "{err}"
     );
     let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
-    assert!(!ok && err.contains("needs --model"), "{err}");
+    assert!(
+        !ok && err.contains("--model is needed by eval --task rts"),
+        "{err}"
+    );
     let (ok, stdout, err) = cli(&[
         "bench",
         "train",

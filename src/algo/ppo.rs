@@ -59,7 +59,7 @@ pub fn ppo_update(
             let loss = obj.neg();
             let l = scalar(loss.clone().detach());
             if !l.is_finite() {
-                return Err(Error::Numeric(format!("non-finite PPO loss ({l})")));
+                return Err(Error::numeric(format!("non-finite PPO loss ({l})")));
             }
             let grads = GradientsParams::from_grads(loss.backward(), &policy);
             policy = optim.step(p.lr, policy, grads);

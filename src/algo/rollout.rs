@@ -102,7 +102,7 @@ pub fn run_episodes<T: Task>(
             let st = &mut states[j * sd..(j + 1) * sd];
             envs[k].state(st);
             if let Some(i) = st.iter().position(|x| !x.is_finite()) {
-                return Err(Error::Numeric(format!(
+                return Err(Error::numeric(format!(
                     "episode {} step {}: the environment returned a non-finite state value {} at index {i}",
                     episodes[k], results[k].steps, st[i]
                 )));
@@ -125,7 +125,7 @@ pub fn run_episodes<T: Task>(
             &mut actions,
         )?;
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(Error::Numeric(format!(
+            return Err(Error::numeric(format!(
                 "the controller returned a non-finite action ({}) for episode {}",
                 actions[i],
                 eps[i / ad]
@@ -159,7 +159,7 @@ pub fn run_episodes<T: Task>(
 pub fn pick_episodes(split_episodes: &[usize], n: Option<usize>) -> Result<Vec<usize>> {
     match n {
         None => Ok(split_episodes.to_vec()),
-        Some(0) => Err(Error::Config("episodes must be at least 1".into())),
+        Some(0) => Err(Error::config("episodes", "must be at least 1")),
         Some(n) => Ok(split_episodes.iter().copied().cycle().take(n).collect()),
     }
 }

@@ -108,7 +108,7 @@ pub fn finite(v: f64, what: &str, iteration: usize) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(Error::Numeric(format!(
+        Err(Error::numeric(format!(
             "{what} is not finite ({v}) at iteration {}",
             iteration + 1
         )))

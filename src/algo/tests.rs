@@ -578,11 +578,12 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
     let mut t = Trainer::new(LineTask { nan_after: Some(5) }, config.clone()).unwrap();
     let before = parameters(&t);
     match t.iterate() {
-        Err(Error::Numeric(m)) => {
-            assert!(
-                m.contains("iteration 1") && m.contains("non-finite state"),
-                "{m}"
-            )
+        Err(Error::Numeric {
+            iteration: Some(1),
+            what,
+        }) => {
+            assert!(what.contains("non-finite state"), "{what}");
+            assert!(!what.contains("numerical failure"), "{what}");
         }
         other => panic!("expected a numerical error, got {other:?}"),
     }

@@ -217,12 +217,7 @@ impl<T: Task> Trainer<T> {
     /// left as they were before the failing update.
     pub fn iterate(&mut self) -> Result<IterationMetrics> {
         let it = self.iteration + 1;
-        self.iterate_inner().map_err(|e| match e {
-            Error::Numeric(m) if !m.contains("iteration") => {
-                Error::Numeric(format!("{m} at iteration {it}"))
-            }
-            e => e,
-        })
+        self.iterate_inner().map_err(|e| e.at_iteration(it))
     }
 
     fn iterate_inner(&mut self) -> Result<IterationMetrics> {

@@ -162,7 +162,7 @@ pub fn trpo_step(
     let grads = GradientsParams::from_grads(surr.backward(), &policy);
     let g = flat::grads(&policy, &grads);
     if g.iter().any(|x| !x.is_finite()) {
-        return Err(Error::Numeric("non-finite policy gradient".into()));
+        return Err(Error::numeric("non-finite policy gradient"));
     }
     let inner_batch = batch.inner();
     let entropy = |valid: &GaussianPolicy| scalar(inner_batch.entropy_of(valid));
@@ -192,7 +192,7 @@ pub fn trpo_step(
     let fx = fisher_vector_product(&policy, fisher_batch, &x, p.damping);
     let xfx = flat::dot(&x, &fx);
     if !(xfx.is_finite() && xfx > 0.0) {
-        return Err(Error::Numeric(format!(
+        return Err(Error::numeric(format!(
             "non-finite or non-positive x.Fx ({xfx})"
         )));
     }

@@ -149,7 +149,7 @@ fn policy_step(
     ctx: &UpdateCtx,
 ) -> Result<(GaussianPolicy, PolicyStep)> {
     let cfg = ctx.config;
-    let numeric = |e: Error| Error::Numeric(format!("{e} at iteration {}", ctx.iteration + 1));
+    let numeric = |e: Error| e.at_iteration(ctx.iteration + 1);
     match cfg.optimizer {
         PolicyOptimizer::Trpo => trpo_step(policy, batch, &cfg.into()).map_err(numeric),
         PolicyOptimizer::Ppo => {

@@ -166,20 +166,20 @@ pub fn from_scene(
     validation_share: f64,
     test_share: f64,
 ) -> Result<DemoSet> {
-    rules.validate().map_err(Error::Config)?;
+    rules.validate()?;
     for (name, v) in [
         ("validationShare", validation_share),
         ("testShare", test_share),
     ] {
         if !(0.0..1.0).contains(&v) {
-            return Err(Error::Config(format!("{name} must be in [0, 1), got {v}")));
+            return Err(Error::config(name, format!("must be in [0, 1), got {v}")));
         }
     }
     if validation_share + test_share >= 1.0 {
-        return Err(Error::Config(format!(
-            "validationShare + testShare must be below 1, got {}",
-            validation_share + test_share
-        )));
+        return Err(Error::config(
+            "validationShare + testShare",
+            format!("must be below 1, got {}", validation_share + test_share),
+        ));
     }
     let (first, last) = (scene.first_frame(), scene.last_frame());
     let at = |share: f64| first + ((last - first) as f64 * (1.0 - share)).round() as u32;

@@ -117,9 +117,35 @@ pub fn replay_error(points: &[TrackPoint], length: f64, dt: f64) -> f64 {
     worst
 }
 
+/// Forward rolling mean: element t becomes the mean of t..t+w (shorter at the end).
+pub fn forward_mean(v: &[f64], w: usize) -> Vec<f64> {
+    let w = w.max(1);
+    let n = v.len();
+    let mut out = Vec::with_capacity(n);
+    let mut sum: f64 = v[..w.min(n)].iter().sum();
+    for t in 0..n {
+        let hi = (t + w).min(n);
+        out.push(sum / (hi - t) as f64);
+        sum -= v[t];
+        if t + w < n {
+            sum += v[t + w];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn smoothing_is_a_forward_mean() {
+        assert_eq!(
+            forward_mean(&[0.0, 3.0, 6.0, 9.0], 2),
+            vec![1.5, 4.5, 7.5, 9.0]
+        );
+        assert_eq!(forward_mean(&[1.0, 2.0], 15), vec![1.5, 2.0]);
+    }
 
     #[test]
     fn lane_change_track_round_trip() {

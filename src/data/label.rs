@@ -130,7 +130,7 @@ impl Default for LabelRules {
 
 impl LabelRules {
     /// Check the rules are consistent.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         let [lo, hi] = self.event_offset_range;
         if self.window < 20
             || self.min_dwell == 0
@@ -139,7 +139,10 @@ impl LabelRules {
             || !(lo..=hi).contains(&self.event_offset)
             || !(self.min_speed_mps.is_finite() && self.min_speed_mps >= 0.0)
         {
-            return Err(format!("inconsistent label rules: {self:?}"));
+            return Err(crate::Error::config(
+                "rules",
+                format!("are inconsistent: {self:?}"),
+            ));
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! benchmark. Real and synthetic data go through one pipeline: scene (`sim::scene`) -> labelled
 //! windows -> demonstrations and the compact replay store of their traffic (`cut`).
 
+pub mod benchmark;
 pub mod cut;
 pub mod demo;
 pub mod demo_file;

@@ -19,7 +19,10 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::inverse::infer_track;
+use super::cut::from_scene;
+use super::demo::DemoSet;
+use super::inverse::{forward_mean, infer_track};
+use super::label::LabelRules;
 use crate::error::{Error, Result};
 use crate::sim::road::Road;
 use crate::sim::scene::{Scene, Track};
@@ -28,10 +31,19 @@ use crate::sim::vehicle::VehicleClass;
 /// Metres per foot.
 pub const FT: f64 = 0.3048;
 
-/// Options of the NGSIM loader.
+/// How demonstrations are cut from NGSIM text: the loader's options (location, smoothing, the
+/// shortest track kept, the road), the share of each file's time held out for validation and
+/// testing, and the labelling rules. `DemoSet.fromNgsim` takes it in JS; a benchmark folder
+/// built from NGSIM files (`data::benchmark`) records it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct LoadOptions {
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(
+    rename = "NgsimRecipe",
+    rename_all = "camelCase",
+    deny_unknown_fields,
+    default
+)]
+pub struct Recipe {
     /// The `Location` to keep when a CSV holds several (case-insensitive, e.g. "i-80").
     pub location: Option<String>,
     /// Width of the forward rolling mean over positions (frames); 1 disables smoothing.
@@ -40,16 +52,40 @@ pub struct LoadOptions {
     pub min_rows: usize,
     /// Road geometry of the scene (I-80: about 500 m with the on-ramp ending near 210 m).
     pub road: Road,
+    /// Share of each file's time (before the test share) held out for validation.
+    pub validation_share: f64,
+    /// Share of each file's time (at its end) held out for testing.
+    pub test_share: f64,
+    /// Labelling rules.
+    pub rules: LabelRules,
+    /// Name of the set.
+    pub name: String,
 }
 
-impl Default for LoadOptions {
+impl Default for Recipe {
     fn default() -> Self {
-        LoadOptions {
+        Recipe {
             location: None,
             smoothing_frames: 15,
             min_rows: 30,
             road: i80_road(),
+            validation_share: 1.0 / 6.0,
+            test_share: 1.0 / 3.0,
+            rules: LabelRules::default(),
+            name: "ngsim".into(),
         }
+    }
+}
+
+impl Recipe {
+    /// The labelled demonstrations of one file's `text` (one scene called `scene`), its time
+    /// split into train, validation and test.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for an invalid recipe, [`Error::Data`] for text that does not parse.
+    pub fn demos(&self, text: &str, scene: &str) -> Result<DemoSet> {
+        let scene = read_ngsim(text, scene, self)?;
+        from_scene(scene, &self.rules, self.validation_share, self.test_share)
     }
 }
 
@@ -265,37 +301,20 @@ fn parse_rows(text: &str) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
-/// Forward rolling mean: element t becomes the mean of t..t+w (shorter at the end).
-pub fn forward_mean(v: &[f64], w: usize) -> Vec<f64> {
-    let w = w.max(1);
-    let n = v.len();
-    let mut out = Vec::with_capacity(n);
-    let mut sum: f64 = v[..w.min(n)].iter().sum();
-    for t in 0..n {
-        let hi = (t + w).min(n);
-        out.push(sum / (hi - t) as f64);
-        sum -= v[t];
-        if t + w < n {
-            sum += v[t + w];
-        }
-    }
-    out
-}
-
 /// Distinct `Location` values of a CSV, in file order of first appearance sorted.
 fn locations(rows: &[Row]) -> BTreeSet<String> {
     rows.iter().filter_map(|r| r.location.clone()).collect()
 }
 
 /// Read an NGSIM file (either form) into a cleaned scene named `name`.
-pub fn read_ngsim(text: &str, name: &str, opts: &LoadOptions) -> Result<Scene> {
+pub fn read_ngsim(text: &str, name: &str, opts: &Recipe) -> Result<Scene> {
     if opts.smoothing_frames == 0 || opts.smoothing_frames > 1000 {
-        return Err(Error::Config(format!(
-            "smoothingFrames must be in 1..=1000, got {}",
-            opts.smoothing_frames
-        )));
+        return Err(Error::config(
+            "smoothingFrames",
+            format!("must be in 1..=1000, got {}", opts.smoothing_frames),
+        ));
     }
-    opts.road.validate().map_err(Error::Config)?;
+    opts.road.validate()?;
     let mut rows = parse_rows(text)?;
     let locs = locations(&rows);
     match &opts.location {
@@ -484,8 +503,8 @@ mod tests {
         s
     }
 
-    fn raw() -> LoadOptions {
-        LoadOptions {
+    fn raw() -> Recipe {
+        Recipe {
             smoothing_frames: 1,
             min_rows: 5,
             ..Default::default()
@@ -542,7 +561,7 @@ mod tests {
         let s = read_ngsim(
             &text,
             "c",
-            &LoadOptions {
+            &Recipe {
                 location: Some("I-80".into()),
                 ..raw()
             },
@@ -552,7 +571,7 @@ mod tests {
         let e = read_ngsim(
             &text,
             "c",
-            &LoadOptions {
+            &Recipe {
                 location: Some("lankershim".into()),
                 ..raw()
             },
@@ -623,20 +642,6 @@ mod tests {
     }
 
     #[test]
-    fn smoothing_is_a_forward_mean() {
-        assert_eq!(
-            forward_mean(&[0.0, 3.0, 6.0, 9.0], 2),
-            vec![1.5, 4.5, 7.5, 9.0]
-        );
-        assert_eq!(forward_mean(&[1.0, 2.0], 15), vec![1.5, 2.0]);
-        let short = rows(1, 0, 10, |_| 2);
-        assert!(read_ngsim(&txt(&short), "t", &LoadOptions::default())
-            .unwrap_err()
-            .to_string()
-            .contains("at least 30 rows"));
-    }
-
-    #[test]
     fn written_csv_reads_back() {
         let mut rs = rows(1, 0, 60, |k| if k < 30 { 2 } else { 3 });
         rs.extend(rows(5, 20, 40, |_| 4));
@@ -653,5 +658,14 @@ mod tests {
                 assert!((p.x - q.x).abs() < 1e-3 && (p.y - q.y).abs() < 1e-3 && p.lane == q.lane);
             }
         }
+    }
+
+    #[test]
+    fn short_tracks_are_dropped() {
+        let short = rows(1, 0, 10, |_| 2);
+        assert!(read_ngsim(&txt(&short), "t", &Recipe::default())
+            .unwrap_err()
+            .to_string()
+            .contains("at least 30 rows"));
     }
 }

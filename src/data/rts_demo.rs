@@ -19,7 +19,8 @@ pub const RTS_LABELS: [&str; 2] = ["anti-simple", "anti-hit-n-run"];
 
 /// How the demonstrations are generated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct RtsDemoConfig {
     /// Seed of the whole set.
     pub seed: u64,
@@ -146,8 +147,9 @@ impl RtsDemoSet {
     /// Generate the set of `config`.
     pub fn generate(config: &RtsDemoConfig) -> Result<RtsDemoSet> {
         if config.train == 0 || config.validation == 0 || config.test == 0 {
-            return Err(Error::Config(
-                "rts demos: train, validation and test need at least one game each".into(),
+            return Err(Error::config(
+                "train, validation and test",
+                "must each be at least one game",
             ));
         }
         let mut demos = Vec::new();

@@ -72,19 +72,19 @@ impl Default for SyntheticConfig {
 impl SyntheticConfig {
     /// Check every field.
     pub fn validate(&self) -> Result<()> {
-        let bad = |m: String| Err(Error::Config(m));
+        let bad = |field: &str, m: String| Err(Error::config(field, m));
         if self.per_skill == 0 || self.per_skill > 10_000 {
-            return bad(format!(
-                "perSkill must be in 1..=10000, got {}",
-                self.per_skill
-            ));
+            return bad(
+                "perSkill",
+                format!("must be in 1..=10000, got {}", self.per_skill),
+            );
         }
         for (name, n) in [
             ("validationPerSkill", self.validation_per_skill),
             ("testPerSkill", self.test_per_skill),
         ] {
             if n == 0 || n > 10_000 {
-                return bad(format!("{name} must be in 1..=10000, got {n}"));
+                return bad(name, format!("must be in 1..=10000, got {n}"));
             }
         }
         if self.densities.is_empty()
@@ -93,19 +93,22 @@ impl SyntheticConfig {
                 .iter()
                 .any(|d| !(d.is_finite() && *d > 0.0 && *d <= 150.0))
         {
-            return bad("densities must be a non-empty list of values in (0, 150]".into());
+            return bad(
+                "densities",
+                "must be a non-empty list of values in (0, 150]".into(),
+            );
         }
         if !(self.scene_seconds >= 20.0 && self.scene_seconds <= 3600.0) {
-            return bad(format!(
-                "sceneSeconds must be in [20, 3600], got {}",
-                self.scene_seconds
-            ));
+            return bad(
+                "sceneSeconds",
+                format!("must be in [20, 3600], got {}", self.scene_seconds),
+            );
         }
         if self.max_per_scene == 0 || self.max_scenes == 0 {
-            return bad("maxPerScene and maxScenes must be positive".into());
+            return bad("maxPerScene, maxScenes", "must be positive".into());
         }
-        self.road.validate().map_err(Error::Config)?;
-        self.rules.validate().map_err(Error::Config)?;
+        self.road.validate()?;
+        self.rules.validate()?;
         let sim = self.sim_config(0, self.densities[0]);
         sim.validate()
     }
@@ -404,7 +407,7 @@ mod tests {
             },
         ] {
             assert!(
-                matches!(generate(&c, &mut |_, _| {}), Err(Error::Config(_))),
+                matches!(generate(&c, &mut |_, _| {}), Err(Error::Config { .. })),
                 "{c:?}"
             );
         }

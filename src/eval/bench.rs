@@ -37,9 +37,10 @@ pub struct SimBench {
 /// `seconds` must be in (0, 600] and `density` valid for the simulator.
 pub fn sim_throughput(density: f64, seconds: f64) -> Result<SimBench> {
     if !(seconds > 0.0 && seconds <= 600.0) {
-        return Err(Error::Config(format!(
-            "seconds must be in (0, 600], got {seconds}"
-        )));
+        return Err(Error::config(
+            "seconds",
+            format!("must be in (0, 600], got {seconds}"),
+        ));
     }
     let mut env = Env::new(SimConfig {
         density,
@@ -181,9 +182,10 @@ pub fn rts_train_throughput(
 
 fn check_iterations(iterations: usize) -> Result<()> {
     if !(1..=1000).contains(&iterations) {
-        return Err(Error::Config(format!(
-            "iterations must be in 1..=1000, got {iterations}"
-        )));
+        return Err(Error::config(
+            "iterations",
+            format!("must be in 1..=1000, got {iterations}"),
+        ));
     }
     Ok(())
 }
@@ -275,9 +277,10 @@ pub fn policy_steps(steps: usize, batch: usize) -> Result<PolicyStepsBench> {
     use burn::module::Module;
     use rand::{Rng, SeedableRng};
     if !(1..=100_000).contains(&steps) || !(1..=65_536).contains(&batch) {
-        return Err(Error::Config(format!(
-            "steps must be in 1..=100000 and batch in 1..=65536, got {steps} and {batch}"
-        )));
+        return Err(Error::config(
+            "steps",
+            format!("must be in 1..=100000 and batch in 1..=65536, got {steps} and {batch}"),
+        ));
     }
     let (sd, k, ad) = (crate::task::highway::HIGHWAY_STATE_SIZE, 3, 2);
     let dev = Compute::Cpu.device()?.autodiff();

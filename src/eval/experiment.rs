@@ -64,10 +64,10 @@ pub fn variant(name: &str) -> Result<Variant> {
         .find(|v| v.name == name)
         .ok_or_else(|| {
             let names: Vec<_> = variants().iter().map(|v| v.name).collect();
-            Error::Config(format!(
-                "unknown variant `{name}` (one of {})",
-                names.join(", ")
-            ))
+            Error::config(
+                "variant",
+                format!("`{name}` is unknown (one of {})", names.join(", ")),
+            )
         })
 }
 

@@ -133,10 +133,10 @@ pub fn evaluate_rts(
     drive: RtsDrive,
 ) -> Result<RtsEvaluation> {
     if !agent.spec().discrete || agent.spec().action_size != ACTIONS {
-        return Err(Error::Config(format!(
-            "the model is for task `{}`, not minirts",
-            agent.spec().name
-        )));
+        return Err(Error::config(
+            "model",
+            format!("is for task `{}`, not minirts", agent.spec().name),
+        ));
     }
     let agent = Rc::new(agent.clone());
     let mut rows = Vec::new();

@@ -59,9 +59,10 @@ impl FromStr for Compute {
         match s {
             "cpu" => Ok(Compute::Cpu),
             "gpu" => Ok(Compute::Gpu),
-            _ => Err(Error::Config(format!(
-                "compute must be 'cpu' or 'gpu', got '{s}'"
-            ))),
+            _ => Err(Error::config(
+                "compute",
+                format!("must be 'cpu' or 'gpu', got '{s}'"),
+            )),
         }
     }
 }
@@ -78,10 +79,10 @@ mod gpu {
     use super::*;
 
     fn missing() -> Error {
-        Error::Config(
-            "compute 'gpu' needs a build with the `gpu` cargo feature (cargo build --release \
-             --features gpu; for the wasm package, wasm-pack build -- --features gpu)"
-                .into(),
+        Error::config(
+            "compute",
+            "'gpu' needs a build with the `gpu` cargo feature (cargo build --release \
+             --features gpu; for the wasm package, wasm-pack build -- --features gpu)",
         )
     }
 
@@ -104,28 +105,28 @@ mod gpu {
     static GPU: OnceLock<std::result::Result<Device, String>> = OnceLock::new();
 
     fn failed(e: impl fmt::Display) -> String {
-        format!("compute 'gpu': no GPU device could be initialised ({e})")
+        format!("'gpu': no GPU device could be initialised ({e})")
     }
 
     fn get() -> Option<Result<Device>> {
         GPU.get()
-            .map(|r| r.clone().map_err(|e| Error::Config(e.clone())))
+            .map(|r| r.clone().map_err(|e| Error::config("compute", e)))
     }
 
     #[cfg(not(target_family = "wasm"))]
     pub fn device() -> Result<Device> {
         GPU.get_or_init(|| Device::wgpu_options().init().map_err(failed))
             .clone()
-            .map_err(Error::Config)
+            .map_err(|e| Error::config("compute", e))
     }
 
     #[cfg(target_family = "wasm")]
     pub fn device() -> Result<Device> {
         get().unwrap_or_else(|| {
-            Err(Error::Config(
-                "compute 'gpu' in a browser needs `await initGpu()` first (WebGPU is acquired \
-                 asynchronously)"
-                    .into(),
+            Err(Error::config(
+                "compute",
+                "'gpu' in a browser needs `await initGpu()` first (WebGPU is acquired \
+                 asynchronously)",
             ))
         })
     }

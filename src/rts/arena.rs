@@ -42,7 +42,7 @@ pub fn run_match(
     seed: u64,
 ) -> Result<MatchReport> {
     if games == 0 {
-        return Err(Error::Config("games must be at least 1".into()));
+        return Err(Error::config("games", "must be at least 1"));
     }
     let (mut wins, mut losses, mut ties, mut ticks) = (0, 0, 0, 0u64);
     let t0 = web_time::Instant::now();
@@ -89,9 +89,12 @@ pub fn builtin_player(name: &str) -> Result<Box<dyn Player>> {
     BuiltIn::parse(name)
         .map(|b| Box::new(b) as Box<dyn Player>)
         .ok_or_else(|| {
-            Error::Config(format!(
-                "unknown player `{name}`: expected simple, hit-n-run, expert-simple, \
-                 expert-hit-n-run or model:PATH"
-            ))
+            Error::config(
+                "player",
+                format!(
+                    "`{name}` is unknown: expected simple, hit-n-run, expert-simple, \
+                     expert-hit-n-run or model:PATH"
+                ),
+            )
         })
 }

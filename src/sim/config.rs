@@ -88,34 +88,30 @@ impl SimConfig {
 
     /// Check every field; the message names the field.
     pub fn validate(&self) -> Result<()> {
-        let bad = |m: String| Err(Error::Config(m));
-        if let Err(m) = self.road.validate() {
-            return bad(m);
-        }
-        if let Err(m) = self.reactive().validate() {
-            return bad(m);
-        }
+        let bad = |field: &str, m: String| Err(Error::config(field, m));
+        self.road.validate()?;
+        self.reactive().validate()?;
         if !(1..=THROUGH_LANES).contains(&self.ego_lane) {
-            return bad(format!("egoLane must be 1..=6, got {}", self.ego_lane));
+            return bad("egoLane", format!("must be 1..=6, got {}", self.ego_lane));
         }
         if !(self.ego_x.is_finite() && self.ego_x >= 0.0 && self.ego_x < self.road.length_m - 10.0)
         {
-            return bad(format!(
-                "egoX must be in [0, road length - 10), got {}",
-                self.ego_x
-            ));
+            return bad(
+                "egoX",
+                format!("must be in [0, road length - 10), got {}", self.ego_x),
+            );
         }
         if !(self.ego_speed.is_finite() && self.ego_speed > 0.0 && self.ego_speed <= 40.0) {
-            return bad(format!(
-                "egoSpeed must be in (0, 40] m/s, got {}",
-                self.ego_speed
-            ));
+            return bad(
+                "egoSpeed",
+                format!("must be in (0, 40] m/s, got {}", self.ego_speed),
+            );
         }
         if self.max_steps == 0 || self.max_steps > 1_000_000 {
-            return bad(format!(
-                "maxSteps must be in 1..=1000000, got {}",
-                self.max_steps
-            ));
+            return bad(
+                "maxSteps",
+                format!("must be in 1..=1000000, got {}", self.max_steps),
+            );
         }
         Ok(())
     }

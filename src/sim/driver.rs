@@ -2,6 +2,7 @@
 //! generator, so that every recorded action is exactly what the simulator would do: IDM car
 //! following, MOBIL lane changes and a lane-centre steering controller.
 
+use crate::Error;
 use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
@@ -116,34 +117,36 @@ impl DriverVariation {
     }
 
     /// Check every field; the message names it.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         for (name, [lo, hi], max) in [
             ("headway", self.headway, 3.0),
             ("jamGap", self.jam_gap, 3.0),
             ("accel", self.accel, 3.0),
         ] {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= max) {
-                return Err(format!(
-                    "drivers.{name} must satisfy 0 < min <= max <= {max}, got [{lo}, {hi}]"
+                return Err(Error::config(
+                    format!("drivers.{name}"),
+                    format!("must satisfy 0 < min <= max <= {max}, got [{lo}, {hi}]"),
                 ));
             }
         }
         let [lo, hi] = self.politeness;
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi && hi <= 1.0) {
-            return Err(format!(
-                "drivers.politeness must satisfy 0 <= min <= max <= 1, got [{lo}, {hi}]"
+            return Err(Error::config(
+                "drivers.politeness",
+                format!("must satisfy 0 <= min <= max <= 1, got [{lo}, {hi}]"),
             ));
         }
         if !(self.accel_noise.is_finite() && (0.0..=1.0).contains(&self.accel_noise)) {
-            return Err(format!(
-                "drivers.accelNoise must be in [0, 1] m/s^2, got {}",
-                self.accel_noise
+            return Err(Error::config(
+                "drivers.accelNoise",
+                format!("must be in [0, 1] m/s^2, got {}", self.accel_noise),
             ));
         }
         if !(self.steering_noise.is_finite() && (0.0..=0.01).contains(&self.steering_noise)) {
-            return Err(format!(
-                "drivers.steeringNoise must be in [0, 0.01] rad, got {}",
-                self.steering_noise
+            return Err(Error::config(
+                "drivers.steeringNoise",
+                format!("must be in [0, 0.01] rad, got {}", self.steering_noise),
             ));
         }
         Ok(())
@@ -489,11 +492,19 @@ mod tests {
             headway: [1.2, 0.8],
             ..Default::default()
         };
-        assert!(bad.validate().unwrap_err().contains("drivers.headway"));
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("drivers.headway"));
         let bad = DriverVariation {
             accel_noise: f64::NAN,
             ..Default::default()
         };
-        assert!(bad.validate().unwrap_err().contains("accelNoise"));
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("accelNoise"));
     }
 }

@@ -512,7 +512,7 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            assert!(matches!(Env::new(c), Err(Error::Config(_))));
+            assert!(matches!(Env::new(c), Err(Error::Config { .. })));
         }
     }
 

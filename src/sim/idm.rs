@@ -5,6 +5,7 @@
 //! the jam gap is 3 m bumper to bumper (highway-env's 10 m centre to centre minus a 5 m car is 5 m,
 //! NGSIM jams are tighter).
 
+use crate::Error;
 use serde::{Deserialize, Serialize};
 
 /// IDM parameters.
@@ -64,7 +65,7 @@ impl Idm {
     }
 
     /// Validate parameters.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         let pos = [
             ("accelMax", self.accel_max),
             ("decelComfort", self.decel_comfort),
@@ -74,7 +75,10 @@ impl Idm {
         ];
         for (name, v) in pos {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("idm.{name} must be a positive number, got {v}"));
+                return Err(Error::config(
+                    format!("idm.{name}"),
+                    format!("must be a positive number, got {v}"),
+                ));
             }
         }
         Ok(())

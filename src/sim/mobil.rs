@@ -5,6 +5,7 @@
 //! followers exceeds `gain_threshold` (m/s^2). Defaults follow highway-env (politeness 0, threshold
 //! 0.2, braking limit 2, decisions every second, none below 1 m/s).
 
+use crate::Error;
 use serde::{Deserialize, Serialize};
 
 /// MOBIL parameters.
@@ -83,19 +84,22 @@ impl Mobil {
     }
 
     /// Validate parameters.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         if !ok(self.politeness)
             || !ok(self.gain_threshold)
             || !ok(self.max_braking_imposed)
             || !ok(self.min_speed)
         {
-            return Err("mobil parameters must be non-negative numbers".into());
+            return Err(Error::config(
+                "mobil.politeness, gainThreshold, maxBrakingImposed and minSpeed",
+                "must be non-negative numbers",
+            ));
         }
         if !(self.decision_period_s.is_finite() && self.decision_period_s > 0.0) {
-            return Err(format!(
-                "mobil.decisionPeriodS must be positive, got {}",
-                self.decision_period_s
+            return Err(Error::config(
+                "mobil.decisionPeriodS",
+                format!("must be positive, got {}", self.decision_period_s),
             ));
         }
         Ok(())

@@ -5,6 +5,7 @@
 //! on-ramp on the right of lane 6; it exists from x = 0 to `ramp_end_m` and ends there, so its cars
 //! must merge into lane 6 before that point.
 
+use crate::Error;
 use serde::{Deserialize, Serialize};
 
 /// Number of through lanes (1..=6).
@@ -84,23 +85,23 @@ impl Road {
     }
 
     /// Validate the geometry.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         if !(self.lane_width_m > 1.0 && self.lane_width_m < 10.0) {
-            return Err(format!(
-                "road.laneWidthM must be in (1, 10), got {}",
-                self.lane_width_m
+            return Err(Error::config(
+                "road.laneWidthM",
+                format!("must be in (1, 10), got {}", self.lane_width_m),
             ));
         }
         if !(self.length_m >= 50.0 && self.length_m <= 5000.0) {
-            return Err(format!(
-                "road.lengthM must be in [50, 5000], got {}",
-                self.length_m
+            return Err(Error::config(
+                "road.lengthM",
+                format!("must be in [50, 5000], got {}", self.length_m),
             ));
         }
         if !(self.ramp_end_m >= 0.0 && self.ramp_end_m <= self.length_m) {
-            return Err(format!(
-                "road.rampEndM must be in [0, lengthM], got {}",
-                self.ramp_end_m
+            return Err(Error::config(
+                "road.rampEndM",
+                format!("must be in [0, lengthM], got {}", self.ramp_end_m),
             ));
         }
         Ok(())

@@ -2,6 +2,7 @@
 //! [`DriverModel`] (IDM car following, MOBIL lane changes, lane-centre steering), spawning at the
 //! upstream end and leaving at the downstream end.
 
+use crate::Error;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -85,38 +86,39 @@ impl Default for ReactiveConfig {
 
 impl ReactiveConfig {
     /// Validate every field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> crate::Result<()> {
         if !(self.density.is_finite() && self.density > 0.0 && self.density <= 150.0) {
-            return Err(format!(
-                "density must be in (0, 150] vehicles/km/lane, got {}",
-                self.density
+            return Err(Error::config(
+                "density",
+                format!("must be in (0, 150] vehicles/km/lane, got {}", self.density),
             ));
         }
         if !(self.ramp_density.is_finite()
             && self.ramp_density >= 0.0
             && self.ramp_density <= 150.0)
         {
-            return Err(format!(
-                "rampDensity must be in [0, 150] vehicles/km, got {}",
-                self.ramp_density
+            return Err(Error::config(
+                "rampDensity",
+                format!("must be in [0, 150] vehicles/km, got {}", self.ramp_density),
             ));
         }
         let [lo, hi] = self.speed_range;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 40.0) {
-            return Err(format!(
-                "speedRange must satisfy 0 < min <= max <= 40 m/s, got [{lo}, {hi}]"
+            return Err(Error::config(
+                "speedRange",
+                format!("must satisfy 0 < min <= max <= 40 m/s, got [{lo}, {hi}]"),
             ));
         }
         if !(0.0..=1.0).contains(&self.truck_share) {
-            return Err(format!(
-                "truckShare must be in [0, 1], got {}",
-                self.truck_share
+            return Err(Error::config(
+                "truckShare",
+                format!("must be in [0, 1], got {}", self.truck_share),
             ));
         }
         if !(self.warmup_s.is_finite() && (0.0..=600.0).contains(&self.warmup_s)) {
-            return Err(format!(
-                "warmupS must be in [0, 600], got {}",
-                self.warmup_s
+            return Err(Error::config(
+                "warmupS",
+                format!("must be in [0, 600], got {}", self.warmup_s),
             ));
         }
         self.driver.idm.validate()?;

@@ -104,10 +104,13 @@ impl RtsEnv {
 impl TaskEnv for RtsEnv {
     fn reset(&mut self, episode: usize, horizon: Horizon) -> Result<()> {
         let d = self.set.demos.get(episode).ok_or_else(|| {
-            Error::Config(format!(
-                "rts: no demonstration {episode} (the set has {})",
-                self.set.demos.len()
-            ))
+            Error::config(
+                "episode",
+                format!(
+                    "{episode} is not in the Mini-RTS set (it has {} games)",
+                    self.set.demos.len()
+                ),
+            )
         })?;
         let limit = match horizon {
             Horizon::Demo => d.len(),

@@ -7,52 +7,10 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, from_value, to_js};
-use crate::data::cut::from_scene;
-use crate::data::label::LabelRules;
-use crate::data::ngsim::{read_ngsim, LoadOptions};
+use crate::data::ngsim::Recipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{self, Split};
-use crate::sim::road::Road;
-
-/// Options of `DemoSet.fromNgsim`; every field optional.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct NgsimOptions {
-    /// The `Location` to keep when the file holds several (e.g. "i-80").
-    pub location: Option<String>,
-    /// Window of the forward rolling mean that smooths positions (frames).
-    pub smoothing_frames: usize,
-    /// Vehicles with fewer rows are dropped.
-    pub min_rows: usize,
-    /// Road geometry.
-    pub road: Road,
-    /// Share of the file's time (before the test share) held out for validation.
-    pub validation_share: f64,
-    /// Share of the file's time (at its end) held out for testing.
-    pub test_share: f64,
-    /// Labelling rules.
-    pub rules: LabelRules,
-    /// Name of the set.
-    pub name: String,
-}
-
-impl Default for NgsimOptions {
-    fn default() -> Self {
-        let l = LoadOptions::default();
-        NgsimOptions {
-            location: None,
-            smoothing_frames: l.smoothing_frames,
-            min_rows: l.min_rows,
-            road: l.road,
-            validation_share: 1.0 / 6.0,
-            test_share: 1.0 / 3.0,
-            rules: LabelRules::default(),
-            name: "ngsim".into(),
-        }
-    }
-}
 
 /// What `DemoSet.info` returns of one demonstration.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -148,23 +106,10 @@ impl DemoSet {
     #[wasm_bindgen(js_name = fromNgsim)]
     pub fn from_ngsim(
         text: &str,
-        #[wasm_bindgen(unchecked_param_type = "Overrides<NgsimOptions> | undefined")]
-        options: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Overrides<Recipe> | undefined")] options: JsValue,
     ) -> Result<DemoSet, JsError> {
-        let o: NgsimOptions = from_js(options, "fromNgsim options")?;
-        let load = LoadOptions {
-            location: o.location,
-            smoothing_frames: o.smoothing_frames,
-            min_rows: o.min_rows,
-            road: o.road,
-        };
-        let scene = read_ngsim(text, &o.name, &load)?;
-        Ok(DemoSet::from_core(from_scene(
-            scene,
-            &o.rules,
-            o.validation_share,
-            o.test_share,
-        )?))
+        let recipe: Recipe = from_js(options, "fromNgsim options")?;
+        Ok(DemoSet::from_core(recipe.demos(text, &recipe.name)?))
     }
 
     /// `DemoSet.minirts(config?)`: the Mini-RTS demonstrations (each targeted expert's games
@@ -172,20 +117,10 @@ impl DemoSet {
     /// every field optional, the committed `datasets/minirts` by default). Such a set has no
     /// driving demonstrations or scenes; it is for `new Trainer({ task: 'rts' }, set)`.
     pub fn minirts(
-        #[wasm_bindgen(
-            unchecked_param_type = "{ seed?: number, train?: number, validation?: number, test?: number } | undefined"
-        )]
+        #[wasm_bindgen(unchecked_param_type = "Overrides<RtsDemoConfig> | undefined")]
         config: JsValue,
     ) -> Result<DemoSet, JsError> {
-        let over = super::convert::object_from_js(config, "DemoSet.minirts config")?;
-        let mut full = serde_json::to_value(RtsDemoConfig::default()).expect("serialises");
-        if let (Some(f), Some(o)) = (full.as_object_mut(), over.as_object()) {
-            for (k, x) in o {
-                f.insert(k.clone(), x.clone());
-            }
-        }
-        let config: RtsDemoConfig = serde_json::from_value(full)
-            .map_err(|e| JsError::new(&format!("invalid DemoSet.minirts config: {e}")))?;
+        let config: RtsDemoConfig = from_js(config, "DemoSet.minirts config")?;
         Ok(DemoSet {
             inner: Arc::new(data::DemoSet {
                 name: "minirts".into(),

@@ -8,7 +8,7 @@ import init, {
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
-  SyntheticConfig, NgsimOptions, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
+  SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
   RtsEvaluation, RtsEvalOptions, MatchReport, PolicyStepsBench, Phases, Compute,
 } from '../../pkg/triple_gail.js';
 
@@ -43,7 +43,7 @@ export async function everything(): Promise<number> {
   // demonstrations
   const synth: Overrides<SyntheticConfig> = { seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 };
   const demos = DemoSet.synthetic(synth);
-  const opts: Overrides<NgsimOptions> = { location: 'i-80', testShare: 0.25 };
+  const opts: Overrides<NgsimRecipe> = { location: 'i-80', testShare: 0.25 };
   DemoSet.fromNgsim(ngsimText, opts);
   DemoSet.fromNgsim(ngsimText, undefined);
   const split: Split = 'test';

@@ -167,7 +167,7 @@ test('every algorithm trains and evaluates from JS', async () => {
     assert.equal(t.config.algorithm, algorithm);
     t.free();
   }
-  assert.throws(() => new Trainer({ algorithm: 'dagger' }, set), /field `algorithm`: unknown variant `dagger`/);
+  assert.throws(() => new Trainer({ algorithm: 'dagger' }, set), /algorithm is invalid: unknown variant `dagger`/);
   // the experiment's variants, as the page's algorithm form lists them, each a valid config
   const { variants } = await import('../../pkg/triple_gail.js');
   const vs = variants();
@@ -253,7 +253,7 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
   assert.throws(() => new Trainer({ task: 'rts' }, driving), /DemoSet.minirts/);
   assert.throws(() => new Trainer({}, set), /pass \{ task: 'rts' \}/);
   assert.throws(() => new Trainer({ task: 'chess' }, set), /task must be 'driving' or 'rts'/);
-  assert.throws(() => DemoSet.minirts({ train: 0 }), /at least one game/);
+  assert.throws(() => DemoSet.minirts({ train: 0 }), /must each be at least one game/);
   assert.throws(() => DemoSet.minirts({ trian: 3 }), /trian/);
 });
 

@@ -18,7 +18,7 @@ test('no any in the declarations of the JS API', () => {
 test('every config, report and info type is declared and used by the API', () => {
   for (const name of ['SimConfig', 'StepInfo', 'EgoView', 'RoadView', 'SkillCounts', 'DemoInfo',
     'TrainConfig', 'IterationMetrics', 'EvalReport', 'PerSkill', 'SimBench', 'TrainBench',
-    'SyntheticConfig', 'NgsimOptions', 'LabelRules', 'Road', 'Idm', 'Mobil', 'Decision', 'AgentStep',
+    'SyntheticConfig', 'NgsimRecipe', 'LabelRules', 'Road', 'Idm', 'Mobil', 'Decision', 'AgentStep',
     'EvalOptions']) {
     assert.match(dts, new RegExp(`export (interface|type) ${name}\\b`), name);
   }

@@ -321,25 +321,26 @@ impl TrainConfig {
     /// overrides. Errors name the offending field.
     pub fn from_json(v: serde_json::Value) -> Result<Self> {
         let serde_json::Value::Object(user) = v else {
-            return Err(Error::Config(
-                "a training config must be a JSON object".into(),
-            ));
+            return Err(Error::config("", "a training config must be a JSON object"));
         };
         let preset = match user.get("preset") {
             None => Preset::Quick,
             Some(p) => serde_json::from_value(p.clone()).map_err(|_| {
-                Error::Config(format!(
-                    "field `preset`: expected one of {}, got {p}",
-                    crate::choice::names::<Preset>().join(", ")
-                ))
+                Error::config(
+                    "preset",
+                    format!(
+                        "must be one of {}, got {p}",
+                        crate::choice::names::<Preset>().join(", ")
+                    ),
+                )
             })?,
         };
         let mut merged = serde_json::to_value(TrainConfig::preset(preset))
-            .map_err(|e| Error::Config(e.to_string()))?;
+            .map_err(|e| Error::config("", e.to_string()))?;
         merge(&mut merged, serde_json::Value::Object(user));
         let config: TrainConfig = serde_path_to_error::deserialize(merged).map_err(|e| {
             let path = e.path().to_string();
-            Error::Config(format!("field `{path}`: {}", e.into_inner()))
+            Error::config(path, format!("is invalid: {}", e.into_inner()))
         })?;
         config.validate()?;
         Ok(config)

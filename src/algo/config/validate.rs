@@ -10,9 +10,10 @@ impl TrainConfig {
             if ok {
                 Ok(())
             } else {
-                Err(Error::Config(format!(
-                    "field `{field}`: {v} is out of range (expected {want})"
-                )))
+                Err(Error::config(
+                    field,
+                    format!("is out of range: {v} (expected {want})"),
+                ))
             }
         }
         let unit = |x: f64| x.is_finite() && x > 0.0 && x < 1.0;

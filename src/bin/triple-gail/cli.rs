@@ -258,17 +258,19 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             bytes,
             json,
         } => {
-            let extras = crate::data_cmd::Extras { scenes, bytes };
+            let extras = triple_gail::data::benchmark::Extras { scenes, bytes };
             let report = if ngsim.is_empty() {
                 crate::data_cmd::demos(seed, out.as_deref(), extras, !json)?
             } else {
                 crate::data_cmd::ngsim_demos(
-                    crate::data_cmd::NgsimBenchmark {
+                    triple_gail::data::benchmark::NgsimFiles {
                         files: ngsim,
-                        location,
-                        validation_share,
-                        test_share,
-                        rules: Default::default(),
+                        recipe: triple_gail::data::ngsim::Recipe {
+                            location,
+                            validation_share,
+                            test_share,
+                            ..Default::default()
+                        },
                     },
                     out.as_deref(),
                     extras,

@@ -5,9 +5,9 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use triple_gail::data::cut::from_scene;
+use triple_gail::data::benchmark::{self, write_folder, Extras, NgsimFiles, Recipe};
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
-use triple_gail::data::ngsim::{read_ngsim, write_csv, LoadOptions};
+use triple_gail::data::ngsim::{read_ngsim, write_csv, Recipe as NgsimRecipe};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::{DemoSet, SkillCounts, Split};
 use triple_gail::sim::{Env, SimConfig};
@@ -35,13 +35,12 @@ pub struct Inspection {
 
 /// Summarise an NGSIM file.
 pub fn inspect(file: &Path, location: Option<String>) -> Result<Inspection> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| Error::Data(format!("{}: {e}", file.display())))?;
+    let text = std::fs::read_to_string(file).map_err(|e| Error::file(file, e))?;
     let name = file.display().to_string();
     let scene = read_ngsim(
         &text,
         &name,
-        &LoadOptions {
+        &NgsimRecipe {
             location,
             ..Default::default()
         },
@@ -100,16 +99,6 @@ pub struct DemosReport {
     checksum: String,
 }
 
-/// What a benchmark directory holds beyond its config, index and checksum.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Extras {
-    /// Every scene's kept traffic as an NGSIM CSV file.
-    pub scenes: bool,
-    /// The demonstrations themselves as checked bytes (`demos.bin`, what `DemoSet::to_bytes`
-    /// writes), which [`load_demos`] reads instead of rebuilding them.
-    pub bytes: bool,
-}
-
 /// Build the benchmark, check it by expert replay, and optionally write it out.
 pub fn demos(
     seed: u64,
@@ -134,13 +123,13 @@ pub fn demos(
         bar.set_message(msg.to_string());
     })?;
     bar.finish_and_clear();
-    report_of(set, out, ("config.json", &config), extras)
+    report_of(set, out, &Recipe::Synthetic(config), extras)
 }
 
-fn report_of<C: Serialize>(
+fn report_of(
     set: DemoSet,
     out: Option<&Path>,
-    config: (&str, &C),
+    recipe: &Recipe,
     extras: Extras,
 ) -> Result<DemosReport> {
     let mut env = Env::new(SimConfig::default())?;
@@ -158,164 +147,37 @@ fn report_of<C: Serialize>(
         checksum: set.checksum(),
     };
     if let Some(dir) = out {
-        write_dataset(dir, config, &set, &report, extras)?;
+        write_folder(dir, recipe, &set, extras)?;
     }
     Ok(report)
 }
 
-/// How a benchmark directory built from NGSIM files (`demos --ngsim`) is rebuilt: `ngsim.json`.
-#[derive(Clone, Debug, serde::Deserialize, Serialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-pub struct NgsimBenchmark {
-    /// The files, one time period (scene) each, as absolute paths.
-    pub files: Vec<std::path::PathBuf>,
-    /// The `Location` kept from files that hold several.
-    pub location: Option<String>,
-    /// Share of each period's time (before the test share) held out for validation.
-    pub validation_share: f64,
-    /// Share of each period's time (at its end) held out for testing.
-    pub test_share: f64,
-    /// Labelling rules.
-    pub rules: LabelRules,
-}
-
-impl NgsimBenchmark {
-    /// Read the files and cut their demonstrations, each period split by time.
-    pub fn build(&self) -> Result<DemoSet> {
-        let mut sets = Vec::new();
-        for f in &self.files {
-            let text = std::fs::read_to_string(f)
-                .map_err(|e| Error::Data(format!("{}: {e}", f.display())))?;
-            let name = f.display().to_string();
-            let opts = LoadOptions {
-                location: self.location.clone(),
-                ..Default::default()
-            };
-            let scene =
-                read_ngsim(&text, &name, &opts).map_err(|e| Error::Data(format!("{name}: {e}")))?;
-            sets.push(from_scene(
-                scene,
-                &self.rules,
-                self.validation_share,
-                self.test_share,
-            )?);
-        }
-        Ok(DemoSet::merge("ngsim", sets))
-    }
-}
-
 /// `demos --ngsim FILE...`: a benchmark directory from real trajectory files, with the same
 /// labelling rules and splits by time within each period.
-pub fn ngsim_demos(
-    bench: NgsimBenchmark,
-    out: Option<&Path>,
-    extras: Extras,
-) -> Result<DemosReport> {
+pub fn ngsim_demos(bench: NgsimFiles, out: Option<&Path>, extras: Extras) -> Result<DemosReport> {
     let mut bench = bench;
     bench.files = bench
         .files
         .iter()
-        .map(|f| {
-            f.canonicalize()
-                .map_err(|e| Error::Data(format!("{}: {e}", f.display())))
-        })
+        .map(|f| f.canonicalize().map_err(|e| Error::file(f, e)))
         .collect::<Result<_>>()?;
-    let set = bench.build()?;
+    let recipe = Recipe::Ngsim(bench);
+    let set = recipe.build(&mut |_, _| {})?;
     if set.demos.is_empty() {
         return Err(Error::Data(
             "the files hold no labelled window (see `inspect`)".into(),
         ));
     }
-    report_of(set, out, ("ngsim.json", &bench), extras)
-}
-
-/// The demonstrations of a benchmark directory (`demos --out DIR`, synthetic or from NGSIM
-/// files): read from its `demos.bin` if it has one (`demos --bytes`), else rebuilt from its
-/// config; either way checked against its checksum.
-pub fn load_demos(dir: &Path) -> Result<DemoSet> {
-    let read = |name: &str| {
-        let p = dir.join(name);
-        std::fs::read_to_string(&p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))
-    };
-    let parse =
-        |name: &str, text: &str| Error::Config(format!("{}: {text}", dir.join(name).display()));
-    let bin = dir.join("demos.bin");
-    let set = if bin.exists() {
-        let bytes =
-            std::fs::read(&bin).map_err(|e| Error::Data(format!("{}: {e}", bin.display())))?;
-        DemoSet::from_bytes(&bytes).map_err(|e| Error::Data(format!("{}: {e}", bin.display())))?
-    } else if dir.join("ngsim.json").exists() {
-        let b: NgsimBenchmark = serde_json::from_str(&read("ngsim.json")?)
-            .map_err(|e| parse("ngsim.json", &e.to_string()))?;
-        b.build()?
-    } else {
-        let c: SyntheticConfig = serde_json::from_str(&read("config.json")?)
-            .map_err(|e| parse("config.json", &e.to_string()))?;
-        generate(&c, &mut |_, _| {})?
-    };
-    let want = read("checksum.txt")?;
-    if set.checksum() != want.trim() {
-        return Err(Error::Data(format!(
-            "{}: the rebuilt demonstrations' checksum {} is not the recorded {}",
-            dir.display(),
-            set.checksum(),
-            want.trim()
-        )));
-    }
-    Ok(set)
-}
-
-fn write_dataset<C: Serialize>(
-    dir: &Path,
-    (config_name, config): (&str, &C),
-    set: &DemoSet,
-    report: &DemosReport,
-    extras: Extras,
-) -> Result<()> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(
-        dir.join(config_name),
-        serde_json::to_string_pretty(config).expect("serializable") + "\n",
-    )?;
-    let mut csv = String::from("index,split,skill,scene,vehicle,start_frame,frames,event_frame\n");
-    for (i, d) in set.demos.iter().enumerate() {
-        let split = match d.split {
-            Split::Train => "train",
-            Split::Validation => "validation",
-            Split::Test => "test",
-        };
-        let ev = d.event_frame.map_or(String::new(), |f| f.to_string());
-        csv.push_str(&format!(
-            "{i},{split},{},{},{},{},{},{ev}\n",
-            d.skill.name(),
-            d.scene,
-            d.vehicle,
-            d.start_frame,
-            d.frames
-        ));
-    }
-    std::fs::write(dir.join("demos.csv"), csv)?;
-    std::fs::write(dir.join("checksum.txt"), format!("{}\n", report.checksum))?;
-    if extras.bytes {
-        std::fs::write(dir.join("demos.bin"), set.to_bytes())?;
-    }
-    if extras.scenes {
-        for (k, s) in set.scenes.iter().enumerate() {
-            std::fs::write(
-                dir.join(format!("scene-{k:03}.csv")),
-                write_csv(&s.to_scene(), "synthetic-i80"),
-            )?;
-        }
-    }
-    Ok(())
+    report_of(set, out, &recipe, extras)
 }
 
 /// Record a reactive-traffic scene on the I-80 road and write it as NGSIM CSV.
 pub fn scene(seed: u64, seconds: f64, density: f64, out: &Path) -> Result<()> {
     if !(1.0..=3600.0).contains(&seconds) {
-        return Err(Error::Config(format!(
-            "--seconds must be in [1, 3600], got {seconds}"
-        )));
+        return Err(Error::config(
+            "--seconds",
+            format!("must be in [1, 3600], got {seconds}"),
+        ));
     }
     let config = SimConfig {
         seed,
@@ -361,7 +223,7 @@ impl DemoSource {
                 },
                 &mut |_, _| {},
             ),
-            DemoSource::Dir(d) => load_demos(d),
+            DemoSource::Dir(d) => benchmark::read(d),
         }
     }
 

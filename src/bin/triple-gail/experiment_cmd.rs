@@ -25,7 +25,7 @@ use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
 fn io(p: &Path, e: std::io::Error) -> Error {
-    Error::Data(format!("{}: {e}", p.display()))
+    Error::file(p, e)
 }
 
 fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
@@ -92,7 +92,12 @@ fn curve_games(games: usize) -> usize {
 
 /// `I/N` with `I < N`.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let bad = || Error::Config(format!("--shard must be I/N with 0 <= I < N, got \"{s}\""));
+    let bad = || {
+        Error::config(
+            "--shard",
+            format!("must be I/N with 0 <= I < N, got \"{s}\""),
+        )
+    };
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
     if n == 0 || i >= n {
@@ -139,12 +144,10 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
             .collect(),
     };
     if a.task == TaskKind::Rts && a.games == 0 {
-        return Err(Error::Config("--games must be at least 1".into()));
+        return Err(Error::config("--games", "must be at least 1"));
     }
     if a.seeds == 0 || a.jobs == 0 {
-        return Err(Error::Config(
-            "--seeds and --jobs must be at least 1".into(),
-        ));
+        return Err(Error::config("--seeds, --jobs", "must be at least 1"));
     }
     let runs_dir = a.out.join("runs");
     let logs = a.out.join("logs");

@@ -121,10 +121,10 @@ fn factory(name: &str) -> Result<Box<dyn FnMut() -> Box<dyn Player>>> {
     if let Some(path) = name.strip_prefix("model:") {
         let agent = std::rc::Rc::new(crate::train_cmd::load_agent(Path::new(path))?);
         if !agent.spec().discrete {
-            return Err(triple_gail::Error::Config(format!(
-                "{path}: a model of task `{}`, not minirts",
-                agent.spec().name
-            )));
+            return Err(triple_gail::Error::config(
+                path,
+                format!("is a model of task `{}`, not minirts", agent.spec().name),
+            ));
         }
         return Ok(Box::new(move || {
             Box::new(AgentPlayer::new(agent.clone(), None)) as Box<dyn Player>

@@ -125,10 +125,9 @@ pub fn rts_task(demos: &DemoSource) -> Result<RtsTask> {
         },
         DemoSource::Dir(d) => {
             let p = d.join("config.json");
-            let text = std::fs::read_to_string(&p)
-                .map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+            let text = std::fs::read_to_string(&p).map_err(|e| Error::file(&p, e))?;
             serde_json::from_str(&text)
-                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?
+                .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?
         }
     };
     Ok(RtsTask::new(std::sync::Arc::new(RtsDemoSet::generate(
@@ -167,8 +166,9 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
 pub fn eval_cli(e: EvalCli) -> Result<()> {
     if e.task == TaskKind::Rts {
         let Some(model) = e.model.as_deref() else {
-            return Err(Error::Config(
-                "eval --task rts needs --model (the experts are `rts play` players)".into(),
+            return Err(Error::config(
+                "--model",
+                "is needed by eval --task rts (the experts are `rts play` players)",
             ));
         };
         let drive = if e.demo_labels {
@@ -206,7 +206,7 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
 
 /// The agent of a model file, errors naming the file.
 pub fn load_agent(p: &Path) -> Result<Agent> {
-    let bytes = std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+    let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
     Agent::from_model_file(&bytes).map_err(|e| match e {
         Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
         e => e,
@@ -231,15 +231,15 @@ pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
     let mut v = match a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
-                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?;
+                .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?;
             serde_json::from_str(&text)
-                .map_err(|e| Error::Config(format!("{}: {e}", p.display())))?
+                .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?
         }
         None => serde_json::json!({}),
     };
     let obj = v
         .as_object_mut()
-        .ok_or_else(|| Error::Config("the --config file must hold a JSON object".into()))?;
+        .ok_or_else(|| Error::config("the --config file", "must hold a JSON object"))?;
     obj.insert(
         "algorithm".into(),
         serde_json::to_value(a.algorithm).expect("enum"),
@@ -261,8 +261,7 @@ pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
             (Trainer::new_on(task, config, a.compute)?, total, metrics)
         }
         Some(p) => {
-            let bytes =
-                std::fs::read(p).map_err(|e| Error::Data(format!("{}: {e}", p.display())))?;
+            let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
             let t = Trainer::load_on(task, &bytes, a.compute).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
