@@ -7,7 +7,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use rand::{Rng, SeedableRng};
 use triple_gail::algo::{Agent, TrainConfig, Trainer};
-use triple_gail::data::ngsim::{read_ngsim, Recipe};
+use triple_gail::data::ngsim::{read_ngsim, NgsimRecipe};
 use triple_gail::data::synthetic::SyntheticConfig;
 use triple_gail::sim::vehicle::action_from;
 use triple_gail::sim::{Env, SimConfig, SimRng};
@@ -137,7 +137,7 @@ fn ngsim_text(rng: &mut SimRng, lines: &[String]) -> String {
 #[test]
 fn ngsim_text_never_panics() {
     let lines = sample_lines();
-    let opts = Recipe {
+    let opts = NgsimRecipe {
         min_rows: 2,
         ..Default::default()
     };

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::demo::DemoSet;
-use super::ngsim::{write_csv, Recipe as NgsimRecipe};
+use super::ngsim::{write_csv, NgsimRecipe};
 use super::synthetic::{generate, SyntheticConfig};
 use crate::choice::Choice;
 use crate::error::{Error, Result};

@@ -43,7 +43,7 @@ pub const FT: f64 = 0.3048;
     deny_unknown_fields,
     default
 )]
-pub struct Recipe {
+pub struct NgsimRecipe {
     /// The `Location` to keep when a CSV holds several (case-insensitive, e.g. "i-80").
     pub location: Option<String>,
     /// Width of the forward rolling mean over positions (frames); 1 disables smoothing.
@@ -62,9 +62,9 @@ pub struct Recipe {
     pub name: String,
 }
 
-impl Default for Recipe {
+impl Default for NgsimRecipe {
     fn default() -> Self {
-        Recipe {
+        NgsimRecipe {
             location: None,
             smoothing_frames: 15,
             min_rows: 30,
@@ -77,7 +77,7 @@ impl Default for Recipe {
     }
 }
 
-impl Recipe {
+impl NgsimRecipe {
     /// The labelled demonstrations of one file's `text` (one scene called `scene`), its time
     /// split into train, validation and test.
     ///
@@ -307,7 +307,7 @@ fn locations(rows: &[Row]) -> BTreeSet<String> {
 }
 
 /// Read an NGSIM file (either form) into a cleaned scene named `name`.
-pub fn read_ngsim(text: &str, name: &str, opts: &Recipe) -> Result<Scene> {
+pub fn read_ngsim(text: &str, name: &str, opts: &NgsimRecipe) -> Result<Scene> {
     if opts.smoothing_frames == 0 || opts.smoothing_frames > 1000 {
         return Err(Error::config(
             "smoothingFrames",
@@ -503,8 +503,8 @@ mod tests {
         s
     }
 
-    fn raw() -> Recipe {
-        Recipe {
+    fn raw() -> NgsimRecipe {
+        NgsimRecipe {
             smoothing_frames: 1,
             min_rows: 5,
             ..Default::default()
@@ -561,7 +561,7 @@ mod tests {
         let s = read_ngsim(
             &text,
             "c",
-            &Recipe {
+            &NgsimRecipe {
                 location: Some("I-80".into()),
                 ..raw()
             },
@@ -571,7 +571,7 @@ mod tests {
         let e = read_ngsim(
             &text,
             "c",
-            &Recipe {
+            &NgsimRecipe {
                 location: Some("lankershim".into()),
                 ..raw()
             },
@@ -663,7 +663,7 @@ mod tests {
     #[test]
     fn short_tracks_are_dropped() {
         let short = rows(1, 0, 10, |_| 2);
-        assert!(read_ngsim(&txt(&short), "t", &Recipe::default())
+        assert!(read_ngsim(&txt(&short), "t", &NgsimRecipe::default())
             .unwrap_err()
             .to_string()
             .contains("at least 30 rows"));

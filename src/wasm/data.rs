@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, from_value, to_js};
-use crate::data::ngsim::Recipe;
+use crate::data::ngsim::NgsimRecipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{self, Split};
@@ -106,9 +106,10 @@ impl DemoSet {
     #[wasm_bindgen(js_name = fromNgsim)]
     pub fn from_ngsim(
         text: &str,
-        #[wasm_bindgen(unchecked_param_type = "Overrides<Recipe> | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "Overrides<NgsimRecipe> | undefined")]
+        options: JsValue,
     ) -> Result<DemoSet, JsError> {
-        let recipe: Recipe = from_js(options, "fromNgsim options")?;
+        let recipe: NgsimRecipe = from_js(options, "fromNgsim options")?;
         Ok(DemoSet::from_core(recipe.demos(text, &recipe.name)?))
     }
 

@@ -265,7 +265,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 crate::data_cmd::ngsim_demos(
                     triple_gail::data::benchmark::NgsimFiles {
                         files: ngsim,
-                        recipe: triple_gail::data::ngsim::Recipe {
+                        recipe: triple_gail::data::ngsim::NgsimRecipe {
                             location,
                             validation_share,
                             test_share,

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use triple_gail::data::benchmark::{self, write_folder, Extras, NgsimFiles, Recipe};
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
-use triple_gail::data::ngsim::{read_ngsim, write_csv, Recipe as NgsimRecipe};
+use triple_gail::data::ngsim::{read_ngsim, write_csv, NgsimRecipe};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::{DemoSet, SkillCounts, Split};
 use triple_gail::sim::{Env, SimConfig};
