@@ -793,7 +793,7 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     );
     let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
     assert!(
-        !ok && err.contains("--model is needed by eval --task rts"),
+        !ok && err.contains("eval --task rts needs --model"),
         "{err}"
     );
     let (ok, stdout, err) = cli(&[

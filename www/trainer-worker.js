@@ -44,7 +44,7 @@ async function run(total) {
     // yield so that a 'stop' message can arrive
     await new Promise((r) => setTimeout(r, 0));
   }
-  const report = rts ? trainer.evaluateRts({ games: 50, seed: 2 }) : trainer.evaluate({});
+  const report = rts ? trainer.evaluateRts({ split: 'validation', episodes: 50 }) : trainer.evaluate({});
   const model = trainer.save();
   postMessage({ type: 'done', report, model, iteration: trainer.iteration }, [model.buffer]);
 }

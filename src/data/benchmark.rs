@@ -5,7 +5,9 @@
 //! from NGSIM files), `demos.csv` (an index of the demonstrations), `checksum.txt` (the set's
 //! [`DemoSet::checksum`]) and optionally `demos.bin` (the set as checked bytes, which [`read`]
 //! takes instead of rebuilding it) and `scene-NNN.csv` (each scene's kept traffic as NGSIM CSV).
-//! Whatever it is read from, the set must match the recorded checksum.
+//! Whatever it is read from, the set must match the recorded checksum. A Mini-RTS folder
+//! (`datasets/minirts/`) holds the same three files, its `config.json` an [`RtsDemoConfig`]
+//! ([`write_rts_folder`], [`read_rts`]).
 
 use std::path::{Path, PathBuf};
 
@@ -13,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::demo::DemoSet;
 use super::ngsim::{write_csv, NgsimRecipe};
+use super::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use super::synthetic::{generate, SyntheticConfig};
 use crate::choice::Choice;
 use crate::error::{Error, Result};
@@ -175,14 +178,46 @@ pub fn read(dir: &Path) -> Result<DemoSet> {
     } else {
         Recipe::read(dir)?.build(&mut |_, _| {})?
     };
+    check(dir, set.checksum())?;
+    Ok(set)
+}
+
+fn check(dir: &Path, got: String) -> Result<()> {
     let want = read_text(&dir.join("checksum.txt"))?;
-    if set.checksum() != want.trim() {
+    if got != want.trim() {
         return Err(Error::Data(format!(
-            "{}: the demonstrations' checksum {} is not the recorded {}",
+            "{}: the demonstrations' checksum {got} is not the recorded {}",
             dir.display(),
-            set.checksum(),
             want.trim()
         )));
     }
+    Ok(())
+}
+
+/// Write the Mini-RTS folder of `set`, generated from `config`, into `dir`.
+///
+/// # Errors
+/// [`Error::File`] for a file that cannot be written.
+pub fn write_rts_folder(dir: &Path, config: &RtsDemoConfig, set: &RtsDemoSet) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, e))?;
+    let json = serde_json::to_string_pretty(config).expect("a config serialises") + "\n";
+    write(&dir.join("config.json"), json)?;
+    write(&dir.join("demos.csv"), set.index_csv())?;
+    write(&dir.join("checksum.txt"), format!("{}\n", set.checksum()))
+}
+
+/// The Mini-RTS games of the folder `dir`, regenerated from its `config.json` and checked
+/// against its `checksum.txt`.
+///
+/// # Errors
+/// [`Error::File`] for a missing file, [`Error::Config`] for a config that does not parse,
+/// [`Error::Data`] for a set whose checksum is not the recorded one.
+pub fn read_rts(dir: &Path) -> Result<RtsDemoSet> {
+    let p = dir.join("config.json");
+    let text = read_text(&p)?;
+    let config: RtsDemoConfig = serde_json::from_str(&text)
+        .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?;
+    let set = RtsDemoSet::generate(&config)?;
+    check(dir, set.checksum())?;
     Ok(set)
 }

@@ -5,10 +5,13 @@ pub mod bench;
 pub mod evaluate;
 pub mod experiment;
 pub mod figures;
+pub mod grid;
 pub mod kl;
+pub mod measured;
 pub mod metrics;
 pub mod rts;
 pub mod rts_experiment;
+pub mod tasks;
 
 pub use evaluate::{
     evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,

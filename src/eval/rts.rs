@@ -27,6 +27,11 @@ pub enum RtsDrive {
     TrueLabel,
 }
 
+/// Match seed of the final evaluation's games.
+pub const TEST_SEED: u64 = 1;
+/// Match seed of the learning curve's games (none shared with the test games).
+pub const VALIDATION_SEED: u64 = 2;
+
 /// What the players of one match share: decisions, right labels, the first error.
 #[derive(Debug, Default)]
 struct Tally {
@@ -103,6 +108,7 @@ impl Player for AgentPlayer {
 
 /// One opponent's row of an RTS evaluation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct RtsMatch {
     /// The opponent.
@@ -116,6 +122,7 @@ pub struct RtsMatch {
 
 /// A model's win rates against both built-in AIs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct RtsEvaluation {
     /// Against SIMPLE.

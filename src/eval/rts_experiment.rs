@@ -5,17 +5,15 @@
 //! nothing.
 
 use serde::{Deserialize, Serialize};
-use web_time::Instant;
 
-use super::experiment::{
-    mean_std, run_config, train_with_curve, CurvePoint, GridSettings, Variant,
-};
-use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, RtsLabelRule};
+use super::experiment::mean_std;
+use super::grid::Run;
+use super::rts::{RtsEvaluation, RtsLabelRule};
+pub use super::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::error::Result;
 use crate::rts::ai::{BuiltIn, Player};
 use crate::rts::arena::{game_seed, run_match, MatchReport};
 use crate::rts::expert::{Expert, Idle, RandomPlayer};
-use crate::task::{RtsTask, Task};
 
 /// The variants of Table III (the driving grid's names).
 pub const RTS_VARIANTS: [&str; 7] = [
@@ -28,79 +26,8 @@ pub const RTS_VARIANTS: [&str; 7] = [
     "triple-gail-no-rg",
 ];
 
-/// Match seed of the final evaluation's games.
-pub const TEST_SEED: u64 = 1;
-/// Match seed of the learning curve's games (none shared with the test games).
-pub const VALIDATION_SEED: u64 = 2;
-
-/// One trained and evaluated RTS run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub struct RtsRunRecord {
-    /// The variant.
-    pub variant: String,
-    /// The training seed.
-    pub seed: u64,
-    /// The full config.
-    pub config: crate::algo::TrainConfig,
-    /// Fingerprint of the demonstrations.
-    pub fingerprint: String,
-    /// Wall time of training and evaluation (s).
-    pub seconds: f64,
-    /// Against both AIs, labels from the model's selector (or none).
-    pub test: RtsEvaluation,
-    /// Against both AIs with the true label (conditioned models only).
-    pub test_label: Option<RtsEvaluation>,
-    /// Validation win rate (mean of both AIs, as `skill_success`) and selection accuracy over
-    /// training.
-    pub curve: Vec<CurvePoint>,
-}
-
-/// Train `variant` with `seed` on the RTS task, playing `curve_games` validation games per AI every
-/// `grid.curve_every` iterations and `games` test games per AI at the end.
-pub fn run_rts(
-    task: &RtsTask,
-    grid: &GridSettings,
-    variant: &Variant,
-    seed: u64,
-    (games, curve_games): (usize, usize),
-) -> Result<RtsRunRecord> {
-    let t0 = Instant::now();
-    let config = run_config(grid, variant, seed)?;
-    let (t, curve) = train_with_curve(
-        task,
-        (&config, grid.compute),
-        grid.curve_every,
-        &mut |_, _| {},
-        &mut |t, i| {
-            let agent = t.agent();
-            let e = evaluate_rts(&agent, curve_games, VALIDATION_SEED, RtsDrive::Selector)?;
-            Ok(CurvePoint {
-                iteration: i,
-                skill_success: (e.vs_simple.report.win_rate + e.vs_hit_n_run.report.win_rate) / 2.0,
-                selection_accuracy: agent.has_selector().then(|| {
-                    (e.vs_simple.selection_accuracy + e.vs_hit_n_run.selection_accuracy) / 2.0
-                }),
-            })
-        },
-    )?;
-    let agent = t.agent();
-    let test = evaluate_rts(&agent, games, TEST_SEED, RtsDrive::Selector)?;
-    let test_label = agent
-        .is_conditioned()
-        .then(|| evaluate_rts(&agent, games, TEST_SEED, RtsDrive::TrueLabel))
-        .transpose()?;
-    Ok(RtsRunRecord {
-        variant: variant.name.into(),
-        seed,
-        config,
-        fingerprint: task.fingerprint(),
-        seconds: t0.elapsed().as_secs_f64(),
-        test,
-        test_label,
-        curve,
-    })
-}
+/// One trained and evaluated RTS run (a JSON file of the grid).
+pub type RtsRunRecord = Run<RtsEvaluation>;
 
 /// A scripted row of Table III: its win rates against SIMPLE and HIT_N_RUN, one per match seed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -292,8 +219,10 @@ fn small(
     train: usize,
     iterations: usize,
     curve_every: usize,
-) -> (RtsTask, GridSettings) {
+) -> (crate::task::RtsTask, super::experiment::GridSettings) {
+    use super::experiment::GridSettings;
     use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+    use crate::task::RtsTask;
     let set = RtsDemoSet::generate(&RtsDemoConfig {
         seed,
         train,
@@ -346,12 +275,34 @@ mod tests {
     fn a_run_trains_evaluates_and_renders_into_table_three() {
         let _g = crate::algo::tests::burn_lock();
         let (task, grid) = small(2, 3, 2, 1);
-        let tg = run_rts(&task, &grid, &variant("triple-gail").unwrap(), 1, (6, 4)).unwrap();
+        let tg = crate::eval::grid::run(
+            &task,
+            &grid,
+            &variant("triple-gail").unwrap(),
+            1,
+            &crate::eval::grid::RunOptions {
+                test_episodes: Some(6),
+                curve_episodes: Some(4),
+                traces: false,
+            },
+        )
+        .unwrap();
         assert_eq!(tg.curve.len(), 2);
         assert!(tg.curve.iter().all(|p| p.selection_accuracy.is_some()));
         assert_eq!(tg.test.vs_simple.report.games, 6);
         assert!(tg.test_label.is_some(), "conditioned: the +label row too");
-        let bc = run_rts(&task, &grid, &variant("bc").unwrap(), 1, (6, 4)).unwrap();
+        let bc = crate::eval::grid::run(
+            &task,
+            &grid,
+            &variant("bc").unwrap(),
+            1,
+            &crate::eval::grid::RunOptions {
+                test_episodes: Some(6),
+                curve_episodes: Some(4),
+                traces: false,
+            },
+        )
+        .unwrap();
         assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
         let rule = crate::eval::rts::rts_label_rule(&task, crate::data::Split::Test).unwrap();
         assert!(rule.decisions > 0 && (0.0..=1.0).contains(&rule.accuracy));
@@ -385,7 +336,18 @@ mod learning {
         let wins: Vec<(f64, f64)> = LEARNING_SEEDS[..3]
             .iter()
             .map(|&seed| {
-                let r = run_rts(&task, &grid, &variant("bc").unwrap(), seed, (200, 50)).unwrap();
+                let r = crate::eval::grid::run(
+                    &task,
+                    &grid,
+                    &variant("bc").unwrap(),
+                    seed,
+                    &crate::eval::grid::RunOptions {
+                        test_episodes: Some(200),
+                        curve_episodes: Some(50),
+                        traces: false,
+                    },
+                )
+                .unwrap();
                 (
                     r.test.vs_simple.report.win_rate,
                     r.test.vs_hit_n_run.report.win_rate,

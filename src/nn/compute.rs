@@ -56,14 +56,7 @@ impl fmt::Display for Compute {
 impl FromStr for Compute {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "cpu" => Ok(Compute::Cpu),
-            "gpu" => Ok(Compute::Gpu),
-            _ => Err(Error::config(
-                "compute",
-                format!("must be 'cpu' or 'gpu', got '{s}'"),
-            )),
-        }
+        crate::choice::parse(s, "compute")
     }
 }
 
@@ -162,7 +155,10 @@ mod tests {
             assert_eq!(c.name().parse::<Compute>().unwrap(), c);
         }
         let e = "tpu".parse::<Compute>().unwrap_err().to_string();
-        assert!(e.contains("'cpu' or 'gpu'") && e.contains("tpu"), "{e}");
+        assert!(
+            e.contains("compute must be one of cpu, gpu, got \"tpu\""),
+            "{e}"
+        );
     }
 
     /// With the feature, a machine without an adapter (these) gets an error, never a panic; the

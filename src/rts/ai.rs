@@ -24,6 +24,7 @@ pub trait Player {
 
 /// The built-in AIs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "kebab-case")]
 pub enum BuiltIn {
     /// Builds melee units and attacks with five of them; defends what it sees.

@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 
 /// The result of a match, from player a's side.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct MatchReport {
     /// Games played.

@@ -17,6 +17,7 @@ use crate::error::Result;
 
 /// Which task a command or a trainer runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "lowercase")]
 pub enum TaskKind {
     /// The I-80 driving benchmark ([`HighwayTask`]).

@@ -7,10 +7,12 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, from_value, to_js};
+use crate::choice::Choice;
 use crate::data::ngsim::NgsimRecipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{self, Split};
+use crate::eval::tasks::AnyDemos;
 
 /// What `DemoSet.info` returns of one demonstration.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -40,24 +42,26 @@ pub struct DemoInfo {
 /// Mini-RTS games.
 #[wasm_bindgen]
 pub struct DemoSet {
-    pub(crate) inner: Arc<data::DemoSet>,
-    pub(crate) rts: Option<Arc<RtsDemoSet>>,
+    pub(crate) inner: AnyDemos,
 }
 
 impl DemoSet {
-    /// Wrap a core set (Rust side).
+    /// Wrap a core driving set (Rust side).
     pub fn from_core(inner: data::DemoSet) -> Self {
         DemoSet {
-            inner: Arc::new(inner),
-            rts: None,
+            inner: AnyDemos::Driving(Arc::new(inner)),
         }
     }
-    /// The core set (Rust side).
-    pub fn core(&self) -> &Arc<data::DemoSet> {
+    /// The core demonstrations (Rust side).
+    pub fn core(&self) -> &AnyDemos {
         &self.inner
     }
+    /// The driving set, or an error naming `what` for Mini-RTS games.
+    pub(crate) fn driving(&self, what: &str) -> Result<&Arc<data::DemoSet>, JsError> {
+        Ok(self.inner.driving(what)?)
+    }
     fn demo(&self, i: usize) -> Result<&data::Demo, JsError> {
-        Ok(self.inner.get(i)?)
+        Ok(self.driving("DemoSet.info")?.get(i)?)
     }
 }
 
@@ -84,21 +88,15 @@ impl DemoSet {
     /// The driving set as bytes, for `DemoSet.fromBytes` (a Mini-RTS set throws).
     #[wasm_bindgen(js_name = toBytes)]
     pub fn to_bytes(&self) -> Result<Vec<u8>, JsError> {
-        if self.rts.is_some() {
-            return Err(JsError::new(
-                "toBytes: a Mini-RTS set has no byte form; rebuild it with DemoSet.minirts",
-            ));
-        }
-        Ok(self.inner.to_bytes())
+        let set = self.driving("toBytes (a Mini-RTS set is rebuilt with DemoSet.minirts)")?;
+        Ok(set.to_bytes())
     }
 
     /// The demonstrations `indices` (each at most once) as a new set, with only their scenes.
     pub fn subset(&self, indices: &[u32]) -> Result<DemoSet, JsError> {
-        if self.rts.is_some() {
-            return Err(JsError::new("subset: only driving sets can be subset"));
-        }
+        let set = self.driving("subset")?;
         let idx: Vec<usize> = indices.iter().map(|&i| i as usize).collect();
-        Ok(DemoSet::from_core(self.inner.subset(&idx)?))
+        Ok(DemoSet::from_core(set.subset(&idx)?))
     }
 
     /// `DemoSet.fromNgsim(text, options?)`: demonstrations from the text of an NGSIM file (either
@@ -123,43 +121,36 @@ impl DemoSet {
     ) -> Result<DemoSet, JsError> {
         let config: RtsDemoConfig = from_js(config, "DemoSet.minirts config")?;
         Ok(DemoSet {
-            inner: Arc::new(data::DemoSet {
-                name: "minirts".into(),
-                scenes: Vec::new(),
-                demos: Vec::new(),
-            }),
-            rts: Some(Arc::new(RtsDemoSet::generate(&config)?)),
+            inner: AnyDemos::Rts(Arc::new(RtsDemoSet::generate(&config)?)),
         })
     }
 
     /// The task these demonstrations are for: `'driving'` or `'rts'`.
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "TaskKind")]
     pub fn task(&self) -> String {
-        if self.rts.is_some() { "rts" } else { "driving" }.into()
+        self.inner.kind().name().into()
     }
 
     /// Number of demonstrations (for Mini-RTS: games).
     #[wasm_bindgen(getter)]
     pub fn length(&self) -> usize {
-        match &self.rts {
-            Some(r) => r.demos.len(),
-            None => self.inner.demos.len(),
-        }
+        self.inner.len()
     }
 
     /// Bytes the driving set holds in wasm memory (its scenes and demonstrations; 0 for RTS).
     #[wasm_bindgen(getter, js_name = heapBytes)]
     pub fn heap_bytes(&self) -> usize {
-        match &self.rts {
-            Some(_) => 0,
-            None => self.inner.heap_bytes(),
-        }
+        self.inner
+            .driving("heapBytes")
+            .map_or(0, |s| s.heap_bytes())
     }
 
-    /// Number of scenes.
+    /// Number of scenes (0 for Mini-RTS games).
     #[wasm_bindgen(getter, js_name = sceneCount)]
     pub fn scene_count(&self) -> usize {
-        self.inner.scenes.len()
+        self.inner
+            .driving("sceneCount")
+            .map_or(0, |s| s.scenes.len())
     }
 
     /// Counts per skill of one split, or of all demonstrations.
@@ -169,7 +160,7 @@ impl DemoSet {
         #[wasm_bindgen(unchecked_param_type = "Split | undefined")] split: JsValue,
     ) -> Result<JsValue, JsError> {
         let split: Option<Split> = from_js(split, "split")?;
-        to_js(&self.inner.counts(split))
+        to_js(&self.driving("counts")?.counts(split))
     }
 
     /// Indices of the demonstrations of a split.
@@ -179,7 +170,7 @@ impl DemoSet {
     ) -> Result<Uint32Array, JsError> {
         let s: Split = from_value(split, "split")?;
         let v: Vec<u32> = self
-            .inner
+            .driving("indices")?
             .indices(s)
             .into_iter()
             .map(|i| i as u32)
@@ -221,9 +212,6 @@ impl DemoSet {
     /// SHA-256 over the demonstrations (hex), as the checksum.txt of each dataset in datasets/
     /// records it.
     pub fn checksum(&self) -> String {
-        match &self.rts {
-            Some(r) => r.checksum(),
-            None => self.inner.checksum(),
-        }
+        self.inner.checksum()
     }
 }

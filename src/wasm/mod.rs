@@ -57,52 +57,6 @@ export interface AgentStep {
   probabilities: Float32Array;
 }
 
-/** Options of `Trainer.evaluate` on the RTS task. */
-export interface RtsEvalOptions {
-  /** Games per built-in AI (100 by default). */
-  games?: number;
-  /** Match seed: 1 the test games (default), 2 the validation games. */
-  seed?: number;
-  /** Play with the true label (the opponent's) instead of the selector's. */
-  demoLabels?: boolean;
-}
-
-/** A match from the model's side; ties are excluded from `winRate` as in ELF. */
-export interface MatchReport {
-  games: number;
-  wins: number;
-  losses: number;
-  ties: number;
-  winRate: number;
-  meanTicks: number;
-  ticksPerS: number;
-}
-
-/** One built-in AI's row of an RTS evaluation. */
-export interface RtsMatch {
-  opponent: 'simple' | 'hit-n-run';
-  report: MatchReport;
-  /** Fraction of decisions at which the selector named the opponent's label. */
-  selectionAccuracy: number;
-}
-
-/** `Trainer.evaluate` on the RTS task: win rates against both built-in AIs. */
-export interface RtsEvaluation {
-  vsSimple: RtsMatch;
-  vsHitNRun: RtsMatch;
-}
-
-/** Options of `Trainer.evaluate`. */
-export interface EvalOptions {
-  /** Episodes, cycling through the split; all of it once by default. */
-  episodes?: number;
-  /** The split to evaluate on (default "test"). */
-  split?: Split;
-  /** Drive the generator with each demonstration's own label (the paper's "+label" rows). */
-  demoLabels?: boolean;
-  /** Act with the marginal policy's mean, sum_c C(c|s) pi(a|s,c), instead of the selector's argmax. */
-  mixture?: boolean;
-}
 "#;
 
 /// Install the panic hook so that a Rust panic shows a readable trace in the console.

@@ -63,7 +63,7 @@ impl Simulator {
         index: usize,
         reactive: Option<bool>,
     ) -> Result<(), JsError> {
-        let start = demos.inner.eval_start(index)?;
+        let start = demos.driving("resetFromDemo")?.eval_start(index)?;
         if reactive.unwrap_or(false) {
             self.env.reset_reactive(&start);
         } else {

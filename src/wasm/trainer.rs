@@ -1,73 +1,19 @@
 //! `Trainer`: the Triple-GAIL trainer exported to JavaScript (Node and Workers).
 
 use js_sys::Float32Array;
-use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::agent::Agent;
 use super::convert::{from_js, object_from_js, to_js};
 use super::data::DemoSet;
-use crate::algo::{self, TrainConfig};
-use crate::data::rts_demo::RTS_STATE_SIZE;
-use crate::data::Split;
-use crate::eval::rts::{evaluate_rts, RtsDrive};
-use crate::eval::rts_experiment::TEST_SEED;
-use crate::eval::{evaluate_agent, Drive};
+use crate::algo::TrainConfig;
+use crate::choice::{self, Choice};
+use crate::error::Error;
+use crate::eval::measured::EvalOptions;
+use crate::eval::tasks::{AnyReport, AnyTrainer};
 use crate::nn::Compute;
-use crate::task::highway::{state_from, HIGHWAY_STATE_SIZE};
-use crate::task::{HighwayTask, RtsTask};
-
-/// Options of `Trainer.evaluate`; every field optional.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-struct EvalOptions {
-    /// Episodes (cycling through the split); all of it once by default.
-    episodes: Option<usize>,
-    /// The split (test by default).
-    split: Option<Split>,
-    /// Drive the generator with each demonstration's own label.
-    demo_labels: bool,
-    /// Act with the marginal policy's mean instead of the selector's argmax label.
-    mixture: bool,
-}
-
-/// Options of `Trainer.evaluate` on the RTS task; every field optional.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-struct RtsEvalOptions {
-    /// Games per built-in AI.
-    games: usize,
-    /// Match seed (1 is the test games, 2 the validation games).
-    seed: u64,
-    /// Play each game with the true label (the opponent's) instead of the selector's.
-    demo_labels: bool,
-}
-
-impl Default for RtsEvalOptions {
-    fn default() -> Self {
-        RtsEvalOptions {
-            games: 100,
-            seed: TEST_SEED,
-            demo_labels: false,
-        }
-    }
-}
-
-/// The task a trainer works on.
-enum Inner {
-    Driving(Box<algo::Trainer<HighwayTask>>),
-    Rts(Box<algo::Trainer<RtsTask>>),
-}
-
-/// Run `$e` with `$t` bound to the inner trainer, whichever its task.
-macro_rules! each {
-    ($self:expr, $t:ident => $e:expr) => {
-        match &$self.inner {
-            Inner::Driving($t) => $e,
-            Inner::Rts($t) => $e,
-        }
-    };
-}
+use crate::task::highway::state_from;
+use crate::task::TaskKind;
 
 /// Trains the selector, generator and discriminator on a `DemoSet` (driving) or on the Mini-RTS
 /// demonstrations.
@@ -77,34 +23,35 @@ macro_rules! each {
 /// `new Trainer({ task: 'rts', ... }, DemoSet.minirts({ train: 40 }))`: the Mini-RTS task.
 #[wasm_bindgen]
 pub struct Trainer {
-    inner: Inner,
+    inner: AnyTrainer,
 }
 
-/// Split `config` into the task (`task`: driving or rts), where the networks run (`compute`:
-/// cpu or gpu) and the training config.
-fn split_config(config: JsValue) -> Result<(bool, Compute, TrainConfig), JsError> {
+/// The value of `key` taken out of `obj`, one of `T`'s names, if given.
+fn take_choice<T: Choice>(
+    obj: &mut serde_json::Map<String, serde_json::Value>,
+    key: &str,
+) -> Result<Option<T>, Error> {
+    match obj.remove(key) {
+        None => Ok(None),
+        Some(serde_json::Value::String(s)) => choice::parse(&s, key).map(Some),
+        Some(v) => Err(Error::config(
+            key,
+            format!(
+                "must be one of {}, got {v}",
+                choice::names::<T>().join(", ")
+            ),
+        )),
+    }
+}
+
+/// Split `config` into the task it asks for (`task`, if given), where the networks run
+/// (`compute`, cpu by default) and the training config.
+fn split_config(config: JsValue) -> Result<(Option<TaskKind>, Compute, TrainConfig), JsError> {
     let mut v = object_from_js(config, "training config")?;
     let obj = v.as_object_mut().expect("an object");
-    let compute = match obj.remove("compute") {
-        None => Compute::Cpu,
-        Some(serde_json::Value::String(c)) => c.parse()?,
-        Some(c) => {
-            return Err(JsError::new(&format!(
-                "invalid training config: compute must be 'cpu' or 'gpu', got {c}"
-            )))
-        }
-    };
-    let rts = match obj.remove("task") {
-        None => false,
-        Some(serde_json::Value::String(t)) if t == "driving" => false,
-        Some(serde_json::Value::String(t)) if t == "rts" => true,
-        Some(t) => {
-            return Err(JsError::new(&format!(
-                "invalid training config: task must be 'driving' or 'rts', got {t}"
-            )))
-        }
-    };
-    Ok((rts, compute, TrainConfig::from_json(v)?))
+    let compute = take_choice(obj, "compute")?.unwrap_or_default();
+    let task = take_choice(obj, "task")?;
+    Ok((task, compute, TrainConfig::from_json(v)?))
 }
 
 #[wasm_bindgen]
@@ -113,80 +60,64 @@ impl Trainer {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: 'driving' | 'rts', compute?: Compute }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute }) | undefined"
         )]
         config: JsValue,
         demos: &DemoSet,
     ) -> Result<Trainer, JsError> {
-        let (rts, compute, config) = split_config(config)?;
-        let inner = match (rts, &demos.rts) {
-            (true, Some(set)) => Inner::Rts(Box::new(algo::Trainer::new_on(
-                RtsTask::new(set.clone()),
-                config,
-                compute,
-            )?)),
-            (false, None) => Inner::Driving(Box::new(algo::Trainer::new_on(
-                HighwayTask::new(demos.inner.clone())?,
-                config,
-                compute,
-            )?)),
-            (true, None) => {
-                return Err(JsError::new(
-                    "task 'rts' needs Mini-RTS demonstrations: DemoSet.minirts()",
-                ))
-            }
-            (false, Some(_)) => {
-                return Err(JsError::new(
-                    "these are Mini-RTS demonstrations: pass { task: 'rts' }",
-                ))
-            }
-        };
+        let (task, compute, config) = split_config(config)?;
+        let kind = demos.core().kind();
+        if let Some(t) = task.filter(|&t| t != kind) {
+            let hint = match kind {
+                TaskKind::Rts => "pass { task: 'rts' } or driving demonstrations",
+                TaskKind::Driving => "Mini-RTS demonstrations come from DemoSet.minirts()",
+            };
+            return Err(Error::config(
+                "task",
+                format!(
+                    "is '{}' but the demonstrations are for '{}' ({hint})",
+                    t.name(),
+                    kind.name()
+                ),
+            )
+            .into());
+        }
+        let inner = AnyTrainer::new(demos.core(), config, compute)?;
         Ok(Trainer { inner })
     }
 
     /// Where the networks run: `'cpu'` or `'gpu'`.
     #[wasm_bindgen(getter, unchecked_return_type = "Compute")]
     pub fn compute(&self) -> String {
-        each!(self, t => t.compute()).name().into()
+        self.inner.compute().name().into()
     }
 
     /// The task: `'driving'` or `'rts'`.
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "TaskKind")]
     pub fn task(&self) -> String {
-        match self.inner {
-            Inner::Driving(_) => "driving".into(),
-            Inner::Rts(_) => "rts".into(),
-        }
+        self.inner.kind().name().into()
     }
 
     /// Run one iteration; returns its metrics.
     #[wasm_bindgen(unchecked_return_type = "IterationMetrics")]
     pub fn iterate(&mut self) -> Result<JsValue, JsError> {
-        match &mut self.inner {
-            Inner::Driving(t) => to_js(&t.iterate()?),
-            Inner::Rts(t) => to_js(&t.iterate()?),
-        }
+        to_js(&self.inner.iterate()?)
     }
 
     /// The RTS task's measure of the current model: its win rates against both built-in AIs
-    /// over fresh games (options `{ games: 100, seed: 1, demoLabels: false }`).
+    /// over fresh games of the split's match seed (`{ split: 'test', episodes: 100, demoLabels:
+    /// false }` by default; `episodes` is games per AI).
     #[wasm_bindgen(js_name = evaluateRts, unchecked_return_type = "RtsEvaluation")]
     pub fn evaluate_rts(
         &mut self,
-        #[wasm_bindgen(unchecked_param_type = "RtsEvalOptions | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
-        let Inner::Rts(t) = &self.inner else {
-            return Err(JsError::new(
+        match self.evaluate_any(options)? {
+            AnyReport::Rts(r) => to_js(&r),
+            _ => Err(JsError::new(
                 "evaluateRts is for the RTS task; a driving trainer has evaluate()",
-            ));
-        };
-        let o: RtsEvalOptions = from_js(options, "evaluateRts options")?;
-        let drive = if o.demo_labels {
-            RtsDrive::TrueLabel
-        } else {
-            RtsDrive::Selector
-        };
-        to_js(&evaluate_rts(&t.agent(), o.games, o.seed, drive)?)
+            )),
+        }
     }
 
     /// The paper's metrics of the current model, on the test split by default (driving; an RTS
@@ -196,29 +127,12 @@ impl Trainer {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
-        let Inner::Driving(t) = &self.inner else {
-            return Err(JsError::new(
+        match self.evaluate_any(options)? {
+            AnyReport::Driving(r) => to_js(&r),
+            _ => Err(JsError::new(
                 "evaluate is for the driving task; an RTS trainer has evaluateRts()",
-            ));
-        };
-        let o: EvalOptions = from_js(options, "evaluate options")?;
-        let report = evaluate_agent(
-            &t.agent(),
-            t.task(),
-            o.split.unwrap_or(Split::Test),
-            o.episodes,
-            match (o.demo_labels, o.mixture) {
-                (true, true) => {
-                    return Err(JsError::new(
-                        "evaluate options: demoLabels and mixture exclude each other",
-                    ))
-                }
-                (true, false) => Drive::DemoLabel,
-                (false, true) => Drive::Mixture,
-                (false, false) => Drive::Selector,
-            },
-        )?;
-        to_js(&report)
+            )),
+        }
     }
 
     /// The selector's label and the generator's mean action for one state (`stateSize` values,
@@ -239,7 +153,7 @@ impl Trainer {
 
     /// The current model, frozen for deployment (`agent.step(simulator)` drives with it).
     pub fn agent(&self) -> Agent {
-        Agent::from_core(each!(self, t => t.agent()))
+        Agent::from_core(self.inner.agent())
     }
 
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
@@ -254,27 +168,24 @@ impl Trainer {
     /// Length of a state.
     #[wasm_bindgen(getter, js_name = stateSize)]
     pub fn state_size(&self) -> usize {
-        match self.inner {
-            Inner::Driving(_) => HIGHWAY_STATE_SIZE,
-            Inner::Rts(_) => RTS_STATE_SIZE,
-        }
+        self.inner.state_size()
     }
 
     /// Iterations done.
     #[wasm_bindgen(getter)]
     pub fn iteration(&self) -> usize {
-        each!(self, t => t.iteration())
+        self.inner.iteration()
     }
 
     /// The full configuration (preset values filled in).
     #[wasm_bindgen(getter, unchecked_return_type = "Complete<TrainConfig>")]
     pub fn config(&self) -> Result<JsValue, JsError> {
-        each!(self, t => to_js(t.config()))
+        to_js(self.inner.config())
     }
 
     /// The model file as bytes (config, normaliser, networks, optimiser states, checksum).
     pub fn save(&self) -> Result<Vec<u8>, JsError> {
-        Ok(each!(self, t => t.save())?)
+        Ok(self.inner.save()?)
     }
 
     /// A trainer restored from `save()` bytes for the same demonstrations, its networks on
@@ -285,18 +196,14 @@ impl Trainer {
         #[wasm_bindgen(unchecked_optional_param_type = "Compute")] compute: Option<String>,
     ) -> Result<Trainer, JsError> {
         let compute: Compute = compute.as_deref().unwrap_or("cpu").parse()?;
-        let inner = match &demos.rts {
-            Some(set) => Inner::Rts(Box::new(algo::Trainer::load_on(
-                RtsTask::new(set.clone()),
-                bytes,
-                compute,
-            )?)),
-            None => Inner::Driving(Box::new(algo::Trainer::load_on(
-                HighwayTask::new(demos.inner.clone())?,
-                bytes,
-                compute,
-            )?)),
-        };
+        let inner = AnyTrainer::load(demos.core(), bytes, compute)?;
         Ok(Trainer { inner })
+    }
+}
+
+impl Trainer {
+    fn evaluate_any(&self, options: JsValue) -> Result<AnyReport, JsError> {
+        let o: EvalOptions = from_js(options, "evaluate options")?;
+        Ok(self.inner.evaluate(&o)?)
     }
 }

@@ -9,7 +9,7 @@ import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, RtsEvalOptions, MatchReport, PolicyStepsBench, Phases, Compute,
+  RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -143,7 +143,8 @@ export async function everything(): Promise<number> {
   const rt = new Trainer({ task: 'rts', algorithm: 'bc' }, rtsSet);
   // @ts-expect-error not a task
   new Trainer({ task: 'chess' }, rtsSet);
-  const rtsOpts: RtsEvalOptions = { games: 10, seed: 2 };
+  const rtsOpts: EvalOptions = { split: 'validation', episodes: 10 };
+  const kind: TaskKind = rt.task;
   const ev: RtsEvaluation = rt.evaluateRts(rtsOpts);
   const rep: MatchReport = ev.vsSimple.report;
   const rate: number = rep.winRate + ev.vsHitNRun.selectionAccuracy;

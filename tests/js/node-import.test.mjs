@@ -95,8 +95,8 @@ test('compute: the CPU by default; the GPU option refuses clearly in a package w
   assert.equal(t.compute, 'cpu');
   assert.equal(new Trainer({ preset: 'web', compute: 'cpu' }, set).compute, 'cpu');
   assert.throws(() => new Trainer({ preset: 'web', compute: 'gpu' }, set), { name: 'Error', message: /--features gpu/ });
-  assert.throws(() => new Trainer({ preset: 'web', compute: 'tpu' }, set), /'cpu' or 'gpu', got 'tpu'/);
-  assert.throws(() => new Trainer({ preset: 'web', compute: 1 }, set), /compute must be 'cpu' or 'gpu', got 1/);
+  assert.throws(() => new Trainer({ preset: 'web', compute: 'tpu' }, set), /compute must be one of cpu, gpu, got "tpu"/);
+  assert.throws(() => new Trainer({ preset: 'web', compute: 1 }, set), /compute must be one of cpu, gpu, got 1/);
   const bytes = t.save();
   assert.equal(Trainer.load(bytes, set).compute, 'cpu');
   assert.equal(Trainer.load(bytes, set, 'cpu').compute, 'cpu');
@@ -227,7 +227,7 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
     assert.equal(t.stateSize, 806);
     const m = t.iterate();
     assert.ok(Number.isFinite(m.seconds), algorithm);
-    const e = t.evaluateRts({ games: 4, seed: 2 });
+    const e = t.evaluateRts({ split: 'validation', episodes: 4 });
     assert.throws(() => t.evaluate(), /evaluateRts/);
     for (const row of [e.vsSimple, e.vsHitNRun]) {
       assert.equal(row.report.games, 4, algorithm);
@@ -251,8 +251,11 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
   }
   const driving = DemoSet.synthetic({ seed: 1, perSkill: 2, validationPerSkill: 1, testPerSkill: 1 });
   assert.throws(() => new Trainer({ task: 'rts' }, driving), /DemoSet.minirts/);
-  assert.throws(() => new Trainer({}, set), /pass \{ task: 'rts' \}/);
-  assert.throws(() => new Trainer({ task: 'chess' }, set), /task must be 'driving' or 'rts'/);
+  assert.throws(() => new Trainer({ task: 'driving' }, set), /the demonstrations are for 'rts'/);
+  const implied = new Trainer({ preset: 'web' }, set);  // the demonstrations name the task
+  assert.equal(implied.task, 'rts');
+  implied.free();
+  assert.throws(() => new Trainer({ task: 'chess' }, set), /task must be one of driving, rts, got "chess"/);
   assert.throws(() => DemoSet.minirts({ train: 0 }), /must each be at least one game/);
   assert.throws(() => DemoSet.minirts({ trian: 3 }), /trian/);
 });

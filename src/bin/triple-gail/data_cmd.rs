@@ -10,7 +10,9 @@ use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
 use triple_gail::data::ngsim::{read_ngsim, write_csv, NgsimRecipe};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::{DemoSet, SkillCounts, Split};
+use triple_gail::eval::tasks::AnyDemos;
 use triple_gail::sim::{Env, SimConfig};
+use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
 /// Left / right counts.
@@ -213,7 +215,7 @@ impl DemoSource {
         dir.map_or(DemoSource::Synthetic(seed), DemoSource::Dir)
     }
 
-    /// The demonstrations.
+    /// The driving demonstrations.
     pub fn load(&self) -> Result<DemoSet> {
         match self {
             DemoSource::Synthetic(seed) => generate(
@@ -224,6 +226,14 @@ impl DemoSource {
                 &mut |_, _| {},
             ),
             DemoSource::Dir(d) => benchmark::read(d),
+        }
+    }
+
+    /// The demonstrations of `kind`.
+    pub fn load_any(&self, kind: TaskKind) -> Result<AnyDemos> {
+        match self {
+            DemoSource::Synthetic(seed) => AnyDemos::generate(kind, *seed),
+            DemoSource::Dir(d) => AnyDemos::read(kind, d),
         }
     }
 

@@ -16,10 +16,9 @@ use triple_gail::eval::{
 use triple_gail::task::{HighwayTask, Task};
 
 use crate::data_cmd::DemoSource;
-use crate::train_cmd::rts_task;
 use triple_gail::eval::rts::rts_label_rule;
 use triple_gail::eval::rts_experiment::{
-    run_rts, scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
+    scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
 };
 use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
@@ -85,11 +84,6 @@ pub struct ExperimentArgs<'a> {
     pub games: usize,
 }
 
-/// The validation games per AI of an RTS learning-curve point.
-fn curve_games(games: usize) -> usize {
-    (games / 10).max(50)
-}
-
 /// `I/N` with `I < N`.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     let bad = || {
@@ -116,15 +110,9 @@ pub fn run_one(
     (kind, games): (TaskKind, usize),
 ) -> Result<()> {
     let v = experiment::variant(variant)?;
-    if kind == TaskKind::Rts {
-        let task = rts_task(demos)?;
-        let record = run_rts(&task, grid, &v, seed, (games, curve_games(games)))?;
-        return write_json(&run_file(out, variant, seed), &record);
-    }
-    let task = demos.task()?;
-    // Figure 2 draws the first seed of the four algorithms
+    // Figure 2 draws the first seed of the four algorithms (driving)
     let traces = seed == 1 && FIG2.iter().any(|(_, n)| *n == variant);
-    let record = experiment::run(&task, grid, &v, seed, traces, &mut |_, _| {})?;
+    let record = demos.load_any(kind)?.run(grid, &v, seed, games, traces)?;
     write_json(&run_file(out, variant, seed), &record)
 }
 
@@ -313,7 +301,8 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     let scripted: Vec<ScriptedRow> =
         serde_json::from_str(&std::fs::read_to_string(&sf).map_err(|e| io(&sf, e))?)
             .map_err(|e| Error::Data(format!("{}: {e}", sf.display())))?;
-    let task = rts_task(demos)?;
+    let set = demos.load_any(TaskKind::Rts)?;
+    let task = triple_gail::task::RtsTask::new(set.rts("Table III")?.clone());
     let trained_on = runs.first().map(|r| r.fingerprint.clone());
     let rule = match trained_on {
         Some(f) if f == task.fingerprint() => Some(rts_label_rule(&task, Split::Test)?),

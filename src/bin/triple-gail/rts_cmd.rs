@@ -104,13 +104,7 @@ pub fn demos(config: &RtsDemoConfig, out: Option<&Path>) -> Result<RtsDemosRepor
         splits: set.summary(),
     };
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir)?;
-        std::fs::write(
-            dir.join("config.json"),
-            serde_json::to_string_pretty(config).expect("serializable") + "\n",
-        )?;
-        std::fs::write(dir.join("demos.csv"), set.index_csv())?;
-        std::fs::write(dir.join("checksum.txt"), format!("{}\n", report.checksum))?;
+        triple_gail::data::benchmark::write_rts_folder(dir, config, &set)?;
     }
     Ok(report)
 }

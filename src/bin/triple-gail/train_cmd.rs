@@ -7,20 +7,17 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::algo::rollout::pick_episodes;
-use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig, Trainer};
+use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
-use triple_gail::eval::{
-    evaluate_agent, evaluate_controller, evaluate_expert, Controller, Drive, EvalReport,
-};
+use triple_gail::eval::measured::EvalOptions;
+use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
+use triple_gail::eval::{evaluate_controller, evaluate_expert, Controller};
 use triple_gail::nn::Compute;
-use triple_gail::task::{Task, TaskKind};
+use triple_gail::task::{HighwayTask, Task, TaskKind};
 
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
 use triple_gail::choice::Choice;
-use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
-use triple_gail::eval::rts::{evaluate_rts, RtsDrive};
-use triple_gail::task::RtsTask;
 use triple_gail::{Error, Result};
 
 /// The options of `train`.
@@ -85,17 +82,12 @@ pub struct EvalCli {
     /// over fresh games).
     #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
     pub task: TaskKind,
-    /// rts: games per opponent.
-    #[arg(long, default_value_t = 1000)]
-    pub games: usize,
-    /// rts: seed of the games.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Split.
+    /// Split. Mini-RTS plays fresh games of the split's match seed (test 1, validation 2).
     #[arg(long, default_value = "test", value_parser = choice::<Split>())]
     pub split: Split,
-    /// Episodes (cycling through the split); all of the split once by default.
-    #[arg(long)]
+    /// Episodes: driving cycles through the split (all of it once by default); Mini-RTS plays
+    /// this many games per built-in AI (`--games`; 100 by default).
+    #[arg(long, alias = "games")]
     pub episodes: Option<usize>,
     /// Seed of the synthetic benchmark the model was trained on.
     #[arg(long, default_value_t = 1)]
@@ -113,26 +105,6 @@ pub struct EvalCli {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The Mini-RTS task over the demonstrations of `--demos DIR` (its config.json) or of the
-/// default config with seed `--demos-seed`.
-pub fn rts_task(demos: &DemoSource) -> Result<RtsTask> {
-    let config = match demos {
-        DemoSource::Synthetic(seed) => RtsDemoConfig {
-            seed: *seed,
-            ..Default::default()
-        },
-        DemoSource::Dir(d) => {
-            let p = d.join("config.json");
-            let text = std::fs::read_to_string(&p).map_err(|e| Error::file(&p, e))?;
-            serde_json::from_str(&text)
-                .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?
-        }
-    };
-    Ok(RtsTask::new(std::sync::Arc::new(RtsDemoSet::generate(
-        &config,
-    )?)))
 }
 
 /// `train`.
@@ -156,51 +128,32 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
         resume: t.resume.as_deref(),
         compute: t.compute,
     };
-    match task {
-        TaskKind::Driving => train(a, demos.task()?),
-        TaskKind::Rts => train(a, rts_task(&demos)?),
-    }
+    train(a, &demos.load_any(task)?)
 }
 
 /// `eval`.
 pub fn eval_cli(e: EvalCli) -> Result<()> {
-    if e.task == TaskKind::Rts {
-        let Some(model) = e.model.as_deref() else {
-            return Err(Error::config(
-                "--model",
-                "is needed by eval --task rts (the experts are `rts play` players)",
-            ));
-        };
-        let drive = if e.demo_labels {
-            RtsDrive::TrueLabel
-        } else {
-            RtsDrive::Selector
-        };
-        print(
-            &evaluate_rts(&load_agent(model)?, e.games, e.seed, drive)?,
-            e.json,
-        );
-        return Ok(());
-    }
-    let split = e.split;
-    let drive = match (e.demo_labels, e.mixture) {
-        (true, _) => Drive::DemoLabel,
-        (_, true) => Drive::Mixture,
-        _ => Drive::Selector,
-    };
-    let controller = e.controller;
     let demos = DemoSource::new(e.demos, e.demos_seed);
-    print(
-        &eval(
-            e.model.as_deref(),
-            controller,
-            split,
-            e.episodes,
-            &demos,
-            drive,
-        )?,
-        e.json,
-    );
+    let options = EvalOptions {
+        split: Some(e.split),
+        episodes: e.episodes,
+        demo_labels: e.demo_labels,
+        mixture: e.mixture,
+    };
+    let Some(model) = e.model.as_deref() else {
+        let what = "--expert or --controller (eval --task rts needs --model; on Mini-RTS the rows \
+                    that learn nothing are `rts play` players)";
+        let set = demos.load_any(e.task)?;
+        let task = HighwayTask::new(set.driving(what)?.clone())?;
+        let report = match e.controller {
+            Some(c) => evaluate_controller(&task, c, e.split, e.episodes)?,
+            None => evaluate_expert(&task, &pick_episodes(&task.episodes(e.split), e.episodes)?)?,
+        };
+        print(&report, e.json);
+        return Ok(());
+    };
+    let agent = load_agent(model)?;
+    print(&demos.load_any(e.task)?.evaluate(&agent, &options)?, e.json);
     Ok(())
 }
 
@@ -227,7 +180,7 @@ pub struct TrainArgs<'a> {
 }
 
 /// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
-pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
+pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
     let mut v = match a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -258,11 +211,11 @@ pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-            (Trainer::new_on(task, config, a.compute)?, total, metrics)
+            (AnyTrainer::new(demos, config, a.compute)?, total, metrics)
         }
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
-            let t = Trainer::load_on(task, &bytes, a.compute).map_err(|e| match e {
+            let t = AnyTrainer::load(demos, &bytes, a.compute).map_err(|e| match e {
                 Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
                 e => e,
             })?;
@@ -327,26 +280,4 @@ pub fn train<T: Task>(a: TrainArgs, task: T) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// Evaluate a model file, a trivial controller, or the expert with neither.
-pub fn eval(
-    model: Option<&Path>,
-    controller: Option<Controller>,
-    split: Split,
-    episodes: Option<usize>,
-    demos: &DemoSource,
-    drive: Drive,
-) -> Result<EvalReport> {
-    let task = demos.task()?;
-    if let Some(c) = controller {
-        return evaluate_controller(&task, c, split, episodes);
-    }
-    match model {
-        None => {
-            let eps = pick_episodes(&task.episodes(split), episodes)?;
-            evaluate_expert(&task, &eps)
-        }
-        Some(p) => evaluate_agent(&load_agent(p)?, &task, split, episodes, drive),
-    }
 }

@@ -1,0 +1,228 @@
+//! The experiment's grid: its variants (the rows of Tables I-III), how a run is configured, and
+//! [`run`], the one runner that trains a variant with a seed on any [`Measured`] task and
+//! evaluates it (learning curve on validation data, then test data with the selected and the
+//! true label).
+
+use serde::{Deserialize, Serialize};
+use web_time::Instant;
+
+use super::evaluate::Trace;
+use super::measured::{EvalOptions, Measured, Summary};
+use crate::algo::{Preset, TrainConfig, Trainer};
+use crate::data::Split;
+use crate::error::{Error, Result};
+use crate::nn::Compute;
+
+/// A row of the grid: a name and the config overrides that make it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    /// Its name in the tables and file names.
+    pub name: &'static str,
+    /// Overrides of the preset.
+    pub overrides: serde_json::Value,
+}
+
+/// Every trained variant of the experiment, in the tables' order: the four algorithms, BC with
+/// the true label, both ablations, and the adversarial methods without warm start.
+pub fn variants() -> Vec<Variant> {
+    use serde_json::json;
+    let v = |name, overrides| Variant { name, overrides };
+    vec![
+        v("bc", json!({"algorithm": "bc"})),
+        v("bc+label", json!({"algorithm": "bc", "conditioned": true})),
+        v("gail", json!({"algorithm": "gail"})),
+        v("cgail", json!({"algorithm": "cgail"})),
+        v("triple-gail", json!({"algorithm": "triple-gail"})),
+        v(
+            "triple-gail-no-re",
+            json!({"algorithm": "triple-gail", "lambdaE": 0.0, "selectorWarmEpochs": 0}),
+        ),
+        v(
+            "triple-gail-no-rg",
+            json!({"algorithm": "triple-gail", "lambdaG": {"max": 0.0}}),
+        ),
+        v("gail-no-warm", json!({"algorithm": "gail", "bcEpochs": 0})),
+        v(
+            "cgail-no-warm",
+            json!({"algorithm": "cgail", "bcEpochs": 0}),
+        ),
+        v(
+            "triple-gail-no-warm",
+            json!({"algorithm": "triple-gail", "bcEpochs": 0, "selectorWarmEpochs": 0}),
+        ),
+    ]
+}
+
+/// The variant called `name`.
+pub fn variant(name: &str) -> Result<Variant> {
+    variants()
+        .into_iter()
+        .find(|v| v.name == name)
+        .ok_or_else(|| {
+            let names: Vec<_> = variants().iter().map(|v| v.name).collect();
+            Error::config(
+                "variant",
+                format!("`{name}` is unknown (one of {})", names.join(", ")),
+            )
+        })
+}
+
+/// A validation point of a learning curve.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CurvePoint {
+    /// Iterations done.
+    pub iteration: usize,
+    /// Skill success on the validation split.
+    pub skill_success: f64,
+    /// Per-step selection accuracy (argmax) on the validation split (absent without a selector).
+    pub selection_accuracy: Option<f64>,
+}
+
+/// How a grid's runs are made: the preset, and optionally fewer (or more) iterations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridSettings {
+    /// The preset every variant starts from.
+    pub preset: Preset,
+    /// Overrides the preset's iterations.
+    pub iterations: Option<usize>,
+    /// Validation points of the learning curve every this many iterations.
+    pub curve_every: usize,
+    /// Where the networks run. Not part of a run's identity: run files are named by variant and
+    /// seed, so a resumed grid keeps the runs already made, on either backend.
+    pub compute: Compute,
+}
+
+/// The preset's config with the variant's overrides and `seed`.
+pub fn run_config(grid: &GridSettings, variant: &Variant, seed: u64) -> Result<TrainConfig> {
+    let mut over = variant.overrides.clone();
+    over["preset"] = serde_json::to_value(grid.preset).expect("a preset serialises");
+    over["seed"] = seed.into();
+    if let Some(n) = grid.iterations {
+        over["iterations"] = n.into();
+    }
+    TrainConfig::from_json(over)
+}
+
+/// One trained and evaluated run of a grid, on a task whose evaluation reports `R`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Run<R> {
+    /// The variant.
+    pub variant: String,
+    /// The training seed.
+    pub seed: u64,
+    /// The full config.
+    pub config: TrainConfig,
+    /// Fingerprint of the demonstrations.
+    pub fingerprint: String,
+    /// Wall time of training and evaluation (s).
+    pub seconds: f64,
+    /// The test evaluation, labels from the model's own selector (or none).
+    pub test: R,
+    /// The test evaluation with the true label (conditioned models only).
+    pub test_label: Option<R>,
+    /// The validation measure ([`Summary`]) over training.
+    pub curve: Vec<CurvePoint>,
+    /// The test episodes for figures (driving, where asked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traces: Option<Vec<Trace>>,
+}
+
+/// How a grid's run is evaluated.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    /// Episodes of the final test evaluation ([`EvalOptions::episodes`]; its default if `None`).
+    pub test_episodes: Option<usize>,
+    /// Episodes of each learning-curve point on the validation split.
+    pub curve_episodes: Option<usize>,
+    /// Keep the test episodes' traces (for Figure 2).
+    pub traces: bool,
+}
+
+/// Train `variant` with `seed` on `task`, measuring on validation data every `grid.curve_every`
+/// iterations and on test data at the end (also with the true label where the generator is
+/// conditioned).
+///
+/// # Errors
+/// [`Error::Config`] for an invalid variant config, [`Error::Numeric`] for a failed iteration.
+pub fn run<T: Measured>(
+    task: &T,
+    grid: &GridSettings,
+    variant: &Variant,
+    seed: u64,
+    o: &RunOptions,
+) -> Result<Run<T::Report>> {
+    let t0 = Instant::now();
+    let config = run_config(grid, variant, seed)?;
+    let mut t = Trainer::new_on(task.clone(), config.clone(), grid.compute)?;
+    let curve_options = EvalOptions {
+        split: Some(Split::Validation),
+        episodes: o.curve_episodes,
+        ..Default::default()
+    };
+    let n = config.iterations;
+    let mut curve = Vec::new();
+    for i in 0..n {
+        t.iterate()?;
+        if (i + 1) % grid.curve_every.max(1) == 0 || i + 1 == n {
+            let agent = t.agent();
+            let r = task.measure(&agent, &curve_options)?;
+            curve.push(CurvePoint {
+                iteration: i + 1,
+                skill_success: r.skill_success(),
+                selection_accuracy: r.selection_accuracy().filter(|_| agent.has_selector()),
+            });
+        }
+    }
+    let agent = t.agent();
+    let test_options = EvalOptions {
+        episodes: o.test_episodes,
+        ..Default::default()
+    };
+    let (test, traces) = task.measure_traced(&agent, &test_options, o.traces)?;
+    let label_options = EvalOptions {
+        demo_labels: true,
+        ..test_options
+    };
+    let test_label = agent
+        .is_conditioned()
+        .then(|| task.measure(&agent, &label_options))
+        .transpose()?;
+    Ok(Run {
+        variant: variant.name.into(),
+        seed,
+        config,
+        fingerprint: task.fingerprint(),
+        seconds: t0.elapsed().as_secs_f64(),
+        test,
+        test_label,
+        curve,
+        traces,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variant_makes_a_valid_config() {
+        let grid = GridSettings {
+            preset: Preset::Quick,
+            iterations: Some(7),
+            curve_every: 1,
+            compute: crate::nn::Compute::Cpu,
+        };
+        for v in variants() {
+            let c = run_config(&grid, &v, 3).unwrap();
+            assert_eq!((c.seed, c.iterations), (3, 7), "{}", v.name);
+        }
+        let no_re = run_config(&grid, &variant("triple-gail-no-re").unwrap(), 1).unwrap();
+        assert_eq!((no_re.lambda_e, no_re.selector_warm_epochs), (0.0, 0));
+        assert!(variant("nope")
+            .unwrap_err()
+            .to_string()
+            .contains("triple-gail"));
+    }
+}

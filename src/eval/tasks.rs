@@ -1,0 +1,303 @@
+//! The tasks by kind: the one place that knows which tasks exist. The edges (the wasm boundary,
+//! the CLI) hold an [`AnyDemos`] and an [`AnyTrainer`] and never branch on the task; each task's
+//! evaluation sits behind [`Measured`] (`eval::measured`), and `eval::grid::run` is the one
+//! experiment runner of Tables I-III.
+//!
+//! A new task implements `Task` (in `task/`) and `Measured`, and is registered once: a variant
+//! of [`crate::task::TaskKind`], then of [`AnyDemos`], [`AnyTrainer`], [`AnyReport`] and
+//! [`AnyRun`], all in this file.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::grid::{run, GridSettings, Run, RunOptions, Variant};
+use super::measured::{EvalOptions, Measured};
+use super::metrics::EvalReport;
+use super::rts::RtsEvaluation;
+use crate::algo::{Agent, IterationMetrics, TrainConfig, Trainer};
+use crate::data::benchmark;
+use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+use crate::data::synthetic::{generate, SyntheticConfig};
+use crate::data::DemoSet;
+use crate::error::{Error, Result};
+use crate::nn::Compute;
+use crate::task::{HighwayTask, RtsTask, TaskKind};
+
+/// A task's demonstrations, whichever the task.
+#[derive(Clone, Debug)]
+pub enum AnyDemos {
+    /// Driving demonstrations with their scenes.
+    Driving(Arc<DemoSet>),
+    /// The Mini-RTS experts' games.
+    Rts(Arc<RtsDemoSet>),
+}
+
+/// Run `$e` with `$t` bound to the value of either task held by the `Any*` enum `$v`.
+macro_rules! each {
+    ($any:ident, $v:expr, $t:ident => $e:expr) => {
+        match $v {
+            $any::Driving($t) => $e,
+            $any::Rts($t) => $e,
+        }
+    };
+}
+
+impl AnyDemos {
+    /// The default demonstrations of `kind` with `seed`: the synthetic I-80 benchmark, or the
+    /// Mini-RTS experts' games.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for an invalid default config (none is).
+    pub fn generate(kind: TaskKind, seed: u64) -> Result<Self> {
+        Ok(match kind {
+            TaskKind::Driving => AnyDemos::Driving(Arc::new(generate(
+                &SyntheticConfig {
+                    seed,
+                    ..Default::default()
+                },
+                &mut |_, _| {},
+            )?)),
+            TaskKind::Rts => AnyDemos::Rts(Arc::new(RtsDemoSet::generate(&RtsDemoConfig {
+                seed,
+                ..Default::default()
+            })?)),
+        })
+    }
+
+    /// The demonstrations of `kind` a folder records (`data::benchmark`), checksum-checked.
+    ///
+    /// # Errors
+    /// As [`benchmark::read`] and [`benchmark::read_rts`].
+    pub fn read(kind: TaskKind, dir: &std::path::Path) -> Result<Self> {
+        Ok(match kind {
+            TaskKind::Driving => AnyDemos::Driving(Arc::new(benchmark::read(dir)?)),
+            TaskKind::Rts => AnyDemos::Rts(Arc::new(benchmark::read_rts(dir)?)),
+        })
+    }
+
+    /// Their task.
+    pub fn kind(&self) -> TaskKind {
+        match self {
+            AnyDemos::Driving(_) => TaskKind::Driving,
+            AnyDemos::Rts(_) => TaskKind::Rts,
+        }
+    }
+
+    /// Number of demonstrations (Mini-RTS: games).
+    pub fn len(&self) -> usize {
+        each!(AnyDemos, self, s => s.demos.len())
+    }
+
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// SHA-256 over the demonstrations (hex), as a dataset's checksum.txt records it.
+    pub fn checksum(&self) -> String {
+        each!(AnyDemos, self, s => s.checksum())
+    }
+
+    /// The driving set.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for Mini-RTS demonstrations, naming `what` needs driving ones.
+    pub fn driving(&self, what: &str) -> Result<&Arc<DemoSet>> {
+        match self {
+            AnyDemos::Driving(s) => Ok(s),
+            AnyDemos::Rts(_) => Err(Error::config(
+                what,
+                "needs driving demonstrations, not Mini-RTS games",
+            )),
+        }
+    }
+
+    /// `agent` evaluated on their task as `options` say.
+    ///
+    /// # Errors
+    /// As [`Measured::measure`].
+    pub fn evaluate(&self, agent: &Agent, options: &EvalOptions) -> Result<AnyReport> {
+        Ok(match self {
+            AnyDemos::Driving(s) => {
+                AnyReport::Driving(HighwayTask::new(s.clone())?.measure(agent, options)?)
+            }
+            AnyDemos::Rts(s) => AnyReport::Rts(RtsTask::new(s.clone()).measure(agent, options)?),
+        })
+    }
+
+    /// The Mini-RTS games.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for driving demonstrations, naming `what` needs Mini-RTS games.
+    pub fn rts(&self, what: &str) -> Result<&Arc<RtsDemoSet>> {
+        match self {
+            AnyDemos::Rts(s) => Ok(s),
+            AnyDemos::Driving(_) => Err(Error::config(
+                what,
+                "needs Mini-RTS games (DemoSet.minirts, `rts demos`), not driving demonstrations",
+            )),
+        }
+    }
+
+    /// Train and evaluate one grid run on them (see [`run`]): on driving, the whole test split
+    /// (its episodes traced where `traces`); on Mini-RTS, `games` test games per AI and a tenth
+    /// of them (at least 50) of validation games for each learning-curve point.
+    ///
+    /// # Errors
+    /// As [`run`].
+    pub fn run(
+        &self,
+        grid: &GridSettings,
+        variant: &Variant,
+        seed: u64,
+        games: usize,
+        traces: bool,
+    ) -> Result<AnyRun> {
+        Ok(match self {
+            AnyDemos::Driving(s) => {
+                let o = RunOptions {
+                    traces,
+                    ..Default::default()
+                };
+                AnyRun::Driving(run(&HighwayTask::new(s.clone())?, grid, variant, seed, &o)?)
+            }
+            AnyDemos::Rts(s) => {
+                let o = RunOptions {
+                    test_episodes: Some(games),
+                    curve_episodes: Some((games / 10).max(50)),
+                    traces: false,
+                };
+                AnyRun::Rts(run(&RtsTask::new(s.clone()), grid, variant, seed, &o)?)
+            }
+        })
+    }
+}
+
+/// A trainer of either task.
+pub enum AnyTrainer {
+    /// On driving demonstrations.
+    Driving(Box<Trainer<HighwayTask>>),
+    /// On the Mini-RTS games.
+    Rts(Box<Trainer<RtsTask>>),
+}
+
+/// A report of either task.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AnyReport {
+    /// Driving.
+    Driving(EvalReport),
+    /// Mini-RTS.
+    Rts(RtsEvaluation),
+}
+
+impl AnyTrainer {
+    /// A fresh trainer on `demos`, its networks on `compute`.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for an invalid config or compute.
+    pub fn new(demos: &AnyDemos, config: TrainConfig, compute: Compute) -> Result<Self> {
+        Ok(match demos {
+            AnyDemos::Driving(s) => AnyTrainer::Driving(Box::new(Trainer::new_on(
+                HighwayTask::new(s.clone())?,
+                config,
+                compute,
+            )?)),
+            AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::new_on(
+                RtsTask::new(s.clone()),
+                config,
+                compute,
+            )?)),
+        })
+    }
+
+    /// A trainer restored from a model file for the same demonstrations.
+    ///
+    /// # Errors
+    /// [`Error::Model`] for bytes that are not a model file of these demonstrations' task.
+    pub fn load(demos: &AnyDemos, bytes: &[u8], compute: Compute) -> Result<Self> {
+        Ok(match demos {
+            AnyDemos::Driving(s) => AnyTrainer::Driving(Box::new(Trainer::load_on(
+                HighwayTask::new(s.clone())?,
+                bytes,
+                compute,
+            )?)),
+            AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::load_on(
+                RtsTask::new(s.clone()),
+                bytes,
+                compute,
+            )?)),
+        })
+    }
+
+    /// Its task.
+    pub fn kind(&self) -> TaskKind {
+        match self {
+            AnyTrainer::Driving(_) => TaskKind::Driving,
+            AnyTrainer::Rts(_) => TaskKind::Rts,
+        }
+    }
+
+    /// One iteration of Algorithm 1.
+    ///
+    /// # Errors
+    /// [`Error::Numeric`] naming the iteration for a non-finite value.
+    pub fn iterate(&mut self) -> Result<IterationMetrics> {
+        each!(AnyTrainer, self, t => t.iterate())
+    }
+
+    /// The current model, evaluated as `options` say.
+    ///
+    /// # Errors
+    /// As [`Measured::measure`].
+    pub fn evaluate(&self, options: &EvalOptions) -> Result<AnyReport> {
+        Ok(match self {
+            AnyTrainer::Driving(t) => AnyReport::Driving(t.task().measure(&t.agent(), options)?),
+            AnyTrainer::Rts(t) => AnyReport::Rts(t.task().measure(&t.agent(), options)?),
+        })
+    }
+
+    /// The current model, frozen.
+    pub fn agent(&self) -> Agent {
+        each!(AnyTrainer, self, t => t.agent())
+    }
+
+    /// The model file.
+    ///
+    /// # Errors
+    /// [`Error::Model`] if a network cannot be serialised.
+    pub fn save(&self) -> Result<Vec<u8>> {
+        each!(AnyTrainer, self, t => t.save())
+    }
+
+    /// The full configuration.
+    pub fn config(&self) -> &TrainConfig {
+        each!(AnyTrainer, self, t => t.config())
+    }
+
+    /// Iterations done.
+    pub fn iteration(&self) -> usize {
+        each!(AnyTrainer, self, t => t.iteration())
+    }
+
+    /// Where the networks run.
+    pub fn compute(&self) -> Compute {
+        each!(AnyTrainer, self, t => t.compute())
+    }
+
+    /// Length of a state.
+    pub fn state_size(&self) -> usize {
+        each!(AnyTrainer, self, t => t.spec().state_size)
+    }
+}
+
+/// A run of either task, as its JSON file holds it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AnyRun {
+    /// Driving (Tables I and II).
+    Driving(Run<EvalReport>),
+    /// Mini-RTS (Table III).
+    Rts(Run<RtsEvaluation>),
+}
