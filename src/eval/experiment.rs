@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::grid::reports_of;
 pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
 use super::metrics::{EvalReport, SelectionAccuracy};
 
@@ -98,19 +99,6 @@ const TABLE1: [(&str, &str, bool, Option<&str>); 13] = [
     ),
 ];
 
-fn reports<'a>(runs: &'a [RunRecord], variant: &str, label: bool) -> Vec<&'a EvalReport> {
-    runs.iter()
-        .filter(|r| r.variant == variant)
-        .filter_map(|r| {
-            if label {
-                r.test_label.as_ref()
-            } else {
-                Some(&r.test)
-            }
-        })
-        .collect()
-}
-
 fn table1_row(name: &str, rs: &[&EvalReport], seeds: &str, paper: &str) -> String {
     let f = |g: &dyn Fn(&EvalReport) -> f64| rs.iter().map(|r| g(r)).collect::<Vec<_>>();
     format!(
@@ -131,7 +119,7 @@ pub fn table1(runs: &[RunRecord], base: &Baselines) -> String {
         "| algorithm | seeds | skill success (%) | success (%) | mean distance (m) | KL left | KL keep | KL right | paper: success %; distance m; KL left / keep / right |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, variant, label, paper) in TABLE1 {
-        let rs = reports(runs, variant, label);
+        let rs = reports_of(runs, variant, label);
         if rs.is_empty() {
             continue;
         }
@@ -166,7 +154,7 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
         ("CGAIL, no warm start", "cgail-no-warm", ""),
         ("Triple-GAIL, no warm start", "triple-gail-no-warm", ""),
     ] {
-        let rs = reports(runs, variant, false);
+        let rs = reports_of(runs, variant, false);
         if rs.is_empty() {
             continue;
         }

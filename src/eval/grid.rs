@@ -129,6 +129,21 @@ pub struct Run<R> {
     pub traces: Option<Vec<Trace>>,
 }
 
+/// The test reports of `variant`'s runs: with the true label where `label` (conditioned runs
+/// only), else with the selector's.
+pub fn reports_of<'a, R>(runs: &'a [Run<R>], variant: &str, label: bool) -> Vec<&'a R> {
+    runs.iter()
+        .filter(|r| r.variant == variant)
+        .filter_map(|r| {
+            if label {
+                r.test_label.as_ref()
+            } else {
+                Some(&r.test)
+            }
+        })
+        .collect()
+}
+
 /// How a grid's run is evaluated.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunOptions {

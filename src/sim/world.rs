@@ -258,14 +258,7 @@ impl World {
     pub fn leader_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
         self.check_current(lane);
         let k = (lane - 1) as usize;
-        let (list, xs) = (&self.index.lanes[k], &self.index.xs[k]);
-        let start = xs.partition_point(|&xj| xj <= x);
-        // Vehicles at exactly x (other than `exclude`) count as ahead: scan back over ties.
-        let mut s = start;
-        while s > 0 && xs[s - 1] == x {
-            s -= 1;
-        }
-        self.first_other(&list[s..], x, len, exclude)
+        self.leader_in(&self.index.lanes[k], &self.index.xs[k], x, len, exclude)
     }
 
     /// [`World::leader_at`] for vehicles that have moved since the last `reindex`: the order is
@@ -278,12 +271,7 @@ impl World {
         exclude: usize,
     ) -> Option<(usize, f64)> {
         let list = self.index.lane(lane);
-        let start = list.partition_point(|&j| self.vehicles[j as usize].x <= x);
-        let mut s = start;
-        while s > 0 && self.vehicles[list[s - 1] as usize].x == x {
-            s -= 1;
-        }
-        self.first_other(&list[s..], x, len, exclude)
+        self.leader_in(list, &self.positions(list), x, len, exclude)
     }
 
     /// Nearest vehicle behind position `x` in `lane`, other than `exclude`: (index, bumper gap).
@@ -291,8 +279,7 @@ impl World {
     pub fn follower_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
         self.check_current(lane);
         let k = (lane - 1) as usize;
-        let end = self.index.xs[k].partition_point(|&xj| xj < x);
-        self.first_other_behind(&self.index.lanes[k][..end], x, len, exclude)
+        self.follower_in(&self.index.lanes[k], &self.index.xs[k], x, len, exclude)
     }
 
     /// [`World::follower_at`] for vehicles that have moved since the last `reindex`.
@@ -304,7 +291,40 @@ impl World {
         exclude: usize,
     ) -> Option<(usize, f64)> {
         let list = self.index.lane(lane);
-        let end = list.partition_point(|&j| self.vehicles[j as usize].x < x);
+        self.follower_in(list, &self.positions(list), x, len, exclude)
+    }
+
+    fn positions(&self, list: &[u32]) -> Vec<f64> {
+        list.iter().map(|&j| self.vehicles[j as usize].x).collect()
+    }
+
+    /// The first of `list` (sorted, at positions `xs`) at or ahead of `x`, other than `exclude`.
+    fn leader_in(
+        &self,
+        list: &[u32],
+        xs: &[f64],
+        x: f64,
+        len: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
+        let mut s = xs.partition_point(|&xj| xj <= x);
+        // Vehicles at exactly x (other than `exclude`) count as ahead: scan back over ties.
+        while s > 0 && xs[s - 1] == x {
+            s -= 1;
+        }
+        self.first_other(&list[s..], x, len, exclude)
+    }
+
+    /// The last of `list` (sorted, at positions `xs`) behind `x`, other than `exclude`.
+    fn follower_in(
+        &self,
+        list: &[u32],
+        xs: &[f64],
+        x: f64,
+        len: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
+        let end = xs.partition_point(|&xj| xj < x);
         self.first_other_behind(&list[..end], x, len, exclude)
     }
 
