@@ -6,6 +6,8 @@ import { $, startView, viewDemos, setViewDemos, driveModel, recordedDrive } from
 import { initRts } from './rts.js';
 import { Charts } from './charts.js';
 import { catchAll, showError, download, keepModel, keptModel } from './ui.js';
+import { openWorker } from './worker-client.js';
+import { loadCore } from './core.js';
 
 catchAll();
 const status = $('status');
@@ -57,6 +59,8 @@ let variantList = [];
 let booted = false;
 try {
   await init();
+  const core = loadCore();
+  formRanges(core.ranges);
   variantList = variants();
   $('algorithm').replaceChildren(...variantList.map((v) => {
     const o = document.createElement('option');
@@ -83,8 +87,7 @@ const trainButtons = (busy) => {
   $('resume').disabled = busy || !worker;
 };
 let started = 0; let firstIt = 0;
-function onWorker(e) {
-  const m = e.data;
+function onWorker(m) {
   if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
   if (m.type === 'metrics') {
     const x = m.metrics;
@@ -128,12 +131,24 @@ function onWorker(e) {
     opt.disabled = m.length === 0;
     if (m.length > 0) $('demo-source').value = 'uploaded';
   }
-  if (m.type === 'error') {
-    if (m.context === 'benchmark' && demosWanted) { demosWanted.reject(new Error(m.message)); demosWanted = null; return; }
-    showError(m.message, m.context === 'ngsim' || m.context?.includes('.') ? m.context : 'training');
-    if (m.context === 'train' || m.context === 'resume') { $('train-status').textContent = `error: ${m.message}`; trainButtons(false); }
-    else $('ngsim-summary').textContent = m.context === 'pick' ? 'nothing kept (see the error panel)' : 'the file was refused (see the error panel)';
-  }
+}
+function onWorkerError(message, context) {
+  if (context === 'worker') { showError(message, 'worker'); trainButtons(false); return; }
+  if (context === 'benchmark' && demosWanted) { demosWanted.reject(new Error(message)); demosWanted = null; return; }
+  showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training');
+  if (context === 'train' || context === 'resume') { $('train-status').textContent = `error: ${message}`; trainButtons(false); }
+  else $('ngsim-summary').textContent = context === 'pick' ? 'nothing kept (see the error panel)' : 'the file was refused (see the error panel)';
+}
+/** The training form's bounds, as the core validates them (an open bound is one step inside). */
+function formRanges(r) {
+  const set = (id, range) => {
+    const el = $(id);
+    const step = Number(el.step) || 1;
+    el.min = String(range.open ? range.min + step : range.min);
+    el.max = String(range.open ? range.max - step : range.max);
+  };
+  set('iterations', r.iterations);
+  set('omega', r.omega);
 }
 function trainConfig() {
   const v = variantList.find((x) => x.name === $('algorithm').value);
@@ -169,11 +184,7 @@ $('ngsim-pick').addEventListener('click', () => {
   getWorker().postMessage({ type: 'pick', indices, name: $('ngsim-pick').dataset.name });
 });
 function getWorker() {
-  if (!worker) {
-    worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
-    worker.onmessage = onWorker;
-    worker.onerror = (e) => { showError(e.message, 'worker'); trainButtons(false); };
-  }
+  if (!worker) worker = openWorker(onWorker, onWorkerError);
   return worker;
 }
 $('ngsim-file').addEventListener('change', async (e) => {

@@ -3,21 +3,31 @@
 import { SKILL_COLOURS, EGO, TRAFFIC, REPLAYED, BRAKING, CHANGING, ASPHALT, VERGE } from './palette.js';
 
 export { SKILL_COLOURS };
-const FLAG_EGO = 1, FLAG_CHANGING = 2, FLAG_BRAKING = 4, FLAG_REPLAYED = 8;
+import { core, field } from './core.js';
+
+/** The vehicle buffer's layout and flag bits, from the core. */
+function carLayout() {
+  const f = core.vehicleFields;
+  return { stride: f.length, flags: field(f, 'flags'), bits: core.vehicleFlags };
+}
 
 function roadPath(ctx, road, X, Y, sx, ly) {
   ctx.fillStyle = ASPHALT;
-  ctx.fillRect(X(0), Y(0), road.lengthM * sx, 6 * road.laneWidthM * ly);
-  ctx.fillRect(X(0), Y(6 * road.laneWidthM), road.rampEndM * sx, road.laneWidthM * ly);
+  const through = road.lanes - 1; // the last lane is the on-ramp
+  ctx.fillRect(X(0), Y(0), road.lengthM * sx, through * road.laneWidthM * ly);
+  ctx.fillRect(X(0), Y(through * road.laneWidthM), road.rampEndM * sx, road.laneWidthM * ly);
 }
 
 function egoOf(cars) {
-  for (let k = 0; k + 5 < cars.length; k += 6) if (cars[k + 5] & FLAG_EGO) return [cars[k], cars[k + 1]];
+  const { stride, flags, bits } = carLayout();
+  const [fx, fy] = [field(core.vehicleFields, 'x'), field(core.vehicleFields, 'y')];
+  for (let k = 0; k + stride <= cars.length; k += stride) if (cars[k + flags] & bits.ego) return [cars[k + fx], cars[k + fy]];
   return null;
 }
 
 /**
- * Draw `road` ({laneWidthM, lengthM, rampEndM, lanes}) and `cars` (6 floats each). Options:
+ * Draw `road` ({laneWidthM, lengthM, rampEndM, lanes}) and `cars` (`Simulator.vehicles()`, laid out
+ * as `core.vehicleFields` says). Options:
  * `viewM` (metres of road across the main view; the whole road if absent or larger), `egoColour`,
  * `trail` (x, y pairs) and `trailColour`, `tag` (text over the ego).
  */
@@ -70,18 +80,20 @@ export function draw(ctx, road, cars, opts = {}) {
     }
     ctx.globalAlpha = 1;
   }
-  for (let k = 0; k + 5 < cars.length; k += 6) {
-    const [x, y, h, len, wid, flags] = [cars[k], cars[k + 1], cars[k + 2], cars[k + 3], cars[k + 4], cars[k + 5]];
+  const { stride, bits } = carLayout();
+  const [fx, fy, fh, fl, fw, ff] = ['x', 'y', 'heading', 'length', 'width', 'flags'].map((n) => field(core.vehicleFields, n));
+  for (let k = 0; k + stride <= cars.length; k += stride) {
+    const [x, y, h, len, wid, flags] = [cars[k + fx], cars[k + fy], cars[k + fh], cars[k + fl], cars[k + fw], cars[k + ff]];
     if (X(x) < -50 || X(x) > width + 50) continue;
     ctx.save();
     ctx.translate(X(x), Y(y));
     ctx.scale(sx, ly);
     ctx.rotate(h);
-    const isEgo = flags & FLAG_EGO;
-    ctx.fillStyle = isEgo ? (opts.egoColour || EGO) : flags & FLAG_REPLAYED ? REPLAYED : TRAFFIC;
+    const isEgo = flags & bits.ego;
+    ctx.fillStyle = isEgo ? (opts.egoColour || EGO) : flags & bits.replayed ? REPLAYED : TRAFFIC;
     ctx.fillRect(-len / 2, -wid / 2, len, wid);
-    if (flags & FLAG_BRAKING) { ctx.fillStyle = BRAKING; ctx.fillRect(-len / 2, -wid / 2, Math.min(0.8, len / 4), wid); }
-    if ((flags & FLAG_CHANGING) || isEgo) {
+    if (flags & bits.braking) { ctx.fillStyle = BRAKING; ctx.fillRect(-len / 2, -wid / 2, Math.min(0.8, len / 4), wid); }
+    if ((flags & bits.changingLane) || isEgo) {
       ctx.lineWidth = 0.35;
       ctx.strokeStyle = isEgo ? '#ffffff' : CHANGING;
       ctx.strokeRect(-len / 2, -wid / 2, len, wid);
@@ -104,6 +116,6 @@ export function draw(ctx, road, cars, opts = {}) {
   ctx.lineWidth = 1;
   ctx.strokeRect(OX(x0), 3, viewM * osx, inset - 6);
   ctx.fillStyle = TRAFFIC;
-  for (let k = 0; k + 5 < cars.length; k += 6) ctx.fillRect(OX(cars[k]) - 1, OY(cars[k + 1]) - 1, 2, 2);
+  for (let k = 0; k + stride <= cars.length; k += stride) ctx.fillRect(OX(cars[k + fx]) - 1, OY(cars[k + fy]) - 1, 2, 2);
   if (ego) { ctx.fillStyle = opts.egoColour || EGO; ctx.fillRect(OX(ego[0]) - 2, OY(ego[1]) - 2, 4, 4); }
 }

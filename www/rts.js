@@ -2,12 +2,11 @@
 // bars, fog shading), played by a targeted expert, random actions or a model trained in the
 // Worker; the model's selector label and probabilities are shown as it plays.
 import { RtsGame, Agent } from '../pkg/triple_gail.js';
+import { core, field } from './core.js';
+import { openWorker } from './worker-client.js';
 
 const $ = (id) => document.getElementById(id);
-export const ACTION_NAMES = ['START', 'BUILD_WORKER', 'BUILD_BARRACK', 'BUILD_MELEE', 'BUILD_RANGE',
-  'ATTACK', 'ATTACK_IN_RANGE', 'HIT_AND_RUN', 'DEFEND'];
-export const RTS_LABELS = ['anti-SIMPLE', 'anti-HIT_N_RUN'];
-const CELL = 20;
+const CELL = 20; // pixels per map cell
 // owner colours (player / enemy), distinct from the label colours of the bars
 const OWNER = ['#3b82f6', '#ef4444'];
 const LABEL_COLOURS = ['#a855f7', '#f59e0b'];
@@ -18,36 +17,40 @@ let running = false;
 let last = 0;
 let info = { action: '-', label: null, probs: null };
 
-/** Draw `g` (an RtsGame) onto the 2D context `ctx` of a 400x400 canvas. */
+/** Draw `g` (an RtsGame) onto the 2D context `ctx` of a canvas `core.rtsMap * CELL` square. */
 export function drawRts(ctx, g) {
+  const n = core.rtsMap;
+  const F = core.unitFields;
+  const [OWNER_, KIND, X, Y, HP, SEEN] = ['owner', 'kind', 'x', 'y', 'hp', 'visible'].map((f) => field(F, f));
+  const kind = (name) => core.unitKinds.indexOf(name);
+  const [RESOURCE, WORKER, RANGE, BARRACKS, BASE] = ['resource', 'worker', 'range', 'barracks', 'base'].map(kind);
   ctx.fillStyle = '#6b8f5e';
-  ctx.fillRect(0, 0, 20 * CELL, 20 * CELL);
+  ctx.fillRect(0, 0, n * CELL, n * CELL);
   const seen = g.visible();
   ctx.fillStyle = 'rgba(20, 24, 28, 0.55)';
-  for (let i = 0; i < 400; i++) {
-    if (!seen[i]) ctx.fillRect((i % 20) * CELL, Math.floor(i / 20) * CELL, CELL, CELL);
+  for (let i = 0; i < n * n; i++) {
+    if (!seen[i]) ctx.fillRect((i % n) * CELL, Math.floor(i / n) * CELL, CELL, CELL);
   }
   const u = g.units();
   const me = g.side;
-  for (let k = 0; k < u.length; k += 6) {
-    const [owner, kind, x, y, hp] = [u[k + 1], u[k + 2], u[k + 3], u[k + 4], u[k + 5]];
+  for (let k = 0; k + F.length <= u.length; k += F.length) {
+    if (!u[k + SEEN]) continue; // the fog hides enemy units (and their resource); the core says which
+    const [owner, kd, x, y, hp] = [u[k + OWNER_], u[k + KIND], u[k + X], u[k + Y], u[k + HP]];
     const mine = owner === me;
     const cx = (x + 0.5) * CELL; const cy = (y + 0.5) * CELL;
-    const cell = Math.floor(y + 0.5) * 20 + Math.floor(x + 0.5);
-    if (!mine && !seen[cell]) continue; // the fog hides enemy units (and their resource)
-    ctx.fillStyle = kind === 0 ? '#facc15' : OWNER[mine ? 0 : 1];
+    ctx.fillStyle = kd === RESOURCE ? '#facc15' : OWNER[mine ? 0 : 1];
     ctx.strokeStyle = '#111';
     ctx.beginPath();
-    if (kind === 0 || kind === 4 || kind === 5) { // resource, barracks, base: squares
-      const s = kind === 5 ? 16 : kind === 4 ? 13 : 10;
+    if (kd === RESOURCE || kd === BARRACKS || kd === BASE) { // squares
+      const s = kd === BASE ? 16 : kd === BARRACKS ? 13 : 10;
       ctx.rect(cx - s / 2, cy - s / 2, s, s);
-    } else if (kind === 3) { // range: triangle
+    } else if (kd === RANGE) { // triangle
       ctx.moveTo(cx, cy - 6); ctx.lineTo(cx + 6, cy + 5); ctx.lineTo(cx - 6, cy + 5); ctx.closePath();
     } else { // worker small circle, melee big circle
-      ctx.arc(cx, cy, kind === 1 ? 4 : 6.5, 0, 2 * Math.PI);
+      ctx.arc(cx, cy, kd === WORKER ? 4 : 6.5, 0, 2 * Math.PI);
     }
     ctx.fill(); ctx.stroke();
-    if (kind !== 0) { // health bar
+    if (kd !== RESOURCE) { // health bar
       ctx.fillStyle = '#111'; ctx.fillRect(cx - 8, cy - 12, 16, 3);
       ctx.fillStyle = hp > 0.5 ? '#22c55e' : hp > 0.25 ? '#eab308' : '#dc2626';
       ctx.fillRect(cx - 8, cy - 12, 16 * Math.max(0, hp), 3);
@@ -58,7 +61,7 @@ export function drawRts(ctx, g) {
 function drawProbs(probs, label) {
   const el = $('rts-probs');
   if (!probs) { el.textContent = 'no selector'; return; }
-  el.replaceChildren(...RTS_LABELS.map((name, i) => {
+  el.replaceChildren(...core.rtsLabels.map((name, i) => {
     const row = document.createElement('div');
     row.className = 'prob';
     const bar = document.createElement('span');
@@ -74,7 +77,7 @@ function hud() {
   $('rts-tick').textContent = game ? game.tick : 0;
   $('rts-res').textContent = game ? `${game.resource(game.side)} / ${game.resource(1 - game.side)}` : '-';
   $('rts-action').textContent = info.action;
-  $('rts-label').textContent = info.label === null ? '-' : RTS_LABELS[info.label];
+  $('rts-label').textContent = info.label === null ? '-' : core.rtsLabels[info.label];
   $('rts-outcome').textContent = game?.outcome ?? 'playing';
 }
 
@@ -93,15 +96,15 @@ function decide() {
   const who = $('rts-player').value;
   if (who === 'model' && agent) {
     const s = agent.playRts(game);
-    info = { action: ACTION_NAMES[s.action.indexOf(1)], label: s.label, probs: s.probabilities };
+    info = { action: core.rtsActions[s.action.indexOf(1)], label: s.label, probs: s.probabilities };
     drawProbs(agent.hasSelector ? s.probabilities : null, s.label);
   } else if (who === 'random') {
     const a = Math.floor(Math.random() * 9);
     game.step(a);
-    info = { action: ACTION_NAMES[a], label: null, probs: null };
+    info = { action: core.rtsActions[a], label: null, probs: null };
   } else {
     const label = who === 'expert-simple' ? 0 : 1;
-    info = { action: ACTION_NAMES[game.stepExpert(label)], label: null, probs: null };
+    info = { action: core.rtsActions[game.stepExpert(label)], label: null, probs: null };
   }
 }
 
@@ -130,6 +133,11 @@ export function pause() { running = !running; return running; }
 
 /** Wire the panel's controls; training runs in the module Worker. */
 export function initRts() {
+  $('rts-algorithm').replaceChildren(...core.algorithms.map((a) => {
+    const o = document.createElement('option');
+    o.value = a; o.textContent = a; o.selected = a === 'triple-gail';
+    return o;
+  }));
   const canvas = $('rts-canvas');
   const ctx = canvas.getContext('2d');
   $('rts-start').addEventListener('click', newGame);
@@ -139,7 +147,6 @@ export function initRts() {
   let worker = null;
   $('rts-train').addEventListener('click', () => {
     if (worker) return;
-    worker = new Worker(new URL('./trainer-worker.js', import.meta.url), { type: 'module' });
     $('rts-train').disabled = true;
     $('rts-train-stop').disabled = false;
     $('rts-train-status').textContent = 'recording the experts\' games';
@@ -147,8 +154,7 @@ export function initRts() {
       worker.terminate(); worker = null;
       $('rts-train').disabled = false; $('rts-train-stop').disabled = true;
     };
-    worker.onmessage = (e) => {
-      const m = e.data;
+    worker = openWorker((m) => {
       if (m.type === 'ready') $('rts-train-status').textContent = `training on ${m.demos} games`;
       if (m.type === 'metrics') {
         const x = m.metrics;
@@ -162,8 +168,7 @@ export function initRts() {
         setModel(m.model);
         done();
       }
-      if (m.type === 'error') { $('rts-train-status').textContent = `error: ${m.message}`; done(); }
-    };
+    }, (message) => { $('rts-train-status').textContent = `error: ${message}`; done(); });
     const iterations = Math.max(1, Math.floor(Number($('rts-iterations').value) || 1));
     worker.postMessage({
       type: 'train', task: 'rts', iterations,

@@ -5,6 +5,7 @@
 import { Simulator, Agent } from '../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from './render.js';
 import { download } from './ui.js';
+import { core } from './core.js';
 
 export const $ = (id) => document.getElementById(id);
 const canvas = $('road');
@@ -24,7 +25,6 @@ let replay = null; // { index, actions, t, label, trail }
 // Model driving state: null unless a trained model drives the ego through test demos.
 let agent = null; // Agent loaded from the worker's model bytes
 let drive = null; // { order, k, index, current, label, trail, probs }
-const SKILL_NAMES = ['left', 'keep', 'right'];
 
 function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
@@ -79,7 +79,7 @@ function keyboardStep() {
   if (watcher) {
     const d = watcher.step(sim);
     $('hud-skill').textContent = watcher.hasSelector
-      ? `${SKILL_NAMES[d.label]} (${[...d.probabilities].map((x) => x.toFixed(2)).join(' / ')})` : 'none (no selector)';
+      ? `${core.skills[d.label]} (${[...d.probabilities].map((x) => x.toFixed(2)).join(' / ')})` : 'none (no selector)';
     skillBars(watcher.hasSelector ? d.probabilities : null);
   }
   const info = sim.step(new Float32Array([accel, steer]));
@@ -144,7 +144,7 @@ function skillBars(probs) {
   el.replaceChildren(...[...probs].map((p, i) => {
     const b = document.createElement('span');
     b.className = 'skill-bar';
-    b.title = `${SKILL_NAMES[i]} ${(100 * p).toFixed(0)}%`;
+    b.title = `${core.skills[i]} ${(100 * p).toFixed(0)}%`;
     b.style.height = `${Math.max(1, Math.round(18 * p))}px`;
     b.style.background = SKILL_COLOURS[i];
     return b;
@@ -157,12 +157,12 @@ const view = () => ($('zoom').value === 'all' ? {} : { viewM: Number($('zoom').v
 function render() {
   if (drive) {
     const c = SKILL_COLOURS[Math.max(0, drive.current)];
-    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag: drive.current >= 0 ? SKILL_NAMES[drive.current] : '' });
+    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag: drive.current >= 0 ? core.skills[drive.current] : '' });
     const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
     skillBars(agent.hasSelector ? drive.probs : null);
     $('hud-skill').textContent = !agent.hasSelector ? 'none (no selector)'
-      : drive.current >= 0 ? `${SKILL_NAMES[drive.current]}${p}` : '-';
-  } else if (replay) draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label], tag: `demo: ${SKILL_NAMES[replay.label]}` });
+      : drive.current >= 0 ? `${core.skills[drive.current]}${p}` : '-';
+  } else if (replay) draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label], tag: `demo: ${core.skills[replay.label]}` });
   else draw(ctx, road, sim.vehicles(), { ...view(), tag: keyboard ? 'you' : 'autopilot' });
   const ego = sim.ego();
   $('hud-time').textContent = sim.timeS.toFixed(1);

@@ -55,6 +55,21 @@ impl Action {
     pub fn from_index(i: usize) -> Option<Action> {
         Action::ALL.get(i).copied()
     }
+
+    /// ELF's name of the action (`START`, `BUILD_WORKER`, ...).
+    pub fn name(self) -> &'static str {
+        [
+            "START",
+            "BUILD_WORKER",
+            "BUILD_BARRACK",
+            "BUILD_MELEE",
+            "BUILD_RANGE",
+            "ATTACK",
+            "ATTACK_IN_RANGE",
+            "HIT_AND_RUN",
+            "DEFEND",
+        ][self as usize]
+    }
 }
 
 /// A set of actions (bit i = action i).

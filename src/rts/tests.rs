@@ -464,3 +464,14 @@ fn the_economy_is_attacked_while_a_hit_unit_and_its_attacker_live() {
     }
     assert!(g.economy_attackers(1).is_empty(), "the hit unit is gone");
 }
+
+#[test]
+fn kinds_and_actions_are_named_once() {
+    for k in Kind::ALL {
+        assert_eq!(serde_json::to_value(k).unwrap(), k.name(), "{k:?}");
+    }
+    let names: std::collections::HashSet<_> = Action::ALL.iter().map(|a| a.name()).collect();
+    assert_eq!(names.len(), super::rules::ACTIONS);
+    assert_eq!(Action::HitAndRun.name(), "HIT_AND_RUN");
+    assert_eq!(Action::ALL[0].name(), "START");
+}

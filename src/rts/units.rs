@@ -25,6 +25,11 @@ pub enum Kind {
 pub const KINDS: usize = 6;
 
 impl Kind {
+    /// The kind's name, as it serialises (`resource`, `worker`, ...).
+    pub fn name(self) -> &'static str {
+        ["resource", "worker", "melee", "range", "barracks", "base"][self as usize]
+    }
+
     /// All kinds, in plane order.
     pub const ALL: [Kind; KINDS] = [
         Kind::Resource,

@@ -9,6 +9,9 @@ use super::world::World;
 /// Floats per vehicle in a draw buffer: `[x, y, heading, length, width, flags]`.
 pub const DRAW_STRIDE: usize = 6;
 
+/// The names of a draw buffer's fields, in order ([`DRAW_STRIDE`] of them).
+pub const DRAW_FIELDS: [&str; DRAW_STRIDE] = ["x", "y", "heading", "length", "width", "flags"];
+
 /// The ego as a page shows it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]

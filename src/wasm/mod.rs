@@ -59,6 +59,119 @@ export interface AgentStep {
 
 "#;
 
+/// The flag bits of a vehicle in a draw buffer (`Simulator.vehicles()`).
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct VehicleFlags {
+    /// The ego vehicle.
+    pub ego: u32,
+    /// Changing lane.
+    pub changing_lane: u32,
+    /// Braking harder than 1 m/s^2.
+    pub braking: u32,
+    /// Replaying a recorded track.
+    pub replayed: u32,
+}
+
+/// A range the core validates: `[min, max]`, open at both ends where `open`.
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+pub struct FieldRange {
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+    /// Both bounds are excluded.
+    pub open: bool,
+}
+
+/// The ranges of the training form's fields, as `TrainConfig` validates them.
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+pub struct FormRanges {
+    /// `iterations`.
+    pub iterations: FieldRange,
+    /// `omega`.
+    pub omega: FieldRange,
+}
+
+/// The core's names and layouts a page draws with (`layout()`), so that it copies none of them.
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct Layout {
+    /// Driving skill names by label: left, keep, right.
+    pub skills: Vec<&'static str>,
+    /// Mini-RTS label names by label.
+    pub rts_labels: Vec<&'static str>,
+    /// Mini-RTS global action names by index (ELF's).
+    pub rts_actions: Vec<&'static str>,
+    /// The fields of one vehicle in `Simulator.vehicles()`, in order.
+    pub vehicle_fields: Vec<&'static str>,
+    /// The bits of a vehicle's `flags` field.
+    pub vehicle_flags: VehicleFlags,
+    /// Through lanes (the on-ramp is lane `throughLanes + 1`).
+    pub through_lanes: u8,
+    /// The Mini-RTS map's side in cells (square).
+    pub rts_map: i32,
+    /// The fields of one unit in `RtsGame.units()`, in order.
+    pub unit_fields: Vec<&'static str>,
+    /// Unit kind names by kind index.
+    pub unit_kinds: Vec<&'static str>,
+    /// Training algorithms.
+    pub algorithms: Vec<&'static str>,
+    /// Tasks.
+    pub tasks: Vec<&'static str>,
+    /// The training form's ranges.
+    pub ranges: FormRanges,
+}
+
+/// The core's names and layouts (`Layout`): skill, label and action names, the vehicle and unit
+/// buffers' fields, flag bits, lanes, the map's size, algorithms, tasks and the form's ranges.
+#[wasm_bindgen(unchecked_return_type = "Layout")]
+pub fn layout() -> Result<JsValue, JsError> {
+    use crate::algo::config::validate::{ITERATIONS, OMEGA_OPEN};
+    use crate::choice::names;
+    use crate::sim::world::flags;
+    to_js(&Layout {
+        skills: crate::data::Skill::ALL.iter().map(|s| s.name()).collect(),
+        rts_labels: crate::data::rts_demo::RTS_LABELS.to_vec(),
+        rts_actions: crate::rts::rules::Action::ALL
+            .iter()
+            .map(|a| a.name())
+            .collect(),
+        vehicle_fields: crate::sim::view::DRAW_FIELDS.to_vec(),
+        vehicle_flags: VehicleFlags {
+            ego: flags::EGO,
+            changing_lane: flags::CHANGING_LANE,
+            braking: flags::BRAKING,
+            replayed: flags::REPLAYED,
+        },
+        through_lanes: crate::sim::road::THROUGH_LANES,
+        rts_map: crate::rts::map::MAP,
+        unit_fields: rts::UNIT_FIELD_NAMES.to_vec(),
+        unit_kinds: crate::rts::units::Kind::ALL
+            .iter()
+            .map(|k| k.name())
+            .collect(),
+        algorithms: names::<crate::algo::Algorithm>(),
+        tasks: names::<crate::task::TaskKind>(),
+        ranges: FormRanges {
+            iterations: FieldRange {
+                min: ITERATIONS[0] as f64,
+                max: ITERATIONS[1] as f64,
+                open: false,
+            },
+            omega: FieldRange {
+                min: OMEGA_OPEN[0],
+                max: OMEGA_OPEN[1],
+                open: true,
+            },
+        },
+    })
+}
+
 /// Install the panic hook so that a Rust panic shows a readable trace in the console.
 #[cfg_attr(target_arch = "wasm32", wasm_bindgen(start))]
 pub fn start() {

@@ -37,8 +37,12 @@ impl Default for RtsGameOptions {
     }
 }
 
-/// Floats per unit in `units()`: id, owner, kind, x, y, hp / max hp.
-pub const UNIT_FIELDS: usize = 6;
+/// The fields of a unit in `units()`, in order: id, owner, kind, x, y, hp / max hp, and whether
+/// the player sees it (its own units always; the others through the fog).
+pub const UNIT_FIELD_NAMES: [&str; 7] = ["id", "owner", "kind", "x", "y", "hp", "visible"];
+
+/// Floats per unit in `units()`.
+pub const UNIT_FIELDS: usize = UNIT_FIELD_NAMES.len();
 
 /// A game of the player against SIMPLE or HIT_N_RUN: the player chooses one of the 9 global
 /// actions per `step` (50 ticks), the AI decides every 20 ticks.
@@ -118,11 +122,15 @@ impl RtsGame {
         Float32Array::from(&self.state_vec()[..])
     }
 
-    /// Every unit, 6 floats each: id, owner, kind (0 resource, 1 worker, 2 melee, 3 range,
-    /// 4 barracks, 5 base), x, y, hp / max hp.
+    /// Every unit, 7 floats each (`layout().unitFields`): id, owner, kind (0 resource, 1 worker,
+    /// 2 melee, 3 range, 4 barracks, 5 base), x, y, hp / max hp, and 1 if the player sees it (its
+    /// own units, and the others the fog shows), else 0.
     pub fn units(&self) -> Float32Array {
-        let mut v = Vec::with_capacity(self.env.game().units.len() * UNIT_FIELDS);
-        for u in &self.env.game().units {
+        let g = self.env.game();
+        let fog = Fog::of(g, self.env.side());
+        let mut v = Vec::with_capacity(g.units.len() * UNIT_FIELDS);
+        for u in &g.units {
+            let seen = u.owner == self.env.side() || fog.sees_unit(u);
             v.extend_from_slice(&[
                 u.id as f32,
                 u.owner as f32,
@@ -130,6 +138,7 @@ impl RtsGame {
                 u.x as f32,
                 u.y as f32,
                 u.hp as f32 / u.kind.stats().hp as f32,
+                f32::from(u8::from(seen)),
             ]);
         }
         Float32Array::from(&v[..])

@@ -178,7 +178,10 @@ test('every algorithm trains and evaluates from JS', async () => {
 });
 
 test('RtsGame: a game against a built-in AI, with observation, units, fog and outcome', async () => {
-  const { RtsGame, benchRts } = await import('../../pkg/triple_gail.js');
+  const { RtsGame, benchRts, layout } = await import('../../pkg/triple_gail.js');
+  const L = layout();
+  const n = L.unitFields.length;
+  const [OWNER, SEEN] = [L.unitFields.indexOf('owner'), L.unitFields.indexOf('visible')];
   const b = benchRts(4);
   assert.equal(b.games, 4);
   assert.ok(b.ticksPerS > 0 && b.meanTicks > 0);
@@ -189,7 +192,12 @@ test('RtsGame: a game against a built-in AI, with observation, units, fog and ou
     assert.equal(g.state().length, 806);
     assert.equal(g.visible().length, 400);
     const u = g.units();
-    assert.ok(u instanceof Float32Array && u.length % 6 === 0 && u.length >= 6 * 4);
+    assert.ok(u instanceof Float32Array && u.length % n === 0 && u.length >= n * 4);
+    for (let k = 0; k < u.length; k += n) {
+      // the player's own units are always seen; what else is seen is what the fog shows
+      if (u[k + OWNER] === g.side) assert.equal(u[k + SEEN], 1);
+      assert.ok(u[k + SEEN] === 0 || u[k + SEEN] === 1);
+    }
     let steps = 0;
     // DEFEND forever: the AI wins, the game ends
     while (!g.step(8)) steps++;
@@ -309,4 +317,22 @@ test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted
   const rts = DemoSet.minirts({ train: 1, validation: 1, test: 1 });
   assert.throws(() => rts.toBytes(), /Mini-RTS/);
   sim.free(); set.free(); back.free(); sub.free(); rts.free();
+});
+
+test('layout: the core names what the page draws, once', async () => {
+  const { layout } = await import('../../pkg/triple_gail.js');
+  const L = layout();
+  assert.deepEqual(L.skills, ['left', 'keep', 'right']);
+  assert.deepEqual(L.rtsLabels, ['anti-simple', 'anti-hit-n-run']);
+  assert.equal(L.rtsActions.length, 9);
+  assert.equal(L.rtsActions[7], 'HIT_AND_RUN');
+  assert.deepEqual(L.vehicleFields, ['x', 'y', 'heading', 'length', 'width', 'flags']);
+  assert.deepEqual(L.vehicleFlags, { ego: 1, changingLane: 2, braking: 4, replayed: 8 });
+  assert.equal(L.throughLanes, 6);
+  assert.equal(L.rtsMap, 20);
+  assert.equal(L.unitKinds.length, 6);
+  assert.ok(L.algorithms.includes('triple-gail') && L.tasks.includes('rts'));
+  // the form's omega bounds are open: the core refuses 0 and 1
+  assert.deepEqual(L.ranges.omega, { min: 0, max: 1, open: true });
+  assert.equal(L.ranges.iterations.open, false);
 });

@@ -212,6 +212,11 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   await page.waitForTimeout(600);
   assert.notEqual(await rtsSnap(), a, 'the game moves');
   assert.ok((await page.textContent('#rts-action')).length > 1);
+  // the panel's algorithms and the form's bounds are the core's (omega: open at 0 and 1)
+  const algos = await page.$$eval('#rts-algorithm option', (os) => os.map((o) => o.value));
+  assert.ok(algos.includes('triple-gail') && algos.includes('bc') && algos.length >= 4, String(algos));
+  const [lo, hi] = await page.$eval('#omega', (el) => [Number(el.min), Number(el.max)]);
+  assert.ok(lo > 0 && hi < 1, `omega bounds ${lo}..${hi}`);
   // pause freezes it
   await page.click('#rts-pause');
   await page.waitForTimeout(200);
@@ -227,8 +232,8 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   assert.equal(await page.inputValue('#rts-player'), 'model');
   await page.selectOption('#rts-opponent', 'hit-n-run');
   await page.click('#rts-start');
-  await page.waitForFunction(() => /anti-(SIMPLE|HIT_N_RUN) \d+%/.test(document.getElementById('rts-probs').textContent), null, { timeout: 30000 });
-  assert.match(await page.textContent('#rts-label'), /^anti-(SIMPLE|HIT_N_RUN)$/);
+  await page.waitForFunction(() => /anti-(simple|hit-n-run) \d+%/.test(document.getElementById('rts-probs').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#rts-label'), /^anti-(simple|hit-n-run)$/);
   await page.locator('#rts').screenshot({ path: join(root, 'target', 'page-rts.png') });
   assert.deepEqual(errors, []);
   await page.close();

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::nn::{DiscShape, NetShape};
 
-mod validate;
+pub mod validate;
 
 /// The training algorithm: the paper's and its baselines, on the same networks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,6 +3,11 @@
 use super::{Algorithm, TrainConfig};
 use crate::error::{Error, Result};
 
+/// The range of `iterations` (inclusive).
+pub const ITERATIONS: [usize; 2] = [1, 100_000];
+/// The range of `omega`, open at both ends (the discriminator needs both of its terms).
+pub const OMEGA_OPEN: [f64; 2] = [0.0, 1.0];
+
 impl TrainConfig {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
@@ -20,7 +25,7 @@ impl TrainConfig {
         let pos = |x: f64| x.is_finite() && x > 0.0;
         let nonneg = |x: f64| x.is_finite() && x >= 0.0;
         check(
-            (1..=100_000).contains(&self.iterations),
+            (ITERATIONS[0]..=ITERATIONS[1]).contains(&self.iterations),
             "iterations",
             self.iterations,
             "1..=100000",
@@ -126,7 +131,12 @@ impl TrainConfig {
             self.minibatch,
             "8..=65536",
         )?;
-        check(unit(self.omega), "omega", self.omega, "0 < omega < 1")?;
+        check(
+            self.omega > OMEGA_OPEN[0] && self.omega < OMEGA_OPEN[1],
+            "omega",
+            self.omega,
+            "0 < omega < 1",
+        )?;
         check(nonneg(self.lambda_e), "lambdaE", self.lambda_e, ">= 0")?;
         check(
             nonneg(self.lambda_g.max),
