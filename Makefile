@@ -32,7 +32,7 @@ test:
 lint: setup-wasm
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
-	cargo clippy --target wasm32-unknown-unknown --all-targets --features gpu -- -D warnings
+	cargo clippy --target wasm32-unknown-unknown --all-targets --features gpu,ndarray -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 
 test-native:
@@ -41,7 +41,7 @@ test-native:
 ## test-gpu: the gpu feature (burn's wgpu backend) natively: the CPU stays the default in it (no
 ## GPU here: a GPU request is an error that says why); lint checks it for wasm32
 test-gpu:
-	cargo test --profile gpu-test --features gpu --lib nn::compute
+	cargo test --profile gpu-test --features gpu,ndarray --lib nn::compute
 
 test-wasm: setup-wasm
 	MIN_WASM_TESTS=11 scripts/wasm-test.sh
@@ -79,6 +79,7 @@ bench: pkg setup-browser
 	@echo "mini-rts, wasm (node):"; node scripts/bench-wasm.mjs rts 200 | tee target/bench-rts-wasm.json
 	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json
 	@echo "training (web preset), wasm (node):"; node scripts/bench-wasm.mjs train web 3 | tee target/bench-train-wasm.json
+	@echo "training (web preset): flex against ndarray in one run (a build with the ndarray feature):"; cargo run --release --quiet --features ndarray -- bench train --preset web --against ndarray --json | tee target/bench-train-ndarray.json
 	@echo "training (web preset), mini-rts, native:"; target/release/triple-gail bench train --task rts --preset web --json | tee target/bench-train-rts.json
 	@npm ci --prefix scripts/bench-tfjs --no-audit --no-fund --silent
 	@echo "the web policy's training steps, ours (wasm) against TensorFlow.js's wasm backend (node):"; node scripts/bench-tfjs/bench.mjs | tee target/bench-tfjs.json

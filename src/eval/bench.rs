@@ -127,6 +127,31 @@ pub struct TrainBench {
     pub phases: Phases,
 }
 
+/// Two backends timed on the same training iterations in one run (`bench train --against`).
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct BackendComparison {
+    /// The backend measured first (`--compute`).
+    pub main: TrainBench,
+    /// The baseline (`--against`).
+    pub baseline: TrainBench,
+    /// `baseline.secondsPerIteration / main.secondsPerIteration`: how many times faster the
+    /// first backend trains.
+    pub speedup: f64,
+}
+
+impl BackendComparison {
+    /// The comparison of `main` against `baseline`.
+    pub fn of(main: TrainBench, baseline: TrainBench) -> Self {
+        BackendComparison {
+            speedup: baseline.seconds_per_iteration / main.seconds_per_iteration,
+            main,
+            baseline,
+        }
+    }
+}
+
 /// Mean seconds per phase of a training iteration (the `*Seconds` fields of
 /// [`IterationMetrics`](crate::algo::IterationMetrics)).
 #[derive(Clone, Debug, Default, Serialize)]

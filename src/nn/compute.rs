@@ -1,7 +1,9 @@
-//! Where the networks run: burn's CPU backend (`flex`, the default everywhere) or, in a build with
-//! the `gpu` cargo feature, burn's wgpu backend (Vulkan, Metal or DX12 natively, WebGPU in a
-//! browser). The choice is made at run time, per trainer; nothing in the core calls
-//! `Device::default()`, which would prefer a compiled-in GPU and obey `BURN_DEVICE`.
+//! Where the networks run: burn's CPU backend (`flex`, the default everywhere), in a build with
+//! the `ndarray` cargo feature burn's older `ndarray` CPU backend (for comparison: `bench train`
+//! measures both in one run), or in a build with the `gpu` feature burn's wgpu backend (Vulkan,
+//! Metal or DX12 natively, WebGPU in a browser). The choice is made at run time, per trainer;
+//! nothing in the core calls `Device::default()`, which would prefer a compiled-in GPU and obey
+//! `BURN_DEVICE`.
 
 use std::fmt;
 use std::str::FromStr;
@@ -13,6 +15,9 @@ use crate::error::{Error, Result};
 
 /// Whether this build has the GPU backend (the `gpu` cargo feature).
 pub const GPU_COMPILED: bool = cfg!(feature = "gpu");
+
+/// Whether this build has burn's `ndarray` CPU backend (the `ndarray` cargo feature).
+pub const NDARRAY_COMPILED: bool = cfg!(feature = "ndarray");
 
 /// A compute backend, chosen at run time.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -26,9 +31,12 @@ pub enum Compute {
     /// burn's wgpu backend on the first high-performance adapter; needs the `gpu` feature (and in
     /// a browser WebGPU, initialised once by `initGpu()`).
     Gpu,
+    /// burn's `ndarray` CPU backend (single-threaded, no SIMD kernels of its own): the baseline
+    /// `flex` replaced; needs the `ndarray` feature.
+    Ndarray,
 }
 
-crate::choice::choice!(Compute { Cpu => "cpu", Gpu => "gpu" });
+crate::choice::choice!(Compute { Cpu => "cpu", Gpu => "gpu", Ndarray => "ndarray" });
 
 impl Compute {
     /// The backend's name, as the CLI and JS spell it.
@@ -43,6 +51,7 @@ impl Compute {
         match self {
             Compute::Cpu => Ok(Device::flex()),
             Compute::Gpu => gpu::device(),
+            Compute::Ndarray => ndarray_device(),
         }
     }
 }
@@ -58,6 +67,23 @@ impl FromStr for Compute {
     fn from_str(s: &str) -> Result<Self> {
         crate::choice::parse(s, "compute")
     }
+}
+
+// burn 0.22 deprecates burn-ndarray in favour of flex; it stays here, behind its feature, as the
+// baseline the speed of flex is measured against (`bench train --against ndarray`).
+#[cfg(feature = "ndarray")]
+#[allow(deprecated)]
+fn ndarray_device() -> Result<Device> {
+    Ok(Device::ndarray())
+}
+
+#[cfg(not(feature = "ndarray"))]
+fn ndarray_device() -> Result<Device> {
+    Err(Error::config(
+        "compute",
+        "'ndarray' needs a build with the `ndarray` cargo feature (cargo build --release \
+         --features ndarray)",
+    ))
 }
 
 /// Initialise the GPU device asynchronously (what a browser must do, since WebGPU cannot be
@@ -151,12 +177,12 @@ mod tests {
 
     #[test]
     fn names_parse_back_and_anything_else_is_refused() {
-        for c in [Compute::Cpu, Compute::Gpu] {
+        for c in [Compute::Cpu, Compute::Gpu, Compute::Ndarray] {
             assert_eq!(c.name().parse::<Compute>().unwrap(), c);
         }
         let e = "tpu".parse::<Compute>().unwrap_err().to_string();
         assert!(
-            e.contains("compute must be one of cpu, gpu, got \"tpu\""),
+            e.contains("compute must be one of cpu, gpu, ndarray, got \"tpu\""),
             "{e}"
         );
     }
@@ -182,5 +208,51 @@ mod tests {
     fn a_build_without_the_feature_says_how_to_get_the_gpu() {
         let e = Compute::Gpu.device().unwrap_err().to_string();
         assert!(e.contains("--features gpu"), "{e}");
+    }
+
+    #[cfg(not(feature = "ndarray"))]
+    #[test]
+    fn a_build_without_the_feature_says_how_to_get_ndarray() {
+        let e = Compute::Ndarray.device().unwrap_err().to_string();
+        assert!(e.contains("--features ndarray"), "{e}");
+    }
+
+    /// The same network on both CPU backends: the same outputs and, after one Adam step on the
+    /// same loss, the same weights (within float rounding: the backends sum in different orders).
+    #[cfg(feature = "ndarray")]
+    #[test]
+    fn ndarray_computes_what_flex_computes() {
+        use burn::module::Module;
+        use burn::nn::{Linear, LinearConfig};
+        use burn::optim::{AdamConfig, GradientsParams};
+        use burn::tensor::{Tensor, TensorData};
+        let flex = Compute::Cpu.device().unwrap().autodiff();
+        let nd = Compute::Ndarray.device().unwrap().autodiff();
+        let x = |d: &Device| {
+            let v = vec![0.1f32, -0.2, 0.3, 0.5, -1.0, 1.0, 0.0, 2.0, -0.5, 0.25];
+            Tensor::<2>::from_data(TensorData::new(v, [2, 5]), d)
+        };
+        let values = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().unwrap();
+        let close = |a: &[f32], b: &[f32]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p - q).abs() < 1e-5)
+        };
+        let a: Linear = LinearConfig::new(5, 3).init(&flex);
+        // fork, not to_device: the copy must stay a leaf of its own graph, with gradients
+        let b = a.clone().fork(&nd);
+        assert!(close(
+            &values(a.forward(x(&flex))),
+            &values(b.forward(x(&nd)))
+        ));
+        let step = |net: Linear, d: &Device| {
+            let loss = net.forward(x(d)).powi_scalar(2).mean();
+            let g = GradientsParams::from_grads(loss.backward(), &net);
+            let mut opt = AdamConfig::new().init();
+            opt.step(1e-2, net, g)
+        };
+        let w = |n: &Linear| values(n.weight.val());
+        let before = w(&a);
+        let (a, b) = (step(a, &flex), step(b, &nd));
+        assert!(!close(&before, &w(&a)), "the step moves the weights");
+        assert!(close(&w(&a), &w(&b)), "{:?} against {:?}", w(&a), w(&b));
     }
 }

@@ -95,8 +95,8 @@ test('compute: the CPU by default; the GPU option refuses clearly in a package w
   assert.equal(t.compute, 'cpu');
   assert.equal(new Trainer({ preset: 'web', compute: 'cpu' }, set).compute, 'cpu');
   assert.throws(() => new Trainer({ preset: 'web', compute: 'gpu' }, set), { name: 'Error', message: /--features gpu/ });
-  assert.throws(() => new Trainer({ preset: 'web', compute: 'tpu' }, set), /compute must be one of cpu, gpu, got "tpu"/);
-  assert.throws(() => new Trainer({ preset: 'web', compute: 1 }, set), /compute must be one of cpu, gpu, got 1/);
+  assert.throws(() => new Trainer({ preset: 'web', compute: 'tpu' }, set), /compute must be one of cpu, gpu, ndarray, got "tpu"/);
+  assert.throws(() => new Trainer({ preset: 'web', compute: 1 }, set), /compute must be one of cpu, gpu, ndarray, got 1/);
   const bytes = t.save();
   assert.equal(Trainer.load(bytes, set).compute, 'cpu');
   assert.equal(Trainer.load(bytes, set, 'cpu').compute, 'cpu');

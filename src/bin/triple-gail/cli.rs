@@ -195,6 +195,10 @@ enum BenchWhat {
         /// Where the networks run: cpu, or gpu in a build with `--features gpu`.
         #[arg(long, default_value = "cpu", value_parser = choice::<Compute>())]
         compute: Compute,
+        /// Also time the same iterations on this backend in the same run (for example ndarray,
+        /// in a build with `--features ndarray`), and print both with their ratio.
+        #[arg(long, value_parser = choice::<Compute>())]
+        against: Option<Compute>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -335,6 +339,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     iterations,
                     task,
                     compute,
+                    against,
                     json,
                 },
         } => {
@@ -342,7 +347,20 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                 TaskKind::Driving => triple_gail::eval::bench::train_throughput,
                 TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
             };
-            print(&bench(preset, iterations, compute)?, json);
+            if let Some(b) = against {
+                b.device()?; // refuse a backend this build lacks before timing anything
+            }
+            let main = bench(preset, iterations, compute)?;
+            match against {
+                None => print(&main, json),
+                Some(b) => print(
+                    &triple_gail::eval::bench::BackendComparison::of(
+                        main,
+                        bench(preset, iterations, b)?,
+                    ),
+                    json,
+                ),
+            }
         }
         Command::Bench {
             what:
