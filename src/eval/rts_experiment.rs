@@ -265,34 +265,18 @@ mod tests {
     fn a_run_trains_evaluates_and_renders_into_table_three() {
         let _g = crate::algo::tests::burn_lock();
         let (task, grid) = small(2, 3, 2, 1);
-        let tg = crate::eval::grid::run(
-            &task,
-            &grid,
-            &variant("triple-gail").unwrap(),
-            1,
-            &crate::eval::grid::RunOptions {
-                test_episodes: Some(6),
-                curve_episodes: Some(4),
-                traces: false,
-            },
-        )
-        .unwrap();
+        let opts = crate::eval::grid::RunOptions {
+            test_episodes: Some(6),
+            curve_episodes: Some(4),
+            traces: false,
+        };
+        let tg = crate::eval::grid::run(&task, &grid, &variant("triple-gail").unwrap(), 1, &opts)
+            .unwrap();
         assert_eq!(tg.curve.len(), 2);
         assert!(tg.curve.iter().all(|p| p.selection_accuracy.is_some()));
         assert_eq!(tg.test.vs_simple.report.games, 6);
         assert!(tg.test_label.is_some(), "conditioned: the +label row too");
-        let bc = crate::eval::grid::run(
-            &task,
-            &grid,
-            &variant("bc").unwrap(),
-            1,
-            &crate::eval::grid::RunOptions {
-                test_episodes: Some(6),
-                curve_episodes: Some(4),
-                traces: false,
-            },
-        )
-        .unwrap();
+        let bc = crate::eval::grid::run(&task, &grid, &variant("bc").unwrap(), 1, &opts).unwrap();
         assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
         let rule = crate::eval::rts::rts_label_rule(&task, crate::data::Split::Test).unwrap();
         assert!(rule.decisions > 0 && (0.0..=1.0).contains(&rule.accuracy));

@@ -236,7 +236,8 @@ impl ReactiveTraffic {
         if lane == RAMP_LANE && v.x + 0.5 * v.length > w.road.ramp_end_m - 20.0 {
             return false;
         }
-        if let Some((j, gap)) = w.leader_at_moved(lane, v.x, v.length, usize::MAX) {
+        let (leader, follower) = w.neighbours_moved(lane, v.x, v.length, usize::MAX);
+        if let Some((j, gap)) = leader {
             let lead = w.vehicles[j];
             v.speed = v.speed.min(lead.speed);
             // Enter only where the newcomer need not brake hard and would not hit anything behind.
@@ -251,9 +252,7 @@ impl ReactiveTraffic {
                 return false;
             }
         }
-        if w.follower_at_moved(lane, v.x, v.length, usize::MAX)
-            .is_some_and(|(_, g)| g < self.config.driver.idm.jam_gap + v.speed * 0.5)
-        {
+        if follower.is_some_and(|(_, g)| g < self.config.driver.idm.jam_gap + v.speed * 0.5) {
             return false;
         }
         let i = w.push(v, d);

@@ -80,6 +80,9 @@ pub mod flags {
     pub const REPLAYED: u32 = 8;
 }
 
+/// A neighbour found in a lane: its index and the bumper gap to it (m).
+pub type Neighbour = (usize, f64);
+
 /// Vehicles sorted by x within each lane, with their positions as of the last `reindex` beside
 /// them (one contiguous array a lane, so that a neighbour search reads no vehicle it passes over).
 #[derive(Clone, Debug, Default)]
@@ -254,24 +257,11 @@ impl World {
     /// Nearest vehicle ahead of position `x` in `lane`, other than `exclude`: (index, bumper gap from
     /// a vehicle of length `len` centred at `x`). The search reads the positions of the last
     /// `reindex` (debug builds check they are current); after the vehicles have moved, before the
-    /// next `reindex`, use [`World::leader_at_moved`].
+    /// next `reindex`, use [`World::neighbours_moved`].
     pub fn leader_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
         self.check_current(lane);
         let k = (lane - 1) as usize;
         self.leader_in(&self.index.lanes[k], &self.index.xs[k], x, len, exclude)
-    }
-
-    /// [`World::leader_at`] for vehicles that have moved since the last `reindex`: the order is
-    /// that of the index, the positions the vehicles' current ones.
-    pub fn leader_at_moved(
-        &self,
-        lane: u8,
-        x: f64,
-        len: f64,
-        exclude: usize,
-    ) -> Option<(usize, f64)> {
-        let list = self.index.lane(lane);
-        self.leader_in(list, &self.positions(list), x, len, exclude)
     }
 
     /// Nearest vehicle behind position `x` in `lane`, other than `exclude`: (index, bumper gap).
@@ -282,16 +272,21 @@ impl World {
         self.follower_in(&self.index.lanes[k], &self.index.xs[k], x, len, exclude)
     }
 
-    /// [`World::follower_at`] for vehicles that have moved since the last `reindex`.
-    pub fn follower_at_moved(
+    /// [`World::leader_at`] and [`World::follower_at`] for vehicles that have moved since the last
+    /// `reindex`: the order is the index's, the positions the vehicles' current ones.
+    pub fn neighbours_moved(
         &self,
         lane: u8,
         x: f64,
         len: f64,
         exclude: usize,
-    ) -> Option<(usize, f64)> {
+    ) -> (Option<Neighbour>, Option<Neighbour>) {
         let list = self.index.lane(lane);
-        self.follower_in(list, &self.positions(list), x, len, exclude)
+        let xs = self.positions(list);
+        (
+            self.leader_in(list, &xs, x, len, exclude),
+            self.follower_in(list, &xs, x, len, exclude),
+        )
     }
 
     fn positions(&self, list: &[u32]) -> Vec<f64> {
