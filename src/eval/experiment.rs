@@ -1,6 +1,6 @@
-//! The paper's experiment as a grid: every algorithm variant of Tables I and II trained over
-//! several seeds, each run evaluated on the test split (with the selected label and, where the
-//! generator is conditioned, with the true label), beside the rows a benchmark gives for free.
+//! Tables I and II: the driving grid's runs (`eval::grid::run` trains every variant over several
+//! seeds and evaluates each on the test split, with the selected label and, where the generator
+//! is conditioned, with the true label), beside the rows a benchmark gives for free.
 //!
 //! One run is one [`RunRecord`] (a JSON file); [`table1`] and [`table2`] render any set of them
 //! as Markdown with mean +- std over seeds and the paper's own numbers beside, so a grid can be

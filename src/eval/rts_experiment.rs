@@ -1,6 +1,6 @@
-//! Table III as a grid: every algorithm variant trained on the Mini-RTS demonstrations over
-//! several seeds, each model playing fresh games against SIMPLE and HIT_N_RUN (test match seed
-//! [`TEST_SEED`]; the learning curve uses validation games, seed [`VALIDATION_SEED`]), beside the
+//! Table III: the Mini-RTS grid's runs (`eval::grid::run` trains every variant over several
+//! seeds, each model playing fresh games against SIMPLE and HIT_N_RUN: test match seed
+//! [`TEST_SEED`], the learning curve's validation games seed [`VALIDATION_SEED`]), beside the
 //! scripted rows: the experts matched and mismatched, the built-in AIs, and two players that learn
 //! nothing.
 
