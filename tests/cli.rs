@@ -158,9 +158,20 @@ fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
     }
     let (ok, _, err) = cli(&["bench", "train", "--iterations", "1", "--compute", "tpu"]);
     assert!(
-        !ok && err.contains("invalid value 'tpu'") && err.contains("[possible values: cpu, gpu]"),
+        !ok && err.contains("invalid value 'tpu'")
+            && err.contains("[possible values: cpu, gpu, ndarray]"),
         "{err}"
     );
+    // a backend this build lacks is refused before anything is timed, saying how to get it
+    let (ok, _, err) = cli(&[
+        "bench",
+        "train",
+        "--iterations",
+        "1",
+        "--against",
+        "ndarray",
+    ]);
+    assert!(!ok && err.contains("--features ndarray"), "{err}");
     let (ok, out, err) = cli(&["bench", "train", "--iterations", "1", "--json"]);
     assert!(ok, "{err}");
     assert_eq!(json(&out)["compute"], "cpu");
@@ -262,7 +273,7 @@ fn help_lists_every_choice() {
         "[possible values: bc, gail, cgail, triple-gail]",
         "[possible values: paper, web, quick]",
         "[possible values: driving, rts]",
-        "[possible values: cpu, gpu]",
+        "[possible values: cpu, gpu, ndarray]",
     ] {
         assert!(out.contains(list), "{list} in\n{out}");
     }
