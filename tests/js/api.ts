@@ -3,13 +3,13 @@
 // prove the types are real: tsc fails if a wrong call type-checks.
 import init, {
   initSync, Simulator, DemoSet, Trainer, Agent, benchSim, benchTrain, RtsGame, benchRts, variants,
-  benchPolicySteps, initGpu, gpuCompiled,
+  benchPolicySteps, initGpu, gpuCompiled, layout,
 } from '../../pkg/triple_gail.js';
 import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute,
+  RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -162,3 +162,11 @@ export async function everything(): Promise<number> {
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
     + probs.length + a.length + d3.label + rtsSum;
 }
+
+// the core's names and layouts, as the page reads them
+const L: Layout = layout();
+const flagBits: number = L.vehicleFlags.ego | L.vehicleFlags.changingLane;
+const omegaOpen: boolean = L.ranges.omega.open;
+const firstAction: string = L.rtsActions[0];
+// @ts-expect-error the layout's lists are strings
+const notANumber: number = L.skills[0];
