@@ -269,7 +269,8 @@ impl World {
     pub fn follower_at(&self, lane: u8, x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
         self.check_current(lane);
         let k = (lane - 1) as usize;
-        self.follower_in(&self.index.lanes[k], &self.index.xs[k], x, len, exclude)
+        let end = self.index.xs[k].partition_point(|&xj| xj < x);
+        self.first_other_behind(&self.index.lanes[k][..end], x, len, exclude)
     }
 
     /// [`World::leader_at`] and [`World::follower_at`] for vehicles that have moved since the last
@@ -285,7 +286,7 @@ impl World {
         let xs = self.positions(list);
         (
             self.leader_in(list, &xs, x, len, exclude),
-            self.follower_in(list, &xs, x, len, exclude),
+            self.first_other_behind(&list[..xs.partition_point(|&xj| xj < x)], x, len, exclude),
         )
     }
 
@@ -308,19 +309,6 @@ impl World {
             s -= 1;
         }
         self.first_other(&list[s..], x, len, exclude)
-    }
-
-    /// The last of `list` (sorted, at positions `xs`) behind `x`, other than `exclude`.
-    fn follower_in(
-        &self,
-        list: &[u32],
-        xs: &[f64],
-        x: f64,
-        len: f64,
-        exclude: usize,
-    ) -> Option<(usize, f64)> {
-        let end = xs.partition_point(|&xj| xj < x);
-        self.first_other_behind(&list[..end], x, len, exclude)
     }
 
     fn first_other(&self, ahead: &[u32], x: f64, len: f64, exclude: usize) -> Option<(usize, f64)> {
