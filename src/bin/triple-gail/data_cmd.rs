@@ -5,7 +5,7 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use triple_gail::data::benchmark::{self, write_folder, Extras, NgsimFiles, Recipe};
+use triple_gail::data::benchmark::{write_folder, Extras, NgsimFiles, Recipe};
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
 use triple_gail::data::ngsim::{read_ngsim, write_csv, NgsimRecipe};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
@@ -216,17 +216,11 @@ impl DemoSource {
     }
 
     /// The driving demonstrations.
-    pub fn load(&self) -> Result<DemoSet> {
-        match self {
-            DemoSource::Synthetic(seed) => generate(
-                &SyntheticConfig {
-                    seed: *seed,
-                    ..Default::default()
-                },
-                &mut |_, _| {},
-            ),
-            DemoSource::Dir(d) => benchmark::read(d),
-        }
+    pub fn load(&self) -> Result<std::sync::Arc<DemoSet>> {
+        Ok(self
+            .load_any(TaskKind::Driving)?
+            .driving("--demos")?
+            .clone())
     }
 
     /// The demonstrations of `kind`.
@@ -239,7 +233,7 @@ impl DemoSource {
 
     /// The driving task over them.
     pub fn task(&self) -> Result<triple_gail::task::HighwayTask> {
-        triple_gail::task::HighwayTask::new(std::sync::Arc::new(self.load()?))
+        triple_gail::task::HighwayTask::new(self.load()?)
     }
 
     /// The command-line arguments that name this source (for child processes).

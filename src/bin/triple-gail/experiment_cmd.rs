@@ -151,7 +151,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         }
         a.demos
     } else {
-        let set = std::sync::Arc::new(a.demos.load()?);
+        let set = a.demos.load()?;
         shared = share_benchmark(a.out, &set)?;
         if !baselines_file.exists() {
             write_json(&baselines_file, &baselines(&HighwayTask::new(set)?)?)?;
