@@ -75,6 +75,8 @@ bench: pkg setup-browser
 	@cargo build --release --quiet
 	@echo "simulator, native:"; target/release/triple-gail bench sim --json | tee target/bench-native.json
 	@echo "simulator, wasm (node):"; node scripts/bench-wasm.mjs sim | tee target/bench-wasm.json
+	@bash scripts/setup.sh highway-env
+	@echo "simulator baseline, highway-env (python):"; target/highway-env/bin/python scripts/bench-highway-env/bench.py 10 | tee target/bench-highway-env.json
 	@echo "mini-rts, native:"; target/release/triple-gail bench rts --json | tee target/bench-rts.json
 	@echo "mini-rts, wasm (node):"; node scripts/bench-wasm.mjs rts 200 | tee target/bench-rts-wasm.json
 	@echo "training (web preset), native:"; target/release/triple-gail bench train --preset web --json | tee target/bench-train-native.json

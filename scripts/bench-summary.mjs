@@ -2,9 +2,10 @@
 import { readFileSync } from 'node:fs';
 
 const load = (f) => JSON.parse(readFileSync(new URL(`../target/${f}`, import.meta.url)));
-const [sn, sw] = [load('bench-native.json'), load('bench-wasm.json')];
+const [sn, sw, hw] = [load('bench-native.json'), load('bench-wasm.json'), load('bench-highway-env.json')];
 console.log(`simulator: wasm/native vehicle-steps/s ${(sw.vehicleStepsPerS / sn.vehicleStepsPerS).toFixed(2)}; `
-  + `native vs highway-env (7,800 vehicle-steps/s measured on these machines) ${(sn.vehicleStepsPerS / 7800).toFixed(0)}x`);
+  + `native vs highway-env ${hw.highwayEnv} in the same run (${hw.baseline.toFixed(0)} vehicle-steps/s, the faster of its two loops) `
+  + `${(sn.vehicleStepsPerS / hw.baseline).toFixed(0)}x, wasm ${(sw.vehicleStepsPerS / hw.baseline).toFixed(0)}x`);
 const [tn, tw] = [load('bench-train-native.json'), load('bench-train-wasm.json')];
 console.log(`training (${tn.preset}): wasm/native env-steps/s ${(tw.envStepsPerS / tn.envStepsPerS).toFixed(2)}, `
   + `iteration time wasm/native ${(tw.secondsPerIteration / tn.secondsPerIteration).toFixed(2)}; `

@@ -3,6 +3,8 @@
 #   scripts/setup.sh wasm     rustup's wasm32 target, wasm-bindgen-cli (the exact version in
 #                             Cargo.lock) and wasm-pack
 #   scripts/setup.sh browser  Debian's chromium and chromium-driver, and the npm test deps
+#   scripts/setup.sh highway-env  a Python venv in target/highway-env with the pinned highway-env
+#                             that `make bench` measures as its simulator baseline (from PyPI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,10 +38,21 @@ need_browser() {
   fi
 }
 
+need_highway_env() {
+  local venv=target/highway-env req=scripts/bench-highway-env/requirements.txt
+  if [ ! -f "$venv/.installed" ] || ! cmp -s "$req" "$venv/.installed"; then
+    echo "setup: installing highway-env into $venv (from PyPI, once)"
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$req"
+    cp "$req" "$venv/.installed"
+  fi
+}
+
 for what in "$@"; do
   case "$what" in
     wasm) need_wasm ;;
     browser) need_browser ;;
+    highway-env) need_highway_env ;;
     *) echo "setup: unknown target $what" >&2; exit 2 ;;
   esac
 done
