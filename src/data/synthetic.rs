@@ -138,13 +138,7 @@ pub const SCENE_CYCLE: [Split; 7] = [
     Split::Test,
 ];
 
-/// SplitMix64 of `seed` and `k`: independent, well-mixed seeds for scene k.
-pub fn splitmix(seed: u64, k: u64) -> u64 {
-    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(k + 1));
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub use crate::sim::base::splitmix;
 
 /// Generate the benchmark; `progress(fraction, message)` is called after every scene.
 pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -> Result<DemoSet> {

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::driver::{DriverModel, DriverVariation};
 use super::idm::Idm;
+use super::intent::IntentLaw;
 use super::mobil::Mobil;
 use super::road::{Road, THROUGH_LANES};
 use super::traffic::{ReactiveConfig, TrafficMode};
@@ -44,6 +45,10 @@ pub struct SimConfig {
     pub mobil: Mobil,
     /// How drivers differ from each other, and the noise on their actions.
     pub drivers: DriverVariation,
+    /// Latent intents of the drivers (the `i80-intent` benchmark); none by default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub intent: Option<IntentLaw>,
 }
 
 impl Default for SimConfig {
@@ -65,6 +70,7 @@ impl Default for SimConfig {
             idm: Default::default(),
             mobil: Default::default(),
             drivers: Default::default(),
+            intent: None,
         }
     }
 }
@@ -81,6 +87,7 @@ impl SimConfig {
             driver: DriverModel {
                 idm: self.idm,
                 mobil: self.mobil.clone(),
+                intent: self.intent.clone(),
             },
             drivers: self.drivers.clone(),
         }

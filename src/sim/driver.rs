@@ -2,17 +2,15 @@
 //! generator, so that every recorded action is exactly what the simulator would do: IDM car
 //! following, MOBIL lane changes and a lane-centre steering controller.
 
-use crate::Error;
-use rand::Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::base::SimRng;
 use super::idm::Idm;
+use super::intent::{Intent, IntentLaw};
 use super::mobil::{LaneChangeAccels, Mobil};
 use super::road::{Road, RAMP_LANE, THROUGH_LANES};
 use super::vehicle::Vehicle;
-use super::world::{Driver, Style, World};
+use super::world::{Driver, World};
+pub use super::variation::DriverVariation;
 
 /// Time constant of the lateral position controller (s).
 const TAU_LATERAL: f64 = 1.0;
@@ -36,122 +34,6 @@ const MERGE_URGE_BRAKING: f64 = 2.0;
 const COURTESY_BRAKING: f64 = 1.5;
 /// See `COURTESY_BRAKING`.
 const COURTESY_URGE_BRAKING: f64 = 2.5;
-
-/// How drivers differ: each reactive driver draws its style uniformly from these ranges when it
-/// enters, and every applied action gets small Gaussian noise. The ranges span the driver-to-driver
-/// spread of calibrated IDM parameters on trajectory data (desired time gaps of about 1-2 s, jam
-/// gaps of 2-4 m, comfort accelerations of 1.5-3 m/s^2 around the defaults here) and MOBIL
-/// politeness from selfish (0) to half-cooperative (0.5). All zero-width ranges and zero noise give
-/// the single deterministic law of earlier versions.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct DriverVariation {
-    /// Range of the multiplier on the IDM time headway.
-    pub headway: [f64; 2],
-    /// Range of the multiplier on the IDM jam gap.
-    pub jam_gap: [f64; 2],
-    /// Range of the multiplier on the IDM comfort acceleration.
-    pub accel: [f64; 2],
-    /// Range of the politeness added to MOBIL's.
-    pub politeness: [f64; 2],
-    /// Standard deviation of the noise added to every applied acceleration (m/s^2).
-    pub accel_noise: f64,
-    /// Standard deviation of the noise added to every applied steering angle (rad).
-    pub steering_noise: f64,
-}
-
-impl Default for DriverVariation {
-    fn default() -> Self {
-        DriverVariation {
-            headway: [0.7, 1.3],
-            jam_gap: [0.67, 1.33],
-            accel: [0.5, 1.0],
-            politeness: [0.0, 0.5],
-            accel_noise: 0.1,
-            steering_noise: 0.001,
-        }
-    }
-}
-
-impl DriverVariation {
-    /// No variation: every driver follows the shared law exactly, without noise.
-    pub fn none() -> Self {
-        DriverVariation {
-            headway: [1.0, 1.0],
-            jam_gap: [1.0, 1.0],
-            accel: [1.0, 1.0],
-            politeness: [0.0, 0.0],
-            accel_noise: 0.0,
-            steering_noise: 0.0,
-        }
-    }
-
-    /// Draw one driver's style.
-    pub fn sample(&self, rng: &mut SimRng) -> Style {
-        let mut draw = |[lo, hi]: [f64; 2]| {
-            if hi > lo {
-                rng.random_range(lo..=hi)
-            } else {
-                lo
-            }
-        };
-        Style {
-            headway: draw(self.headway),
-            jam_gap: draw(self.jam_gap),
-            accel: draw(self.accel),
-            politeness: draw(self.politeness),
-        }
-    }
-
-    /// `[acceleration, steering]` with this variation's noise added (unchanged without noise).
-    pub fn perturb(&self, u: [f64; 2], rng: &mut SimRng) -> [f64; 2] {
-        let mut out = u;
-        if self.accel_noise > 0.0 {
-            out[0] += self.accel_noise * rng.sample::<f64, _>(StandardNormal);
-        }
-        if self.steering_noise > 0.0 {
-            out[1] += self.steering_noise * rng.sample::<f64, _>(StandardNormal);
-        }
-        out
-    }
-
-    /// Check every field; the message names it.
-    pub fn validate(&self) -> crate::Result<()> {
-        for (name, [lo, hi], max) in [
-            ("headway", self.headway, 3.0),
-            ("jamGap", self.jam_gap, 3.0),
-            ("accel", self.accel, 3.0),
-        ] {
-            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= max) {
-                return Err(Error::config(
-                    format!("drivers.{name}"),
-                    format!("must satisfy 0 < min <= max <= {max}, got [{lo}, {hi}]"),
-                ));
-            }
-        }
-        let [lo, hi] = self.politeness;
-        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi && hi <= 1.0) {
-            return Err(Error::config(
-                "drivers.politeness",
-                format!("must satisfy 0 <= min <= max <= 1, got [{lo}, {hi}]"),
-            ));
-        }
-        if !(self.accel_noise.is_finite() && (0.0..=1.0).contains(&self.accel_noise)) {
-            return Err(Error::config(
-                "drivers.accelNoise",
-                format!("must be in [0, 1] m/s^2, got {}", self.accel_noise),
-            ));
-        }
-        if !(self.steering_noise.is_finite() && (0.0..=0.01).contains(&self.steering_noise)) {
-            return Err(Error::config(
-                "drivers.steeringNoise",
-                format!("must be in [0, 0.01] rad, got {}", self.steering_noise),
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Room a vehicle waiting at the ramp's end keeps before it: `MERGE_ROOM_M`, and three lengths
 /// for a truck (which turns less).
@@ -179,6 +61,15 @@ pub fn merge_urge(road: &Road, v: &Vehicle) -> f64 {
     (1.0 - remaining / MERGE_ZONE_M).clamp(0.0, 1.0)
 }
 
+/// One lane a driver may change into, as MOBIL sees it.
+#[derive(Clone, Copy, Debug)]
+struct LaneOption {
+    lane: u8,
+    accels: LaneChangeAccels,
+    /// No physical gap of 1 m on one side.
+    blocked: bool,
+}
+
 /// Longitudinal and lateral driver logic shared by traffic, autopilot and expert generation.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
@@ -187,6 +78,9 @@ pub struct DriverModel {
     pub idm: Idm,
     /// Lane changes.
     pub mobil: Mobil,
+    /// Latent intents (the `i80-intent` benchmark); none by default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intent: Option<IntentLaw>,
 }
 
 impl DriverModel {
@@ -299,7 +193,12 @@ impl DriverModel {
 
     /// Steering angle (rad) that tracks the centre of the driver's target lane.
     pub fn steering(&self, road: &Road, v: &Vehicle, target_lane: u8) -> f64 {
-        let lat_err = road.lane_center(target_lane) - v.y;
+        self.steering_to(v, road.lane_center(target_lane))
+    }
+
+    /// Steering angle (rad) that tracks the lateral position `y` (m).
+    pub fn steering_to(&self, v: &Vehicle, y: f64) -> f64 {
+        let lat_err = y - v.y;
         let lat_speed = (lat_err / TAU_LATERAL).clamp(-MAX_LATERAL_SPEED, MAX_LATERAL_SPEED);
         let speed = v.speed.max(1.0);
         // A long vehicle turns less, so that its front swings at most about 1 m off its track.
@@ -335,9 +234,49 @@ impl DriverModel {
         {
             return (None, None);
         }
-        let idm = self.idm_for(d);
         let politeness = self.mobil.politeness + d.style.politeness;
         let max_braking = self.mobil.max_braking_imposed + MERGE_URGE_BRAKING * urge;
+        let (own_now, options) = self.options(w, i);
+        // An intent decides whether and where: a keeping (or arrived) driver needs a far larger
+        // gain, a lateral one considers only its target lane, with the route incentive added.
+        let intent = d.intent.zip(self.intent.as_ref());
+        let threshold = match intent {
+            Some((it, law)) if it.reached => self.mobil.gain_threshold + law.keep_threshold,
+            _ => self.mobil.gain_threshold,
+        };
+        let mut best: Option<(f64, u8)> = None;
+        for o in options.iter().flatten() {
+            // A physical gap is needed on both sides, whatever the accelerations say.
+            if o.blocked {
+                continue;
+            }
+            let mut bias = if cur == RAMP_LANE {
+                RAMP_MERGE_BIAS + MERGE_URGE_BIAS * urge
+            } else {
+                0.0
+            };
+            if let Some((it, law)) = intent.filter(|(it, _)| !it.reached) {
+                if o.lane != it.lane {
+                    continue;
+                }
+                bias += law.route_incentive(&it, v.x + 0.5 * v.length);
+            }
+            if let Some(g) = self.mobil.incentive_for(&o.accels, politeness, max_braking) {
+                if g + bias > threshold && best.is_none_or(|(bg, _)| g + bias > bg) {
+                    best = Some((g + bias, o.lane));
+                }
+            }
+        }
+        (best.map(|(_, l)| l), Some(own_now))
+    }
+
+    /// Vehicle `i`'s IDM acceleration now and, for each neighbouring lane it may change into (left,
+    /// then right), the accelerations MOBIL weighs.
+    fn options(&self, w: &World, i: usize) -> (f64, [Option<LaneOption>; 2]) {
+        let v = &w.vehicles[i];
+        let d = &w.drivers[i];
+        let cur = d.target_lane;
+        let idm = self.idm_for(d);
         let own_now = self.accel(w, i);
         let old_lead = w.leader_at(cur, v.x, v.length, i);
         let old_foll = w.follower_at(cur, v.x, v.length, i);
@@ -357,9 +296,9 @@ impl DriverModel {
             }
             None => (0.0, 0.0),
         };
-        let mut best: Option<(f64, u8)> = None;
+        let mut out = [None, None];
         let candidates: &[i16] = if cur == RAMP_LANE { &[-1] } else { &[-1, 1] };
-        for &dl in candidates {
+        for (k, &dl) in candidates.iter().enumerate() {
             let lane = cur as i16 + dl;
             if lane < 1 || lane > THROUGH_LANES as i16 {
                 continue;
@@ -383,36 +322,75 @@ impl DriverModel {
                 }
                 None => (0.0, 0.0),
             };
-            // A physical gap is needed on both sides, whatever the accelerations say.
-            if lead.is_some_and(|(_, g)| g < 1.0) || foll.is_some_and(|(_, g)| g < 1.0) {
-                continue;
-            }
-            let a = LaneChangeAccels {
-                own_now,
-                own_after,
-                new_follower_now: nf_now,
-                new_follower_after: nf_after,
-                old_follower_now: old_now,
-                old_follower_after: old_after,
-            };
-            let bias = if cur == RAMP_LANE {
-                RAMP_MERGE_BIAS + MERGE_URGE_BIAS * urge
-            } else {
-                0.0
-            };
-            if let Some(g) = self.mobil.incentive_for(&a, politeness, max_braking) {
-                if g + bias > self.mobil.gain_threshold && best.is_none_or(|(bg, _)| g + bias > bg)
+            out[k] = Some(LaneOption {
+                lane,
+                accels: LaneChangeAccels {
+                    own_now,
+                    own_after,
+                    new_follower_now: nf_now,
+                    new_follower_after: nf_after,
+                    old_follower_now: old_now,
+                    old_follower_after: old_after,
+                },
+                blocked: lead.is_some_and(|(_, g)| g < 1.0) || foll.is_some_and(|(_, g)| g < 1.0),
+            });
+        }
+        (own_now, out)
+    }
+
+    /// Vehicle `i`'s MOBIL incentives (m/s^2) toward its left and right lanes, safe or not
+    /// (`None` where that lane does not exist): what an intent's draw weighs.
+    pub fn incentives(&self, w: &World, i: usize) -> [Option<f64>; 2] {
+        let politeness = self.mobil.politeness + w.drivers[i].style.politeness;
+        self.options(w, i).1.map(|o| {
+            o.and_then(|o| {
+                self.mobil
+                    .incentive_for(&o.accels, politeness, f64::INFINITY)
+            })
+        })
+    }
+
+    /// Draw vehicle `i`'s intent when its front passes the commit point in a through lane (not
+    /// for the ego, whose intent is its controller's), and mark it reached once the driver is
+    /// centred in its target lane.
+    fn update_intent(&self, law: &IntentLaw, w: &mut World, i: usize) {
+        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
+        if d.replayed {
+            return;
+        }
+        match d.intent {
+            None if !(w.has_ego && i == 0) => {
+                let front = v.x + 0.5 * v.length;
+                let lane = d.target_lane;
+                if front >= law.commit_x_m
+                    && lane <= THROUGH_LANES
+                    && (v.y - w.road.lane_center(lane)).abs() < 0.3
                 {
-                    best = Some((g + bias, lane));
+                    let [left, right] = self.incentives(w, i);
+                    let p = law.probabilities(left, right);
+                    w.drivers[i].intent = Some(law.draw(p, law.uniform(v.id), lane, front));
                 }
             }
+            Some(it)
+                if !it.reached
+                    && d.target_lane == it.lane
+                    && (v.y - w.road.lane_center(it.lane)).abs() < 0.3 =>
+            {
+                w.drivers[i].intent = Some(Intent {
+                    reached: true,
+                    ..it
+                });
+            }
+            _ => {}
         }
-        (best.map(|(_, l)| l), Some(own_now))
     }
 
     /// Full driver step for vehicle `i`: maybe decide a lane change, then return
     /// `[acceleration, steering]`. Returns the lane change begun, if any.
     pub fn act(&self, w: &mut World, i: usize) -> ([f64; 2], Option<i8>) {
+        if let Some(law) = &self.intent {
+            self.update_intent(law, w, i);
+        }
         let mut change = None;
         let due = w.time_s + 1e-9 >= w.drivers[i].next_decision_s;
         if due {
@@ -438,7 +416,15 @@ impl DriverModel {
             }
         }
         let a = own.unwrap_or_else(|| self.accel(w, i));
-        let s = self.steering(&w.road, &w.vehicles[i], w.drivers[i].target_lane);
+        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
+        let s = match (d.intent, &self.intent) {
+            // Legibility: before its change a driver drifts toward its target lane.
+            (Some(it), Some(law)) if !it.reached && d.target_lane != it.lane => {
+                let y = w.road.lane_center(d.target_lane) + law.drift(&it);
+                self.steering_to(v, y)
+            }
+            _ => self.steering(&w.road, v, d.target_lane),
+        };
         ([a, s], change)
     }
 }
@@ -458,53 +444,5 @@ mod tests {
                 "length {length}"
             );
         }
-    }
-    use rand::SeedableRng;
-
-    #[test]
-    fn drivers_differ_within_their_ranges_and_none_is_the_shared_law() {
-        let v = DriverVariation::default();
-        let mut rng = SimRng::seed_from_u64(1);
-        let styles: Vec<Style> = (0..200).map(|_| v.sample(&mut rng)).collect();
-        for s in &styles {
-            assert!((0.7..=1.3).contains(&s.headway) && (0.67..=1.33).contains(&s.jam_gap));
-            assert!((0.5..=1.0).contains(&s.accel) && (0.0..=0.5).contains(&s.politeness));
-        }
-        let spread = |f: fn(&Style) -> f64| {
-            let (lo, hi) = styles
-                .iter()
-                .map(f)
-                .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
-            hi - lo
-        };
-        assert!(spread(|s| s.headway) > 0.5 && spread(|s| s.accel) > 0.4);
-        let none = DriverVariation::none();
-        assert_eq!(none.sample(&mut rng), Style::NEUTRAL);
-        assert_eq!(none.perturb([1.0, 0.01], &mut rng), [1.0, 0.01]);
-        assert_ne!(v.perturb([1.0, 0.01], &mut rng), [1.0, 0.01]);
-        // a style changes the law: half the comfort acceleration, half the free-road pickup
-        let model = DriverModel::default();
-        let mut d = Driver::ego(30.0, 3);
-        let full = model.idm_for(&d).accel(10.0, 30.0, None);
-        d.style.accel = 0.5;
-        assert!((model.idm_for(&d).accel(10.0, 30.0, None) - 0.5 * full).abs() < 1e-12);
-        let bad = DriverVariation {
-            headway: [1.2, 0.8],
-            ..Default::default()
-        };
-        assert!(bad
-            .validate()
-            .unwrap_err()
-            .to_string()
-            .contains("drivers.headway"));
-        let bad = DriverVariation {
-            accel_noise: f64::NAN,
-            ..Default::default()
-        };
-        assert!(bad
-            .validate()
-            .unwrap_err()
-            .to_string()
-            .contains("accelNoise"));
     }
 }

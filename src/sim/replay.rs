@@ -77,6 +77,7 @@ impl ReplayTraffic {
                     next_decision_s: f64::INFINITY,
                     replayed: true,
                     style: Style::NEUTRAL,
+                    intent: None,
                 },
             );
         }

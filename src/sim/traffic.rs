@@ -123,6 +123,9 @@ impl ReactiveConfig {
         }
         self.driver.idm.validate()?;
         self.driver.mobil.validate()?;
+        if let Some(law) = &self.driver.intent {
+            law.validate()?;
+        }
         self.drivers.validate()
     }
 }
@@ -225,6 +228,7 @@ impl ReactiveTraffic {
                 next_decision_s: phase,
                 replayed: false,
                 style,
+                intent: None,
             },
         )
     }

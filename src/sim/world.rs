@@ -22,6 +22,8 @@ pub struct Driver {
     pub replayed: bool,
     /// How this driver departs from the shared law.
     pub style: Style,
+    /// Its latent intent, once drawn (only under an [`IntentLaw`](super::intent::IntentLaw)).
+    pub intent: Option<super::intent::Intent>,
 }
 
 /// One driver's departure from the shared IDM + MOBIL law: multipliers on the IDM's time
@@ -64,6 +66,7 @@ impl Driver {
             next_decision_s: 0.0,
             replayed: false,
             style: Style::NEUTRAL,
+            intent: None,
         }
     }
 }
