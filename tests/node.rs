@@ -158,6 +158,22 @@ mod demos {
     use triple_gail::wasm::DemoSet;
 
     #[wasm_bindgen_test]
+    fn the_intent_benchmark_is_the_native_one() {
+        let set = DemoSet::intent(JsValue::UNDEFINED).unwrap();
+        assert_eq!(set.length(), 561);
+        // same checksum as the native build and datasets/
+        assert_eq!(
+            set.checksum(),
+            include_str!("../datasets/i80-intent/checksum.txt").trim()
+        );
+        let info = set.info(0).unwrap();
+        let intent = get(&info, "intent");
+        assert!(get(&intent, "commitFrame").as_f64().is_some(), "{info:?}");
+        assert!(DemoSet::intent(obj("{\"beta\": -1}")).is_err());
+        assert!(DemoSet::intent(obj("{\"gamma\": 1}")).is_err());
+    }
+
+    #[wasm_bindgen_test]
     fn synthetic_benchmark_and_reset_from_demo() {
         let set = DemoSet::synthetic(obj("{\"seed\": 1}")).unwrap();
         assert_eq!(set.length(), 351);

@@ -125,20 +125,43 @@ pub struct Extras {
 }
 
 /// The index of a set's demonstrations, `demos.csv`: one row each (index, split, skill, scene,
-/// vehicle, start frame, frames and the lane change's frame, empty for lane keeping).
+/// vehicle, start frame, frames and the lane change's frame, empty for lane keeping). A set of
+/// latent intents (`i80-intent`), whose skill is the intent, adds what became of it: the realised
+/// skill, the start lane, the commit and decision frames (the decision empty where none came in
+/// the window), the destination (m) and p(c | s) at the commit point.
 pub fn index_csv(set: &DemoSet) -> String {
-    let mut csv = String::from("index,split,skill,scene,vehicle,start_frame,frames,event_frame\n");
+    let intents = set.demos.iter().any(|d| d.intent.is_some());
+    let mut csv = String::from("index,split,skill,scene,vehicle,start_frame,frames,event_frame");
+    if intents {
+        csv.push_str(
+            ",realised,start_lane,commit_frame,decision_frame,destination_m,p_left,p_keep,p_right",
+        );
+    }
+    csv.push('\n');
+    let opt = |f: Option<u32>| f.map_or(String::new(), |f| f.to_string());
     for (i, d) in set.demos.iter().enumerate() {
-        let ev = d.event_frame.map_or(String::new(), |f| f.to_string());
         csv.push_str(&format!(
-            "{i},{},{},{},{},{},{},{ev}\n",
+            "{i},{},{},{},{},{},{},{}",
             d.split.name(),
             d.skill.name(),
             d.scene,
             d.vehicle,
             d.start_frame,
-            d.frames
+            d.frames,
+            opt(d.event_frame)
         ));
+        if let Some(it) = d.intent.filter(|_| intents) {
+            let [l, k, r] = it.probabilities;
+            csv.push_str(&format!(
+                ",{},{},{},{},{:.3},{l:.6},{k:.6},{r:.6}",
+                it.realised.name(),
+                it.start_lane,
+                it.commit_frame,
+                opt(it.decision_frame),
+                it.destination_m
+            ));
+        }
+        csv.push('\n');
     }
     csv
 }

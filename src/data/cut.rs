@@ -146,6 +146,7 @@ pub fn make_demo(
         frames: window.frames,
         skill: window.skill,
         event_frame: window.event_frame,
+        intent: None,
         split,
         start: start.ok_or_else(|| Error::Data("a window of no frames".into()))?,
         obs,
@@ -276,6 +277,7 @@ mod tests {
                         ego,
                         exclude_id: Some(w.vehicle),
                         horizon: time_limit(w),
+                        destination_m: None,
                     });
                     let mut seen = vec![env.observation()];
                     for k in 0.. {

@@ -59,6 +59,28 @@ pub struct Demo {
     pub actions: Vec<f32>,
     /// `frames x 2` recorded centre positions (x, y) for drawing and the KL metric.
     pub positions: Vec<f32>,
+    /// On a benchmark of latent intents (`i80-intent`): the label is the intent, and this is
+    /// what became of it.
+    pub intent: Option<IntentDemo>,
+}
+
+/// What a demonstration of a latent intent records beside its label (the intent).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct IntentDemo {
+    /// The skill the window shows: the intent, or keep where it found no gap in the window.
+    pub realised: Skill,
+    /// The lane the window starts in.
+    pub start_lane: u8,
+    /// The frame from which the intent was drawn (the driver's front at the commit point).
+    pub commit_frame: u32,
+    /// The frame from which the driver steered for its target lane, if it did in the window.
+    pub decision_frame: Option<u32>,
+    /// The generator's p(c | s) at the commit point: left, keep, right.
+    pub probabilities: [f64; 3],
+    /// Where the episode succeeds: the expert's front at the window's last frame (m).
+    pub destination_m: f64,
 }
 
 impl Demo {
@@ -175,6 +197,7 @@ impl DemoSet {
             ego,
             exclude_id: Some(d.vehicle),
             horizon: d.horizon(),
+            destination_m: d.intent.map(|i| i.destination_m),
         })
     }
 
@@ -250,6 +273,10 @@ impl DemoSet {
             );
             for v in d.obs.iter().chain(&d.actions) {
                 h.update(v.to_le_bytes());
+            }
+            // (a set without intents keeps the checksum it had before they existed)
+            if let Some(i) = &d.intent {
+                h.update(format!("{i:?};").as_bytes());
             }
         }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()

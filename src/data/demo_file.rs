@@ -1,5 +1,5 @@
 //! A demonstration set as bytes, and a chosen subset of one. Bytes are what a page's Worker builds and hands to the main thread (or a
-//! program saves to skip regenerating the benchmark). The layout is the magic `TGDEMOS1`, the
+//! program saves to skip regenerating the benchmark). The layout is the magic `TGDEMOS3`, the
 //! SHA-256 of the payload, then the payload: the name, the scenes and the demonstrations in
 //! postcard (serde's compact binary format). Reading checks the magic, the digest and that every
 //! demonstration fits its scene, so corrupted bytes are an error that names what is wrong.
@@ -15,8 +15,9 @@ use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::ACTION_SIZE;
 use crate::sim::ReplayScene;
 
-/// Version 2: scenes as replay stores (`sim::store`); version 1 held whole scenes.
-const MAGIC: &[u8; 8] = b"TGDEMOS2";
+/// Version 3: demonstrations may record an intent; version 2 had none; version 1 held whole
+/// scenes.
+const MAGIC: &[u8; 8] = b"TGDEMOS3";
 
 #[derive(Serialize)]
 struct Out<'a> {
@@ -80,15 +81,15 @@ impl DemoSet {
     /// says what is wrong.
     pub fn from_bytes(bytes: &[u8]) -> Result<DemoSet> {
         let bad = |m: String| Error::Data(format!("demonstration set bytes: {m}"));
-        if bytes.len() >= 8 && &bytes[..8] == b"TGDEMOS1" {
-            return Err(bad(
-                "an older format (TGDEMOS1, whole scenes): build the set again with this version"
-                    .into(),
-            ));
+        if bytes.len() >= 8 && (&bytes[..8] == b"TGDEMOS1" || &bytes[..8] == b"TGDEMOS2") {
+            return Err(bad(format!(
+                "an older format ({}): build the set again with this version",
+                String::from_utf8_lossy(&bytes[..8])
+            )));
         }
         if bytes.len() < 40 || &bytes[..8] != MAGIC {
             return Err(bad(
-                "not a demonstration set (no TGDEMOS2 header; was it made by DemoSet.toBytes?)"
+                "not a demonstration set (no TGDEMOS3 header; was it made by DemoSet.toBytes?)"
                     .into(),
             ));
         }
@@ -119,6 +120,16 @@ impl DemoSet {
             let last = u64::from(d.start_frame) + u64::from(d.frames) - 1;
             if d.start_frame < scene.first_frame || last > u64::from(scene.last_frame) {
                 return Err(what("its frames are outside its scene's"));
+            }
+            if let Some(it) = &d.intent {
+                let p = it.probabilities;
+                if !(p.iter().all(|x| x.is_finite() && *x >= 0.0)
+                    && (p.iter().sum::<f64>() - 1.0).abs() < 1e-6
+                    && it.destination_m.is_finite()
+                    && (1..=6).contains(&it.start_lane))
+                {
+                    return Err(what("its intent record is not valid"));
+                }
             }
             let s = &d.start;
             if ![s.x, s.y, s.speed, s.heading, s.length, s.width]
@@ -162,7 +173,7 @@ mod tests {
         assert_eq!(back.checksum(), set.checksum());
 
         let err = |b: &[u8]| DemoSet::from_bytes(b).unwrap_err().to_string();
-        assert!(err(b"nonsense").contains("TGDEMOS2"));
+        assert!(err(b"nonsense").contains("TGDEMOS3"));
         let mut old = bytes.clone();
         old[..8].copy_from_slice(b"TGDEMOS1");
         assert!(err(&old).contains("older format"), "{}", err(&old));

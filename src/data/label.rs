@@ -28,6 +28,7 @@ use crate::sim::scene::Track;
 
 /// The three driving skills, in the paper's one-hot order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "lowercase")]
 pub enum Skill {
     /// Lane change to the left (towards lane 1): label 0, one-hot [1, 0, 0].

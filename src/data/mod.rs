@@ -6,6 +6,7 @@ pub mod benchmark;
 pub mod cut;
 pub mod demo;
 pub mod demo_file;
+pub mod intent;
 pub mod inverse;
 pub mod label;
 pub mod ngsim;

@@ -12,11 +12,14 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+use super::demo::IntentDemo;
 use super::demo::{Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
-use super::label::{windows, LabelRules, Skill};
+use super::intent::intent_window;
+use super::label::{windows, LabelRules, Skill, Window};
 use super::ngsim::i80_road;
 use crate::error::{Error, Result};
-use crate::sim::record::record_reactive;
+use crate::sim::intent::IntentLaw;
+use crate::sim::record::record_reactive_intents;
 use crate::sim::road::Road;
 use crate::sim::vehicle::VehicleClass;
 use crate::sim::{SimConfig, SimRng};
@@ -49,6 +52,11 @@ pub struct SyntheticConfig {
     pub road: Road,
     /// Labelling rules.
     pub rules: LabelRules,
+    /// Latent intents (the `i80-intent` benchmark): labels are the drivers' intents and windows
+    /// are anchored on where they were drawn (`data::intent`); none for `i80-synthetic`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub intent: Option<IntentLaw>,
 }
 
 impl Default for SyntheticConfig {
@@ -65,6 +73,92 @@ impl Default for SyntheticConfig {
             speed_range: [18.0, 30.0],
             road: i80_road(),
             rules: LabelRules::default(),
+            intent: None,
+        }
+    }
+}
+
+/// The synthetic driving benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Benchmark {
+    /// Labels are realised lane changes of IDM + MOBIL drivers (the paper's setting).
+    I80Synthetic,
+    /// Labels are latent intents; one situation meets several skills (`sim::intent`).
+    I80Intent,
+}
+crate::choice::choice!(Benchmark { I80Synthetic => "i80-synthetic", I80Intent => "i80-intent" });
+
+impl Benchmark {
+    /// The benchmark's configuration with `seed`; `beta` and `kappa` set the intent law of
+    /// `i80-intent` (its defaults where `None`).
+    ///
+    /// # Errors
+    /// [`Error::Config`] for `beta` or `kappa` given to `i80-synthetic`, which has no intents.
+    pub fn config(
+        self,
+        seed: u64,
+        beta: Option<f64>,
+        kappa: Option<f64>,
+    ) -> Result<SyntheticConfig> {
+        match self {
+            Benchmark::I80Synthetic => {
+                if beta.is_some() || kappa.is_some() {
+                    return Err(Error::config(
+                        "beta, kappa",
+                        "belong to i80-intent (i80-synthetic has no intents)",
+                    ));
+                }
+                Ok(SyntheticConfig {
+                    seed,
+                    ..Default::default()
+                })
+            }
+            Benchmark::I80Intent => {
+                let law = IntentLaw::default();
+                Ok(SyntheticConfig {
+                    seed,
+                    ..SyntheticConfig::i80_intent(IntentLaw {
+                        beta: beta.unwrap_or(law.beta),
+                        kappa: kappa.unwrap_or(law.kappa),
+                        ..law
+                    })
+                })
+            }
+        }
+    }
+}
+
+/// Length of the `i80-intent` road (m): I-80's lanes and on-ramp, extended past the study
+/// area's 503 m so that a window that starts before the commit point ends on the road.
+pub const INTENT_ROAD_M: f64 = 700.0;
+
+impl SyntheticConfig {
+    /// The `i80-intent` benchmark under the intent law `law` (the headline: its default, beta 1
+    /// and kappa 0.5): the I-80 road extended to [`INTENT_ROAD_M`], lighter traffic (10-20
+    /// vehicles/km/lane, in which a driver who must change lanes finds a gap in most windows),
+    /// and 160 test demonstrations per skill (more than 300 of them start in lanes 2-5, where all three
+    /// skills are feasible).
+    pub fn i80_intent(law: IntentLaw) -> SyntheticConfig {
+        SyntheticConfig {
+            test_per_skill: 160,
+            densities: vec![10.0, 15.0, 20.0],
+            max_scenes: 1000,
+            road: Road {
+                length_m: INTENT_ROAD_M,
+                ..i80_road()
+            },
+            intent: Some(law),
+            ..Default::default()
+        }
+    }
+
+    /// The benchmark's name: `i80-synthetic` or `i80-intent`.
+    pub fn benchmark_name(&self) -> &'static str {
+        if self.intent.is_some() {
+            "i80-intent"
+        } else {
+            "i80-synthetic"
         }
     }
 }
@@ -109,6 +203,9 @@ impl SyntheticConfig {
         }
         self.road.validate()?;
         self.rules.validate()?;
+        if let Some(law) = &self.intent {
+            law.validate()?;
+        }
         let sim = self.sim_config(0, self.densities[0]);
         sim.validate()
     }
@@ -121,6 +218,11 @@ impl SyntheticConfig {
             road: self.road.clone(),
             ego_x: 10.0,
             warmup_s: 20.0,
+            // each scene's drivers draw their intents from streams of the scene's seed
+            intent: self.intent.clone().map(|law| IntentLaw {
+                stream: seed,
+                ..law
+            }),
             ..Default::default()
         }
     }
@@ -172,46 +274,63 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
         let seed = splitmix(config.seed, k as u64);
         let sim = config.sim_config(seed, density);
         let mut rng = SimRng::seed_from_u64(seed);
-        let mut scene = record_reactive(&sim, frames, &mut rng);
+        let (mut scene, intents) = record_reactive_intents(&sim, frames, &mut rng);
         scene.name = format!(
             "synthetic i80 seed {} scene {k} density {density}",
             config.seed
         );
-        let mut cands: Vec<_> = scene
-            .tracks
-            .iter()
-            .filter(|t| t.class == VehicleClass::Car)
-            .flat_map(|t| windows(t, &config.rules, config.road.length_m))
-            // The scene must go on for the whole evaluation time limit.
-            .filter(|w| w.start_frame + limit(w) < frames)
-            .collect();
-        cands.sort_by_key(|w| (w.vehicle, w.start_frame));
+        let fits = |w: &Window| w.start_frame + limit(w) < frames;
+        let mut cands: Vec<(Window, Option<IntentDemo>)> = if config.intent.is_some() {
+            intents
+                .iter()
+                .filter_map(|r| {
+                    let t = scene.track(r.vehicle)?;
+                    let w = intent_window(t, r, &config.rules, config.road.length_m, seed)?;
+                    (t.class == VehicleClass::Car).then_some((w.window, Some(w.intent)))
+                })
+                .filter(|(w, _)| fits(w))
+                .collect()
+        } else {
+            scene
+                .tracks
+                .iter()
+                .filter(|t| t.class == VehicleClass::Car)
+                .flat_map(|t| windows(t, &config.rules, config.road.length_m))
+                // The scene must go on for the whole evaluation time limit.
+                .filter(fits)
+                .map(|w| (w, None))
+                .collect()
+        };
+        cands.sort_by_key(|(w, _)| (w.vehicle, w.start_frame));
         cands.shuffle(&mut rng);
         let mut chosen = Vec::new();
         let mut taken = std::collections::HashMap::<Skill, usize>::new();
-        for w in cands {
+        for (w, intent) in cands {
             let h = have.entry((split, w.skill)).or_default();
             let t = taken.entry(w.skill).or_default();
             if *h >= quota(split) || *t >= config.max_per_scene {
                 continue;
             }
-            chosen.push(w);
+            chosen.push((w, intent));
             *h += 1;
             *t += 1;
         }
         if !chosen.is_empty() {
             // Keep only the frames the chosen windows replay, up to their time limits, and of
             // them the rows their episodes can see (`data::cut`).
-            let lo = chosen.iter().map(|w| w.start_frame).min().unwrap_or(0);
+            let lo = chosen.iter().map(|(w, _)| w.start_frame).min().unwrap_or(0);
             let hi = chosen
                 .iter()
-                .map(|w| w.start_frame + limit(w))
+                .map(|(w, _)| w.start_frame + limit(w))
                 .max()
                 .unwrap_or(0);
             let scene = scene.trimmed(lo, hi);
-            let windows: Vec<_> = chosen.into_iter().map(|w| (w, split)).collect();
+            let windows: Vec<_> = chosen.iter().map(|(w, _)| (*w, split)).collect();
             let (store, cut) = super::cut::cut(&scene, &windows, scenes.len())?;
-            demos.extend(cut);
+            demos.extend(cut.into_iter().zip(&chosen).map(|(mut d, (_, intent))| {
+                d.intent = *intent;
+                d
+            }));
             scenes.push(store);
         }
         progress(
@@ -234,8 +353,15 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
     }
     // Order: train, validation, test, then by skill, for stable indices.
     demos.sort_by_key(|d| (d.split, d.skill, d.scene, d.vehicle, d.start_frame));
+    let name = match &config.intent {
+        Some(law) => format!(
+            "i80-intent seed {} beta {} kappa {}",
+            config.seed, law.beta, law.kappa
+        ),
+        None => format!("i80-synthetic seed {}", config.seed),
+    };
     Ok(DemoSet {
-        name: format!("i80-synthetic seed {}", config.seed),
+        name,
         scenes,
         demos,
     })

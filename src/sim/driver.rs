@@ -5,12 +5,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::idm::Idm;
-use super::intent::{Intent, IntentLaw};
+use super::intent::IntentLaw;
 use super::mobil::{LaneChangeAccels, Mobil};
 use super::road::{Road, RAMP_LANE, THROUGH_LANES};
+pub use super::variation::DriverVariation;
 use super::vehicle::Vehicle;
 use super::world::{Driver, World};
-pub use super::variation::DriverVariation;
 
 /// Time constant of the lateral position controller (s).
 const TAU_LATERAL: f64 = 1.0;
@@ -63,11 +63,14 @@ pub fn merge_urge(road: &Road, v: &Vehicle) -> f64 {
 
 /// One lane a driver may change into, as MOBIL sees it.
 #[derive(Clone, Copy, Debug)]
-struct LaneOption {
-    lane: u8,
-    accels: LaneChangeAccels,
+pub(super) struct LaneOption {
+    pub(super) lane: u8,
+    pub(super) accels: LaneChangeAccels,
+    /// The leader and the follower in that lane.
+    pub(super) lead: Option<(usize, f64)>,
+    pub(super) foll: Option<(usize, f64)>,
     /// No physical gap of 1 m on one side.
-    blocked: bool,
+    pub(super) blocked: bool,
 }
 
 /// Longitudinal and lateral driver logic shared by traffic, autopilot and expert generation.
@@ -238,7 +241,7 @@ impl DriverModel {
         let max_braking = self.mobil.max_braking_imposed + MERGE_URGE_BRAKING * urge;
         let (own_now, options) = self.options(w, i);
         // An intent decides whether and where: a keeping (or arrived) driver needs a far larger
-        // gain, a lateral one considers only its target lane, with the route incentive added.
+        // gain, a lateral one considers only its target lane, by gap acceptance.
         let intent = d.intent.zip(self.intent.as_ref());
         let threshold = match intent {
             Some((it, law)) if it.reached => self.mobil.gain_threshold + law.keep_threshold,
@@ -250,20 +253,23 @@ impl DriverModel {
             if o.blocked {
                 continue;
             }
-            let mut bias = if cur == RAMP_LANE {
-                RAMP_MERGE_BIAS + MERGE_URGE_BIAS * urge
-            } else {
-                0.0
-            };
-            if let Some((it, law)) = intent.filter(|(it, _)| !it.reached) {
-                if o.lane != it.lane {
-                    continue;
+            let g = match intent.filter(|(it, _)| !it.reached) {
+                Some((it, _)) if o.lane != it.lane => continue,
+                Some((it, law)) => self.route_incentive(law, &it, o, w, i, politeness),
+                None => {
+                    let bias = if cur == RAMP_LANE {
+                        RAMP_MERGE_BIAS + MERGE_URGE_BIAS * urge
+                    } else {
+                        0.0
+                    };
+                    self.mobil
+                        .incentive_for(&o.accels, politeness, max_braking)
+                        .map(|g| g + bias)
                 }
-                bias += law.route_incentive(&it, v.x + 0.5 * v.length);
-            }
-            if let Some(g) = self.mobil.incentive_for(&o.accels, politeness, max_braking) {
-                if g + bias > threshold && best.is_none_or(|(bg, _)| g + bias > bg) {
-                    best = Some((g + bias, o.lane));
+            };
+            if let Some(g) = g {
+                if g > threshold && best.is_none_or(|(bg, _)| g > bg) {
+                    best = Some((g, o.lane));
                 }
             }
         }
@@ -272,7 +278,7 @@ impl DriverModel {
 
     /// Vehicle `i`'s IDM acceleration now and, for each neighbouring lane it may change into (left,
     /// then right), the accelerations MOBIL weighs.
-    fn options(&self, w: &World, i: usize) -> (f64, [Option<LaneOption>; 2]) {
+    pub(super) fn options(&self, w: &World, i: usize) -> (f64, [Option<LaneOption>; 2]) {
         let v = &w.vehicles[i];
         let d = &w.drivers[i];
         let cur = d.target_lane;
@@ -324,6 +330,8 @@ impl DriverModel {
             };
             out[k] = Some(LaneOption {
                 lane,
+                lead,
+                foll,
                 accels: LaneChangeAccels {
                     own_now,
                     own_after,
@@ -350,41 +358,6 @@ impl DriverModel {
         })
     }
 
-    /// Draw vehicle `i`'s intent when its front passes the commit point in a through lane (not
-    /// for the ego, whose intent is its controller's), and mark it reached once the driver is
-    /// centred in its target lane.
-    fn update_intent(&self, law: &IntentLaw, w: &mut World, i: usize) {
-        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
-        if d.replayed {
-            return;
-        }
-        match d.intent {
-            None if !(w.has_ego && i == 0) => {
-                let front = v.x + 0.5 * v.length;
-                let lane = d.target_lane;
-                if front >= law.commit_x_m
-                    && lane <= THROUGH_LANES
-                    && (v.y - w.road.lane_center(lane)).abs() < 0.3
-                {
-                    let [left, right] = self.incentives(w, i);
-                    let p = law.probabilities(left, right);
-                    w.drivers[i].intent = Some(law.draw(p, law.uniform(v.id), lane, front));
-                }
-            }
-            Some(it)
-                if !it.reached
-                    && d.target_lane == it.lane
-                    && (v.y - w.road.lane_center(it.lane)).abs() < 0.3 =>
-            {
-                w.drivers[i].intent = Some(Intent {
-                    reached: true,
-                    ..it
-                });
-            }
-            _ => {}
-        }
-    }
-
     /// Full driver step for vehicle `i`: maybe decide a lane change, then return
     /// `[acceleration, steering]`. Returns the lane change begun, if any.
     pub fn act(&self, w: &mut World, i: usize) -> ([f64; 2], Option<i8>) {
@@ -397,9 +370,12 @@ impl DriverModel {
             w.drivers[i].next_decision_s += self.mobil.decision_period_s;
         }
         // A car in the merge zone looks for its gap at every step.
-        let urgent = w.drivers[i].target_lane == RAMP_LANE
-            && !w.drivers[i].replayed
-            && merge_urge(&w.road, &w.vehicles[i]) > 0.0;
+        let d = &w.drivers[i];
+        let urgent = (d.target_lane == RAMP_LANE
+            && !d.replayed
+            && merge_urge(&w.road, &w.vehicles[i]) > 0.0)
+            // so does a driver with a lateral intent
+            || (self.intent.is_some() && d.intent.is_some_and(|it| !it.reached));
         let mut own = None;
         if due || urgent {
             let (lane, own_now) = self.decide(w, i);

@@ -79,6 +79,8 @@ pub struct Env {
     start_x: f64,
     steps: u32,
     horizon: u32,
+    /// Where the ego's front must reach (m): the road's end unless a start says otherwise.
+    destination_m: f64,
     outcome: Option<Outcome>,
     recorder: Option<super::record::Recorder>,
 }
@@ -98,6 +100,7 @@ impl Env {
             start_x: 0.0,
             steps: 0,
             horizon: config.max_steps,
+            destination_m: f64::INFINITY,
             outcome: None,
             recorder: None,
             config,
@@ -158,11 +161,12 @@ impl Env {
                     ego,
                     exclude_id: Some(id),
                     horizon: self.config.max_steps,
+                    destination_m: None,
                 });
                 return;
             }
         }
-        self.begin(self.config.max_steps);
+        self.begin(self.config.max_steps, None);
     }
 
     /// Start an episode that replays `start.scene` from `start.start_frame` with the ego placed as
@@ -181,7 +185,7 @@ impl Env {
         replay.populate(&mut self.world, &mut self.rng);
         self.world.reindex();
         self.traffic = Box::new(replay);
-        self.begin(start.horizon);
+        self.begin(start.horizon, start.destination_m);
     }
 
     /// Like [`reset_replay`](Self::reset_replay), but the other vehicles start from the scene's
@@ -210,7 +214,8 @@ impl Env {
         self.world.reindex();
     }
 
-    fn begin(&mut self, horizon: u32) {
+    fn begin(&mut self, horizon: u32, destination_m: Option<f64>) {
+        self.destination_m = destination_m.unwrap_or(self.world.road.length_m);
         self.recorder = None;
         self.world.time_s = 0.0;
         for d in self.world.drivers.iter_mut().filter(|d| !d.replayed) {
@@ -294,7 +299,7 @@ impl Env {
             Some(Outcome::Collided)
         } else if !self.world.on_road(0) {
             Some(Outcome::OffRoad)
-        } else if ego.x + 0.5 * ego.length >= self.world.road.length_m {
+        } else if ego.x + 0.5 * ego.length >= self.destination_m {
             Some(Outcome::ReachedEnd)
         } else if self.steps >= self.horizon {
             Some(Outcome::TimeLimit)

@@ -39,6 +39,9 @@ pub struct IntentLaw {
     pub route_bias: f64,
     /// Added to MOBIL's threshold for a driver that keeps (m/s^2).
     pub keep_threshold: f64,
+    /// The incentives the draw weighs are clamped to +-this (m/s^2): MOBIL's own term reaches
+    /// tens of m/s^2 beside a car, where the draw should read "unfavourable", not "impossible".
+    pub incentive_bound: f64,
     /// Seed of the drivers' intent streams (each driver's is `splitmix(stream, id)`).
     pub stream: u64,
 }
@@ -51,8 +54,9 @@ impl Default for IntentLaw {
             prior: [1.0, 1.0, 1.0],
             commit_x_m: 230.0,
             ramp_m: 100.0,
-            route_bias: 2.0,
+            route_bias: 3.0,
             keep_threshold: 4.0,
+            incentive_bound: 1.0,
             stream: 0,
         }
     }
@@ -71,6 +75,26 @@ pub struct Intent {
     pub probabilities: [f64; 3],
     /// Whether it is in its target lane (from then on it keeps).
     pub reached: bool,
+}
+
+/// What a recording keeps of one driver's intent (frames of the recorded scene).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct IntentRecord {
+    /// The vehicle.
+    pub vehicle: u32,
+    /// -1 left, 0 keep, +1 right.
+    pub direction: i8,
+    /// Its lane at the draw.
+    pub from_lane: u8,
+    /// The lane it wants to reach.
+    pub lane: u8,
+    /// The frame from which the draw was made (its front at the commit point).
+    pub commit_frame: u32,
+    /// The frame from which it steered for its target lane (a lateral intent that found a gap).
+    pub decision_frame: Option<u32>,
+    /// p(c | s) it was drawn from: left, keep, right.
+    pub probabilities: [f64; 3],
 }
 
 impl IntentLaw {
@@ -108,6 +132,7 @@ impl IntentLaw {
         for (name, v) in [
             ("routeBias", self.route_bias),
             ("keepThreshold", self.keep_threshold),
+            ("incentiveBound", self.incentive_bound),
         ] {
             if !(v.is_finite() && (0.0..=20.0).contains(&v)) {
                 return bad(name, format!("must be in [0, 20] m/s^2, got {v}"));
@@ -122,7 +147,8 @@ impl IntentLaw {
         // An incentive is an acceleration difference: a few m/s^2 at most, clamped so that no
         // beta can overflow the exponential.
         let weight = |prior: f64, g: Option<f64>| {
-            g.map_or(0.0, |g| prior * (self.beta * g.clamp(-10.0, 10.0)).exp())
+            let g = g.map(|g| g.clamp(-self.incentive_bound, self.incentive_bound));
+            g.map_or(0.0, |g| prior * (self.beta * g).exp())
         };
         let w = [
             weight(self.prior[0], left),
@@ -207,8 +233,8 @@ mod tests {
         let i = law.draw([0.0, 0.0, 1.0], 0.5, 3, 230.0);
         assert_eq!((i.direction, i.lane, i.reached), (1, 4, false));
         assert_eq!(law.route_incentive(&i, 230.0), 0.0);
-        assert_eq!(law.route_incentive(&i, 280.0), 1.0);
-        assert_eq!(law.route_incentive(&i, 900.0), 2.0);
+        assert_eq!(law.route_incentive(&i, 280.0), 1.5);
+        assert_eq!(law.route_incentive(&i, 900.0), 3.0);
         assert!((law.drift(&i) - 0.2).abs() < 1e-15);
         assert_eq!(law.draw([0.0, 1.0, 0.0], 0.5, 3, 230.0).lane, 3);
     }

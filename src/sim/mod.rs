@@ -9,6 +9,7 @@ pub mod driver;
 pub mod env;
 pub mod idm;
 pub mod intent;
+mod intent_driving;
 pub mod mobil;
 pub mod observe;
 pub mod record;

@@ -2,6 +2,7 @@
 
 use super::base::{SimRng, DT};
 use super::config::SimConfig;
+use super::intent::IntentRecord;
 use super::scene::{Scene, Track, TrackPoint};
 use super::traffic::{ReactiveTraffic, TrafficModel};
 use super::world::World;
@@ -10,6 +11,18 @@ use super::world::World;
 /// holds the state at its frame and the action applied from that frame to the next, so replaying
 /// the actions from any point reproduces the track exactly.
 pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Scene {
+    record_reactive_intents(config, frames, rng).0
+}
+
+/// [`record_reactive`], with every intent drawn during the recording (none without
+/// `config.intent`), in the order drawn.
+pub fn record_reactive_intents(
+    config: &SimConfig,
+    frames: u32,
+    rng: &mut SimRng,
+) -> (Scene, Vec<IntentRecord>) {
+    let mut intents: Vec<IntentRecord> = Vec::new();
+    let mut open = std::collections::HashMap::<u32, usize>::new();
     let mut world = World::new(config.road.clone(), DT);
     let mut traffic = ReactiveTraffic::new(config.reactive());
     traffic.populate(&mut world, rng);
@@ -18,18 +31,50 @@ pub fn record_reactive(config: &SimConfig, frames: u32, rng: &mut SimRng) -> Sce
         d.next_decision_s = d.next_decision_s.rem_euclid(config.mobil.decision_period_s);
     }
     let mut rec = Recorder::default();
-    for _ in 0..frames {
+    for frame in 0..frames {
         rec.before(&world);
         traffic.step(&mut world, rng);
+        if config.intent.is_some() {
+            note_intents(&world, frame, &mut intents, &mut open);
+        }
         world.time_s += world.dt;
         world.reindex();
         rec.record(&world, traffic.last_controls().iter().copied());
     }
     // A track's last point has no successor to move to: keep it only as a state.
-    rec.into_scene(
+    let scene = rec.into_scene(
         &format!("reactive traffic, density {}", config.density),
         &config.road,
-    )
+    );
+    (scene, intents)
+}
+
+/// Note the intents drawn, and the decisions taken, in the step from `frame`.
+fn note_intents(
+    world: &World,
+    frame: u32,
+    intents: &mut Vec<IntentRecord>,
+    open: &mut std::collections::HashMap<u32, usize>,
+) {
+    for (v, d) in world.vehicles.iter().zip(&world.drivers) {
+        let Some(it) = d.intent else { continue };
+        let k = *open.entry(v.id).or_insert_with(|| {
+            intents.push(IntentRecord {
+                vehicle: v.id,
+                direction: it.direction,
+                from_lane: (it.lane as i16 - it.direction as i16) as u8,
+                lane: it.lane,
+                commit_frame: frame,
+                decision_frame: None,
+                probabilities: it.probabilities,
+            });
+            intents.len() - 1
+        });
+        let r = &mut intents[k];
+        if r.direction != 0 && r.decision_frame.is_none() && d.target_lane == r.lane {
+            r.decision_frame = Some(frame);
+        }
+    }
 }
 
 /// Records an episode as it runs (`Env::start_recording`): every vehicle's state at each frame

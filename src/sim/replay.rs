@@ -24,6 +24,9 @@ pub struct ReplayStart {
     pub exclude_id: Option<u32>,
     /// Steps until the episode ends by time limit.
     pub horizon: u32,
+    /// Where the episode succeeds: the ego's front reaching this position along the road (m);
+    /// `None` is the end of the road.
+    pub destination_m: Option<f64>,
 }
 
 /// Plays a scene back from a start frame, leaving one vehicle (the ego's) out.

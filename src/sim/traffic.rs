@@ -433,6 +433,66 @@ mod tests {
         }
     }
 
+    #[test]
+    fn drivers_with_intents_change_lanes_as_they_intend_without_collisions() {
+        use crate::sim::intent::IntentLaw;
+        let road = Road {
+            lane_width_m: 3.7,
+            length_m: 700.0,
+            ramp_end_m: 213.0,
+        };
+        let (mut drawn, mut reached) = (0, 0);
+        let mut wrong = std::collections::HashSet::new();
+        for (seed, density) in [(1, 10.0), (2, 20.0), (3, 40.0)] {
+            let config = ReactiveConfig {
+                density,
+                driver: DriverModel {
+                    intent: Some(IntentLaw {
+                        stream: seed,
+                        ..Default::default()
+                    }),
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let (mut w, mut t, mut rng) = start(config, road.clone(), seed);
+            let mut seen = std::collections::HashMap::<u32, (i8, u8)>::new();
+            for _ in 0..1200 {
+                advance(
+                    &mut t,
+                    &mut w,
+                    &mut rng,
+                    &format!("intents, density {density}"),
+                );
+                for (v, d) in w.vehicles.iter().zip(&w.drivers) {
+                    let Some(it) = d.intent else { continue };
+                    let (dir, from) = *seen
+                        .entry(v.id)
+                        .or_insert((it.direction, (it.lane as i16 - it.direction as i16) as u8));
+                    // an intent never changes, and a driver never heads the other way
+                    assert_eq!(it.direction, dir);
+                    let lane = w.road.lane_at(v.y);
+                    if (lane as i16 - from as i16) * (dir as i16) < 0 || (dir == 0 && lane != from)
+                    {
+                        wrong.insert((seed, v.id));
+                    }
+                    if it.reached && dir != 0 && w.road.lane_at(v.y) == it.lane {
+                        reached += 1;
+                    }
+                }
+            }
+            drawn += seen.len();
+        }
+        assert!(drawn > 300, "{drawn} intents drawn");
+        assert!(reached > 0);
+        // keeping drivers keep (a threshold 4 m/s^2 higher lets almost none change)
+        assert!(
+            wrong.len() * 100 < drawn,
+            "{} of {drawn} drove against their intent",
+            wrong.len()
+        );
+    }
+
     /// Seconds each on-ramp car stood (slower than 1 m/s) within 30 m of the ramp's end, the
     /// largest over all cars, in `seconds` of I-80 traffic; and the merges seen.
     fn ramp_standing(seed: u64, density: f64, seconds: f64) -> (f64, u32) {

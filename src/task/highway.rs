@@ -20,11 +20,26 @@ pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
 pub const HISTORY_LAGS: [usize; 6] = [5, 10, 20, 40, 80, 130];
 /// Length of a highway state: the kinematic observation plus the history features.
 pub const HIGHWAY_STATE_SIZE: usize = OBS_SIZE + HISTORY_LAGS.len();
+/// History features on a benchmark of latent intents (`i80-intent`): the lags up to 40 steps
+/// only. On 129-step windows the lags of 80 and 130 are the displacement since the start, a
+/// copy in hindsight of the label, where the label is an intent rather than what was done.
+pub const INTENT_HISTORY: usize = 4;
+
+/// The number of history features of states on `set`: [`INTENT_HISTORY`] on a set of latent
+/// intents, all of [`HISTORY_LAGS`] otherwise.
+pub fn history_size(set: &DemoSet) -> usize {
+    if set.demos.iter().any(|d| d.intent.is_some()) {
+        INTENT_HISTORY
+    } else {
+        HISTORY_LAGS.len()
+    }
+}
 /// Lane width used to scale the history features (m).
 const HISTORY_SCALE_M: f32 = 3.7;
 
 /// The history features of step `t` given the ego's lateral positions `ys[0..=t]` since the
-/// episode start: `(y_t - y_{max(t - k, 0)}) / 3.7 m` for each lag k of [`HISTORY_LAGS`]. They
+/// episode start: `(y_t - y_{max(t - k, 0)}) / 3.7 m` for the first `out.len()` lags k of
+/// [`HISTORY_LAGS`]. They
 /// carry the recent lateral motion (the paper feeds its networks state sequences t-k..t), without
 /// which the label of a step after a completed lane change cannot be told from the state.
 pub fn history_features(ys: &[f32], t: usize, out: &mut [f32]) {
@@ -34,11 +49,12 @@ pub fn history_features(ys: &[f32], t: usize, out: &mut [f32]) {
 }
 
 /// The driving task: demonstrations of a [`DemoSet`] replayed in the highway simulator, states of
-/// [`HIGHWAY_STATE_SIZE`] features, actions `[acceleration m/s^2, steering rad]`, three labels.
+/// `37 + history` features (the history: all six lags, or four on `i80-intent`), actions `[acceleration m/s^2, steering rad]`, three labels.
 #[derive(Clone)]
 pub struct HighwayTask {
     set: Arc<DemoSet>,
     sim: SimConfig,
+    history: usize,
 }
 
 impl HighwayTask {
@@ -54,6 +70,7 @@ impl HighwayTask {
             )));
         }
         Ok(HighwayTask {
+            history: history_size(&set),
             set,
             sim: SimConfig::default(),
         })
@@ -94,17 +111,26 @@ impl LateralHistory {
         self.ys.is_empty()
     }
 
-    /// Write the state of `env` now (observation, then history features) into `out`, whose length
-    /// is [`HIGHWAY_STATE_SIZE`].
+    /// Write the state of `env` now (observation, then history features) into `out`: the
+    /// observation and as many history features as `out` has room for.
     pub fn state(&self, env: &Env, out: &mut [f32]) {
         env.observe(&mut out[..OBS_SIZE]);
         history_features(&self.ys, self.ys.len() - 1, &mut out[OBS_SIZE..]);
     }
 }
 
-/// A state from an observation and the ego's lateral positions y (m) since the episode's start
-/// (the last one current), for clients that keep the history themselves.
-pub fn state_from(observation: &[f32], lateral_positions: &[f32]) -> Result<Vec<f32>> {
+/// A state of `state_size` values from an observation and the ego's lateral positions y (m)
+/// since the episode's start (the last one current), for clients that keep the history themselves.
+pub fn state_from(
+    observation: &[f32],
+    lateral_positions: &[f32],
+    state_size: usize,
+) -> Result<Vec<f32>> {
+    if !(OBS_SIZE..=HIGHWAY_STATE_SIZE).contains(&state_size) {
+        return Err(Error::Data(format!(
+            "a driving state has {OBS_SIZE} to {HIGHWAY_STATE_SIZE} values, not {state_size}"
+        )));
+    }
     if observation.len() != OBS_SIZE {
         return Err(Error::Data(format!(
             "observation must have {OBS_SIZE} values, got {}",
@@ -117,24 +143,34 @@ pub fn state_from(observation: &[f32], lateral_positions: &[f32]) -> Result<Vec<
         ));
     }
     let mut s = observation.to_vec();
-    let mut h = [0f32; HISTORY_LAGS.len()];
-    history_features(lateral_positions, lateral_positions.len() - 1, &mut h);
-    s.extend_from_slice(&h);
+    s.resize(state_size, 0.0);
+    history_features(
+        lateral_positions,
+        lateral_positions.len() - 1,
+        &mut s[OBS_SIZE..],
+    );
     Ok(s)
 }
 
 /// Follows an episode of an [`Env`] that a client steps (a page, a keyboard driver), so that a
 /// policy of this task can be asked for an action at every step: it keeps the lateral history and
 /// reads the previous action from the ego.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct EpisodeTracker {
     history: LateralHistory,
+    state_size: usize,
+}
+
+impl Default for EpisodeTracker {
+    fn default() -> Self {
+        EpisodeTracker::new(HIGHWAY_STATE_SIZE)
+    }
 }
 
 /// What [`EpisodeTracker::observe`] returns.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Observed {
-    /// The state ([`HIGHWAY_STATE_SIZE`] values).
+    /// The state (the tracker's state size).
     pub state: Vec<f32>,
     /// The action applied at the previous step (zero at an episode's first step).
     pub prev_action: [f32; 2],
@@ -143,6 +179,14 @@ pub struct Observed {
 }
 
 impl EpisodeTracker {
+    /// A tracker of states of `state_size` values (a model's, which its benchmark set).
+    pub fn new(state_size: usize) -> Self {
+        EpisodeTracker {
+            history: LateralHistory::default(),
+            state_size: state_size.clamp(OBS_SIZE, HIGHWAY_STATE_SIZE),
+        }
+    }
+
     /// The state of `env` now. Call it once per step (more calls without a step in between are
     /// harmless); an episode is new whenever `env` is at its step 0. An env stepped several times
     /// since the last call is an error, as its history is lost.
@@ -160,7 +204,7 @@ impl EpisodeTracker {
                 self.history.len().saturating_sub(1)
             )));
         }
-        let mut state = vec![0f32; HIGHWAY_STATE_SIZE];
+        let mut state = vec![0f32; self.state_size];
         self.history.state(env, &mut state);
         let e = env.ego();
         let prev_action = if new_episode {
@@ -246,7 +290,7 @@ impl Task for HighwayTask {
     fn spec(&self) -> TaskSpec {
         TaskSpec {
             name: "highway".into(),
-            state_size: HIGHWAY_STATE_SIZE,
+            state_size: OBS_SIZE + self.history,
             action_size: 2,
             labels: 3,
             action_scale: ACTION_SCALE.to_vec(),
@@ -276,7 +320,7 @@ impl Task for HighwayTask {
 
     fn expert(&self, split: Split) -> ExpertData {
         let mut out = ExpertData::default();
-        let mut h = [0f32; HISTORY_LAGS.len()];
+        let mut h = vec![0f32; self.history];
         for i in self.set.indices(split) {
             let d = &self.set.demos[i];
             let ys: Vec<f32> = d.positions.chunks(2).map(|p| p[1]).collect();
@@ -324,5 +368,39 @@ impl Task for HighwayTask {
             history: LateralHistory::default(),
             start_lane: 0,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::synthetic::{generate, Benchmark};
+
+    #[test]
+    fn states_on_i80_intent_stop_at_the_40_step_lag() {
+        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+        (
+            config.per_skill,
+            config.validation_per_skill,
+            config.test_per_skill,
+        ) = (3, 1, 1);
+        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let task = HighwayTask::new(set.clone()).unwrap();
+        assert_eq!(task.spec().state_size, OBS_SIZE + INTENT_HISTORY);
+        let e = task.expert(Split::Train);
+        assert_eq!(e.states.len(), e.labels.len() * (OBS_SIZE + INTENT_HISTORY));
+        // the same features as the full history's first four
+        let d = &set.demos[e.episode[0]];
+        let ys: Vec<f32> = d.positions.chunks(2).map(|p| p[1]).collect();
+        let mut full = [0f32; HISTORY_LAGS.len()];
+        history_features(&ys, 0, &mut full);
+        assert_eq!(
+            &e.states[OBS_SIZE..OBS_SIZE + INTENT_HISTORY],
+            &full[..INTENT_HISTORY]
+        );
+        let s = state_from(&d.obs[..OBS_SIZE], &ys[..60], OBS_SIZE + INTENT_HISTORY).unwrap();
+        history_features(&ys, 59, &mut full);
+        assert_eq!(&s[OBS_SIZE..], &full[..INTENT_HISTORY]);
+        assert!(state_from(&d.obs[..OBS_SIZE], &ys, 50).is_err());
     }
 }

@@ -26,8 +26,8 @@ impl Agent {
     pub fn from_core(inner: algo::Agent) -> Agent {
         Agent {
             rule: inner.hysteresis(),
+            tracker: EpisodeTracker::new(inner.spec().state_size),
             inner,
-            tracker: EpisodeTracker::default(),
             prev: Vec::new(),
         }
     }

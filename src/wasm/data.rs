@@ -8,9 +8,10 @@ use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, from_value, to_js};
 use crate::choice::Choice;
+use crate::data::demo::IntentDemo;
 use crate::data::ngsim::NgsimRecipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
-use crate::data::synthetic::{generate, SyntheticConfig};
+use crate::data::synthetic::{generate, Benchmark, SyntheticConfig};
 use crate::data::{self, Split};
 use crate::eval::tasks::AnyDemos;
 
@@ -36,6 +37,34 @@ pub struct DemoInfo {
     pub frames: u32,
     /// Frame of the lane change, for lane-change demos.
     pub event_frame: Option<u32>,
+    /// On `i80-intent` (whose label is the intent): what became of the intent.
+    pub intent: Option<IntentDemo>,
+}
+
+/// `DemoSet.intent(options)`: the `i80-intent` benchmark's seed and intent law.
+#[derive(Clone, Debug, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct IntentOptions {
+    /// Dataset seed (1, the published benchmark, by default).
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub seed: u64,
+    /// How strongly the situation sways a driver's intent (1 by default).
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub beta: Option<f64>,
+    /// Legibility: the drift toward the target lane as a share of 0.4 m (0.5 by default).
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub kappa: Option<f64>,
+}
+
+impl Default for IntentOptions {
+    fn default() -> Self {
+        IntentOptions {
+            seed: 1,
+            beta: None,
+            kappa: None,
+        }
+    }
 }
 
 /// Labelled demonstrations: driving demonstrations with their scenes, or (`DemoSet.minirts`)
@@ -75,6 +104,17 @@ impl DemoSet {
         config: JsValue,
     ) -> Result<DemoSet, JsError> {
         let config: SyntheticConfig = from_js(config, "DemoSet.synthetic config")?;
+        Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
+    }
+
+    /// `DemoSet.intent({ seed, beta, kappa })`: the `i80-intent` benchmark (labels are the
+    /// drivers' latent intents; `info(i).intent` says what became of each), by default the
+    /// published one (seed 1, beta 1, kappa 0.5; about 2 s).
+    pub fn intent(
+        #[wasm_bindgen(unchecked_param_type = "IntentOptions | undefined")] options: JsValue,
+    ) -> Result<DemoSet, JsError> {
+        let o: IntentOptions = from_js(options, "DemoSet.intent options")?;
+        let config = Benchmark::I80Intent.config(o.seed, o.beta, o.kappa)?;
         Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
     }
 
@@ -191,6 +231,7 @@ impl DemoSet {
             start_frame: d.start_frame,
             frames: d.frames,
             event_frame: d.event_frame,
+            intent: d.intent,
         })
     }
 

@@ -158,10 +158,17 @@ impl Trainer {
 
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
     /// since the episode's start (the last one current): the observation followed by the
-    /// lateral displacements over the last 5, 10, 20, 40, 80 and 130 steps, / 3.7 m.
-    pub fn state(observation: &[f32], lateral_positions: &[f32]) -> Result<Float32Array, JsError> {
+    /// lateral displacements over the last 5, 10, 20, 40, 80 and 130 steps, / 3.7 m; with
+    /// `stateSize` (a model's `stateSize`: 41 on `i80-intent`, whose states stop at the 40-step
+    /// lag) that many values.
+    pub fn state(
+        observation: &[f32],
+        lateral_positions: &[f32],
+        state_size: Option<usize>,
+    ) -> Result<Float32Array, JsError> {
+        let n = state_size.unwrap_or(crate::task::highway::HIGHWAY_STATE_SIZE);
         Ok(Float32Array::from(
-            &state_from(observation, lateral_positions)?[..],
+            &state_from(observation, lateral_positions, n)?[..],
         ))
     }
 

@@ -313,7 +313,7 @@ test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted
   const bad = bytes.slice();
   bad[bad.length >> 1] ^= 1;
   assert.throws(() => DemoSet.fromBytes(bad), /checksum does not match/);
-  assert.throws(() => DemoSet.fromBytes(new Uint8Array(10)), /TGDEMOS2/);
+  assert.throws(() => DemoSet.fromBytes(new Uint8Array(10)), /TGDEMOS3/);
   const rts = DemoSet.minirts({ train: 1, validation: 1, test: 1 });
   assert.throws(() => rts.toBytes(), /Mini-RTS/);
   sim.free(); set.free(); back.free(); sub.free(); rts.free();

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
 use triple_gail::algo::Preset;
+use triple_gail::data::synthetic::Benchmark;
 use triple_gail::nn::Compute;
 use triple_gail::task::TaskKind;
 
@@ -65,6 +66,15 @@ enum Command {
         /// Dataset seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The synthetic benchmark (without --ngsim).
+        #[arg(long, default_value = "i80-synthetic", value_parser = choice::<Benchmark>(), conflicts_with = "ngsim")]
+        benchmark: Benchmark,
+        /// i80-intent: how strongly the situation sways a driver's intent (default 1).
+        #[arg(long)]
+        beta: Option<f64>,
+        /// i80-intent: legibility, the drift toward the target lane as a share of 0.4 m (default 0.5).
+        #[arg(long)]
+        kappa: Option<f64>,
         /// Directory to write config.json, demos.csv and checksum.txt into (and the scenes as
         /// NGSIM CSV files with --scenes).
         #[arg(long)]
@@ -257,6 +267,9 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             validation_share,
             test_share,
             seed,
+            benchmark,
+            beta,
+            kappa,
             out,
             scenes,
             bytes,
@@ -264,7 +277,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
         } => {
             let extras = triple_gail::data::benchmark::Extras { scenes, bytes };
             let report = if ngsim.is_empty() {
-                crate::data_cmd::demos(seed, out.as_deref(), extras, !json)?
+                let config = benchmark.config(seed, beta, kappa)?;
+                crate::data_cmd::demos(config, out.as_deref(), extras, !json)?
             } else {
                 crate::data_cmd::ngsim_demos(
                     triple_gail::data::benchmark::NgsimFiles {

@@ -103,15 +103,11 @@ pub struct DemosReport {
 
 /// Build the benchmark, check it by expert replay, and optionally write it out.
 pub fn demos(
-    seed: u64,
+    config: SyntheticConfig,
     out: Option<&Path>,
     extras: Extras,
     show_progress: bool,
 ) -> Result<DemosReport> {
-    let config = SyntheticConfig {
-        seed,
-        ..Default::default()
-    };
     let bar = if show_progress {
         ProgressBar::new(1000)
     } else {
