@@ -160,7 +160,7 @@ mod demos {
     #[wasm_bindgen_test]
     fn the_intent_benchmark_is_the_native_one() {
         let set = DemoSet::intent(JsValue::UNDEFINED).unwrap();
-        assert_eq!(set.length(), 561);
+        assert_eq!(set.length(), 681);
         // same checksum as the native build and datasets/
         assert_eq!(
             set.checksum(),
@@ -293,8 +293,16 @@ mod trainer {
         assert!((0.0..=1.0).contains(&s));
         assert!(get(&get(&r, "klPerSkill"), "keep").as_f64().unwrap() >= 0.0);
         let obs = vec![0.5f32; 37];
-        let state = Trainer::state(&obs, &[10.0, 10.1, 10.3]).unwrap().to_vec();
+        let state = Trainer::state(&obs, &[10.0, 10.1, 10.3], None)
+            .unwrap()
+            .to_vec();
         assert_eq!(state.len(), t.state_size());
+        // an i80-intent model's states stop at the 40-step lag
+        let short = Trainer::state(&obs, &[10.0, 10.1, 10.3], Some(41))
+            .unwrap()
+            .to_vec();
+        assert_eq!(&short[..], &state[..41]);
+        assert!(Trainer::state(&obs, &[10.0], Some(50)).is_err());
         let d = t.act(&state, &[0.0, 0.0], None).unwrap();
         let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
         let sum: f32 = p.to_vec().iter().sum();

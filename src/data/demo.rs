@@ -77,10 +77,14 @@ pub struct IntentDemo {
     pub commit_frame: u32,
     /// The frame from which the driver steered for its target lane, if it did in the window.
     pub decision_frame: Option<u32>,
-    /// The generator's p(c | s) at the commit point: left, keep, right.
-    pub probabilities: [f64; 3],
-    /// Where the episode succeeds: the expert's front at the window's last frame (m).
-    pub destination_m: f64,
+    /// The generator's p(c | s) at the commit point: left, keep, right (rounded to f32, so that
+    /// the last bits of `exp`, which differ between platforms' maths libraries, do not reach
+    /// the dataset).
+    pub probabilities: [f32; 3],
+    /// Where the episode succeeds: the expert's front at the window's last frame, less
+    /// `data::intent::DESTINATION_SLACK_M` (m; f32, as the observations: the trajectories' last
+    /// bits differ between platforms' maths libraries).
+    pub destination_m: f32,
 }
 
 impl Demo {
@@ -197,7 +201,7 @@ impl DemoSet {
             ego,
             exclude_id: Some(d.vehicle),
             horizon: d.horizon(),
-            destination_m: d.intent.map(|i| i.destination_m),
+            destination_m: d.intent.map(|i| f64::from(i.destination_m)),
         })
     }
 

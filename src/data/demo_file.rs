@@ -124,7 +124,7 @@ impl DemoSet {
             if let Some(it) = &d.intent {
                 let p = it.probabilities;
                 if !(p.iter().all(|x| x.is_finite() && *x >= 0.0)
-                    && (p.iter().sum::<f64>() - 1.0).abs() < 1e-6
+                    && (p.iter().sum::<f32>() - 1.0).abs() < 1e-4
                     && it.destination_m.is_finite()
                     && (1..=6).contains(&it.start_lane))
                 {

@@ -75,6 +75,7 @@ pub fn intent_window(
     if destination_m >= road_length_m {
         return None;
     }
+    let destination_m = destination_m as f32;
     let label = skill_of(record.direction);
     let inside: Vec<_> = track_changes(track, rules)
         .into_iter()
@@ -104,7 +105,7 @@ pub fn intent_window(
             start_lane: record.from_lane,
             commit_frame: record.commit_frame,
             decision_frame: record.decision_frame.filter(|&f| f < end),
-            probabilities: record.probabilities,
+            probabilities: record.probabilities.map(|p| p as f32),
             destination_m,
         },
     })
@@ -167,7 +168,7 @@ mod tests {
             if let (Some(dec), Some(ev)) = (it.decision_frame, d.event_frame) {
                 assert!(it.commit_frame <= dec && dec < ev, "{d:?}");
             }
-            assert!((it.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+            assert!((it.probabilities.iter().sum::<f32>() - 1.0).abs() < 1e-5);
         }
         let again = build(1.0, 0.5);
         assert_eq!(set.checksum(), again.checksum());
