@@ -110,6 +110,60 @@ fn demos_builds_the_benchmark() {
 }
 
 #[test]
+fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("intent");
+    let d = dir.to_str().unwrap();
+    let (ok, out, err) = cli(&["demos", "--benchmark", "i80-intent", "--out", d, "--json"]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["demos"], 3 * (50 + 17 + 160));
+    assert_eq!(v["expertReplaySuccess"], 1.0);
+    for f in ["config.json", "demos.csv", "checksum.txt"] {
+        let want = std::fs::read_to_string(format!("datasets/i80-intent/{f}")).unwrap();
+        let got = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            got == want,
+            "datasets/i80-intent/{f} is stale: regenerate it"
+        );
+    }
+    // beta and kappa belong to i80-intent, and are checked
+    let (ok, _, err) = cli(&["demos", "--beta", "1", "--json"]);
+    assert!(!ok && err.contains("i80-intent"), "{err}");
+    let (ok, _, err) = cli(&[
+        "demos",
+        "--benchmark",
+        "i80-intent",
+        "--kappa",
+        "2",
+        "--json",
+    ]);
+    assert!(!ok && err.contains("intent.kappa"), "{err}");
+    // the intent autopilot, with its true and sampled labels, and its modes
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--demos",
+        d,
+        "--controller",
+        "intent-autopilot",
+        "--label",
+        "sampled",
+        "--episodes",
+        "6",
+        "--modes",
+        "2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["episodes"], 6);
+    assert_eq!(v["modes"]["deployments"], 2);
+    assert!(v["modes"]["modeTv"].as_f64().unwrap() >= 0.0);
+    // it drives demonstrations of intents only
+    let (ok, _, err) = cli_fast(&["eval", "--controller", "intent-autopilot", "--json"]);
+    assert!(!ok && err.contains("i80-intent"), "{err}");
+}
+
+#[test]
 fn bench_sim_prints_the_documented_fields() {
     let (ok, out, err) = cli(&["bench", "sim", "--seconds", "0.3", "--json"]);
     assert!(ok, "{err}");

@@ -212,6 +212,7 @@ pub fn from_scene(
         name: scene.name.clone(),
         scenes: vec![store],
         demos,
+        intent_law: None,
     })
 }
 

@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use crate::sim::intent::IntentLaw;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -133,6 +134,9 @@ pub struct DemoSet {
     pub scenes: Vec<Arc<ReplayScene>>,
     /// The demonstrations.
     pub demos: Vec<Demo>,
+    /// The intent law its drivers followed (`i80-intent`), which evaluation gives the other
+    /// cars of reactive traffic and the intent autopilot; `None` for every other set.
+    pub intent_law: Option<IntentLaw>,
 }
 
 impl DemoSet {
@@ -293,6 +297,7 @@ impl DemoSet {
             name: name.into(),
             scenes: Vec::new(),
             demos: Vec::new(),
+            intent_law: sets.first().and_then(|s| s.intent_law.clone()),
         };
         for s in sets {
             let offset = out.scenes.len();

@@ -11,6 +11,7 @@ use sha2::{Digest, Sha256};
 
 use super::demo::{Demo, DemoSet};
 use crate::error::{Error, Result};
+use crate::sim::intent::IntentLaw;
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::ACTION_SIZE;
 use crate::sim::ReplayScene;
@@ -24,6 +25,7 @@ struct Out<'a> {
     name: &'a str,
     scenes: Vec<&'a ReplayScene>,
     demos: &'a [Demo],
+    intent_law: &'a Option<IntentLaw>,
 }
 
 #[derive(Deserialize)]
@@ -31,6 +33,7 @@ struct In {
     name: String,
     scenes: Vec<ReplayScene>,
     demos: Vec<Demo>,
+    intent_law: Option<IntentLaw>,
 }
 
 impl DemoSet {
@@ -40,6 +43,7 @@ impl DemoSet {
             name: &self.name,
             scenes: self.scenes.iter().map(|s| s.as_ref()).collect(),
             demos: &self.demos,
+            intent_law: &self.intent_law,
         })
         .expect("a demonstration set serialises");
         let mut out = Vec::with_capacity(40 + payload.len());
@@ -61,6 +65,7 @@ impl DemoSet {
             name: self.name.clone(),
             scenes: Vec::new(),
             demos: Vec::with_capacity(indices.len()),
+            intent_law: self.intent_law.clone(),
         };
         for &i in indices {
             let mut d = self.get(i)?.clone();
@@ -101,6 +106,10 @@ impl DemoSet {
         }
         let set: In = postcard::from_bytes(payload)
             .map_err(|e| bad(format!("the contents do not decode ({e})")))?;
+        if let Some(law) = &set.intent_law {
+            law.validate()
+                .map_err(|e| bad(format!("its intent law: {e}")))?;
+        }
         for (k, s) in set.scenes.iter().enumerate() {
             s.check().map_err(|m| bad(format!("scene {k}: {m}")))?;
         }
@@ -143,6 +152,7 @@ impl DemoSet {
             name: set.name,
             scenes: set.scenes.into_iter().map(Arc::new).collect(),
             demos: set.demos,
+            intent_law: set.intent_law,
         })
     }
 }

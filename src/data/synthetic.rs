@@ -361,6 +361,7 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
         None => format!("i80-synthetic seed {}", config.seed),
     };
     Ok(DemoSet {
+        intent_law: config.intent.clone(),
         name,
         scenes,
         demos,

@@ -9,13 +9,15 @@ pub mod grid;
 pub mod kl;
 pub mod measured;
 pub mod metrics;
+pub mod modes;
 pub mod rts;
 pub mod rts_experiment;
 pub mod tasks;
 
 pub use evaluate::{
-    evaluate_agent, evaluate_controller, evaluate_expert, evaluate_traced, expert_traces,
-    label_rule_accuracy, selection_accuracy, Controller, Drive, Trace,
+    evaluate_agent, evaluate_controller, evaluate_controller_with, evaluate_expert,
+    evaluate_traced, expert_traces, label_rule_accuracy, selection_accuracy, Controller, Drive,
+    LabelSource, Trace,
 };
 pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 

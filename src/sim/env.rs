@@ -327,6 +327,23 @@ impl Env {
         self.driver.act(&mut self.world, 0).0
     }
 
+    /// The action of the intent autopilot: the built-in driver with the intent `direction` (-1
+    /// left, 0 keep, +1 right; toward no lane it keeps) given at the commit point of the
+    /// configured intent law (`SimConfig::intent`), as the `i80-intent` experts drive. Without an
+    /// intent law it is [`Env::autopilot_action`].
+    pub fn intent_autopilot_action(&mut self, direction: i8) -> [f64; 2] {
+        if let Some(law) = self.driver.intent.clone() {
+            self.driver
+                .command_intent(&law, &mut self.world, 0, direction);
+        }
+        self.driver.act(&mut self.world, 0).0
+    }
+
+    /// The ego's intent, once given (by [`Env::intent_autopilot_action`]).
+    pub fn ego_intent(&self) -> Option<super::intent::Intent> {
+        self.world.drivers[0].intent
+    }
+
     /// The action of a label-blind lane keeper for the ego: IDM car following in its lane and
     /// the lane-centre steering controller, never a lane change (a trivial baseline).
     pub fn lane_keeper_action(&self) -> [f64; 2] {

@@ -97,6 +97,19 @@ pub struct IntentRecord {
     pub probabilities: [f64; 3],
 }
 
+impl Intent {
+    /// The intent `direction` of a driver in `lane` with its front at `front_x`, drawn from `p`.
+    pub fn new(direction: i8, p: [f64; 3], lane: u8, front_x: f64) -> Intent {
+        Intent {
+            direction,
+            lane: (lane as i16 + direction as i16) as u8,
+            from_x: front_x,
+            probabilities: p,
+            reached: direction == 0,
+        }
+    }
+}
+
 impl IntentLaw {
     /// Check every field; the message names it.
     ///
@@ -164,22 +177,20 @@ impl IntentLaw {
         (splitmix(self.stream, u64::from(id)) >> 11) as f64 / (1u64 << 53) as f64
     }
 
-    /// The intent of a driver in `lane` whose front is at `front_x`, drawn with `u` from `p`.
-    pub fn draw(&self, p: [f64; 3], u: f64, lane: u8, front_x: f64) -> Intent {
-        let direction = if u < p[0] {
+    /// The direction drawn with the uniform `u` from `p` (left, keep, right): -1, 0 or +1.
+    pub fn direction(p: [f64; 3], u: f64) -> i8 {
+        if u < p[0] {
             -1
         } else if u < p[0] + p[1] {
             0
         } else {
             1
-        };
-        Intent {
-            direction,
-            lane: (lane as i16 + direction as i16) as u8,
-            from_x: front_x,
-            probabilities: p,
-            reached: direction == 0,
         }
+    }
+
+    /// The intent of a driver in `lane` whose front is at `front_x`, drawn with `u` from `p`.
+    pub fn draw(&self, p: [f64; 3], u: f64, lane: u8, front_x: f64) -> Intent {
+        Intent::new(Self::direction(p, u), p, lane, front_x)
     }
 
     /// The route incentive (m/s^2) toward the target lane of `intent` with the front at `front_x`.

@@ -55,37 +55,66 @@ impl DriverModel {
     }
 
     /// Draw vehicle `i`'s intent when its front passes the commit point in a through lane (not
-    /// for the ego, whose intent is its controller's), and mark it reached once the driver is
-    /// centred in its target lane.
+    /// for the ego, whose intent is its controller's: see [`DriverModel::command_intent`]), and
+    /// mark it reached once the driver is centred in its target lane.
     pub(super) fn update_intent(&self, law: &IntentLaw, w: &mut World, i: usize) {
-        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
-        if d.replayed {
+        if w.drivers[i].replayed {
             return;
         }
-        match d.intent {
-            None if !(w.has_ego && i == 0) => {
-                let front = v.x + 0.5 * v.length;
-                let lane = d.target_lane;
-                if front >= law.commit_x_m
-                    && lane <= THROUGH_LANES
-                    && (v.y - w.road.lane_center(lane)).abs() < 0.3
-                {
-                    let [left, right] = self.incentives(w, i);
-                    let p = law.probabilities(left, right);
-                    w.drivers[i].intent = Some(law.draw(p, law.uniform(v.id), lane, front));
-                }
-            }
-            Some(it)
-                if !it.reached
-                    && d.target_lane == it.lane
-                    && (v.y - w.road.lane_center(it.lane)).abs() < 0.3 =>
+        if w.drivers[i].intent.is_none() && !(w.has_ego && i == 0) {
+            let u = law.uniform(w.vehicles[i].id);
+            self.commit(law, w, i, |p| IntentLaw::direction(p, u));
+        }
+        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
+        if let Some(it) = d.intent {
+            if !it.reached
+                && d.target_lane == it.lane
+                && (v.y - w.road.lane_center(it.lane)).abs() < 0.3
             {
                 w.drivers[i].intent = Some(Intent {
                     reached: true,
                     ..it
                 });
             }
-            _ => {}
+        }
+    }
+
+    /// Give vehicle `i` (the ego of an intent autopilot) the intent `direction` (-1 left, 0 keep,
+    /// +1 right) when its front passes the commit point, as a drawn intent would be; a direction
+    /// toward no lane becomes keep. It is kept from then on.
+    pub fn command_intent(&self, law: &IntentLaw, w: &mut World, i: usize, direction: i8) {
+        if w.drivers[i].intent.is_none() {
+            self.commit(law, w, i, |p| {
+                let k = (direction.clamp(-1, 1) + 1) as usize;
+                if p[k] > 0.0 {
+                    direction.clamp(-1, 1)
+                } else {
+                    0
+                }
+            });
+        }
+        self.update_intent(law, w, i);
+    }
+
+    /// Commit vehicle `i` to the direction `choose` picks from p(c | s), once its front is past
+    /// the commit point, centred in a through lane.
+    fn commit(
+        &self,
+        law: &IntentLaw,
+        w: &mut World,
+        i: usize,
+        choose: impl FnOnce([f64; 3]) -> i8,
+    ) {
+        let (v, d) = (&w.vehicles[i], &w.drivers[i]);
+        let front = v.x + 0.5 * v.length;
+        let lane = d.target_lane;
+        if front >= law.commit_x_m
+            && lane <= THROUGH_LANES
+            && (v.y - w.road.lane_center(lane)).abs() < 0.3
+        {
+            let [left, right] = self.incentives(w, i);
+            let p = law.probabilities(left, right);
+            w.drivers[i].intent = Some(Intent::new(choose(p), p, lane, front));
         }
     }
 }

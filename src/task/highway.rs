@@ -69,10 +69,16 @@ impl HighwayTask {
                 set.obs_size()
             )));
         }
+        // on a benchmark of intents, the other cars of reactive traffic and the intent autopilot
+        // follow its law
+        let sim = SimConfig {
+            intent: set.intent_law.clone(),
+            ..Default::default()
+        };
         Ok(HighwayTask {
             history: history_size(&set),
             set,
-            sim: SimConfig::default(),
+            sim,
         })
     }
 

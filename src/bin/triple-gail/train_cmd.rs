@@ -10,8 +10,9 @@ use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::measured::EvalOptions;
+use triple_gail::eval::modes::{mode_report, ModeReport};
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
-use triple_gail::eval::{evaluate_controller, evaluate_expert, Controller};
+use triple_gail::eval::{evaluate_controller_with, evaluate_expert, Controller, LabelSource};
 use triple_gail::nn::Compute;
 use triple_gail::task::{HighwayTask, Task, TaskKind};
 
@@ -75,9 +76,19 @@ pub struct EvalCli {
     #[arg(long, conflicts_with = "controller")]
     pub expert: bool,
     /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
-    /// label-blind IDM lane keeper) or autopilot (IDM + MOBIL, label-blind).
+    /// label-blind IDM lane keeper), autopilot (IDM + MOBIL, label-blind) or, on i80-intent,
+    /// intent-autopilot (the experts' law given the label at the commit point: see --label).
     #[arg(long, value_parser = choice::<Controller>())]
     pub controller: Option<Controller>,
+    /// The intent autopilot's label: the demonstration's (true) or one drawn from the
+    /// generator's p(c | s) at the commit point (sampled).
+    #[arg(long, default_value = "true", value_parser = choice::<LabelSource>())]
+    pub label: LabelSource,
+    /// On i80-intent, with --controller: also measure the controller's skills against the
+    /// counterfactual experts' distribution on the test starts in lanes 2-5 (`modeTv`, skill
+    /// frequencies, abort and straddle rates), with this many deployments per start.
+    #[arg(long, requires = "controller")]
+    pub modes: Option<usize>,
     /// Task: driving (the I-80 benchmark) or rts (Mini-RTS: win rates against both built-in AIs
     /// over fresh games).
     #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
@@ -146,15 +157,30 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         let set = demos.load_any(e.task)?;
         let task = HighwayTask::new(set.driving(what)?.clone())?;
         let report = match e.controller {
-            Some(c) => evaluate_controller(&task, c, e.split, e.episodes)?,
+            Some(c) => evaluate_controller_with(&task, c, e.label, e.split, e.episodes)?,
             None => evaluate_expert(&task, &pick_episodes(&task.episodes(e.split), e.episodes)?)?,
         };
-        print(&report, e.json);
+        match (e.controller, e.modes) {
+            (Some(c), Some(k)) => {
+                let modes = mode_report(&task, c, e.label, e.split, true, k)?;
+                print(&ControllerReport { report, modes }, e.json);
+            }
+            _ => print(&report, e.json),
+        }
         return Ok(());
     };
     let agent = load_agent(model)?;
     print(&demos.load_any(e.task)?.evaluate(&agent, &options)?, e.json);
     Ok(())
+}
+
+/// A controller's report with its modes (`eval --controller C --modes K`).
+#[derive(Debug, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+struct ControllerReport {
+    #[serde(flatten)]
+    report: triple_gail::eval::EvalReport,
+    modes: ModeReport,
 }
 
 /// The agent of a model file, errors naming the file.
