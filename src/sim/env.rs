@@ -332,9 +332,9 @@ impl Env {
     /// configured intent law (`SimConfig::intent`), as the `i80-intent` experts drive. Without an
     /// intent law it is [`Env::autopilot_action`].
     pub fn intent_autopilot_action(&mut self, direction: i8) -> [f64; 2] {
-        if let Some(law) = self.driver.intent.clone() {
+        if let Some(law) = &self.driver.intent {
             self.driver
-                .command_intent(&law, &mut self.world, 0, direction);
+                .command_intent(law, &mut self.world, 0, direction);
         }
         self.driver.act(&mut self.world, 0).0
     }
