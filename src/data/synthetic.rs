@@ -12,8 +12,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::demo::IntentDemo;
-use super::demo::{Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
+use super::demo::{Demo, DemoSet, IntentDemo, Split, TIME_LIMIT_FACTOR};
 use super::intent::intent_window;
 use super::label::{windows, LabelRules, Skill, Window};
 use super::ngsim::i80_road;
@@ -153,12 +152,12 @@ impl SyntheticConfig {
         }
     }
 
-    /// The benchmark's name: `i80-synthetic` or `i80-intent`.
-    pub fn benchmark_name(&self) -> &'static str {
+    /// Which benchmark this configuration builds.
+    pub fn benchmark(&self) -> Benchmark {
         if self.intent.is_some() {
-            "i80-intent"
+            Benchmark::I80Intent
         } else {
-            "i80-synthetic"
+            Benchmark::I80Synthetic
         }
     }
 }
