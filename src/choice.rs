@@ -71,6 +71,8 @@ mod tests {
         serde_agrees::<crate::nn::Compute>();
         serde_agrees::<crate::eval::Controller>();
         serde_agrees::<crate::task::TaskKind>();
+        serde_agrees::<crate::data::synthetic::Benchmark>();
+        serde_agrees::<crate::eval::LabelSource>();
         let e = parse::<crate::algo::Preset>("huge", "preset")
             .unwrap_err()
             .to_string();
