@@ -171,6 +171,35 @@ mod demos {
         assert!(get(&intent, "commitFrame").as_f64().is_some(), "{info:?}");
         assert!(DemoSet::intent(obj("{\"beta\": -1}")).is_err());
         assert!(DemoSet::intent(obj("{\"gamma\": 1}")).is_err());
+        // the rows that learn nothing, and the intent autopilot's modes
+        let e = set
+            .evaluate_controller(obj(
+                r#"{"controller": "intent-autopilot", "label": "sampled", "split": "validation", "modes": 3}"#,
+            ))
+            .unwrap();
+        let modes = get(&e, "modes");
+        assert_eq!(get(&modes, "deployments").as_f64(), Some(3.0));
+        let tv = get(&modes, "modeTv").as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&tv), "{tv}");
+        let r = get(&e, "report");
+        assert_eq!(get(&r, "episodes").as_f64(), Some(51.0));
+        let plain = set
+            .evaluate_controller(obj(r#"{"controller": "zero", "episodes": 4}"#))
+            .unwrap();
+        assert!(get(&plain, "modes").is_null() || get(&plain, "modes").is_undefined());
+        assert!(set
+            .evaluate_controller(obj(r#"{"controller": "fly"}"#))
+            .is_err());
+    }
+
+    #[wasm_bindgen_test]
+    fn the_intent_autopilot_needs_demonstrations_of_intents() {
+        let set = DemoSet::synthetic(obj(
+            r#"{"perSkill": 2, "validationPerSkill": 1, "testPerSkill": 1}"#,
+        ))
+        .unwrap();
+        let e = set.evaluate_controller(obj(r#"{"controller": "intent-autopilot"}"#));
+        assert!(message(e.err().unwrap()).contains("i80-intent"));
     }
 
     #[wasm_bindgen_test]

@@ -8,6 +8,7 @@
 //! functions only work in a wasm build.
 
 mod agent;
+mod controller;
 mod convert;
 mod data;
 mod rts;

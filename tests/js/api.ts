@@ -10,6 +10,7 @@ import type {
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
   RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
+  IntentOptions, IntentDemo, ControllerOptions, ControllerEvaluation, ModeReport, Controller, LabelSource,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -55,6 +56,22 @@ export async function everything(): Promise<number> {
   const label: number = info.label + info.frames + info.startFrame + info.vehicle + info.scene;
   const skill: string = info.skill;
   const event: number | null | undefined = info.eventFrame;
+  // i80-intent: the intents' records, the controllers and their modes
+  const io: IntentOptions = { seed: 1, beta: 0, kappa: 0.5 };
+  const intents = DemoSet.intent(io);
+  DemoSet.intent(undefined);
+  const rec: IntentDemo | null | undefined = intents.info(0).intent;
+  const commit: number = rec ? rec.commitFrame + rec.probabilities[1] + rec.destinationM : 0;
+  const co: ControllerOptions = { controller: 'intent-autopilot', label: 'sampled', modes: 10 };
+  const ce: ControllerEvaluation = intents.evaluateController(co);
+  const mr: ModeReport | null | undefined = ce.modes;
+  const tv: number = (mr ? mr.modeTv + mr.noiseFloor + mr.skillFrequencies.experts[0] : 0) + ce.report.successRate + commit;
+  const c2: Controller = 'zero';
+  const l2: LabelSource = 'true';
+  demos.evaluateController({ controller: c2, label: l2 });
+  // @ts-expect-error: no such controller
+  demos.evaluateController({ controller: 'fly' });
+  const shortState: Float32Array = Trainer.state(new Float32Array(37), new Float32Array([1]), 41);
   const track: Float32Array = demos.track(0);
   const o2: Float32Array = demos.observations(0);
   const acts: Float32Array = demos.actions(0);
@@ -156,7 +173,7 @@ export async function everything(): Promise<number> {
   const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label].length;
   game.free(); rt.free(); rtsSet.free();
 
-  agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free();
+  agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();
   return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
