@@ -11,7 +11,7 @@
 //! between its start and the commit point), never slower than the rules' minimum speed, and its
 //! last frame's front (less [`DESTINATION_SLACK_M`], the episode's destination) is on the road.
 
-use super::demo::IntentDemo;
+use super::demo::{skill_of, IntentDemo};
 use super::label::{track_changes, LabelRules, Skill, Window};
 use crate::sim::base::splitmix;
 use crate::sim::intent::IntentRecord;
@@ -32,15 +32,6 @@ pub struct IntentWindow {
     pub window: Window,
     /// The intent's record.
     pub intent: IntentDemo,
-}
-
-/// The skill of an intent's direction (-1 left, 0 keep, +1 right).
-pub fn skill_of(direction: i8) -> Skill {
-    match direction {
-        -1 => Skill::Left,
-        0 => Skill::Keep,
-        _ => Skill::Right,
-    }
 }
 
 /// The window of `track`'s intent `record` under `rules` on a road `road_length_m` long, if it
@@ -76,7 +67,8 @@ pub fn intent_window(
         return None;
     }
     let destination_m = destination_m as f32;
-    let label = skill_of(record.direction);
+    // directions -1, 0, +1 are labels 0, 1, 2
+    let label = skill_of((record.direction + 1) as usize);
     let inside: Vec<_> = track_changes(track, rules)
         .into_iter()
         .filter(|e| e.frame >= start && e.frame < end)

@@ -325,8 +325,7 @@ pub fn intent_direction(
     Ok(match label {
         LabelSource::True => d.skill.index() as i8 - 1,
         LabelSource::Sampled => {
-            let u =
-                (crate::sim::base::splitmix(draw, ep as u64) >> 11) as f64 / (1u64 << 53) as f64;
+            let u = crate::sim::base::unit(crate::sim::base::splitmix(draw, ep as u64));
             IntentLaw::direction(it.probabilities.map(f64::from), u)
         }
     })

@@ -18,11 +18,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::evaluate::{drive, run_controller, Controller, LabelSource};
-use crate::algo::rollout::EpisodeResult;
 use crate::choice::Choice;
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::sim::base::DT;
+use crate::sim::intent::IntentLaw;
 use crate::task::{HighwayTask, Task};
 
 /// Lane width of the benchmarks (m).
@@ -130,11 +130,6 @@ pub struct ModeReport {
     pub reversals_per_run: f64,
 }
 
-/// The realised skill of a run (`None` for more than one lane).
-fn realised(r: &EpisodeResult) -> Option<usize> {
-    r.realised
-}
-
 /// The counterfactual experts' skill distribution at each of `episodes`: the intent autopilot
 /// from each start under every feasible intent, its realised skill weighted by p(c | s).
 ///
@@ -154,7 +149,7 @@ pub fn expert_distributions(task: &HighwayTask, episodes: &[usize]) -> Result<Ve
             })?;
             let p = f64::from(it.probabilities[c]);
             if p > 0.0 {
-                if let Some(r) = realised(r) {
+                if let Some(r) = r.realised {
                     out[k][r] += p;
                 }
             }
@@ -177,14 +172,7 @@ fn sampling_tv(dist: &[f64; 3], k: usize, draws: &mut impl FnMut() -> f64) -> f6
     for _ in 0..200 {
         let mut h = [0.0; 3];
         for _ in 0..k {
-            let u = draws();
-            let c = if u < dist[0] {
-                0
-            } else if u < dist[0] + dist[1] {
-                1
-            } else {
-                2
-            };
+            let c = (IntentLaw::direction(*dist, draws()) + 1) as usize;
             h[c] += 1.0 / k as f64;
         }
         total += total_variation(&h, dist);
@@ -237,7 +225,7 @@ pub fn mode_report(
     for draw in 0..runs {
         let results = run_controller(task, controller, label, draw as u64 + 1, &eps)?;
         for (h, r) in hist.iter_mut().zip(&results) {
-            if let Some(c) = realised(r) {
+            if let Some(c) = r.realised {
                 h[c] += 1.0 / runs as f64;
             }
             let ys: Vec<f64> = r.positions.iter().map(|p| p.1).collect();
@@ -257,7 +245,7 @@ pub fn mode_report(
     let mut state = 0x5EED_u64;
     let mut uniform = || {
         state = crate::sim::base::splitmix(state, 1);
-        (state >> 11) as f64 / (1u64 << 53) as f64
+        crate::sim::base::unit(state)
     };
     let floor = experts
         .iter()
@@ -344,7 +332,7 @@ mod tests {
         let mut s = 7u64;
         let mut u = || {
             s = crate::sim::base::splitmix(s, 1);
-            (s >> 11) as f64 / (1u64 << 53) as f64
+            crate::sim::base::unit(s)
         };
         let (f10, f100) = (
             sampling_tv(&experts, 10, &mut u),

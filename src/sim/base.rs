@@ -6,6 +6,11 @@ pub const DT: f64 = 0.1;
 /// The simulator's RNG: ChaCha8, seeded, identical on every platform.
 pub type SimRng = rand_chacha::ChaCha8Rng;
 
+/// A uniform draw in [0, 1) from 64 random bits (their top 53).
+pub fn unit(bits: u64) -> f64 {
+    (bits >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// SplitMix64 of `seed` and `k`: independent, well-mixed seeds (scene k of a benchmark, a
 /// driver's own intent stream).
 pub fn splitmix(seed: u64, k: u64) -> u64 {

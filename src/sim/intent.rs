@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::base::splitmix;
+use super::base::{splitmix, unit};
 use crate::error::{Error, Result};
 
 /// Largest drift off the lane centre (m), at `kappa = 1`.
@@ -174,7 +174,7 @@ impl IntentLaw {
 
     /// The uniform draw in [0, 1) of vehicle `id`'s own stream.
     pub fn uniform(&self, id: u32) -> f64 {
-        (splitmix(self.stream, u64::from(id)) >> 11) as f64 / (1u64 << 53) as f64
+        unit(splitmix(self.stream, u64::from(id)))
     }
 
     /// The direction drawn with the uniform `u` from `p` (left, keep, right): -1, 0 or +1.
