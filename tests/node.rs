@@ -332,7 +332,7 @@ mod trainer {
             .to_vec();
         assert_eq!(&short[..], &state[..41]);
         assert!(Trainer::state(&obs, &[10.0], Some(50)).is_err());
-        let d = t.act(&state, &[0.0, 0.0], None).unwrap();
+        let d = t.agent().act(&state, &[0.0, 0.0], None).unwrap();
         let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
         let sum: f32 = p.to_vec().iter().sum();
         assert!((sum - 1.0).abs() < 1e-4);
@@ -341,7 +341,7 @@ mod trainer {
         let bytes = t.save().unwrap();
         let u = Trainer::load(&bytes, &set, None).unwrap();
         assert_eq!(u.iteration(), 2);
-        let e = u.act(&state, &[0.0, 0.0], None).unwrap();
+        let e = u.agent().act(&state, &[0.0, 0.0], None).unwrap();
         let a1: Float32Array = get(&d, "action").dyn_into().unwrap();
         let a2: Float32Array = get(&e, "action").dyn_into().unwrap();
         assert_eq!(a1.to_vec(), a2.to_vec(), "identical after a round trip");
@@ -362,10 +362,14 @@ mod trainer {
         let e = Trainer::new(obj(r#"{"bogus": 1}"#), &set).err().unwrap();
         assert!(message(e).contains("bogus"));
         let mut t = Trainer::new(config(), &set).unwrap();
-        assert!(message(t.act(&[0.0; 3], &[0.0, 0.0], None).err().unwrap()).contains("43"));
-        assert!(
-            message(t.act(&[f32::NAN; 43], &[0.0, 0.0], None).err().unwrap()).contains("finite")
-        );
+        assert!(message(t.agent().act(&[0.0; 3], &[0.0, 0.0], None).err().unwrap()).contains("43"));
+        assert!(message(
+            t.agent()
+                .act(&[f32::NAN; 43], &[0.0, 0.0], None)
+                .err()
+                .unwrap()
+        )
+        .contains("finite"));
         assert!(message(t.evaluate(obj(r#"{"split": "dev"}"#)).err().unwrap()).contains("split"));
         assert!(
             message(Trainer::load(&[1, 2, 3], &set, None).err().unwrap()).contains("too short")

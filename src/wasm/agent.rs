@@ -68,8 +68,12 @@ impl Agent {
         decision_to_js(&s.decision, Some(s.selected))
     }
 
-    /// The selector's label and the generator's mean action for one state (`stateSize` values)
-    /// and previous action, without the deployment rule; `label` drives the generator instead.
+    /// The selector's label and the generator's mean action for one state (`stateSize` values,
+    /// see `Trainer.state`) and the previous action `[acceleration, steering]`, without the
+    /// deployment rule; labels 0 = left, 1 = keep, 2 = right, and `label` drives the generator
+    /// instead of the selector's argmax. On the RTS task: a state from `RtsGame.state()`, the
+    /// previous action one-hot (9 values, zeros at the start), labels 0 = anti-SIMPLE,
+    /// 1 = anti-HIT_N_RUN, and the action the one-hot of the most likely of the 9 actions.
     #[wasm_bindgen(unchecked_return_type = "Decision")]
     pub fn act(
         &self,

@@ -41,7 +41,7 @@ export type Complete<T> = {
     : Exclude<T[K], undefined> extends object ? Complete<Exclude<T[K], undefined>> : Exclude<T[K], undefined>;
 };
 
-/** `Trainer.act` and `Agent.act`: the selector's argmax label and probabilities, and the
+/** `Agent.act` (a trainer's through `trainer.agent()`): the selector's argmax label and probabilities, and the
  *  generator's mean action (for the given label, or the argmax). Labels: 0 left, 1 keep, 2 right. */
 export interface Decision {
   action: Float32Array;

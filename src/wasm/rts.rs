@@ -117,7 +117,7 @@ impl RtsGame {
         Float32Array::from(&observe(g, self.env.side())[..])
     }
 
-    /// The learning task's state (806 values) for `Trainer.act` / `Agent.act`.
+    /// The learning task's state (806 values) for `Agent.act` (`trainer.agent().act` for a trainer).
     pub fn state(&self) -> Float32Array {
         Float32Array::from(&self.state_vec()[..])
     }

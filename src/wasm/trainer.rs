@@ -135,23 +135,9 @@ impl Trainer {
         }
     }
 
-    /// The selector's label and the generator's mean action for one state (`stateSize` values,
-    /// see `Trainer.state`) and the previous action `[acceleration, steering]`; labels 0 = left,
-    /// 1 = keep, 2 = right. With `label` the generator drives with that label instead of the
-    /// selector's argmax. On the RTS task: a state from `RtsGame.state()`, the previous action
-    /// one-hot (9 values, zeros at the start), labels 0 = anti-SIMPLE, 1 = anti-HIT_N_RUN, and the
-    /// action the one-hot of the most likely of the 9 actions.
-    #[wasm_bindgen(unchecked_return_type = "Decision")]
-    pub fn act(
-        &self,
-        state: &[f32],
-        prev_action: &[f32],
-        label: Option<u32>,
-    ) -> Result<JsValue, JsError> {
-        self.agent().act(state, prev_action, label)
-    }
-
-    /// The current model, frozen for deployment (`agent.step(simulator)` drives with it).
+    /// The current model, frozen for deployment: `agent.act(state, prevAction, label)` asks it
+    /// for one decision, `agent.step(simulator)` drives with it. (A copy of the networks: take it
+    /// once, not at every step.)
     pub fn agent(&self) -> Agent {
         Agent::from_core(self.inner.agent())
     }

@@ -95,8 +95,10 @@ export async function everything(): Promise<number> {
     + kl.left + kl.keep + kl.right + r.laneChangeCompletion.right;
   const sel: number | null | undefined = r.selectionAccuracy;
   const state: Float32Array = Trainer.state(obs, new Float32Array([5]));
-  const d: Decision = t.act(state, new Float32Array(2));
-  const d2: Decision = t.act(state, new Float32Array(2), 2);
+  const d: Decision = t.agent().act(state, new Float32Array(2));
+  const d2: Decision = t.agent().act(state, new Float32Array(2), 2);
+  // @ts-expect-error: a decision is the agent's (trainer.agent().act)
+  t.act(state, new Float32Array(2));
   const probs: Float32Array = d.probabilities;
   const a: Float32Array = d2.action;
   const cfg: Complete<TrainConfig> = t.config;

@@ -67,23 +67,25 @@ test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   assert.throws(() => t.evaluate({ split: 'dev' }), /field `split`: unknown variant `dev`/);
   const state = Trainer.state(new Float32Array(37).fill(0.5), new Float32Array([5, 5.2]));
   assert.equal(state.length, t.stateSize);
-  const d = t.act(state, new Float32Array([0, 0]));
+  const now = t.agent();
+  assert.equal(t.act, undefined, 'a decision is the agent\'s: trainer.agent().act');
+  const d = now.act(state, new Float32Array([0, 0]));
   assert.ok(d.action instanceof Float32Array && d.action.length === 2);
   assert.ok(d.probabilities instanceof Float32Array && d.probabilities.length === 3);
   assert.ok([0, 1, 2].includes(d.label));
-  const forced = t.act(state, new Float32Array([0, 0]), 2);   // the generator driven by label 2
+  const forced = now.act(state, new Float32Array([0, 0]), 2);   // the generator driven by label 2
   assert.deepEqual([...forced.probabilities], [...d.probabilities], 'the selector still reports');
-  assert.throws(() => t.act(state, new Float32Array([0, 0]), 5), /label must be below 3/);
+  assert.throws(() => now.act(state, new Float32Array([0, 0]), 5), /label must be below 3/);
   const bytes = t.save();
   assert.ok(bytes instanceof Uint8Array);
   const u = Trainer.load(bytes, set);
-  assert.deepEqual([...u.act(state, new Float32Array([0, 0])).action], [...d.action]);
+  assert.deepEqual([...u.agent().act(state, new Float32Array([0, 0])).action], [...d.action]);
   const bad = bytes.slice();
   bad[100] ^= 0xff;
   assert.throws(() => Trainer.load(bad, set), { name: 'Error', message: /checksum/ });
   assert.throws(() => new Trainer({ omega: 7 }, set), /omega/);
-  assert.throws(() => t.act(new Float32Array(3), new Float32Array(2)), /43/);
-  t.free(); u.free(); set.free();
+  assert.throws(() => now.act(new Float32Array(3), new Float32Array(2)), /43/);
+  now.free(); t.free(); u.free(); set.free();
 });
 
 test('compute: the CPU by default; the GPU option refuses clearly in a package without the gpu feature', async () => {
@@ -120,7 +122,7 @@ test('Agent: a saved model drives a Simulator, with the deployment rule in the c
   assert.ok(ego.speed > 1 && ego.lane >= 1 && ego.lane <= 7, JSON.stringify(ego));
   const first = agent.step(sim);
   const state = Trainer.state(sim.observation(), new Float32Array([ego.y]));
-  const d = t.act(state, new Float32Array([0, 0]));
+  const d = t.agent().act(state, new Float32Array([0, 0]));
   assert.deepEqual([...first.action], [...d.action]);
   assert.equal(first.argmax, d.label);
   assert.equal(first.label, d.label, 'the first step adopts the argmax');
@@ -242,7 +244,7 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
       assert.ok(row.selectionAccuracy >= 0 && row.selectionAccuracy <= 1, algorithm);
     }
     if (algorithm === 'triple-gail') {
-      const d = t.act(new RtsGame({ seed: 1 }).state(), new Float32Array(9));
+      const d = t.agent().act(new RtsGame({ seed: 1 }).state(), new Float32Array(9));
       assert.equal(d.action.length, 9);
       assert.equal(d.action.reduce((a, b) => a + b, 0), 1, 'one-hot');
       assert.equal(d.probabilities.length, 2);
