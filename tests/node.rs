@@ -181,12 +181,47 @@ mod demos {
         assert_eq!(get(&modes, "deployments").as_f64(), Some(3.0));
         let tv = get(&modes, "modeTv").as_f64().unwrap();
         assert!((0.0..=1.0).contains(&tv), "{tv}");
-        let r = get(&e, "report");
-        assert_eq!(get(&r, "episodes").as_f64(), Some(51.0));
+        assert_eq!(get(&e, "episodes").as_f64(), Some(51.0));
+        // commanded, the intent autopilot is its own ceiling
+        let c = set
+            .evaluate_controller(obj(
+                r#"{"controller": "intent-autopilot", "split": "validation", "commanded": true, "traffic": "reactive"}"#,
+            ))
+            .unwrap();
+        let ctl = get(&get(&c, "commanded"), "controllability");
+        assert_eq!(get(&ctl, "min").as_f64(), Some(1.0), "{c:?}");
+        // an agent of this benchmark, measured in all the ways an i80-intent model can be
+        let t = triple_gail::wasm::Trainer::new(
+            obj(r#"{"preset": "web", "seed": 2, "bcEpochs": 0, "selectorWarmEpochs": 0}"#),
+            &set,
+        )
+        .unwrap();
+        let agent = t.agent();
+        let o = r#"{"split": "validation", "episodes": 8, "deploy": "sample-commit", "modes": 2,
+            "commanded": true, "phases": true, "traffic": "reactive"}"#;
+        let r = agent.evaluate(&set, obj(o)).unwrap();
+        assert_eq!(get(&get(&r, "modes"), "starts").as_f64(), Some(8.0));
+        assert_eq!(get(&get(&r, "commanded"), "starts").as_f64(), Some(8.0));
+        let before = get(&get(&get(&r, "phases"), "law"), "beforeDecision");
+        assert!(get(&before, "steps").as_f64().unwrap() > 0.0, "{r:?}");
+        // the same twice, and the trainer's own evaluate agrees with its agent's
+        let again = agent.evaluate(&set, obj(o)).unwrap();
+        assert_eq!(
+            js_sys::JSON::stringify(&r).unwrap(),
+            js_sys::JSON::stringify(&again).unwrap()
+        );
+        let mut t = t;
+        let own = t.evaluate(obj(o)).unwrap();
+        assert_eq!(
+            js_sys::JSON::stringify(&r).unwrap(),
+            js_sys::JSON::stringify(&own).unwrap()
+        );
+        let e = agent.evaluate(&set, obj(r#"{"deploy": "fly"}"#)).err().unwrap();
+        assert!(message(e).contains("deploy"));
         let plain = set
             .evaluate_controller(obj(r#"{"controller": "zero", "episodes": 4}"#))
             .unwrap();
-        assert!(get(&plain, "modes").is_null() || get(&plain, "modes").is_undefined());
+        assert!(get(&plain, "modes").is_undefined());
         assert!(set
             .evaluate_controller(obj(r#"{"controller": "fly"}"#))
             .is_err());
@@ -199,6 +234,11 @@ mod demos {
         ))
         .unwrap();
         let e = set.evaluate_controller(obj(r#"{"controller": "intent-autopilot"}"#));
+        assert!(message(e.err().unwrap()).contains("i80-intent"));
+        let e = set.evaluate_controller(obj(r#"{"controller": "autopilot", "commanded": true}"#));
+        assert!(message(e.err().unwrap()).contains("i80-intent"));
+        let t = triple_gail::wasm::Trainer::new(obj(r#"{"preset": "web"}"#), &set).unwrap();
+        let e = t.agent().evaluate(&set, obj(r#"{"modes": 3}"#));
         assert!(message(e.err().unwrap()).contains("i80-intent"));
     }
 

@@ -145,6 +145,43 @@ impl Agent {
         self.raw_actions(&mean)
     }
 
+    /// Actions drawn from the generator's Gaussian policy (raw, clipped; `n x actions`) for
+    /// normalised states under `labels`, from standard normal `noise` (`n x actions`): the mean
+    /// plus the policy's standard deviation times the noise, in the network's action scale.
+    ///
+    /// # Errors
+    /// [`Error::Config`] on a discrete task, whose policy is not Gaussian.
+    pub fn sampled_actions(&self, s: &[f32], labels: &[usize], noise: &[f32]) -> Result<Vec<f32>> {
+        if self.spec.discrete {
+            return Err(Error::config(
+                "sampleActions",
+                "draws from a Gaussian policy (driving); a Mini-RTS policy plays its most likely action",
+            ));
+        }
+        let blind;
+        let labels = if self.conditioned {
+            labels
+        } else {
+            blind = vec![0; labels.len()];
+            &blind
+        };
+        let (sd, k, ad) = (self.spec.state_size, self.spec.labels, self.spec.action_size);
+        let mean = values(self.policy.forward(
+            matrix(s, sd, &self.dev),
+            matrix(&onehot(labels, k), k, &self.dev),
+        ));
+        let std: Vec<f32> = values(self.policy.log_std.val())
+            .iter()
+            .map(|l| l.exp())
+            .collect();
+        Ok(mean
+            .iter()
+            .zip(noise)
+            .enumerate()
+            .map(|(i, (&m, &z))| self.spec.raw_action(i % ad, m + std[i % ad] * z))
+            .collect())
+    }
+
     /// Raw actions from the generator's outputs (`n x actions`): means clipped to the action
     /// range, or on a discrete task the one-hot of each row's most likely choice (greedy, as ELF
     /// evaluates).

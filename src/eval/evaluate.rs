@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::algo::rollout::{pick_episodes, run_episodes, StepRequest};
+use crate::algo::rollout::{pick_episodes, run_episodes};
 use crate::algo::samples::argmax;
 use crate::algo::{Agent, Hysteresis};
 use crate::data::Split;
@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::task::{ExpertData, HighwayTask, Horizon, Task};
 
+use super::deploy::{deploy, Deployed, Deployment, Drive};
 use super::metrics::{summarise, EvalReport, SelectionAccuracy};
 
 /// The three accuracies of per-step labels `chosen` against the expert's along `e` (`steps` the
@@ -110,22 +111,6 @@ pub struct Trace {
     pub selected: Vec<u8>,
 }
 
-/// What drives an evaluated generator.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Drive {
-    /// The selector's label at every step, by argmax with hysteresis (the deployment the paper
-    /// describes).
-    #[default]
-    Selector,
-    /// The mean action of the marginal policy sum_c C(c|s) pi(a|s,c): the generator's means under
-    /// every label weighted by the selector's probabilities, so an unsure selector blends skills
-    /// instead of committing to a wrong one.
-    Mixture,
-    /// Each demonstration's own label (the paper's "+label" rows).
-    DemoLabel,
-}
-
 /// Evaluate `agent` on `split`, its generator driven as `drive` says. `episodes` cycles through
 /// the split's demonstrations (all of them once if `None`).
 pub fn evaluate_agent<T: Task>(
@@ -147,6 +132,66 @@ pub fn evaluate_traced<T: Task>(
     episodes: Option<usize>,
     drive: Drive,
 ) -> Result<(EvalReport, Vec<Trace>)> {
+    let d = Deployment {
+        drive,
+        draw: 1,
+        ..Default::default()
+    };
+    let (report, deployed) = evaluate_deployed(agent, task, split, episodes, &d)?;
+    Ok((report, traces(&deployed)))
+}
+
+/// The [`Trace`]s of a deployment's episodes.
+pub fn traces(d: &Deployed) -> Vec<Trace> {
+    d.results
+        .iter()
+        .zip(&d.selected)
+        .map(|(r, selected)| Trace {
+            label: r.label,
+            points: r
+                .positions
+                .iter()
+                .map(|&(x, y)| (x as f32, y as f32))
+                .collect(),
+            selected: selected.clone(),
+        })
+        .collect()
+}
+
+/// Evaluate `agent` deployed as `d` on `split` (`episodes` cycling through its
+/// demonstrations, all of them once if `None`): the report and the deployment's episodes.
+///
+/// # Errors
+/// [`Error::Model`] for a model of another task, [`Error::Data`] for an empty split, and as
+/// [`deploy`].
+pub fn evaluate_deployed<T: Task>(
+    agent: &Agent,
+    task: &T,
+    split: Split,
+    episodes: Option<usize>,
+    d: &Deployment,
+) -> Result<(EvalReport, Deployed)> {
+    check_spec(agent, task)?;
+    let eps = pick_episodes(&task.episodes(split), episodes)?;
+    if eps.is_empty() {
+        return Err(Error::Data(format!(
+            "the {split:?} split has no demonstrations"
+        )));
+    }
+    let deployed = deploy(agent, task, &eps, d)?;
+    let report = summarise(
+        task,
+        &deployed.results,
+        selection_accuracy(agent, task, split),
+    );
+    Ok((report, deployed))
+}
+
+/// An error unless `agent` was trained on `task`'s kind of states.
+///
+/// # Errors
+/// [`Error::Model`] naming both.
+pub fn check_spec<T: Task>(agent: &Agent, task: &T) -> Result<()> {
     let spec = task.spec();
     if agent.spec() != &spec {
         return Err(Error::Model(format!(
@@ -157,65 +202,7 @@ pub fn evaluate_traced<T: Task>(
             spec.state_size
         )));
     }
-    let eps = pick_episodes(&task.episodes(split), episodes)?;
-    if eps.is_empty() {
-        return Err(Error::Data(format!(
-            "the {split:?} split has no demonstrations"
-        )));
-    }
-    let k = spec.labels;
-    let mut hyst: Vec<Hysteresis> = vec![agent.hysteresis(); eps.len()];
-    let mut selected: Vec<Vec<u8>> = vec![Vec::new(); eps.len()];
-    let task_labels: Vec<usize> = eps.iter().map(|&e| task.label(e)).collect();
-    let mut envs = Vec::new();
-    let results = run_episodes(
-        task,
-        &mut envs,
-        &eps,
-        Horizon::Evaluation,
-        &mut |req: &StepRequest, _, out: &mut [f32]| {
-            let s = agent.normalise(req.states);
-            let p = agent.probabilities(&s, req.prev);
-            let labels: Vec<usize> = req
-                .slots
-                .iter()
-                .enumerate()
-                .map(|(j, &slot)| {
-                    let c = if drive == Drive::DemoLabel {
-                        task_labels[slot]
-                    } else {
-                        if req.t[j] == 0 {
-                            hyst[slot].reset();
-                        }
-                        hyst[slot].update(argmax(&p[j * k..(j + 1) * k]))
-                    };
-                    selected[slot].push(c as u8);
-                    c
-                })
-                .collect();
-            if drive == Drive::Mixture {
-                out.copy_from_slice(&agent.mixture_actions(&s, &p));
-            } else {
-                out.copy_from_slice(&agent.actions(&s, &labels));
-            }
-            Ok(())
-        },
-    )?;
-    let traces = results
-        .iter()
-        .zip(selected)
-        .map(|(r, selected)| Trace {
-            label: r.label,
-            points: r
-                .positions
-                .iter()
-                .map(|&(x, y)| (x as f32, y as f32))
-                .collect(),
-            selected,
-        })
-        .collect();
-    let report = summarise(task, &results, selection_accuracy(agent, task, split));
-    Ok((report, traces))
+    Ok(())
 }
 
 /// A position rounded to 0.1 m, plenty for drawing and short in JSON.

@@ -5,7 +5,13 @@
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::evaluate::{evaluate_agent, evaluate_traced, Drive, Trace};
+use super::commanded::commanded_report;
+use super::deploy::{deploy, Deployment, Drive};
+use super::evaluate::{evaluate_deployed, traces, Trace};
+use super::modes::{measured_episodes, modes, Counterfactual};
+use super::phases::phase_report;
+use crate::choice::Choice;
+use crate::task::EvalTraffic;
 use super::metrics::EvalReport;
 use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, TEST_SEED, VALIDATION_SEED};
 use crate::algo::Agent;
@@ -31,6 +37,22 @@ pub struct EvalOptions {
     pub demo_labels: bool,
     /// Act with the mean of the marginal policy sum_c C(c|s) pi(a|s,c) (driving only).
     pub mixture: bool,
+    /// Driving: where the generator's label comes from (`argmax` by default; `demoLabels` and
+    /// `mixture` are the same as `demo-label` and `mixture` here).
+    pub deploy: Option<Drive>,
+    /// Driving: act with draws from the generator's Gaussian policy instead of its mean.
+    pub sample_actions: bool,
+    /// Driving: the other cars of the evaluation episodes (`replay` by default).
+    pub traffic: EvalTraffic,
+    /// `i80-intent`: measure the deployment's skills against the counterfactual experts on the
+    /// split's starts in lanes 2-5 (`modeTv`, blending), with this many deployments per start.
+    pub modes: Option<usize>,
+    /// `i80-intent`: command every feasible label from every such start (`controllability`,
+    /// `klPerCommandedSkill`, crossing times).
+    pub commanded: bool,
+    /// `i80-intent`: the selector's accuracy, NLL and calibration by phase, teacher-forced and
+    /// closed-loop, beside the law's.
+    pub phases: bool,
 }
 
 impl EvalOptions {
@@ -43,16 +65,36 @@ impl EvalOptions {
     ///
     /// # Errors
     /// [`Error::Config`] when both `demoLabels` and `mixture` are set.
+    /// [`Error::Config`] when `demoLabels`, `mixture` and `deploy` ask for different ones.
     pub fn drive(&self) -> Result<Drive> {
-        match (self.demo_labels, self.mixture) {
-            (true, true) => Err(Error::config(
-                "demoLabels and mixture",
-                "exclude each other",
+        let flags = match (self.demo_labels, self.mixture) {
+            (true, true) => {
+                return Err(Error::config(
+                    "demoLabels and mixture",
+                    "exclude each other",
+                ))
+            }
+            (true, false) => Some(Drive::DemoLabel),
+            (false, true) => Some(Drive::Mixture),
+            (false, false) => None,
+        };
+        match (flags, self.deploy) {
+            (Some(f), Some(d)) if f != d => Err(Error::config(
+                "deploy",
+                format!(
+                    "is '{}' but {} asks for '{}'",
+                    d.name(),
+                    if f == Drive::Mixture { "mixture" } else { "demoLabels" },
+                    f.name()
+                ),
             )),
-            (true, false) => Ok(Drive::DemoLabel),
-            (false, true) => Ok(Drive::Mixture),
-            (false, false) => Ok(Drive::Selector),
+            (f, d) => Ok(d.or(f).unwrap_or_default()),
         }
+    }
+
+    /// Whether any of the `i80-intent` measures is asked for.
+    pub fn intent_measures(&self) -> bool {
+        self.modes.is_some() || self.commanded || self.phases
     }
 }
 
@@ -118,16 +160,18 @@ impl Measured for HighwayTask {
         o: &EvalOptions,
         traced: bool,
     ) -> Result<(EvalReport, Option<Vec<Trace>>)> {
-        let drive = o.drive()?;
-        if traced {
-            let (r, t) = evaluate_traced(agent, self, o.split(), o.episodes, drive)?;
-            Ok((r, Some(t)))
-        } else {
-            Ok((
-                evaluate_agent(agent, self, o.split(), o.episodes, drive)?,
-                None,
-            ))
+        let task = self.clone().with_traffic(o.traffic);
+        let d = Deployment {
+            drive: o.drive()?,
+            sample_actions: o.sample_actions,
+            draw: 1,
+            command: None,
+        };
+        let (mut report, deployed) = evaluate_deployed(agent, &task, o.split(), o.episodes, &d)?;
+        if o.intent_measures() {
+            intent_measures(agent, &task, o, &d, &mut report)?;
         }
+        Ok((report, traced.then(|| traces(&deployed))))
     }
 }
 
@@ -149,16 +193,68 @@ impl Measured for RtsTask {
                     "must be test or validation on Mini-RTS (it plays fresh games of their seeds)",
                 )),
             };
-        let drive =
-            match o.drive()? {
-                Drive::Selector => RtsDrive::Selector,
-                Drive::DemoLabel => RtsDrive::TrueLabel,
-                Drive::Mixture => return Err(Error::config(
-                    "mixture",
-                    "is a driving deployment (Mini-RTS plays the selector's label or the true one)",
-                )),
-            };
+        if o.sample_actions || o.traffic != EvalTraffic::Replay || o.intent_measures() {
+            return Err(Error::config(
+                "sampleActions, traffic, modes, commanded and phases",
+                "are driving options (Mini-RTS plays the selector's label or the true one)",
+            ));
+        }
+        let drive = match o.drive()? {
+            Drive::Selector => RtsDrive::Selector,
+            Drive::DemoLabel => RtsDrive::TrueLabel,
+            d => {
+                return Err(Error::config(
+                    "deploy",
+                    format!(
+                        "'{}' is a driving deployment (Mini-RTS plays the selector's label or the true one)",
+                        d.name()
+                    ),
+                ))
+            }
+        };
         let games = o.episodes.unwrap_or(RTS_DEFAULT_GAMES);
         Ok((evaluate_rts(agent, games, seed, drive)?, None))
     }
+}
+
+/// The `i80-intent` measures `o` asks for, of `agent` deployed as `d`, into `report`: on the
+/// split's starts in lanes 2-5 (the first `o.episodes` of them, if given).
+fn intent_measures(
+    agent: &Agent,
+    task: &HighwayTask,
+    o: &EvalOptions,
+    d: &Deployment,
+    report: &mut EvalReport,
+) -> Result<()> {
+    let split = o.split();
+    let mut eps = measured_episodes(task, split, true)?;
+    if let Some(n) = o.episodes {
+        eps.truncate(n.max(1));
+    }
+    if o.phases && !agent.has_selector() {
+        return Err(Error::config(
+            "phases",
+            "scores a selector; this model has none (gail, bc)",
+        ));
+    }
+    let cf = Counterfactual::new(task, &eps)?;
+    if let Some(k) = o.modes {
+        report.modes = Some(modes(&cf, k, d.is_stochastic(), |draw, eps| {
+            Ok(deploy(agent, task, eps, &Deployment { draw, ..*d })?.results)
+        })?);
+    }
+    if o.commanded {
+        report.commanded = Some(commanded_report(task, &cf, |c, eps| {
+            let run = Deployment {
+                command: Some(c),
+                ..*d
+            };
+            Ok(deploy(agent, task, eps, &run)?.results)
+        })?);
+    }
+    if o.phases {
+        let closed = deploy(agent, task, &eps, d)?;
+        report.phases = Some(phase_report(agent, task, split, &eps, &closed));
+    }
+    Ok(())
 }

@@ -16,7 +16,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::commanded::CommandedReport;
 use super::kl::{kl_divergence, PositionHistogram};
+use super::modes::ModeReport;
+use super::phases::PhaseReport;
 use crate::algo::rollout::EpisodeResult;
 use crate::task::Task;
 
@@ -73,6 +76,19 @@ pub struct EvalReport {
     pub lane_change_completion: PerSkill,
     /// Mean episode length (steps).
     pub mean_steps: f64,
+    /// On `i80-intent`, when asked for: the deployment's skills against the counterfactual
+    /// experts' distribution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub modes: Option<ModeReport>,
+    /// On `i80-intent`, when asked for: every feasible label commanded from every start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub commanded: Option<CommandedReport>,
+    /// On `i80-intent`, when asked for: the selector's scores by phase.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub phases: Option<PhaseReport>,
 }
 
 /// The three selection accuracies of a label source along expert demonstrations.
@@ -127,5 +143,8 @@ pub fn summarise<T: Task>(
         kl_per_skill: kl,
         lane_change_completion: completion,
         mean_steps: results.iter().map(|r| r.steps as f64).sum::<f64>() / n,
+        modes: None,
+        commanded: None,
+        phases: None,
     }
 }

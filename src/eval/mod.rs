@@ -2,6 +2,8 @@
 //! deployed agent or of the expert, and the throughput benchmarks.
 
 pub mod bench;
+pub mod commanded;
+pub mod deploy;
 pub mod evaluate;
 pub mod experiment;
 pub mod figures;
@@ -10,16 +12,20 @@ pub mod kl;
 pub mod measured;
 pub mod metrics;
 pub mod modes;
+pub mod phases;
 pub mod rts;
 pub mod rts_experiment;
 pub mod tasks;
 
+pub use deploy::{Deployment, Drive};
 pub use evaluate::{
-    evaluate_agent, evaluate_controller, evaluate_controller_with, evaluate_expert,
-    evaluate_traced, expert_traces, label_rule_accuracy, selection_accuracy, Controller, Drive,
-    LabelSource, Trace,
+    evaluate_agent, evaluate_controller, evaluate_controller_with, evaluate_deployed,
+    evaluate_expert, evaluate_traced, expert_traces, label_rule_accuracy, selection_accuracy,
+    Controller, LabelSource, Trace,
 };
 pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod intent_tests;

@@ -23,6 +23,7 @@ use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::sim::base::DT;
 use crate::sim::intent::IntentLaw;
+use crate::algo::rollout::EpisodeResult;
 use crate::task::{HighwayTask, Task};
 
 /// Lane width of the benchmarks (m).
@@ -130,74 +131,101 @@ pub struct ModeReport {
     pub reversals_per_run: f64,
 }
 
+/// The counterfactual experts at a set of starts: the intent autopilot's run from each start
+/// under every intent, and the skill distribution they imply there.
+#[derive(Clone, Debug)]
+pub struct Counterfactual {
+    /// The starts (task episodes).
+    pub episodes: Vec<usize>,
+    /// Per intent (left, keep, right), the intent autopilot's run from each start.
+    pub runs: [Vec<EpisodeResult>; 3],
+    /// Per start, p(c | s) at the commit point.
+    pub prior: Vec<[f64; 3]>,
+    /// Per start, the experts' skill distribution: each run's realised skill weighted by the
+    /// prior of its intent (normalised over the runs that realised one skill).
+    pub experts: Vec<[f64; 3]>,
+}
+
+impl Counterfactual {
+    /// The counterfactual experts at `episodes`.
+    ///
+    /// # Errors
+    /// [`Error::Data`] for demonstrations without intents.
+    pub fn new(task: &HighwayTask, episodes: &[usize]) -> Result<Self> {
+        let demos = &task.demos().demos;
+        let prior = episodes
+            .iter()
+            .map(|&ep| {
+                demos[ep]
+                    .intent
+                    .map(|it| it.probabilities.map(f64::from))
+                    .ok_or_else(|| {
+                        Error::Data(
+                            "modes and commanded runs measure against counterfactual experts, \
+                             which need demonstrations of intents (i80-intent)"
+                                .into(),
+                        )
+                    })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut runs: [Vec<EpisodeResult>; 3] = Default::default();
+        for (c, r) in runs.iter_mut().enumerate() {
+            let direction = c as i8 - 1;
+            *r = drive(task, episodes, |env, _| {
+                env.intent_autopilot_action(direction)
+            })?;
+        }
+        let experts = prior
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let mut h = [0.0; 3];
+                for c in 0..3 {
+                    if let Some(r) = runs[c][k].realised.filter(|_| p[c] > 0.0) {
+                        h[r] += p[c];
+                    }
+                }
+                // a run that crossed two lanes counts for none
+                let total: f64 = h.iter().sum();
+                if total > 0.0 {
+                    h.iter_mut().for_each(|x| *x /= total);
+                }
+                h
+            })
+            .collect();
+        Ok(Counterfactual {
+            episodes: episodes.to_vec(),
+            runs,
+            prior,
+            experts,
+        })
+    }
+
+    /// Whether intent `c` is feasible at start `k` (lanes 1 and 6 rule one out).
+    pub fn feasible(&self, k: usize, c: usize) -> bool {
+        self.prior[k][c] > 0.0
+    }
+}
+
 /// The counterfactual experts' skill distribution at each of `episodes`: the intent autopilot
 /// from each start under every feasible intent, its realised skill weighted by p(c | s).
 ///
 /// # Errors
 /// [`Error::Data`] for demonstrations without intents.
 pub fn expert_distributions(task: &HighwayTask, episodes: &[usize]) -> Result<Vec<[f64; 3]>> {
-    let demos = &task.demos().demos;
-    let mut out = vec![[0.0; 3]; episodes.len()];
-    for c in 0..3 {
-        let direction = c as i8 - 1;
-        let results = drive(task, episodes, |env, _| {
-            env.intent_autopilot_action(direction)
-        })?;
-        for (k, (&ep, r)) in episodes.iter().zip(&results).enumerate() {
-            let it = demos[ep].intent.ok_or_else(|| {
-                Error::Data("counterfactual experts need demonstrations of intents".into())
-            })?;
-            let p = f64::from(it.probabilities[c]);
-            if p > 0.0 {
-                if let Some(r) = r.realised {
-                    out[k][r] += p;
-                }
-            }
-        }
-    }
-    // normalise over what was realised (a run that crossed two lanes counts for none)
-    for h in &mut out {
-        let total: f64 = h.iter().sum();
-        if total > 0.0 {
-            h.iter_mut().for_each(|x| *x /= total);
-        }
-    }
-    Ok(out)
+    Ok(Counterfactual::new(task, episodes)?.experts)
 }
 
-/// The expected total variation between `dist` and the histogram of `k` draws from it.
-fn sampling_tv(dist: &[f64; 3], k: usize, draws: &mut impl FnMut() -> f64) -> f64 {
-    // Monte Carlo over 200 histograms: the exact sum over multinomials is not worth it.
-    let mut total = 0.0;
-    for _ in 0..200 {
-        let mut h = [0.0; 3];
-        for _ in 0..k {
-            let c = (IntentLaw::direction(*dist, draws()) + 1) as usize;
-            h[c] += 1.0 / k as f64;
-        }
-        total += total_variation(&h, dist);
-    }
-    total / 200.0
-}
-
-/// Measure a controller's modes on the test demonstrations of `split` (at most `episodes` of
-/// them; on `i80-intent` the headline is those that start in lanes 2-5, `headline`) with `k`
-/// deployments per start (only the intent autopilot with sampled labels differs between them).
+/// The starts of `split` a report measures: on `i80-intent` with `headline`, those in lanes 2-5.
 ///
 /// # Errors
-/// [`Error::Config`] for `k` outside 1..=1000, [`Error::Data`] for demonstrations without intents.
-pub fn mode_report(
-    task: &HighwayTask,
-    controller: Controller,
-    label: LabelSource,
-    split: Split,
-    headline: bool,
-    k: usize,
-) -> Result<ModeReport> {
-    if !(1..=1000).contains(&k) {
-        return Err(Error::config(
-            "deployments",
-            format!("must be in 1..=1000, got {k}"),
+/// [`Error::Data`] when none is left.
+pub fn measured_episodes(task: &HighwayTask, split: Split, headline: bool) -> Result<Vec<usize>> {
+    if task.demos().intent_law.is_none() {
+        return Err(Error::Data(
+            "modes, commanded runs and phases measure demonstrations of latent intents \
+             (i80-intent); these have none"
+                .into(),
         ));
     }
     let demos = &task.demos().demos;
@@ -217,13 +245,75 @@ pub fn mode_report(
             split.name()
         )));
     }
-    let experts = expert_distributions(task, &eps)?;
+    Ok(eps)
+}
+
+/// The expected total variation between `dist` and the histogram of `k` draws from it.
+fn sampling_tv(dist: &[f64; 3], k: usize, draws: &mut impl FnMut() -> f64) -> f64 {
+    // Monte Carlo over 200 histograms: the exact sum over multinomials is not worth it.
+    let mut total = 0.0;
+    for _ in 0..200 {
+        let mut h = [0.0; 3];
+        for _ in 0..k {
+            let c = (IntentLaw::direction(*dist, draws()) + 1) as usize;
+            h[c] += 1.0 / k as f64;
+        }
+        total += total_variation(&h, dist);
+    }
+    total / 200.0
+}
+
+/// An error unless `k` deployments per start is a sensible number.
+fn check_deployments(k: usize) -> Result<()> {
+    if !(1..=1000).contains(&k) {
+        return Err(Error::config(
+            "deployments",
+            format!("must be in 1..=1000, got {k}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Measure a controller's modes on the test demonstrations of `split` (at most `episodes` of
+/// them; on `i80-intent` the headline is those that start in lanes 2-5, `headline`) with `k`
+/// deployments per start (only the intent autopilot with sampled labels differs between them).
+///
+/// # Errors
+/// [`Error::Config`] for `k` outside 1..=1000, [`Error::Data`] for demonstrations without intents.
+pub fn mode_report(
+    task: &HighwayTask,
+    controller: Controller,
+    label: LabelSource,
+    split: Split,
+    headline: bool,
+    k: usize,
+) -> Result<ModeReport> {
+    check_deployments(k)?;
+    let cf = Counterfactual::new(task, &measured_episodes(task, split, headline)?)?;
     let stochastic = controller == Controller::IntentAutopilot && label == LabelSource::Sampled;
+    modes(&cf, k, stochastic, |draw, eps| {
+        run_controller(task, controller, label, draw, eps)
+    })
+}
+
+/// The modes of the runs `run(draw, starts)` returns, `k` deployments per start of `cf` (one
+/// run if not `stochastic`, counted `k` times) against its experts.
+///
+/// # Errors
+/// [`Error::Config`] for `k` outside 1..=1000; what `run` returns.
+pub fn modes(
+    cf: &Counterfactual,
+    k: usize,
+    stochastic: bool,
+    mut run: impl FnMut(u64, &[usize]) -> Result<Vec<EpisodeResult>>,
+) -> Result<ModeReport> {
+    check_deployments(k)?;
+    let eps = &cf.episodes;
     let runs = if stochastic { k } else { 1 };
     let mut hist = vec![[0.0; 3]; eps.len()];
     let (mut aborts, mut straddles, mut reversals, mut n) = (0usize, 0usize, 0usize, 0usize);
     for draw in 0..runs {
-        let results = run_controller(task, controller, label, draw as u64 + 1, &eps)?;
+        let results = run(draw as u64 + 1, eps)?;
         for (h, r) in hist.iter_mut().zip(&results) {
             if let Some(c) = r.realised {
                 h[c] += 1.0 / runs as f64;
@@ -236,9 +326,10 @@ pub fn mode_report(
             n += 1;
         }
     }
+    let experts = &cf.experts;
     let tv = hist
         .iter()
-        .zip(&experts)
+        .zip(experts)
         .map(|(h, e)| total_variation(h, e))
         .sum::<f64>()
         / eps.len() as f64;
@@ -268,7 +359,7 @@ pub fn mode_report(
         deployments: k,
         skill_frequencies: SkillFrequencies {
             agent: pool(&hist),
-            experts: pool(&experts),
+            experts: pool(experts),
         },
         abort_rate: aborts as f64 / n as f64,
         straddle_rate: straddles as f64 / n as f64,

@@ -6,6 +6,8 @@
 
 use std::sync::Arc;
 
+use serde::{Deserialize, Serialize};
+
 use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
@@ -55,7 +57,24 @@ pub struct HighwayTask {
     set: Arc<DemoSet>,
     sim: SimConfig,
     history: usize,
+    traffic: EvalTraffic,
 }
+
+/// The other cars of an evaluation episode (training always replays the demonstration's scene).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "kebab-case")]
+pub enum EvalTraffic {
+    /// They follow their recorded tracks (the paper's replay simulator); the recorded follower
+    /// in the expert's target lane reacts from the expert's decision, which a policy can read.
+    #[default]
+    Replay,
+    /// They start from the scene and then drive by the benchmark's own law (IDM + MOBIL, and on
+    /// `i80-intent` intents of their own): nothing in them tells what the expert did.
+    Reactive,
+}
+
+crate::choice::choice!(EvalTraffic { Replay => "replay", Reactive => "reactive" });
 
 impl HighwayTask {
     /// A task over `set`; the simulator uses its default configuration (replayed traffic).
@@ -79,7 +98,19 @@ impl HighwayTask {
             history: history_size(&set),
             set,
             sim,
+            traffic: EvalTraffic::Replay,
         })
+    }
+
+    /// The same task with evaluation episodes in `traffic`.
+    pub fn with_traffic(mut self, traffic: EvalTraffic) -> Self {
+        self.traffic = traffic;
+        self
+    }
+
+    /// The traffic of evaluation episodes.
+    pub fn traffic(&self) -> EvalTraffic {
+        self.traffic
     }
 
     /// The demonstrations.
@@ -229,6 +260,7 @@ impl EpisodeTracker {
 /// An environment of [`HighwayTask`].
 pub struct HighwayEnv {
     set: Arc<DemoSet>,
+    traffic: EvalTraffic,
     env: Env,
     history: LateralHistory,
     start_lane: i32,
@@ -238,7 +270,13 @@ impl TaskEnv for HighwayEnv {
     fn reset(&mut self, episode: usize, horizon: Horizon) -> Result<()> {
         match horizon {
             Horizon::Demo => self.set.reset_env(&mut self.env, episode)?,
-            Horizon::Evaluation => self.env.reset_replay(&self.set.eval_start(episode)?),
+            Horizon::Evaluation => {
+                let start = self.set.eval_start(episode)?;
+                match self.traffic {
+                    EvalTraffic::Replay => self.env.reset_replay(&start),
+                    EvalTraffic::Reactive => self.env.reset_reactive(&start),
+                }
+            }
         }
         self.history.reset(&self.env);
         self.start_lane = self.lane();
@@ -357,6 +395,12 @@ impl Task for HighwayTask {
             .collect()
     }
 
+    fn label_prior(&self, ep: usize) -> Option<Vec<f64>> {
+        self.set.demos[ep]
+            .intent
+            .map(|it| it.probabilities.iter().map(|&p| f64::from(p)).collect())
+    }
+
     fn crossing(&self, ep: usize) -> Option<usize> {
         let d = &self.set.demos[ep];
         d.event_frame
@@ -370,6 +414,7 @@ impl Task for HighwayTask {
     fn make_env(&self) -> Result<HighwayEnv> {
         Ok(HighwayEnv {
             set: self.set.clone(),
+            traffic: self.traffic,
             env: Env::new(self.sim.clone())?,
             history: LateralHistory::default(),
             start_lane: 0,

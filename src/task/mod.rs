@@ -9,7 +9,7 @@ pub mod highway;
 pub mod line;
 pub mod rts;
 
-pub use highway::HighwayTask;
+pub use highway::{EvalTraffic, HighwayTask};
 pub use rts::RtsTask;
 
 use crate::data::Split;
@@ -152,6 +152,11 @@ pub trait Task: Send + Sync {
     fn episodes(&self, split: Split) -> Vec<usize>;
     /// Label of episode `ep`.
     fn label(&self, ep: usize) -> usize;
+    /// The distribution the label of episode `ep` was drawn from, where the benchmark knows it
+    /// (`i80-intent`: the generator's p(c | s) at the commit point).
+    fn label_prior(&self, _ep: usize) -> Option<Vec<f64>> {
+        None
+    }
     /// Steps of episode `ep`.
     fn horizon(&self, ep: usize) -> usize;
     /// Per-step expert data of `split`.

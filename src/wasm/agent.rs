@@ -4,12 +4,15 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::convert::decision_to_js;
+use super::convert::{decision_to_js, from_js, to_js};
+use super::data::DemoSet;
 use super::rts::RtsGame;
 use super::sim::Simulator;
 use crate::algo::{self, Hysteresis};
 use crate::error::Error;
+use crate::eval::measured::{EvalOptions, Measured};
 use crate::task::highway::EpisodeTracker;
+use crate::task::HighwayTask;
 
 /// A frozen policy and selector with the deployment rule, from `Trainer.agent()` or
 /// `Agent.load(bytes)`.
@@ -113,6 +116,22 @@ impl Agent {
         game.step(a as u32)?;
         self.prev.clone_from(&s.decision.action);
         decision_to_js(&s.decision, Some(s.selected))
+    }
+
+    /// The paper's metrics of this agent on `demos`' driving demonstrations, as
+    /// `Trainer.evaluate` reports a model's (`options` the same: `split`, `episodes`, `deploy`,
+    /// `sampleActions`, `traffic`, and on `i80-intent` `modes`, `commanded`, `phases`), for a
+    /// model loaded from bytes. The demonstrations must be of the benchmark it was trained on.
+    #[wasm_bindgen(unchecked_return_type = "EvalReport")]
+    pub fn evaluate(
+        &self,
+        demos: &DemoSet,
+        #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let o: EvalOptions = from_js(options, "evaluate options")?;
+        let set = demos.driving("Agent.evaluate (a Mini-RTS model is measured by its Trainer's evaluateRts)")?;
+        let task = HighwayTask::new(set.clone())?;
+        to_js(&task.measure(&self.inner, &o)?)
     }
 
     /// Length of a state.

@@ -1,14 +1,16 @@
-//! `DemoSet.evaluateController`: the rows that learn nothing, and on `i80-intent` their modes.
+//! `DemoSet.evaluateController`: the rows that learn nothing, and on `i80-intent` their modes
+//! and commanded runs.
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use super::convert::{from_js, to_js};
 use super::data::DemoSet;
 use crate::data::Split;
-use crate::eval::modes::{mode_report, ModeReport};
-use crate::eval::{evaluate_controller_with, Controller, EvalReport, LabelSource};
-use crate::task::HighwayTask;
+use crate::eval::commanded::controller_commanded;
+use crate::eval::modes::{measured_episodes, mode_report, Counterfactual};
+use crate::eval::{evaluate_controller_with, Controller, LabelSource};
+use crate::task::{EvalTraffic, HighwayTask};
 
 /// `DemoSet.evaluateController(options)`: which controller, on what.
 #[derive(Clone, Debug, Deserialize)]
@@ -31,6 +33,13 @@ pub struct ControllerOptions {
     /// on the split's starts in lanes 2-5, with this many deployments per start.
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub modes: Option<usize>,
+    /// On `i80-intent`: command each feasible label from each such start (`controllability`
+    /// and the rest of `commanded`; a label-blind controller ignores the command).
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub commanded: bool,
+    /// The other cars: `"replay"` (default) or `"reactive"`.
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub traffic: EvalTraffic,
 }
 
 impl Default for ControllerOptions {
@@ -41,41 +50,37 @@ impl Default for ControllerOptions {
             split: Split::Test,
             episodes: None,
             modes: None,
+            commanded: false,
+            traffic: EvalTraffic::Replay,
         }
     }
-}
-
-/// What `DemoSet.evaluateController` returns.
-#[derive(Clone, Debug, Serialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase")]
-pub struct ControllerEvaluation {
-    /// The controller's evaluation, as `Trainer.evaluate` reports a model's.
-    pub report: EvalReport,
-    /// Its modes, when `modes` was asked for.
-    pub modes: Option<ModeReport>,
 }
 
 /// Exported to JavaScript.
 #[wasm_bindgen]
 impl DemoSet {
     /// Evaluate a controller that learns nothing on these driving demonstrations (`options`:
-    /// `controller`, `label`, `split`, `episodes`, `modes`): the zero, keep and label-blind
-    /// autopilot rows, and on `i80-intent` the intent autopilot with its true or a sampled
-    /// label, with its `modeTv` against the counterfactual experts when `modes` is given.
-    #[wasm_bindgen(js_name = evaluateController, unchecked_return_type = "ControllerEvaluation")]
+    /// `controller`, `label`, `split`, `episodes`, `modes`, `commanded`, `traffic`): the zero,
+    /// keep and label-blind autopilot rows, and on `i80-intent` the intent autopilot with its
+    /// true or a sampled label, with its `modes` against the counterfactual experts and its
+    /// `commanded` report when asked for. The report is `Trainer.evaluate`'s.
+    #[wasm_bindgen(js_name = evaluateController, unchecked_return_type = "EvalReport")]
     pub fn evaluate_controller(
         &self,
         #[wasm_bindgen(unchecked_param_type = "ControllerOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
         let o: ControllerOptions = from_js(options, "evaluateController options")?;
         let set = self.driving("evaluateController (Mini-RTS has its own built-in AIs)")?;
-        let task = HighwayTask::new(set.clone())?;
-        let report = evaluate_controller_with(&task, o.controller, o.label, o.split, o.episodes)?;
-        let modes = match o.modes {
-            Some(k) => Some(mode_report(&task, o.controller, o.label, o.split, true, k)?),
-            None => None,
-        };
-        to_js(&ControllerEvaluation { report, modes })
+        let task = HighwayTask::new(set.clone())?.with_traffic(o.traffic);
+        let mut report =
+            evaluate_controller_with(&task, o.controller, o.label, o.split, o.episodes)?;
+        if let Some(k) = o.modes {
+            report.modes = Some(mode_report(&task, o.controller, o.label, o.split, true, k)?);
+        }
+        if o.commanded {
+            let cf = Counterfactual::new(&task, &measured_episodes(&task, o.split, true)?)?;
+            report.commanded = Some(controller_commanded(&task, &cf, o.controller)?);
+        }
+        to_js(&report)
     }
 }

@@ -10,7 +10,8 @@ import type {
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
   RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
-  IntentOptions, IntentDemo, ControllerOptions, ControllerEvaluation, ModeReport, Controller, LabelSource,
+  IntentOptions, IntentDemo, ControllerOptions, ModeReport, Controller, LabelSource,
+  Drive, EvalTraffic, CommandedReport, Controllability, PhaseReport, PhaseScore, SelectionByPhase,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -62,10 +63,17 @@ export async function everything(): Promise<number> {
   DemoSet.intent(undefined);
   const rec: IntentDemo | null | undefined = intents.info(0).intent;
   const commit: number = rec ? rec.commitFrame + rec.probabilities[1] + rec.destinationM : 0;
-  const co: ControllerOptions = { controller: 'intent-autopilot', label: 'sampled', modes: 10 };
-  const ce: ControllerEvaluation = intents.evaluateController(co);
-  const mr: ModeReport | null | undefined = ce.modes;
-  const tv: number = (mr ? mr.modeTv + mr.noiseFloor + mr.skillFrequencies.experts[0] : 0) + ce.report.successRate + commit;
+  const co: ControllerOptions = { controller: 'intent-autopilot', label: 'sampled', modes: 10, commanded: true, traffic: 'reactive' };
+  const ce: EvalReport = intents.evaluateController(co);
+  const mr: ModeReport | undefined = ce.modes;
+  const cr: CommandedReport | undefined = ce.commanded;
+  const ctl: Controllability | undefined = cr?.controllability;
+  const ctlMin: number | null | undefined = ctl?.min;
+  const cross: number | null | undefined = cr?.crossingTimeErrorS.left;
+  const tv: number = (mr ? mr.modeTv + mr.noiseFloor + mr.skillFrequencies.experts[0] : 0) + ce.successRate + commit
+    + (cr ? cr.klPerCommandedSkill.keep + cr.trueLabelCeiling : 0) + (ctlMin ?? 0) + (cross ?? 0);
+  // @ts-expect-error: not a traffic
+  intents.evaluateController({ traffic: 'teleport' });
   const c2: Controller = 'zero';
   const l2: LabelSource = 'true';
   demos.evaluateController({ controller: c2, label: l2 });
@@ -89,6 +97,16 @@ export async function everything(): Promise<number> {
     + m.selectionAccuracy + m.envSteps + m.seconds + m.iteration;
   const evalOptions: EvalOptions = { episodes: 3, split: 'test', demoLabels: false, mixture: false };
   const r: EvalReport = t.evaluate(evalOptions);
+  const drive: Drive = 'sample-commit';
+  const traffic: EvalTraffic = 'reactive';
+  const intentOptions: EvalOptions = { deploy: drive, sampleActions: false, traffic, modes: 10, commanded: true, phases: true };
+  const ir: EvalReport = t.agent().evaluate(intents, intentOptions);
+  const ph: PhaseReport | undefined = ir.phases;
+  const byPhase: SelectionByPhase | undefined = ph?.closedLoop;
+  const ps1: PhaseScore | undefined = byPhase?.beforeDecision;
+  const phaseScore: number = ps1 ? ps1.accuracy + ps1.nll + ps1.calibrationError + ps1.steps : 0;
+  // @ts-expect-error: not a deployment
+  t.evaluate({ deploy: 'greedy' });
   t.evaluate(undefined);
   const kl: PerSkill = r.klPerSkill;
   const score: number = r.successRate + r.meanDistanceM + r.collisionRate + r.episodes + r.meanSteps
@@ -176,7 +194,7 @@ export async function everything(): Promise<number> {
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();
-  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed]
+  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
     + probs.length + a.length + d3.label + rtsSum;

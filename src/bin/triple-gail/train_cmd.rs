@@ -10,11 +10,12 @@ use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::measured::EvalOptions;
-use triple_gail::eval::modes::{mode_report, ModeReport};
+use triple_gail::eval::commanded::controller_commanded;
+use triple_gail::eval::modes::{measured_episodes, mode_report, Counterfactual};
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
-use triple_gail::eval::{evaluate_controller_with, evaluate_expert, Controller, LabelSource};
+use triple_gail::eval::{evaluate_controller_with, evaluate_expert, Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
-use triple_gail::task::{HighwayTask, Task, TaskKind};
+use triple_gail::task::{EvalTraffic, HighwayTask, Task, TaskKind};
 
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
@@ -84,11 +85,32 @@ pub struct EvalCli {
     /// generator's p(c | s) at the commit point (sampled).
     #[arg(long, default_value = "true", value_parser = choice::<LabelSource>())]
     pub label: LabelSource,
-    /// On i80-intent, with --controller: also measure the controller's skills against the
-    /// counterfactual experts' distribution on the test starts in lanes 2-5 (`modeTv`, skill
-    /// frequencies, abort and straddle rates), with this many deployments per start.
-    #[arg(long, requires = "controller")]
+    /// On i80-intent: also measure the skills of the model (as --deploy says) or controller
+    /// against the counterfactual experts' distribution on the split's starts in lanes 2-5
+    /// (`modeTv`, skill frequencies, abort and straddle rates), with this many deployments per
+    /// start.
+    #[arg(long)]
     pub modes: Option<usize>,
+    /// On i80-intent: command every feasible label from every such start (`controllability`,
+    /// `klPerCommandedSkill`, crossing-time error and bias against the counterfactual experts).
+    #[arg(long)]
+    pub commanded: bool,
+    /// On i80-intent, with --model: the selector's accuracy, NLL and calibration error before
+    /// the decision, from it to the crossing and after, teacher-forced and closed-loop, beside
+    /// the law's p(c | s).
+    #[arg(long, requires = "model")]
+    pub phases: bool,
+    /// Where the generator's label comes from: argmax (the selector's, with hysteresis),
+    /// sample-commit (drawn from the selector at the start and held unless it puts more than 0.9
+    /// on another), mixture, demo-label, or prior (drawn from i80-intent's p(c | s) and held).
+    #[arg(long, value_parser = choice::<Drive>(), conflicts_with_all = ["demo_labels", "mixture"])]
+    pub deploy: Option<Drive>,
+    /// Act with draws from the generator's Gaussian policy instead of its mean (GAIL sampled).
+    #[arg(long)]
+    pub sample_actions: bool,
+    /// The other cars: replay (their recorded tracks) or reactive (the benchmark's own law).
+    #[arg(long, default_value = "replay", value_parser = choice::<EvalTraffic>())]
+    pub traffic: EvalTraffic,
     /// Task: driving (the I-80 benchmark) or rts (Mini-RTS: win rates against both built-in AIs
     /// over fresh games).
     #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
@@ -150,37 +172,53 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         episodes: e.episodes,
         demo_labels: e.demo_labels,
         mixture: e.mixture,
+        deploy: e.deploy,
+        sample_actions: e.sample_actions,
+        traffic: e.traffic,
+        modes: e.modes,
+        commanded: e.commanded,
+        phases: e.phases,
     };
     let Some(model) = e.model.as_deref() else {
         let what = "--expert or --controller (eval --task rts needs --model; on Mini-RTS the rows \
                     that learn nothing are `rts play` players)";
         let set = demos.load_any(e.task)?;
-        let task = HighwayTask::new(set.driving(what)?.clone())?;
+        let task = HighwayTask::new(set.driving(what)?.clone())?.with_traffic(e.traffic);
         let report = match e.controller {
             Some(c) => evaluate_controller_with(&task, c, e.label, e.split, e.episodes)?,
             None => evaluate_expert(&task, &pick_episodes(&task.episodes(e.split), e.episodes)?)?,
         };
-        match (e.controller, e.modes) {
-            (Some(c), Some(k)) => {
-                let modes = mode_report(&task, c, e.label, e.split, true, k)?;
-                print(&ControllerReport { report, modes }, e.json);
+        let modes = match (e.controller, e.modes) {
+            (Some(c), Some(k)) => Some(mode_report(&task, c, e.label, e.split, true, k)?),
+            (None, Some(_)) => return Err(Error::config("modes", "needs --model or --controller")),
+            _ => None,
+        };
+        let commanded = match (e.controller, e.commanded) {
+            (Some(c), true) => {
+                let cf = Counterfactual::new(&task, &measured_episodes(&task, e.split, true)?)?;
+                Some(controller_commanded(&task, &cf, c)?)
             }
-            _ => print(&report, e.json),
-        }
+            (None, true) => {
+                return Err(Error::config(
+                    "commanded",
+                    "needs --model or --controller (the expert's recorded actions cannot be commanded)",
+                ))
+            }
+            _ => None,
+        };
+        print(
+            &triple_gail::eval::EvalReport {
+                modes,
+                commanded,
+                ..report
+            },
+            e.json,
+        );
         return Ok(());
     };
     let agent = load_agent(model)?;
     print(&demos.load_any(e.task)?.evaluate(&agent, &options)?, e.json);
     Ok(())
-}
-
-/// A controller's report with its modes (`eval --controller C --modes K`).
-#[derive(Debug, serde::Serialize)]
-#[serde(rename_all = "camelCase")]
-struct ControllerReport {
-    #[serde(flatten)]
-    report: triple_gail::eval::EvalReport,
-    modes: ModeReport,
 }
 
 /// The agent of a model file, errors naming the file.

@@ -1,0 +1,207 @@
+//! The `i80-intent` measures end to end: the commanded runs of the controllers that learn
+//! nothing, and every deployment and measure of an agent through `Measured::measure`.
+
+use std::sync::{Arc, OnceLock};
+
+use crate::algo::tests::{burn_lock, quick};
+use crate::algo::{Agent, Trainer};
+use crate::data::synthetic::{generate, Benchmark};
+use crate::data::Split;
+use crate::task::{HighwayTask, Task};
+
+use super::commanded::{controller_commanded, crossing_step};
+use super::deploy::{deploy, Deployment, Drive};
+use super::evaluate::{intent_direction, Controller, LabelSource};
+use super::measured::{EvalOptions, Measured};
+use super::modes::{measured_episodes, Counterfactual};
+
+/// The headline `i80-intent` benchmark (beta 1, kappa 0.5), built once.
+fn intent_task() -> HighwayTask {
+    static SET: OnceLock<Arc<crate::data::DemoSet>> = OnceLock::new();
+    let set = SET.get_or_init(|| {
+        let config = Benchmark::I80Intent.config(1, None, None).unwrap();
+        Arc::new(generate(&config, &mut |_, _| {}).unwrap())
+    });
+    HighwayTask::new(set.clone()).unwrap()
+}
+
+/// An untrained agent of `algorithm` on the intent task (its networks from the seed alone).
+fn untrained(task: &HighwayTask, algorithm: &str) -> Agent {
+    let config = quick(serde_json::json!({"algorithm": algorithm, "seed": 3, "bcEpochs": 0,
+        "selectorWarmEpochs": 0, "iterations": 1}));
+    Trainer::new(task.clone(), config).unwrap().agent()
+}
+
+#[test]
+fn crossing_step_is_the_first_step_in_another_lane() {
+    // lane 3 (y in [7.4, 11.1)) to lane 2 at 1 m/s from t = 1 s: crosses 7.4 after 1.85 s more
+    let ys: Vec<f64> = (0..100)
+        .map(|k| 9.25 - (k as f64 * 0.1 - 1.0).max(0.0))
+        .collect();
+    assert_eq!(crossing_step(&ys), Some(29));
+    assert_eq!(crossing_step(&[9.0; 50]), None);
+    assert_eq!(crossing_step(&[]), None);
+}
+
+#[test]
+fn commanded_runs_score_the_ceiling_at_one_and_a_label_blind_controller_below() {
+    let task = intent_task();
+    let eps = measured_episodes(&task, Split::Validation, true).unwrap();
+    let cf = Counterfactual::new(&task, &eps).unwrap();
+    // the intent autopilot commanded is the ceiling itself
+    let own = controller_commanded(&task, &cf, Controller::IntentAutopilot).unwrap();
+    let c = own.controllability;
+    assert_eq!(
+        (c.left, c.keep, c.right, c.min),
+        (Some(1.0), Some(1.0), Some(1.0), Some(1.0)),
+        "{own:?}"
+    );
+    assert_eq!(own.success, own.ceiling);
+    assert_eq!(own.true_label_skill_success, own.true_label_ceiling);
+    assert_eq!(own.crossing_time_error_s.left, Some(0.0), "{own:?}");
+    assert_eq!(own.crossing_time_bias_s.right, Some(0.0), "{own:?}");
+    for kl in [
+        own.kl_per_commanded_skill.left,
+        own.kl_per_commanded_skill.keep,
+        own.kl_per_commanded_skill.right,
+    ] {
+        assert_eq!(kl, 0.0, "{own:?}");
+    }
+    // the label-blind autopilot does what it does whatever it is told: it cannot be commanded
+    // to change lanes where its own law keeps
+    let blind = controller_commanded(&task, &cf, Controller::Autopilot).unwrap();
+    let b = blind.controllability;
+    assert!(
+        b.min.unwrap() < 0.4 && b.left.unwrap() < 0.5 && b.right.unwrap() < 0.5,
+        "{blind:?}"
+    );
+    assert!(
+        blind.kl_per_commanded_skill.left > 0.1 && blind.kl_per_commanded_skill.right > 0.1,
+        "{blind:?}"
+    );
+    // the zero controller never changes lanes: no keep ceiling lost, no lateral skill done
+    let zero = controller_commanded(&task, &cf, Controller::Zero).unwrap();
+    assert_eq!(zero.success.left, 0.0, "{zero:?}");
+    assert_eq!(zero.crossing_time_error_s.left, None, "{zero:?}");
+}
+
+#[test]
+fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
+    let _g = burn_lock();
+    let task = intent_task();
+    let agent = untrained(&task, "triple-gail");
+    let options = EvalOptions {
+        split: Some(Split::Validation),
+        episodes: Some(24),
+        deploy: Some(Drive::SampleCommit),
+        modes: Some(3),
+        commanded: true,
+        phases: true,
+        ..Default::default()
+    };
+    let r = task.measure(&agent, &options).unwrap();
+    assert_eq!(r, task.measure(&agent, &options).unwrap(), "same seed, same report");
+    let m = r.modes.as_ref().unwrap();
+    assert_eq!((m.starts, m.deployments), (24, 3));
+    assert!((0.0..=1.0).contains(&m.mode_tv) && m.noise_floor > 0.0, "{m:?}");
+    let c = r.commanded.as_ref().unwrap();
+    assert_eq!(c.starts, 24);
+    let p = r.phases.unwrap();
+    // the law's scores are on the expert's steps, as the teacher-forced ones
+    let eps = &measured_episodes(&task, Split::Validation, true).unwrap()[..24];
+    let steps: usize = eps.iter().map(|&e| task.horizon(e)).sum();
+    let tf = p.teacher_forced;
+    let n = tf.before_decision.steps + tf.decision_to_crossing.steps + tf.after_crossing.steps;
+    assert!(n >= steps && n <= steps + eps.len(), "{n} {steps}");
+    assert_eq!(p.law.before_decision.steps, tf.before_decision.steps);
+    assert!(tf.after_crossing.steps > 0 && tf.decision_to_crossing.steps > 0, "{p:?}");
+    // the law, which knows p(c | s), is at least as likely as a selector that learned nothing
+    assert!(p.law.before_decision.nll < tf.before_decision.nll, "{p:?}");
+    // the sample-commit draws differ between deployments, and are the same for the same draw
+    let d = |draw| Deployment {
+        drive: Drive::SampleCommit,
+        draw,
+        ..Default::default()
+    };
+    let (a, b) = (
+        deploy(&agent, &task, eps, &d(1)).unwrap(),
+        deploy(&agent, &task, eps, &d(2)).unwrap(),
+    );
+    assert_eq!(a.selected, deploy(&agent, &task, eps, &d(1)).unwrap().selected);
+    assert_ne!(a.selected, b.selected);
+}
+
+#[test]
+fn the_prior_deployment_draws_the_intent_autopilots_labels_and_holds_them() {
+    let _g = burn_lock();
+    let task = intent_task();
+    let agent = untrained(&task, "triple-gail");
+    let eps = &measured_episodes(&task, Split::Test, true).unwrap()[..40];
+    for draw in [1, 7] {
+        let d = Deployment {
+            drive: Drive::Prior,
+            draw,
+            ..Default::default()
+        };
+        let out = deploy(&agent, &task, eps, &d).unwrap();
+        for (&ep, sel) in eps.iter().zip(&out.selected) {
+            let want = intent_direction(&task, ep, LabelSource::Sampled, draw).unwrap() + 1;
+            assert!(sel.iter().all(|&c| c as i8 == want), "{ep}: {sel:?}");
+        }
+    }
+    // on a benchmark that does not know its labels' distribution it is an error
+    let synthetic = HighwayTask::new(crate::algo::tests::benchmark()).unwrap();
+    let agent = untrained(&synthetic, "triple-gail");
+    let d = Deployment {
+        drive: Drive::Prior,
+        ..Default::default()
+    };
+    let e = deploy(&agent, &synthetic, &[0], &d).unwrap_err().to_string();
+    assert!(e.contains("i80-intent"), "{e}");
+}
+
+#[test]
+fn a_gail_policy_deployed_with_sampled_actions_differs_by_draw_and_has_no_phases() {
+    let _g = burn_lock();
+    let task = intent_task();
+    let agent = untrained(&task, "gail");
+    let eps = &measured_episodes(&task, Split::Test, true).unwrap()[..12];
+    let d = |draw| Deployment {
+        sample_actions: true,
+        draw,
+        ..Default::default()
+    };
+    let pos = |draw| -> Vec<Vec<(f64, f64)>> {
+        deploy(&agent, &task, eps, &d(draw))
+            .unwrap()
+            .results
+            .into_iter()
+            .map(|r| r.positions)
+            .collect()
+    };
+    assert_eq!(pos(1), pos(1));
+    assert_ne!(pos(1), pos(2));
+    let mean = deploy(&agent, &task, eps, &Deployment::default()).unwrap();
+    assert_ne!(pos(1), mean.results.into_iter().map(|r| r.positions).collect::<Vec<_>>());
+    let e = task
+        .measure(
+            &agent,
+            &EvalOptions {
+                phases: true,
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("selector"), "{e}");
+    // options that contradict each other are refused
+    let e = EvalOptions {
+        mixture: true,
+        deploy: Some(Drive::Prior),
+        ..Default::default()
+    }
+    .drive()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("deploy"), "{e}");
+}
