@@ -113,7 +113,15 @@ fn demos_builds_the_benchmark() {
 fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("intent");
     let d = dir.to_str().unwrap();
-    let (ok, out, err) = cli(&["demos", "--benchmark", "i80-intent", "--out", d, "--json"]);
+    let (ok, out, err) = cli(&[
+        "demos",
+        "--benchmark",
+        "i80-intent",
+        "--out",
+        d,
+        "--bytes",
+        "--json",
+    ]);
     assert!(ok, "{err}");
     let v = json(&out);
     assert_eq!(v["demos"], 3 * (50 + 17 + 160));
@@ -161,6 +169,71 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
     // it drives demonstrations of intents only
     let (ok, _, err) = cli_fast(&["eval", "--controller", "intent-autopilot", "--json"]);
     assert!(!ok && err.contains("i80-intent"), "{err}");
+    // the label-blind autopilot commanded, in reactive traffic: it cannot be told what to do
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--demos",
+        d,
+        "--controller",
+        "autopilot",
+        "--split",
+        "validation",
+        "--commanded",
+        "--traffic",
+        "reactive",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let c = &json(&out)["commanded"];
+    assert!(c["controllability"]["min"].as_f64().unwrap() < 0.5, "{c}");
+    // a model of this benchmark, deployed and measured in every way
+    let over = dir.join("over.json");
+    std::fs::write(&over, r#"{"episodesPerIteration": 6, "bcEpochs": 1}"#).unwrap();
+    let model_dir = dir.join("model");
+    let (ok, _, err) = cli(&[
+        "train",
+        "--demos",
+        d,
+        "--preset",
+        "quick",
+        "--iterations",
+        "1",
+        "--quiet",
+        "--config",
+        over.to_str().unwrap(),
+        "--out",
+        model_dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let model = model_dir.join("model.bin");
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--demos",
+        d,
+        "--model",
+        model.to_str().unwrap(),
+        "--split",
+        "validation",
+        "--episodes",
+        "6",
+        "--deploy",
+        "sample-commit",
+        "--modes",
+        "2",
+        "--commanded",
+        "--phases",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    assert_eq!(v["modes"]["starts"], 6);
+    assert_eq!(v["commanded"]["starts"], 6);
+    assert!(v["phases"]["closedLoop"]["beforeDecision"]["steps"].as_u64().unwrap() > 0);
+    // --deploy and --mixture say the same thing twice
+    let (ok, _, err) = cli(&[
+        "eval", "--demos", d, "--model", model.to_str().unwrap(), "--deploy", "prior", "--mixture",
+    ]);
+    assert!(!ok && err.contains("--mixture"), "{err}");
 }
 
 #[test]
