@@ -228,10 +228,22 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
     let v = json(&out);
     assert_eq!(v["modes"]["starts"], 6);
     assert_eq!(v["commanded"]["starts"], 6);
-    assert!(v["phases"]["closedLoop"]["beforeDecision"]["steps"].as_u64().unwrap() > 0);
+    assert!(
+        v["phases"]["closedLoop"]["beforeDecision"]["steps"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
     // --deploy and --mixture say the same thing twice
     let (ok, _, err) = cli(&[
-        "eval", "--demos", d, "--model", model.to_str().unwrap(), "--deploy", "prior", "--mixture",
+        "eval",
+        "--demos",
+        d,
+        "--model",
+        model.to_str().unwrap(),
+        "--deploy",
+        "prior",
+        "--mixture",
     ]);
     assert!(!ok && err.contains("--mixture"), "{err}");
 }

@@ -216,7 +216,10 @@ mod demos {
             js_sys::JSON::stringify(&r).unwrap(),
             js_sys::JSON::stringify(&own).unwrap()
         );
-        let e = agent.evaluate(&set, obj(r#"{"deploy": "fly"}"#)).err().unwrap();
+        let e = agent
+            .evaluate(&set, obj(r#"{"deploy": "fly"}"#))
+            .err()
+            .unwrap();
         assert!(message(e).contains("deploy"));
         let plain = set
             .evaluate_controller(obj(r#"{"controller": "zero", "episodes": 4}"#))

@@ -165,7 +165,11 @@ impl Agent {
             blind = vec![0; labels.len()];
             &blind
         };
-        let (sd, k, ad) = (self.spec.state_size, self.spec.labels, self.spec.action_size);
+        let (sd, k, ad) = (
+            self.spec.state_size,
+            self.spec.labels,
+            self.spec.action_size,
+        );
         let mean = values(self.policy.forward(
             matrix(s, sd, &self.dev),
             matrix(&onehot(labels, k), k, &self.dev),

@@ -108,12 +108,16 @@ pub fn score_commanded(
     for c in 0..3 {
         let feasible: Vec<usize> = (0..n).filter(|&k| cf.feasible(k, c)).collect();
         let a = feasible.iter().filter(|&&k| done(&agent[c][k], c)).count();
-        let e = feasible.iter().filter(|&&k| done(&cf.runs[c][k], c)).count();
+        let e = feasible
+            .iter()
+            .filter(|&&k| done(&cf.runs[c][k], c))
+            .count();
         let m = feasible.len().max(1) as f64;
         success[c] = a as f64 / m;
         ceiling[c] = e as f64 / m;
         ratio[c] = (e > 0).then(|| a as f64 / e as f64);
-        let (mut expert, mut rollout) = (PositionHistogram::default(), PositionHistogram::default());
+        let (mut expert, mut rollout) =
+            (PositionHistogram::default(), PositionHistogram::default());
         let mut diffs = Vec::new();
         for &k in &feasible {
             if !done(&cf.runs[c][k], c) {

@@ -122,7 +122,7 @@ pub struct Deployment {
 impl Deployment {
     /// Whether deployments with different draw numbers can differ.
     pub fn is_stochastic(&self) -> bool {
-        self.command.is_none() && self.drive.is_stochastic() || self.sample_actions
+        (self.command.is_none() && self.drive.is_stochastic()) || self.sample_actions
     }
 }
 
@@ -235,7 +235,9 @@ pub fn deploy<T: Task>(
                 out.copy_from_slice(&agent.mixture_actions(&s, &p));
             } else if d.sample_actions {
                 noise.clear();
-                noise.extend((0..labels.len() * ad).map(|_| -> f32 { StandardNormal.sample(&mut rng) }));
+                noise.extend(
+                    (0..labels.len() * ad).map(|_| -> f32 { StandardNormal.sample(&mut rng) }),
+                );
                 out.copy_from_slice(&agent.sampled_actions(&s, &labels, &noise)?);
             } else {
                 out.copy_from_slice(&agent.actions(&s, &labels));

@@ -268,6 +268,9 @@ pub enum Controller {
     /// ([`LabelSource`] says which): with the true label, the ceiling of a commanded policy;
     /// with a label sampled from p(c | s), a perfect multi-modal imitator that learns nothing.
     IntentAutopilot,
+    /// The expert replaying its recorded actions (`eval --expert`); commanded, it does what it
+    /// recorded whatever it is told.
+    Expert,
 }
 
 crate::choice::choice!(Controller {
@@ -275,6 +278,7 @@ crate::choice::choice!(Controller {
     Keep => "keep",
     Autopilot => "autopilot",
     IntentAutopilot => "intent-autopilot",
+    Expert => "expert",
 });
 
 /// Where the intent autopilot's label comes from.
@@ -343,6 +347,11 @@ pub fn run_controller(
         Controller::Keep => env.lane_keeper_action(),
         Controller::Autopilot => env.autopilot_action(),
         Controller::IntentAutopilot => env.intent_autopilot_action(directions[&ep]),
+        Controller::Expert => {
+            let mut a = [0f32; 2];
+            task.expert_action(ep, env.info().steps as usize, &mut a);
+            [f64::from(a[0]), f64::from(a[1])]
+        }
     })
 }
 

@@ -27,8 +27,10 @@ fn intent_task() -> HighwayTask {
 
 /// An untrained agent of `algorithm` on the intent task (its networks from the seed alone).
 fn untrained(task: &HighwayTask, algorithm: &str) -> Agent {
-    let config = quick(serde_json::json!({"algorithm": algorithm, "seed": 3, "bcEpochs": 0,
-        "selectorWarmEpochs": 0, "iterations": 1}));
+    let config = quick(
+        serde_json::json!({"algorithm": algorithm, "seed": 3, "bcEpochs": 0,
+        "selectorWarmEpochs": 0, "iterations": 1}),
+    );
     Trainer::new(task.clone(), config).unwrap().agent()
 }
 
@@ -79,6 +81,24 @@ fn commanded_runs_score_the_ceiling_at_one_and_a_label_blind_controller_below() 
         blind.kl_per_commanded_skill.left > 0.1 && blind.kl_per_commanded_skill.right > 0.1,
         "{blind:?}"
     );
+    // the expert's replay is the `expert` controller, and commanded it does what it recorded
+    let eps_all = task.episodes(Split::Validation);
+    assert_eq!(
+        super::evaluate_controller(&task, Controller::Expert, Split::Validation, None).unwrap(),
+        super::evaluate_expert(&task, &eps_all).unwrap()
+    );
+    let replay = controller_commanded(&task, &cf, Controller::Expert).unwrap();
+    // (told its own intent, it does it wherever its window realised it: not where it found no gap)
+    let demos = &task.demos().demos;
+    let realised = eps
+        .iter()
+        .filter(|&&e| demos[e].intent.unwrap().realised == demos[e].skill)
+        .count();
+    assert_eq!(
+        replay.true_label_skill_success,
+        realised as f64 / eps.len() as f64,
+        "{replay:?}"
+    );
     // the zero controller never changes lanes: no keep ceiling lost, no lateral skill done
     let zero = controller_commanded(&task, &cf, Controller::Zero).unwrap();
     assert_eq!(zero.success.left, 0.0, "{zero:?}");
@@ -100,10 +120,17 @@ fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
         ..Default::default()
     };
     let r = task.measure(&agent, &options).unwrap();
-    assert_eq!(r, task.measure(&agent, &options).unwrap(), "same seed, same report");
+    assert_eq!(
+        r,
+        task.measure(&agent, &options).unwrap(),
+        "same seed, same report"
+    );
     let m = r.modes.as_ref().unwrap();
     assert_eq!((m.starts, m.deployments), (24, 3));
-    assert!((0.0..=1.0).contains(&m.mode_tv) && m.noise_floor > 0.0, "{m:?}");
+    assert!(
+        (0.0..=1.0).contains(&m.mode_tv) && m.noise_floor > 0.0,
+        "{m:?}"
+    );
     let c = r.commanded.as_ref().unwrap();
     assert_eq!(c.starts, 24);
     let p = r.phases.unwrap();
@@ -114,7 +141,10 @@ fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
     let n = tf.before_decision.steps + tf.decision_to_crossing.steps + tf.after_crossing.steps;
     assert!(n >= steps && n <= steps + eps.len(), "{n} {steps}");
     assert_eq!(p.law.before_decision.steps, tf.before_decision.steps);
-    assert!(tf.after_crossing.steps > 0 && tf.decision_to_crossing.steps > 0, "{p:?}");
+    assert!(
+        tf.after_crossing.steps > 0 && tf.decision_to_crossing.steps > 0,
+        "{p:?}"
+    );
     // the law, which knows p(c | s), is at least as likely as a selector that learned nothing
     assert!(p.law.before_decision.nll < tf.before_decision.nll, "{p:?}");
     // the sample-commit draws differ between deployments, and are the same for the same draw
@@ -127,7 +157,10 @@ fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
         deploy(&agent, &task, eps, &d(1)).unwrap(),
         deploy(&agent, &task, eps, &d(2)).unwrap(),
     );
-    assert_eq!(a.selected, deploy(&agent, &task, eps, &d(1)).unwrap().selected);
+    assert_eq!(
+        a.selected,
+        deploy(&agent, &task, eps, &d(1)).unwrap().selected
+    );
     assert_ne!(a.selected, b.selected);
 }
 
@@ -156,7 +189,9 @@ fn the_prior_deployment_draws_the_intent_autopilots_labels_and_holds_them() {
         drive: Drive::Prior,
         ..Default::default()
     };
-    let e = deploy(&agent, &synthetic, &[0], &d).unwrap_err().to_string();
+    let e = deploy(&agent, &synthetic, &[0], &d)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("i80-intent"), "{e}");
 }
 
@@ -182,7 +217,13 @@ fn a_gail_policy_deployed_with_sampled_actions_differs_by_draw_and_has_no_phases
     assert_eq!(pos(1), pos(1));
     assert_ne!(pos(1), pos(2));
     let mean = deploy(&agent, &task, eps, &Deployment::default()).unwrap();
-    assert_ne!(pos(1), mean.results.into_iter().map(|r| r.positions).collect::<Vec<_>>());
+    assert_ne!(
+        pos(1),
+        mean.results
+            .into_iter()
+            .map(|r| r.positions)
+            .collect::<Vec<_>>()
+    );
     let e = task
         .measure(
             &agent,

@@ -8,15 +8,15 @@ use serde::{Deserialize, Serialize};
 use super::commanded::commanded_report;
 use super::deploy::{deploy, Deployment, Drive};
 use super::evaluate::{evaluate_deployed, traces, Trace};
+use super::metrics::EvalReport;
 use super::modes::{measured_episodes, modes, Counterfactual};
 use super::phases::phase_report;
-use crate::choice::Choice;
-use crate::task::EvalTraffic;
-use super::metrics::EvalReport;
 use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, TEST_SEED, VALIDATION_SEED};
 use crate::algo::Agent;
+use crate::choice::Choice;
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::task::EvalTraffic;
 use crate::task::{HighwayTask, RtsTask, Task};
 
 /// Mini-RTS games per built-in AI of an evaluation that names no number.
@@ -84,7 +84,11 @@ impl EvalOptions {
                 format!(
                     "is '{}' but {} asks for '{}'",
                     d.name(),
-                    if f == Drive::Mixture { "mixture" } else { "demoLabels" },
+                    if f == Drive::Mixture {
+                        "mixture"
+                    } else {
+                        "demoLabels"
+                    },
                     f.name()
                 ),
             )),
@@ -239,22 +243,24 @@ fn intent_measures(
     }
     let cf = Counterfactual::new(task, &eps)?;
     if let Some(k) = o.modes {
-        report.modes = Some(modes(&cf, k, d.is_stochastic(), |draw, eps| {
+        let m = modes(&cf, k, d.is_stochastic(), |draw, eps| {
             Ok(deploy(agent, task, eps, &Deployment { draw, ..*d })?.results)
-        })?);
+        })?;
+        report.modes = Some(Box::new(m));
     }
     if o.commanded {
-        report.commanded = Some(commanded_report(task, &cf, |c, eps| {
+        let c = commanded_report(task, &cf, |c, eps| {
             let run = Deployment {
                 command: Some(c),
                 ..*d
             };
             Ok(deploy(agent, task, eps, &run)?.results)
-        })?);
+        })?;
+        report.commanded = Some(Box::new(c));
     }
     if o.phases {
         let closed = deploy(agent, task, &eps, d)?;
-        report.phases = Some(phase_report(agent, task, split, &eps, &closed));
+        report.phases = Some(Box::new(phase_report(agent, task, split, &eps, &closed)));
     }
     Ok(())
 }

@@ -80,15 +80,15 @@ pub struct EvalReport {
     /// experts' distribution.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub modes: Option<ModeReport>,
+    pub modes: Option<Box<ModeReport>>,
     /// On `i80-intent`, when asked for: every feasible label commanded from every start.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub commanded: Option<CommandedReport>,
+    pub commanded: Option<Box<CommandedReport>>,
     /// On `i80-intent`, when asked for: the selector's scores by phase.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub phases: Option<PhaseReport>,
+    pub phases: Option<Box<PhaseReport>>,
 }
 
 /// The three selection accuracies of a label source along expert demonstrations.

@@ -26,6 +26,6 @@ pub use evaluate::{
 pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 
 #[cfg(test)]
-mod tests;
-#[cfg(test)]
 mod intent_tests;
+#[cfg(test)]
+mod tests;

@@ -18,12 +18,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::evaluate::{drive, run_controller, Controller, LabelSource};
+use crate::algo::rollout::EpisodeResult;
 use crate::choice::Choice;
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::sim::base::DT;
 use crate::sim::intent::IntentLaw;
-use crate::algo::rollout::EpisodeResult;
 use crate::task::{HighwayTask, Task};
 
 /// Lane width of the benchmarks (m).

@@ -101,7 +101,9 @@ impl Acc {
             .bins
             .iter()
             .filter(|b| b.0 > 0)
-            .map(|&(m, conf, right)| (m as f64 / n) * (conf / m as f64 - right as f64 / m as f64).abs())
+            .map(|&(m, conf, right)| {
+                (m as f64 / n) * (conf / m as f64 - right as f64 / m as f64).abs()
+            })
             .sum();
         PhaseScore {
             steps: self.n,
@@ -180,7 +182,10 @@ pub fn phase_report(
         let ep = e.episode[i];
         if keep.contains(&ep) {
             let ph = phase(t, decision_step(task, ep), task.crossing(ep));
-            let pi: Vec<f64> = p[i * k..(i + 1) * k].iter().map(|&x| f64::from(x)).collect();
+            let pi: Vec<f64> = p[i * k..(i + 1) * k]
+                .iter()
+                .map(|&x| f64::from(x))
+                .collect();
             tf.add(ph, &pi, e.labels[i]);
             if let Some(prior) = task.label_prior(ep) {
                 law.add(ph, &prior, e.labels[i]);
@@ -228,7 +233,10 @@ mod tests {
         }
         let b = s.phases().before_decision;
         assert_eq!((b.steps, b.accuracy), (100, 1.0));
-        assert!(b.nll.abs() < 1e-12 && b.calibration_error.abs() < 1e-12, "{b:?}");
+        assert!(
+            b.nll.abs() < 1e-12 && b.calibration_error.abs() < 1e-12,
+            "{b:?}"
+        );
         // the prior (0.3, 0.4, 0.3) against labels drawn 3:4:3: right 40% of the time, as
         // confident as it is right (calibrated), and its NLL is the entropy
         for (label, n) in [(0, 30), (1, 40), (2, 30)] {
@@ -247,6 +255,9 @@ mod tests {
         }
         let a = s.phases().after_crossing;
         assert_eq!(a.accuracy, 0.0);
-        assert!((a.calibration_error - 0.9).abs() < 1e-9 && a.nll > 2.9, "{a:?}");
+        assert!(
+            (a.calibration_error - 0.9).abs() < 1e-9 && a.nll > 2.9,
+            "{a:?}"
+        );
     }
 }

@@ -129,7 +129,9 @@ impl Agent {
         #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options: JsValue,
     ) -> Result<JsValue, JsError> {
         let o: EvalOptions = from_js(options, "evaluate options")?;
-        let set = demos.driving("Agent.evaluate (a Mini-RTS model is measured by its Trainer's evaluateRts)")?;
+        let set = demos.driving(
+            "Agent.evaluate (a Mini-RTS model is measured by its Trainer's evaluateRts)",
+        )?;
         let task = HighwayTask::new(set.clone())?;
         to_js(&task.measure(&self.inner, &o)?)
     }

@@ -75,11 +75,18 @@ impl DemoSet {
         let mut report =
             evaluate_controller_with(&task, o.controller, o.label, o.split, o.episodes)?;
         if let Some(k) = o.modes {
-            report.modes = Some(mode_report(&task, o.controller, o.label, o.split, true, k)?);
+            report.modes = Some(Box::new(mode_report(
+                &task,
+                o.controller,
+                o.label,
+                o.split,
+                true,
+                k,
+            )?));
         }
         if o.commanded {
             let cf = Counterfactual::new(&task, &measured_episodes(&task, o.split, true)?)?;
-            report.commanded = Some(controller_commanded(&task, &cf, o.controller)?);
+            report.commanded = Some(Box::new(controller_commanded(&task, &cf, o.controller)?));
         }
         to_js(&report)
     }

@@ -6,16 +6,15 @@ use std::path::Path;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use triple_gail::algo::rollout::pick_episodes;
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
-use triple_gail::eval::measured::EvalOptions;
 use triple_gail::eval::commanded::controller_commanded;
+use triple_gail::eval::measured::EvalOptions;
 use triple_gail::eval::modes::{measured_episodes, mode_report, Counterfactual};
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
-use triple_gail::eval::{evaluate_controller_with, evaluate_expert, Controller, Drive, LabelSource};
+use triple_gail::eval::{evaluate_controller_with, Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
-use triple_gail::task::{EvalTraffic, HighwayTask, Task, TaskKind};
+use triple_gail::task::{EvalTraffic, HighwayTask, TaskKind};
 
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
@@ -73,7 +72,7 @@ pub struct EvalCli {
     #[arg(long, required_unless_present_any = ["expert", "controller"],
         conflicts_with_all = ["expert", "controller"])]
     pub model: Option<std::path::PathBuf>,
-    /// Evaluate the expert's recorded actions instead.
+    /// Evaluate the expert's recorded actions instead (the same as --controller expert).
     #[arg(long, conflicts_with = "controller")]
     pub expert: bool,
     /// Evaluate a controller that learns nothing: zero (constant speed, no steering), keep (a
@@ -184,32 +183,27 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
                     that learn nothing are `rts play` players)";
         let set = demos.load_any(e.task)?;
         let task = HighwayTask::new(set.driving(what)?.clone())?.with_traffic(e.traffic);
-        let report = match e.controller {
-            Some(c) => evaluate_controller_with(&task, c, e.label, e.split, e.episodes)?,
-            None => evaluate_expert(&task, &pick_episodes(&task.episodes(e.split), e.episodes)?)?,
+        let controller = if e.expert {
+            Controller::Expert
+        } else {
+            e.controller
+                .expect("clap requires --model, --expert or --controller")
         };
-        let modes = match (e.controller, e.modes) {
-            (Some(c), Some(k)) => Some(mode_report(&task, c, e.label, e.split, true, k)?),
-            (None, Some(_)) => return Err(Error::config("modes", "needs --model or --controller")),
-            _ => None,
+        let report = evaluate_controller_with(&task, controller, e.label, e.split, e.episodes)?;
+        let modes = match e.modes {
+            Some(k) => Some(mode_report(&task, controller, e.label, e.split, true, k)?),
+            None => None,
         };
-        let commanded = match (e.controller, e.commanded) {
-            (Some(c), true) => {
-                let cf = Counterfactual::new(&task, &measured_episodes(&task, e.split, true)?)?;
-                Some(controller_commanded(&task, &cf, c)?)
-            }
-            (None, true) => {
-                return Err(Error::config(
-                    "commanded",
-                    "needs --model or --controller (the expert's recorded actions cannot be commanded)",
-                ))
-            }
-            _ => None,
+        let commanded = if e.commanded {
+            let cf = Counterfactual::new(&task, &measured_episodes(&task, e.split, true)?)?;
+            Some(controller_commanded(&task, &cf, controller)?)
+        } else {
+            None
         };
         print(
             &triple_gail::eval::EvalReport {
-                modes,
-                commanded,
+                modes: modes.map(Box::new),
+                commanded: commanded.map(Box::new),
                 ..report
             },
             e.json,
