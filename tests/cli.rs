@@ -516,7 +516,7 @@ fn trivial_controllers_and_every_algorithm_from_the_cli() {
     assert!(v["selectionAccuracy"].is_null());
     let (ok, _, err) = cli_fast(&["eval", "--controller", "fly", "--json"]);
     assert!(
-        !ok && err.contains("[possible values: zero, keep, autopilot, intent-autopilot]"),
+        !ok && err.contains("[possible values: zero, keep, autopilot, intent-autopilot, expert]"),
         "{err}"
     );
     let (ok, _, err) = cli_fast(&["eval", "--controller", "keep", "--expert"]);

@@ -13,10 +13,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluate::{drive, run_controller, Controller, LabelSource};
+use super::controllers::{drive, run_controller, Controller, LabelSource};
 use super::kl::{kl_divergence, PositionHistogram};
-use super::metrics::PerSkill;
 use super::modes::Counterfactual;
+use super::skills::PerSkill;
 use crate::algo::rollout::EpisodeResult;
 use crate::error::Result;
 use crate::sim::base::DT;
@@ -147,11 +147,7 @@ pub fn score_commanded(
         own += usize::from(done(&agent[c][k], c));
         best += usize::from(done(&cf.runs[c][k], c));
     }
-    let per = |v: [f64; 3]| PerSkill {
-        left: v[0],
-        keep: v[1],
-        right: v[2],
-    };
+    let per = |v: [f64; 3]| PerSkill::from_fn(|c| v[c]);
     CommandedReport {
         starts: n,
         controllability: Controllability {

@@ -10,8 +10,8 @@ use crate::data::Split;
 use crate::task::{HighwayTask, Task};
 
 use super::commanded::{controller_commanded, crossing_step};
+use super::controllers::{intent_direction, Controller, LabelSource};
 use super::deploy::{deploy, Deployment, Drive};
-use super::evaluate::{intent_direction, Controller, LabelSource};
 use super::measured::{EvalOptions, Measured};
 use super::modes::{measured_episodes, Counterfactual};
 

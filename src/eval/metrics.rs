@@ -20,30 +20,9 @@ use super::commanded::CommandedReport;
 use super::kl::{kl_divergence, PositionHistogram};
 use super::modes::ModeReport;
 use super::phases::PhaseReport;
+pub use super::skills::PerSkill;
 use crate::algo::rollout::EpisodeResult;
 use crate::task::Task;
-
-/// A value per skill label, in the paper's one-hot order.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-pub struct PerSkill {
-    /// Lane change left.
-    pub left: f64,
-    /// Lane keeping.
-    pub keep: f64,
-    /// Lane change right.
-    pub right: f64,
-}
-
-impl PerSkill {
-    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
-        PerSkill {
-            left: f(0),
-            keep: f(1),
-            right: f(2),
-        }
-    }
-}
 
 /// What `triple-gail eval --json` prints and `Trainer.evaluate()` returns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

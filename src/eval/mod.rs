@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod commanded;
+pub mod controllers;
 pub mod deploy;
 pub mod evaluate;
 pub mod experiment;
@@ -15,13 +16,15 @@ pub mod modes;
 pub mod phases;
 pub mod rts;
 pub mod rts_experiment;
+pub mod skills;
 pub mod tasks;
 
+pub use controllers::{Controller, LabelSource};
 pub use deploy::{Deployment, Drive};
 pub use evaluate::{
     evaluate_agent, evaluate_controller, evaluate_controller_with, evaluate_deployed,
     evaluate_expert, evaluate_traced, expert_traces, label_rule_accuracy, selection_accuracy,
-    Controller, LabelSource, Trace,
+    Trace,
 };
 pub use metrics::{EvalReport, PerSkill, SelectionAccuracy};
 

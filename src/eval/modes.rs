@@ -17,7 +17,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluate::{drive, run_controller, Controller, LabelSource};
+use super::controllers::{drive, run_controller, Controller, LabelSource};
 use crate::algo::rollout::EpisodeResult;
 use crate::choice::Choice;
 use crate::data::Split;
