@@ -190,6 +190,11 @@ mod demos {
             .unwrap();
         let ctl = get(&get(&c, "commanded"), "controllability");
         assert_eq!(get(&ctl, "min").as_f64(), Some(1.0), "{c:?}");
+        let rule = set
+            .evaluate_controller(obj(r#"{"split": "validation", "phases": true}"#))
+            .unwrap();
+        let after = get(&get(&get(&rule, "phases"), "hindsightRule"), "afterCrossing");
+        assert!(get(&after, "accuracy").as_f64().unwrap() > 0.9, "{rule:?}");
         // an agent of this benchmark, measured in all the ways an i80-intent model can be
         let t = triple_gail::wasm::Trainer::new(
             obj(r#"{"preset": "web", "seed": 2, "bcEpochs": 0, "selectorWarmEpochs": 0}"#),

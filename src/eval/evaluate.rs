@@ -15,6 +15,7 @@ use crate::task::{ExpertData, HighwayTask, Horizon, Task};
 use super::controllers::{run_controller, Controller, LabelSource};
 use super::deploy::{deploy, Deployed, Deployment, Drive};
 use super::metrics::{summarise, EvalReport, SelectionAccuracy};
+use super::skills::rule_label;
 
 /// The three accuracies of per-step labels `chosen` against the expert's along `e` (`steps` the
 /// deployment rule needs for a new label).
@@ -70,9 +71,6 @@ pub fn selection_accuracy<T: Task>(
     }))
 }
 
-/// Half a lane (m): the rule below calls a lateral displacement beyond it a lane change.
-const RULE_THRESHOLD_M: f64 = 1.85;
-
 /// The accuracies of a rule that reads the label from the lateral displacement since the
 /// episode's start (left beyond -1.85 m, right beyond +1.85 m, keep otherwise), with the
 /// deployment rule of `steps`: what Table II gives away for free once a lane change has happened.
@@ -89,13 +87,7 @@ pub fn label_rule_accuracy<T: Task>(task: &T, split: Split, steps: usize) -> Sel
         let pos = &cache.as_ref().expect("set above").1;
         let dy = pos[t.min(pos.len() - 1)].1 - pos[0].1;
         t += 1;
-        if dy < -RULE_THRESHOLD_M {
-            0
-        } else if dy > RULE_THRESHOLD_M {
-            2
-        } else {
-            1
-        }
+        rule_label(dy)
     })
 }
 

@@ -137,7 +137,8 @@ fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
     // the law's scores are on the expert's steps, as the teacher-forced ones
     let eps = &measured_episodes(&task, Split::Validation, true).unwrap()[..24];
     let steps: usize = eps.iter().map(|&e| task.horizon(e)).sum();
-    let tf = p.teacher_forced;
+    let tf = p.teacher_forced.unwrap();
+    assert!(p.closed_loop.is_some());
     let n = tf.before_decision.steps + tf.decision_to_crossing.steps + tf.after_crossing.steps;
     assert!(n >= steps && n <= steps + eps.len(), "{n} {steps}");
     assert_eq!(p.law.before_decision.steps, tf.before_decision.steps);
@@ -145,6 +146,10 @@ fn every_deployment_and_measure_of_an_agent_runs_and_is_deterministic() {
         tf.after_crossing.steps > 0 && tf.decision_to_crossing.steps > 0,
         "{p:?}"
     );
+    // the hindsight rule reads a change once it has happened, and says keep before it
+    let rule = p.hindsight_rule;
+    assert!(rule.after_crossing.accuracy > 0.9, "{rule:?}");
+    assert_eq!(rule.before_decision.steps, tf.before_decision.steps);
     // the law, which knows p(c | s), is at least as likely as a selector that learned nothing
     assert!(p.law.before_decision.nll < tf.before_decision.nll, "{p:?}");
     // the sample-commit draws differ between deployments, and are the same for the same draw

@@ -260,7 +260,12 @@ fn intent_measures(
     }
     if o.phases {
         let closed = deploy(agent, task, &eps, d)?;
-        report.phases = Some(Box::new(phase_report(agent, task, split, &eps, &closed)));
+        report.phases = Some(Box::new(phase_report(
+            task,
+            split,
+            &eps,
+            Some((agent, &closed)),
+        )));
     }
     Ok(())
 }

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::commanded::crossing_step;
 use super::deploy::Deployed;
+use super::skills::rule_label;
 use crate::algo::samples::argmax;
 use crate::algo::Agent;
 use crate::data::Split;
@@ -55,17 +56,22 @@ pub struct SelectionByPhase {
     pub after_crossing: PhaseScore,
 }
 
-/// Selection by phase: the selector teacher-forced and closed-loop, beside the law.
+/// Selection by phase: the selector teacher-forced and closed-loop (for a model with one),
+/// beside the rows that learn nothing.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(target_arch = "wasm32", tsify(missing_as_null))]
 #[serde(rename_all = "camelCase")]
 pub struct PhaseReport {
     /// The selector on the expert's states.
-    pub teacher_forced: SelectionByPhase,
+    pub teacher_forced: Option<SelectionByPhase>,
     /// The selector on the agent's own rollouts.
-    pub closed_loop: SelectionByPhase,
+    pub closed_loop: Option<SelectionByPhase>,
     /// p(c | s) at the commit point on the expert's states (see the module).
     pub law: SelectionByPhase,
+    /// The hindsight rule on the expert's states: the label from the lateral displacement since
+    /// the start (its probabilities one-hot, so its NLL is large wherever it is wrong).
+    pub hindsight_rule: SelectionByPhase,
 }
 
 /// Accumulates one phase.
@@ -160,52 +166,68 @@ fn decision_step(task: &HighwayTask, ep: usize) -> Option<usize> {
         .map(|f| f.saturating_sub(d.start_frame) as usize)
 }
 
-/// Selection by phase of `agent`'s selector on the demonstrations `episodes` of `split`, and
-/// closed-loop on `closed` (a deployment of the agent on the same episodes, in order).
+/// Selection by phase on the demonstrations `episodes` of `split`: the law's and the hindsight
+/// rule's, and with `model` (an agent with a selector and a deployment of it on the same
+/// episodes, in order) its selector's, teacher-forced and closed-loop.
 pub fn phase_report(
-    agent: &Agent,
     task: &HighwayTask,
     split: Split,
     episodes: &[usize],
-    closed: &Deployed,
+    model: Option<(&Agent, &Deployed)>,
 ) -> PhaseReport {
     let keep: std::collections::HashSet<usize> = episodes.iter().copied().collect();
     let e = task.expert(split);
-    let k = agent.spec().labels;
-    let p = agent.probabilities(&agent.normalise(&e.states), &e.prev_actions);
-    let (mut tf, mut law) = (PhaseScorer::default(), PhaseScorer::default());
-    let mut t = 0;
+    let k = task.spec().labels;
+    let p = model.map(|(a, _)| a.probabilities(&a.normalise(&e.states), &e.prev_actions));
+    let (mut tf, mut law, mut rule) = (
+        PhaseScorer::default(),
+        PhaseScorer::default(),
+        PhaseScorer::default(),
+    );
+    let (mut t, mut ys) = (0, Vec::new());
     for i in 0..e.len() {
-        if i == 0 || e.episode[i] != e.episode[i - 1] {
-            t = 0;
-        }
         let ep = e.episode[i];
+        if i == 0 || ep != e.episode[i - 1] {
+            t = 0;
+            ys = task.expert_positions(ep);
+        }
         if keep.contains(&ep) {
             let ph = phase(t, decision_step(task, ep), task.crossing(ep));
-            let pi: Vec<f64> = p[i * k..(i + 1) * k]
-                .iter()
-                .map(|&x| f64::from(x))
-                .collect();
-            tf.add(ph, &pi, e.labels[i]);
-            if let Some(prior) = task.label_prior(ep) {
-                law.add(ph, &prior, e.labels[i]);
+            let label = e.labels[i];
+            if let Some(p) = &p {
+                let pi: Vec<f64> = p[i * k..(i + 1) * k]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                tf.add(ph, &pi, label);
             }
+            if let Some(prior) = task.label_prior(ep) {
+                law.add(ph, &prior, label);
+            }
+            let dy = ys[t.min(ys.len() - 1)].1 - ys[0].1;
+            let mut one_hot = vec![0.0; k];
+            one_hot[rule_label(dy)] = 1.0;
+            rule.add(ph, &one_hot, label);
         }
         t += 1;
     }
-    let mut cl = PhaseScorer::default();
-    for (r, probs) in closed.results.iter().zip(&closed.probabilities) {
-        let ys: Vec<f64> = r.positions.iter().map(|q| q.1).collect();
-        let (dec, cross) = (decision_step(task, r.episode), crossing_step(&ys));
-        for (t, pt) in probs.chunks(k).enumerate() {
-            let pt: Vec<f64> = pt.iter().map(|&x| f64::from(x)).collect();
-            cl.add(phase(t, dec, cross), &pt, r.label);
+    let closed_loop = model.map(|(_, closed)| {
+        let mut cl = PhaseScorer::default();
+        for (r, probs) in closed.results.iter().zip(&closed.probabilities) {
+            let ys: Vec<f64> = r.positions.iter().map(|q| q.1).collect();
+            let (dec, cross) = (decision_step(task, r.episode), crossing_step(&ys));
+            for (t, pt) in probs.chunks(k).enumerate() {
+                let pt: Vec<f64> = pt.iter().map(|&x| f64::from(x)).collect();
+                cl.add(phase(t, dec, cross), &pt, r.label);
+            }
         }
-    }
+        cl.phases()
+    });
     PhaseReport {
-        teacher_forced: tf.phases(),
-        closed_loop: cl.phases(),
+        teacher_forced: model.map(|_| tf.phases()),
+        closed_loop,
         law: law.phases(),
+        hindsight_rule: rule.phases(),
     }
 }
 

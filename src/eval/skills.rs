@@ -1,4 +1,5 @@
-//! A value per skill label, the shape of every per-skill figure.
+//! A value per skill label, the shape of every per-skill figure, and the hindsight rule that
+//! reads a label from the lateral displacement.
 
 use serde::{Deserialize, Serialize};
 
@@ -22,5 +23,21 @@ impl PerSkill {
             keep: f(1),
             right: f(2),
         }
+    }
+}
+
+/// Half a lane (m): the hindsight rule calls a lateral displacement beyond it a lane change.
+pub const RULE_THRESHOLD_M: f64 = 1.85;
+
+/// The hindsight rule's label for a lateral displacement `dy` (m) since the episode's start:
+/// left beyond -1.85 m, right beyond +1.85 m, keep otherwise. It reads the label once a lane
+/// change has happened, for free.
+pub fn rule_label(dy: f64) -> usize {
+    if dy < -RULE_THRESHOLD_M {
+        0
+    } else if dy > RULE_THRESHOLD_M {
+        2
+    } else {
+        1
     }
 }

@@ -9,6 +9,7 @@ use super::data::DemoSet;
 use crate::data::Split;
 use crate::eval::commanded::controller_commanded;
 use crate::eval::modes::{measured_episodes, mode_report, Counterfactual};
+use crate::eval::phases::phase_report;
 use crate::eval::{evaluate_controller_with, Controller, LabelSource};
 use crate::task::{EvalTraffic, HighwayTask};
 
@@ -37,6 +38,9 @@ pub struct ControllerOptions {
     /// and the rest of `commanded`; a label-blind controller ignores the command).
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub commanded: bool,
+    /// On `i80-intent`: selection by phase of the law's p(c | s) and of the hindsight rule.
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub phases: bool,
     /// The other cars: `"replay"` (default) or `"reactive"`.
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub traffic: EvalTraffic,
@@ -51,6 +55,7 @@ impl Default for ControllerOptions {
             episodes: None,
             modes: None,
             commanded: false,
+            phases: false,
             traffic: EvalTraffic::Replay,
         }
     }
@@ -60,10 +65,11 @@ impl Default for ControllerOptions {
 #[wasm_bindgen]
 impl DemoSet {
     /// Evaluate a controller that learns nothing on these driving demonstrations (`options`:
-    /// `controller`, `label`, `split`, `episodes`, `modes`, `commanded`, `traffic`): the zero,
+    /// `controller`, `label`, `split`, `episodes`, `modes`, `commanded`, `phases`, `traffic`): the zero,
     /// keep and label-blind autopilot rows, and on `i80-intent` the intent autopilot with its
     /// true or a sampled label, with its `modes` against the counterfactual experts and its
-    /// `commanded` report when asked for. The report is `Trainer.evaluate`'s.
+    /// `commanded` report when asked for, and the phases of the law and the hindsight rule. The
+    /// report is `Trainer.evaluate`'s.
     #[wasm_bindgen(js_name = evaluateController, unchecked_return_type = "EvalReport")]
     pub fn evaluate_controller(
         &self,
@@ -87,6 +93,10 @@ impl DemoSet {
         if o.commanded {
             let cf = Counterfactual::new(&task, &measured_episodes(&task, o.split, true)?)?;
             report.commanded = Some(Box::new(controller_commanded(&task, &cf, o.controller)?));
+        }
+        if o.phases {
+            let eps = measured_episodes(&task, o.split, true)?;
+            report.phases = Some(Box::new(phase_report(&task, o.split, &eps, None)));
         }
         to_js(&report)
     }

@@ -102,9 +102,11 @@ export async function everything(): Promise<number> {
   const intentOptions: EvalOptions = { deploy: drive, sampleActions: false, traffic, modes: 10, commanded: true, phases: true };
   const ir: EvalReport = t.agent().evaluate(intents, intentOptions);
   const ph: PhaseReport | undefined = ir.phases;
-  const byPhase: SelectionByPhase | undefined = ph?.closedLoop;
+  const byPhase: SelectionByPhase | null | undefined = ph?.closedLoop;
+  const rulePhases: SelectionByPhase | undefined = intents.evaluateController({ phases: true }).phases?.hindsightRule;
   const ps1: PhaseScore | undefined = byPhase?.beforeDecision;
-  const phaseScore: number = ps1 ? ps1.accuracy + ps1.nll + ps1.calibrationError + ps1.steps : 0;
+  const phaseScore: number = (ps1 ? ps1.accuracy + ps1.nll + ps1.calibrationError + ps1.steps : 0)
+    + (rulePhases ? rulePhases.afterCrossing.accuracy : 0);
   // @ts-expect-error: not a deployment
   t.evaluate({ deploy: 'greedy' });
   t.evaluate(undefined);

@@ -11,6 +11,7 @@ use triple_gail::data::Split;
 use triple_gail::eval::commanded::controller_commanded;
 use triple_gail::eval::measured::EvalOptions;
 use triple_gail::eval::modes::{measured_episodes, mode_report, Counterfactual};
+use triple_gail::eval::phases::phase_report;
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
 use triple_gail::eval::{evaluate_controller_with, Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
@@ -94,10 +95,10 @@ pub struct EvalCli {
     /// `klPerCommandedSkill`, crossing-time error and bias against the counterfactual experts).
     #[arg(long)]
     pub commanded: bool,
-    /// On i80-intent, with --model: the selector's accuracy, NLL and calibration error before
-    /// the decision, from it to the crossing and after, teacher-forced and closed-loop, beside
-    /// the law's p(c | s).
-    #[arg(long, requires = "model")]
+    /// On i80-intent: selection by phase (accuracy, NLL and calibration error before the
+    /// decision, from it to the crossing and after) of the law's p(c | s) and the hindsight rule,
+    /// and with --model of its selector, teacher-forced and closed-loop.
+    #[arg(long)]
     pub phases: bool,
     /// Where the generator's label comes from: argmax (the selector's, with hysteresis),
     /// sample-commit (drawn from the selector at the start and held unless it puts more than 0.9
@@ -200,10 +201,17 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         } else {
             None
         };
+        let phases = if e.phases {
+            let eps = measured_episodes(&task, e.split, true)?;
+            Some(Box::new(phase_report(&task, e.split, &eps, None)))
+        } else {
+            None
+        };
         print(
             &triple_gail::eval::EvalReport {
                 modes: modes.map(Box::new),
                 commanded: commanded.map(Box::new),
+                phases,
                 ..report
             },
             e.json,
