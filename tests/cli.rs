@@ -191,7 +191,13 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
     // a controller has no selector: the phases are the law's and the hindsight rule's
     let p = &v["phases"];
     assert!(p["teacherForced"].is_null(), "{p}");
-    assert!(p["hindsightRule"]["afterCrossing"]["accuracy"].as_f64().unwrap() > 0.9, "{p}");
+    assert!(
+        p["hindsightRule"]["afterCrossing"]["accuracy"]
+            .as_f64()
+            .unwrap()
+            > 0.9,
+        "{p}"
+    );
     // a model of this benchmark, deployed and measured in every way
     let over = dir.join("over.json");
     std::fs::write(&over, r#"{"episodesPerIteration": 6, "bcEpochs": 1}"#).unwrap();

@@ -193,7 +193,10 @@ mod demos {
         let rule = set
             .evaluate_controller(obj(r#"{"split": "validation", "phases": true}"#))
             .unwrap();
-        let after = get(&get(&get(&rule, "phases"), "hindsightRule"), "afterCrossing");
+        let after = get(
+            &get(&get(&rule, "phases"), "hindsightRule"),
+            "afterCrossing",
+        );
         assert!(get(&after, "accuracy").as_f64().unwrap() > 0.9, "{rule:?}");
         // an agent of this benchmark, measured in all the ways an i80-intent model can be
         let t = triple_gail::wasm::Trainer::new(

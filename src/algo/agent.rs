@@ -130,6 +130,12 @@ impl Agent {
     /// The generator's mean actions (raw, clipped to the action range; `n x actions`) of
     /// normalised states under `labels` (ignored by an unconditioned generator).
     pub fn actions(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        self.raw_actions(&self.means(s, labels))
+    }
+
+    /// The generator's outputs (its means in the network's action scale; `n x actions`) of
+    /// normalised states under `labels` (ignored by an unconditioned generator).
+    fn means(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
         let blind;
         let labels = if self.conditioned {
             labels
@@ -138,11 +144,10 @@ impl Agent {
             &blind
         };
         let (sd, k) = (self.spec.state_size, self.spec.labels);
-        let mean = values(self.policy.forward(
+        values(self.policy.forward(
             matrix(s, sd, &self.dev),
             matrix(&onehot(labels, k), k, &self.dev),
-        ));
-        self.raw_actions(&mean)
+        ))
     }
 
     /// Actions drawn from the generator's Gaussian policy (raw, clipped; `n x actions`) for
@@ -158,22 +163,15 @@ impl Agent {
                 "draws from a Gaussian policy (driving); a Mini-RTS policy plays its most likely action",
             ));
         }
-        let blind;
-        let labels = if self.conditioned {
-            labels
-        } else {
-            blind = vec![0; labels.len()];
-            &blind
-        };
-        let (sd, k, ad) = (
-            self.spec.state_size,
-            self.spec.labels,
-            self.spec.action_size,
-        );
-        let mean = values(self.policy.forward(
-            matrix(s, sd, &self.dev),
-            matrix(&onehot(labels, k), k, &self.dev),
-        ));
+        let ad = self.spec.action_size;
+        let mean = self.means(s, labels);
+        if noise.len() != mean.len() {
+            return Err(Error::Data(format!(
+                "noise must have {} values (one per action of each state), got {}",
+                mean.len(),
+                noise.len()
+            )));
+        }
         let std: Vec<f32> = values(self.policy.log_std.val())
             .iter()
             .map(|l| l.exp())
