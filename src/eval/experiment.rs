@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use super::grid::reports_of;
 pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
+use super::metrics::EpisodeScore;
 use super::metrics::{EvalReport, SelectionAccuracy};
+use super::stats::{difference, estimate, Difference};
 
 /// One trained and evaluated driving run (a JSON file of the grid).
 pub type RunRecord = super::grid::Run<EvalReport>;
@@ -43,12 +45,20 @@ pub fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
-fn cell(v: &[f64], scale: f64, digits: usize) -> String {
-    if v.is_empty() {
+/// A table cell: the mean over seeds and its 95% t interval, and the median where `median`.
+fn cell(v: &[f64], scale: f64, digits: usize, median: bool) -> String {
+    let Some(e) = estimate(v) else {
         return "-".into();
+    };
+    let f = |x: f64| format!("{:.*}", digits, x * scale);
+    if e.n == 1 {
+        return f(e.mean);
     }
-    let (m, s) = mean_std(v);
-    format!("{:.*} ± {:.*}", digits, m * scale, digits, s * scale)
+    let mut c = format!("{} [{}, {}]", f(e.mean), f(e.low), f(e.high));
+    if median {
+        c += &format!(" (median {})", f(e.median));
+    }
+    c
 }
 
 /// Table I's rows: (row name, variant, with the true label), the paper's numbers (success %,
@@ -103,17 +113,18 @@ fn table1_row(name: &str, rs: &[&EvalReport], seeds: &str, paper: &str) -> Strin
     let f = |g: &dyn Fn(&EvalReport) -> f64| rs.iter().map(|r| g(r)).collect::<Vec<_>>();
     format!(
         "| {name} | {seeds} | {} | {} | {} | {} | {} | {} | {paper} |\n",
-        cell(&f(&|r| r.skill_success_rate), 100.0, 1),
-        cell(&f(&|r| r.success_rate), 100.0, 1),
-        cell(&f(&|r| r.mean_distance_m), 1.0, 1),
-        cell(&f(&|r| r.kl_per_skill.left), 1.0, 2),
-        cell(&f(&|r| r.kl_per_skill.keep), 1.0, 2),
-        cell(&f(&|r| r.kl_per_skill.right), 1.0, 2),
+        cell(&f(&|r| r.skill_success_rate), 100.0, 1, true),
+        cell(&f(&|r| r.success_rate), 100.0, 1, false),
+        cell(&f(&|r| r.mean_distance_m), 1.0, 1, false),
+        cell(&f(&|r| r.kl_per_skill.left), 1.0, 2, false),
+        cell(&f(&|r| r.kl_per_skill.keep), 1.0, 2, false),
+        cell(&f(&|r| r.kl_per_skill.right), 1.0, 2, false),
     )
 }
 
-/// Table I as Markdown: skill success, success, mean distance and per-skill KL, mean ± std over
-/// the runs' seeds, then the trivial rows and the expert.
+/// Table I as Markdown: skill success, success, mean distance and per-skill KL, each the mean
+/// over the runs' seeds with its 95% t interval (skill success also its median), then the trivial
+/// rows and the expert.
 pub fn table1(runs: &[RunRecord], base: &Baselines) -> String {
     let mut s = String::from(
         "| algorithm | seeds | skill success (%) | success (%) | mean distance (m) | KL left | KL keep | KL right | paper: success %; distance m; KL left / keep / right |\n|---|---|---|---|---|---|---|---|---|\n",
@@ -141,7 +152,8 @@ pub fn table1(runs: &[RunRecord], base: &Baselines) -> String {
 }
 
 /// Table II as Markdown: the selection accuracies (argmax, with hysteresis, before the
-/// crossing), mean ± std over seeds, the paper's argmax figure beside, and the label rule.
+/// crossing), mean and 95% t interval over seeds, the paper's argmax figure beside, and the
+/// label rule.
 pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
     let mut s = String::from(
         "| algorithm | seeds | accuracy (%) | with hysteresis (%) | before the crossing (%) | paper (%) |\n|---|---|---|---|---|---|\n",
@@ -164,9 +176,9 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
         s += &format!(
             "| {name} | {} | {} | {} | {} | {paper} |\n",
             rs.len(),
-            cell(&f(&|r| r.selection_accuracy), 100.0, 1),
-            cell(&f(&|r| r.selection_accuracy_hysteresis), 100.0, 1),
-            cell(&f(&|r| r.selection_accuracy_pre_crossing), 100.0, 1),
+            cell(&f(&|r| r.selection_accuracy), 100.0, 1, false),
+            cell(&f(&|r| r.selection_accuracy_hysteresis), 100.0, 1, false),
+            cell(&f(&|r| r.selection_accuracy_pre_crossing), 100.0, 1, false),
         );
     }
     let l = &base.label_rule;
@@ -179,6 +191,165 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
     s
 }
 
+/// The paired differences the README may state: (row, variant A, variant B), A minus B.
+const DIFFERENCES: [(&str, &str, &str); 7] = [
+    ("Triple-GAIL - GAIL", "triple-gail", "gail"),
+    ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
+    ("Triple-GAIL - BC", "triple-gail", "bc"),
+    (
+        "Triple-GAIL \\ R_E - Triple-GAIL",
+        "triple-gail-no-re",
+        "triple-gail",
+    ),
+    (
+        "Triple-GAIL \\ R_G - Triple-GAIL",
+        "triple-gail-no-rg",
+        "triple-gail",
+    ),
+    ("GAIL - GAIL, no warm start", "gail", "gail-no-warm"),
+    (
+        "Triple-GAIL - Triple-GAIL, no warm start",
+        "triple-gail",
+        "triple-gail-no-warm",
+    ),
+];
+
+/// A measure of the differences table: its column, its per-episode value (where episodes can
+/// be resampled), its per-run value, and its scale.
+struct Measure {
+    name: &'static str,
+    episode: Option<fn(&EpisodeScore) -> f64>,
+    run: fn(&EvalReport) -> f64,
+    scale: f64,
+    digits: usize,
+}
+
+const MEASURES: [Measure; 5] = [
+    Measure {
+        name: "skill success (points)",
+        episode: Some(|e| f64::from(u8::from(e.skill_success))),
+        run: |r| r.skill_success_rate,
+        scale: 100.0,
+        digits: 1,
+    },
+    Measure {
+        name: "success (points)",
+        episode: Some(|e| f64::from(u8::from(e.success))),
+        run: |r| r.success_rate,
+        scale: 100.0,
+        digits: 1,
+    },
+    Measure {
+        name: "keep completion (points)",
+        episode: None,
+        run: |r| r.lane_change_completion.keep,
+        scale: 100.0,
+        digits: 1,
+    },
+    Measure {
+        name: "KL left",
+        episode: None,
+        run: |r| r.kl_per_skill.left,
+        scale: 1.0,
+        digits: 2,
+    },
+    Measure {
+        name: "KL right",
+        episode: None,
+        run: |r| r.kl_per_skill.right,
+        scale: 1.0,
+        digits: 2,
+    },
+];
+
+/// Per run of `variant`, its per-episode values of `m` (or, for a measure of the whole run or a
+/// run without per-episode outcomes, its value as one), and the episodes' scenes when every run
+/// has them.
+fn values_of(
+    runs: &[RunRecord],
+    variant: &str,
+    m: &Measure,
+) -> (Vec<Vec<f64>>, Option<Vec<usize>>) {
+    let rs = reports_of(runs, variant, false);
+    let full = m.episode.is_some() && rs.iter().all(|r| r.per_episode.is_some());
+    let values = rs
+        .iter()
+        .map(|r| match (&r.per_episode, m.episode) {
+            (Some(p), Some(f)) if full => p.iter().map(f).collect(),
+            _ => vec![(m.run)(r)],
+        })
+        .collect();
+    let scenes = rs
+        .first()
+        .and_then(|r| r.per_episode.as_ref())
+        .map(|p| p.iter().map(|e| e.scene).collect::<Vec<_>>());
+    (values, scenes.filter(|_| full))
+}
+
+/// A difference cell: A - B with its 95% interval, in bold where the interval excludes 0.
+fn difference_cell(d: Option<Difference>, scale: f64, digits: usize) -> String {
+    let Some(d) = d else {
+        return "-".into();
+    };
+    let c = format!(
+        "{:+.*} [{:+.*}, {:+.*}]",
+        digits,
+        d.mean * scale,
+        digits,
+        d.low * scale,
+        digits,
+        d.high * scale
+    );
+    if d.resolved() {
+        format!("**{c}**")
+    } else {
+        c
+    }
+}
+
+/// The paired differences as Markdown, A minus B: skill success and success with 95% bootstrap
+/// intervals over seeds and test scenes together (seeds alone for runs made before per-episode
+/// outcomes were kept), keep completion and the lane changes' KL over seeds. A difference whose
+/// interval excludes 0 is in bold; the others are not resolved at the row's seeds.
+pub fn differences(runs: &[RunRecord]) -> String {
+    let mut s = String::from("| difference (A - B) | seeds (A / B) | resampled |");
+    for m in &MEASURES {
+        s += &format!(" {} |", m.name);
+    }
+    s += "\n|---|---|---|";
+    s += &"---|".repeat(MEASURES.len());
+    s += "\n";
+    for (k, (name, a, b)) in DIFFERENCES.iter().enumerate() {
+        let (na, nb) = (
+            reports_of(runs, a, false).len(),
+            reports_of(runs, b, false).len(),
+        );
+        if na == 0 || nb == 0 {
+            continue;
+        }
+        let mut cells = String::new();
+        let mut scenes_resampled = false;
+        for m in &MEASURES {
+            let (va, sa) = values_of(runs, a, m);
+            let (vb, sb) = values_of(runs, b, m);
+            let scenes = match (sa, sb) {
+                (Some(x), Some(y)) if x == y => x,
+                _ => Vec::new(),
+            };
+            let d = difference(&va, &vb, &scenes, k as u64 + 1);
+            scenes_resampled |= d.is_some_and(|d| d.scenes_resampled);
+            cells += &format!(" {} |", difference_cell(d, m.scale, m.digits));
+        }
+        let resampled = if scenes_resampled {
+            "seeds, test scenes"
+        } else {
+            "seeds"
+        };
+        s += &format!("| {name} | {na} / {nb} | {resampled} |{cells}\n");
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,7 +359,84 @@ mod tests {
         let (m, s) = mean_std(&[1.0, 2.0, 3.0, 4.0]);
         assert!((m - 2.5).abs() < 1e-12 && (s - 1.290_994_448_735_805_6).abs() < 1e-12);
         assert_eq!(mean_std(&[3.0]), (3.0, 0.0));
-        assert_eq!(cell(&[0.5, 0.7], 100.0, 1), "60.0 ± 14.1");
-        assert_eq!(cell(&[], 1.0, 1), "-");
+        // t with 1 degree of freedom: 12.706 * 0.1414 / sqrt 2 = 1.27
+        assert_eq!(
+            cell(&[0.5, 0.7], 100.0, 1, true),
+            "60.0 [-67.1, 187.1] (median 60.0)"
+        );
+        assert_eq!(cell(&[0.5], 100.0, 1, false), "50.0");
+        assert_eq!(cell(&[], 1.0, 1, false), "-");
+    }
+
+    /// A run of `variant` with seed `seed` from a committed run file, its test outcomes replaced
+    /// by `skill[e]` over 120 episodes of 40 scenes (or its means alone without `skill`).
+    fn run_with(variant: &str, seed: u64, skill: Option<&[bool]>) -> RunRecord {
+        let text = include_str!("../../docs/results/runs/gail-s1.json");
+        let mut r: RunRecord = serde_json::from_str(text).unwrap();
+        r.variant = variant.into();
+        r.seed = seed;
+        r.traces = None;
+        if let Some(skill) = skill {
+            r.test.per_episode = Some(
+                skill
+                    .iter()
+                    .enumerate()
+                    .map(|(e, &ok)| EpisodeScore {
+                        episode: e,
+                        scene: e / 3,
+                        success: true,
+                        skill_success: ok,
+                        collided: false,
+                        distance_m: 200.0,
+                    })
+                    .collect(),
+            );
+            r.test.skill_success_rate =
+                skill.iter().filter(|&&x| x).count() as f64 / skill.len() as f64;
+        }
+        r
+    }
+
+    #[test]
+    fn differences_resolve_only_what_their_interval_separates() {
+        // Triple-GAIL does the skill in 80% of the episodes, GAIL in 50%, CGAIL as Triple-GAIL
+        let pattern = |p: f64, seed: u64| -> Vec<bool> {
+            (0..120)
+                .map(|e| crate::sim::base::unit(crate::sim::base::splitmix(seed, e)) < p)
+                .collect()
+        };
+        let mut runs = Vec::new();
+        for seed in 1..=10 {
+            runs.push(run_with("triple-gail", seed, Some(&pattern(0.8, seed))));
+            runs.push(run_with("gail", seed, Some(&pattern(0.5, 100 + seed))));
+            runs.push(run_with("cgail", seed, Some(&pattern(0.8, 200 + seed))));
+        }
+        let t = differences(&runs);
+        let row = |name: &str| {
+            t.lines()
+                .find(|l| l.starts_with(&format!("| {name} |")))
+                .unwrap()
+                .to_string()
+        };
+        let cells = |r: &str| {
+            r.split('|')
+                .map(|c| c.trim().to_string())
+                .collect::<Vec<_>>()
+        };
+        let vs_gail = cells(&row("Triple-GAIL - GAIL"));
+        assert_eq!(vs_gail[2..4], ["10 / 10", "seeds, test scenes"], "{t}");
+        assert!(vs_gail[4].starts_with("**+"), "skill success resolved: {t}");
+        let vs_cgail = cells(&row("Triple-GAIL - CGAIL"));
+        assert!(!vs_cgail[4].starts_with("**"), "not resolved: {t}");
+        // the same success everywhere: a zero difference, not resolved
+        assert_eq!(vs_gail[5], "+0.0 [+0.0, +0.0]", "{t}");
+        // no BC runs: no row
+        assert!(!t.contains("Triple-GAIL - BC"), "{t}");
+        // runs without per-episode outcomes are compared over seeds alone
+        let old: Vec<RunRecord> = (1..=5)
+            .flat_map(|s| [run_with("triple-gail", s, None), run_with("gail", s, None)])
+            .collect();
+        let t = differences(&old);
+        assert!(t.contains("| 5 / 5 | seeds |") && !t.contains("**"), "{t}");
     }
 }

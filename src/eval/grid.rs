@@ -193,6 +193,7 @@ pub fn run<T: Measured>(
     let agent = t.agent();
     let test_options = EvalOptions {
         episodes: o.test_episodes,
+        per_episode: true,
         ..Default::default()
     };
     let (test, traces) = task.measure_traced(&agent, &test_options, o.traces)?;

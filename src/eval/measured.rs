@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::commanded::commanded_report;
 use super::deploy::{deploy, Deployment, Drive};
 use super::evaluate::{evaluate_deployed, traces, Trace};
-use super::metrics::EvalReport;
+use super::metrics::{episode_scores, EvalReport};
 use super::modes::{measured_episodes, modes, Counterfactual};
 use super::phases::phase_report;
 use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, TEST_SEED, VALIDATION_SEED};
@@ -53,6 +53,9 @@ pub struct EvalOptions {
     /// `i80-intent`: the selector's accuracy, NLL and calibration by phase, teacher-forced and
     /// closed-loop, beside the law's.
     pub phases: bool,
+    /// Driving: every episode's outcome in the report (`perEpisode`), for statistics over test
+    /// scenes (Mini-RTS ignores it).
+    pub per_episode: bool,
 }
 
 impl EvalOptions {
@@ -172,6 +175,9 @@ impl Measured for HighwayTask {
             command: None,
         };
         let (mut report, deployed) = evaluate_deployed(agent, &task, o.split(), o.episodes, &d)?;
+        if o.per_episode {
+            report.per_episode = Some(episode_scores(&task, &deployed.results));
+        }
         if o.intent_measures() {
             intent_measures(agent, &task, o, &d, &mut report)?;
         }

@@ -68,6 +68,44 @@ pub struct EvalReport {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub phases: Option<Box<PhaseReport>>,
+    /// When asked for (`perEpisode`): every episode's outcome, for statistics over test scenes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub per_episode: Option<Vec<EpisodeScore>>,
+}
+
+/// One evaluated episode's outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct EpisodeScore {
+    /// The task's episode (demonstration).
+    pub episode: usize,
+    /// Its scene: episodes of one scene share traffic, so statistics resample scenes.
+    pub scene: usize,
+    /// Reached the destination without a collision or leaving the road.
+    pub success: bool,
+    /// Succeeded and did the labelled skill.
+    pub skill_success: bool,
+    /// Ended by a collision.
+    pub collided: bool,
+    /// Distance travelled (m).
+    pub distance_m: f64,
+}
+
+/// The outcomes of finished episodes.
+pub fn episode_scores<T: Task>(task: &T, results: &[EpisodeResult]) -> Vec<EpisodeScore> {
+    results
+        .iter()
+        .map(|r| EpisodeScore {
+            episode: r.episode,
+            scene: task.scene(r.episode),
+            success: r.success,
+            skill_success: r.success && r.realised == Some(r.label),
+            collided: r.collided,
+            distance_m: r.distance,
+        })
+        .collect()
 }
 
 /// The three selection accuracies of a label source along expert demonstrations.
@@ -125,5 +163,6 @@ pub fn summarise<T: Task>(
         modes: None,
         commanded: None,
         phases: None,
+        per_episode: None,
     }
 }

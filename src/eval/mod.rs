@@ -17,6 +17,7 @@ pub mod phases;
 pub mod rts;
 pub mod rts_experiment;
 pub mod skills;
+pub mod stats;
 pub mod tasks;
 
 pub use controllers::{Controller, LabelSource};

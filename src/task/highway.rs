@@ -395,6 +395,10 @@ impl Task for HighwayTask {
             .collect()
     }
 
+    fn scene(&self, ep: usize) -> usize {
+        self.set.demos[ep].scene
+    }
+
     fn label_prior(&self, ep: usize) -> Option<Vec<f64>> {
         self.set.demos[ep]
             .intent

@@ -152,6 +152,11 @@ pub trait Task: Send + Sync {
     fn episodes(&self, split: Split) -> Vec<usize>;
     /// Label of episode `ep`.
     fn label(&self, ep: usize) -> usize;
+    /// The scene of episode `ep`: episodes of one scene share their traffic (each its own by
+    /// default).
+    fn scene(&self, ep: usize) -> usize {
+        ep
+    }
     /// The distribution the label of episode `ep` was drawn from, where the benchmark knows it
     /// (`i80-intent`: the generator's p(c | s) at the commit point).
     fn label_prior(&self, _ep: usize) -> Option<Vec<f64>> {

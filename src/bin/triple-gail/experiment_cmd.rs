@@ -353,8 +353,10 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
         let p = out.join(name);
         std::fs::write(&p, s).map_err(|e| io(&p, e))
     };
+    let diffs = experiment::differences(&runs);
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
+    write("differences.md", &diffs)?;
     let trained_on = runs
         .first()
         .map(|r| r.fingerprint.clone())
@@ -381,9 +383,9 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     write("fig2.svg", &figures::fig2(&panels))?;
     let names: Vec<&str> = experiment::variants().iter().map(|v| v.name).collect();
     write("curves.svg", &figures::curves(&runs, &names))?;
-    println!("{t1}\n{t2}");
+    println!("{t1}\n{t2}\n{diffs}");
     eprintln!(
-        "wrote {}/table1.md, table2.md, fig2.svg and curves.svg from {} runs",
+        "wrote {}/table1.md, table2.md, differences.md, fig2.svg and curves.svg from {} runs",
         out.display(),
         runs.len()
     );

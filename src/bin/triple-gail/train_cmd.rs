@@ -105,6 +105,10 @@ pub struct EvalCli {
     /// on another), mixture, demo-label, or prior (drawn from i80-intent's p(c | s) and held).
     #[arg(long, value_parser = choice::<Drive>(), conflicts_with_all = ["demo_labels", "mixture"])]
     pub deploy: Option<Drive>,
+    /// Add every episode's outcome (`perEpisode`: its scene, success, skill success, collision,
+    /// distance), for statistics over test scenes.
+    #[arg(long)]
+    pub per_episode: bool,
     /// Act with draws from the generator's Gaussian policy instead of its mean (GAIL sampled).
     #[arg(long)]
     pub sample_actions: bool,
@@ -178,6 +182,7 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         modes: e.modes,
         commanded: e.commanded,
         phases: e.phases,
+        per_episode: e.per_episode,
     };
     let Some(model) = e.model.as_deref() else {
         let what = "--expert or --controller (eval --task rts needs --model; on Mini-RTS the rows \
