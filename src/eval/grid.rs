@@ -3,6 +3,8 @@
 //! evaluates it (learning curve on validation data, then test data with the selected and the
 //! true label).
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
@@ -127,6 +129,10 @@ pub struct Run<R> {
     /// The test episodes for figures (driving, where asked).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub traces: Option<Vec<Trace>>,
+    /// The task's further deployments of the model on the test split, by name
+    /// ([`Measured::deployments`]; on `i80-intent` with the benchmark's measures).
+    #[serde(default = "BTreeMap::new", skip_serializing_if = "BTreeMap::is_empty")]
+    pub deployments: BTreeMap<String, R>,
 }
 
 /// The test reports of `variant`'s runs: with the true label where `label` (conditioned runs
@@ -205,6 +211,7 @@ pub fn run<T: Measured>(
         .is_conditioned()
         .then(|| task.measure(&agent, &label_options))
         .transpose()?;
+    let deployments = task.deployments(&agent)?;
     Ok(Run {
         variant: variant.name.into(),
         seed,
@@ -215,6 +222,7 @@ pub fn run<T: Measured>(
         test_label,
         curve,
         traces,
+        deployments,
     })
 }
 

@@ -2,6 +2,8 @@
 //! reports (one report type per task, chosen by the task), from one [`EvalOptions`] for every
 //! task; [`Summary`] is what a report reduces to on a learning curve.
 
+use std::collections::BTreeMap;
+
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -156,6 +158,64 @@ pub trait Measured: Task + Clone {
         options: &EvalOptions,
         traced: bool,
     ) -> Result<(Self::Report, Option<Vec<Trace>>)>;
+
+    /// The deployments an experiment's run measures beside its test evaluation, by name (none
+    /// by default; on `i80-intent` see [`INTENT_DEPLOYMENTS`]).
+    ///
+    /// # Errors
+    /// As [`Measured::measure`].
+    fn deployments(&self, _agent: &Agent) -> Result<BTreeMap<String, Self::Report>> {
+        Ok(BTreeMap::new())
+    }
+}
+
+/// Deployments per start of the modes an experiment measures on `i80-intent`.
+pub const EXPERIMENT_MODES: usize = 10;
+
+/// What an experiment's run measures on `i80-intent` beside its test evaluation: (name, the
+/// deployment's options, which models): `argmax` with every measure in replay and in reactive
+/// traffic, `sample-commit` for a selector, `prior` for a conditioned generator, `sampled` (draws
+/// of the Gaussian policy) for an unconditioned one.
+pub const INTENT_DEPLOYMENTS: [&str; 5] = [
+    "argmax",
+    "argmax-reactive",
+    "sample-commit",
+    "prior",
+    "sampled",
+];
+
+/// The options of the `i80-intent` deployment `name` for `agent`, if it applies to it.
+pub fn intent_deployment(name: &str, agent: &Agent) -> Option<EvalOptions> {
+    let base = EvalOptions {
+        modes: Some(EXPERIMENT_MODES),
+        per_episode: true,
+        ..Default::default()
+    };
+    match name {
+        "argmax" => Some(EvalOptions {
+            commanded: agent.is_conditioned(),
+            phases: agent.has_selector(),
+            ..base
+        }),
+        "argmax-reactive" => Some(EvalOptions {
+            commanded: agent.is_conditioned(),
+            traffic: EvalTraffic::Reactive,
+            ..base
+        }),
+        "sample-commit" => agent.has_selector().then_some(EvalOptions {
+            deploy: Some(Drive::SampleCommit),
+            ..base
+        }),
+        "prior" => agent.is_conditioned().then_some(EvalOptions {
+            deploy: Some(Drive::Prior),
+            ..base
+        }),
+        "sampled" => (!agent.is_conditioned()).then_some(EvalOptions {
+            sample_actions: true,
+            ..base
+        }),
+        _ => None,
+    }
 }
 
 impl Measured for HighwayTask {
@@ -182,6 +242,19 @@ impl Measured for HighwayTask {
             intent_measures(agent, &task, o, &d, &mut report)?;
         }
         Ok((report, traced.then(|| traces(&deployed))))
+    }
+
+    fn deployments(&self, agent: &Agent) -> Result<BTreeMap<String, EvalReport>> {
+        let mut out = BTreeMap::new();
+        if self.demos().intent_law.is_none() {
+            return Ok(out);
+        }
+        for name in INTENT_DEPLOYMENTS {
+            if let Some(o) = intent_deployment(name, agent) {
+                out.insert(name.to_string(), self.measure(agent, &o)?);
+            }
+        }
+        Ok(out)
     }
 }
 

@@ -1,7 +1,9 @@
 //! The statistics of the tables: a cell is the mean over seeds with its 95% confidence interval
 //! (Student's t over seeds) and the median; a difference between two methods is a finding only
 //! where its 95% interval excludes 0, from a bootstrap that resamples the seeds of each method
-//! and the test scenes (shared by both, as both drive the same scenes) together.
+//! and the test scenes (shared by both, as both drive the same scenes) together, widened to at
+//! least Welch's t interval on the per-seed means (a bootstrap over a few seeds is too narrow),
+//! or Welch's alone where there are no per-episode values.
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -157,13 +159,52 @@ pub fn difference(
     }
     reps.sort_by(f64::total_cmp);
     let q = |p: f64| reps[((p * (REPLICATES - 1) as f64).round() as usize).min(REPLICATES - 1)];
+    // A bootstrap over a handful of seeds cannot see beyond them and is too narrow: the interval
+    // is never narrower than Welch's t interval on the per-seed means, and is Welch's alone
+    // where the scenes are not resampled.
+    let (wl, wh) = welch(&seed_means(a, &all), &seed_means(b, &all));
+    let (low, high) = if by_scene {
+        (q(0.025).min(wl), q(0.975).max(wh))
+    } else {
+        (wl, wh)
+    };
     Some(Difference {
         mean,
-        low: q(0.025),
-        high: q(0.975),
+        low,
+        high,
         seeds: (a.len(), b.len()),
         scenes_resampled: by_scene,
     })
+}
+
+/// Each seed's mean over `episodes`.
+fn seed_means(values: &[Vec<f64>], episodes: &[usize]) -> Vec<f64> {
+    values
+        .iter()
+        .map(|v| episodes.iter().map(|&e| v[e]).sum::<f64>() / episodes.len() as f64)
+        .collect()
+}
+
+/// Welch's 95% t interval of mean(a) - mean(b) (unbounded with fewer than two values a side).
+pub fn welch(a: &[f64], b: &[f64]) -> (f64, f64) {
+    let (na, nb) = (a.len(), b.len());
+    if na < 2 || nb < 2 {
+        return (f64::NEG_INFINITY, f64::INFINITY);
+    }
+    let var = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (qa, qb) = (var(a) / na as f64, var(b) / nb as f64);
+    let d = mean(a) - mean(b);
+    let se = (qa + qb).sqrt();
+    if se == 0.0 {
+        return (d, d);
+    }
+    let df = (qa + qb).powi(2) / (qa * qa / (na - 1) as f64 + qb * qb / (nb - 1) as f64);
+    let half = t975(df.floor().max(1.0) as usize) * se;
+    (d - half, d + half)
 }
 
 #[cfg(test)]
@@ -235,5 +276,12 @@ mod tests {
             "{d2:?}"
         );
         assert!(difference(&a, &[], &scenes, 1).is_none());
+        // two seeds against two: Welch's wide interval, not a bootstrap over two values
+        let (lo, hi) = welch(&[0.60, 0.62], &[0.50, 0.51]);
+        assert!(lo < 0.0 && hi > 0.2, "{lo} {hi}");
+        assert_eq!(
+            welch(&[0.6], &[0.5, 0.4]),
+            (f64::NEG_INFINITY, f64::INFINITY)
+        );
     }
 }

@@ -271,6 +271,11 @@ fn baselines(task: &HighwayTask) -> Result<Baselines> {
         autopilot: c(Controller::Autopilot)?,
         expert: evaluate_expert(task, &task.episodes(Split::Test))?,
         label_rule: label_rule_accuracy(task, Split::Test, 3),
+        intent: if task.demos().intent_law.is_some() {
+            experiment::intent_baselines(task)?
+        } else {
+            Default::default()
+        },
     })
 }
 
@@ -357,6 +362,13 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
+    if runs.iter().any(|r| !r.deployments.is_empty()) {
+        let it = experiment::intent_table(&runs, &base);
+        let id = experiment::intent_differences(&runs);
+        write("intent.md", &it)?;
+        write("intent-differences.md", &id)?;
+        println!("{it}\n{id}");
+    }
     let trained_on = runs
         .first()
         .map(|r| r.fingerprint.clone())
