@@ -188,7 +188,6 @@ pub const INTENT_DEPLOYMENTS: [&str; 5] = [
 pub fn intent_deployment(name: &str, agent: &Agent) -> Option<EvalOptions> {
     let base = EvalOptions {
         modes: Some(EXPERIMENT_MODES),
-        per_episode: true,
         ..Default::default()
     };
     match name {
