@@ -9,6 +9,7 @@ pub mod evaluate;
 pub mod experiment;
 pub mod figures;
 pub mod grid;
+pub mod intent_experiment;
 pub mod kl;
 pub mod measured;
 pub mod metrics;

@@ -272,7 +272,7 @@ fn baselines(task: &HighwayTask) -> Result<Baselines> {
         expert: evaluate_expert(task, &task.episodes(Split::Test))?,
         label_rule: label_rule_accuracy(task, Split::Test, 3),
         intent: if task.demos().intent_law.is_some() {
-            experiment::intent_baselines(task)?
+            triple_gail::eval::intent_experiment::intent_baselines(task)?
         } else {
             Default::default()
         },
@@ -363,8 +363,8 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
     if runs.iter().any(|r| !r.deployments.is_empty()) {
-        let it = experiment::intent_table(&runs, &base);
-        let id = experiment::intent_differences(&runs);
+        let it = triple_gail::eval::intent_experiment::intent_table(&runs, &base);
+        let id = triple_gail::eval::intent_experiment::intent_differences(&runs);
         write("intent.md", &it)?;
         write("intent-differences.md", &id)?;
         println!("{it}\n{id}");

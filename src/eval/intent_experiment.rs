@@ -1,0 +1,309 @@
+//! The experiment on `i80-intent`: the rows that learn nothing with the benchmark's measures,
+//! the table of every model's deployments (modes, controllability, selection before the
+//! decision) and their differences.
+
+use std::collections::BTreeMap;
+
+use super::commanded::controller_commanded;
+use super::controllers::{Controller, LabelSource};
+use super::evaluate::evaluate_controller_with;
+use super::experiment::{cell, difference_cell, Baselines, RunRecord};
+use super::measured::INTENT_DEPLOYMENTS;
+use super::metrics::EvalReport;
+use super::modes::{measured_episodes, mode_report, Counterfactual};
+use super::phases::phase_report;
+use super::stats::{difference, estimate};
+use crate::data::Split;
+use crate::error::Result;
+use crate::task::{EvalTraffic, HighwayTask};
+
+/// The rows that learn nothing on `i80-intent`'s test split, in replay and in reactive traffic,
+/// each with its modes (50 deployments for the sampled intent autopilot, one otherwise), its
+/// commanded runs and (once, in replay) the phases of the law and the hindsight rule.
+///
+/// # Errors
+/// [`Error::Data`](crate::Error::Data) for demonstrations without intents.
+pub fn intent_baselines(task: &HighwayTask) -> Result<BTreeMap<String, EvalReport>> {
+    use super::controllers::Controller as C;
+    let mut out = BTreeMap::new();
+    for traffic in [EvalTraffic::Replay, EvalTraffic::Reactive] {
+        let t = task.clone().with_traffic(traffic);
+        let eps = measured_episodes(&t, Split::Test, true)?;
+        let cf = Counterfactual::new(&t, &eps)?;
+        for (name, c, label, k) in INTENT_ROWS {
+            let mut r = evaluate_controller_with(&t, c, label, Split::Test, None)?;
+            r.modes = Some(Box::new(mode_report(&t, c, label, Split::Test, true, k)?));
+            r.commanded = Some(Box::new(controller_commanded(&t, &cf, c)?));
+            if traffic == EvalTraffic::Replay && c == C::Zero {
+                r.phases = Some(Box::new(phase_report(&t, Split::Test, &eps, None)));
+            }
+            let key = match traffic {
+                EvalTraffic::Replay => name.to_string(),
+                EvalTraffic::Reactive => format!("{name}, reactive"),
+            };
+            out.insert(key, r);
+        }
+    }
+    Ok(out)
+}
+
+/// `i80-intent`'s rows that learn nothing: (name, controller, label, deployments for the modes).
+const INTENT_ROWS: [(&str, Controller, LabelSource, usize); 6] = [
+    ("zero", Controller::Zero, LabelSource::True, 1),
+    ("keep", Controller::Keep, LabelSource::True, 1),
+    (
+        "label-blind autopilot",
+        Controller::Autopilot,
+        LabelSource::True,
+        1,
+    ),
+    ("expert replay", Controller::Expert, LabelSource::True, 1),
+    (
+        "intent autopilot, true label",
+        Controller::IntentAutopilot,
+        LabelSource::True,
+        1,
+    ),
+    (
+        "intent autopilot, sampled label",
+        Controller::IntentAutopilot,
+        LabelSource::Sampled,
+        50,
+    ),
+];
+
+/// The `i80-intent` table as Markdown: per variant and deployment, skill success, success,
+/// `modeTv`, the abort rate, controllability (left / keep / right, and the smallest) and the
+/// selector's accuracy before the decision (teacher-forced / closed-loop), each the mean over
+/// seeds with its 95% t interval where it varies; then the rows that learn nothing.
+pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
+    let mut s = String::from(
+        "| model | deployment | seeds | skill success (%) | success (%) | modeTv | abort (%) | controllability L / K / R | min | selection before the decision, TF / CL (%) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut names: Vec<&str> = Vec::new();
+    for r in runs {
+        if !r.deployments.is_empty() && !names.contains(&r.variant.as_str()) {
+            names.push(&r.variant);
+        }
+    }
+    let row = |model: &str, dep: &str, rs: &[&EvalReport], seeds: &str| -> String {
+        let f = |g: &dyn Fn(&EvalReport) -> Option<f64>| {
+            rs.iter().filter_map(|r| g(r)).collect::<Vec<_>>()
+        };
+        let c = |g: &dyn Fn(&EvalReport) -> Option<f64>, scale, digits| {
+            cell(&f(g), scale, digits, false)
+        };
+        let ctl = |g: fn(&super::commanded::Controllability) -> Option<f64>| {
+            let v = f(&|r| r.commanded.as_ref().and_then(|c| g(&c.controllability)));
+            estimate(&v).map_or("-".into(), |e| format!("{:.2}", e.mean))
+        };
+        format!(
+            "| {model} | {dep} | {seeds} | {} | {} | {} | {} | {} / {} / {} | {} | {} / {} |\n",
+            c(&|r| Some(r.skill_success_rate), 100.0, 1),
+            c(&|r| Some(r.success_rate), 100.0, 1),
+            c(&|r| r.modes.as_ref().map(|m| m.mode_tv), 1.0, 3),
+            c(&|r| r.modes.as_ref().map(|m| m.abort_rate), 100.0, 1),
+            ctl(|c| c.left),
+            ctl(|c| c.keep),
+            ctl(|c| c.right),
+            c(
+                &|r| r.commanded.as_ref().and_then(|c| c.controllability.min),
+                1.0,
+                2
+            ),
+            c(
+                &|r| r
+                    .phases
+                    .as_ref()
+                    .and_then(|p| p.teacher_forced)
+                    .map(|t| t.before_decision.accuracy),
+                100.0,
+                1
+            ),
+            c(
+                &|r| r
+                    .phases
+                    .as_ref()
+                    .and_then(|p| p.closed_loop)
+                    .map(|t| t.before_decision.accuracy),
+                100.0,
+                1
+            ),
+        )
+    };
+    for v in names {
+        for dep in INTENT_DEPLOYMENTS {
+            let rs: Vec<&EvalReport> = runs
+                .iter()
+                .filter(|r| r.variant == v)
+                .filter_map(|r| r.deployments.get(dep))
+                .collect();
+            if !rs.is_empty() {
+                s += &row(v, dep, &rs, &rs.len().to_string());
+            }
+        }
+    }
+    for traffic in ["", ", reactive"] {
+        for (name, ..) in INTENT_ROWS {
+            if let Some(r) = base.intent.get(&format!("{name}{traffic}")) {
+                s += &row(&format!("{name}{traffic}"), "(learns nothing)", &[r], "-");
+            }
+        }
+    }
+    s
+}
+
+/// The `i80-intent` differences as Markdown, A minus B over seeds: `modeTv` and the smallest
+/// controllability of the `argmax` deployment, and `modeTv` of each model's stochastic
+/// deployment (sample-commit for a selector, draws of the policy for GAIL); bold where the 95%
+/// bootstrap interval excludes 0.
+pub fn intent_differences(runs: &[RunRecord]) -> String {
+    let per_seed = |v: &str, dep: &str, g: fn(&EvalReport) -> Option<f64>| -> Vec<Vec<f64>> {
+        runs.iter()
+            .filter(|r| r.variant == v)
+            .filter_map(|r| r.deployments.get(dep).and_then(g))
+            .map(|x| vec![x])
+            .collect()
+    };
+    let tv: fn(&EvalReport) -> Option<f64> = |r| r.modes.as_ref().map(|m| m.mode_tv);
+    let ctl: fn(&EvalReport) -> Option<f64> =
+        |r| r.commanded.as_ref().and_then(|c| c.controllability.min);
+    let mut s = String::from(
+        "| difference (A - B) | seeds (A / B) | modeTv, argmax | modeTv, A stochastic - B stochastic | controllability min, argmax |\n|---|---|---|---|---|\n",
+    );
+    let stochastic = |v: &str| {
+        if v == "gail" {
+            "sampled"
+        } else {
+            "sample-commit"
+        }
+    };
+    for (k, (name, a, b)) in [
+        ("Triple-GAIL - GAIL", "triple-gail", "gail"),
+        ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
+        ("CGAIL - GAIL", "cgail", "gail"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (ta, tb) = (per_seed(a, "argmax", tv), per_seed(b, "argmax", tv));
+        if ta.is_empty() || tb.is_empty() {
+            continue;
+        }
+        let seed = 100 + k as u64;
+        let d1 = difference(&ta, &tb, &[], seed);
+        let d2 = difference(
+            &per_seed(a, stochastic(a), tv),
+            &per_seed(b, stochastic(b), tv),
+            &[],
+            seed,
+        );
+        let d3 = difference(
+            &per_seed(a, "argmax", ctl),
+            &per_seed(b, "argmax", ctl),
+            &[],
+            seed,
+        );
+        s += &format!(
+            "| {name} | {} / {} | {} | {} | {} |\n",
+            ta.len(),
+            tb.len(),
+            difference_cell(d1, 1.0, 3),
+            difference_cell(d2, 1.0, 3),
+            difference_cell(d3, 1.0, 2)
+        );
+    }
+    // within a model: what its selector adds over labels drawn from the law
+    for (k, (name, v)) in [("Triple-GAIL", "triple-gail"), ("CGAIL", "cgail")]
+        .iter()
+        .enumerate()
+    {
+        let sc = per_seed(v, "sample-commit", tv);
+        let pr = per_seed(v, "prior", tv);
+        if sc.is_empty() || pr.is_empty() {
+            continue;
+        }
+        let d = difference(&sc, &pr, &[], 200 + k as u64);
+        s += &format!(
+            "| {name}: sample-commit - prior (modeTv) | {} / {} | - | {} | - |\n",
+            sc.len(),
+            pr.len(),
+            difference_cell(d, 1.0, 3)
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::experiment::run_with;
+    use super::super::metrics::SelectionAccuracy;
+    use super::*;
+
+    /// A run of `variant` whose `i80-intent` deployments have `modeTv` `tv` (argmax and its
+    /// stochastic deployment) and controllability `ctl`.
+    fn intent_run(variant: &str, seed: u64, tv: f64, ctl: f64) -> RunRecord {
+        let mut r = run_with(variant, seed, None);
+        let report = |tv: f64| {
+            let mut x = r.test.clone();
+            x.modes = Some(Box::new(super::super::modes::ModeReport {
+                mode_tv: tv,
+                ..Default::default()
+            }));
+            x.commanded = Some(Box::new(super::super::commanded::CommandedReport {
+                controllability: super::super::commanded::Controllability {
+                    min: Some(ctl),
+                    ..Default::default()
+                },
+                ..Default::default()
+            }));
+            x
+        };
+        let stochastic = if variant == "gail" {
+            "sampled"
+        } else {
+            "sample-commit"
+        };
+        r.deployments.insert("argmax".into(), report(tv));
+        r.deployments.insert(stochastic.into(), report(tv - 0.05));
+        r
+    }
+
+    #[test]
+    fn the_intent_tables_read_the_deployments() {
+        let mut runs = Vec::new();
+        // seed-to-seed spread; CGAIL's is the same values in another order (the same mean)
+        let j = |seed: u64| ((seed * 3) % 8) as f64 * 0.01;
+        for seed in 1..=8 {
+            runs.push(intent_run("triple-gail", seed, 0.30 + j(seed), 0.5));
+            runs.push(intent_run("gail", seed, 0.45 + j(seed), 0.5));
+            runs.push(intent_run("cgail", seed, 0.30 + j(9 - seed), 0.5));
+        }
+        let d = intent_differences(&runs);
+        let row = |name: &str| {
+            d.lines()
+                .find(|l| l.starts_with(&format!("| {name} |")))
+                .unwrap()
+                .to_string()
+        };
+        assert!(row("Triple-GAIL - GAIL").contains("| **-0.150"), "{d}");
+        assert!(!row("Triple-GAIL - CGAIL").contains("**"), "{d}");
+        let base = Baselines {
+            zero: runs[0].test.clone(),
+            keep: runs[0].test.clone(),
+            autopilot: runs[0].test.clone(),
+            expert: runs[0].test.clone(),
+            label_rule: SelectionAccuracy::default(),
+            intent: [("keep, reactive".to_string(), runs[0].test.clone())].into(),
+        };
+        let t = intent_table(&runs, &base);
+        assert!(
+            t.contains("| triple-gail | argmax | 8 |") && t.contains("| gail | sampled | 8 |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| keep, reactive | (learns nothing) | - |"),
+            "{t}"
+        );
+    }
+}
