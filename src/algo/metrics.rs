@@ -20,6 +20,12 @@ pub struct IterationMetrics {
     pub selector_loss: f64,
     /// Its adversarial term sum_c C log D.
     pub selector_adversarial: f64,
+    /// The size of the adversarial signal the selector gets: the mean over generated pairs of
+    /// the spread (largest minus smallest) of log D(s, a, c) over the labels. Near 0, the
+    /// discriminator does not care which label a pair carries and the adversarial term cannot
+    /// teach the selector anything.
+    #[serde(default)]
+    pub selector_signal_spread: f64,
     /// R_E.
     pub r_e: f64,
     /// R_G.

@@ -109,6 +109,8 @@ pub struct SelectorStats {
     pub loss: f64,
     /// Its adversarial term.
     pub adversarial: f64,
+    /// Mean over the generated pairs of max_c log D - min_c log D (D fixed).
+    pub signal_spread: f64,
     /// R_E.
     pub r_e: f64,
     /// R_G.
@@ -151,6 +153,18 @@ pub fn update(
             log_d[j * k + c] = -v;
         }
     }
+    let spread = log_d
+        .chunks(k)
+        .map(|row| {
+            let (lo, hi) = row
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &x| {
+                    (lo.min(x), hi.max(x))
+                });
+            f64::from(hi - lo)
+        })
+        .sum::<f64>()
+        / n.max(1) as f64;
     let ne = expert.len();
     let e = expert;
     let mut m = [Mean::default(); 4];
@@ -197,6 +211,7 @@ pub fn update(
     Ok(SelectorStats {
         loss: m[0].get(),
         adversarial: m[1].get(),
+        signal_spread: spread,
         r_e: m[2].get(),
         r_g: m[3].get(),
     })

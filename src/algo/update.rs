@@ -132,6 +132,7 @@ pub(crate) fn update_players(
         m.lambda_g = cfg.lambda_g.at(it);
         m.selector_loss = s.loss;
         m.selector_adversarial = s.adversarial;
+        m.selector_signal_spread = s.signal_spread;
         m.r_e = s.r_e;
         m.r_g = s.r_g;
     }

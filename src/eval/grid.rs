@@ -79,6 +79,11 @@ pub struct CurvePoint {
     pub skill_success: f64,
     /// Per-step selection accuracy (argmax) on the validation split (absent without a selector).
     pub selection_accuracy: Option<f64>,
+    /// The size of the selector's adversarial signal at this iteration
+    /// (`IterationMetrics::selector_signal_spread`; Triple-GAIL only, whose selector learns from
+    /// it, and absent in runs made before it was logged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selector_signal: Option<f64>,
 }
 
 /// How a grid's runs are made: the preset, and optionally fewer (or more) iterations.
@@ -185,7 +190,7 @@ pub fn run<T: Measured>(
     let n = config.iterations;
     let mut curve = Vec::new();
     for i in 0..n {
-        t.iterate()?;
+        let m = t.iterate()?;
         if (i + 1) % grid.curve_every.max(1) == 0 || i + 1 == n {
             let agent = t.agent();
             let r = task.measure(&agent, &curve_options)?;
@@ -193,6 +198,7 @@ pub fn run<T: Measured>(
                 iteration: i + 1,
                 skill_success: r.skill_success(),
                 selection_accuracy: r.selection_accuracy().filter(|_| agent.has_selector()),
+                selector_signal: agent.has_selector().then_some(m.selector_signal_spread),
             });
         }
     }

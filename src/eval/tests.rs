@@ -61,6 +61,11 @@ fn a_short_run_from_scratch_learns_to_select_skills() {
             ] {
                 assert!(v.is_finite(), "seed {seed}: {m:?}");
             }
+            // the discriminator tells labels apart on generated pairs: the selector gets a signal
+            assert!(
+                m.selector_signal_spread.is_finite() && m.selector_signal_spread > 0.0,
+                "seed {seed}: {m:?}"
+            );
             let after = selection_accuracy(&t.agent(), t.task(), Split::Validation)
                 .unwrap()
                 .hysteresis;
