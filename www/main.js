@@ -81,11 +81,19 @@ try {
 let worker = null;
 let modelBytes = null;
 const charts = new Charts($('charts'));
+// The iteration the Worker's kept trainer stopped at (null before any run): Resume continues it
+// only while it is short of the iterations the form asks for.
+let keptAt = null;
+let training = false;
+const resumable = () => !training && worker != null && keptAt != null
+  && keptAt < Math.floor(Number($('iterations').value) || 0);
 const trainButtons = (busy) => {
+  training = busy;
   $('train').disabled = busy;
   $('stop').disabled = !busy;
-  $('resume').disabled = busy || !worker;
+  $('resume').disabled = !resumable();
 };
+$('iterations').addEventListener('input', () => { $('resume').disabled = !resumable(); });
 let started = 0; let firstIt = 0;
 function onWorker(m) {
   if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
@@ -113,6 +121,7 @@ function onWorker(m) {
     }));
     $('metrics-table').hidden = false;
     modelBytes = m.model;
+    keptAt = m.iteration;
     $('drive').disabled = false;
     $('save-model').disabled = false;
     trainButtons(false);

@@ -86,9 +86,8 @@ function keyboardStep() {
   stepsThisSecond += 1;
   if (recording) $('record-info').textContent = `recording: ${sim.recordedFrames} frames`;
   if (info.done) {
-    if (recording) stopRecording(); // keep the drive before the next episode replaces it
-    episodes += 1;
-    makeSim();
+    if (recording) stopRecording(endReason(info)); // keep the drive before the next episode replaces it
+    makeSim(); // counts the new episode
   }
   return info;
 }
@@ -97,14 +96,22 @@ function keyboardStep() {
 // labelling pipeline like an uploaded file.
 let recording = false;
 let recordedCsv = null;
-function stopRecording() {
+function stopRecording(ended = null) {
   recordedCsv = sim.recordingCsv();
   recording = false;
   $('record').textContent = 'Record';
   $('record').setAttribute('aria-pressed', 'false');
   $('export-csv').disabled = false;
   $('record-to-demos').disabled = false;
-  $('record-info').textContent = `recorded ${sim.recordedFrames} frames (${recordedCsv.length} bytes of NGSIM CSV)`;
+  $('record-info').textContent = `recorded ${sim.recordedFrames} frames (${recordedCsv.length} bytes of NGSIM CSV)`
+    + (ended ? `; the recording stopped because the episode ended: ${ended}` : '');
+}
+/** Why an episode ended, in words. */
+function endReason(info) {
+  if (info.collided) return 'a collision';
+  if (info.offRoad) return 'the car left the road';
+  if (info.success) return 'the end of the road';
+  return 'the time limit';
 }
 $('record').addEventListener('click', () => {
   if (recording) { stopRecording(); return; }
@@ -207,12 +214,25 @@ $('play').addEventListener('click', () => {
   $('play').textContent = playing ? 'Pause' : 'Play';
   $('play').setAttribute('aria-pressed', String(playing));
 });
-$('reset').addEventListener('click', () => { episodes = 0; replay = null; drive = null; makeSim(); render(); });
-$('replay').addEventListener('click', () => { drive = null; startReplay(Number($('demo').value)); });
-$('demo').addEventListener('change', () => { drive = null; startReplay(Number($('demo').value)); });
-$('traffic').addEventListener('click', () => { replay = null; drive = null; $('demo-info').textContent = ''; makeSim(); });
+/** Leave a model's drive: its skill readout and bars go with it. */
+function endDrive() {
+  drive = null;
+  $('hud-skill').textContent = '-';
+  skillBars(null);
+}
+$('reset').addEventListener('click', () => { episodes = 0; replay = null; endDrive(); makeSim(); render(); });
+$('replay').addEventListener('click', () => { endDrive(); startReplay(Number($('demo').value)); });
+$('demo').addEventListener('change', () => { endDrive(); startReplay(Number($('demo').value)); });
+$('traffic').addEventListener('click', () => { replay = null; endDrive(); $('demo-info').textContent = ''; makeSim(); });
 $('density').addEventListener('input', () => { $('density-out').textContent = $('density').value; });
-$('density').addEventListener('change', () => { makeSim(); });
+// Density is live traffic's: a replayed or model-driven demonstration keeps its recorded scene.
+$('density').addEventListener('change', () => {
+  if (replay || drive) {
+    $('density-out').title = 'applies to live traffic; the demonstration keeps its recorded traffic';
+    return;
+  }
+  makeSim();
+});
 
 // Where keyboard driving gets the model whose selector reads the driver (main.js sets it).
 let modelSource = () => null;
@@ -220,7 +240,7 @@ $('drive-keyboard').addEventListener('click', () => {
   keyboard = !keyboard;
   $('drive-keyboard').setAttribute('aria-pressed', String(keyboard));
   $('drive-keyboard').textContent = keyboard ? 'Stop driving' : 'Drive it yourself (arrows / WASD)';
-  replay = null; drive = null;
+  replay = null; endDrive();
   if (watcher) { watcher.free(); watcher = null; }
   if (keyboard) {
     makeSim();

@@ -76,6 +76,27 @@ test('the page streams traffic and play/pause works', async () => {
   assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/);
   assert.match(await page.textContent('#train-status'), /^pretrained model \(\d+ bytes\)/);
   assert.equal(await page.$$eval('#skill-bars .skill-bar', (bs) => bs.length), 3, 'the selector as three bars');
+  // Density during a model's drive keeps the demonstration it drives
+  await page.waitForFunction(() => Number(document.getElementById('hud-time').textContent) > 0.5, null, { timeout: 30000 });
+  const driving = await page.textContent('#demo-info');
+  const tBefore = Number(await page.textContent('#hud-time'));
+  await page.$eval('#density', (el) => { el.value = '40'; el.dispatchEvent(new Event('change')); });
+  await page.waitForTimeout(150);
+  const tAfter = Number(await page.textContent('#hud-time'));
+  assert.equal(await page.textContent('#demo-info'), driving, 'still the same demo');
+  assert.ok(tAfter >= tBefore, `the same episode goes on (${tBefore} -> ${tAfter} s), not fresh traffic`);
+  // leaving the drive for a replay or live traffic takes its skill readout with it
+  await page.click('#replay');
+  await page.waitForTimeout(200);
+  assert.equal(await page.textContent('#hud-skill'), '-', 'no model skill on a replay');
+  assert.equal(await page.$$eval('#skill-bars .skill-bar', (bs) => bs.length), 0);
+  await page.click('#pretrained');
+  await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
+  await page.click('#traffic');
+  await page.waitForTimeout(200);
+  assert.equal(await page.textContent('#hud-skill'), '-', 'no model skill in live traffic');
+  await page.click('#pretrained');
+  await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
   // keyboard driving: the up arrow speeds the ego up, the down arrow slows it, and the selector of
   // the loaded (pretrained) model reads the driver's skill
   await page.click('#drive-keyboard');
@@ -110,6 +131,19 @@ test('the page streams traffic and play/pause works', async () => {
   assert.match(readCsv(csvPath, 'utf8').split('\n')[0], /Vehicle_ID.*Frame_ID/);
   await page.click('#record-to-demos');
   await page.waitForFunction(() => /^my-drive\.csv: \d+ demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  // an episode that ends while recording is counted once, and the recording says why it stopped
+  await page.click('#record');
+  await page.selectOption('#speed', '20');
+  const before = Number(await page.textContent('#hud-episodes'));
+  await page.keyboard.down('ArrowLeft');
+  const after = await page.waitForFunction((n) => {
+    const v = Number(document.getElementById('hud-episodes').textContent);
+    return v !== n ? v : false;
+  }, before, { timeout: 60000 });
+  await page.keyboard.up('ArrowLeft');
+  assert.equal(await after.jsonValue(), before + 1, 'one episode ended, one counted');
+  assert.match(await page.textContent('#record-info'), /^recorded \d+ frames .*; the recording stopped because the episode ended: (a collision|the car left the road|the end of the road|the time limit)$/);
+  await page.selectOption('#speed', '1');
   await page.click('#drive-keyboard');
   mkdirSync(join(root, 'target'), { recursive: true });
   await page.evaluate(() => window.scrollTo(0, 0));
@@ -168,8 +202,15 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   // resume continues the same run to the total
   const stoppedAt = await page.evaluate(() => document.getElementById('progress').value);
   assert.ok(stoppedAt < 20, `stopped at ${stoppedAt}`);
+  assert.equal(await page.isEnabled('#resume'), true, 'a stopped run can be resumed');
   await page.click('#resume');
   await page.waitForFunction(() => /^done at iteration 20/.test(document.getElementById('train-status').textContent), null, { timeout: 120000 });
+  // a finished run has nothing to resume, until the form asks for more iterations
+  assert.equal(await page.isEnabled('#resume'), false, 'Resume after a finished run');
+  await page.fill('#iterations', '21');
+  assert.equal(await page.isEnabled('#resume'), true);
+  await page.fill('#iterations', '20');
+  assert.equal(await page.isEnabled('#resume'), false);
   // the model round-trips through Download and Load
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#save-model')]);
   const saved = join(root, 'target', 'page-model.bin');
