@@ -69,8 +69,8 @@ impl EvalOptions {
     /// The driving deployment these options ask for.
     ///
     /// # Errors
-    /// [`Error::Config`] when both `demoLabels` and `mixture` are set.
-    /// [`Error::Config`] when `demoLabels`, `mixture` and `deploy` ask for different ones.
+    /// [`Error::Config`] when `demoLabels` and `mixture` are both set, or `deploy` asks for
+    /// another deployment than they do.
     pub fn drive(&self) -> Result<Drive> {
         let flags = match (self.demo_labels, self.mixture) {
             (true, true) => {
@@ -172,10 +172,10 @@ pub trait Measured: Task + Clone {
 /// Deployments per start of the modes an experiment measures on `i80-intent`.
 pub const EXPERIMENT_MODES: usize = 10;
 
-/// What an experiment's run measures on `i80-intent` beside its test evaluation: (name, the
-/// deployment's options, which models): `argmax` with every measure in replay and in reactive
-/// traffic, `sample-commit` for a selector, `prior` for a conditioned generator, `sampled` (draws
-/// of the Gaussian policy) for an unconditioned one.
+/// The deployments an experiment's run measures on `i80-intent` beside its test evaluation, by
+/// name ([`intent_deployment`] gives each one's options): `argmax` with every measure, and in
+/// reactive traffic, `sample-commit` for a selector, `prior` for a conditioned generator,
+/// `sampled` (draws of the Gaussian policy) for an unconditioned one.
 pub const INTENT_DEPLOYMENTS: [&str; 5] = [
     "argmax",
     "argmax-reactive",
