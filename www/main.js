@@ -96,7 +96,11 @@ const trainButtons = (busy) => {
 $('iterations').addEventListener('input', () => { $('resume').disabled = !resumable(); });
 let started = 0; let firstIt = 0;
 function onWorker(m) {
-  if (m.type === 'ready') $('train-status').textContent = `training on ${m.demos} demos`;
+  if (m.type === 'ready') {
+    // the ETA counts iterations from here, not the demonstrations' build before
+    started = performance.now(); firstIt = 0;
+    $('train-status').textContent = `training on ${m.demos} demos`;
+  }
   if (m.type === 'metrics') {
     const x = m.metrics;
     charts.push(x);

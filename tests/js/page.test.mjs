@@ -192,7 +192,10 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   const blankChart = await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL());
   await page.click('#train');
   await page.waitForFunction(() => document.getElementById('progress').value >= 1, null, { timeout: 120000 });
-  assert.match(await page.textContent('#train-status'), /^iteration \d+\/20, [\d.]+ it\/s, \d+ s left/);
+  const eta = (await page.textContent('#train-status')).match(/^iteration (\d+)\/20, [\d.]+ it\/s, (\d+) s left/);
+  assert.ok(eta, await page.textContent('#train-status'));
+  // the first ETA is the iterations', not the demonstrations' build (about 20 s) spread over them
+  assert.ok(Number(eta[2]) < 120, `an honest first ETA: ${eta[0]}`);
   assert.equal(await page.$$eval('#charts canvas', (cs) => cs.length), 6);
   assert.notEqual(await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL()), blankChart, 'the chart draws');
   await page.click('#stop');
