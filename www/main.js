@@ -14,22 +14,32 @@ const status = $('status');
 
 // The Worker builds the I-80 benchmark (about a second) and posts it as bytes; the page reads
 // them back (DemoSet.fromBytes) and fills the demo picker.
-let demosWanted = null; // { promise, resolve, reject } while the Worker builds the benchmark
-function loadDemos() {
-  if (viewDemos()) return Promise.resolve(viewDemos());
+let demosWanted = null; // { promise, resolve, reject, key } while the Worker builds the benchmark
+let viewKey = null; // which set the view holds: 'synthetic', or 'trained #k' for the k-th page run
+let trainedKey = null; // the set the page's last training run learned on
+let runs = 0;
+/** The view's demonstrations: the synthetic benchmark, or with `trained` the set the page's
+ * last training run learned on (an uploaded file's, kept in the Worker). */
+function loadDemos(trained = false) {
+  const key = trained && trainedKey ? trainedKey : 'synthetic';
+  if (viewDemos() && viewKey === key) return Promise.resolve(viewDemos());
+  if (demosWanted && demosWanted.key !== key) return demosWanted.promise.then(() => loadDemos(trained));
   if (!demosWanted) {
     let resolve; let reject;
     const promise = new Promise((ok, fail) => { resolve = ok; reject = fail; });
-    demosWanted = { promise, resolve, reject };
+    demosWanted = { promise, resolve, reject, key };
     status.textContent = 'building demonstrations in the Worker...';
     $('load-demos').disabled = true;
-    getWorker().postMessage({ type: 'benchmark', options: { seed: 1 } });
+    getWorker().postMessage({ type: 'benchmark', options: key === 'synthetic' ? { seed: 1 } : 'trained' });
   }
   return demosWanted.promise;
 }
 function benchmarkReady(m) {
   const demos = DemoSet.fromBytes(m.bytes);
+  const old = viewDemos();
   setViewDemos(demos);
+  viewKey = demosWanted.key;
+  if (old && old !== demos) old.free();
   const sel = $('demo');
   sel.innerHTML = '';
   for (let i = 0; i < demos.length; i++) {
@@ -94,22 +104,28 @@ const trainButtons = (busy) => {
   $('resume').disabled = !resumable();
 };
 $('iterations').addEventListener('input', () => { $('resume').disabled = !resumable(); });
-let started = 0; let firstIt = 0;
+let started = null; let firstIt = 0; // when and at which iteration the ETA's timing began
 function onWorker(m) {
   if (m.type === 'ready') {
-    // the ETA counts iterations from here, not the demonstrations' build before
-    started = performance.now(); firstIt = 0;
+    // the ETA counts iterations, not the demonstrations' build before them
+    started = null;
     $('train-status').textContent = `training on ${m.demos} demos`;
   }
   if (m.type === 'metrics') {
     const x = m.metrics;
     charts.push(x);
-    const done = x.iteration - firstIt;
-    const rate = done / ((performance.now() - started) / 1000);
     $('progress').max = m.total;
     $('progress').value = x.iteration;
-    $('train-status').textContent = `iteration ${x.iteration}/${m.total}, ${rate.toFixed(2)} it/s, `
-      + `${((m.total - x.iteration) / rate).toFixed(0)} s left; validation selection accuracy ${x.selectionAccuracy.toFixed(3)}`;
+    const acc = `validation selection accuracy ${x.selectionAccuracy.toFixed(3)}`;
+    if (started == null) {
+      // the first iteration of a run carries the warm start: the rate is timed from its end
+      started = performance.now(); firstIt = x.iteration;
+      $('train-status').textContent = `iteration ${x.iteration}/${m.total}, estimating the time left; ${acc}`;
+    } else {
+      const rate = (x.iteration - firstIt) / ((performance.now() - started) / 1000);
+      $('train-status').textContent = `iteration ${x.iteration}/${m.total}, ${rate.toFixed(2)} it/s, `
+        + `${((m.total - x.iteration) / rate).toFixed(0)} s left; ${acc}`;
+    }
   }
   if (m.type === 'done') {
     const r = m.report;
@@ -209,11 +225,13 @@ $('ngsim-file').addEventListener('change', async (e) => {
 $('train').addEventListener('click', () => {
   getWorker();
   charts.reset();
-  started = performance.now(); firstIt = 0;
+  started = null;
   trainButtons(true);
   $('train-status').textContent = 'building demonstrations';
   const iterations = Math.max(1, Math.floor(Number($('iterations').value) || 1));
   const source = $('demo-source').value === 'uploaded' ? 'uploaded' : { seed: 1 };
+  runs += 1;
+  trainedKey = source === 'uploaded' ? `trained #${runs}` : 'synthetic';
   worker.postMessage({ type: 'train', config: trainConfig(), demos: source, iterations });
 });
 $('stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
@@ -258,7 +276,7 @@ $('pretrained').addEventListener('click', async () => {
 });
 $('drive').addEventListener('click', async () => {
   try {
-    await loadDemos(); // the set the worker trained on
+    await loadDemos(true); // the set the model was trained on, if the page trained it
     driveModel(modelBytes);
   } catch (e) {
     showError(e.message, 'drive');

@@ -9,7 +9,7 @@
 //      { type: 'ngsim', text, location, name }: build demonstrations from an NGSIM file's text and
 //      keep them; a later 'train' with demos: 'uploaded' trains on them
 //      { type: 'pick', indices }: keep only these demonstrations of the uploaded set
-//      { type: 'benchmark', options }: build the synthetic I-80 benchmark (DemoSet.synthetic
+//      { type: 'benchmark', options } (options 'trained': the set of the kept trainer): build the synthetic I-80 benchmark (DemoSet.synthetic
 //      options) and send it to the page as bytes
 // out: { type: 'ready', demos, heapBytes } after the demonstrations are built (heapBytes: what the
 //      driving set holds, DemoSet.heapBytes),
@@ -95,7 +95,8 @@ async function pick({ indices, name }) {
 // The benchmark is built here, not on the page's thread; the page gets it as bytes.
 async function benchmark({ options }) {
   await ready;
-  const set = benchmarkSet(options);
+  // 'trained': the set the kept trainer learned on (an uploaded file, or a synthetic benchmark)
+  const set = options === 'trained' ? (kept?.set ?? benchmarkSet(null)) : benchmarkSet(options);
   const bytes = set.toBytes();
   postMessage({ type: 'benchmark-ready', bytes, length: set.length, heapBytes: set.heapBytes }, [bytes.buffer]);
 }

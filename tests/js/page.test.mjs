@@ -191,11 +191,11 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   await page.fill('#iterations', '20');
   const blankChart = await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL());
   await page.click('#train');
-  await page.waitForFunction(() => document.getElementById('progress').value >= 1, null, { timeout: 120000 });
+  await page.waitForFunction(() => document.getElementById('progress').value >= 2, null, { timeout: 120000 });
   const eta = (await page.textContent('#train-status')).match(/^iteration (\d+)\/20, [\d.]+ it\/s, (\d+) s left/);
   assert.ok(eta, await page.textContent('#train-status'));
-  // the first ETA is the iterations', not the demonstrations' build (about 20 s) spread over them
-  assert.ok(Number(eta[2]) < 120, `an honest first ETA: ${eta[0]}`);
+  // the first ETA is the iterations', not the demonstrations' build (about 20 s) and the warm start
+  assert.ok(Number(eta[2]) < 150, `an honest first ETA: ${eta[0]}`);
   assert.equal(await page.$$eval('#charts canvas', (cs) => cs.length), 6);
   assert.notEqual(await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL()), blankChart, 'the chart draws');
   await page.click('#stop');
@@ -313,6 +313,11 @@ test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a
   await page.click('#train');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
   assert.match(await page.textContent('#train-status'), /test success/);
+  // the model drives the set it was trained on: the uploaded file's test demonstrations
+  await page.click('#drive');
+  await page.waitForFunction(() => /^ready: 6 demos/.test(document.getElementById('status').textContent), null, { timeout: 30000 });
+  await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
+  assert.equal(await page.$$eval('#demo option', (os) => os.length), 6);
   // a malformed file: the error panel names the line, nothing freezes
   const lines = readFileSync(csv, 'utf8').split('\n');
   lines[50] = lines[50].replace(/^([^,]*),[^,]*,/, '$1,abc,');
