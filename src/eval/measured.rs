@@ -319,15 +319,20 @@ fn intent_measures(
             "scores a selector; this model has none (gail, bc)",
         ));
     }
-    let cf = Counterfactual::new(task, &eps)?;
-    if let Some(k) = o.modes {
-        let m = modes(&cf, k, d.is_stochastic(), |draw, eps| {
+    // the counterfactual experts (three runs from every start) only where a measure reads them
+    let cf = if o.modes.is_some() || o.commanded {
+        Some(Counterfactual::new(task, &eps)?)
+    } else {
+        None
+    };
+    if let (Some(k), Some(cf)) = (o.modes, &cf) {
+        let m = modes(cf, k, d.is_stochastic(), |draw, eps| {
             Ok(deploy(agent, task, eps, &Deployment { draw, ..*d })?.results)
         })?;
         report.modes = Some(Box::new(m));
     }
-    if o.commanded {
-        let c = commanded_report(task, &cf, |c, eps| {
+    if let Some(cf) = cf.as_ref().filter(|_| o.commanded) {
+        let c = commanded_report(task, cf, |c, eps| {
             let run = Deployment {
                 command: Some(c),
                 ..*d
