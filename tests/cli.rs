@@ -594,7 +594,7 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         "--seeds",
         "2",
         "--variants",
-        "bc,cgail,triple-gail",
+        "bc,cgail,triple-gail,triple-gail-short-lags",
         "--curve-every",
         "1",
         "--quiet",
@@ -604,13 +604,15 @@ fn the_experiment_grid_runs_resumes_and_renders() {
     let (ok, out, err) = cli_fast(&args);
     assert!(ok, "{err}");
     let runs = std::fs::read_dir(dir.join("runs")).unwrap().count();
-    assert_eq!(runs, 6, "3 variants x 2 seeds");
+    assert_eq!(runs, 8, "4 variants x 2 seeds");
     let t1 = std::fs::read_to_string(dir.join("table1.md")).unwrap();
     for row in [
         "| BC | 2 |",
         "| CGAIL | 2 |",
         "| Triple-GAIL | 2 |",
         "| Triple-GAIL+label | 2 |",
+        "| Triple-GAIL, no hysteresis | 2 |",
+        "| Triple-GAIL, lags up to 40 steps | 2 |",
         "| zero controller",
     ] {
         assert!(t1.contains(row), "{row} in\n{t1}");
@@ -635,6 +637,21 @@ fn the_experiment_grid_runs_resumes_and_renders() {
     .unwrap();
     assert_eq!(run["curve"].as_array().unwrap().len(), 2);
     assert!(run["testLabel"].is_object() && run["traces"].is_array());
+    // the deployment rule's ablation is measured for a selector, on the same test episodes
+    let raw = &run["deployments"]["no-hysteresis"];
+    assert_eq!(
+        raw["perEpisode"].as_array().map(Vec::len),
+        run["test"]["perEpisode"].as_array().map(Vec::len)
+    );
+    let short: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("runs/triple-gail-short-lags-s1.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(short["deployments"]["no-hysteresis"].is_object());
+    let bc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("runs/bc-s1.json")).unwrap())
+            .unwrap();
+    assert!(bc.get("deployments").is_none(), "BC has no selector");
     // resumable: a finished run is kept, a missing one is redone
     let kept = std::fs::metadata(dir.join("runs/bc-s1.json"))
         .unwrap()

@@ -104,6 +104,14 @@ impl Agent {
     pub fn is_conditioned(&self) -> bool {
         self.conditioned
     }
+    /// The same agent with another deployment rule: a label must win `steps` steps in a row
+    /// (1: the selector's argmax at every step).
+    pub fn with_hysteresis(&self, steps: usize) -> Agent {
+        Agent {
+            hysteresis_steps: steps.max(1),
+            ..self.clone()
+        }
+    }
     /// A new deployment rule for one episode.
     pub fn hysteresis(&self) -> Hysteresis {
         Hysteresis::new(self.hysteresis_steps)

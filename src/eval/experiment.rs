@@ -11,8 +11,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::reports_of;
+use super::grid::{reports_of, At, SHORT_LAGS};
 pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
+use super::measured::NO_HYSTERESIS;
 use super::metrics::{EpisodeScore, EvalReport, SelectionAccuracy};
 use super::stats::{difference, estimate, Difference};
 
@@ -67,50 +68,78 @@ pub(crate) fn cell(v: &[f64], scale: f64, digits: usize, median: bool) -> String
     c
 }
 
-/// Table I's rows: (row name, variant, with the true label), the paper's numbers (success %,
+/// Table I's rows: (row name, variant, which evaluation), the paper's numbers (success %,
 /// mean distance m, KL left / keep / right) where it has the row.
-const TABLE1: [(&str, &str, bool, Option<&str>); 13] = [
+const TABLE1: [(&str, &str, At, Option<&str>); 16] = [
     (
         "BC",
         "bc",
-        false,
+        At::Selected,
         Some("6.8 ± 3.2; 81.7 ± 3.1; 3827 / 4008 / 2581"),
     ),
-    ("BC+label", "bc+label", true, None),
+    ("BC+label", "bc+label", At::TrueLabel, None),
     (
         "GAIL",
         "gail",
-        false,
+        At::Selected,
         Some("73.9 ± 1.3; 168.4 ± 5.2; 1764 / 1893 / 606"),
     ),
     (
         "CGAIL",
         "cgail",
-        false,
+        At::Selected,
         Some("65.5 ± 0.9; 149.8 ± 7.2; 1297 / 1892 / 977"),
     ),
     (
         "Triple-GAIL",
         "triple-gail",
-        false,
+        At::Selected,
         Some("80.9 ± 1.2; 179.6 ± 3.6; 447 / 685 / 392"),
     ),
-    ("CGAIL+label", "cgail", true, None),
-    ("Triple-GAIL+label", "triple-gail", true, None),
-    ("Triple-GAIL \\ R_E", "triple-gail-no-re", false, None),
-    ("Triple-GAIL \\ R_G", "triple-gail-no-rg", false, None),
-    ("GAIL, no warm start", "gail-no-warm", false, None),
-    ("CGAIL, no warm start", "cgail-no-warm", false, None),
+    ("CGAIL+label", "cgail", At::TrueLabel, None),
+    ("Triple-GAIL+label", "triple-gail", At::TrueLabel, None),
+    (
+        "Triple-GAIL \\ R_E",
+        "triple-gail-no-re",
+        At::Selected,
+        None,
+    ),
+    (
+        "Triple-GAIL \\ R_G",
+        "triple-gail-no-rg",
+        At::Selected,
+        None,
+    ),
+    ("GAIL, no warm start", "gail-no-warm", At::Selected, None),
+    ("CGAIL, no warm start", "cgail-no-warm", At::Selected, None),
     (
         "Triple-GAIL, no warm start",
         "triple-gail-no-warm",
-        false,
+        At::Selected,
         None,
     ),
     (
         "Triple-GAIL+label, no warm start",
         "triple-gail-no-warm",
-        true,
+        At::TrueLabel,
+        None,
+    ),
+    (
+        "Triple-GAIL, no selector warm start",
+        "triple-gail-no-selector-warm",
+        At::Selected,
+        None,
+    ),
+    (
+        "Triple-GAIL, no hysteresis",
+        "triple-gail",
+        At::Deployment(NO_HYSTERESIS),
+        None,
+    ),
+    (
+        "Triple-GAIL, lags up to 40 steps",
+        SHORT_LAGS,
+        At::Selected,
         None,
     ),
 ];
@@ -171,8 +200,14 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
         ("Triple-GAIL \\ R_G", "triple-gail-no-rg", "81.3"),
         ("CGAIL, no warm start", "cgail-no-warm", ""),
         ("Triple-GAIL, no warm start", "triple-gail-no-warm", ""),
+        (
+            "Triple-GAIL, no selector warm start",
+            "triple-gail-no-selector-warm",
+            "",
+        ),
+        ("Triple-GAIL, lags up to 40 steps", SHORT_LAGS, ""),
     ] {
-        let rs = reports_of(runs, variant, false);
+        let rs = reports_of(runs, variant, At::Selected);
         if rs.is_empty() {
             continue;
         }
@@ -197,28 +232,58 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
     s
 }
 
-/// The paired differences the README may state: (row, variant A, variant B), A minus B.
-const DIFFERENCES: [(&str, &str, &str); 7] = [
-    ("Triple-GAIL - GAIL", "triple-gail", "gail"),
-    ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
-    ("Triple-GAIL - BC", "triple-gail", "bc"),
+/// A row's evaluations: a variant's test evaluation at `At`.
+type Rows = (&'static str, At);
+
+/// The paired differences the README may state: (row, A, B), A minus B.
+const DIFFERENCES: [(&str, Rows, Rows); 11] = [
+    ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
+    ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
+    ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
+    (
+        "CGAIL - GAIL",
+        ("cgail", At::Selected),
+        ("gail", At::Selected),
+    ),
     (
         "Triple-GAIL \\ R_E - Triple-GAIL",
-        "triple-gail-no-re",
-        "triple-gail",
+        ("triple-gail-no-re", At::Selected),
+        TG,
     ),
     (
         "Triple-GAIL \\ R_G - Triple-GAIL",
-        "triple-gail-no-rg",
-        "triple-gail",
+        ("triple-gail-no-rg", At::Selected),
+        TG,
     ),
-    ("GAIL - GAIL, no warm start", "gail", "gail-no-warm"),
+    (
+        "Triple-GAIL, no selector warm start - Triple-GAIL",
+        ("triple-gail-no-selector-warm", At::Selected),
+        TG,
+    ),
+    (
+        "Triple-GAIL, no hysteresis - Triple-GAIL",
+        ("triple-gail", At::Deployment(NO_HYSTERESIS)),
+        TG,
+    ),
+    (
+        "Triple-GAIL, lags up to 40 steps - Triple-GAIL",
+        (SHORT_LAGS, At::Selected),
+        TG,
+    ),
+    (
+        "GAIL - GAIL, no warm start",
+        ("gail", At::Selected),
+        ("gail-no-warm", At::Selected),
+    ),
     (
         "Triple-GAIL - Triple-GAIL, no warm start",
-        "triple-gail",
-        "triple-gail-no-warm",
+        TG,
+        ("triple-gail-no-warm", At::Selected),
     ),
 ];
+
+/// Triple-GAIL's own test evaluation.
+const TG: Rows = ("triple-gail", At::Selected);
 
 /// A measure of the differences table: its column, its per-episode value (where episodes can
 /// be resampled), its per-run value, and its scale.
@@ -273,10 +338,10 @@ const MEASURES: [Measure; 5] = [
 /// has them.
 fn values_of(
     runs: &[RunRecord],
-    variant: &str,
+    (variant, at): Rows,
     m: &Measure,
 ) -> (Vec<Vec<f64>>, Option<Vec<usize>>) {
-    let rs = reports_of(runs, variant, false);
+    let rs = reports_of(runs, variant, at);
     let full = m.episode.is_some() && rs.iter().all(|r| r.per_episode.is_some());
     let values = rs
         .iter()
@@ -327,8 +392,8 @@ pub fn differences(runs: &[RunRecord]) -> String {
     s += "\n";
     for (k, (name, a, b)) in DIFFERENCES.iter().enumerate() {
         let (na, nb) = (
-            reports_of(runs, a, false).len(),
-            reports_of(runs, b, false).len(),
+            reports_of(runs, a.0, a.1).len(),
+            reports_of(runs, b.0, b.1).len(),
         );
         if na == 0 || nb == 0 {
             continue;
@@ -336,8 +401,8 @@ pub fn differences(runs: &[RunRecord]) -> String {
         let mut cells = String::new();
         let mut scenes_resampled = false;
         for m in &MEASURES {
-            let (va, sa) = values_of(runs, a, m);
-            let (vb, sb) = values_of(runs, b, m);
+            let (va, sa) = values_of(runs, *a, m);
+            let (vb, sb) = values_of(runs, *b, m);
             let scenes = match (sa, sb) {
                 (Some(x), Some(y)) if x == y => x,
                 _ => Vec::new(),

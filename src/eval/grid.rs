@@ -22,13 +22,22 @@ pub struct Variant {
     pub name: &'static str,
     /// Overrides of the preset.
     pub overrides: serde_json::Value,
+    /// Driving: only this many of the task's history features ([`Measured::with_history`];
+    /// the task's own by default).
+    pub history: Option<usize>,
 }
 
 /// Every trained variant of the experiment, in the tables' order: the four algorithms, BC with
-/// the true label, both ablations, and the adversarial methods without warm start.
+/// the true label, both ablations, the adversarial methods without warm start, Triple-GAIL
+/// without its selector's warm start alone, and Triple-GAIL without the history lags of 80
+/// and 130 steps (where the task has them).
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
-    let v = |name, overrides| Variant { name, overrides };
+    let v = |name, overrides| Variant {
+        name,
+        overrides,
+        history: None,
+    };
     vec![
         v("bc", json!({"algorithm": "bc"})),
         v("bc+label", json!({"algorithm": "bc", "conditioned": true})),
@@ -52,8 +61,21 @@ pub fn variants() -> Vec<Variant> {
             "triple-gail-no-warm",
             json!({"algorithm": "triple-gail", "bcEpochs": 0, "selectorWarmEpochs": 0}),
         ),
+        v(
+            "triple-gail-no-selector-warm",
+            json!({"algorithm": "triple-gail", "selectorWarmEpochs": 0}),
+        ),
+        Variant {
+            history: Some(4),
+            ..v(SHORT_LAGS, json!({"algorithm": "triple-gail"}))
+        },
     ]
 }
+
+/// The variant without the history lags of 80 and 130 steps. It is the same as `triple-gail`
+/// on a task that has no more than four lags (`i80-intent`), so an experiment runs it only
+/// where the task has more ([`Measured::history_lags`]).
+pub const SHORT_LAGS: &str = "triple-gail-short-lags";
 
 /// The variant called `name`.
 pub fn variant(name: &str) -> Result<Variant> {
@@ -140,17 +162,25 @@ pub struct Run<R> {
     pub deployments: BTreeMap<String, R>,
 }
 
-/// The test reports of `variant`'s runs: with the true label where `label` (conditioned runs
-/// only), else with the selector's.
-pub fn reports_of<'a, R>(runs: &'a [Run<R>], variant: &str, label: bool) -> Vec<&'a R> {
+/// Which of a run's test evaluations a table row reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum At {
+    /// The test evaluation, labels from the model's own selector (or none).
+    Selected,
+    /// The test evaluation with the true label (conditioned runs only).
+    TrueLabel,
+    /// One of the run's further deployments ([`Run::deployments`]), by name.
+    Deployment(&'static str),
+}
+
+/// The test reports of `variant`'s runs at `at` (runs without that evaluation are left out).
+pub fn reports_of<'a, R>(runs: &'a [Run<R>], variant: &str, at: At) -> Vec<&'a R> {
     runs.iter()
         .filter(|r| r.variant == variant)
-        .filter_map(|r| {
-            if label {
-                r.test_label.as_ref()
-            } else {
-                Some(&r.test)
-            }
+        .filter_map(|r| match at {
+            At::Selected => Some(&r.test),
+            At::TrueLabel => r.test_label.as_ref(),
+            At::Deployment(d) => r.deployments.get(d),
         })
         .collect()
 }
@@ -181,6 +211,10 @@ pub fn run<T: Measured>(
 ) -> Result<Run<T::Report>> {
     let t0 = Instant::now();
     let config = run_config(grid, variant, seed)?;
+    let task = &match variant.history {
+        Some(lags) => task.with_history(lags)?,
+        None => task.clone(),
+    };
     let mut t = Trainer::new_on(task.clone(), config.clone(), grid.compute)?;
     let curve_options = EvalOptions {
         split: Some(Split::Validation),
@@ -254,5 +288,39 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("triple-gail"));
+        let alone = run_config(&grid, &variant("triple-gail-no-selector-warm").unwrap(), 1);
+        let alone = alone.unwrap();
+        assert_eq!(alone.selector_warm_epochs, 0);
+        assert!(alone.bc_epochs > 0, "the generator keeps its warm start");
+    }
+
+    #[test]
+    fn the_short_lags_variant_drops_the_two_longest_lags() {
+        use crate::data::synthetic::{generate, Benchmark};
+        use crate::task::{HighwayTask, Task};
+        let mut config = Benchmark::I80Synthetic.config(1, None, None).unwrap();
+        (
+            config.per_skill,
+            config.validation_per_skill,
+            config.test_per_skill,
+        ) = (2, 1, 1);
+        let set = std::sync::Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let task = HighwayTask::new(set).unwrap();
+        let v = variant(SHORT_LAGS).unwrap();
+        let short = Measured::with_history(&task, v.history.unwrap()).unwrap();
+        assert_eq!(task.spec().state_size - short.spec().state_size, 2);
+        let (full, cut) = (task.expert(Split::Train), short.expert(Split::Train));
+        let (n, m) = (task.spec().state_size, short.spec().state_size);
+        assert_eq!(
+            &full.states[..m],
+            &cut.states[..m],
+            "the same first features"
+        );
+        assert_eq!(full.states.len() / n, cut.states.len() / m);
+        let more = Measured::with_history(&task, 7).err().unwrap().to_string();
+        assert!(
+            more.contains("7 lags asked; this benchmark's states have 6"),
+            "{more}"
+        );
     }
 }

@@ -8,7 +8,7 @@ use super::commanded::controller_commanded;
 use super::controllers::{Controller, LabelSource};
 use super::evaluate::evaluate_controller_with;
 use super::experiment::{cell, difference_cell, Baselines, RunRecord};
-use super::measured::INTENT_DEPLOYMENTS;
+use super::measured::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::metrics::EvalReport;
 use super::modes::{measured_episodes, mode_report, Counterfactual};
 use super::phases::phase_report;
@@ -132,7 +132,7 @@ pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
         )
     };
     for v in names {
-        for dep in INTENT_DEPLOYMENTS {
+        for dep in INTENT_DEPLOYMENTS.into_iter().chain([NO_HYSTERESIS]) {
             let rs: Vec<&EvalReport> = runs
                 .iter()
                 .filter(|r| r.variant == v)
@@ -213,21 +213,85 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
             difference_cell(d3, 1.0, 2)
         );
     }
-    // within a model: what its selector adds over labels drawn from the law
-    for (k, (name, v)) in [("Triple-GAIL", "triple-gail"), ("CGAIL", "cgail")]
-        .iter()
-        .enumerate()
+    // the ablations against Triple-GAIL, argmax
+    for (k, (name, a)) in [
+        ("Triple-GAIL \\ R_E - Triple-GAIL", "triple-gail-no-re"),
+        ("Triple-GAIL \\ R_G - Triple-GAIL", "triple-gail-no-rg"),
+        (
+            "Triple-GAIL, no selector warm start - Triple-GAIL",
+            "triple-gail-no-selector-warm",
+        ),
+        (
+            "Triple-GAIL, no warm start - Triple-GAIL",
+            "triple-gail-no-warm",
+        ),
+    ]
+    .iter()
+    .enumerate()
     {
-        let sc = per_seed(v, "sample-commit", tv);
-        let pr = per_seed(v, "prior", tv);
-        if sc.is_empty() || pr.is_empty() {
+        let (ta, tb) = (
+            per_seed(a, "argmax", tv),
+            per_seed("triple-gail", "argmax", tv),
+        );
+        if ta.is_empty() || tb.is_empty() {
             continue;
         }
-        let d = difference(&sc, &pr, &[], 200 + k as u64);
+        let seed = 300 + k as u64;
+        let d1 = difference(&ta, &tb, &[], seed);
+        let d3 = difference(
+            &per_seed(a, "argmax", ctl),
+            &per_seed("triple-gail", "argmax", ctl),
+            &[],
+            seed,
+        );
         s += &format!(
-            "| {name}: sample-commit - prior (modeTv) | {} / {} | - | {} | - |\n",
-            sc.len(),
-            pr.len(),
+            "| {name} | {} / {} | {} | - | {} |\n",
+            ta.len(),
+            tb.len(),
+            difference_cell(d1, 1.0, 3),
+            difference_cell(d3, 1.0, 2)
+        );
+    }
+    // within a model: what its selector adds over labels drawn from the law, and what the
+    // deployment rule's hysteresis does
+    for (k, (name, v, a, b)) in [
+        (
+            "Triple-GAIL: sample-commit - prior",
+            "triple-gail",
+            "sample-commit",
+            "prior",
+        ),
+        (
+            "CGAIL: sample-commit - prior",
+            "cgail",
+            "sample-commit",
+            "prior",
+        ),
+        (
+            "Triple-GAIL: no hysteresis - argmax",
+            "triple-gail",
+            NO_HYSTERESIS,
+            "argmax",
+        ),
+        (
+            "CGAIL: no hysteresis - argmax",
+            "cgail",
+            NO_HYSTERESIS,
+            "argmax",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (ta, tb) = (per_seed(v, a, tv), per_seed(v, b, tv));
+        if ta.is_empty() || tb.is_empty() {
+            continue;
+        }
+        let d = difference(&ta, &tb, &[], 200 + k as u64);
+        s += &format!(
+            "| {name} (modeTv) | {} / {} | - | {} | - |\n",
+            ta.len(),
+            tb.len(),
             difference_cell(d, 1.0, 3)
         );
     }

@@ -167,7 +167,28 @@ pub trait Measured: Task + Clone {
     fn deployments(&self, _agent: &Agent) -> Result<BTreeMap<String, Self::Report>> {
         Ok(BTreeMap::new())
     }
+
+    /// The number of history features of the task's states, where it has them (driving).
+    fn history_lags(&self) -> Option<usize> {
+        None
+    }
+
+    /// The same task with only the first `lags` of its history features (driving).
+    ///
+    /// # Errors
+    /// [`Error::Config`] on a task without history features or with fewer.
+    fn with_history(&self, lags: usize) -> Result<Self> {
+        let _ = lags;
+        Err(Error::config(
+            "history",
+            "applies to driving, whose states carry history features",
+        ))
+    }
 }
+
+/// The deployment every driving run with a selector also measures: the selector's argmax at
+/// every step, without the deployment rule's hysteresis (its ablation).
+pub const NO_HYSTERESIS: &str = "no-hysteresis";
 
 /// Deployments per start of the modes an experiment measures on `i80-intent`.
 pub const EXPERIMENT_MODES: usize = 10;
@@ -245,6 +266,22 @@ impl Measured for HighwayTask {
 
     fn deployments(&self, agent: &Agent) -> Result<BTreeMap<String, EvalReport>> {
         let mut out = BTreeMap::new();
+        if agent.has_selector() {
+            // the deployment rule's ablation: the selector's raw argmax at every step
+            let o = EvalOptions {
+                per_episode: true,
+                modes: self
+                    .demos()
+                    .intent_law
+                    .is_some()
+                    .then_some(EXPERIMENT_MODES),
+                ..Default::default()
+            };
+            out.insert(
+                NO_HYSTERESIS.to_string(),
+                self.measure(&agent.with_hysteresis(1), &o)?,
+            );
+        }
         if self.demos().intent_law.is_none() {
             return Ok(out);
         }
@@ -254,6 +291,14 @@ impl Measured for HighwayTask {
             }
         }
         Ok(out)
+    }
+
+    fn history_lags(&self) -> Option<usize> {
+        Some(self.history())
+    }
+
+    fn with_history(&self, lags: usize) -> Result<Self> {
+        self.clone().with_history(lags)
     }
 }
 

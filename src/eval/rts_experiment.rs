@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::experiment::mean_std;
-use super::grid::{reports_of, Run};
+use super::grid::{reports_of, At, Run};
 use super::rts::{RtsEvaluation, RtsLabelRule};
 pub use super::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::error::Result;
@@ -149,7 +149,11 @@ pub fn table3(
         "| Algorithm | vs SIMPLE | vs HIT_N_RUN | selection accuracy (vs S / vs H) | seeds | paper (vs S / vs H) |\n|---|---|---|---|---|---|\n",
     );
     for (row, variant, label, paper) in TABLE3 {
-        let of: Vec<&RtsEvaluation> = reports_of(runs, variant, label);
+        let of: Vec<&RtsEvaluation> = reports_of(
+            runs,
+            variant,
+            if label { At::TrueLabel } else { At::Selected },
+        );
         if of.is_empty() {
             continue;
         }

@@ -108,6 +108,31 @@ impl HighwayTask {
         self
     }
 
+    /// The same task with only the first `lags` history features of [`HISTORY_LAGS`] (an
+    /// ablation: `i80-synthetic` without the lags of 80 and 130 steps, which on its 129-step
+    /// windows are the displacement since the start).
+    ///
+    /// # Errors
+    /// [`Error::Config`] if `lags` is more than the task has.
+    pub fn with_history(mut self, lags: usize) -> Result<Self> {
+        if lags > self.history {
+            return Err(Error::config(
+                "history",
+                format!(
+                    "{lags} lags asked; this benchmark's states have {}",
+                    self.history
+                ),
+            ));
+        }
+        self.history = lags;
+        Ok(self)
+    }
+
+    /// The number of history features of its states.
+    pub fn history(&self) -> usize {
+        self.history
+    }
+
     /// The traffic of evaluation episodes.
     pub fn traffic(&self) -> EvalTraffic {
         self.traffic

@@ -9,7 +9,7 @@ pub mod highway;
 pub mod line;
 pub mod rts;
 
-pub use highway::{EvalTraffic, HighwayTask};
+pub use highway::{history_size, EvalTraffic, HighwayTask};
 pub use rts::RtsTask;
 
 use crate::data::Split;

@@ -118,7 +118,7 @@ pub fn run_one(
 
 /// The whole grid, then the tables and figures.
 pub fn experiment(a: ExperimentArgs) -> Result<()> {
-    let names: Vec<String> = match &a.variants {
+    let mut names: Vec<String> = match &a.variants {
         Some(v) => {
             for n in v {
                 experiment::variant(n)?;
@@ -152,6 +152,13 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         a.demos
     } else {
         let set = a.demos.load()?;
+        if a.variants.is_none() {
+            // a variant that cuts the history runs only where the benchmark has more
+            let lags = triple_gail::task::history_size(&set);
+            names.retain(|n| {
+                experiment::variant(n).is_ok_and(|v| v.history.is_none_or(|h| h < lags))
+            });
+        }
         shared = share_benchmark(a.out, &set)?;
         if !baselines_file.exists() {
             write_json(&baselines_file, &baselines(&HighwayTask::new(set)?)?)?;
