@@ -15,7 +15,7 @@ use super::grid::{reports_of, At, SHORT_LAGS};
 pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
 use super::measured::NO_HYSTERESIS;
 use super::metrics::{EpisodeScore, EvalReport, SelectionAccuracy};
-use super::stats::{difference, estimate, Difference};
+use super::stats::{difference, estimate, paired_difference, Difference};
 
 /// One trained and evaluated driving run (a JSON file of the grid).
 pub type RunRecord = super::grid::Run<EvalReport>;
@@ -357,6 +357,15 @@ fn values_of(
     (values, scenes.filter(|_| full))
 }
 
+/// Whether run `r` has the evaluation `at`.
+fn has(r: &RunRecord, at: At) -> bool {
+    match at {
+        At::Selected => true,
+        At::TrueLabel => r.test_label.is_some(),
+        At::Deployment(d) => r.deployments.contains_key(d),
+    }
+}
+
 /// A difference cell: A - B with its 95% interval, in bold where the interval excludes 0.
 pub(crate) fn difference_cell(d: Option<Difference>, scale: f64, digits: usize) -> String {
     let Some(d) = d else {
@@ -381,7 +390,8 @@ pub(crate) fn difference_cell(d: Option<Difference>, scale: f64, digits: usize) 
 /// The paired differences as Markdown, A minus B: skill success and success with 95% bootstrap
 /// intervals over seeds and test scenes together (seeds alone for runs made before per-episode
 /// outcomes were kept), keep completion and the lane changes' KL over seeds. A difference whose
-/// interval excludes 0 is in bold; the others are not resolved at the row's seeds.
+/// interval excludes 0 is in bold; the others are not resolved at the row's seeds. A row of two
+/// evaluations of the same runs (a deployment against the test evaluation) is paired run by run.
 pub fn differences(runs: &[RunRecord]) -> String {
     let mut s = String::from("| difference (A - B) | seeds (A / B) | resampled |");
     for m in &MEASURES {
@@ -401,13 +411,26 @@ pub fn differences(runs: &[RunRecord]) -> String {
         let mut cells = String::new();
         let mut scenes_resampled = false;
         for m in &MEASURES {
-            let (va, sa) = values_of(runs, *a, m);
-            let (vb, sb) = values_of(runs, *b, m);
-            let scenes = match (sa, sb) {
-                (Some(x), Some(y)) if x == y => x,
-                _ => Vec::new(),
+            let d = if a.0 == b.0 {
+                // two evaluations of the same runs: paired, run by run
+                let both: Vec<RunRecord> = runs
+                    .iter()
+                    .filter(|r| r.variant == a.0 && [a.1, b.1].iter().all(|&at| has(r, at)))
+                    .cloned()
+                    .collect();
+                let (va, sa) = values_of(&both, *a, m);
+                let (vb, sb) = values_of(&both, *b, m);
+                let scenes = sa.filter(|x| sb.as_ref() == Some(x)).unwrap_or_default();
+                paired_difference(&va, &vb, &scenes, k as u64 + 1)
+            } else {
+                let (va, sa) = values_of(runs, *a, m);
+                let (vb, sb) = values_of(runs, *b, m);
+                let scenes = match (sa, sb) {
+                    (Some(x), Some(y)) if x == y => x,
+                    _ => Vec::new(),
+                };
+                difference(&va, &vb, &scenes, k as u64 + 1)
             };
-            let d = difference(&va, &vb, &scenes, k as u64 + 1);
             scenes_resampled |= d.is_some_and(|d| d.scenes_resampled);
             cells += &format!(" {} |", difference_cell(d, m.scale, m.digits));
         }

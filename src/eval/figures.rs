@@ -103,6 +103,39 @@ pub fn fig2(panels: &[(String, Vec<Trace>, bool)]) -> String {
     s
 }
 
+/// Figure 2 on `i80-intent`, commanded: one row per commanded skill (left, keep, right), one
+/// column per `(title, traces per commanded label)`; every trace in its row's colour.
+pub fn fig2_commanded(columns: &[(String, Vec<Vec<Trace>>)]) -> String {
+    let w = PANEL_W * columns.len() as f64;
+    let row_h = PANEL_H + 10.0;
+    let h = 3.0 * row_h + 30.0;
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}">"#
+    );
+    for (row, skill) in ["left", "keep", "right"].iter().enumerate() {
+        let _ = write!(
+            s,
+            r#"<g transform="translate(0,{:.0})">"#,
+            row as f64 * row_h
+        );
+        for (k, (title, per_label)) in columns.iter().enumerate() {
+            let traces = per_label.get(row).map_or(&[][..], Vec::as_slice);
+            let title = format!("{title}, told {skill} ({} starts)", traces.len());
+            panel(&mut s, k as f64 * PANEL_W, &title, traces, true);
+        }
+        s += "</g>";
+    }
+    let _ = write!(
+        s,
+        r#"<text x="30" y="{:.0}" font-size="11" font-family="sans-serif">Each row: the same test starts, every model told the row's skill (<tspan fill="{}">left</tspan>, <tspan fill="{}">keep</tspan>, <tspan fill="{}">right</tspan>); the experts are the benchmark's law given that intent</text></svg>"#,
+        h - 8.0,
+        SKILL_COLOURS[0],
+        SKILL_COLOURS[1],
+        SKILL_COLOURS[2]
+    );
+    s
+}
+
 /// Line colours of the learning curves, one per variant in turn.
 const LINE_COLOURS: [&str; 10] = [
     "#444", "#999", "#e377c2", "#ff7f0e", "#d62728", "#9467bd", "#8c564b", "#17becf", "#bcbd22",

@@ -160,6 +160,10 @@ pub struct Run<R> {
     /// ([`Measured::deployments`]; on `i80-intent` with the benchmark's measures).
     #[serde(default = "BTreeMap::new", skip_serializing_if = "BTreeMap::is_empty")]
     pub deployments: BTreeMap<String, R>,
+    /// Per label, test episodes commanded that label, for the commanded Figure 2
+    /// ([`Measured::commanded_traces`]; where traces are kept, on `i80-intent`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commanded_traces: Option<Vec<Vec<Trace>>>,
 }
 
 /// Which of a run's test evaluations a table row reads.
@@ -252,6 +256,11 @@ pub fn run<T: Measured>(
         .then(|| task.measure(&agent, &label_options))
         .transpose()?;
     let deployments = task.deployments(&agent)?;
+    let commanded_traces = if o.traces {
+        task.commanded_traces(&agent)?
+    } else {
+        None
+    };
     Ok(Run {
         variant: variant.name.into(),
         seed,
@@ -263,6 +272,7 @@ pub fn run<T: Measured>(
         curve,
         traces,
         deployments,
+        commanded_traces,
     })
 }
 

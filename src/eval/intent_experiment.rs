@@ -11,8 +11,8 @@ use super::experiment::{cell, difference_cell, Baselines, RunRecord};
 use super::measured::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::metrics::EvalReport;
 use super::modes::{measured_episodes, mode_report, Counterfactual};
-use super::phases::phase_report;
-use super::stats::{difference, estimate};
+use super::phases::{phase_report, PhaseReport, PhaseScore, SelectionByPhase};
+use super::stats::{difference, estimate, paired_difference};
 use crate::data::Split;
 use crate::error::Result;
 use crate::task::{EvalTraffic, HighwayTask};
@@ -153,6 +153,98 @@ pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
     s
 }
 
+/// Table II on `i80-intent` as Markdown: per model with a selector (its `argmax` deployment),
+/// the accuracy and NLL of its labels in each phase (before the expert's decision, from the
+/// decision to the crossing, after it), teacher-forced on the expert's states and closed-loop
+/// on its own rollouts, mean over seeds with a 95% t interval; then the law's p(c | s) (the
+/// ceiling of a selector that sees the state) and the hindsight rule, which learn nothing.
+pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
+    type Phase = fn(&SelectionByPhase) -> PhaseScore;
+    const PHASES: [(&str, Phase); 3] = [
+        ("before the decision", |p| p.before_decision),
+        ("decision to crossing", |p| p.decision_to_crossing),
+        ("after the crossing", |p| p.after_crossing),
+    ];
+    let mut s = String::from("| model | seeds |");
+    for (name, _) in PHASES {
+        s += &format!(" {name}: accuracy TF / CL (%) | NLL TF / CL |");
+    }
+    s += "\n|---|---|";
+    s += &"---|---|".repeat(PHASES.len());
+    s += "\n";
+    let mut names: Vec<&str> = Vec::new();
+    for r in runs {
+        let has = r
+            .deployments
+            .get("argmax")
+            .is_some_and(|d| d.phases.is_some());
+        if has && !names.contains(&r.variant.as_str()) {
+            names.push(&r.variant);
+        }
+    }
+    for v in names {
+        let ps: Vec<&PhaseReport> = runs
+            .iter()
+            .filter(|r| r.variant == v)
+            .filter_map(|r| r.deployments.get("argmax")?.phases.as_deref())
+            .collect();
+        s += &format!("| {v} | {} |", ps.len());
+        for (_, phase) in PHASES {
+            let of = |loop_: fn(&PhaseReport) -> Option<SelectionByPhase>,
+                      m: fn(&PhaseScore) -> f64,
+                      scale: f64,
+                      digits: usize| {
+                let xs: Vec<f64> = ps
+                    .iter()
+                    .filter_map(|p| loop_(p))
+                    .map(|p| m(&phase(&p)))
+                    .collect();
+                cell(&xs, scale, digits, false)
+            };
+            let (tf, cl): (
+                fn(&PhaseReport) -> Option<SelectionByPhase>,
+                fn(&PhaseReport) -> Option<SelectionByPhase>,
+            ) = (|p| p.teacher_forced, |p| p.closed_loop);
+            s += &format!(
+                " {} / {} | {} / {} |",
+                of(tf, |x| x.accuracy, 100.0, 1),
+                of(cl, |x| x.accuracy, 100.0, 1),
+                of(tf, |x| x.nll, 1.0, 2),
+                of(cl, |x| x.nll, 1.0, 2),
+            );
+        }
+        s += "\n";
+    }
+    let free = runs
+        .iter()
+        .find_map(|r| r.deployments.get("argmax")?.phases.as_deref().copied())
+        .or_else(|| {
+            base.intent
+                .get("zero")
+                .and_then(|r| r.phases.as_deref().copied())
+        });
+    if let Some(p) = free {
+        for (name, by) in [
+            (
+                "the law's p(c | s), on the expert's states (learns nothing)",
+                p.law,
+            ),
+            (
+                "hindsight rule: sign of the displacement so far (learns nothing)",
+                p.hindsight_rule,
+            ),
+        ] {
+            s += &format!("| {name} | - |");
+            for (_, phase) in PHASES {
+                let x = phase(&by);
+                s += &format!(" {:.1} | {:.2} |", 100.0 * x.accuracy, x.nll);
+            }
+            s += "\n";
+        }
+    }
+    s
+}
+
 /// The `i80-intent` differences as Markdown, A minus B over seeds: `modeTv` and the smallest
 /// controllability of the `argmax` deployment, and `modeTv` of each model's stochastic
 /// deployment (sample-commit for a selector, draws of the policy for GAIL); bold where the 95%
@@ -283,11 +375,18 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
     .iter()
     .enumerate()
     {
-        let (ta, tb) = (per_seed(v, a, tv), per_seed(v, b, tv));
-        if ta.is_empty() || tb.is_empty() {
+        // two deployments of the same runs: paired, run by run
+        let both: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| r.variant == *v)
+            .filter_map(|r| Some((tv(r.deployments.get(*a)?)?, tv(r.deployments.get(*b)?)?)))
+            .collect();
+        if both.is_empty() {
             continue;
         }
-        let d = difference(&ta, &tb, &[], 200 + k as u64);
+        let ta: Vec<Vec<f64>> = both.iter().map(|p| vec![p.0]).collect();
+        let tb: Vec<Vec<f64>> = both.iter().map(|p| vec![p.1]).collect();
+        let d = paired_difference(&ta, &tb, &[], 200 + k as u64);
         s += &format!(
             "| {name} (modeTv) | {} / {} | - | {} | - |\n",
             ta.len(),
@@ -369,5 +468,49 @@ mod tests {
             t.contains("| keep, reactive | (learns nothing) | - |"),
             "{t}"
         );
+    }
+
+    #[test]
+    fn table_two_by_phases_reads_both_loops_and_puts_the_law_beside() {
+        let score = |accuracy: f64| PhaseScore {
+            steps: 10,
+            accuracy,
+            nll: 1.0 - accuracy,
+            calibration_error: 0.0,
+        };
+        let by = |a: f64| SelectionByPhase {
+            before_decision: score(a),
+            decision_to_crossing: score(a + 0.1),
+            after_crossing: score(a + 0.2),
+        };
+        let mut runs = Vec::new();
+        for seed in 1..=3 {
+            let mut r = intent_run("triple-gail", seed, 0.3, 0.5);
+            let argmax = r.deployments.get_mut("argmax").unwrap();
+            argmax.phases = Some(Box::new(PhaseReport {
+                teacher_forced: Some(by(0.5)),
+                closed_loop: Some(by(0.4)),
+                law: by(0.6),
+                hindsight_rule: by(0.3),
+            }));
+            runs.push(r);
+        }
+        runs.push(intent_run("gail", 1, 0.4, 0.5));
+        let base = Baselines {
+            zero: runs[0].test.clone(),
+            keep: runs[0].test.clone(),
+            autopilot: runs[0].test.clone(),
+            expert: runs[0].test.clone(),
+            label_rule: SelectionAccuracy::default(),
+            intent: BTreeMap::new(),
+        };
+        let t = intent_table2(&runs, &base);
+        // every seed the same: the mean without an interval; TF before CL in every phase
+        assert!(
+            t.contains("| triple-gail | 3 | 50.0 [50.0, 50.0] / 40.0 [40.0, 40.0] | 0.50 [0.50, 0.50] / 0.60 [0.60, 0.60] | 60.0"),
+            "{t}"
+        );
+        assert!(!t.contains("| gail |"), "GAIL has no selector: {t}");
+        assert!(t.contains("| the law's p(c | s), on the expert's states (learns nothing) | - | 60.0 | 0.40 | 70.0 | 0.30 | 80.0 | 0.20 |"), "{t}");
     }
 }

@@ -251,3 +251,43 @@ fn a_gail_policy_deployed_with_sampled_actions_differs_by_draw_and_has_no_phases
     .to_string();
     assert!(e.contains("deploy"), "{e}");
 }
+
+#[test]
+fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row() {
+    let task = intent_task();
+    let agent = untrained(&task, "triple-gail");
+    let got = Measured::commanded_traces(&task, &agent).unwrap().unwrap();
+    let experts = super::commanded::expert_commanded_traces(&task).unwrap();
+    assert_eq!((got.len(), experts.len()), (3, 3));
+    for c in 0..3 {
+        // the same starts: as many, from the same first positions
+        assert_eq!(got[c].len(), experts[c].len(), "label {c}");
+        assert!(!got[c].is_empty() && got[c].len() <= super::commanded::COMMANDED_TRACES);
+        for (a, e) in got[c].iter().zip(&experts[c]) {
+            assert_eq!(a.points[0], e.points[0]);
+            assert!(
+                a.selected.iter().all(|&s| usize::from(s) == c),
+                "commanded {c}"
+            );
+            assert!(a.selected.len() <= a.points.len());
+        }
+    }
+    // the experts told "left" end up to the left (smaller y) of where they started
+    let left_moves = experts[0]
+        .iter()
+        .filter(|t| t.points.last().unwrap().1 < t.points[0].1 - 2.0)
+        .count();
+    assert!(
+        left_moves * 2 > experts[0].len(),
+        "{left_moves} of {}",
+        experts[0].len()
+    );
+    let svg =
+        super::figures::fig2_commanded(&[("experts".into(), experts), ("Triple-GAIL".into(), got)]);
+    assert_eq!(svg.matches("told keep").count(), 2);
+    assert!(svg.matches("<polyline").count() > 100);
+    // none for an unconditioned generator, nor off i80-intent
+    assert!(Measured::commanded_traces(&task, &untrained(&task, "gail"))
+        .unwrap()
+        .is_none());
+}

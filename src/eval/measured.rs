@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::commanded::commanded_report;
+use super::commanded::{commanded_report, commanded_traces};
 use super::deploy::{deploy, Deployment, Drive};
 use super::evaluate::{evaluate_deployed, traces, Trace};
 use super::metrics::{episode_scores, EvalReport};
@@ -168,6 +168,16 @@ pub trait Measured: Task + Clone {
         Ok(BTreeMap::new())
     }
 
+    /// For a figure: per label, the test episodes of `agent` commanded that label from the
+    /// benchmark's starts where it is feasible (`i80-intent` and a conditioned generator; none
+    /// otherwise), at most [`COMMANDED_TRACES`](super::commanded::COMMANDED_TRACES) a label, every fourth point.
+    ///
+    /// # Errors
+    /// As [`Measured::measure`].
+    fn commanded_traces(&self, _agent: &Agent) -> Result<Option<Vec<Vec<Trace>>>> {
+        Ok(None)
+    }
+
     /// The number of history features of the task's states, where it has them (driving).
     fn history_lags(&self) -> Option<usize> {
         None
@@ -291,6 +301,10 @@ impl Measured for HighwayTask {
             }
         }
         Ok(out)
+    }
+
+    fn commanded_traces(&self, agent: &Agent) -> Result<Option<Vec<Vec<Trace>>>> {
+        commanded_traces(self, agent)
     }
 
     fn history_lags(&self) -> Option<usize> {

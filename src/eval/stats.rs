@@ -3,7 +3,8 @@
 //! where its 95% interval excludes 0, from a bootstrap that resamples the seeds of each method
 //! and the test scenes (shared by both, as both drive the same scenes) together, widened to at
 //! least Welch's t interval on the per-seed means (a bootstrap over a few seeds is too narrow),
-//! or Welch's alone where there are no per-episode values.
+//! or Welch's alone where there are no per-episode values. Two evaluations of the same runs
+//! (one model deployed two ways) are compared run by run ([`paired_difference`]).
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -177,6 +178,72 @@ pub fn difference(
     })
 }
 
+/// A's mean minus B's where A and B are two evaluations of the same runs (`a[i]` and `b[i]` of
+/// run i, on the same episodes with scenes `scenes`): a deployment of a model against another
+/// of the same model. The interval is the 95% percentile interval of a bootstrap over the runs
+/// and the test scenes of the per-episode differences, never narrower than the paired t
+/// interval on the per-run mean differences (that interval alone without per-episode values).
+/// `None` without runs or when A and B have different runs.
+pub fn paired_difference(
+    a: &[Vec<f64>],
+    b: &[Vec<f64>],
+    scenes: &[usize],
+    seed: u64,
+) -> Option<Difference> {
+    if a.is_empty() || a.len() != b.len() {
+        return None;
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let by_scene = !scenes.is_empty() && a.iter().chain(b).all(|v| v.len() == scenes.len());
+    let d: Vec<Vec<f64>> = if by_scene {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p - q).collect())
+            .collect()
+    } else {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| vec![mean(x) - mean(y)])
+            .collect()
+    };
+    let per_run: Vec<f64> = d.iter().map(|v| mean(v)).collect();
+    let t = estimate(&per_run)?;
+    let (mut low, mut high) = if per_run.len() > 1 {
+        (t.low, t.high)
+    } else {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    };
+    if by_scene {
+        let mut ids: Vec<usize> = scenes.to_vec();
+        ids.sort_unstable();
+        ids.dedup();
+        let groups: Vec<Vec<usize>> = ids
+            .iter()
+            .map(|&id| (0..scenes.len()).filter(|&e| scenes[e] == id).collect())
+            .collect();
+        let mut rng = SimRng::seed_from_u64(seed);
+        let mut reps: Vec<f64> = (0..REPLICATES)
+            .map(|_| {
+                let runs: Vec<usize> = (0..d.len()).map(|_| rng.random_range(0..d.len())).collect();
+                let eps: Vec<usize> = (0..groups.len())
+                    .flat_map(|_| groups[rng.random_range(0..groups.len())].iter().copied())
+                    .collect();
+                resampled_mean(&d, &runs, &eps)
+            })
+            .collect();
+        reps.sort_by(f64::total_cmp);
+        let q = |p: f64| reps[((p * (REPLICATES - 1) as f64).round() as usize).min(REPLICATES - 1)];
+        (low, high) = (q(0.025).min(low), q(0.975).max(high));
+    }
+    Some(Difference {
+        mean: t.mean,
+        low,
+        high,
+        seeds: (a.len(), b.len()),
+        scenes_resampled: by_scene,
+    })
+}
+
 /// Each seed's mean over `episodes`.
 fn seed_means(values: &[Vec<f64>], episodes: &[usize]) -> Vec<f64> {
     values
@@ -210,6 +277,45 @@ pub fn welch(a: &[f64], b: &[f64]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_paired_difference_sees_a_small_shift_that_the_seeds_spread_hides() {
+        // ten runs far apart from each other; B is every run 0.02 lower on every episode
+        let a: Vec<Vec<f64>> = (0..10)
+            .map(|s| {
+                (0..40)
+                    .map(|e| 0.3 + 0.05 * s as f64 + 0.001 * (e % 7) as f64)
+                    .collect()
+            })
+            .collect();
+        let b: Vec<Vec<f64>> = a
+            .iter()
+            .map(|v| v.iter().map(|x| x - 0.02).collect())
+            .collect();
+        let scenes: Vec<usize> = (0..40).map(|e| e / 4).collect();
+        let p = paired_difference(&a, &b, &scenes, 1).unwrap();
+        assert!((p.mean - 0.02).abs() < 1e-12 && p.resolved(), "{p:?}");
+        assert!(p.scenes_resampled);
+        let unpaired = difference(&a, &b, &scenes, 1).unwrap();
+        assert!(!unpaired.resolved(), "{unpaired:?}");
+        // a difference that changes sign from run to run is not resolved
+        let c: Vec<Vec<f64>> = a
+            .iter()
+            .enumerate()
+            .map(|(s, v)| {
+                v.iter()
+                    .map(|x| x + if s % 2 == 0 { 0.03 } else { -0.03 })
+                    .collect()
+            })
+            .collect();
+        assert!(!paired_difference(&c, &a, &scenes, 1).unwrap().resolved());
+        // per-run values only: the paired t interval; runs that differ cannot be paired
+        let means: Vec<Vec<f64>> = a.iter().map(|v| vec![v[0]]).collect();
+        let shifted: Vec<Vec<f64>> = means.iter().map(|v| vec![v[0] - 0.02]).collect();
+        let t = paired_difference(&means, &shifted, &[], 1).unwrap();
+        assert!(!t.scenes_resampled && t.resolved());
+        assert!(paired_difference(&a, &b[..9], &scenes, 1).is_none());
+    }
 
     #[test]
     fn the_t_interval_and_the_median() {

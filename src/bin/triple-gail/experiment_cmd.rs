@@ -369,11 +369,14 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
-    if runs.iter().any(|r| !r.deployments.is_empty()) {
+    if runs.iter().any(|r| r.deployments.contains_key("argmax")) {
         let it = triple_gail::eval::intent_experiment::intent_table(&runs, &base);
         let id = triple_gail::eval::intent_experiment::intent_differences(&runs);
         write("intent.md", &it)?;
         write("intent-differences.md", &id)?;
+        let phases = triple_gail::eval::intent_experiment::intent_table2(&runs, &base);
+        write("table2-phases.md", &phases)?;
+        println!("{phases}");
         println!("{it}\n{id}");
     }
     let trained_on = runs
@@ -400,6 +403,22 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
         }
     }
     write("fig2.svg", &figures::fig2(&panels))?;
+    if runs.iter().any(|r| r.commanded_traces.is_some()) {
+        let mut columns = Vec::new();
+        if task.fingerprint() == trained_on {
+            columns.push((
+                "experts".to_string(),
+                triple_gail::eval::commanded::expert_commanded_traces(&task)?,
+            ));
+        }
+        for (title, v) in FIG2 {
+            let run = runs.iter().find(|r| r.variant == v);
+            if let Some(tr) = run.and_then(|r| r.commanded_traces.clone()) {
+                columns.push((title.to_string(), tr));
+            }
+        }
+        write("fig2-commanded.svg", &figures::fig2_commanded(&columns))?;
+    }
     let names: Vec<&str> = experiment::variants().iter().map(|v| v.name).collect();
     write("curves.svg", &figures::curves(&runs, &names))?;
     println!("{t1}\n{t2}\n{diffs}");
