@@ -674,6 +674,24 @@ fn the_experiment_grid_runs_resumes_and_renders() {
         dir.to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("variant `dagger` is unknown"), "{err}");
+    // the sweep reads experiment directories back as one table and one figure
+    let point = format!("synthetic={}", dir.display());
+    let sweep = dir.join("sweep");
+    let (ok, out, err) = cli(&[
+        "sweep",
+        &point,
+        "--seeds",
+        "1",
+        "--out",
+        sweep.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("| synthetic | triple-gail | 1 |"), "{out}");
+    assert!(std::fs::read_to_string(sweep.join("beta-sweep.svg"))
+        .unwrap()
+        .contains("<polyline"));
+    let (ok, _, err) = cli(&["sweep", dir.to_str().unwrap(), "--out", "target/x"]);
+    assert!(!ok && err.contains("a point is LABEL=DIR"), "{err}");
 }
 
 #[test]

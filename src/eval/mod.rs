@@ -19,6 +19,7 @@ pub mod rts;
 pub mod rts_experiment;
 pub mod skills;
 pub mod stats;
+pub mod sweep;
 pub mod tasks;
 
 pub use controllers::{Controller, LabelSource};

@@ -111,6 +111,20 @@ enum Command {
     /// Evaluate a model, the expert replaying its actions, or a trivial controller, with the
     /// paper's metrics (with --task rts: a model's win rates).
     Eval(crate::train_cmd::EvalCli),
+    /// The beta sweep: one table and one figure (OUT/beta-sweep.md, OUT/beta-sweep.svg) of
+    /// experiment directories on benchmarks of several betas, each given as LABEL=DIR.
+    Sweep {
+        /// LABEL=DIR, in the figure's order (e.g. 0=results/beta0 1=results/intent
+        /// synthetic=results/quick).
+        #[arg(required = true)]
+        points: Vec<String>,
+        /// Only the runs of seeds 1..=N (the sweep compares the same seeds at every beta).
+        #[arg(long, default_value_t = 5)]
+        seeds: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
     /// The grid of Tables I and II: every variant x seeds, resumable, both cores; writes
     /// DIR/runs/*.json, DIR/table1.md, DIR/table2.md, DIR/fig2.svg and DIR/curves.svg.
     Experiment {
@@ -345,6 +359,9 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                         .transpose()?,
                 })?;
             }
+        }
+        Command::Sweep { points, seeds, out } => {
+            crate::sweep_cmd::sweep(&points, seeds, &out)?;
         }
         Command::Bench {
             what:

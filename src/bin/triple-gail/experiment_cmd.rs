@@ -287,7 +287,7 @@ fn baselines(task: &HighwayTask) -> Result<Baselines> {
 }
 
 /// Every run file under `out/runs`, in name order.
-fn read_runs<T: serde::de::DeserializeOwned>(out: &Path) -> Result<Vec<T>> {
+pub(crate) fn read_runs<T: serde::de::DeserializeOwned>(out: &Path) -> Result<Vec<T>> {
     let runs_dir = out.join("runs");
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&runs_dir)
         .map_err(|e| io(&runs_dir, e))?

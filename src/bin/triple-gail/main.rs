@@ -12,6 +12,8 @@ mod experiment_cmd;
 #[cfg(not(target_arch = "wasm32"))]
 mod rts_cmd;
 #[cfg(not(target_arch = "wasm32"))]
+mod sweep_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod train_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]
