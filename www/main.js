@@ -20,7 +20,7 @@ let trainedKey = null; // the set the page's last training run learned on
 let runs = 0;
 /** The view's demonstrations: the synthetic benchmark, or with `trained` the set the page's
  * last training run learned on (an uploaded file's, kept in the Worker). */
-function loadDemos(trained = false) {
+function loadDemos(trained = false, quiet = false) {
   const key = trained && trainedKey ? trainedKey : 'synthetic';
   if (viewDemos() && viewKey === key) return Promise.resolve(viewDemos());
   if (demosWanted && demosWanted.key !== key) return demosWanted.promise.then(() => loadDemos(trained));
@@ -28,10 +28,9 @@ function loadDemos(trained = false) {
     let resolve; let reject;
     const promise = new Promise((ok, fail) => { resolve = ok; reject = fail; });
     demosWanted = { promise, resolve, reject, key };
-    status.textContent = 'building demonstrations in the Worker...';
-    $('load-demos').disabled = true;
     getWorker().postMessage({ type: 'benchmark', options: key === 'synthetic' ? { seed: 1 } : 'trained' });
   }
+  if (!quiet) status.textContent = 'building demonstrations in the Worker...';
   return demosWanted.promise;
 }
 function benchmarkReady(m) {
@@ -51,6 +50,7 @@ function benchmarkReady(m) {
   }
   sel.disabled = false;
   $('replay').disabled = false;
+  $('drive-this').disabled = modelBytes == null;
   const c = demos.counts();
   status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right}; `
     + `${(m.heapBytes / 1e6).toFixed(0)} MB in the Worker, ${(m.bytes.length / 1e6).toFixed(0)} MB sent)`;
@@ -61,7 +61,6 @@ $('load-demos').addEventListener('click', () => {
   loadDemos().catch((e) => {
     status.textContent = `error: ${e.message}`;
     showError(e.message, 'demonstrations');
-    $('load-demos').disabled = false;
   });
 });
 
@@ -143,6 +142,7 @@ function onWorker(m) {
     modelBytes = m.model;
     keptAt = m.iteration;
     $('drive').disabled = false;
+    $('drive-this').disabled = viewDemos() == null;
     $('save-model').disabled = false;
     trainButtons(false);
     keepModel(modelBytes, `${$('algorithm').value}, trained in the page`).catch((e) => showError(e.message, 'keeping the model'));
@@ -251,6 +251,7 @@ $('load-model').addEventListener('change', async (e) => {
     a.free();
     modelBytes = bytes;
     $('drive').disabled = false;
+    $('drive-this').disabled = viewDemos() == null;
     $('save-model').disabled = false;
     $('train-status').textContent = `loaded ${f.name} (${bytes.length} bytes)`;
     await keepModel(bytes, f.name);
@@ -268,6 +269,7 @@ $('pretrained').addEventListener('click', async () => {
     modelBytes = new Uint8Array(await r.arrayBuffer());
     $('save-model').disabled = false;
     $('drive').disabled = false;
+    $('drive-this').disabled = viewDemos() == null;
     $('train-status').textContent = `pretrained model (${modelBytes.length} bytes): Triple-GAIL, web preset, seed 1`;
     $('drive').click();
   } catch (e) {
@@ -282,6 +284,24 @@ $('drive').addEventListener('click', async () => {
     showError(e.message, 'drive');
   }
 });
+$('drive-this').addEventListener('click', () => {
+  try {
+    driveModel(modelBytes, Number($('demo').value));
+  } catch (e) {
+    showError(e.message, 'drive this demo');
+  }
+});
+// The first screen's three actions.
+$('start-watch').addEventListener('click', () => $('pretrained').click());
+$('start-train').addEventListener('click', () => {
+  $('preset').value = 'web';
+  $('iterations').value = '30';
+  $('train-form').scrollIntoView({ block: 'nearest' });
+  if (!training) $('train').click();
+});
+$('start-drive').addEventListener('click', () => {
+  if ($('drive-keyboard').getAttribute('aria-pressed') !== 'true') $('drive-keyboard').click();
+});
 
 // The last model trained or loaded here survives a reload (IndexedDB); the page is ready after.
 if (booted) {
@@ -291,6 +311,7 @@ if (booted) {
       Agent.load(kept.bytes).free();
       modelBytes = kept.bytes;
       $('drive').disabled = false;
+      $('drive-this').disabled = viewDemos() == null;
       $('save-model').disabled = false;
       $('train-status').textContent = `restored the last model (${kept.label}, ${kept.bytes.length} bytes)`;
     } catch (e) {
@@ -298,4 +319,12 @@ if (booted) {
     }
   }
   status.textContent = 'ready';
+  // the demonstrations the first action needs are built now, in the Worker, not after its click
+  const hint = $('start-watch').nextElementSibling;
+  const was = hint.textContent;
+  hint.textContent = 'preparing the test demonstrations in the Worker (about 20 s)...';
+  loadDemos(false, true).then(() => { hint.textContent = was; }, (e) => {
+    hint.textContent = `the demonstrations could not be built: ${e.message}`;
+    showError(e.message, 'demonstrations');
+  });
 }

@@ -49,18 +49,73 @@ function startDrive(k) {
   sim.resetFromDemo(demos, index);
   road = sim.road();
   const d = demos.info(index);
-  Object.assign(drive, { k, index, current: -1, label: d.label, trail: demos.track(index), probs: null });
-  $('demo-info').textContent = `model driving test demo #${index} (expert: ${d.skill})`;
+  Object.assign(drive, { k, index, current: -1, driven: -1, label: d.label, trail: demos.track(index), probs: null,
+    startLane: sim.ego().lane, told: false });
+  $('demo-info').textContent = `model driving ${d.split} demo #${index} (expert: ${d.skill})`;
+}
+
+// Commanding a skill: while a model drives, the generator is told left, keep or right instead
+// of the selector's label (buttons or the keys 1, 2, 3; 0 or the pressed button again gives
+// the choice back to the selector), and the HUD shows the selector's own choice beside.
+let command = null;
+const COMMAND_IDS = ['command-left', 'command-keep', 'command-right'];
+function setCommand(c) {
+  command = c;
+  COMMAND_IDS.forEach((id, i) => $(id).setAttribute('aria-pressed', String(c === i)));
+  $('command-info').textContent = c == null ? 'the selector chooses' : `you command ${core.skills[c]}`;
+}
+function commandButtons() {
+  const usable = drive != null && agent?.isConditioned;
+  for (const id of COMMAND_IDS) $(id).disabled = !usable;
+  if (!usable) setCommand(null);
+  $('command-info').title = drive && !agent?.isConditioned ? 'this model\'s generator takes no label (GAIL, BC)' : '';
+}
+COMMAND_IDS.forEach((id, i) => $(id).addEventListener('click', () => setCommand(command === i ? null : i)));
+window.addEventListener('keydown', (e) => {
+  if (keyboard || !drive || !agent?.isConditioned || e.target.matches?.('input, select, textarea')) return;
+  const c = { Digit1: 0, Digit2: 1, Digit3: 2, Digit0: null }[e.code];
+  if (c !== undefined) setCommand(c);
+});
+
+// Outcomes of the model's episodes: a badge per episode and a running tally.
+const tally = { episodes: 0, skill: 0, arrived: 0, collided: 0, offRoad: 0, timeLimit: 0, commanded: 0 };
+function outcome(info) {
+  const moved = sim.ego().lane - drive.startLane;
+  const realised = { '-1': 0, 0: 1, 1: 2 }[moved];
+  const skill = info.success && realised === drive.label;
+  tally.episodes += 1;
+  tally.skill += skill ? 1 : 0;
+  tally.arrived += info.success ? 1 : 0;
+  tally.collided += info.collided ? 1 : 0;
+  tally.offRoad += info.offRoad ? 1 : 0;
+  tally.timeLimit += !info.success && !info.collided && !info.offRoad ? 1 : 0;
+  tally.commanded += drive.told ? 1 : 0;
+  const did = realised == null ? 'no single lane change' : core.skills[realised];
+  const text = `#${drive.index}: expert ${core.skills[drive.label]}, model ${did}, ${endReason(info)}`
+    + (drive.told ? ' (commanded)' : '');
+  const badge = document.createElement('li');
+  badge.className = skill ? 'badge ok' : 'badge miss';
+  badge.textContent = `${skill ? '✓' : '✗'} ${text}`;
+  const list = $('outcome-list');
+  list.prepend(badge);
+  while (list.children.length > 8) list.lastChild.remove();
+  const pct = (x) => `${x} (${(100 * x / tally.episodes).toFixed(0)}%)`;
+  $('outcome-tally').textContent = `${tally.episodes} episodes: the expert's skill done and arrived ${pct(tally.skill)}; `
+    + `arrived ${pct(tally.arrived)}; collisions ${tally.collided}, off the road ${tally.offRoad}, time limit ${tally.timeLimit}`
+    + (tally.commanded ? `; ${tally.commanded} with a command (not the model's own choice)` : '');
+  $('outcome-last').textContent = `last episode: ${text}`;
 }
 
 function driveStep() {
   // the agent follows the episode and applies the deployment rule (hysteresis) itself
-  const d = agent.step(sim);
+  const d = agent.step(sim, command ?? undefined);
   drive.current = d.label;
+  drive.driven = d.driven;
   drive.probs = d.probabilities;
+  if (command != null) drive.told = true;
   const info = sim.step(d.action);
   stepsThisSecond += 1;
-  if (info.done) { episodes += 1; startDrive(drive.k + 1); }
+  if (info.done) { episodes += 1; outcome(info); startDrive(drive.k + 1); }
   return info;
 }
 
@@ -163,12 +218,15 @@ const view = () => ($('zoom').value === 'all' ? {} : { viewM: Number($('zoom').v
 
 function render() {
   if (drive) {
-    const c = SKILL_COLOURS[Math.max(0, drive.current)];
-    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag: drive.current >= 0 ? core.skills[drive.current] : '' });
+    const c = SKILL_COLOURS[Math.max(0, drive.driven)];
+    const told = command != null && drive.driven >= 0;
+    const tag = drive.driven < 0 ? '' : told ? `told ${core.skills[drive.driven]}` : core.skills[drive.driven];
+    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: c, trail: drive.trail, trailColour: SKILL_COLOURS[drive.label], tag });
     const p = drive.probs ? ` (${[...drive.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
     skillBars(agent.hasSelector ? drive.probs : null);
-    $('hud-skill').textContent = !agent.hasSelector ? 'none (no selector)'
+    const own = !agent.hasSelector ? 'none (no selector)'
       : drive.current >= 0 ? `${core.skills[drive.current]}${p}` : '-';
+    $('hud-skill').textContent = told ? `told ${core.skills[drive.driven]}; the selector's own: ${own}` : own;
   } else if (replay) draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[replay.label], trail: replay.trail, trailColour: SKILL_COLOURS[replay.label], tag: `demo: ${core.skills[replay.label]}` });
   else draw(ctx, road, sim.vehicles(), { ...view(), tag: keyboard ? 'you' : 'autopilot' });
   const ego = sim.ego();
@@ -219,6 +277,7 @@ function endDrive() {
   drive = null;
   $('hud-skill').textContent = '-';
   skillBars(null);
+  commandButtons();
 }
 $('reset').addEventListener('click', () => { episodes = 0; replay = null; endDrive(); makeSim(); render(); });
 $('replay').addEventListener('click', () => { endDrive(); startReplay(Number($('demo').value)); });
@@ -240,6 +299,7 @@ $('drive-keyboard').addEventListener('click', () => {
   keyboard = !keyboard;
   $('drive-keyboard').setAttribute('aria-pressed', String(keyboard));
   $('drive-keyboard').textContent = keyboard ? 'Stop driving' : 'Drive it yourself (arrows / WASD)';
+  $('touch-pad').classList.toggle('on', keyboard);
   replay = null; endDrive();
   if (watcher) { watcher.free(); watcher = null; }
   if (keyboard) {
@@ -256,9 +316,28 @@ window.addEventListener('keydown', (e) => {
 });
 window.addEventListener('keyup', (e) => { if (KEYMAP[e.code]) keys.delete(KEYMAP[e.code]); });
 
-/** Start the loop with live traffic; `models` returns the current model's bytes (or null). */
+// Touch driving: the on-screen pad holds a key while pressed.
+for (const b of document.querySelectorAll('#touch-pad button')) {
+  const key = b.dataset.key;
+  b.addEventListener('pointerdown', (e) => { keys.add(key); b.setPointerCapture?.(e.pointerId); e.preventDefault(); });
+  for (const up of ['pointerup', 'pointercancel', 'pointerleave']) b.addEventListener(up, () => keys.delete(key));
+}
+
+/** The canvas's pixels follow its box (a phone's narrow road stays readable, a wide one sharp). */
+function fitCanvas() {
+  const dpr = Math.min(2, window.devicePixelRatio || 1);
+  const w = Math.round(canvas.clientWidth * dpr); const h = Math.round(canvas.clientHeight * dpr);
+  if (w > 0 && h > 0 && (canvas.width !== w || canvas.height !== h)) { canvas.width = w; canvas.height = h; }
+}
+
+/** Start the loop with live traffic; `models` returns the current model's bytes (or null).
+ * With `prefers-reduced-motion` the view starts paused (Play starts it). */
 export function startView(models) {
   modelSource = models;
+  fitCanvas();
+  window.addEventListener('resize', fitCanvas);
+  if (window.matchMedia?.('(max-width: 600px)').matches) $('zoom').value = '60';
+  if (window.matchMedia?.('(prefers-reduced-motion: reduce)').matches && playing) $('play').click();
   makeSim();
   requestAnimationFrame(frame);
 }
@@ -270,13 +349,27 @@ export function viewDemos() {
 export function setViewDemos(set) {
   demos = set;
 }
-/** Let the model in `bytes` drive the ego through the test demonstrations, one after another. */
-export function driveModel(bytes) {
+/** The test demonstrations with their skills interleaved (left, keep, right, left, ...), so
+ * that a visitor sees every skill within the first minutes. */
+export function interleaved(set) {
+  const by = [[], [], []];
+  for (const i of set.indices('test')) by[set.info(i).label].push(i);
+  const out = [];
+  for (let k = 0; k < Math.max(...by.map((b) => b.length)); k++) for (const b of by) if (k < b.length) out.push(b[k]);
+  return out;
+}
+/** Let the model in `bytes` drive the ego through the test demonstrations, one after another
+ * in interleaved order, from demonstration `from` (any split) if given. */
+export function driveModel(bytes, from = null) {
   if (agent) agent.free();
   agent = Agent.load(bytes);
-  replay = null; keyboard = false;
-  drive = { order: [...demos.indices('test')] };
+  if (keyboard) $('drive-keyboard').click();
+  replay = null;
+  const order = interleaved(demos);
+  const at = from == null ? -1 : order.indexOf(from);
+  drive = { order: from == null ? order : at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : [from, ...order] };
   startDrive(0);
+  commandButtons();
 }
 /** The last recorded drive as NGSIM CSV, or null. */
 export function recordedDrive() {

@@ -301,8 +301,29 @@ impl Agent {
         state: &[f32],
         prev_action: &[f32],
     ) -> Result<DeployedStep> {
-        let d = self.act(state, prev_action, None)?;
+        self.step_commanded(rule, state, prev_action, None)
+    }
+
+    /// [`Agent::step`], the generator told `command` instead of the rule's label where given:
+    /// the selector and its rule still run, so the step says what it would have chosen.
+    ///
+    /// # Errors
+    /// As [`Agent::act`], and for a command that is not a label.
+    pub fn step_commanded(
+        &self,
+        rule: &mut Hysteresis,
+        state: &[f32],
+        prev_action: &[f32],
+        command: Option<usize>,
+    ) -> Result<DeployedStep> {
+        let d = self.act(state, prev_action, command)?;
         let selected = rule.update(d.label);
+        if command.is_some() {
+            return Ok(DeployedStep {
+                decision: d,
+                selected,
+            });
+        }
         let decision = if selected == d.label {
             d
         } else {

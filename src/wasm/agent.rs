@@ -54,10 +54,12 @@ impl Agent {
     }
 
     /// The action for `sim`'s ego now: the selector's label through the deployment rule
-    /// (hysteresis), the generator's mean action for it. Call once per simulator step; an episode
-    /// restarts whenever the simulator is at step 0.
+    /// (hysteresis), the generator's mean action for it; with `command` (0 = left, 1 = keep,
+    /// 2 = right) the generator is told that skill instead, while `label` still says what the
+    /// selector chose. Call once per simulator step; an episode restarts whenever the simulator
+    /// is at step 0.
     #[wasm_bindgen(unchecked_return_type = "AgentStep")]
-    pub fn step(&mut self, sim: &Simulator) -> Result<JsValue, JsError> {
+    pub fn step(&mut self, sim: &Simulator, command: Option<u32>) -> Result<JsValue, JsError> {
         if self.inner.spec().discrete {
             return Err(JsError::new(
                 "this is a Mini-RTS model: it plays an RtsGame (agent.playRts(game))",
@@ -67,8 +69,22 @@ impl Agent {
         if o.new_episode {
             self.rule.reset();
         }
-        let s = self.inner.step(&mut self.rule, &o.state, &o.prev_action)?;
-        decision_to_js(&s.decision, Some(s.selected))
+        let command = command.map(|c| c as usize);
+        let s = self
+            .inner
+            .step_commanded(&mut self.rule, &o.state, &o.prev_action, command)?;
+        let js = decision_to_js(&s.decision, Some(s.selected))?;
+        let driven = command.unwrap_or(s.selected) as u32;
+        js_sys::Reflect::set(&js, &"driven".into(), &driven.into())
+            .map_err(|_| JsError::new("could not set `driven`"))?;
+        Ok(js)
+    }
+
+    /// Whether the generator acts on a label (so that a command changes what it does); GAIL's
+    /// and BC's do not.
+    #[wasm_bindgen(getter, js_name = isConditioned)]
+    pub fn is_conditioned(&self) -> bool {
+        self.inner.is_conditioned()
     }
 
     /// The selector's label and the generator's mean action for one state (`stateSize` values,

@@ -49,13 +49,15 @@ export interface Decision {
   probabilities: Float32Array;
 }
 
-/** `Agent.step`: a `Decision` whose action the generator took with `label`, the label the
- *  deployment rule (hysteresis) selected; `argmax` is the selector's raw choice. */
+/** `Agent.step`: a `Decision`; `label` is the label the deployment rule (hysteresis)
+ *  selected, `argmax` the selector's raw choice, and `driven` the label the generator acted
+ *  with (`label`, or the command; Mini-RTS's `playRts` has no `driven`). */
 export interface AgentStep {
   action: Float32Array;
   label: number;
   argmax: number;
   probabilities: Float32Array;
+  driven?: number;
 }
 
 "#;

@@ -146,6 +146,21 @@ test('Agent: a saved model drives a Simulator, with the deployment rule in the c
   assert.throws(() => agent.step(sim), /ask for an action at every step/);
   sim.resetFromDemo(set, demo);
   assert.deepEqual([...agent.step(sim).action], [...first.action]);
+  assert.equal(first.driven, first.label, 'uncommanded, the generator drives with the selected label');
+  // commanded: the generator acts for the told skill, the selector still says its own
+  assert.equal(agent.isConditioned, true);
+  for (const c of [0, 1, 2]) {
+    sim.resetFromDemo(set, demo);
+    const told = agent.step(sim, c);
+    const want = t.agent().act(state, new Float32Array([0, 0]), c);
+    assert.deepEqual([...told.action], [...want.action], `told ${c}`);
+    assert.equal(told.driven, c);
+    assert.equal(told.label, first.label, 'the selector\'s own choice is reported beside');
+  }
+  const actions = [0, 1, 2].map((c) => { sim.resetFromDemo(set, demo); return [...agent.step(sim, c).action]; });
+  assert.notDeepEqual(actions[0], actions[2], 'left and right are told apart');
+  sim.resetFromDemo(set, demo);
+  assert.throws(() => agent.step(sim, 3), /label must be below 3/);
   assert.throws(() => Agent.load(new Uint8Array([1, 2, 3])), /too short/);
   assert.throws(() => sim.reset(-1), /invalid seed/);
   assert.throws(() => sim.reset(NaN), /not a finite number/);

@@ -358,3 +358,104 @@ test('the web preset trained in the page reaches the documented quality while th
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+/** WCAG's contrast ratio of two `rgb(...)` colours. */
+function contrast(a, b) {
+  const lum = (c) => {
+    const [r, g, bl] = c.match(/\d+(\.\d+)?/g).slice(0, 3).map(Number).map((v) => {
+      const s = v / 255;
+      return s <= 0.03928 ? s / 12.92 : ((s + 0.055) / 1.055) ** 2.4;
+    });
+    return 0.2126 * r + 0.7152 * g + 0.0722 * bl;
+  };
+  const [x, y] = [lum(a), lum(b)].sort((p, q) => q - p);
+  return (x + 0.05) / (y + 0.05);
+}
+
+test('a first visit: the first screen explains and links, the pretrained model drives at once, a skill is commanded, outcomes are tallied', async () => {
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 720 });
+  assert.equal(await page.getAttribute('#paper-link', 'href'), 'https://arxiv.org/abs/2005.10622');
+  assert.match(await page.getAttribute('#repo-link', 'href'), /^https:\/\/github\.com\/triple-gail\/triple-gail$/);
+  assert.match(await page.textContent('header'), /selector.*generator.*discriminator/s);
+  // the road and the three numbered actions are in the first screen
+  for (const id of ['#road', '#start-watch', '#start-train', '#start-drive']) {
+    const b = await page.locator(id).boundingBox();
+    assert.ok(b && b.y + b.height <= 720, `${id} at ${JSON.stringify(b)}`);
+  }
+  assert.equal(await page.$$eval('ol.start > li', (li) => li.length), 3);
+  // the HUD is not a live region (it changes every frame); the outcome line is
+  assert.equal(await page.$$eval('[aria-live]', (els) => els.map((e) => e.id).join()), 'outcome-last');
+  const [fg, bg] = await page.evaluate(() => [getComputedStyle(document.getElementById('status')).color,
+    getComputedStyle(document.body).backgroundColor]);
+  assert.ok(contrast(fg, bg) >= 4.5, `status text contrast ${contrast(fg, bg).toFixed(2)}`);
+  // the demonstrations are built in the background after the page is ready, not after a click
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
+  const t0 = Date.now();
+  await page.click('#start-watch');
+  await page.waitForFunction(() => /^model driving test demo #\d+ \(expert: left\)/.test(document.getElementById('demo-info').textContent)
+    && /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
+  console.log(`click to first movement of the pretrained model: ${Date.now() - t0} ms (target 3000 ms)`);
+  assert.match(await page.textContent('#status'), /^ready: 351 demos/, 'nothing was built after the click');
+  // command a skill: the generator is told right, the selector's own choice is shown beside
+  assert.equal(await page.isEnabled('#command-right'), true);
+  await page.click('#command-right');
+  assert.equal(await page.getAttribute('#command-right', 'aria-pressed'), 'true');
+  await page.waitForFunction(() => /^told right; the selector's own: (left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 10000 });
+  assert.equal(await page.textContent('#command-info'), 'you command right');
+  await page.keyboard.press('Digit1');
+  assert.equal(await page.getAttribute('#command-left', 'aria-pressed'), 'true');
+  assert.equal(await page.getAttribute('#command-right', 'aria-pressed'), 'false');
+  // episodes end with a badge and a running tally; commanded ones say so
+  await page.selectOption('#speed', '20');
+  await page.waitForFunction(() => document.querySelectorAll('#outcome-list li').length >= 1, null, { timeout: 60000 });
+  assert.match(await page.textContent('#outcome-list li'), /^[✓✗] #\d+: expert left, model .+ \(commanded\)$/);
+  await page.keyboard.press('Digit0');
+  assert.equal(await page.textContent('#command-info'), 'the selector chooses');
+  // the test demonstrations come in interleaved order: left, keep, right, left, ...
+  await page.waitForFunction(() => document.querySelectorAll('#outcome-list li').length >= 3, null, { timeout: 120000 });
+  const experts = await page.$$eval('#outcome-list li', (li) => li.map((l) => l.textContent.match(/expert (\w+)/)[1]).reverse());
+  assert.deepEqual(experts.slice(0, 3), ['left', 'keep', 'right']);
+  assert.match(await page.textContent('#outcome-tally'), /^\d+ episodes: the expert's skill done and arrived \d+ \(\d+%\); arrived \d+ \(\d+%\); collisions \d+, off the road \d+, time limit \d+; \d+ with a command/);
+  await page.selectOption('#speed', '1');
+  // drive this demo: the picker's demonstration, whatever its split
+  const keep = await page.$$eval('#demo option', (os) => os.findIndex((o) => /keep \(train\)/.test(o.textContent)));
+  await page.selectOption('#demo', String(keep));
+  await page.click('#drive-this');
+  assert.equal(await page.textContent('#demo-info'), `model driving train demo #${keep} (expert: keep)`);
+  // live traffic: no model, so nothing to command
+  await page.click('#traffic');
+  assert.equal(await page.isDisabled('#command-keep'), true);
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: join(root, 'target', 'page-first-screen.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('at phone width the page fits, the road is readable and touch drives; reduced motion starts paused', async () => {
+  const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, reducedMotion: 'reduce' });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(`http://127.0.0.1:${PORT}/`);
+  await page.waitForFunction(() => /^ready/.test(document.getElementById('status').textContent), null, { timeout: 30000 });
+  assert.equal(await page.textContent('#play'), 'Play', 'reduced motion: nothing moves until asked');
+  const wide = await page.evaluate(() => document.documentElement.scrollWidth);
+  assert.ok(wide <= 390, `no sideways scroll: ${wide} px wide`);
+  const road = await page.locator('#road').boundingBox();
+  assert.ok(road.height >= 150, `the road is ${road.height} px tall`);
+  assert.equal(await page.inputValue('#zoom'), '60');
+  await page.click('#play');
+  await page.tap('#start-drive');
+  assert.equal(await page.isVisible('#touch-pad'), true);
+  await page.waitForTimeout(300);
+  const v0 = Number(await page.textContent('#hud-speed'));
+  const up = page.locator('#touch-pad [data-key=up]');
+  await up.dispatchEvent('pointerdown', { pointerId: 1 });
+  await page.waitForTimeout(1500);
+  await up.dispatchEvent('pointerup', { pointerId: 1 });
+  const v1 = Number(await page.textContent('#hud-speed'));
+  assert.ok(v1 > v0 + 1, `the touch pad accelerates: ${v0} -> ${v1}`);
+  await page.screenshot({ path: join(root, 'target', 'page-phone.png') });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
