@@ -1076,4 +1076,18 @@ fn the_pretrained_model_of_the_page_scores_as_documented() {
     assert!((n("skillSuccessRate") - 0.827).abs() < 0.02, "{v}");
     assert!((n("successRate") - 0.933).abs() < 0.02, "{v}");
     assert!((n("selectionAccuracy") - 0.910).abs() < 0.02, "{v}");
+    // the page's Compare: GAIL, success 91.3%, skill success 77.3%, no selector
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--model",
+        "www/models/gail-web.bin",
+        "--split",
+        "test",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    let n = |k: &str| v[k].as_f64().unwrap();
+    assert!((n("skillSuccessRate") - 0.773).abs() < 0.02, "{v}");
+    assert!((n("successRate") - 0.913).abs() < 0.02, "{v}");
 }

@@ -2,7 +2,7 @@
 // models (download, load, IndexedDB, the pretrained one), uploads, and the Mini-RTS panel; the
 // simulation view itself is view.js.
 import init, { DemoSet, Agent, variants } from '../pkg/triple_gail.js';
-import { $, startView, viewDemos, setViewDemos, driveModel, recordedDrive } from './view.js';
+import { $, startView, viewDemos, setViewDemos, driveModel, compareModels, recordedDrive } from './view.js';
 import { initRts } from './rts.js';
 import { Charts } from './charts.js';
 import { catchAll, showError, download, keepModel, keptModel } from './ui.js';
@@ -264,9 +264,7 @@ $('load-model').addEventListener('change', async (e) => {
 // driver without training first.
 $('pretrained').addEventListener('click', async () => {
   try {
-    const r = await fetch(new URL('./models/triple-gail-web.bin', import.meta.url));
-    if (!r.ok) throw new Error(`models/triple-gail-web.bin: HTTP ${r.status}`);
-    modelBytes = new Uint8Array(await r.arrayBuffer());
+    modelBytes = await shipped('triple-gail-web.bin');
     $('save-model').disabled = false;
     $('drive').disabled = false;
     $('drive-this').disabled = viewDemos() == null;
@@ -274,6 +272,23 @@ $('pretrained').addEventListener('click', async () => {
     $('drive').click();
   } catch (e) {
     showError(e.message, 'pretrained model');
+  }
+});
+/** A shipped model's bytes (www/models/, see its README). */
+async function shipped(file) {
+  const r = await fetch(new URL(`./models/${file}`, import.meta.url));
+  if (!r.ok) throw new Error(`models/${file}: HTTP ${r.status}`);
+  return new Uint8Array(await r.arrayBuffer());
+}
+// Compare: the two shipped models on the same test demonstrations, Triple-GAIL on the road and
+// GAIL as its ghost.
+$('compare').addEventListener('click', async () => {
+  try {
+    const [tg, gail] = await Promise.all([shipped('triple-gail-web.bin'), shipped('gail-web.bin')]);
+    await loadDemos();
+    compareModels([{ name: 'Triple-GAIL', bytes: tg }, { name: 'GAIL', bytes: gail }]);
+  } catch (e) {
+    showError(e.message, 'compare');
   }
 });
 $('drive').addEventListener('click', async () => {

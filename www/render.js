@@ -29,7 +29,8 @@ function egoOf(cars) {
  * Draw `road` ({laneWidthM, lengthM, rampEndM, lanes}) and `cars` (`Simulator.vehicles()`, laid out
  * as `core.vehicleFields` says). Options:
  * `viewM` (metres of road across the main view; the whole road if absent or larger), `egoColour`,
- * `trail` (x, y pairs) and `trailColour`, `tag` (text over the ego).
+ * `trail` (x, y pairs) and `trailColour`, `tag` (text over the ego), `ghosts` (`[{ cars, colour,
+ * tag }]`: the egos of other simulators of the same scene, drawn translucent with their tag below).
  */
 export function draw(ctx, road, cars, opts = {}) {
   const { width, height } = ctx.canvas;
@@ -103,6 +104,31 @@ export function draw(ctx, road, cars, opts = {}) {
       ctx.font = 'bold 12px sans-serif';
       ctx.fillStyle = '#ffffff';
       ctx.fillText(opts.tag, X(x) - 10, Y(y) - wid * ly / 2 - 4);
+    }
+  }
+  // ghosts: the egos of other simulators of the same scene (`{ cars, colour, tag }`), translucent
+  for (const g of opts.ghosts ?? []) {
+    for (let k = 0; k + stride <= g.cars.length; k += stride) {
+      if (!(g.cars[k + ff] & bits.ego)) continue;
+      const [x, y, h, len, wid] = [g.cars[k + fx], g.cars[k + fy], g.cars[k + fh], g.cars[k + fl], g.cars[k + fw]];
+      ctx.save();
+      ctx.translate(X(x), Y(y));
+      ctx.scale(sx, ly);
+      ctx.rotate(h);
+      ctx.globalAlpha = 0.55;
+      ctx.fillStyle = g.colour;
+      ctx.fillRect(-len / 2, -wid / 2, len, wid);
+      ctx.globalAlpha = 1;
+      ctx.setLineDash([0.6, 0.4]);
+      ctx.lineWidth = 0.3;
+      ctx.strokeStyle = '#ffffff';
+      ctx.strokeRect(-len / 2, -wid / 2, len, wid);
+      ctx.restore();
+      if (g.tag) {
+        ctx.font = '12px sans-serif';
+        ctx.fillStyle = '#ffffff';
+        ctx.fillText(g.tag, X(x) - 10, Y(y) + wid * ly / 2 + 13);
+      }
     }
   }
   ctx.restore();

@@ -178,7 +178,51 @@ $('record').addEventListener('click', () => {
 });
 $('export-csv').addEventListener('click', () => download(new TextEncoder().encode(recordedCsv), 'my-drive.csv'));
 
+// Compare: two models drive the same demonstration at once, each in a simulator of its own
+// (the recorded traffic is the same in both); the second is drawn as a ghost on the first's road.
+let compare = null; // { sides: [{ name, agent, sim, done, driven }], order, k, index, label, trail }
+function startCompare(k) {
+  const index = compare.order[k % compare.order.length];
+  for (const side of compare.sides) {
+    side.sim.resetFromDemo(demos, index);
+    Object.assign(side, { done: null, driven: -1, startLane: side.sim.ego().lane });
+  }
+  sim = compare.sides[0].sim;
+  road = sim.road();
+  const d = demos.info(index);
+  Object.assign(compare, { k, index, label: d.label, trail: demos.track(index) });
+  $('demo-info').textContent = `comparing on ${d.split} demo #${index} (expert: ${d.skill})`;
+}
+function compareStep() {
+  let info = null;
+  for (const side of compare.sides) {
+    if (side.done) continue;
+    const d = side.agent.step(side.sim);
+    side.driven = d.driven;
+    info = side.sim.step(d.action);
+    if (info.done) {
+      const realised = { '-1': 0, 0: 1, 1: 2 }[side.sim.ego().lane - side.startLane];
+      side.done = `${info.success && realised === compare.label ? '✓' : '✗'} ${side.name}: `
+        + `${realised == null ? 'no single lane change' : core.skills[realised]}, ${endReason(info)}`;
+    }
+  }
+  stepsThisSecond += 1;
+  if (compare.sides.every((s) => s.done)) {
+    $('compare-info').textContent = `#${compare.index}, expert ${core.skills[compare.label]}: `
+      + compare.sides.map((s) => s.done).join('; ');
+    episodes += 1;
+    startCompare(compare.k + 1);
+  }
+  return info ?? { done: false };
+}
+function endCompare() {
+  if (!compare) return;
+  for (const side of compare.sides) { side.agent.free(); if (side.sim !== sim) side.sim.free(); }
+  compare = null;
+}
+
 function stepOnce() {
+  if (compare) return compareStep();
   if (keyboard) return keyboardStep();
   if (drive) return driveStep();
   if (replay) {
@@ -217,7 +261,13 @@ function skillBars(probs) {
 const view = () => ($('zoom').value === 'all' ? {} : { viewM: Number($('zoom').value) });
 
 function render() {
-  if (drive) {
+  if (compare) {
+    const [a, b] = compare.sides;
+    const tag = (side) => `${side.name}${side.driven >= 0 ? `: ${core.skills[side.driven]}` : ''}${side.done ? ' (done)' : ''}`;
+    draw(ctx, road, sim.vehicles(), { ...view(), egoColour: SKILL_COLOURS[Math.max(0, a.driven)], trail: compare.trail,
+      trailColour: SKILL_COLOURS[compare.label], tag: tag(a),
+      ghosts: [{ cars: b.sim.vehicles(), colour: SKILL_COLOURS[Math.max(0, b.driven)], tag: `${tag(b)} (ghost)` }] });
+  } else if (drive) {
     const c = SKILL_COLOURS[Math.max(0, drive.driven)];
     const told = command != null && drive.driven >= 0;
     const tag = drive.driven < 0 ? '' : told ? `told ${core.skills[drive.driven]}` : core.skills[drive.driven];
@@ -274,6 +324,7 @@ $('play').addEventListener('click', () => {
 });
 /** Leave a model's drive: its skill readout and bars go with it. */
 function endDrive() {
+  endCompare();
   drive = null;
   $('hud-skill').textContent = '-';
   skillBars(null);
@@ -286,7 +337,7 @@ $('traffic').addEventListener('click', () => { replay = null; endDrive(); $('dem
 $('density').addEventListener('input', () => { $('density-out').textContent = $('density').value; });
 // Density is live traffic's: a replayed or model-driven demonstration keeps its recorded scene.
 $('density').addEventListener('change', () => {
-  if (replay || drive) {
+  if (replay || drive || compare) {
     $('density-out').title = 'applies to live traffic; the demonstration keeps its recorded traffic';
     return;
   }
@@ -371,6 +422,23 @@ export function driveModel(bytes, from = null) {
   startDrive(0);
   commandButtons();
 }
+/** Two models, `[{ name, bytes }, { name, bytes }]`, drive the same test demonstrations at once
+ * (interleaved order, from demonstration `from` if given): the first on the road, the second as
+ * its ghost, and each one's outcome after every demonstration. */
+export function compareModels(models, from = null) {
+  if (keyboard) $('drive-keyboard').click();
+  endDrive();
+  replay = null;
+  const order = interleaved(demos);
+  const at = from == null ? -1 : order.indexOf(from);
+  compare = {
+    order: at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : from == null ? order : [from, ...order],
+    sides: models.map((m, i) => ({ name: m.name, agent: Agent.load(m.bytes), sim: i === 0 ? sim : new Simulator() })),
+  };
+  $('compare-info').textContent = `${models[0].name} drives the car, ${models[1].name} its ghost`;
+  startCompare(0);
+}
+
 /** The last recorded drive as NGSIM CSV, or null. */
 export function recordedDrive() {
   return recordedCsv;

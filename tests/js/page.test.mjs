@@ -422,6 +422,17 @@ test('a first visit: the first screen explains and links, the pretrained model d
   await page.selectOption('#demo', String(keep));
   await page.click('#drive-this');
   assert.equal(await page.textContent('#demo-info'), `model driving train demo #${keep} (expert: keep)`);
+  // compare: Triple-GAIL drives the car and GAIL its ghost on the same demonstration, each
+  // one's outcome after it
+  const beforeCompare = await snap(page);
+  await page.click('#compare');
+  await page.waitForFunction(() => /^comparing on test demo #\d+ \(expert: left\)/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
+  assert.equal(await page.isDisabled('#command-left'), true, 'a comparison takes no command');
+  await page.selectOption('#speed', '20');
+  await page.waitForFunction(() => /^#\d+, expert left: [✓✗] Triple-GAIL: .+; [✓✗] GAIL: .+$/.test(document.getElementById('compare-info').textContent), null, { timeout: 60000 });
+  await page.selectOption('#speed', '1');
+  assert.notEqual(await snap(page), beforeCompare);
+  await page.screenshot({ path: join(root, 'target', 'page-compare.png') });
   // live traffic: no model, so nothing to command
   await page.click('#traffic');
   assert.equal(await page.isDisabled('#command-keep'), true);

@@ -1,6 +1,6 @@
 // `make site` writes a self-contained folder that works from any static host: served here by a
-// plain static file server (python3 -m http.server), the page loads, plays, and the pretrained
-// model drives, with no console error.
+// plain static file server (python3 -m http.server), the page loads, plays, the pretrained
+// model drives and the two shipped models compare, with no console error.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync } from 'node:fs';
@@ -36,6 +36,9 @@ test('the static site works from a plain file server', async () => {
   await page.click('#pretrained');
   await page.waitForFunction(() => /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 60000 });
   assert.ok(Number(await page.textContent('#rts-tick')) >= 0);
+  // both shipped models load from the static host: the comparison drives
+  await page.click('#compare');
+  await page.waitForFunction(() => /^comparing on test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 60000 });
   assert.deepEqual(errors, []);
   await page.close();
 });
