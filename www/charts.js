@@ -1,32 +1,45 @@
-// Live training charts: one small canvas line chart per metric, redrawn as iterations arrive.
+// Live training charts: one small canvas line chart per metric, redrawn as iterations arrive,
+// with its axes (iterations along x), a fixed range for rates, and reference lines where a
+// metric has one that learns nothing.
 
-/** The metrics charted, with their titles. */
+/** The metrics charted: key, title, what the value is measured on, a fixed range (rates), and
+ * reference lines `[value, label]` that learn nothing. */
 export const CHARTED = [
-  ['discLoss', 'discriminator loss'],
-  ['selectorLoss', 'selector loss'],
-  ['valueLoss', 'value loss'],
-  ['meanReward', 'mean reward -log D'],
-  ['policyKl', 'policy KL'],
-  ['selectionAccuracy', 'selection accuracy'],
+  ['discLoss', 'discriminator loss', 'training batch', null, []],
+  ['selectorLoss', 'selector loss', 'training batch', null, []],
+  ['valueLoss', 'value loss', 'training batch', null, []],
+  ['meanReward', 'mean reward -log D', 'generated steps', null, []],
+  ['policyKl', 'policy KL', 'policy step', null, []],
+  // three labels: a selector that guesses is right a third of the time
+  ['selectionAccuracy', 'selection accuracy', 'validation demonstrations', [0, 1], [[1 / 3, 'chance']]],
 ];
+
+const W = 260; const H = 130;
+const LEFT = 34; const TOP = 8; const BOTTOM = 20; const RIGHT = 6;
+
+/** `x` for an axis label: integers as integers, the rest to three figures. */
+const tick = (x) => (Number.isInteger(x) ? String(x) : Math.abs(x) >= 100 ? x.toFixed(0) : x.toPrecision(3));
 
 /** Charts inside `container` (one canvas each, ids `chart-<metric>`). */
 export class Charts {
   constructor(container) {
     this.container = container;
     this.series = new Map();
-    container.replaceChildren(...CHARTED.map(([key, title]) => {
+    container.replaceChildren(...CHARTED.map(([key, title, on]) => {
       const fig = document.createElement('figure');
       const cap = document.createElement('figcaption');
-      cap.textContent = title;
+      cap.textContent = `${title} (${on}) by iteration`;
       const c = document.createElement('canvas');
       c.id = `chart-${key}`;
-      c.width = 240;
-      c.height = 110;
+      c.width = W;
+      c.height = H;
+      c.setAttribute('role', 'img');
+      c.setAttribute('aria-label', `${title}: no iterations yet`);
       fig.append(cap, c);
       this.series.set(key, []);
       return fig;
     }));
+    this.draw();
   }
 
   /** Clear every series. */
@@ -39,33 +52,61 @@ export class Charts {
   push(metrics) {
     for (const [key] of CHARTED) {
       const v = metrics[key];
-      if (Number.isFinite(v)) this.series.get(key).push(v);
+      if (Number.isFinite(v)) this.series.get(key).push([metrics.iteration, v]);
     }
     this.draw();
   }
 
   draw() {
-    for (const [key] of CHARTED) {
+    for (const [key, title, , fixed, refs] of CHARTED) {
       const c = document.getElementById(`chart-${key}`);
       const ctx = c.getContext('2d');
-      const ys = this.series.get(key);
+      const pts = this.series.get(key);
       ctx.fillStyle = '#fff';
       ctx.fillRect(0, 0, c.width, c.height);
-      ctx.strokeStyle = '#ccc';
-      ctx.strokeRect(0.5, 0.5, c.width - 1, c.height - 1);
-      if (ys.length === 0) continue;
-      let lo = Math.min(...ys); let hi = Math.max(...ys);
+      ctx.font = '10px sans-serif';
+      let [lo, hi] = fixed ?? [Math.min(...pts.map((p) => p[1])), Math.max(...pts.map((p) => p[1]))];
+      if (!Number.isFinite(lo)) [lo, hi] = [0, 1];
       if (hi - lo < 1e-9) { hi += 0.5; lo -= 0.5; }
-      const px = (i) => 4 + (ys.length === 1 ? 0 : i / (ys.length - 1)) * (c.width - 8);
-      const py = (y) => 18 + (1 - (y - lo) / (hi - lo)) * (c.height - 24);
+      const first = pts.length ? pts[0][0] : 0; const last = pts.length ? pts[pts.length - 1][0] : 1;
+      const x1 = Math.max(last, first + 1);
+      const px = (i) => LEFT + (i - first) / (x1 - first) * (W - LEFT - RIGHT);
+      const py = (y) => TOP + (1 - (y - lo) / (hi - lo)) * (H - TOP - BOTTOM);
+      // axes and their ticks: the range's ends up the side, the first and last iteration along
+      ctx.strokeStyle = '#888';
+      ctx.lineWidth = 1;
+      ctx.beginPath();
+      ctx.moveTo(LEFT, TOP); ctx.lineTo(LEFT, H - BOTTOM); ctx.lineTo(W - RIGHT, H - BOTTOM);
+      ctx.stroke();
+      ctx.fillStyle = '#333';
+      ctx.textAlign = 'right';
+      ctx.fillText(tick(hi), LEFT - 3, TOP + 7);
+      ctx.fillText(tick(lo), LEFT - 3, H - BOTTOM);
+      ctx.textAlign = 'left';
+      ctx.fillText(tick(first), LEFT, H - 6);
+      ctx.textAlign = 'right';
+      ctx.fillText(`iteration ${tick(x1)}`, W - RIGHT, H - 6);
+      ctx.textAlign = 'left';
+      for (const [y, label] of refs) {
+        ctx.strokeStyle = '#b45309';
+        ctx.setLineDash([4, 3]);
+        ctx.beginPath(); ctx.moveTo(LEFT, py(y)); ctx.lineTo(W - RIGHT, py(y)); ctx.stroke();
+        ctx.setLineDash([]);
+        ctx.fillStyle = '#92400e';
+        ctx.fillText(`${label} ${tick(y)}`, LEFT + 4, py(y) - 3);
+      }
+      if (pts.length === 0) continue;
       ctx.strokeStyle = '#2563eb';
       ctx.lineWidth = 1.5;
       ctx.beginPath();
-      ys.forEach((y, i) => (i === 0 ? ctx.moveTo(px(i), py(y)) : ctx.lineTo(px(i), py(y))));
+      pts.forEach(([i, y], k) => (k === 0 ? ctx.moveTo(px(i), py(y)) : ctx.lineTo(px(i), py(y))));
       ctx.stroke();
-      ctx.fillStyle = '#333';
-      ctx.font = '10px sans-serif';
-      ctx.fillText(`${ys[ys.length - 1].toPrecision(3)} (${lo.toPrecision(3)}..${hi.toPrecision(3)})`, 4, 12);
+      const now = pts[pts.length - 1][1];
+      ctx.fillStyle = '#1e3a8a';
+      ctx.textAlign = 'right';
+      ctx.fillText(`now ${tick(now)}`, W - RIGHT, TOP + 7);
+      ctx.textAlign = 'left';
+      c.setAttribute('aria-label', `${title}: ${tick(now)} at iteration ${tick(last)} (range ${tick(lo)} to ${tick(hi)})`);
     }
   }
 }

@@ -1,11 +1,11 @@
 // The page's boot and wiring: the wasm package, the training form and its Worker, the charts,
 // models (download, load, IndexedDB, the pretrained one), uploads, and the Mini-RTS panel; the
 // simulation view itself is view.js.
-import init, { DemoSet, Agent, variants } from '../pkg/triple_gail.js';
+import init, { DemoSet, Agent, Trainer, variants } from '../pkg/triple_gail.js';
 import { $, startView, viewDemos, setViewDemos, driveModel, compareModels, recordedDrive } from './view.js';
 import { initRts } from './rts.js';
 import { Charts } from './charts.js';
-import { catchAll, showError, download, keepModel, keptModel } from './ui.js';
+import { catchAll, showError, clearError, download, keepModel, keptModel } from './ui.js';
 import { openWorker } from './worker-client.js';
 import { loadCore } from './core.js';
 
@@ -164,7 +164,8 @@ function onWorker(m) {
 function onWorkerError(message, context) {
   if (context === 'worker') { showError(message, 'worker'); trainButtons(false); return; }
   if (context === 'benchmark' && demosWanted) { demosWanted.reject(new Error(message)); demosWanted = null; return; }
-  showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training');
+  const near = context === 'train' || context === 'resume' ? $('train') : $('ngsim-file');
+  showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training', near);
   if (context === 'train' || context === 'resume') { $('train-status').textContent = `error: ${message}`; trainButtons(false); }
   else $('ngsim-summary').textContent = context === 'pick' ? 'nothing kept (see the error panel)' : 'the file was refused (see the error panel)';
 }
@@ -223,12 +224,21 @@ $('ngsim-file').addEventListener('change', async (e) => {
   getWorker().postMessage({ type: 'ngsim', text: await f.text(), location: $('ngsim-location').value, name: f.name });
 });
 $('train').addEventListener('click', () => {
+  // the form is checked by the core before any work starts
+  const iterations = Math.floor(Number($('iterations').value));
+  try {
+    Trainer.checkConfig({ ...trainConfig(), iterations });
+    clearError($('train'));
+  } catch (e) {
+    $('train-status').textContent = 'not started: the form has an invalid value';
+    showError(e.message, 'training form', $('train'));
+    return;
+  }
   getWorker();
   charts.reset();
   started = null;
   trainButtons(true);
   $('train-status').textContent = 'building demonstrations';
-  const iterations = Math.max(1, Math.floor(Number($('iterations').value) || 1));
   const source = $('demo-source').value === 'uploaded' ? 'uploaded' : { seed: 1 };
   runs += 1;
   trainedKey = source === 'uploaded' ? `trained #${runs}` : 'synthetic';
@@ -256,7 +266,7 @@ $('load-model').addEventListener('change', async (e) => {
     $('train-status').textContent = `loaded ${f.name} (${bytes.length} bytes)`;
     await keepModel(bytes, f.name);
   } catch (err) {
-    showError(err.message, f.name);
+    showError(err.message, f.name, $('load-model'));
   }
 });
 
@@ -271,7 +281,7 @@ $('pretrained').addEventListener('click', async () => {
     $('train-status').textContent = `pretrained model (${modelBytes.length} bytes): Triple-GAIL, web preset, seed 1`;
     $('drive').click();
   } catch (e) {
-    showError(e.message, 'pretrained model');
+    showError(e.message, 'pretrained model', $('pretrained'));
   }
 });
 /** A shipped model's bytes (www/models/, see its README). */
@@ -288,7 +298,7 @@ $('compare').addEventListener('click', async () => {
     await loadDemos();
     compareModels([{ name: 'Triple-GAIL', bytes: tg }, { name: 'GAIL', bytes: gail }]);
   } catch (e) {
-    showError(e.message, 'compare');
+    showError(e.message, 'compare', $('compare'));
   }
 });
 $('drive').addEventListener('click', async () => {
@@ -296,7 +306,7 @@ $('drive').addEventListener('click', async () => {
     await loadDemos(true); // the set the model was trained on, if the page trained it
     driveModel(modelBytes);
   } catch (e) {
-    showError(e.message, 'drive');
+    showError(e.message, 'drive', $('drive'));
   }
 });
 $('drive-this').addEventListener('click', () => {

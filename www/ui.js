@@ -2,13 +2,30 @@
 
 const panel = () => document.getElementById('error-panel');
 
-/** Show `message` (with an optional context) in the error panel. */
-export function showError(message, context = '') {
+/** Show `message` (with an optional context) in the error panel, and beside the control `near`
+ * that caused it where given (where the user is looking). */
+export function showError(message, context = '', near = null) {
   const p = panel();
   const li = document.createElement('li');
   li.textContent = context ? `${context}: ${message}` : message;
   p.querySelector('ul').append(li);
   p.hidden = false;
+  if (near) {
+    let e = near.nextElementSibling;
+    if (!e?.classList.contains('field-error')) {
+      e = document.createElement('span');
+      e.className = 'field-error';
+      e.setAttribute('role', 'alert');
+      near.after(e);
+    }
+    e.textContent = message;
+  }
+}
+
+/** Clear the message beside `near` (its action has since worked). */
+export function clearError(near) {
+  const e = near.nextElementSibling;
+  if (e?.classList.contains('field-error')) e.remove();
 }
 
 /** Route uncaught exceptions and rejected promises to the error panel. */

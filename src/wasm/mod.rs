@@ -209,12 +209,15 @@ pub fn bench_policy_steps(steps: usize, batch: usize) -> Result<JsValue, JsError
     to_js(&crate::eval::bench::policy_steps(steps, batch)?)
 }
 
-/// Every training variant the CLI's experiment has, in its tables' order: `[{ name, overrides }]`,
+/// Every training variant of the CLI's experiment that a config makes (all but the one that cuts
+/// the states' history), in its tables' order: `[{ name, overrides }]`,
 /// the overrides being a training config's fields (`new Trainer({ ...overrides, preset }, demos)`).
 #[wasm_bindgen(unchecked_return_type = "{ name: string, overrides: Overrides<TrainConfig> }[]")]
 pub fn variants() -> Result<JsValue, JsError> {
     let v: Vec<serde_json::Value> = crate::eval::experiment::variants()
         .into_iter()
+        // a variant that changes the task's states, not the config, has no overrides to pass
+        .filter(|v| v.history.is_none())
         .map(|v| serde_json::json!({ "name": v.name, "overrides": v.overrides }))
         .collect();
     to_js(&v)

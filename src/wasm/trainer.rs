@@ -56,6 +56,21 @@ fn split_config(config: JsValue) -> Result<(Option<TaskKind>, Compute, TrainConf
 
 #[wasm_bindgen]
 impl Trainer {
+    /// The full config a `new Trainer(config, demos)` would train with (the overrides over
+    /// their preset), or the core's error for an invalid one: a form can be checked with it
+    /// before any demonstrations are built.
+    #[wasm_bindgen(js_name = checkConfig, unchecked_return_type = "TrainConfig")]
+    pub fn check_config(
+        #[wasm_bindgen(
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute }) | undefined"
+        )]
+        config: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let (_, compute, config) = split_config(config)?;
+        compute.device()?;
+        to_js(&config)
+    }
+
     /// A fresh trainer for `demos` (networks initialised from the config's seed).
     #[wasm_bindgen(constructor)]
     pub fn new(

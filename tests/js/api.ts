@@ -131,6 +131,10 @@ export async function everything(): Promise<number> {
   const agent: Agent = Agent.load(bytes);
   const agent2: Agent = u.agent();
   const s: AgentStep = agent.step(sim);
+  const told: AgentStep = agent.step(sim, 2);
+  const driven: number | undefined = told.driven;
+  const conditioned: boolean = agent.isConditioned;
+  const checked: TrainConfig = Trainer.checkConfig({ preset: 'web', omega: 0.5 });
   const chosen: number = s.label + s.argmax + s.action[0] + s.probabilities[0];
   const d3: Decision = agent2.act(state, new Float32Array(2));
   const sizes: number = agent.stateSize + agent.hysteresisSteps + Number(agent.hasSelector);

@@ -47,6 +47,17 @@ test('bad input throws Error with a clear message', () => {
   assert.equal(typeof sim.step(new Float32Array([0, 0])).done, 'boolean');
 });
 
+test('Trainer.checkConfig resolves a form against its preset, or says what is wrong', async () => {
+  const { Trainer } = await import('../../pkg/triple_gail.js');
+  const c = Trainer.checkConfig({ preset: 'web', seed: 4, iterations: 7 });
+  assert.equal(c.seed, 4);
+  assert.equal(c.iterations, 7);
+  assert.ok(c.bcEpochs > 0, 'the preset fills the rest');
+  assert.throws(() => Trainer.checkConfig({ omega: 1.5 }), /omega/);
+  assert.throws(() => Trainer.checkConfig({ iterations: 0 }), /iterations/);
+  assert.throws(() => Trainer.checkConfig({ omgea: 0.5 }), /unknown field `omgea`/);
+});
+
 test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
   const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });

@@ -388,6 +388,13 @@ test('a first visit: the first screen explains and links, the pretrained model d
   const [fg, bg] = await page.evaluate(() => [getComputedStyle(document.getElementById('status')).color,
     getComputedStyle(document.body).backgroundColor]);
   assert.ok(contrast(fg, bg) >= 4.5, `status text contrast ${contrast(fg, bg).toFixed(2)}`);
+  // the training form is checked by the core before any work starts, the error beside the button
+  await page.fill('#omega', '1.5');
+  await page.click('#train');
+  assert.match(await page.textContent('#train + .field-error'), /omega/);
+  assert.equal(await page.textContent('#train-status'), 'not started: the form has an invalid value');
+  assert.equal(await page.isEnabled('#train'), true, 'nothing started');
+  await page.fill('#omega', '0.5');
   // the demonstrations are built in the background after the page is ready, not after a click
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
   const t0 = Date.now();
