@@ -731,7 +731,12 @@ fn a_benchmark_from_ngsim_files_trains_and_evaluates_end_to_end() {
     ]);
     assert!(ok, "{err}");
     let v = json(&out);
-    assert_eq!(v["scenes"], 2, "{v}");
+    // the 25 s sample gives no window within one period: it is left out, and says why
+    assert_eq!(v["scenes"], 1, "{v}");
+    assert!(
+        err.contains("no demonstrations in ") && err.contains("i80-sample.csv: its 85 cars"),
+        "{err}"
+    );
     for split in ["train", "validation", "test"] {
         let n: u64 = ["left", "keep", "right"]
             .iter()

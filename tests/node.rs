@@ -302,6 +302,12 @@ mod demos {
         let set =
             DemoSet::from_ngsim(text, obj(r#"{"validationShare": 0, "testShare": 0}"#)).unwrap();
         assert!(set.length() > 0);
+        // split three ways, no window fits in a period of its own, and the error says so
+        let e = message(DemoSet::from_ngsim(text, JsValue::UNDEFINED).err().unwrap());
+        assert!(
+            e.contains("no demonstrations in ngsim: its ") && e.contains("cross a boundary"),
+            "{e}"
+        );
         let e = message(
             DemoSet::from_ngsim(text, obj(r#"{"validationShare": 0.6, "testShare": 0.5}"#))
                 .err()

@@ -167,7 +167,7 @@ function onWorkerError(message, context) {
   const near = context === 'train' || context === 'resume' ? $('train') : $('ngsim-file');
   showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training', near);
   if (context === 'train' || context === 'resume') { $('train-status').textContent = `error: ${message}`; trainButtons(false); }
-  else $('ngsim-summary').textContent = context === 'pick' ? 'nothing kept (see the error panel)' : 'the file was refused (see the error panel)';
+  else $('ngsim-summary').textContent = context === 'pick' ? `nothing kept: ${message}` : `the file was refused: ${message}`;
 }
 /** The training form's bounds, as the core validates them (an open bound is one step inside). */
 function formRanges(r) {

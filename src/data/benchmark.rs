@@ -59,15 +59,26 @@ impl Recipe {
             Recipe::Synthetic(c) => generate(c, progress),
             Recipe::Ngsim(n) => {
                 let mut sets = Vec::new();
+                let mut empty = Vec::new();
                 for (k, f) in n.files.iter().enumerate() {
                     progress(k as f64 / n.files.len() as f64, "reading NGSIM files");
                     let text = std::fs::read_to_string(f).map_err(|e| Error::file(f, e))?;
                     let name = f.display().to_string();
-                    let set = n
+                    match n
                         .recipe
-                        .demos(&text, &name)
-                        .map_err(|e| Error::Data(format!("{name}: {e}")))?;
-                    sets.push(set);
+                        .demos_or_reason(&text, &name)
+                        .map_err(|e| Error::Data(format!("{name}: {e}")))?
+                    {
+                        Ok(set) => sets.push(set),
+                        // a file too short for any window is fine beside others
+                        Err(why) => {
+                            progress((k + 1) as f64 / n.files.len() as f64, &why);
+                            empty.push(why);
+                        }
+                    }
+                }
+                if sets.is_empty() {
+                    return Err(Error::Data(empty.join("; ")));
                 }
                 Ok(DemoSet::merge(&n.recipe.name, sets))
             }

@@ -161,12 +161,30 @@ pub fn make_demo(
 /// data, windows after that test data; windows across a cut are dropped, so the splits share no
 /// time window. A window counts until the end of its evaluation time limit
 /// ([`DemoSet::time_limit`]), which must fit in the scene.
+///
+/// # Errors
+/// [`Error::Config`] for invalid shares or rules, [`Error::Data`] saying why where the scene
+/// gives no demonstration.
 pub fn from_scene(
     scene: Scene,
     rules: &super::label::LabelRules,
     validation_share: f64,
     test_share: f64,
 ) -> Result<DemoSet> {
+    from_scene_or_reason(scene, rules, validation_share, test_share)?.map_err(Error::Data)
+}
+
+/// [`from_scene`], a scene without demonstrations being `Ok(Err(why))`: a benchmark of several
+/// files may have one too short to give any.
+///
+/// # Errors
+/// [`Error::Config`] for invalid shares or rules.
+pub fn from_scene_or_reason(
+    scene: Scene,
+    rules: &super::label::LabelRules,
+    validation_share: f64,
+    test_share: f64,
+) -> Result<std::result::Result<DemoSet, String>> {
     rules.validate()?;
     for (name, v) in [
         ("validationShare", validation_share),
@@ -186,12 +204,16 @@ pub fn from_scene(
     let at = |share: f64| first + ((last - first) as f64 * (1.0 - share)).round() as u32;
     let (cut_val, cut_test) = (at(validation_share + test_share), at(test_share));
     let mut windows = Vec::new();
+    let (mut cars, mut found, mut late) = (0, 0, 0);
     for t in scene.tracks.iter().filter(|t| t.class == VehicleClass::Car) {
+        cars += 1;
         for w in super::label::windows(t, rules, scene.road.length_m) {
+            found += 1;
             // The scene must go on for the whole evaluation time limit, and the traffic an
             // evaluation replays belongs to the window's own split.
             let limit = ((w.frames - 1) as f64 * TIME_LIMIT_FACTOR).ceil() as u32;
             if w.start_frame + limit > last {
+                late += 1;
                 continue;
             }
             let (start, end) = (w.start_frame, w.start_frame + limit + 1);
@@ -207,13 +229,16 @@ pub fn from_scene(
             windows.push((w, split));
         }
     }
+    if windows.is_empty() {
+        return Ok(Err(no_demonstrations(&scene, rules, cars, found, late)));
+    }
     let (store, demos) = cut(&scene, &windows, 0)?;
-    Ok(DemoSet {
+    Ok(Ok(DemoSet {
         name: scene.name.clone(),
         scenes: vec![store],
         demos,
         intent_law: None,
-    })
+    }))
 }
 
 #[cfg(test)]
@@ -332,4 +357,40 @@ mod tests {
         // faster than the top speed already: holds its own
         assert_eq!(reach(50.0, 2.0), 100.0);
     }
+}
+
+/// Why a scene gave no demonstration: how many cars were read, how many labelled windows they
+/// had, and what removed each of them.
+fn no_demonstrations(
+    scene: &Scene,
+    rules: &super::label::LabelRules,
+    cars: usize,
+    found: usize,
+    late: usize,
+) -> String {
+    let seconds = |frames: u32| f64::from(frames) / 10.0;
+    let span = seconds(scene.last_frame() - scene.first_frame());
+    let why = if cars == 0 {
+        "no car in it (trucks and motorcycles are not demonstrations)".to_string()
+    } else if found == 0 {
+        format!(
+            "none of its {cars} cars has a labelled window: one needs {:.0} s of driving at {} m/s or more{}",
+            seconds(rules.window),
+            rules.min_speed_mps,
+            if rules.to_road_end {
+                format!(" that reaches the road's end at {:.0} m", scene.road.length_m)
+            } else {
+                String::new()
+            }
+        )
+    } else {
+        format!(
+            "its {cars} cars have {found} labelled windows, but {late} end too late for the \
+             evaluation's time limit ({TIME_LIMIT_FACTOR} x a window) within the {span:.0} s \
+             recorded, and {} cross a boundary between the train, validation and test periods \
+             (a longer recording, or smaller shares, keeps them)",
+            found - late
+        )
+    };
+    format!("no demonstrations in {}: {why}", scene.name)
 }

@@ -129,8 +129,10 @@ test('the page streams traffic and play/pause works', async () => {
   await csvDl.saveAs(csvPath);
   const { readFileSync: readCsv } = await import('node:fs');
   assert.match(readCsv(csvPath, 'utf8').split('\n')[0], /Vehicle_ID.*Frame_ID/);
+  // a few seconds of driving give no demonstration, and the page says why
   await page.click('#record-to-demos');
-  await page.waitForFunction(() => /^my-drive\.csv: \d+ demonstrations/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  await page.waitForFunction(() => /^the file was refused: no demonstrations in my-drive\.csv: /.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#ngsim-summary'), /labelled window: one needs 13 s of driving|cross a boundary/);
   // an episode that ends while recording is counted once, and the recording says why it stopped
   await page.click('#record');
   await page.selectOption('#speed', '20');

@@ -160,7 +160,12 @@ pub fn ngsim_demos(bench: NgsimFiles, out: Option<&Path>, extras: Extras) -> Res
         .map(|f| f.canonicalize().map_err(|e| Error::file(f, e)))
         .collect::<Result<_>>()?;
     let recipe = Recipe::Ngsim(bench);
-    let set = recipe.build(&mut |_, _| {})?;
+    // a file left out (no window fits in it) is said on stderr
+    let set = recipe.build(&mut |_, msg| {
+        if msg.starts_with("no demonstrations") {
+            eprintln!("{msg}");
+        }
+    })?;
     if set.demos.is_empty() {
         return Err(Error::Data(
             "the files hold no labelled window (see `inspect`)".into(),
