@@ -139,6 +139,7 @@ function onWorker(m) {
       return tr;
     }));
     $('metrics-table').hidden = false;
+    skillFrequencies(r.modes?.skillFrequencies ?? null, r.modes?.modeTv);
     modelBytes = m.model;
     keptAt = m.iteration;
     $('drive').disabled = false;
@@ -168,6 +169,25 @@ function onWorkerError(message, context) {
   showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training', near);
   if (context === 'train' || context === 'resume') { $('train-status').textContent = `error: ${message}`; trainButtons(false); }
   else $('ngsim-summary').textContent = context === 'pick' ? `nothing kept: ${message}` : `the file was refused: ${message}`;
+}
+/** On i80-intent: the model's executed-skill frequencies beside the experts', as paired bars
+ * (hidden for a report without modes). */
+function skillFrequencies(f, tv) {
+  const fig = $('skill-frequencies');
+  fig.hidden = f == null;
+  if (!f) return;
+  const box = fig.querySelector('.freq-bars');
+  const pct = (x) => `${(100 * x).toFixed(0)}%`;
+  box.replaceChildren(...['left', 'keep', 'right'].map((skill, i) => {
+    const row = document.createElement('div');
+    row.className = 'freq-row';
+    row.innerHTML = `<span class="freq-skill">${skill}</span>`
+      + `<span class="freq-bar model" style="width:${(100 * f.agent[i]).toFixed(1)}%"></span> <span>model ${pct(f.agent[i])}</span>`
+      + `<span class="freq-bar experts" style="width:${(100 * f.experts[i]).toFixed(1)}%"></span> <span>experts ${pct(f.experts[i])}</span>`;
+    return row;
+  }));
+  box.setAttribute('aria-label', ['left', 'keep', 'right'].map((s, i) => `${s}: model ${pct(f.agent[i])}, experts ${pct(f.experts[i])}`).join('; ')
+    + (tv == null ? '' : `; modeTv ${tv.toFixed(3)}`));
 }
 /** The training form's bounds, as the core validates them (an open bound is one step inside). */
 function formRanges(r) {
@@ -239,9 +259,10 @@ $('train').addEventListener('click', () => {
   started = null;
   trainButtons(true);
   $('train-status').textContent = 'building demonstrations';
-  const source = $('demo-source').value === 'uploaded' ? 'uploaded' : { seed: 1 };
+  const picked = $('demo-source').value;
+  const source = picked === 'uploaded' ? 'uploaded' : picked === 'intent' ? { benchmark: 'i80-intent', seed: 1 } : { seed: 1 };
   runs += 1;
-  trainedKey = source === 'uploaded' ? `trained #${runs}` : 'synthetic';
+  trainedKey = picked === 'synthetic' ? 'synthetic' : `trained #${runs}`;
   worker.postMessage({ type: 'train', config: trainConfig(), demos: source, iterations });
 });
 $('stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));

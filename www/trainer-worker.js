@@ -2,7 +2,8 @@
 //
 // in:  { type: 'train', task, config, demos, iterations }  (task: 'driving' (default) or 'rts';
 //      config: the CLI's camelCase training config, e.g. { preset: 'web', seed: 1 }; demos:
-//      DemoSet.synthetic options, or DemoSet.minirts options for 'rts'; iterations: the total,
+//      DemoSet.synthetic options ({ benchmark: 'i80-intent', ... }: DemoSet.intent options), or
+//      DemoSet.minirts options for 'rts'; iterations: the total,
 //      the config's by default)
 //      { type: 'stop' }: finish the current iteration, then report 'done' (the trainer is kept)
 //      { type: 'resume', iterations }: continue the kept trainer up to `iterations` in total
@@ -16,7 +17,8 @@
 //      { type: 'metrics', metrics, total, wasmBytes } after every iteration (wasmBytes: the
 //      Worker's wasm memory, which only grows: its high-water mark),
 //      { type: 'done', report, model, iteration } with the test-split evaluation (for 'rts': win
-//      rates over 50 validation games per AI) and the model bytes,
+//      rates over 50 validation games per AI; on i80-intent 60 test starts with their modes) and
+//      the model bytes,
 //      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
 //      (demos: [{ skill, split, frames }] of each demonstration, for picking),
 //      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
@@ -29,7 +31,11 @@ let uploaded = null; // DemoSet from an NGSIM file
 const synthetic = new Map(); // DemoSet.synthetic options (JSON) -> the set, built once
 function benchmarkSet(options) {
   const key = JSON.stringify(options ?? { seed: 1 });
-  if (!synthetic.has(key)) synthetic.set(key, DemoSet.synthetic(options ?? { seed: 1 }));
+  if (!synthetic.has(key)) {
+    // { benchmark: 'i80-intent', ...DemoSet.intent options }: the benchmark of latent intents
+    const { benchmark, ...rest } = options ?? { seed: 1 };
+    synthetic.set(key, benchmark === 'i80-intent' ? DemoSet.intent(rest) : DemoSet.synthetic(rest));
+  }
   return synthetic.get(key);
 }
 const ready = init();
@@ -44,7 +50,9 @@ async function run(total) {
     // yield so that a 'stop' message can arrive
     await new Promise((r) => setTimeout(r, 0));
   }
-  const report = rts ? trainer.evaluateRts({ split: 'validation', episodes: 50 }) : trainer.evaluate({});
+  // on i80-intent also the executed skills against the experts' (modes) on 60 test starts
+  const report = rts ? trainer.evaluateRts({ split: 'validation', episodes: 50 })
+    : kept.intent ? trainer.evaluate({ modes: 1, episodes: 60 }) : trainer.evaluate({});
   const model = trainer.save();
   postMessage({ type: 'done', report, model, iteration: trainer.iteration }, [model.buffer]);
 }
@@ -62,7 +70,7 @@ async function train({ task, config, demos, iterations }) {
     : demos === 'uploaded' ? uploaded : benchmarkSet(demos);
   postMessage({ type: 'ready', demos: set.length, heapBytes: set.heapBytes });
   const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
-  kept = { set, trainer, rts };
+  kept = { set, trainer, rts, intent: demos?.benchmark === 'i80-intent' };
   await run(iterations ?? trainer.config.iterations);
 }
 

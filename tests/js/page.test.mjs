@@ -479,3 +479,27 @@ test('at phone width the page fits, the road is readable and touch drives; reduc
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('a model trained on i80-intent in the page shows its executed skills against the experts\', and drives that set', async () => {
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 900 });
+  assert.equal(await page.isHidden('#skill-frequencies'), true, 'no chart before a run on i80-intent');
+  await page.selectOption('#demo-source', 'intent');
+  await page.fill('#iterations', '1');
+  await page.click('#train');
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 180000 });
+  assert.equal(await page.isVisible('#skill-frequencies'), true);
+  const label = await page.getAttribute('#skill-frequencies .freq-bars', 'aria-label');
+  assert.match(label, /^left: model \d+%, experts \d+%; keep: model \d+%, experts \d+%; right: model \d+%, experts \d+%; modeTv 0\.\d{3}$/);
+  assert.equal(await page.$$eval('#skill-frequencies .freq-row', (rows) => rows.length), 3);
+  // it drives the benchmark it learned on
+  await page.click('#drive');
+  await page.waitForFunction(() => /^ready: 681 demos/.test(document.getElementById('status').textContent), null, { timeout: 60000 });
+  await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
+  // a run on the synthetic benchmark has no modes: the chart goes
+  await page.selectOption('#demo-source', 'synthetic');
+  await page.click('#train');
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 180000 });
+  assert.equal(await page.isHidden('#skill-frequencies'), true);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
