@@ -241,6 +241,42 @@ pub fn from_scene_or_reason(
     }))
 }
 
+/// Why a scene gave no demonstration: how many cars were read, how many labelled windows they
+/// had, and what removed each of them.
+fn no_demonstrations(
+    scene: &Scene,
+    rules: &super::label::LabelRules,
+    cars: usize,
+    found: usize,
+    late: usize,
+) -> String {
+    let seconds = |frames: u32| f64::from(frames) / 10.0;
+    let span = seconds(scene.last_frame() - scene.first_frame());
+    let why = if cars == 0 {
+        "no car in it (trucks and motorcycles are not demonstrations)".to_string()
+    } else if found == 0 {
+        format!(
+            "none of its {cars} cars has a labelled window: one needs {:.0} s of driving at {} m/s or more{}",
+            seconds(rules.window),
+            rules.min_speed_mps,
+            if rules.to_road_end {
+                format!(" that reaches the road's end at {:.0} m", scene.road.length_m)
+            } else {
+                String::new()
+            }
+        )
+    } else {
+        format!(
+            "its {cars} cars have {found} labelled windows, but {late} end too late for the \
+             evaluation's time limit ({TIME_LIMIT_FACTOR} x a window) within the {span:.0} s \
+             recorded, and {} cross a boundary between the train, validation and test periods \
+             (a longer recording, or smaller shares, keeps them)",
+            found - late
+        )
+    };
+    format!("no demonstrations in {}: {why}", scene.name)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -357,40 +393,4 @@ mod tests {
         // faster than the top speed already: holds its own
         assert_eq!(reach(50.0, 2.0), 100.0);
     }
-}
-
-/// Why a scene gave no demonstration: how many cars were read, how many labelled windows they
-/// had, and what removed each of them.
-fn no_demonstrations(
-    scene: &Scene,
-    rules: &super::label::LabelRules,
-    cars: usize,
-    found: usize,
-    late: usize,
-) -> String {
-    let seconds = |frames: u32| f64::from(frames) / 10.0;
-    let span = seconds(scene.last_frame() - scene.first_frame());
-    let why = if cars == 0 {
-        "no car in it (trucks and motorcycles are not demonstrations)".to_string()
-    } else if found == 0 {
-        format!(
-            "none of its {cars} cars has a labelled window: one needs {:.0} s of driving at {} m/s or more{}",
-            seconds(rules.window),
-            rules.min_speed_mps,
-            if rules.to_road_end {
-                format!(" that reaches the road's end at {:.0} m", scene.road.length_m)
-            } else {
-                String::new()
-            }
-        )
-    } else {
-        format!(
-            "its {cars} cars have {found} labelled windows, but {late} end too late for the \
-             evaluation's time limit ({TIME_LIMIT_FACTOR} x a window) within the {span:.0} s \
-             recorded, and {} cross a boundary between the train, validation and test periods \
-             (a longer recording, or smaller shares, keeps them)",
-            found - late
-        )
-    };
-    format!("no demonstrations in {}: {why}", scene.name)
 }

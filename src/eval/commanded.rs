@@ -219,7 +219,7 @@ pub fn controller_commanded(
     })
 }
 
-/// Starts per commanded label of [`Measured::commanded_traces`].
+/// Starts per commanded label of [`commanded_traces`].
 pub const COMMANDED_TRACES: usize = 60;
 
 /// `traces` with every fourth point (and the last) kept.
@@ -239,12 +239,12 @@ fn thinned(mut traces: Vec<Trace>) -> Vec<Trace> {
     traces
 }
 
-/// The counterfactual experts' runs behind [`Measured::commanded_traces`]: per intent, the
+/// The counterfactual experts' runs beside [`commanded_traces`]: per intent, the
 /// intent autopilot commanded it from the same starts (the first [`COMMANDED_TRACES`] where it
 /// is feasible).
 ///
 /// # Errors
-/// [`Error::Data`] for demonstrations without intents.
+/// [`Error::Data`](crate::Error::Data) for demonstrations without intents.
 pub fn expert_commanded_traces(task: &HighwayTask) -> Result<Vec<Vec<Trace>>> {
     let (eps, cf) = commanded_starts(task)?;
     Ok((0..3)

@@ -160,6 +160,7 @@ pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
 /// ceiling of a selector that sees the state) and the hindsight rule, which learn nothing.
 pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
     type Phase = fn(&SelectionByPhase) -> PhaseScore;
+    type Loop = fn(&PhaseReport) -> Option<SelectionByPhase>;
     const PHASES: [(&str, Phase); 3] = [
         ("before the decision", |p| p.before_decision),
         ("decision to crossing", |p| p.decision_to_crossing),
@@ -190,10 +191,7 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
             .collect();
         s += &format!("| {v} | {} |", ps.len());
         for (_, phase) in PHASES {
-            let of = |loop_: fn(&PhaseReport) -> Option<SelectionByPhase>,
-                      m: fn(&PhaseScore) -> f64,
-                      scale: f64,
-                      digits: usize| {
+            let of = |loop_: Loop, m: fn(&PhaseScore) -> f64, scale: f64, digits: usize| {
                 let xs: Vec<f64> = ps
                     .iter()
                     .filter_map(|p| loop_(p))
@@ -201,10 +199,7 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
                     .collect();
                 cell(&xs, scale, digits, false)
             };
-            let (tf, cl): (
-                fn(&PhaseReport) -> Option<SelectionByPhase>,
-                fn(&PhaseReport) -> Option<SelectionByPhase>,
-            ) = (|p| p.teacher_forced, |p| p.closed_loop);
+            let (tf, cl): (Loop, Loop) = (|p| p.teacher_forced, |p| p.closed_loop);
             s += &format!(
                 " {} / {} | {} / {} |",
                 of(tf, |x| x.accuracy, 100.0, 1),

@@ -52,8 +52,11 @@ fn deployment<'a>(r: &'a RunRecord, name: &str) -> Option<&'a EvalReport> {
     r.deployments.get(name)
 }
 
+/// A measure of a row that learns nothing (`None` where it does not have it).
+type OfBase = fn(&EvalReport) -> Option<f64>;
+
 /// The sweep's measures: (name, per run, per row that learns nothing, scale, digits).
-const MEASURES: [(&str, Of, fn(&EvalReport) -> Option<f64>, f64, usize); 5] = [
+const MEASURES: [(&str, Of, OfBase, f64, usize); 5] = [
     (
         "modeTv, argmax",
         |_, r| Some(deployment(r, "argmax")?.modes.as_ref()?.mode_tv),
@@ -150,6 +153,9 @@ pub fn sweep_table(points: &[SweepPoint]) -> String {
     s
 }
 
+/// A mean and its interval's ends, scaled.
+type Interval = (f64, f64, f64);
+
 /// The sweep as SVG: one panel per measure, the benchmarks along x in the given order, each
 /// model's mean over seeds with its 95% interval as a bar, and the rows that learn nothing as
 /// dashed lines.
@@ -165,9 +171,9 @@ pub fn sweep_figure(points: &[SweepPoint]) -> String {
         let x0 = k as f64 * w;
         // the panel's range: every mean, interval and reference, from 0
         let mut hi: f64 = 0.0;
-        let mut series: Vec<(&str, Vec<Option<(f64, f64, f64)>>)> = Vec::new();
+        let mut series: Vec<(&str, Vec<Option<Interval>>)> = Vec::new();
         for (v, colour) in MODELS {
-            let pts: Vec<Option<(f64, f64, f64)>> = points
+            let pts: Vec<Option<Interval>> = points
                 .iter()
                 .map(|p| {
                     estimate(&values(p, v, *of))
@@ -184,7 +190,7 @@ pub fn sweep_figure(points: &[SweepPoint]) -> String {
             .map(|(n, c)| {
                 let ys = points
                     .iter()
-                    .map(|p| reference(p, n).and_then(|b| base_of(b)).map(|x| x * scale))
+                    .map(|p| reference(p, n).and_then(base_of).map(|x| x * scale))
                     .collect::<Vec<_>>();
                 (*c, ys)
             })
