@@ -174,6 +174,9 @@ pub fn from_scene(
     from_scene_or_reason(scene, rules, validation_share, test_share)?.map_err(Error::Data)
 }
 
+/// A scene's demonstrations, or why it has none.
+pub type Cut = std::result::Result<DemoSet, String>;
+
 /// [`from_scene`], a scene without demonstrations being `Ok(Err(why))`: a benchmark of several
 /// files may have one too short to give any.
 ///
@@ -184,7 +187,7 @@ pub fn from_scene_or_reason(
     rules: &super::label::LabelRules,
     validation_share: f64,
     test_share: f64,
-) -> Result<std::result::Result<DemoSet, String>> {
+) -> Result<Cut> {
     rules.validate()?;
     for (name, v) in [
         ("validationShare", validation_share),

@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::cut::from_scene_or_reason;
+use super::cut::{from_scene_or_reason, Cut};
 use super::demo::DemoSet;
 use super::inverse::{forward_mean, infer_track};
 use super::label::LabelRules;
@@ -82,20 +82,15 @@ impl NgsimRecipe {
     /// split into train, validation and test.
     ///
     /// # Errors
-    /// [`Error::Config`] for an invalid recipe, [`Error::Data`] for text that does not parse.
+    /// [`Error::Config`] for an invalid recipe, [`Error::Data`] for text that does not parse or
+    /// gives no demonstration (saying why).
     pub fn demos(&self, text: &str, scene: &str) -> Result<DemoSet> {
         self.demos_or_reason(text, scene)?.map_err(Error::Data)
     }
 
-    /// [`NgsimRecipe::demos`], a file without demonstrations being `Ok(Err(why))`.
-    ///
-    /// # Errors
-    /// As [`NgsimRecipe::demos`], but for a file that gives no demonstration.
-    pub fn demos_or_reason(
-        &self,
-        text: &str,
-        scene: &str,
-    ) -> Result<std::result::Result<DemoSet, String>> {
+    /// [`NgsimRecipe::demos`], a file without demonstrations being `Ok(Err(why))` (the other
+    /// errors as there).
+    pub fn demos_or_reason(&self, text: &str, scene: &str) -> Result<Cut> {
         let scene = read_ngsim(text, scene, self)?;
         from_scene_or_reason(scene, &self.rules, self.validation_share, self.test_share)
     }

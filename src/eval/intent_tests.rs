@@ -257,12 +257,12 @@ fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row
     let task = intent_task();
     let agent = untrained(&task, "triple-gail");
     let got = Measured::commanded_traces(&task, &agent).unwrap().unwrap();
-    let experts = super::commanded::expert_commanded_traces(&task).unwrap();
+    let experts = super::commanded_traces::expert_commanded_traces(&task).unwrap();
     assert_eq!((got.len(), experts.len()), (3, 3));
     for c in 0..3 {
         // the same starts: as many, from the same first positions
         assert_eq!(got[c].len(), experts[c].len(), "label {c}");
-        assert!(!got[c].is_empty() && got[c].len() <= super::commanded::COMMANDED_TRACES);
+        assert!(!got[c].is_empty() && got[c].len() <= super::commanded_traces::COMMANDED_TRACES);
         for (a, e) in got[c].iter().zip(&experts[c]) {
             assert_eq!(a.points[0], e.points[0]);
             assert!(

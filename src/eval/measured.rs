@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::commanded::{commanded_report, commanded_traces};
+use super::commanded::commanded_report;
+use super::commanded_traces::commanded_traces;
 use super::deploy::{deploy, Deployment, Drive};
 use super::evaluate::{evaluate_deployed, traces, Trace};
 use super::metrics::{episode_scores, EvalReport};
@@ -170,7 +171,7 @@ pub trait Measured: Task + Clone {
 
     /// For a figure: per label, the test episodes of `agent` commanded that label from the
     /// benchmark's starts where it is feasible (`i80-intent` and a conditioned generator; none
-    /// otherwise), at most [`COMMANDED_TRACES`](super::commanded::COMMANDED_TRACES) a label, every fourth point.
+    /// otherwise), at most [`COMMANDED_TRACES`](super::commanded_traces::COMMANDED_TRACES) a label, every fourth point.
     ///
     /// # Errors
     /// As [`Measured::measure`].

@@ -3,8 +3,10 @@
 
 pub mod bench;
 pub mod commanded;
+pub mod commanded_traces;
 pub mod controllers;
 pub mod deploy;
+pub mod differences;
 pub mod evaluate;
 pub mod experiment;
 pub mod figures;

@@ -109,20 +109,13 @@ impl HighwayTask {
     }
 
     /// The same task with only the first `lags` history features of [`HISTORY_LAGS`] (an
-    /// ablation: `i80-synthetic` without the lags of 80 and 130 steps, which on its 129-step
-    /// windows are the displacement since the start).
-    ///
-    /// # Errors
-    /// [`Error::Config`] if `lags` is more than the task has.
+    /// ablation: without the 80- and 130-step lags, on 129-step windows the displacement since
+    /// the start); [`Error::Config`] if `lags` is more than the task has.
     pub fn with_history(mut self, lags: usize) -> Result<Self> {
-        if lags > self.history {
-            return Err(Error::config(
-                "history",
-                format!(
-                    "{lags} lags asked; this benchmark's states have {}",
-                    self.history
-                ),
-            ));
+        let have = self.history;
+        if lags > have {
+            let why = format!("{lags} lags asked; this benchmark's states have {have}");
+            return Err(Error::config("history", why));
         }
         self.history = lags;
         Ok(self)

@@ -365,7 +365,7 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
         let p = out.join(name);
         std::fs::write(&p, s).map_err(|e| io(&p, e))
     };
-    let diffs = experiment::differences(&runs);
+    let diffs = triple_gail::eval::differences::differences(&runs);
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
@@ -408,7 +408,7 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
         if task.fingerprint() == trained_on {
             columns.push((
                 "experts".to_string(),
-                triple_gail::eval::commanded::expert_commanded_traces(&task)?,
+                triple_gail::eval::commanded_traces::expert_commanded_traces(&task)?,
             ));
         }
         for (title, v) in FIG2 {
