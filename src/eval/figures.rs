@@ -119,9 +119,18 @@ pub fn fig2_commanded(columns: &[(String, Vec<Vec<Trace>>)]) -> String {
             row as f64 * row_h
         );
         for (k, (title, per_label)) in columns.iter().enumerate() {
-            let traces = per_label.get(row).map_or(&[][..], Vec::as_slice);
+            // every trace of a row in the row's colour: the label it was told
+            let traces: Vec<Trace> = per_label
+                .get(row)
+                .map_or(&[][..], Vec::as_slice)
+                .iter()
+                .map(|t| Trace {
+                    label: row,
+                    ..t.clone()
+                })
+                .collect();
             let title = format!("{title}, told {skill} ({} starts)", traces.len());
-            panel(&mut s, k as f64 * PANEL_W, &title, traces, true);
+            panel(&mut s, k as f64 * PANEL_W, &title, &traces, true);
         }
         s += "</g>";
     }

@@ -270,6 +270,11 @@ fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row
                 "commanded {c}"
             );
             assert!(a.selected.len() <= a.points.len());
+            assert_eq!(
+                (a.label, e.label),
+                (c, c),
+                "coloured by the label it was told"
+            );
         }
     }
     // the experts told "left" end up to the left (smaller y) of where they started
@@ -285,6 +290,10 @@ fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row
     let svg =
         super::figures::fig2_commanded(&[("experts".into(), experts), ("Triple-GAIL".into(), got)]);
     assert_eq!(svg.matches("told keep").count(), 2);
+    // each row in its own colour
+    for colour in super::figures::SKILL_COLOURS {
+        assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
+    }
     assert!(svg.matches("<polyline").count() > 100);
     // none for an unconditioned generator, nor off i80-intent
     assert!(Measured::commanded_traces(&task, &untrained(&task, "gail"))
