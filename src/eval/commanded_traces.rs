@@ -90,7 +90,11 @@ pub fn commanded_traces(task: &HighwayTask, agent: &Agent) -> Result<Option<Vec<
             draw: 1,
             command: Some(c),
         };
-        out.push(thinned(traces(&deploy(agent, task, &starts, &d)?)));
+        let mut told = traces(&deploy(agent, task, &starts, &d)?);
+        for t in &mut told {
+            t.label = c; // the label it was told, not the demonstration's
+        }
+        out.push(thinned(told));
     }
     Ok(Some(out))
 }
