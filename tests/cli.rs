@@ -1063,18 +1063,16 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `eval` of a shipped page model on the test split, as JSON.
+fn eval_test_split(model: &str) -> serde_json::Value {
+    let (ok, out, err) = cli(&["eval", "--model", model, "--split", "test", "--json"]);
+    assert!(ok, "{err}");
+    json(&out)
+}
+
 #[test]
 fn the_pretrained_model_of_the_page_scores_as_documented() {
-    let (ok, out, err) = cli(&[
-        "eval",
-        "--model",
-        "www/models/triple-gail-web.bin",
-        "--split",
-        "test",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
-    let v = json(&out);
+    let v = eval_test_split("www/models/triple-gail-web.bin");
     let n = |k: &str| v[k].as_f64().unwrap();
     // www/models/README.md: success 93.3%, skill success 82.7%, selection accuracy 91.0%
     assert_eq!(n("episodes"), 150.0);
@@ -1082,17 +1080,8 @@ fn the_pretrained_model_of_the_page_scores_as_documented() {
     assert!((n("successRate") - 0.933).abs() < 0.02, "{v}");
     assert!((n("selectionAccuracy") - 0.910).abs() < 0.02, "{v}");
     // the page's Compare: GAIL, success 91.3%, skill success 77.3%, no selector
-    let (ok, out, err) = cli(&[
-        "eval",
-        "--model",
-        "www/models/gail-web.bin",
-        "--split",
-        "test",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
-    let v = json(&out);
-    let n = |k: &str| v[k].as_f64().unwrap();
-    assert!((n("skillSuccessRate") - 0.773).abs() < 0.02, "{v}");
-    assert!((n("successRate") - 0.913).abs() < 0.02, "{v}");
+    let g = eval_test_split("www/models/gail-web.bin");
+    let n = |k: &str| g[k].as_f64().unwrap();
+    assert!((n("skillSuccessRate") - 0.773).abs() < 0.02, "{g}");
+    assert!((n("successRate") - 0.913).abs() < 0.02, "{g}");
 }

@@ -232,6 +232,19 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
     s
 }
 
+/// Rows that learn nothing for a test: `r` for every controller row, and `intent`.
+#[cfg(test)]
+pub(crate) fn baselines_of(r: &EvalReport, intent: BTreeMap<String, EvalReport>) -> Baselines {
+    Baselines {
+        zero: r.clone(),
+        keep: r.clone(),
+        autopilot: r.clone(),
+        expert: r.clone(),
+        label_rule: SelectionAccuracy::default(),
+        intent,
+    }
+}
+
 /// A run of `variant` with seed `seed` from a committed run file, its test outcomes replaced
 /// by `skill[e]` over 120 episodes of 40 scenes (or its means alone without `skill`).
 #[cfg(test)]

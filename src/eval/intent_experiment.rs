@@ -395,8 +395,7 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::experiment::run_with;
-    use super::super::metrics::SelectionAccuracy;
+    use super::super::experiment::{baselines_of, run_with};
     use super::*;
 
     /// A run of `variant` whose `i80-intent` deployments have `modeTv` `tv` (argmax and its
@@ -447,14 +446,10 @@ mod tests {
         };
         assert!(row("Triple-GAIL - GAIL").contains("| **-0.150"), "{d}");
         assert!(!row("Triple-GAIL - CGAIL").contains("**"), "{d}");
-        let base = Baselines {
-            zero: runs[0].test.clone(),
-            keep: runs[0].test.clone(),
-            autopilot: runs[0].test.clone(),
-            expert: runs[0].test.clone(),
-            label_rule: SelectionAccuracy::default(),
-            intent: [("keep, reactive".to_string(), runs[0].test.clone())].into(),
-        };
+        let base = baselines_of(
+            &runs[0].test,
+            [("keep, reactive".to_string(), runs[0].test.clone())].into(),
+        );
         let t = intent_table(&runs, &base);
         assert!(
             t.contains("| triple-gail | argmax | 8 |") && t.contains("| gail | sampled | 8 |"),
@@ -492,14 +487,7 @@ mod tests {
             runs.push(r);
         }
         runs.push(intent_run("gail", 1, 0.4, 0.5));
-        let base = Baselines {
-            zero: runs[0].test.clone(),
-            keep: runs[0].test.clone(),
-            autopilot: runs[0].test.clone(),
-            expert: runs[0].test.clone(),
-            label_rule: SelectionAccuracy::default(),
-            intent: BTreeMap::new(),
-        };
+        let base = baselines_of(&runs[0].test, BTreeMap::new());
         let t = intent_table2(&runs, &base);
         // every seed the same: the mean without an interval; TF before CL in every phase
         assert!(

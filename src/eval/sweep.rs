@@ -284,8 +284,7 @@ pub fn sweep_figure(points: &[SweepPoint]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::experiment::run_with;
-    use super::super::metrics::SelectionAccuracy;
+    use super::super::experiment::{baselines_of, run_with};
     use super::super::modes::ModeReport;
     use super::*;
 
@@ -308,14 +307,10 @@ mod tests {
             mode_tv: 0.9,
             ..Default::default()
         }));
-        let base = Baselines {
-            zero: runs[0].test.clone(),
-            keep: runs[0].test.clone(),
-            autopilot: runs[0].test.clone(),
-            expert: runs[0].test.clone(),
-            label_rule: SelectionAccuracy::default(),
-            intent: [("label-blind autopilot".to_string(), blind)].into(),
-        };
+        let base = baselines_of(
+            &runs[0].test,
+            [("label-blind autopilot".to_string(), blind)].into(),
+        );
         SweepPoint {
             label: label.into(),
             runs,
