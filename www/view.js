@@ -79,9 +79,18 @@ window.addEventListener('keydown', (e) => {
 
 // Outcomes of the model's episodes: a badge per episode and a running tally.
 const tally = { episodes: 0, skill: 0, arrived: 0, collided: 0, offRoad: 0, timeLimit: 0, commanded: 0 };
+/** The skill an episode of `s` from lane `startLane` did: 0 left, 1 keep, 2 right, or
+ * undefined for more than one lane change (the core's realised label). */
+const realisedSkill = (s, startLane) => ({ '-1': 0, 0: 1, 1: 2 })[s.ego().lane - startLane];
+/** The interleaved test order, starting from demonstration `from` (any split) if given. */
+function orderFrom(from) {
+  const order = interleaved(demos);
+  if (from == null) return order;
+  const at = order.indexOf(from);
+  return at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : [from, ...order];
+}
 function outcome(info) {
-  const moved = sim.ego().lane - drive.startLane;
-  const realised = { '-1': 0, 0: 1, 1: 2 }[moved];
+  const realised = realisedSkill(sim, drive.startLane);
   const skill = info.success && realised === drive.label;
   tally.episodes += 1;
   tally.skill += skill ? 1 : 0;
@@ -201,7 +210,7 @@ function compareStep() {
     side.driven = d.driven;
     info = side.sim.step(d.action);
     if (info.done) {
-      const realised = { '-1': 0, 0: 1, 1: 2 }[side.sim.ego().lane - side.startLane];
+      const realised = realisedSkill(side.sim, side.startLane);
       side.done = `${info.success && realised === compare.label ? '✓' : '✗'} ${side.name}: `
         + `${realised == null ? 'no single lane change' : core.skills[realised]}, ${endReason(info)}`;
     }
@@ -416,9 +425,7 @@ export function driveModel(bytes, from = null) {
   agent = Agent.load(bytes);
   if (keyboard) $('drive-keyboard').click();
   replay = null;
-  const order = interleaved(demos);
-  const at = from == null ? -1 : order.indexOf(from);
-  drive = { order: from == null ? order : at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : [from, ...order] };
+  drive = { order: orderFrom(from) };
   startDrive(0);
   commandButtons();
 }
@@ -429,10 +436,8 @@ export function compareModels(models, from = null) {
   if (keyboard) $('drive-keyboard').click();
   endDrive();
   replay = null;
-  const order = interleaved(demos);
-  const at = from == null ? -1 : order.indexOf(from);
   compare = {
-    order: at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : from == null ? order : [from, ...order],
+    order: orderFrom(from),
     sides: models.map((m, i) => ({ name: m.name, agent: Agent.load(m.bytes), sim: i === 0 ? sim : new Simulator() })),
   };
   $('compare-info').textContent = `${models[0].name} drives the car, ${models[1].name} its ghost`;
