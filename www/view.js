@@ -50,7 +50,8 @@ function startDrive(k) {
   road = sim.road();
   const d = demos.info(index);
   Object.assign(drive, { k, index, current: -1, driven: -1, label: d.label, trail: demos.track(index), probs: null,
-    startLane: sim.ego().lane, told: false });
+    startLane: sim.ego().lane, told: false, history: [], horizon: Math.ceil(1.5 * d.frames) });
+  $('strip').hidden = !agent.hasSelector;
   $('demo-info').textContent = `model driving ${d.split} demo #${index} (expert: ${d.skill})`;
 }
 
@@ -115,12 +116,43 @@ function outcome(info) {
   $('outcome-last').textContent = `last episode: ${text}`;
 }
 
+// The strip chart: the selector's probabilities at every step of the model's episode, against
+// the expert's label and the label the generator drove with.
+const strip = $('strip-chart');
+function drawStrip() {
+  const c = strip.getContext('2d');
+  const { width: w, height: h } = strip;
+  c.fillStyle = '#fff';
+  c.fillRect(0, 0, w, h);
+  const hist = drive?.history ?? [];
+  const n = Math.max(drive?.horizon ?? 1, hist.length, 1);
+  const px = (t) => 4 + (t / n) * (w - 8);
+  const top = 4; const band = 8; const ph = h - top - band - 10;
+  const py = (p) => top + (1 - p) * ph;
+  for (let k = 0; k < 3; k++) {
+    c.strokeStyle = SKILL_COLOURS[k];
+    c.lineWidth = 1.5;
+    c.beginPath();
+    hist.forEach((e, t) => (t === 0 ? c.moveTo(px(t), py(e.p[k])) : c.lineTo(px(t), py(e.p[k]))));
+    c.stroke();
+  }
+  for (const [t, e] of hist.entries()) {
+    c.fillStyle = SKILL_COLOURS[e.driven];
+    c.fillRect(px(t), top + ph + 2, Math.max(1, px(1) - px(0)), 3);
+  }
+  if (drive) {
+    c.fillStyle = SKILL_COLOURS[drive.label];
+    c.fillRect(px(0), h - band, px(n) - px(0), band - 1);
+  }
+}
+
 function driveStep() {
   // the agent follows the episode and applies the deployment rule (hysteresis) itself
   const d = agent.step(sim, command ?? undefined);
   drive.current = d.label;
   drive.driven = d.driven;
   drive.probs = d.probabilities;
+  if (agent.hasSelector) drive.history.push({ p: [...d.probabilities], driven: d.driven });
   if (command != null) drive.told = true;
   const info = sim.step(d.action);
   stepsThisSecond += 1;
@@ -256,13 +288,16 @@ function stepOnce() {
 function skillBars(probs) {
   const el = $('skill-bars');
   if (!probs) { el.replaceChildren(); return; }
-  el.replaceChildren(...[...probs].map((p, i) => {
+  el.replaceChildren(...[...probs].flatMap((p, i) => {
     const b = document.createElement('span');
     b.className = 'skill-bar';
     b.title = `${core.skills[i]} ${(100 * p).toFixed(0)}%`;
     b.style.height = `${Math.max(1, Math.round(18 * p))}px`;
     b.style.background = SKILL_COLOURS[i];
-    return b;
+    const l = document.createElement('span');
+    l.className = 'skill-bar-label';
+    l.textContent = `${core.skills[i][0].toUpperCase()} ${(100 * p).toFixed(0)}`;
+    return [b, l];
   }));
 }
 
@@ -277,6 +312,7 @@ function render() {
       trailColour: SKILL_COLOURS[compare.label], tag: tag(a),
       ghosts: [{ cars: b.sim.vehicles(), colour: SKILL_COLOURS[Math.max(0, b.driven)], tag: `${tag(b)} (ghost)` }] });
   } else if (drive) {
+    if (agent.hasSelector) drawStrip();
     const c = SKILL_COLOURS[Math.max(0, drive.driven)];
     const told = command != null && drive.driven >= 0;
     const tag = drive.driven < 0 ? '' : told ? `told ${core.skills[drive.driven]}` : core.skills[drive.driven];
@@ -335,6 +371,7 @@ $('play').addEventListener('click', () => {
 function endDrive() {
   endCompare();
   drive = null;
+  $('strip').hidden = true;
   $('hud-skill').textContent = '-';
   skillBars(null);
   commandButtons();

@@ -405,6 +405,13 @@ test('a first visit: the first screen explains and links, the pretrained model d
     && /^(left|keep|right) \(/.test(document.getElementById('hud-skill').textContent), null, { timeout: 30000 });
   console.log(`click to first movement of the pretrained model: ${Date.now() - t0} ms (target 3000 ms)`);
   assert.match(await page.textContent('#status'), /^ready: 351 demos/, 'nothing was built after the click');
+  // the selector's probabilities: labelled bars, and a strip chart of every step so far
+  assert.match(await page.textContent('#skill-bars'), /^L \d+K \d+R \d+$/);
+  assert.equal(await page.isVisible('#strip'), true);
+  const strip = () => page.evaluate(() => document.getElementById('strip-chart').toDataURL());
+  const s0 = await strip();
+  await page.waitForTimeout(500);
+  assert.notEqual(await strip(), s0, 'the strip chart grows with the episode');
   // command a skill: the generator is told right, the selector's own choice is shown beside
   assert.equal(await page.isEnabled('#command-right'), true);
   await page.click('#command-right');
@@ -442,9 +449,10 @@ test('a first visit: the first screen explains and links, the pretrained model d
   await page.selectOption('#speed', '1');
   assert.notEqual(await snap(page), beforeCompare);
   await page.screenshot({ path: join(root, 'target', 'page-compare.png') });
-  // live traffic: no model, so nothing to command
+  // live traffic: no model, so nothing to command and no strip chart
   await page.click('#traffic');
   assert.equal(await page.isDisabled('#command-keep'), true);
+  assert.equal(await page.isHidden('#strip'), true);
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: join(root, 'target', 'page-first-screen.png') });
   assert.deepEqual(errors, []);
