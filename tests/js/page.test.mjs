@@ -397,6 +397,7 @@ test('a first visit: the first screen explains and links, the pretrained model d
   assert.equal(await page.textContent('#train-status'), 'not started: the form has an invalid value');
   assert.equal(await page.isEnabled('#train'), true, 'nothing started');
   await page.fill('#omega', '0.5');
+  await page.click('#error-panel button');
   // the demonstrations are built in the background after the page is ready, not after a click
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
   const t0 = Date.now();
