@@ -254,6 +254,8 @@ pub(crate) fn run_with(variant: &str, seed: u64, skill: Option<&[bool]>) -> RunR
     r.variant = variant.into();
     r.seed = seed;
     r.traces = None;
+    // a run of the means alone, as made before per-episode outcomes were kept
+    r.test.per_episode = None;
     if let Some(skill) = skill {
         r.test.per_episode = Some(
             skill
