@@ -308,12 +308,13 @@ test('a recorded drive exports as NGSIM CSV that reads back into the demonstrati
   assert.match(csv.split('\n')[0], /Vehicle_ID.*Frame_ID.*Local_X.*Local_Y/);
   const rows = csv.trim().split('\n').length - 1;
   assert.ok(rows > 20 * steps, `${rows} rows for ${steps} frames`);
-  // the rules label what the file holds; a single short drive is too short for a window
-  const set = DemoSet.fromNgsim(csv, { location: 'synthetic-i80' });
-  assert.ok(set.length >= 0);
+  // the rules label what the file holds; a single short drive is too short for a window, and
+  // the refusal says why
+  assert.throws(() => DemoSet.fromNgsim(csv, { location: 'synthetic-i80' }),
+    /no demonstrations in ngsim: none of its \d+ cars has a labelled window: one needs 13 s of driving/);
   sim.reset(5);
   assert.equal(sim.recordedFrames, 0, 'a reset ends the recording');
-  sim.free(); set.free();
+  sim.free();
 });
 
 test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted bytes are refused', async () => {

@@ -32,7 +32,7 @@ test('every config, report and info type is declared and used by the API', () =>
     /iterate\(\): IterationMetrics;/,
     /evaluate\(options: EvalOptions \| undefined\): EvalReport;/,
     /info\(index: number\): DemoInfo;/,
-    /step\(sim: Simulator\): AgentStep;/,
+    /step\(sim: Simulator, command\?: number \| null\): AgentStep;/,
   ]) {
     assert.match(dts, sig);
   }
