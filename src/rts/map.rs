@@ -52,10 +52,15 @@ pub fn spawn_cell(units: &[Unit], cx: i32, cy: i32) -> Option<(i32, i32)> {
 }
 
 /// The barracks site near a base at cell `(bx, by)`: the first free cell of the 7x7 square
-/// around it, row by row, at least 2 cells from the map's edge (ELF `FindEmptyPlaceNearby`).
+/// around it that is at least 2 cells from the map's edge, scanned as ELF's
+/// `FindEmptyPlaceNearby` does: x outer and y inner, each from the side away from the map's centre
+/// toward it, so the barracks usually lands at the base's corner facing the centre.
 pub fn barracks_site(units: &[Unit], bx: i32, by: i32) -> Option<(i32, i32)> {
-    for y in by - 3..=by + 3 {
-        for x in bx - 3..=bx + 3 {
+    let toward = |c: i32| if c < MAP / 2 { -1 } else { 1 };
+    let (sx, sy) = (toward(bx), toward(by));
+    for dx in (-3..=3).map(|k| k * sx) {
+        for dy in (-3..=3).map(|k| k * sy) {
+            let (x, y) = (bx + dx, by + dy);
             let inner = (2..MAP - 2).contains(&x) && (2..MAP - 2).contains(&y);
             if inner && !occupied(units, x, y) && clear(units, x as f64, y as f64, None) {
                 return Some((x, y));

@@ -5,7 +5,7 @@ use super::arena::run_match;
 use super::combat::damage;
 use super::fog::Fog;
 use super::game::{Game, Outcome};
-use super::map::{starting_layout, MAP};
+use super::map::{barracks_site, starting_layout, MAP};
 use super::rules::{apply, Action, ActionSet};
 use super::units::{GatherPhase, Kind, Order};
 use rand::SeedableRng;
@@ -204,6 +204,24 @@ fn a_worker_builds_barracks_near_the_base() {
         }
     }
     panic!("no barracks in 300 ticks");
+}
+
+#[test]
+fn the_barracks_site_is_scanned_in_elf_order_toward_the_centre() {
+    // ELF `FindEmptyPlaceNearby`: x outer, y inner, each from the side of the centre inward,
+    // so a free square puts the barracks at the base's corner facing the map's centre.
+    let g = arena();
+    assert_eq!(barracks_site(&g.units, 4, 4), Some((7, 7)));
+    assert_eq!(barracks_site(&g.units, 15, 4), Some((12, 7)));
+    assert_eq!(barracks_site(&g.units, 15, 16), Some((12, 13)));
+    // A taken cell moves the site along y first (the inner loop), then along x.
+    let mut g = arena();
+    g.add_unit(0, Kind::Worker, 7.0, 7.0);
+    assert_eq!(barracks_site(&g.units, 4, 4), Some((7, 6)));
+    // Cells within 2 of the edge are skipped: a base in the corner builds inside the margin.
+    let g = arena();
+    assert_eq!(barracks_site(&g.units, 1, 1), Some((4, 4)));
+    assert_eq!(barracks_site(&g.units, 18, 0), Some((15, 3)));
 }
 
 #[test]
