@@ -169,6 +169,39 @@ pub struct Script {
     pub frame_skip: u32,
 }
 
+impl Script {
+    /// The instruction expert targeted at SIMPLE (`examples/rts_instruction_search.rs`, match
+    /// seed 23): three workers, range units that harass from three on, attack at five, and both
+    /// answers to a threat.
+    pub fn anti_simple() -> Script {
+        Script {
+            workers: 3,
+            barracks: 1,
+            troop: Kind::Range,
+            attack_at: 5,
+            harass_at: 3,
+            defend: true,
+            attack_in_range: true,
+            frame_skip: AI_FRAME_SKIP,
+        }
+    }
+
+    /// The instruction expert targeted at HIT_N_RUN (same search): two workers, range units that
+    /// harass from the first one, attack at three, no answer to a threat.
+    pub fn anti_hit_n_run() -> Script {
+        Script {
+            workers: 2,
+            barracks: 1,
+            troop: Kind::Range,
+            attack_at: 3,
+            harass_at: 1,
+            defend: false,
+            attack_in_range: false,
+            frame_skip: AI_FRAME_SKIP,
+        }
+    }
+}
+
 impl Player for Script {
     fn decide(&mut self, g: &Game, me: u8) -> ActionSet {
         let c = Census::of(g, me);

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ai::{play, BuiltIn, Player};
+use super::ai::{play, BuiltIn, Player, Script};
 use super::expert::Expert;
 use super::game::{Game, Outcome};
 use crate::error::{Error, Result};
@@ -79,10 +79,36 @@ pub fn run_match(
     })
 }
 
-/// A scripted player by name: the built-in AIs `simple` and `hit-n-run`, and the targeted experts
-/// `expert-simple` and `expert-hit-n-run`.
+/// The scripted players' names, as [`builtin_player`] takes them.
+pub const PLAYER_NAMES: [&str; 6] = [
+    "simple",
+    "hit-n-run",
+    "instructions-simple",
+    "instructions-hit-n-run",
+    "expert-simple",
+    "expert-hit-n-run",
+];
+
+/// A scripted player by name: the built-in AIs `simple` and `hit-n-run`, the instruction experts
+/// `instructions-simple` and `instructions-hit-n-run` (flag sets every 20 ticks), and the
+/// single-action experts `expert-simple` and `expert-hit-n-run` (one action every 50 ticks). A
+/// suffix `@N` makes any of them decide every N ticks instead (`simple@50`).
 pub fn builtin_player(name: &str) -> Result<Box<dyn Player>> {
+    if let Some((base, fs)) = name.split_once('@') {
+        let fs: u32 = fs.parse().ok().filter(|&f| f > 0).ok_or_else(|| {
+            Error::config(
+                "player",
+                format!("`{name}`: the frame skip after @ must be a whole number of ticks >= 1"),
+            )
+        })?;
+        return Ok(Box::new(EveryTicks {
+            inner: builtin_player(base)?,
+            frame_skip: fs,
+        }));
+    }
     match name {
+        "instructions-simple" => return Ok(Box::new(Script::anti_simple())),
+        "instructions-hit-n-run" => return Ok(Box::new(Script::anti_hit_n_run())),
         "expert-simple" => return Ok(Box::new(Expert::anti_simple())),
         "expert-hit-n-run" => return Ok(Box::new(Expert::anti_hit_n_run())),
         _ => {}
@@ -93,9 +119,28 @@ pub fn builtin_player(name: &str) -> Result<Box<dyn Player>> {
             Error::config(
                 "player",
                 format!(
-                    "`{name}` is unknown: expected simple, hit-n-run, expert-simple, \
-                     expert-hit-n-run or model:PATH"
+                    "`{name}` is unknown: expected one of {} (optionally @TICKS), or model:PATH",
+                    PLAYER_NAMES.join(", ")
                 ),
             )
         })
+}
+
+/// A player deciding every `frame_skip` ticks instead of its own (a sensitivity check: the
+/// built-in AIs at the agent's 50).
+pub struct EveryTicks {
+    /// The player.
+    pub inner: Box<dyn Player>,
+    /// Its new frame skip.
+    pub frame_skip: u32,
+}
+
+impl Player for EveryTicks {
+    fn decide(&mut self, game: &Game, me: u8) -> super::rules::ActionSet {
+        self.inner.decide(game, me)
+    }
+
+    fn frame_skip(&self) -> u32 {
+        self.frame_skip
+    }
 }

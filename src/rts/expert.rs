@@ -205,7 +205,7 @@ mod tests {
     use crate::rts::ai::BuiltIn;
     use crate::rts::arena::run_match;
 
-    fn rate(e: Expert, b: BuiltIn, games: usize) -> f64 {
+    fn rate(e: impl Player + Copy + 'static, b: BuiltIn, games: usize) -> f64 {
         run_match(
             &mut || Box::new(e) as Box<dyn Player>,
             &mut || Box::new(b) as Box<dyn Player>,
@@ -245,5 +245,20 @@ mod tests {
             "anti-SIMPLE {s_s} / {s_h}"
         );
         assert!(h_h >= 0.57 && h_h > h_s, "anti-HIT_N_RUN {h_h} / {h_s}");
+    }
+
+    #[test]
+    fn instruction_experts_beat_their_target_and_the_other_expert() {
+        use crate::rts::ai::Script;
+        let n = 300;
+        let (a, h) = (Script::anti_simple(), Script::anti_hit_n_run());
+        assert_eq!((a.frame_skip, h.frame_skip), (20, 20));
+        let (a_s, a_h) = (rate(a, BuiltIn::Simple, n), rate(a, BuiltIn::HitNRun, n));
+        let (h_s, h_h) = (rate(h, BuiltIn::Simple, n), rate(h, BuiltIn::HitNRun, n));
+        // measured on 1,000 games of match seeds 1-5 (README): 86-89 / 42 and 68 / 72-75
+        assert!(a_s >= 0.80, "anti-SIMPLE vs SIMPLE {a_s}");
+        assert!(h_h >= 0.66, "anti-HIT_N_RUN vs HIT_N_RUN {h_h}");
+        assert!(a_s >= h_s + 0.10, "SIMPLE's column: {a_s} against {h_s}");
+        assert!(h_h >= a_h + 0.20, "HIT_N_RUN's column: {h_h} against {a_h}");
     }
 }

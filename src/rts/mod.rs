@@ -19,7 +19,7 @@ pub mod units;
 #[cfg(test)]
 mod tests;
 
-pub use ai::{play, BuiltIn, Player};
+pub use ai::{play, BuiltIn, Player, Script};
 pub use game::{Game, Outcome};
 pub use rules::{Action, ActionSet};
 pub use units::Kind;

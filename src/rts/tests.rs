@@ -493,3 +493,21 @@ fn kinds_and_actions_are_named_once() {
     assert_eq!(Action::HitAndRun.name(), "HIT_AND_RUN");
     assert_eq!(Action::ALL[0].name(), "START");
 }
+
+#[test]
+fn players_by_name_take_a_frame_skip_suffix() {
+    use super::arena::{builtin_player, PLAYER_NAMES};
+    for name in PLAYER_NAMES {
+        let p = builtin_player(name).unwrap();
+        let want = if name.starts_with("expert") { 50 } else { 20 };
+        assert_eq!(p.frame_skip(), want, "{name}");
+        assert_eq!(
+            builtin_player(&format!("{name}@50")).unwrap().frame_skip(),
+            50
+        );
+    }
+    for bad in ["simple@", "simple@0", "simple@x", "nobody@50", "nobody"] {
+        let err = builtin_player(bad).err().expect(bad).to_string();
+        assert!(err.contains(bad.split('@').next().unwrap()), "{bad}: {err}");
+    }
+}

@@ -17,7 +17,8 @@ use crate::args::print;
 pub enum RtsWhat {
     /// Play games between two players and report player a's win rate (ties excluded).
     Play {
-        /// Player a: simple, hit-n-run, expert-simple, expert-hit-n-run or model:PATH.
+        /// Player a: simple, hit-n-run, instructions-simple, instructions-hit-n-run, expert-simple,
+        /// expert-hit-n-run (any with @TICKS to change its frame skip), or model:PATH.
         #[arg(long)]
         a: String,
         /// Player b, as a.
