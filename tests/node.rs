@@ -158,6 +158,17 @@ mod demos {
     use triple_gail::wasm::DemoSet;
 
     #[wasm_bindgen_test]
+    fn the_minirts_demonstrations_are_the_native_ones() {
+        // the committed config's games, states (with memory) and flag sets, bit for bit
+        let set = DemoSet::minirts(JsValue::UNDEFINED).unwrap();
+        assert_eq!(set.length(), 520);
+        assert_eq!(
+            set.checksum(),
+            include_str!("../datasets/minirts/checksum.txt").trim()
+        );
+    }
+
+    #[wasm_bindgen_test]
     fn the_intent_benchmark_is_the_native_one() {
         let set = DemoSet::intent(JsValue::UNDEFINED).unwrap();
         assert_eq!(set.length(), 681);

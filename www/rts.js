@@ -1,6 +1,7 @@
 // The Mini-RTS panel: a game against a built-in AI on a canvas (units by type and owner, health
-// bars, fog shading), played by a targeted expert, random actions or a model trained in the
-// Worker; the model's selector label and probabilities are shown as it plays.
+// bars, fog shading), played by an instruction expert, random actions or a model trained in the
+// Worker; the model's selector label and probabilities are shown as it plays, beside the
+// player's memory of the game (what its selector reads about the opponent).
 import { RtsGame, Agent } from '../pkg/triple_gail.js';
 import { core, field } from './core.js';
 import { openWorker } from './worker-client.js';
@@ -73,12 +74,32 @@ function drawProbs(probs, label) {
   }));
 }
 
+/** The names of the actions in a flag set (bit i = action i); an empty set is START. */
+export function flagNames(flags) {
+  const names = core.rtsActions.filter((_, i) => flags & (1 << i));
+  return names.length ? names.join(' + ') : core.rtsActions[0];
+}
+
+/** The player's memory of the game, one line per remembered value. */
+function drawMemory() {
+  const el = $('rts-memory');
+  if (!game) { el.replaceChildren(); return; }
+  const m = game.memory();
+  el.replaceChildren(...core.memoryFields.map((name, i) => {
+    const row = document.createElement('li');
+    row.textContent = `${name}: ${Number.isInteger(m[i]) ? m[i] : m[i].toFixed(2)}`;
+    row.className = m[i] > 0 ? 'on' : '';
+    return row;
+  }));
+}
+
 function hud() {
   $('rts-tick').textContent = game ? game.tick : 0;
   $('rts-res').textContent = game ? `${game.resource(game.side)} / ${game.resource(1 - game.side)}` : '-';
   $('rts-action').textContent = info.action;
   $('rts-label').textContent = info.label === null ? '-' : core.rtsLabels[info.label];
   $('rts-outcome').textContent = game?.outcome ?? 'playing';
+  drawMemory();
 }
 
 /** Start a new game with the panel's seed and opponent. */
@@ -96,7 +117,8 @@ function decide() {
   const who = $('rts-player').value;
   if (who === 'model' && agent) {
     const s = agent.playRts(game);
-    info = { action: core.rtsActions[s.action.indexOf(1)], label: s.label, probs: s.probabilities };
+    const flags = s.action.reduce((f, x, i) => (x > 0.5 ? f | (1 << i) : f), 0);
+    info = { action: flagNames(flags), label: s.label, probs: s.probabilities };
     drawProbs(agent.hasSelector ? s.probabilities : null, s.label);
   } else if (who === 'random') {
     const a = Math.floor(Math.random() * 9);
@@ -104,7 +126,7 @@ function decide() {
     info = { action: core.rtsActions[a], label: null, probs: null };
   } else {
     const label = who === 'expert-simple' ? 0 : 1;
-    info = { action: core.rtsActions[game.stepExpert(label)], label: null, probs: null };
+    info = { action: flagNames(game.stepExpert(label)), label: null, probs: null };
   }
 }
 

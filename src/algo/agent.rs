@@ -12,7 +12,7 @@ use super::selector;
 use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{ConditionedNet, GaussianPolicy, Normaliser};
-use crate::task::TaskSpec;
+use crate::task::{Head, TaskSpec};
 
 /// The selector's and generator's choice for one state.
 #[derive(Clone, Debug, PartialEq)]
@@ -163,9 +163,9 @@ impl Agent {
     /// plus the policy's standard deviation times the noise, in the network's action scale.
     ///
     /// # Errors
-    /// [`Error::Config`] on a discrete task, whose policy is not Gaussian.
+    /// [`Error::Config`] on a discrete (categorical or flag) task, whose policy is not Gaussian.
     pub fn sampled_actions(&self, s: &[f32], labels: &[usize], noise: &[f32]) -> Result<Vec<f32>> {
-        if self.spec.discrete {
+        if self.spec.discrete() {
             return Err(Error::config(
                 "sampleActions",
                 "draws from a Gaussian policy (driving); a Mini-RTS policy plays its most likely action",
@@ -193,15 +193,19 @@ impl Agent {
     }
 
     /// Raw actions from the generator's outputs (`n x actions`): means clipped to the action
-    /// range, or on a discrete task the one-hot of each row's most likely choice (greedy, as ELF
-    /// evaluates).
+    /// range; on a categorical task the one-hot of each row's most likely choice (greedy, as ELF
+    /// evaluates); on a flag task every flag more likely on than off (logit above 0).
     fn raw_actions(&self, out: &[f32]) -> Vec<f32> {
         let ad = self.spec.action_size;
-        if self.spec.discrete {
-            return out
-                .chunks(ad)
-                .flat_map(|row| self.spec.one_hot(argmax(row)))
-                .collect();
+        match self.spec.head {
+            Head::Categorical => {
+                return out
+                    .chunks(ad)
+                    .flat_map(|row| self.spec.one_hot(argmax(row)))
+                    .collect()
+            }
+            Head::Flags => return out.iter().map(|&z| f32::from(u8::from(z > 0.0))).collect(),
+            Head::Gaussian => {}
         }
         out.iter()
             .enumerate()
@@ -229,13 +233,20 @@ impl Agent {
             matrix(&rows, sd, &self.dev),
             matrix(&onehot(&labels, k), k, &self.dev),
         ));
-        if self.spec.discrete {
+        match self.spec.head {
             // mix choice probabilities, not logits
-            for row in mean.chunks_mut(ad) {
-                let m = row.iter().fold(f32::NEG_INFINITY, |a, &x| a.max(x));
-                let z: f32 = row.iter().map(|&x| (x - m).exp()).sum();
-                row.iter_mut().for_each(|x| *x = (*x - m).exp() / z);
+            Head::Categorical => {
+                for row in mean.chunks_mut(ad) {
+                    let m = row.iter().fold(f32::NEG_INFINITY, |a, &x| a.max(x));
+                    let z: f32 = row.iter().map(|&x| (x - m).exp()).sum();
+                    row.iter_mut().for_each(|x| *x = (*x - m).exp() / z);
+                }
             }
+            // mix the flags' probabilities, centred so that 0 stays the threshold
+            Head::Flags => mean
+                .iter_mut()
+                .for_each(|z| *z = 1.0 / (1.0 + (-*z).exp()) - 0.5),
+            Head::Gaussian => {}
         }
         let mut out = vec![0f32; n * ad];
         for c in 0..k {

@@ -9,9 +9,11 @@ use super::context::UpdateCtx;
 use super::minibatch::{descend, minibatches, Mean};
 use super::players::{Optimisers, Players};
 use super::samples::{gather, onehot, ExpertSamples};
+use super::surrogate::flag_log_prob;
 use crate::error::Result;
 use crate::nn::host::matrix;
 use crate::sim::SimRng;
+use crate::task::Head;
 
 /// Epochs of the warm starts: `policy` epochs of behaviour cloning of the policy and `selector`
 /// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
@@ -44,10 +46,10 @@ pub fn warm_start(
                 let c = matrix(&onehot(&c_idx, k), k, dev);
                 let a = matrix(&gather(&e.a, ad, chunk), ad, dev);
                 let out = nets.policy.forward(s.clone(), c);
-                let loss = if spec.discrete {
-                    (log_softmax(out, 1) * a).sum_dim(1).mean().neg()
-                } else {
-                    (out - a).square().mean()
+                let loss = match spec.head {
+                    Head::Categorical => (log_softmax(out, 1) * a).sum_dim(1).mean().neg(),
+                    Head::Flags => flag_log_prob(out, a).mean().neg(),
+                    Head::Gaussian => (out - a).square().mean(),
                 };
                 let l = descend(
                     &mut opts.policy,

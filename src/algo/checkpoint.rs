@@ -331,7 +331,7 @@ mod tests {
                     labels: 2,
                     action_scale: vec![1.0],
                     action_range: vec![[-1.0, 1.0]],
-                    discrete: false,
+                    head: crate::task::Head::Gaussian,
                 },
                 normaliser: Normaliser {
                     mean: vec![0.0],

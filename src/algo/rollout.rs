@@ -9,12 +9,12 @@ use rand_distr::StandardNormal;
 
 use super::context::UpdateCtx;
 use super::samples::{onehot, EpisodeSpan, Generated};
-use super::surrogate::probabilities;
+use super::surrogate::{flag_probabilities, probabilities};
 use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
-use crate::task::{Horizon, Task, TaskEnv};
+use crate::task::{Head, Horizon, Task, TaskEnv};
 
 /// One finished evaluation episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -200,14 +200,34 @@ pub fn sample<T: Task>(
             norm.apply(&mut s);
             let c: Vec<usize> = req.slots.iter().map(|&j| labels[j]).collect();
             let net_out = policy.forward(matrix(&s, sd, idev), matrix(&onehot(&c, k), k, idev));
-            if spec.discrete {
-                let p = values(probabilities(net_out));
+            if spec.discrete() {
+                let flags = spec.head == Head::Flags;
+                let p = values(if flags {
+                    flag_probabilities(net_out)
+                } else {
+                    probabilities(net_out)
+                });
                 for (j, &slot) in req.slots.iter().enumerate() {
-                    let choice = sample_choice(&p[j * ad..(j + 1) * ad], rng.random::<f32>());
+                    let row = &p[j * ad..(j + 1) * ad];
+                    // a categorical policy draws one choice, a flag policy each flag on its own
+                    let choice = if flags {
+                        usize::MAX
+                    } else {
+                        sample_choice(row, rng.random::<f32>())
+                    };
+                    let on: Vec<bool> = (0..ad)
+                        .map(|d| {
+                            if flags {
+                                rng.random::<f32>() < row[d]
+                            } else {
+                                d == choice
+                            }
+                        })
+                        .collect();
                     let g = &mut per[slot];
                     g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
                     for d in 0..ad {
-                        let v = f32::from(u8::from(d == choice));
+                        let v = f32::from(u8::from(on[d]));
                         out[j * ad + d] = v;
                         g.sample.push(v);
                         g.a.push(v);

@@ -1,13 +1,15 @@
 //! The data of one policy update and the quantities both policy optimisers need: the
 //! importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` and the mean
-//! KL(old || new), for the diagonal Gaussian policy or, on a discrete task, the categorical one
-//! (the network's outputs are then logits and an action is a one-hot vector).
+//! KL(old || new), for the diagonal Gaussian policy, the categorical one (the network's outputs
+//! are then logits and an action is a one-hot vector) or the factored Bernoulli one over flags
+//! (one logit per flag, an action a 0/1 vector).
 
-use burn::tensor::activation::{log_softmax, softmax};
+use burn::tensor::activation::{log_sigmoid, log_softmax, sigmoid, softmax};
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::nn::host::matrix;
 use crate::nn::GaussianPolicy;
+use crate::task::Head;
 
 /// The samples of one policy update (host vectors, row-major).
 #[derive(Clone, Debug, Default)]
@@ -32,8 +34,8 @@ pub struct PolicyBatch {
     pub(crate) old_logp: Tensor<2>,
     pub(crate) old_log_std: Tensor<1>,
     pub(crate) n: usize,
-    /// Categorical policy (discrete task).
-    pub(crate) discrete: bool,
+    /// The policy's distribution.
+    pub(crate) head: Head,
 }
 
 /// What one policy update did.
@@ -53,7 +55,7 @@ impl PolicyBatch {
     /// Move `d` to `device` and record `policy`'s means and log-probabilities as the old policy.
     pub fn new(
         d: &PolicyData,
-        (state, labels, discrete): (usize, usize, bool),
+        (state, labels, head): (usize, usize, Head),
         policy: &GaussianPolicy,
         device: &Device,
     ) -> Self {
@@ -64,7 +66,7 @@ impl PolicyBatch {
         let a = matrix(&d.a, actions, device);
         let adv = matrix(&d.adv, 1, device);
         let old_mean = policy.forward(s.clone(), c.clone()).detach();
-        let old_logp = log_prob(policy, discrete, old_mean.clone(), a.clone()).detach();
+        let old_logp = log_prob(policy, head, old_mean.clone(), a.clone()).detach();
         let old_log_std = policy.log_std.val().detach();
         PolicyBatch {
             s,
@@ -75,23 +77,32 @@ impl PolicyBatch {
             old_logp,
             old_log_std,
             n,
-            discrete,
+            head,
         }
     }
 
     /// log pi(a | s, c) per row (`[batch, 1]`) from the policy's outputs `out`.
     pub fn log_prob(&self, policy: &GaussianPolicy, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
-        log_prob(policy, self.discrete, out, a)
+        log_prob(policy, self.head, out, a)
     }
 
-    /// The policy's entropy (nats; for a categorical policy the mean over the batch of
+    /// The policy's entropy (nats; for a categorical or flag policy the mean over the batch of
     /// outputs `out`), a scalar tensor.
     pub fn entropy(&self, policy: &GaussianPolicy, out: Tensor<2>) -> Tensor<1> {
-        if self.discrete {
-            let lp = log_softmax(out, 1);
-            (lp.clone().exp() * lp).sum_dim(1).mean().neg()
-        } else {
-            policy.entropy()
+        match self.head {
+            Head::Categorical => {
+                let lp = log_softmax(out, 1);
+                (lp.clone().exp() * lp).sum_dim(1).mean().neg()
+            }
+            Head::Flags => {
+                // per flag -p log p - (1 - p) log(1 - p), summed over the flags
+                let (on, off) = (log_sigmoid(out.clone()), log_sigmoid(out.neg()));
+                (on.clone().exp() * on + off.clone().exp() * off)
+                    .sum_dim(1)
+                    .mean()
+                    .neg()
+            }
+            Head::Gaussian => policy.entropy(),
         }
     }
 
@@ -105,7 +116,7 @@ impl PolicyBatch {
 
     /// The policy's entropy on this batch (nats), a scalar tensor.
     pub fn entropy_of(&self, policy: &GaussianPolicy) -> Tensor<1> {
-        let out = if self.discrete {
+        let out = if self.head != Head::Gaussian {
             policy.forward(self.s.clone(), self.c.clone())
         } else {
             self.old_mean.clone()
@@ -116,10 +127,24 @@ impl PolicyBatch {
     /// Mean KL(old || policy) over the batch (a scalar tensor).
     pub fn kl(&self, policy: &GaussianPolicy) -> Tensor<1> {
         let mean = policy.forward(self.s.clone(), self.c.clone());
-        if self.discrete {
-            let lp0 = log_softmax(self.old_mean.clone(), 1);
-            let lp1 = log_softmax(mean, 1);
-            return (lp0.clone().exp() * (lp0 - lp1)).sum_dim(1).mean();
+        match self.head {
+            Head::Categorical => {
+                let lp0 = log_softmax(self.old_mean.clone(), 1);
+                let lp1 = log_softmax(mean, 1);
+                return (lp0.clone().exp() * (lp0 - lp1)).sum_dim(1).mean();
+            }
+            Head::Flags => {
+                // per flag p0 log(p0 / p1) + (1 - p0) log((1 - p0) / (1 - p1)), summed
+                let (on0, off0) = (
+                    log_sigmoid(self.old_mean.clone()),
+                    log_sigmoid(self.old_mean.clone().neg()),
+                );
+                let (on1, off1) = (log_sigmoid(mean.clone()), log_sigmoid(mean.neg()));
+                return (on0.clone().exp() * (on0 - on1) + off0.clone().exp() * (off0 - off1))
+                    .sum_dim(1)
+                    .mean();
+            }
+            Head::Gaussian => {}
         }
         let [n, m] = mean.dims();
         let ls1 = policy.log_std.val().unsqueeze::<2>().expand([n, m]);
@@ -144,7 +169,7 @@ impl PolicyBatch {
             old_logp: self.old_logp.clone().inner(),
             old_log_std: self.old_log_std.clone().inner(),
             n: self.n,
-            discrete: self.discrete,
+            head: self.head,
         }
     }
 
@@ -167,19 +192,32 @@ impl PolicyBatch {
             old_logp: self.old_logp.clone().select(0, ids),
             old_log_std: self.old_log_std.clone(),
             n: idx.len(),
-            discrete: self.discrete,
+            head: self.head,
         }
     }
 }
 
-/// log pi(a | s, c) per row: Gaussian from the means `out`, or categorical from the logits `out`
-/// and one-hot actions `a`.
-fn log_prob(policy: &GaussianPolicy, discrete: bool, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
-    if discrete {
-        (log_softmax(out, 1) * a).sum_dim(1)
-    } else {
-        policy.log_prob(out, a)
+/// log pi(a | s, c) per row: Gaussian from the means `out`, categorical from the logits `out`
+/// and one-hot actions `a`, or a product of Bernoullis from one logit per flag and 0/1 `a`.
+fn log_prob(policy: &GaussianPolicy, head: Head, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+    match head {
+        Head::Categorical => (log_softmax(out, 1) * a).sum_dim(1),
+        Head::Flags => flag_log_prob(out, a),
+        Head::Gaussian => policy.log_prob(out, a),
     }
+}
+
+/// Per row `sum_d a_d log sigmoid(z_d) + (1 - a_d) log sigmoid(-z_d)` of flag logits `z` and 0/1
+/// flags `a` (`[batch, 1]`): the log-probability of the flags, and minus the binary cross
+/// entropy behaviour cloning minimises.
+pub fn flag_log_prob(z: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+    let off = a.clone().neg().add_scalar(1.0);
+    (log_sigmoid(z.clone()) * a + log_sigmoid(z.neg()) * off).sum_dim(1)
+}
+
+/// On-probabilities of flag logits (`[batch, flags]`).
+pub fn flag_probabilities(logits: Tensor<2>) -> Tensor<2> {
+    sigmoid(logits)
 }
 
 /// Choice probabilities of categorical logits (`[batch, choices]`).

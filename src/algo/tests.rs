@@ -22,7 +22,7 @@ use crate::nn::host::{matrix, scalar};
 use crate::nn::{ConditionedNet, DiscShape, Discriminator, GaussianPolicy, NetShape};
 use crate::sim::SimRng;
 use crate::task::line::LineTask;
-use crate::task::{HighwayTask, Task};
+use crate::task::{Head, HighwayTask, Task, TaskSpec};
 
 /// burn's seed is global: tests that depend on it take this lock.
 pub(crate) fn burn_lock() -> std::sync::MutexGuard<'static, ()> {
@@ -75,33 +75,38 @@ fn onehots(rng: &mut SimRng, n: usize, k: usize) -> Vec<f32> {
     v
 }
 
-/// A random policy and batch: Gaussian over 2 dimensions, or (`discrete`) categorical over 4
-/// choices with one-hot actions.
-fn policy_batch(seed: u64, n: usize, discrete: bool) -> (GaussianPolicy, PolicyBatch, Device) {
+/// A random policy and batch: Gaussian over 2 dimensions, categorical over 4 choices with
+/// one-hot actions, or 4 Bernoulli flags with random 0/1 actions.
+fn policy_batch(seed: u64, n: usize, head: Head) -> (GaussianPolicy, PolicyBatch, Device) {
     let dev = Device::flex().autodiff();
     dev.seed(seed);
     let mut rng = SimRng::seed_from_u64(seed);
-    let ad = if discrete { 4 } else { 2 };
+    let ad = if head == Head::Gaussian { 2 } else { 4 };
     let policy = GaussianPolicy::new(&tiny(), 3, 3, ad, -0.5, &dev);
     let data = PolicyData {
         s: randn(&mut rng, n * 3),
         c: onehots(&mut rng, n, 3),
-        a: if discrete {
-            onehots(&mut rng, n, ad)
-        } else {
-            randn(&mut rng, n * ad)
+        a: match head {
+            Head::Categorical => onehots(&mut rng, n, ad),
+            Head::Flags => (0..n * ad)
+                .map(|_| f32::from(u8::from(rng.random_bool(0.4))))
+                .collect(),
+            Head::Gaussian => randn(&mut rng, n * ad),
         },
         adv: randn(&mut rng, n),
     };
-    let batch = PolicyBatch::new(&data, (3, 3, discrete), &policy, &dev);
+    let batch = PolicyBatch::new(&data, (3, 3, head), &policy, &dev);
     (policy, batch, dev)
 }
+
+/// The three policy heads.
+const HEADS: [Head; 3] = [Head::Gaussian, Head::Categorical, Head::Flags];
 
 #[test]
 fn fisher_vector_product_matches_the_hessian_of_the_kl() {
     let _g = burn_lock();
-    for discrete in [false, true] {
-        let (policy, batch, _) = policy_batch(3, 16, discrete);
+    for head in HEADS {
+        let (policy, batch, _) = policy_batch(3, 16, head);
         let theta = flat::params(&policy);
         let m = policy.log_std.val().dims()[0];
         let net = theta.len() - m;
@@ -137,14 +142,18 @@ fn fisher_vector_product_matches_the_hessian_of_the_kl() {
         assert!(norm > 1e-3, "a meaningful Hessian-vector product ({norm})");
         assert!(
             err / norm < 0.03,
-            "discrete {discrete}: relative error {} (|Hv| {norm})",
+            "{head:?}: relative error {} (|Hv| {norm})",
             err / norm
         );
         for k in net..theta.len() {
-            // the log-std block is exactly 2 v (for the categorical policy it is unused: its
-            // Hessian is 0 and 2 v keeps the system positive definite)
+            // the log-std block is exactly 2 v (for the categorical and flag policies it is
+            // unused: its Hessian is 0 and 2 v keeps the system positive definite)
             assert!((fv[k] - 2.0 * v[k]).abs() < 1e-5);
-            let want = if discrete { 0.0 } else { 2.0 * v[k] };
+            let want = if head == Head::Gaussian {
+                2.0 * v[k]
+            } else {
+                0.0
+            };
             assert!(
                 (hv[k] - want).abs() < 2e-2 * (1.0 + v[k].abs()),
                 "{} vs {}",
@@ -158,14 +167,16 @@ fn fisher_vector_product_matches_the_hessian_of_the_kl() {
 #[test]
 fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
     let _g = burn_lock();
-    for (seed, max_kl, discrete) in [
-        (1, 0.01, false),
-        (2, 0.05, false),
-        (4, 0.001, false),
-        (1, 0.01, true),
-        (2, 0.05, true),
+    for (seed, max_kl, head) in [
+        (1, 0.01, Head::Gaussian),
+        (2, 0.05, Head::Gaussian),
+        (4, 0.001, Head::Gaussian),
+        (1, 0.01, Head::Categorical),
+        (2, 0.05, Head::Categorical),
+        (1, 0.01, Head::Flags),
+        (2, 0.05, Head::Flags),
     ] {
-        let (policy, batch, _) = policy_batch(seed, 64, discrete);
+        let (policy, batch, _) = policy_batch(seed, 64, head);
         let before = batch.surrogate(&policy.valid(), 0.0);
         let p = TrpoParams {
             max_kl,
@@ -605,8 +616,8 @@ fn non_finite_states_stop_training_with_the_iteration_named() {
 #[test]
 fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
     let _g = burn_lock();
-    for discrete in [false, true] {
-        let (policy, batch, _) = policy_batch(6, 64, discrete);
+    for head in HEADS {
+        let (policy, batch, _) = policy_batch(6, 64, head);
         let before = scalar(batch.surrogate(&policy.valid(), 0.0));
         let mut opt = burn::optim::AdamConfig::new().init();
         let p = super::ppo::PpoParams {
@@ -626,8 +637,10 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
         assert!(after > before, "surrogate {before} -> {after}");
         assert!(step.kl > 0.0 && step.kl < 0.5, "{step:?}");
         assert!(step.entropy.is_finite() && step.entropy > 0.0, "{step:?}");
-        if discrete {
-            assert!(step.entropy <= (4f64).ln() + 1e-6, "{step:?}");
+        match head {
+            Head::Categorical => assert!(step.entropy <= (4f64).ln() + 1e-6, "{step:?}"),
+            Head::Flags => assert!(step.entropy <= 4.0 * (2f64).ln() + 1e-6, "{step:?}"),
+            Head::Gaussian => {}
         }
     }
     // and the trainer runs with it
@@ -657,4 +670,43 @@ fn a_uniform_draw_picks_the_choice_its_cumulative_probability_covers() {
         1,
         "rounding: the last"
     );
+}
+
+#[test]
+fn flag_log_probabilities_are_sums_of_bernoulli_terms() {
+    let _g = burn_lock();
+    let dev = Device::flex();
+    let z = matrix(&[0.0, 3f32.ln(), -(3f32.ln()), 0.0], 2, &dev);
+    let a = matrix(&[1.0, 0.0, 1.0, 1.0], 2, &dev);
+    let lp = crate::nn::host::values(super::surrogate::flag_log_prob(z.clone(), a));
+    // p = (0.5, 0.75): on, off -> ln 0.5 + ln 0.25; p = (0.25, 0.5): on, on -> ln 0.25 + ln 0.5
+    let want = 0.5f32.ln() + 0.25f32.ln();
+    assert!(
+        (lp[0] - want).abs() < 1e-6 && (lp[1] - want).abs() < 1e-6,
+        "{lp:?}"
+    );
+    let p = crate::nn::host::values(super::surrogate::flag_probabilities(z));
+    assert!((p[1] - 0.75).abs() < 1e-6 && (p[2] - 0.25).abs() < 1e-6);
+}
+
+#[test]
+fn a_spec_without_a_head_reads_the_old_discrete_flag() {
+    let old = r#"{"name":"minirts","stateSize":806,"actionSize":9,"labels":2,
+        "actionScale":[1,1,1,1,1,1,1,1,1],"actionRange":[[0,1],[0,1],[0,1],[0,1],[0,1],[0,1],[0,1],[0,1],[0,1]],
+        "discrete":true}"#;
+    let spec: TaskSpec = serde_json::from_str(old).unwrap();
+    assert_eq!(spec.head, Head::Categorical);
+    let driving = old.replace(r#""discrete":true"#, r#""discrete":false"#);
+    assert_eq!(
+        serde_json::from_str::<TaskSpec>(&driving).unwrap().head,
+        Head::Gaussian
+    );
+    // a new file says its head, and reads back the same
+    let flags = TaskSpec {
+        head: Head::Flags,
+        ..spec
+    };
+    let json = serde_json::to_string(&flags).unwrap();
+    assert!(json.contains(r#""head":"flags""#), "{json}");
+    assert_eq!(serde_json::from_str::<TaskSpec>(&json).unwrap(), flags);
 }

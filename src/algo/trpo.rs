@@ -1,13 +1,14 @@
 //! TRPO, the paper's policy optimiser, on the Gaussian generator (or, on a discrete task, the
-//! categorical one).
+//! categorical or flag one).
 //!
 //! TRPO maximises the importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` under
 //! `mean KL(old || new) <= max_kl`. burn has no second-order gradients, so the Fisher-vector
 //! product uses the analytic Fisher of a diagonal Gaussian with state-independent log-std:
 //! `F v = [J^T diag(sigma^-2) J v_mean / N ; 2 v_logstd]`, where J is the Jacobian of the action
 //! means over the batch; for a categorical policy `F v = J^T (diag(p) - p p^T) J v / N` with J the
-//! Jacobian of the logits and p the old choice probabilities (the log-std entries, unused, keep
-//! `2 v`). `J v` comes from a forward difference of the means and `J^T u` from one
+//! Jacobian of the logits and p the old choice probabilities, and for flags
+//! `F v = J^T diag(p (1 - p)) J v / N` with p the old on-probabilities (the log-std entries,
+//! unused, keep `2 v`). `J v` comes from a forward difference of the means and `J^T u` from one
 //! backward pass of `sum(mean * u)`. Conjugate gradient solves `(F + damping I) x = g`; the step
 //! `x * sqrt(2 max_kl / x.Fx)` is backtracked (halving) until the KL is within `kl_tolerance *
 //! max_kl` and the surrogate improves; otherwise the old parameters are kept. As in OpenAI
@@ -20,11 +21,12 @@ use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 
 use super::config::TrainConfig;
-use super::surrogate::{probabilities, PolicyBatch, PolicyStep};
+use super::surrogate::{flag_probabilities, probabilities, PolicyBatch, PolicyStep};
 use crate::error::{Error, Result};
 use crate::nn::flat;
 use crate::nn::host::scalar;
 use crate::nn::GaussianPolicy;
+use crate::task::Head;
 
 /// `F v + damping v` for the policy at `policy` (autodiff) on `batch`; `v` is flat over the
 /// policy's parameters (mean net first, log-std last).
@@ -51,11 +53,16 @@ pub fn fisher_vector_product(
         let inner_c = batch.c.clone().inner();
         let jv = (moved.forward(inner_s, inner_c) - batch.old_mean.clone().inner()).div_scalar(eps);
         let [n, am] = jv.dims();
-        let u = if batch.discrete {
+        let u = if batch.head == Head::Categorical {
             // u = (diag(p) - p p^T) J v / N, the categorical Fisher in logit space
             let p = probabilities(batch.old_mean.clone().inner());
             let pjv = (p.clone() * jv.clone()).sum_dim(1).expand([n, am]);
             (p * (jv - pjv)).div_scalar(batch.n as f64)
+        } else if batch.head == Head::Flags {
+            // u = diag(p (1 - p)) J v / N, the Fisher of independent Bernoullis in logit space
+            let p = flag_probabilities(batch.old_mean.clone().inner());
+            let var = p.clone() * p.neg().add_scalar(1.0);
+            (var * jv).div_scalar(batch.n as f64)
         } else {
             // u = diag(sigma^-2) J v / N
             let inv_var = batch

@@ -64,7 +64,7 @@ pub(crate) fn update_players(
     };
     let batch = PolicyBatch::new(
         &data,
-        (spec.state_size, spec.labels, spec.discrete),
+        (spec.state_size, spec.labels, spec.head),
         &nets.policy,
         ctx.dev,
     );

@@ -1,17 +1,20 @@
-//! Mini-RTS demonstrations: games of each targeted expert against its target AI, every decision
-//! recorded as (compact state, action) and labelled by the expert (0 = anti-SIMPLE, 1 =
-//! anti-HIT_N_RUN). Everything follows from the config: game `k` of a label and split has its own
-//! seed, the expert plays side `k % 2`, and the set's checksum covers every state and action.
+//! Mini-RTS demonstrations: games of each instruction expert (`rts::ai::Script`, flag sets every
+//! 20 ticks) against its target AI, recorded at every 50-tick agent decision as (state, the
+//! 9-flag set the expert names at that tick) and labelled by the expert (0 = anti-SIMPLE, 1 =
+//! anti-HIT_N_RUN). The state is the compact observation followed by the expert's memory of the
+//! game (`rts::features::agent_state`). Everything follows from the config: game `k` of a label
+//! and split has its own seed, the expert plays side `k % 2`, and the set's checksum covers every
+//! state and flag set.
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::demo::Split;
 use crate::error::{Error, Result};
-use crate::rts::ai::{BuiltIn, Player};
-use crate::rts::expert::Expert;
-use crate::rts::features::{compact, observe, COMPACT_SIZE};
-use crate::rts::rules::apply;
+use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
+use crate::rts::features::{agent_state, STATE_SIZE};
+use crate::rts::memory::Memory;
+use crate::rts::rules::{apply, Action, ActionSet};
 use crate::rts::{Game, Outcome};
 
 /// The skill labels of the RTS task: which AI the expert is built to beat.
@@ -59,22 +62,38 @@ pub struct RtsDemo {
     pub result: i8,
     /// Game length (ticks).
     pub ticks: u32,
-    /// `decisions x COMPACT_SIZE` states.
+    /// `decisions x RTS_STATE_SIZE` states.
     #[serde(skip)]
     pub states: Vec<f32>,
-    /// The expert's action at each decision (0-8).
-    pub actions: Vec<u8>,
+    /// The expert's flag set at each decision (bit i = action i; an empty set is START alone).
+    pub flags: Vec<u16>,
 }
 
 impl RtsDemo {
     /// Decisions recorded.
     pub fn len(&self) -> usize {
-        self.actions.len()
+        self.flags.len()
     }
     /// Whether none was.
     pub fn is_empty(&self) -> bool {
-        self.actions.is_empty()
+        self.flags.is_empty()
     }
+    /// The primary flag of decision `t`: the set's highest action (the rule layer applies
+    /// actions in index order, so a later one overrides an earlier one's commands), START for an
+    /// empty set. The categorical ablation imitates this one action.
+    pub fn primary(&self, t: usize) -> Action {
+        primary(ActionSet(self.flags[t]))
+    }
+}
+
+/// A flag set's highest action, START when empty (see [`RtsDemo::primary`]).
+pub fn primary(set: ActionSet) -> Action {
+    Action::ALL
+        .iter()
+        .rev()
+        .copied()
+        .find(|&a| set.has(a))
+        .unwrap_or(Action::Start)
 }
 
 /// The opponent each label's expert is built for.
@@ -86,12 +105,12 @@ pub fn target_of(label: usize) -> BuiltIn {
     }
 }
 
-/// The expert of a label.
-pub fn expert_of(label: usize) -> Expert {
+/// The instruction expert of a label.
+pub fn expert_of(label: usize) -> Script {
     if label == 0 {
-        Expert::anti_simple()
+        Script::anti_simple()
     } else {
-        Expert::anti_hit_n_run()
+        Script::anti_hit_n_run()
     }
 }
 
@@ -105,23 +124,36 @@ pub fn demo_seed(seed: u64, split: Split, label: usize, k: usize) -> u64 {
     seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (s << 40) ^ ((label as u64) << 32) ^ k as u64
 }
 
-/// Play one game of `expert` (side `side`) against `opponent`, recording the expert's decisions.
+/// What [`record_game`] returns: states, flag sets, the outcome and the game's length.
+pub type RecordedGame = (Vec<f32>, Vec<u16>, Outcome, u32);
+
+/// Play one game of `expert` (side `side`, deciding at its own frame skip) against `opponent`,
+/// recording at every 50-tick agent decision the state and the flag set the expert names then.
 pub fn record_game(
     seed: u64,
     side: u8,
-    expert: &mut Expert,
+    expert: &mut dyn Player,
     opponent: &mut dyn Player,
-) -> (Vec<f32>, Vec<u8>, Outcome, u32) {
+) -> RecordedGame {
     let mut g = Game::new(seed);
-    let (mut states, mut actions) = (Vec::new(), Vec::new());
+    let mut memory = Memory::new();
+    let (mut states, mut flags) = (Vec::new(), Vec::new());
     while !g.done() {
         for me in [0u8, 1] {
             if me == side {
-                if g.tick % expert.frame_skip == 0 {
-                    let a = expert.choose(&g, me);
-                    states.extend(compact(&observe(&g, me), g.resource[me as usize]));
-                    actions.push(a as u8);
-                    apply(&mut g, me, crate::rts::ActionSet::one(a));
+                let (record, act) = (
+                    g.tick % AGENT_FRAME_SKIP == 0,
+                    g.tick % expert.frame_skip() == 0,
+                );
+                if record || act {
+                    let set = expert.decide(&g, me);
+                    if record {
+                        states.extend(agent_state(&mut memory, &g, me));
+                        flags.push(set.0);
+                    }
+                    if act {
+                        apply(&mut g, me, set);
+                    }
                 }
             } else if g.tick % opponent.frame_skip() == 0 {
                 let set = opponent.decide(&g, me);
@@ -131,7 +163,7 @@ pub fn record_game(
         g.step();
     }
     let outcome = g.outcome().expect("the loop ends when the game does");
-    (states, actions, outcome, g.tick)
+    (states, flags, outcome, g.tick)
 }
 
 /// A set of RTS demonstrations.
@@ -163,7 +195,7 @@ impl RtsDemoSet {
                     let seed = demo_seed(config.seed, split, label, k);
                     let side = (k % 2) as u8;
                     let mut opp = target_of(label);
-                    let (states, actions, outcome, ticks) =
+                    let (states, flags, outcome, ticks) =
                         record_game(seed, side, &mut expert_of(label), &mut opp);
                     let result = match outcome {
                         Outcome::Win(p) if p == side => 1,
@@ -178,7 +210,7 @@ impl RtsDemoSet {
                         result,
                         ticks,
                         states,
-                        actions,
+                        flags,
                     });
                 }
             }
@@ -196,7 +228,7 @@ impl RtsDemoSet {
             .collect()
     }
 
-    /// SHA-256 over every game's identity, result, states and actions.
+    /// SHA-256 over every game's identity, result, states and flag sets.
     pub fn checksum(&self) -> String {
         let mut h = Sha256::new();
         for d in &self.demos {
@@ -208,7 +240,9 @@ impl RtsDemoSet {
             for v in &d.states {
                 h.update(v.to_le_bytes());
             }
-            h.update(&d.actions);
+            for f in &d.flags {
+                h.update(f.to_le_bytes());
+            }
         }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
@@ -276,8 +310,8 @@ pub struct RtsSplitSummary {
     pub decisions: usize,
 }
 
-/// Length of a state of the RTS demonstrations.
-pub const RTS_STATE_SIZE: usize = COMPACT_SIZE;
+/// Length of a state of the RTS demonstrations (the compact observation, then the memory).
+pub const RTS_STATE_SIZE: usize = STATE_SIZE;
 
 #[cfg(test)]
 mod tests {
@@ -299,9 +333,15 @@ mod tests {
             assert_eq!(d.states.len(), d.len() * RTS_STATE_SIZE);
             // a decision every 50 ticks from tick 0 until the game ended
             assert_eq!(d.len() as u32, d.ticks.div_ceil(50));
-            assert!(d.actions.iter().all(|&a| a < 9));
+            assert!(d.flags.iter().all(|&f| f < 1 << 9));
             assert!(d.states.iter().all(|v| v.is_finite()));
         }
+        let several = set
+            .demos
+            .iter()
+            .flat_map(|d| &d.flags)
+            .filter(|f| f.count_ones() > 1);
+        assert!(several.count() > 0, "the experts set several flags at once");
         let again = RtsDemoSet::generate(&config).unwrap();
         assert_eq!(set.checksum(), again.checksum());
         let other = RtsDemoSet::generate(&RtsDemoConfig { seed: 6, ..config }).unwrap();

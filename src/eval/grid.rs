@@ -14,6 +14,8 @@ use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::nn::Compute;
+use crate::task::rts::RtsInput;
+use crate::task::Head;
 
 /// A row of the grid: a name and the config overrides that make it.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,18 +27,27 @@ pub struct Variant {
     /// Driving: only this many of the task's history features ([`Measured::with_history`];
     /// the task's own by default).
     pub history: Option<usize>,
+    /// Mini-RTS: the policy head and the state's memory ([`Measured::with_rts_input`]; flags
+    /// and memory by default). A variant that sets it runs on Mini-RTS only.
+    pub rts: Option<RtsInput>,
 }
 
 /// Every trained variant of the experiment, in the tables' order: the four algorithms, BC with
 /// the true label, both ablations, the adversarial methods without warm start, Triple-GAIL
-/// without its selector's warm start alone, and Triple-GAIL without the history lags of 80
-/// and 130 steps (where the task has them).
+/// without its selector's warm start alone, Triple-GAIL without the history lags of 80
+/// and 130 steps (where the task has them), and on Mini-RTS the categorical head on the primary
+/// flag (BC and Triple-GAIL) and Triple-GAIL on the current frame alone (no memory).
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
     let v = |name, overrides| Variant {
         name,
         overrides,
         history: None,
+        rts: None,
+    };
+    let categorical = RtsInput {
+        head: Head::Categorical,
+        memory: true,
     };
     vec![
         v("bc", json!({"algorithm": "bc"})),
@@ -68,6 +79,27 @@ pub fn variants() -> Vec<Variant> {
         Variant {
             history: Some(4),
             ..v(SHORT_LAGS, json!({"algorithm": "triple-gail"}))
+        },
+        Variant {
+            rts: Some(categorical),
+            ..v("bc-categorical", json!({"algorithm": "bc"}))
+        },
+        Variant {
+            rts: Some(categorical),
+            ..v(
+                "triple-gail-categorical",
+                json!({"algorithm": "triple-gail"}),
+            )
+        },
+        Variant {
+            rts: Some(RtsInput {
+                head: Head::Flags,
+                memory: false,
+            }),
+            ..v(
+                "triple-gail-current-frame",
+                json!({"algorithm": "triple-gail"}),
+            )
         },
     ]
 }
@@ -217,6 +249,10 @@ pub fn run<T: Measured>(
     let config = run_config(grid, variant, seed)?;
     let task = &match variant.history {
         Some(lags) => task.with_history(lags)?,
+        None => task.clone(),
+    };
+    let task = &match variant.rts {
+        Some(input) => task.with_rts_input(input)?,
         None => task.clone(),
     };
     let mut t = Trainer::new_on(task.clone(), config.clone(), grid.compute)?;

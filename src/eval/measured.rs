@@ -19,6 +19,7 @@ use crate::algo::Agent;
 use crate::choice::Choice;
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::task::rts::RtsInput;
 use crate::task::EvalTraffic;
 use crate::task::{HighwayTask, RtsTask, Task};
 
@@ -195,6 +196,18 @@ pub trait Measured: Task + Clone {
             "applies to driving, whose states carry history features",
         ))
     }
+
+    /// The same task with another policy head and state memory (Mini-RTS).
+    ///
+    /// # Errors
+    /// [`Error::Config`] on any other task.
+    fn with_rts_input(&self, input: RtsInput) -> Result<Self> {
+        let _ = input;
+        Err(Error::config(
+            "variant",
+            "the policy head and memory choices apply to Mini-RTS",
+        ))
+    }
 }
 
 /// The deployment every driving run with a selector also measures: the selector's argmax at
@@ -356,6 +369,10 @@ impl Measured for RtsTask {
         };
         let games = o.episodes.unwrap_or(RTS_DEFAULT_GAMES);
         Ok((evaluate_rts(agent, games, seed, drive)?, None))
+    }
+
+    fn with_rts_input(&self, input: RtsInput) -> Result<Self> {
+        Ok(self.with(input))
     }
 }
 

@@ -12,7 +12,8 @@ use crate::data::rts_demo::target_of;
 use crate::error::{Error, Result};
 use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
 use crate::rts::arena::{run_match, MatchReport};
-use crate::rts::features::{compact, observe};
+use crate::rts::features::agent_state;
+use crate::rts::memory::Memory;
 use crate::rts::rules::{Action, ActionSet, ACTIONS};
 use crate::rts::Game;
 
@@ -40,11 +41,13 @@ struct Tally {
     error: Option<Error>,
 }
 
-/// A trained model playing one side: every 50 ticks the selector names a label from the state
-/// and the previous action, and the generator's most likely action is played.
+/// A trained model playing one side of one game: every 50 ticks the selector names a label from
+/// the state (with the player's memory of the game, if the model reads it) and the previous
+/// action, and the generator's most likely action (or flag set) is played.
 pub struct AgentPlayer {
     agent: Rc<Agent>,
     rule: Hysteresis,
+    memory: Memory,
     prev: Vec<f32>,
     drive: Option<usize>,
     truth: Option<usize>,
@@ -58,6 +61,7 @@ impl AgentPlayer {
         AgentPlayer {
             agent,
             rule,
+            memory: Memory::new(),
             prev: vec![0.0; ACTIONS],
             drive,
             truth: None,
@@ -65,8 +69,9 @@ impl AgentPlayer {
         }
     }
 
-    fn choose(&mut self, g: &Game, me: u8) -> Result<Action> {
-        let state = compact(&observe(g, me), g.resource[me as usize]);
+    fn choose(&mut self, g: &Game, me: u8) -> Result<ActionSet> {
+        let mut state = agent_state(&mut self.memory, g, me);
+        state.truncate(self.agent.spec().state_size);
         let (label, action) = match self.drive {
             Some(c) => {
                 let d = self.agent.act(&state, &self.prev, Some(c))?;
@@ -85,15 +90,14 @@ impl AgentPlayer {
         t.decisions += 1;
         t.right += usize::from(Some(label) == self.truth);
         self.prev.copy_from_slice(&action);
-        let i = (0..ACTIONS).find(|&i| action[i] == 1.0).unwrap_or(0);
-        Ok(Action::from_index(i).unwrap_or(Action::Start))
+        Ok(ActionSet::from_vector(&action))
     }
 }
 
 impl Player for AgentPlayer {
     fn decide(&mut self, g: &Game, me: u8) -> ActionSet {
         match self.choose(g, me) {
-            Ok(a) => ActionSet::one(a),
+            Ok(set) => set,
             Err(e) => {
                 self.tally.borrow_mut().error.get_or_insert(e);
                 ActionSet::one(Action::Start)
@@ -139,7 +143,7 @@ pub fn evaluate_rts(
     seed: u64,
     drive: RtsDrive,
 ) -> Result<RtsEvaluation> {
-    if !agent.spec().discrete || agent.spec().action_size != ACTIONS {
+    if !agent.spec().discrete() || agent.spec().action_size != ACTIONS {
         return Err(Error::config(
             "model",
             format!("is for task `{}`, not minirts", agent.spec().name),

@@ -11,12 +11,13 @@ use super::grid::{reports_of, At, Run};
 use super::rts::{RtsEvaluation, RtsLabelRule};
 pub use super::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::error::Result;
-use crate::rts::ai::{BuiltIn, Player};
-use crate::rts::arena::{game_seed, run_match, MatchReport};
+use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
+use crate::rts::arena::{game_seed, run_match, EveryTicks, MatchReport};
 use crate::rts::expert::{Expert, Idle, RandomPlayer};
 
-/// The variants of Table III (the driving grid's names).
-pub const RTS_VARIANTS: [&str; 7] = [
+/// The variants of Table III (the driving grid's names, and the Mini-RTS ablations of the head
+/// and the memory).
+pub const RTS_VARIANTS: [&str; 10] = [
     "bc",
     "bc+label",
     "gail",
@@ -24,6 +25,9 @@ pub const RTS_VARIANTS: [&str; 7] = [
     "triple-gail",
     "triple-gail-no-re",
     "triple-gail-no-rg",
+    "bc-categorical",
+    "triple-gail-categorical",
+    "triple-gail-current-frame",
 ];
 
 /// One trained and evaluated RTS run (a JSON file of the grid).
@@ -43,19 +47,43 @@ pub struct ScriptedRow {
     pub games: usize,
 }
 
-/// The rows that learn nothing, each over `seeds` matches of `games` games per AI.
+/// The rows that learn nothing, each over `seeds` matches of `games` games per AI: the
+/// instruction experts matched and mismatched, the matched ones deciding every 50 ticks (the
+/// imitators' ceiling: what a flawless imitation at the agent's rate wins), the single-action
+/// experts (what a 9-way, 50-tick policy can do), the built-in AIs at their 20 ticks and at 50 (a
+/// sensitivity check of the frame skip), and two players that learn nothing.
 pub fn scripted_rows(games: usize, seeds: u64) -> Result<Vec<ScriptedRow>> {
     type Make = fn(u64) -> Box<dyn Player>;
-    let rows: [(&str, Make, Make); 6] = [
+    fn at50(mut s: Script) -> Box<dyn Player> {
+        s.frame_skip = AGENT_FRAME_SKIP;
+        Box::new(s)
+    }
+    fn ai50(b: BuiltIn) -> Box<dyn Player> {
+        Box::new(EveryTicks {
+            inner: Box::new(b),
+            frame_skip: AGENT_FRAME_SKIP,
+        })
+    }
+    let rows: [(&str, Make, Make); 10] = [
         (
             "Expert matched",
-            |_| Box::new(Expert::anti_simple()),
-            |_| Box::new(Expert::anti_hit_n_run()),
+            |_| Box::new(Script::anti_simple()),
+            |_| Box::new(Script::anti_hit_n_run()),
         ),
         (
             "Expert mismatched",
-            |_| Box::new(Expert::anti_hit_n_run()),
+            |_| Box::new(Script::anti_hit_n_run()),
+            |_| Box::new(Script::anti_simple()),
+        ),
+        (
+            "Expert matched at 50 ticks (the imitators' ceiling)",
+            |_| at50(Script::anti_simple()),
+            |_| at50(Script::anti_hit_n_run()),
+        ),
+        (
+            "Single-action expert matched (a 9-way, 50-tick policy)",
             |_| Box::new(Expert::anti_simple()),
+            |_| Box::new(Expert::anti_hit_n_run()),
         ),
         (
             "SIMPLE (built-in)",
@@ -66,6 +94,16 @@ pub fn scripted_rows(games: usize, seeds: u64) -> Result<Vec<ScriptedRow>> {
             "HIT_N_RUN (built-in)",
             |_| Box::new(BuiltIn::HitNRun),
             |_| Box::new(BuiltIn::HitNRun),
+        ),
+        (
+            "SIMPLE at 50 ticks",
+            |_| ai50(BuiltIn::Simple),
+            |_| ai50(BuiltIn::Simple),
+        ),
+        (
+            "HIT_N_RUN at 50 ticks",
+            |_| ai50(BuiltIn::HitNRun),
+            |_| ai50(BuiltIn::HitNRun),
         ),
         (
             "random actions (learns nothing)",
@@ -242,7 +280,7 @@ mod tests {
     fn scripted_rows_measure_the_experts_and_the_floors() {
         let rows = scripted_rows(40, 2).unwrap();
         let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
-        assert_eq!(names.len(), 6, "{names:?}");
+        assert_eq!(names.len(), 10, "{names:?}");
         for r in &rows {
             assert_eq!(
                 (r.vs_simple.len(), r.vs_hit_n_run.len(), r.games),
@@ -255,11 +293,12 @@ mod tests {
                 .all(|w| (0.0..=1.0).contains(w)));
         }
         let idle = rows.iter().find(|r| r.name.starts_with("START")).unwrap();
+        // START alone wins a game now and then (in about 0.5% of decided games on 1,000)
         assert!(idle
             .vs_simple
             .iter()
             .chain(&idle.vs_hit_n_run)
-            .all(|&w| w == 0.0));
+            .all(|&w| w < 0.05));
         let matched = &rows[0];
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         assert!(mean(&matched.vs_simple) > mean(&idle.vs_simple) + 0.4);
@@ -303,21 +342,22 @@ mod learning {
     use super::*;
     use crate::eval::experiment::variant;
 
-    /// Behaviour cloning on a small budget wins clearly more often than the players that learn
-    /// nothing (random actions win about 15% against SIMPLE, START only never), on the mean of
-    /// three seeds and on most of them.
+    /// Behaviour cloning given the true label, on a small budget, wins clearly more often than
+    /// the players that learn nothing (random actions win about 17% against SIMPLE and 19%
+    /// against HIT_N_RUN, START alone almost never), on the mean of three seeds and on most of
+    /// them. (Without the label, BC imitates a mixture of two experts whose flag sets differ.)
     #[test]
     fn bc_on_the_experts_games_beats_random_play() {
         use crate::algo::tests::{majority, mean_of, LEARNING_SEEDS};
         let _g = crate::algo::tests::burn_lock();
-        let (task, grid) = small(1, 100, 40, 40);
+        let (task, grid) = small(1, 100, 60, 60);
         let wins: Vec<(f64, f64)> = LEARNING_SEEDS[..3]
             .iter()
             .map(|&seed| {
                 let r = crate::eval::grid::run(
                     &task,
                     &grid,
-                    &variant("bc").unwrap(),
+                    &variant("bc+label").unwrap(),
                     seed,
                     &crate::eval::grid::RunOptions {
                         test_episodes: Some(200),
@@ -326,16 +366,17 @@ mod learning {
                     },
                 )
                 .unwrap();
-                (
-                    r.test.vs_simple.report.win_rate,
-                    r.test.vs_hit_n_run.report.win_rate,
-                )
+                let t = r
+                    .test_label
+                    .expect("a conditioned run plays the true label too");
+                (t.vs_simple.report.win_rate, t.vs_hit_n_run.report.win_rate)
             })
             .collect();
-        eprintln!("BC wins per seed (vs SIMPLE, vs HIT_N_RUN): {wins:.3?}");
+        eprintln!("BC+label wins per seed (vs SIMPLE, vs HIT_N_RUN): {wins:.3?}");
         let (s, h) = (mean_of(&wins, |w| w.0), mean_of(&wins, |w| w.1));
-        assert!(s > 0.28 && h > 0.25, "BC's mean wins {s:.3} / {h:.3}");
-        let (n, most) = majority(&wins, |w| w.0 > 0.25 && w.1 > 0.22);
+        // measured: 0.55 / 0.52, 0.47 / 0.46, 0.63 / 0.55
+        assert!(s > 0.40 && h > 0.40, "BC's mean wins {s:.3} / {h:.3}");
+        let (n, most) = majority(&wins, |w| w.0 > 0.35 && w.1 > 0.35);
         assert!(most, "BC beats random play on {n} of 3 seeds: {wins:?}");
     }
 }

@@ -15,6 +15,7 @@ use super::grid::{run, GridSettings, Run, RunOptions, Variant};
 use super::measured::{EvalOptions, Measured};
 use super::metrics::EvalReport;
 use super::rts::RtsEvaluation;
+use crate::algo::checkpoint::ModelFile;
 use crate::algo::{Agent, IterationMetrics, TrainConfig, Trainer};
 use crate::data::benchmark;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
@@ -22,6 +23,7 @@ use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::DemoSet;
 use crate::error::{Error, Result};
 use crate::nn::Compute;
+use crate::task::rts::RtsInput;
 use crate::task::{HighwayTask, RtsTask, TaskKind};
 
 /// A task's demonstrations, whichever the task.
@@ -193,11 +195,16 @@ pub enum AnyReport {
 }
 
 impl AnyTrainer {
-    /// A fresh trainer on `demos`, its networks on `compute`.
+    /// A fresh trainer on `demos`, its networks on `compute` (on Mini-RTS with input `rts`).
     ///
     /// # Errors
     /// [`Error::Config`] for an invalid config or compute.
-    pub fn new(demos: &AnyDemos, config: TrainConfig, compute: Compute) -> Result<Self> {
+    pub fn new(
+        demos: &AnyDemos,
+        config: TrainConfig,
+        compute: Compute,
+        rts: RtsInput,
+    ) -> Result<Self> {
         Ok(match demos {
             AnyDemos::Driving(s) => AnyTrainer::Driving(Box::new(Trainer::new_on(
                 HighwayTask::new(s.clone())?,
@@ -205,7 +212,7 @@ impl AnyTrainer {
                 compute,
             )?)),
             AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::new_on(
-                RtsTask::new(s.clone()),
+                RtsTask::with_input(s.clone(), rts),
                 config,
                 compute,
             )?)),
@@ -224,7 +231,10 @@ impl AnyTrainer {
                 compute,
             )?)),
             AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::load_on(
-                RtsTask::new(s.clone()),
+                RtsTask::with_input(
+                    s.clone(),
+                    RtsInput::of_spec(&ModelFile::read(bytes)?.header.spec),
+                ),
                 bytes,
                 compute,
             )?)),

@@ -8,12 +8,15 @@
 //! - 17-21: the player's resource as a one-hot whole plane, slot `min(resource / 50, 4)`.
 //!
 //! [`compact`] is the reduction the learning task uses: the eight informative planes 2x2
-//! average-pooled, and the resource slot and amount as numbers.
+//! average-pooled, and the resource slot and amount as numbers; [`agent_state`] follows it with
+//! the player's own unit counts ([`own_counts`], which pooling blurs) and its [`Memory`] of the
+//! game.
 
 use super::fog::Fog;
 use super::game::Game;
 use super::map::MAP;
-use super::units::KINDS;
+use super::memory::{Memory, MEMORY_SIZE};
+use super::units::{Kind, Order, KINDS};
 
 /// Planes of the observation.
 pub const PLANES: usize = 22;
@@ -27,6 +30,49 @@ pub const SPATIAL: usize = KINDS + 2;
 pub const POOLED: usize = MAP as usize / 2;
 /// Length of a [`compact`] state: pooled planes, five resource slots, resource / 1000.
 pub const COMPACT_SIZE: usize = SPATIAL * POOLED * POOLED + 6;
+
+/// Length of [`own_counts`].
+pub const OWN_SIZE: usize = 4;
+/// Length of the current frame's part of an [`agent_state`]: the compact observation and the
+/// own unit counts.
+pub const FRAME_SIZE: usize = COMPACT_SIZE + OWN_SIZE;
+/// Length of an [`agent_state`]: the current frame, then the memory.
+pub const STATE_SIZE: usize = FRAME_SIZE + MEMORY_SIZE;
+
+/// Player `me`'s own units, which it always sees: workers / 5, barracks built or being built /
+/// 2, melee / 5 and range / 5.
+pub fn own_counts(g: &Game, me: u8) -> [f32; OWN_SIZE] {
+    let mut n = [0u32; OWN_SIZE];
+    for u in g.units.iter().filter(|u| u.owner == me) {
+        match u.kind {
+            Kind::Worker => {
+                n[0] += 1;
+                n[1] += u32::from(matches!(u.order, Order::Build { .. }));
+            }
+            Kind::Barracks => n[1] += 1,
+            Kind::Melee => n[2] += 1,
+            Kind::Range => n[3] += 1,
+            _ => {}
+        }
+    }
+    [
+        n[0] as f32 / 5.0,
+        n[1] as f32 / 2.0,
+        n[2] as f32 / 5.0,
+        n[3] as f32 / 5.0,
+    ]
+}
+
+/// The learning task's state at a decision of player `me`: records the decision in `memory`
+/// (once per decision, from tick 0 of the game on), then returns the [`compact`] observation,
+/// the [`own_counts`] and the memory's features (length [`STATE_SIZE`]).
+pub fn agent_state(memory: &mut Memory, g: &Game, me: u8) -> Vec<f32> {
+    memory.observe(g, me);
+    let mut s = compact(&observe(g, me), g.resource[me as usize]);
+    s.extend_from_slice(&own_counts(g, me));
+    s.extend_from_slice(&memory.features());
+    s
+}
 
 /// The 22-plane observation of player `me` (length [`OBS_SIZE`]).
 pub fn observe(g: &Game, me: u8) -> Vec<f32> {
@@ -141,5 +187,23 @@ mod tests {
         assert_eq!(total, 0.25);
         let tail = &s[SPATIAL * POOLED * POOLED..];
         assert_eq!(tail, &[0.0, 0.0, 1.0, 0.0, 0.0, 0.12]);
+    }
+
+    #[test]
+    fn own_counts_count_every_own_unit_and_a_barracks_being_built() {
+        let mut g = Game::empty();
+        let w = g.add_unit(0, Kind::Worker, 3.0, 3.0);
+        g.add_unit(0, Kind::Worker, 4.0, 3.0);
+        g.add_unit(0, Kind::Range, 5.0, 5.0);
+        g.add_unit(1, Kind::Melee, 6.0, 6.0); // not ours
+        assert_eq!(own_counts(&g, 0), [0.4, 0.0, 0.0, 0.2]);
+        let i = g.index_of(w).unwrap();
+        g.units[i].order = crate::rts::units::Order::Build {
+            x: 6,
+            y: 6,
+            done_at: None,
+        };
+        assert_eq!(own_counts(&g, 0), [0.4, 0.5, 0.0, 0.2]);
+        assert_eq!(own_counts(&g, 1), [0.0, 0.0, 0.2, 0.0]);
     }
 }

@@ -11,6 +11,7 @@ pub mod features;
 pub mod fog;
 pub mod game;
 pub mod map;
+pub mod memory;
 pub mod orders;
 pub mod rules;
 pub mod tick;

@@ -89,6 +89,21 @@ impl ActionSet {
     pub fn has(&self, a: Action) -> bool {
         self.0 & (1 << a as u16) != 0
     }
+    /// The set of a learned policy's action vector (length [`ACTIONS`]): every entry above 0.5,
+    /// so a one-hot vector is one action and a 0/1 flag vector its flags.
+    pub fn from_vector(v: &[f32]) -> ActionSet {
+        let mut set = ActionSet::default();
+        for (i, &x) in v.iter().take(ACTIONS).enumerate() {
+            if x > 0.5 {
+                set.0 |= 1 << i;
+            }
+        }
+        set
+    }
+    /// The set as a 0/1 vector of [`ACTIONS`] flags.
+    pub fn to_vector(self) -> [f32; ACTIONS] {
+        std::array::from_fn(|i| f32::from(u8::from(self.0 & (1 << i) != 0)))
+    }
 }
 
 /// One decision's commands, collected as ELF's rule actor does (`rule_actor.cc`): every check

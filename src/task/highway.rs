@@ -360,7 +360,7 @@ impl Task for HighwayTask {
                 [ACCEL_RANGE.0 as f32, ACCEL_RANGE.1 as f32],
                 [STEER_RANGE.0 as f32, STEER_RANGE.1 as f32],
             ],
-            discrete: false,
+            head: crate::task::Head::Gaussian,
         }
     }
 

@@ -97,7 +97,7 @@ impl Task for LineTask {
             labels: 3,
             action_scale: vec![1.0],
             action_range: vec![[-1.0, 1.0]],
-            discrete: false,
+            head: crate::task::Head::Gaussian,
         }
     }
     fn fingerprint(&self) -> String {

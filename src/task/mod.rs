@@ -28,9 +28,27 @@ pub enum TaskKind {
 
 crate::choice::choice!(TaskKind { Driving => "driving", Rts => "rts" });
 
+/// The policy's distribution over a task's actions.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "kebab-case")]
+pub enum Head {
+    /// A diagonal Gaussian over the scaled action; the network outputs its mean (driving).
+    #[default]
+    Gaussian,
+    /// One of `action_size` choices: an action is a one-hot vector, the network outputs the
+    /// logits of a softmax over them.
+    Categorical,
+    /// `action_size` independent on/off flags: an action is a 0/1 vector, the network outputs
+    /// one Bernoulli logit per flag (Mini-RTS's flag sets).
+    Flags,
+}
+
 /// Sizes and scales of a task.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "camelCase")]
+#[serde(rename_all = "camelCase", from = "TaskSpecWire")]
 pub struct TaskSpec {
     /// Task name, saved with models.
     pub name: String,
@@ -45,14 +63,52 @@ pub struct TaskSpec {
     pub action_scale: Vec<f32>,
     /// Per dimension `[min, max]` of a raw action.
     pub action_range: Vec<[f32; 2]>,
-    /// Discrete actions: an action is a one-hot vector over `action_size` choices, and the
-    /// policy is categorical over them (its network outputs logits); otherwise a diagonal
-    /// Gaussian over the scaled action.
+    /// The policy's distribution.
+    pub head: Head,
+}
+
+/// A spec as model files hold it: files written before [`Head`] say `discrete: true` for the
+/// categorical head.
+#[derive(serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct TaskSpecWire {
+    name: String,
+    state_size: usize,
+    action_size: usize,
+    labels: usize,
+    action_scale: Vec<f32>,
+    action_range: Vec<[f32; 2]>,
     #[serde(default)]
-    pub discrete: bool,
+    head: Option<Head>,
+    #[serde(default)]
+    discrete: bool,
+}
+
+impl From<TaskSpecWire> for TaskSpec {
+    fn from(w: TaskSpecWire) -> Self {
+        let legacy = if w.discrete {
+            Head::Categorical
+        } else {
+            Head::Gaussian
+        };
+        TaskSpec {
+            name: w.name,
+            state_size: w.state_size,
+            action_size: w.action_size,
+            labels: w.labels,
+            action_scale: w.action_scale,
+            action_range: w.action_range,
+            head: w.head.unwrap_or(legacy),
+        }
+    }
 }
 
 impl TaskSpec {
+    /// Whether actions are choices or flags (0/1 vectors) rather than continuous.
+    pub fn discrete(&self) -> bool {
+        self.head != Head::Gaussian
+    }
+
     /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.
     pub fn scale_actions(&self, raw: &[f32]) -> Vec<f32> {
         raw.iter()

@@ -1,7 +1,10 @@
-//! The Mini-RTS task: the agent plays one side of a game against a built-in AI, choosing one of
-//! the 9 global actions every 50 ticks (a one-hot action, so the policy is categorical). An
-//! episode starts from a demonstration game's seed, side and opponent (the AI its label's expert
-//! was built to beat); the state is the compact observation (`rts::features::compact`).
+//! The Mini-RTS task: the agent plays one side of a game against a built-in AI, setting flags
+//! over the 9 global actions every 50 ticks. The main policy is a factored Bernoulli over the 9
+//! flags ([`Head::Flags`], imitating the instruction experts' flag sets); the ablation
+//! [`Head::Categorical`] picks one action, the experts' primary flag. An episode starts from a
+//! demonstration game's seed, side and opponent (the AI its label's expert was built to beat);
+//! the state is the compact observation and the player's own unit counts, followed (unless the
+//! input says not) by its memory of the game (`rts::features::agent_state`).
 //!
 //! Per step: `success` is a win, `failed` a loss or a tie (the game is over, nothing to
 //! bootstrap), `distance` the ticks played; positions are not meaningful here (always the
@@ -10,30 +13,106 @@
 
 use std::sync::Arc;
 
-use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
+use serde::{Deserialize, Serialize};
+
+use super::{EnvStep, ExpertData, Head, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::rts_demo::{target_of, RtsDemoSet, RTS_LABELS, RTS_STATE_SIZE};
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
-use crate::rts::features::{compact, observe};
-use crate::rts::rules::{apply, Action, ActionSet, ACTIONS};
+use crate::rts::features::{agent_state, FRAME_SIZE};
+use crate::rts::memory::Memory;
+use crate::rts::rules::{apply, ActionSet, ACTIONS};
 use crate::rts::{Game, Outcome};
+
+/// What the RTS task's networks see and emit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct RtsInput {
+    /// The policy's head: `flags` (the 9-flag sets) or `categorical` (the primary flag alone).
+    pub head: Head,
+    /// Whether the state carries the player's memory of the game (else the current frame only:
+    /// the compact observation and the own unit counts).
+    pub memory: bool,
+}
+
+impl Default for RtsInput {
+    fn default() -> Self {
+        RtsInput {
+            head: Head::Flags,
+            memory: true,
+        }
+    }
+}
+
+impl RtsInput {
+    /// The input a model of `spec` was trained with (a flag or categorical head; memory when its
+    /// states are the full length).
+    pub fn of_spec(spec: &TaskSpec) -> RtsInput {
+        RtsInput {
+            head: if spec.head == Head::Categorical {
+                Head::Categorical
+            } else {
+                Head::Flags
+            },
+            memory: spec.state_size == RTS_STATE_SIZE,
+        }
+    }
+}
 
 /// The RTS task over a set of demonstration games.
 #[derive(Clone, Debug)]
 pub struct RtsTask {
     set: Arc<RtsDemoSet>,
+    input: RtsInput,
 }
 
 impl RtsTask {
-    /// The task over `set`.
+    /// The task over `set` with the default input (flags and memory).
     pub fn new(set: Arc<RtsDemoSet>) -> Self {
-        RtsTask { set }
+        RtsTask::with_input(set, RtsInput::default())
+    }
+
+    /// The task over `set` with `input` (a Gaussian head is taken as flags).
+    pub fn with_input(set: Arc<RtsDemoSet>, mut input: RtsInput) -> Self {
+        if input.head == Head::Gaussian {
+            input.head = Head::Flags;
+        }
+        RtsTask { set, input }
+    }
+
+    /// The same demonstrations (shared, not copied) with `input`.
+    pub fn with(&self, input: RtsInput) -> RtsTask {
+        RtsTask::with_input(self.set.clone(), input)
     }
 
     /// Its demonstrations.
     pub fn set(&self) -> &RtsDemoSet {
         &self.set
+    }
+
+    /// What its networks see and emit.
+    pub fn input(&self) -> RtsInput {
+        self.input
+    }
+
+    /// The expert's action of decision `t` of demonstration `ep` as this task's action vector.
+    fn action_of(&self, ep: usize, t: usize) -> [f32; ACTIONS] {
+        let d = &self.set.demos[ep];
+        match self.input.head {
+            Head::Categorical => ActionSet::one(d.primary(t)).to_vector(),
+            _ => ActionSet(d.flags[t]).to_vector(),
+        }
+    }
+}
+
+/// The state length for a memory choice.
+pub fn state_size(memory: bool) -> usize {
+    if memory {
+        RTS_STATE_SIZE
+    } else {
+        FRAME_SIZE
     }
 }
 
@@ -46,6 +125,9 @@ pub struct RtsEnv {
     opponent: BuiltIn,
     steps: usize,
     limit: usize,
+    memory: Memory,
+    /// The agent's state at the current decision (with memory; recorded once per decision).
+    state: Vec<f32>,
 }
 
 impl RtsEnv {
@@ -62,6 +144,8 @@ impl RtsEnv {
             opponent: BuiltIn::Simple,
             steps: 0,
             limit: 0,
+            memory: Memory::new(),
+            state: vec![0.0; RTS_STATE_SIZE],
         }
     }
 
@@ -78,7 +162,27 @@ impl RtsEnv {
         self.opponent = opponent;
         self.steps = 0;
         self.limit = limit;
+        self.memory = Memory::new();
         self.opponent_first();
+        self.observe();
+    }
+
+    /// The player's memory of the game so far.
+    pub fn memory(&self) -> &Memory {
+        &self.memory
+    }
+
+    /// The agent's full state at this decision (compact observation, then memory; length
+    /// `RTS_STATE_SIZE`).
+    pub fn full_state(&self) -> &[f32] {
+        &self.state
+    }
+
+    /// Record the current decision's state (and the memory's observation of it).
+    fn observe(&mut self) {
+        if !self.game.done() {
+            self.state = agent_state(&mut self.memory, &self.game, self.side);
+        }
     }
 
     /// The game.
@@ -122,24 +226,20 @@ impl TaskEnv for RtsEnv {
     }
 
     fn state(&self, out: &mut [f32]) {
-        let me = self.side;
-        let s = compact(&observe(&self.game, me), self.game.resource[me as usize]);
-        out.copy_from_slice(&s);
+        out.copy_from_slice(&self.state[..out.len()]);
     }
 
+    /// Play `action` (a one-hot choice or 0/1 flags: every entry above 0.5) for 50 ticks.
     fn step(&mut self, action: &[f32]) -> EnvStep {
         let me = self.side;
-        let a = (0..ACTIONS)
-            .max_by(|&i, &j| action[i].total_cmp(&action[j]).then(j.cmp(&i)))
-            .and_then(Action::from_index)
-            .unwrap_or(Action::Start);
+        let a = ActionSet::from_vector(action);
         let fs = self.opponent.frame_skip();
         let start = self.game.tick;
         while !self.game.done() && self.game.tick < start + AGENT_FRAME_SKIP {
             let t = self.game.tick;
             if me == 0 {
                 if t == start {
-                    apply(&mut self.game, 0, ActionSet::one(a));
+                    apply(&mut self.game, 0, a);
                 }
                 if t % fs == 0 {
                     let set = self.opponent.decide(&self.game, 1);
@@ -147,7 +247,7 @@ impl TaskEnv for RtsEnv {
                 }
             } else {
                 if t == start {
-                    apply(&mut self.game, 1, ActionSet::one(a));
+                    apply(&mut self.game, 1, a);
                 } else if t % fs == 0 {
                     let set = self.opponent.decide(&self.game, 0);
                     apply(&mut self.game, 0, set);
@@ -156,6 +256,7 @@ impl TaskEnv for RtsEnv {
             self.game.step();
         }
         self.opponent_first();
+        self.observe();
         self.steps += 1;
         let outcome = self.game.outcome();
         let won = outcome == Some(Outcome::Win(me));
@@ -183,12 +284,12 @@ impl Task for RtsTask {
     fn spec(&self) -> TaskSpec {
         TaskSpec {
             name: "minirts".into(),
-            state_size: RTS_STATE_SIZE,
+            state_size: state_size(self.input.memory),
             action_size: ACTIONS,
             labels: RTS_LABELS.len(),
             action_scale: vec![1.0; ACTIONS],
             action_range: vec![[0.0, 1.0]; ACTIONS],
-            discrete: true,
+            head: self.input.head,
         }
     }
 
@@ -210,18 +311,17 @@ impl Task for RtsTask {
 
     fn expert(&self, split: Split) -> ExpertData {
         let mut out = ExpertData::default();
+        let sd = state_size(self.input.memory);
         for i in self.set.indices(split) {
             let d = &self.set.demos[i];
-            out.states.extend_from_slice(&d.states);
-            for (t, &a) in d.actions.iter().enumerate() {
-                let mut one = [0f32; ACTIONS];
-                one[a as usize] = 1.0;
-                out.actions.extend_from_slice(&one);
-                let mut prev = [0f32; ACTIONS];
-                if t > 0 {
-                    prev[d.actions[t - 1] as usize] = 1.0;
-                }
+            let mut prev = [0f32; ACTIONS];
+            for t in 0..d.len() {
+                let row = &d.states[t * RTS_STATE_SIZE..(t + 1) * RTS_STATE_SIZE];
+                out.states.extend_from_slice(&row[..sd]);
+                let a = self.action_of(i, t);
+                out.actions.extend_from_slice(&a);
                 out.prev_actions.extend_from_slice(&prev);
+                prev = a;
                 out.labels.push(d.label);
                 out.episode.push(i);
             }
@@ -234,8 +334,7 @@ impl Task for RtsTask {
     }
 
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
-        out.fill(0.0);
-        out[self.set.demos[ep].actions[t] as usize] = 1.0;
+        out.copy_from_slice(&self.action_of(ep, t));
     }
 
     fn make_env(&self) -> Result<RtsEnv> {
@@ -249,7 +348,7 @@ impl Task for RtsTask {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::rts_demo::RtsDemoConfig;
+    use crate::data::rts_demo::{expert_of, record_game, RtsDemoConfig};
 
     fn task() -> RtsTask {
         let config = RtsDemoConfig {
@@ -262,32 +361,41 @@ mod tests {
     }
 
     #[test]
-    fn replaying_the_experts_actions_replays_their_games() {
+    fn the_environment_replays_a_fifty_tick_players_recorded_game() {
+        // The demonstrations' experts decide every 20 ticks, so their games cannot be replayed at
+        // the agent's 50; the same experts deciding every 50 ticks can, state for state.
         let task = task();
         let spec = task.spec();
-        assert!(spec.discrete && spec.action_size == 9 && spec.labels == 2);
+        assert_eq!(spec.head, Head::Flags);
+        assert_eq!((spec.action_size, spec.labels), (9, 2));
+        assert_eq!(spec.state_size, RTS_STATE_SIZE);
         let mut env = task.make_env().unwrap();
         let mut s = vec![0f32; spec.state_size];
-        let mut a = vec![0f32; 9];
-        for ep in 0..task.set().demos.len() {
-            let d = &task.set().demos[ep];
-            env.reset(ep, Horizon::Evaluation).unwrap();
+        for (k, label) in [(0usize, 0usize), (1, 1), (2, 0), (3, 1)] {
+            let (seed, side) = (100 + k as u64, (k % 2) as u8);
+            let mut expert = expert_of(label);
+            expert.frame_skip = AGENT_FRAME_SKIP;
+            let mut opp = target_of(label);
+            let (states, flags, outcome, ticks) = record_game(seed, side, &mut expert, &mut opp);
+            env.start(seed, side, target_of(label), usize::MAX);
             let mut last = EnvStep::default();
-            for t in 0..d.len() {
+            for (t, &f) in flags.iter().enumerate() {
                 env.state(&mut s);
-                assert_eq!(s, d.states[t * spec.state_size..(t + 1) * spec.state_size]);
-                task.expert_action(ep, t, &mut a);
-                last = env.step(&a);
-                assert_eq!(last.done, t + 1 == d.len(), "episode {ep} step {t}");
+                assert_eq!(
+                    s,
+                    states[t * spec.state_size..(t + 1) * spec.state_size],
+                    "{k} {t}"
+                );
+                last = env.step(&ActionSet(f).to_vector());
+                assert_eq!(last.done, t + 1 == flags.len(), "game {k} step {t}");
             }
-            assert_eq!(env.game().tick, d.ticks);
-            assert_eq!(last.success, d.result > 0);
-            assert_eq!(last.failed, d.result <= 0);
+            assert_eq!(env.game().tick, ticks);
+            assert_eq!(last.success, outcome == Outcome::Win(side));
         }
     }
 
     #[test]
-    fn expert_data_holds_one_hot_actions_and_previous_actions() {
+    fn expert_data_holds_flag_sets_and_previous_flag_sets() {
         let task = task();
         let e = task.expert(Split::Train);
         let n = e.len();
@@ -298,20 +406,42 @@ mod tests {
             .sum();
         assert_eq!(n, total);
         assert_eq!(e.states.len(), n * RTS_STATE_SIZE);
+        let mut several = 0;
         for t in 0..n {
             let row = &e.actions[t * 9..(t + 1) * 9];
-            assert_eq!(row.iter().sum::<f32>(), 1.0);
-            let prev: f32 = e.prev_actions[t * 9..(t + 1) * 9].iter().sum();
+            assert!(row.iter().all(|&x| x == 0.0 || x == 1.0));
+            several += usize::from(row.iter().sum::<f32>() > 1.0);
             let first = t == 0 || e.episode[t] != e.episode[t - 1];
-            assert_eq!(prev, if first { 0.0 } else { 1.0 });
-            if !first {
-                assert_eq!(
-                    e.prev_actions[t * 9..(t + 1) * 9],
-                    e.actions[(t - 1) * 9..t * 9]
-                );
+            let prev = &e.prev_actions[t * 9..(t + 1) * 9];
+            if first {
+                assert!(prev.iter().all(|&x| x == 0.0));
+            } else {
+                assert_eq!(prev, &e.actions[(t - 1) * 9..t * 9]);
             }
         }
+        assert!(several > 0, "flag sets of several actions");
         assert!(e.labels.contains(&0) && e.labels.contains(&1));
+        // the categorical ablation: one-hot primary flags, and the current frame only
+        let cat = RtsTask::with_input(
+            task.set.clone(),
+            RtsInput {
+                head: Head::Categorical,
+                memory: false,
+            },
+        );
+        assert_eq!(cat.spec().state_size, FRAME_SIZE);
+        let c = cat.expert(Split::Train);
+        assert_eq!(c.states.len(), n * FRAME_SIZE);
+        assert_eq!(c.states[..FRAME_SIZE], e.states[..FRAME_SIZE]);
+        for t in 0..n {
+            let row = &c.actions[t * 9..(t + 1) * 9];
+            assert_eq!(row.iter().sum::<f32>(), 1.0);
+            let hot = row.iter().position(|&x| x == 1.0).unwrap();
+            // the primary flag is the highest one set (or START)
+            let flags = &e.actions[t * 9..(t + 1) * 9];
+            let want = flags.iter().rposition(|&x| x == 1.0).unwrap_or(0);
+            assert_eq!(hot, want);
+        }
         // training rollouts last the demonstration's decisions
         let mut env = task.make_env().unwrap();
         let ep = task.episodes(Split::Train)[0];

@@ -11,6 +11,7 @@ use super::sim::Simulator;
 use crate::algo::{self, Hysteresis};
 use crate::error::Error;
 use crate::eval::measured::{EvalOptions, Measured};
+use crate::rts::rules::ActionSet;
 use crate::task::highway::EpisodeTracker;
 use crate::task::HighwayTask;
 
@@ -60,7 +61,7 @@ impl Agent {
     /// is at step 0.
     #[wasm_bindgen(unchecked_return_type = "AgentStep")]
     pub fn step(&mut self, sim: &Simulator, command: Option<u32>) -> Result<JsValue, JsError> {
-        if self.inner.spec().discrete {
+        if self.inner.spec().discrete() {
             return Err(JsError::new(
                 "this is a Mini-RTS model: it plays an RtsGame (agent.playRts(game))",
             ));
@@ -90,9 +91,10 @@ impl Agent {
     /// The selector's label and the generator's mean action for one state (`stateSize` values,
     /// see `Trainer.state`) and the previous action `[acceleration, steering]`, without the
     /// deployment rule; labels 0 = left, 1 = keep, 2 = right, and `label` drives the generator
-    /// instead of the selector's argmax. On the RTS task: a state from `RtsGame.state()`, the
-    /// previous action one-hot (9 values, zeros at the start), labels 0 = anti-SIMPLE,
-    /// 1 = anti-HIT_N_RUN, and the action the one-hot of the most likely of the 9 actions.
+    /// instead of the selector's argmax. On the RTS task: a state from `RtsGame.state()` (its
+    /// first 810 values for a current-frame model), the previous action (9 values, zeros at the
+    /// start), labels 0 = anti-SIMPLE, 1 = anti-HIT_N_RUN, and the action the 9 flags more likely
+    /// on than off (a categorical model: the one-hot of the most likely action).
     #[wasm_bindgen(unchecked_return_type = "Decision")]
     pub fn act(
         &self,
@@ -107,12 +109,13 @@ impl Agent {
     }
 
     /// One decision in `game` (a Mini-RTS model): the selector's label through the deployment
-    /// rule, the generator's most likely action, played for the next 50 ticks. Returns the
-    /// decision (`action` one-hot over the 9 actions, `label` 0 = anti-SIMPLE, 1 =
-    /// anti-HIT_N_RUN). A new game (tick 0) restarts the rule and the previous action.
+    /// rule, the generator's most likely flag set (or action), played for the next 50 ticks.
+    /// Returns the decision (`action` the 9 flags, one-hot for a categorical model; `label`
+    /// 0 = anti-SIMPLE, 1 = anti-HIT_N_RUN). A new game (tick 0) restarts the rule and the
+    /// previous action.
     #[wasm_bindgen(js_name = playRts, unchecked_return_type = "AgentStep")]
     pub fn play_rts(&mut self, game: &mut RtsGame) -> Result<JsValue, JsError> {
-        if !self.inner.spec().discrete {
+        if !self.inner.spec().discrete() {
             return Err(JsError::new(
                 "this is a driving model: it drives a Simulator (agent.step(sim))",
             ));
@@ -121,15 +124,10 @@ impl Agent {
             self.rule.reset();
             self.prev = vec![0.0; self.inner.spec().action_size];
         }
-        let state = game.state_vec();
+        let mut state = game.state_vec();
+        state.truncate(self.inner.spec().state_size);
         let s = self.inner.step(&mut self.rule, &state, &self.prev)?;
-        let a = s
-            .decision
-            .action
-            .iter()
-            .position(|&x| x == 1.0)
-            .unwrap_or(0);
-        game.step(a as u32)?;
+        game.step_flags(u32::from(ActionSet::from_vector(&s.decision.action).0))?;
         self.prev.clone_from(&s.decision.action);
         decision_to_js(&s.decision, Some(s.selected))
     }

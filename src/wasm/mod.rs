@@ -122,6 +122,8 @@ pub struct Layout {
     pub unit_fields: Vec<&'static str>,
     /// Unit kind names by kind index.
     pub unit_kinds: Vec<&'static str>,
+    /// The names of `RtsGame.memory()`'s values, in order.
+    pub memory_fields: Vec<&'static str>,
     /// Training algorithms.
     pub algorithms: Vec<&'static str>,
     /// Tasks.
@@ -158,6 +160,7 @@ pub fn layout() -> Result<JsValue, JsError> {
             .iter()
             .map(|k| k.name())
             .collect(),
+        memory_fields: crate::rts::memory::MEMORY_FIELDS.to_vec(),
         algorithms: names::<crate::algo::Algorithm>(),
         tasks: names::<crate::task::TaskKind>(),
         ranges: FormRanges {
@@ -217,7 +220,7 @@ pub fn variants() -> Result<JsValue, JsError> {
     let v: Vec<serde_json::Value> = crate::eval::experiment::variants()
         .into_iter()
         // a variant that changes the task's states, not the config, has no overrides to pass
-        .filter(|v| v.history.is_none())
+        .filter(|v| v.history.is_none() && v.rts.is_none())
         .map(|v| serde_json::json!({ "name": v.name, "overrides": v.overrides }))
         .collect();
     to_js(&v)

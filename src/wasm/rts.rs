@@ -7,10 +7,11 @@ use wasm_bindgen::prelude::*;
 use super::convert::from_js;
 use crate::data::rts_demo::expert_of;
 use crate::rts::ai::BuiltIn;
-use crate::rts::features::{compact, observe};
+use crate::rts::ai::Player;
+use crate::rts::features::observe;
 use crate::rts::fog::Fog;
 use crate::rts::map::MAP;
-use crate::rts::rules::ACTIONS;
+use crate::rts::rules::{ActionSet, ACTIONS};
 use crate::rts::Outcome;
 use crate::task::rts::RtsEnv;
 use crate::task::TaskEnv;
@@ -45,18 +46,16 @@ pub const UNIT_FIELD_NAMES: [&str; 7] = ["id", "owner", "kind", "x", "y", "hp", 
 pub const UNIT_FIELDS: usize = UNIT_FIELD_NAMES.len();
 
 /// A game of the player against SIMPLE or HIT_N_RUN: the player chooses one of the 9 global
-/// actions per `step` (50 ticks), the AI decides every 20 ticks.
+/// actions (`step`) or a set of them (`stepFlags`) per 50 ticks, the AI decides every 20 ticks.
 #[wasm_bindgen]
 pub struct RtsGame {
     env: RtsEnv,
 }
 
 impl RtsGame {
-    /// The learning task's state (Rust side).
+    /// The learning task's state with memory (Rust side; a current-frame model reads its start).
     pub fn state_vec(&self) -> Vec<f32> {
-        let g = self.env.game();
-        let me = self.env.side();
-        compact(&observe(g, me), g.resource[me as usize])
+        self.env.full_state().to_vec()
     }
 }
 
@@ -97,8 +96,24 @@ impl RtsGame {
         Ok(self.env.step(&one).done)
     }
 
-    /// Let the targeted expert of `label` (0 = anti-SIMPLE, 1 = anti-HIT_N_RUN) choose the
-    /// player's action for the next 50 ticks; returns the action it chose (0-8).
+    /// Play the flag set `flags` (bit i = action i, as `stepExpert` returns; 0 is START alone)
+    /// for the next 50 ticks; returns whether the game is over.
+    #[wasm_bindgen(js_name = stepFlags)]
+    pub fn step_flags(&mut self, flags: u32) -> Result<bool, JsError> {
+        if flags >= 1 << ACTIONS {
+            return Err(JsError::new(&format!(
+                "flags must be a 9-bit set (0-511), got {flags}"
+            )));
+        }
+        if self.env.game().done() {
+            return Err(JsError::new("the game is over"));
+        }
+        Ok(self.env.step(&ActionSet(flags as u16).to_vector()).done)
+    }
+
+    /// Let the instruction expert of `label` (0 = anti-SIMPLE, 1 = anti-HIT_N_RUN) set the
+    /// player's flags for the next 50 ticks (it decides every 20 ticks in its demonstrations, so
+    /// this is its 50-tick execution, the imitators' ceiling); returns the flag set it chose.
     #[wasm_bindgen(js_name = stepExpert)]
     pub fn step_expert(&mut self, label: u32) -> Result<u32, JsError> {
         if label > 1 {
@@ -106,9 +121,17 @@ impl RtsGame {
                 "label must be 0 (anti-SIMPLE) or 1 (anti-HIT_N_RUN), got {label}"
             )));
         }
-        let a = expert_of(label as usize).choose(self.env.game(), self.env.side()) as u32;
-        self.step(a)?;
-        Ok(a)
+        let set = expert_of(label as usize).decide(self.env.game(), self.env.side());
+        self.step_flags(u32::from(set.0))?;
+        Ok(u32::from(set.0))
+    }
+
+    /// The player's memory of the game (14 values, `layout().memoryFields`): per enemy troop
+    /// type (melee, range) ever seen, most seen at once / 5, seen now / 5, decisions since last
+    /// seen / 20, first-seen decision / 100; enemy barracks and base ever seen; an own unit ever
+    /// hit from out of sight, and the share of the last 20 decisions at which one was.
+    pub fn memory(&self) -> Float32Array {
+        Float32Array::from(&self.env.memory().features()[..])
     }
 
     /// The player's 22 x 20 x 20 feature planes (fog applied), indexed `(c * 20 + y) * 20 + x`.
@@ -117,7 +140,9 @@ impl RtsGame {
         Float32Array::from(&observe(g, self.env.side())[..])
     }
 
-    /// The learning task's state (806 values) for `Agent.act` (`trainer.agent().act` for a trainer).
+    /// The learning task's state (824 values: the 806 of the compact observation, 4 own unit
+    /// counts, then the 14 of `memory()`) for `Agent.act` (`trainer.agent().act` for a trainer;
+    /// a current-frame model reads the first 810).
     pub fn state(&self) -> Float32Array {
         Float32Array::from(&self.state_vec()[..])
     }

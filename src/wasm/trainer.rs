@@ -13,6 +13,7 @@ use crate::eval::measured::EvalOptions;
 use crate::eval::tasks::{AnyReport, AnyTrainer};
 use crate::nn::Compute;
 use crate::task::highway::state_from;
+use crate::task::rts::RtsInput;
 use crate::task::TaskKind;
 
 /// Trains the selector, generator and discriminator on a `DemoSet` (driving) or on the Mini-RTS
@@ -46,12 +47,24 @@ fn take_choice<T: Choice>(
 
 /// Split `config` into the task it asks for (`task`, if given), where the networks run
 /// (`compute`, cpu by default) and the training config.
-fn split_config(config: JsValue) -> Result<(Option<TaskKind>, Compute, TrainConfig), JsError> {
+/// A config's parts: the task, where it computes, the Mini-RTS input and the training config.
+type ConfigParts = (Option<TaskKind>, Compute, RtsInput, TrainConfig);
+
+fn split_config(config: JsValue) -> Result<ConfigParts, JsError> {
     let mut v = object_from_js(config, "training config")?;
     let obj = v.as_object_mut().expect("an object");
     let compute = take_choice(obj, "compute")?.unwrap_or_default();
     let task = take_choice(obj, "task")?;
-    Ok((task, compute, TrainConfig::from_json(v)?))
+    let rts = match obj.remove("rtsInput") {
+        Some(r) => serde_json::from_value(r).map_err(|e| {
+            Error::config(
+                "rtsInput",
+                format!("must be {{ head?: 'flags' | 'categorical', memory?: boolean }}: {e}"),
+            )
+        })?,
+        None => RtsInput::default(),
+    };
+    Ok((task, compute, rts, TrainConfig::from_json(v)?))
 }
 
 #[wasm_bindgen]
@@ -62,11 +75,11 @@ impl Trainer {
     #[wasm_bindgen(js_name = checkConfig, unchecked_return_type = "TrainConfig")]
     pub fn check_config(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput> }) | undefined"
         )]
         config: JsValue,
     ) -> Result<JsValue, JsError> {
-        let (_, compute, config) = split_config(config)?;
+        let (_, compute, _, config) = split_config(config)?;
         compute.device()?;
         to_js(&config)
     }
@@ -75,12 +88,12 @@ impl Trainer {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput> }) | undefined"
         )]
         config: JsValue,
         demos: &DemoSet,
     ) -> Result<Trainer, JsError> {
-        let (task, compute, config) = split_config(config)?;
+        let (task, compute, rts, config) = split_config(config)?;
         let kind = demos.core().kind();
         if let Some(t) = task.filter(|&t| t != kind) {
             let hint = match kind {
@@ -97,7 +110,7 @@ impl Trainer {
             )
             .into());
         }
-        let inner = AnyTrainer::new(demos.core(), config, compute)?;
+        let inner = AnyTrainer::new(demos.core(), config, compute, rts)?;
         Ok(Trainer { inner })
     }
 

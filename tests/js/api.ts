@@ -180,10 +180,16 @@ export async function everything(): Promise<number> {
   const planes: Float32Array = game.observation();
   const units: Float32Array = game.units();
   const seen: Uint8Array = game.visible();
+  const remembered: Float32Array = game.memory();
+  const flagsOver: boolean = game.stepFlags(0b100000010);
+  const memoryNames: string[] = layout().memoryFields;
   // @ts-expect-error not a built-in AI
   new RtsGame({ opponent: 'rush' });
   const rtsSet = DemoSet.minirts({ train: 3 });
   const rt = new Trainer({ task: 'rts', algorithm: 'bc' }, rtsSet);
+  new Trainer({ task: 'rts', rtsInput: { head: 'categorical', memory: false } }, rtsSet).free();
+  // @ts-expect-error not a head
+  new Trainer({ task: 'rts', rtsInput: { head: 'softmax' } }, rtsSet);
   // @ts-expect-error not a task
   new Trainer({ task: 'chess' }, rtsSet);
   const rtsOpts: EvalOptions = { split: 'validation', episodes: 10 };
@@ -196,7 +202,8 @@ export async function everything(): Promise<number> {
   const vs = variants();
   const firstVariant = new Trainer({ ...vs[0].overrides, preset: 'web' }, demos);
   firstVariant.free();
-  const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label].length;
+  const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label,
+    remembered.length, flagsOver, memoryNames.length].length;
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();

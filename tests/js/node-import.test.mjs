@@ -217,7 +217,9 @@ test('RtsGame: a game against a built-in AI, with observation, units, fog and ou
     const g = new RtsGame({ seed, opponent: 'hit-n-run', side: 1 });
     assert.equal(g.outcome, null);
     assert.equal(g.observation().length, 22 * 20 * 20);
-    assert.equal(g.state().length, 806);
+    assert.equal(g.state().length, 824);
+    assert.equal(g.memory().length, L.memoryFields.length);
+    assert.deepEqual([...g.state().slice(810)], [...g.memory()], 'the state ends with the memory');
     assert.equal(g.visible().length, 400);
     const u = g.units();
     assert.ok(u instanceof Float32Array && u.length % n === 0 && u.length >= n * 4);
@@ -243,11 +245,22 @@ test('RtsGame: a game against a built-in AI, with observation, units, fog and ou
   assert.throws(() => new RtsGame({ side: 2 }), /side must be 0 or 1/);
   assert.throws(() => g.resource(3), /player must be 0 or 1/);
   assert.equal(g.resource(0), 200);
-  // the experts play through the same rule layer
+  assert.throws(() => g.stepFlags(512), /9-bit set/);
+  assert.equal(g.stepFlags((1 << 1) | (1 << 8)), false, 'BUILD_WORKER and DEFEND at once');
+  // the instruction experts set flags through the same rule layer, several at once
   const e = new RtsGame({ seed: 6, opponent: 'simple' });
-  const acts = new Set();
-  while (e.outcome === null) acts.add(e.stepExpert(0));
-  assert.ok(acts.size >= 3 && [...acts].every((a) => a >= 0 && a <= 8), [...acts].join());
+  const sets = new Set();
+  let seenBefore = 0;
+  while (e.outcome === null) {
+    sets.add(e.stepExpert(0));
+    const m = e.memory();
+    // "ever seen" flags never turn off within a game
+    assert.ok(m[0] + m[5] >= seenBefore);
+    seenBefore = m[0] + m[5];
+  }
+  const all = [...sets];
+  assert.ok(all.length >= 3 && all.every((f) => f >= 0 && f < 512), all.join());
+  assert.ok(all.some((f) => (f & (f - 1)) !== 0), 'a set of several flags');
   assert.throws(() => new RtsGame().stepExpert(2), /label must be 0/);
   g.free(); e.free();
 });
@@ -260,7 +273,7 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
   for (const algorithm of ['bc', 'gail', 'cgail', 'triple-gail']) {
     const t = new Trainer({ task: 'rts', algorithm, preset: 'web', episodesPerIteration: 2, bcEpochs: 1, selectorWarmEpochs: 1 }, set);
     assert.equal(t.task, 'rts');
-    assert.equal(t.stateSize, 806);
+    assert.equal(t.stateSize, 824);
     const m = t.iterate();
     assert.ok(Number.isFinite(m.seconds), algorithm);
     const e = t.evaluateRts({ split: 'validation', episodes: 4 });
@@ -272,7 +285,7 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
     if (algorithm === 'triple-gail') {
       const d = t.agent().act(new RtsGame({ seed: 1 }).state(), new Float32Array(9));
       assert.equal(d.action.length, 9);
-      assert.equal(d.action.reduce((a, b) => a + b, 0), 1, 'one-hot');
+      assert.ok(d.action.every((x) => x === 0 || x === 1), 'flags');
       assert.equal(d.probabilities.length, 2);
       const agent = Agent.load(t.save());
       const g = new RtsGame({ seed: 5 });
@@ -285,6 +298,19 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
     }
     t.free();
   }
+  // the ablations: one action (the primary flag) and the current frame alone
+  const cat = new Trainer({ task: 'rts', algorithm: 'bc', preset: 'web', rtsInput: { head: 'categorical', memory: false } }, set);
+  assert.equal(cat.stateSize, 810);
+  cat.iterate();
+  const one = cat.agent().act(new RtsGame({ seed: 1 }).state().slice(0, 810), new Float32Array(9));
+  assert.equal(one.action.reduce((a, b) => a + b, 0), 1, 'one-hot');
+  const back = Trainer.load(cat.save(), set);
+  assert.equal(back.stateSize, 810, 'a saved ablation reloads as itself');
+  const cg = new RtsGame({ seed: 2 });
+  Agent.load(cat.save()).playRts(cg);
+  assert.equal(cg.tick, 50, 'a current-frame model plays a game');
+  back.free(); cat.free(); cg.free();
+  assert.throws(() => new Trainer({ task: 'rts', rtsInput: { head: 'gaussian-ish' } }, set), /rtsInput/);
   const driving = DemoSet.synthetic({ seed: 1, perSkill: 2, validationPerSkill: 1, testPerSkill: 1 });
   assert.throws(() => new Trainer({ task: 'rts' }, driving), /DemoSet.minirts/);
   assert.throws(() => new Trainer({ task: 'driving' }, set), /the demonstrations are for 'rts'/);

@@ -257,7 +257,11 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   const a = await rtsSnap();
   await page.waitForTimeout(600);
   assert.notEqual(await rtsSnap(), a, 'the game moves');
-  assert.ok((await page.textContent('#rts-action')).length > 1);
+  assert.match(await page.textContent('#rts-action'), /^[A-Z_]+( \+ [A-Z_]+)*$/, 'a flag set by name');
+  // the player's memory of the game, one line per value the core names
+  const memory = await page.$$eval('#rts-memory li', (ls) => ls.map((l) => l.textContent));
+  assert.equal(memory.length, 14, memory.join());
+  assert.match(memory[0], /^melee ever seen: [01]$/);
   // the panel's algorithms and the form's bounds are the core's (omega: open at 0 and 1)
   const algos = await page.$$eval('#rts-algorithm option', (os) => os.map((o) => o.value));
   assert.ok(algos.includes('triple-gail') && algos.includes('bc') && algos.length >= 4, String(algos));

@@ -155,8 +155,10 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         if a.variants.is_none() {
             // a variant that cuts the history runs only where the benchmark has more
             let lags = triple_gail::task::history_size(&set);
+            // and the Mini-RTS ablations only there
             names.retain(|n| {
-                experiment::variant(n).is_ok_and(|v| v.history.is_none_or(|h| h < lags))
+                experiment::variant(n)
+                    .is_ok_and(|v| v.rts.is_none() && v.history.is_none_or(|h| h < lags))
             });
         }
         shared = share_benchmark(a.out, &set)?;

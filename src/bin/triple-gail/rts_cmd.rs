@@ -115,7 +115,7 @@ pub fn demos(config: &RtsDemoConfig, out: Option<&Path>) -> Result<RtsDemosRepor
 fn factory(name: &str) -> Result<Box<dyn FnMut() -> Box<dyn Player>>> {
     if let Some(path) = name.strip_prefix("model:") {
         let agent = std::rc::Rc::new(crate::train_cmd::load_agent(Path::new(path))?);
-        if !agent.spec().discrete {
+        if !agent.spec().discrete() {
             return Err(triple_gail::Error::config(
                 path,
                 format!("is a model of task `{}`, not minirts", agent.spec().name),

@@ -64,6 +64,12 @@ pub struct TrainCli {
     /// total) exactly where it stopped.
     #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
     pub resume: Option<std::path::PathBuf>,
+    /// rts: the policy head, flags (the 9-flag sets) or categorical (the primary flag alone).
+    #[arg(long, default_value = "flags", value_parser = ["flags", "categorical"])]
+    pub rts_head: String,
+    /// rts: states of the current frame only, without the player's memory of the game.
+    #[arg(long)]
+    pub current_frame: bool,
 }
 
 /// The options of `eval`.
@@ -164,6 +170,14 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
         quiet: t.quiet,
         resume: t.resume.as_deref(),
         compute: t.compute,
+        rts: triple_gail::task::rts::RtsInput {
+            head: if t.rts_head == "categorical" {
+                triple_gail::task::Head::Categorical
+            } else {
+                triple_gail::task::Head::Flags
+            },
+            memory: !t.current_frame,
+        },
     };
     train(a, &demos.load_any(task)?)
 }
@@ -248,6 +262,7 @@ pub struct TrainArgs<'a> {
     pub quiet: bool,
     pub resume: Option<&'a Path>,
     pub compute: triple_gail::nn::Compute,
+    pub rts: triple_gail::task::rts::RtsInput,
 }
 
 /// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
@@ -282,7 +297,11 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
-            (AnyTrainer::new(demos, config, a.compute)?, total, metrics)
+            (
+                AnyTrainer::new(demos, config, a.compute, a.rts)?,
+                total,
+                metrics,
+            )
         }
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
