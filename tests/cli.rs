@@ -895,6 +895,20 @@ fn rts_play_and_bench_report_as_documented() {
     assert_eq!(json(&again)["wins"], v["wins"]);
     let (ok, _, err) = cli(&["rts", "play", "--a", "simpel", "--b", "simple"]);
     assert!(!ok && err.contains("`simpel` is unknown"), "{err}");
+    // the instruction experts, and any player at another frame skip
+    let (ok, out, err) = cli(&[
+        "rts",
+        "play",
+        "--a",
+        "instructions-simple@50",
+        "--b",
+        "simple@50",
+        "--games",
+        "4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["games"], 4);
     let (ok, _, err) = cli(&[
         "rts", "play", "--a", "simple", "--b", "simple", "--games", "0",
     ]);
@@ -971,7 +985,50 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
         assert_eq!(v[k]["report"]["games"], 6, "{v}");
         let acc = v[k]["selectionAccuracy"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&acc), "{v}");
+        assert_eq!(v[k]["outcomes"].as_array().unwrap().len(), 6, "{v}");
     }
+    // the selector on the experts' test games, with and without the previous action
+    assert_eq!(
+        v["demoSelection"]["withPrev"].as_array().unwrap().len(),
+        2,
+        "{v}"
+    );
+    // the ablations train from the CLI too: one action a decision, the current frame alone
+    let cat = dir.join("categorical");
+    let (ok, _, err) = cli(&[
+        "train",
+        "--task",
+        "rts",
+        "--algo",
+        "bc",
+        "--iterations",
+        "2",
+        "--rts-head",
+        "categorical",
+        "--current-frame",
+        "--quiet",
+        "--out",
+        cat.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let cm = cat.join("model.bin");
+    let (ok, stdout, err) = cli(&[
+        "eval",
+        "--task",
+        "rts",
+        "--model",
+        cm.to_str().unwrap(),
+        "--games",
+        "2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        json(&stdout)["demoSelection"].is_null(),
+        "BC has no selector"
+    );
+    let (ok, _, err) = cli(&["train", "--task", "rts", "--rts-head", "softmax"]);
+    assert!(!ok && err.contains("softmax"), "{err}");
     let model_player = format!("model:{m}");
     let (ok, stdout, err) = cli(&[
         "rts",

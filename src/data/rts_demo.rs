@@ -135,9 +135,26 @@ pub fn record_game(
     expert: &mut dyn Player,
     opponent: &mut dyn Player,
 ) -> RecordedGame {
-    let mut g = Game::new(seed);
     let mut memory = Memory::new();
     let (mut states, mut flags) = (Vec::new(), Vec::new());
+    let (outcome, ticks) = play_expert_game(seed, side, expert, opponent, &mut |g, me, set| {
+        states.extend(agent_state(&mut memory, g, me));
+        flags.push(set.0);
+    });
+    (states, flags, outcome, ticks)
+}
+
+/// Play one game of `expert` (side `side`, deciding at its own frame skip) against `opponent`,
+/// calling `on_decision(game, side, flags)` at every 50-tick agent decision with the flag set
+/// the expert names then; returns the outcome and the game's length.
+pub fn play_expert_game(
+    seed: u64,
+    side: u8,
+    expert: &mut dyn Player,
+    opponent: &mut dyn Player,
+    on_decision: &mut dyn FnMut(&Game, u8, ActionSet),
+) -> (Outcome, u32) {
+    let mut g = Game::new(seed);
     while !g.done() {
         for me in [0u8, 1] {
             if me == side {
@@ -148,8 +165,7 @@ pub fn record_game(
                 if record || act {
                     let set = expert.decide(&g, me);
                     if record {
-                        states.extend(agent_state(&mut memory, &g, me));
-                        flags.push(set.0);
+                        on_decision(&g, me, set);
                     }
                     if act {
                         apply(&mut g, me, set);
@@ -163,7 +179,20 @@ pub fn record_game(
         g.step();
     }
     let outcome = g.outcome().expect("the loop ends when the game does");
-    (states, flags, outcome, g.tick)
+    (outcome, g.tick)
+}
+
+/// Replay demonstration `d`'s game exactly (its expert at its own frame skip), calling
+/// `on_decision` at each of its recorded decisions.
+pub fn replay(d: &RtsDemo, on_decision: &mut dyn FnMut(&Game, u8, ActionSet)) {
+    let mut opp = target_of(d.label);
+    play_expert_game(
+        d.seed,
+        d.side,
+        &mut expert_of(d.label),
+        &mut opp,
+        on_decision,
+    );
 }
 
 /// A set of RTS demonstrations.
@@ -342,6 +371,12 @@ mod tests {
             .flat_map(|d| &d.flags)
             .filter(|f| f.count_ones() > 1);
         assert!(several.count() > 0, "the experts set several flags at once");
+        // a replay passes the same decisions again
+        for d in &set.demos {
+            let mut flags = Vec::new();
+            replay(d, &mut |_, _, f| flags.push(f.0));
+            assert_eq!(flags, d.flags);
+        }
         let again = RtsDemoSet::generate(&config).unwrap();
         assert_eq!(set.checksum(), again.checksum());
         let other = RtsDemoSet::generate(&RtsDemoConfig { seed: 6, ..config }).unwrap();

@@ -368,7 +368,11 @@ impl Measured for RtsTask {
             }
         };
         let games = o.episodes.unwrap_or(RTS_DEFAULT_GAMES);
-        Ok((evaluate_rts(agent, games, seed, drive)?, None))
+        let mut e = evaluate_rts(agent, games, seed, drive)?;
+        if drive == RtsDrive::Selector {
+            e.demo_selection = super::rts_selection::demo_selection(agent, self, o.split())?;
+        }
+        Ok((e, None))
     }
 
     fn with_rts_input(&self, input: RtsInput) -> Result<Self> {

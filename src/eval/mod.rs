@@ -19,6 +19,8 @@ pub mod modes;
 pub mod phases;
 pub mod rts;
 pub mod rts_experiment;
+pub mod rts_selection;
+pub mod rts_tables;
 pub mod skills;
 pub mod stats;
 pub mod sweep;

@@ -11,7 +11,7 @@ use crate::algo::agent::{Agent, Hysteresis};
 use crate::data::rts_demo::target_of;
 use crate::error::{Error, Result};
 use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
-use crate::rts::arena::{run_match, MatchReport};
+use crate::rts::arena::{run_match_outcomes, MatchReport};
 use crate::rts::features::agent_state;
 use crate::rts::memory::Memory;
 use crate::rts::rules::{Action, ActionSet, ACTIONS};
@@ -122,6 +122,25 @@ pub struct RtsMatch {
     /// Fraction of decisions at which the selector named the opponent's label (0 without a
     /// selector).
     pub selection_accuracy: f64,
+    /// Every game's outcome from the model's side (+1 win, -1 loss, 0 tie), in game order (game
+    /// `k` of every model's match starts the same, so models compare game by game).
+    #[serde(default)]
+    pub outcomes: Vec<i8>,
+}
+
+/// The selector scored on the expert's own games of a split, teacher-forced: at each decision
+/// from the recorded state and the expert's previous flag set, and again with the previous
+/// action zeroed. Per label (the games of the anti-SIMPLE expert, then anti-HIT_N_RUN's), the
+/// fraction of decisions it names the label. If these are high while the accuracy in the
+/// model's own games is near chance, the previous action carries the expert's identity.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct DemoSelection {
+    /// With the expert's previous flag set.
+    pub with_prev: [f64; 2],
+    /// With the previous action zeroed.
+    pub without_prev: [f64; 2],
 }
 
 /// A model's win rates against both built-in AIs.
@@ -133,6 +152,10 @@ pub struct RtsEvaluation {
     pub vs_simple: RtsMatch,
     /// Against HIT_N_RUN.
     pub vs_hit_n_run: RtsMatch,
+    /// The selector on the expert's games of the split (absent without a selector, and in
+    /// runs made before it was measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demo_selection: Option<DemoSelection>,
 }
 
 /// Play `games` games of `agent` against each built-in AI (match seed `seed`; the model takes
@@ -162,7 +185,7 @@ pub fn evaluate_rts(
             Box::new(p) as Box<dyn Player>
         };
         let mut them = || Box::new(opponent) as Box<dyn Player>;
-        let report = run_match(&mut me, &mut them, games, seed)?;
+        let (report, outcomes) = run_match_outcomes(&mut me, &mut them, games, seed)?;
         let t = tally.take();
         if let Some(e) = t.error {
             return Err(e);
@@ -176,6 +199,7 @@ pub fn evaluate_rts(
             opponent,
             report,
             selection_accuracy,
+            outcomes,
         });
     }
     let vs_hit_n_run = rows.pop().expect("two rows");
@@ -183,69 +207,6 @@ pub fn evaluate_rts(
     Ok(RtsEvaluation {
         vs_simple,
         vs_hit_n_run,
-    })
-}
-
-/// How well a rule reads the opponent from what the player sees, on the expert's games of a
-/// split: at each decision, enemy range units in sight mean HIT_N_RUN, enemy melee units in sight
-/// mean SIMPLE (range first), and nothing in sight the first label; `remember` keeps the last
-/// sighting instead.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub struct RtsLabelRule {
-    /// Fraction of decisions the rule labels right, from what is in sight now.
-    pub accuracy: f64,
-    /// The same, remembering the last sighting.
-    pub accuracy_with_memory: f64,
-    /// Fraction of decisions with an enemy troop in sight.
-    pub troops_in_sight: f64,
-    /// Decisions counted.
-    pub decisions: usize,
-}
-
-/// The label rule over the expert's games of `split` in `task` (replayed exactly).
-pub fn rts_label_rule(
-    task: &crate::task::RtsTask,
-    split: crate::data::Split,
-) -> Result<RtsLabelRule> {
-    use crate::rts::fog::visible_enemies;
-    use crate::rts::units::Kind;
-    use crate::task::{Horizon, Task, TaskEnv};
-    let mut env = task.make_env()?;
-    let (mut n, mut right, mut right_mem, mut seen) = (0usize, 0usize, 0usize, 0usize);
-    let mut a = vec![0f32; ACTIONS];
-    for ep in task.episodes(split) {
-        env.reset(ep, Horizon::Evaluation)?;
-        let label = task.label(ep);
-        let mut memory = None;
-        for t in 0..task.horizon(ep) {
-            let g = env.game();
-            let me = env.side();
-            let fog = crate::rts::fog::Fog::of(g, me);
-            let kinds: Vec<Kind> = visible_enemies(g, me, &fog).map(|u| u.kind).collect();
-            let now = if kinds.contains(&Kind::Range) {
-                Some(1)
-            } else if kinds.contains(&Kind::Melee) {
-                Some(0)
-            } else {
-                None
-            };
-            if now.is_some() {
-                memory = now;
-                seen += 1;
-            }
-            right += usize::from(now.unwrap_or(0) == label);
-            right_mem += usize::from(memory.unwrap_or(0) == label);
-            n += 1;
-            task.expert_action(ep, t, &mut a);
-            env.step(&a);
-        }
-    }
-    let d = n.max(1) as f64;
-    Ok(RtsLabelRule {
-        accuracy: right as f64 / d,
-        accuracy_with_memory: right_mem as f64 / d,
-        troops_in_sight: seen as f64 / d,
-        decisions: n,
+        demo_selection: None,
     })
 }

@@ -6,9 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::experiment::mean_std;
-use super::grid::{reports_of, At, Run};
-use super::rts::{RtsEvaluation, RtsLabelRule};
+use super::grid::Run;
+use super::rts::RtsEvaluation;
 pub use super::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::error::Result;
 use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
@@ -144,106 +143,6 @@ pub fn scripted_rows(games: usize, seeds: u64) -> Result<Vec<ScriptedRow>> {
     Ok(out)
 }
 
-/// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
-const TABLE3: [(&str, &str, bool, &str); 9] = [
-    ("BC", "bc", false, "42.7 ± 5.6 | 31.5 ± 3.8"),
-    ("BC+label", "bc+label", true, "-"),
-    ("GAIL", "gail", false, "60.4 ± 7.2 | 52.4 ± 6.4"),
-    ("CGAIL", "cgail", false, "67.5 ± 5.6 | 60.5 ± 6.3"),
-    (
-        "Triple-GAIL",
-        "triple-gail",
-        false,
-        "73.9 ± 3.2 | 68.3 ± 5.6",
-    ),
-    ("Triple-GAIL \\R_E", "triple-gail-no-re", false, "-"),
-    ("Triple-GAIL \\R_G", "triple-gail-no-rg", false, "-"),
-    ("CGAIL+label", "cgail", true, "69.5 ± 6.9 | 62.7 ± 7.3"),
-    (
-        "Triple-GAIL+label",
-        "triple-gail",
-        true,
-        "78.9 ± 3.2 | 76.3 ± 6.6",
-    ),
-];
-
-fn pct(v: &[f64]) -> String {
-    if v.is_empty() {
-        return "-".into();
-    }
-    let (m, s) = mean_std(v);
-    format!("{:.1} ± {:.1}", 100.0 * m, 100.0 * s)
-}
-
-/// Table III as Markdown: win % (ties excluded) against each AI, mean ± std over seeds, the
-/// selector's accuracy, and the paper's numbers; the label rule's accuracy on the expert's test
-/// games closes it.
-pub fn table3(
-    runs: &[RtsRunRecord],
-    scripted: &[ScriptedRow],
-    rule: Option<&RtsLabelRule>,
-) -> String {
-    let mut s = String::from(
-        "| Algorithm | vs SIMPLE | vs HIT_N_RUN | selection accuracy (vs S / vs H) | seeds | paper (vs S / vs H) |\n|---|---|---|---|---|---|\n",
-    );
-    for (row, variant, label, paper) in TABLE3 {
-        let of: Vec<&RtsEvaluation> = reports_of(
-            runs,
-            variant,
-            if label { At::TrueLabel } else { At::Selected },
-        );
-        if of.is_empty() {
-            continue;
-        }
-        let ws: Vec<f64> = of.iter().map(|e| e.vs_simple.report.win_rate).collect();
-        let wh: Vec<f64> = of.iter().map(|e| e.vs_hit_n_run.report.win_rate).collect();
-        let sel = if label
-            || !runs
-                .iter()
-                .any(|r| r.variant == variant && r.config.has_selector())
-        {
-            "-".to_string()
-        } else {
-            let a: Vec<f64> = of.iter().map(|e| e.vs_simple.selection_accuracy).collect();
-            let b: Vec<f64> = of
-                .iter()
-                .map(|e| e.vs_hit_n_run.selection_accuracy)
-                .collect();
-            format!("{} / {}", pct(&a), pct(&b))
-        };
-        s += &format!(
-            "| {row} | {} | {} | {sel} | {} | {} |\n",
-            pct(&ws),
-            pct(&wh),
-            of.len(),
-            paper.replace(" | ", " / ")
-        );
-    }
-    for r in scripted {
-        let paper = match r.name.as_str() {
-            "Expert matched" => "95.2 ± 1.7 / 90.6 ± 4.9",
-            "Expert mismatched" => "38.2 ± 4.5 / 54.3 ± 5.9",
-            _ => "-",
-        };
-        s += &format!(
-            "| {} | {} | {} | - | {} matches | {paper} |\n",
-            r.name,
-            pct(&r.vs_simple),
-            pct(&r.vs_hit_n_run),
-            r.vs_simple.len()
-        );
-    }
-    if let Some(r) = rule {
-        s += &format!(
-            "| label rule: enemy range in sight = HIT_N_RUN, melee = SIMPLE (on the experts' test games) | - | - | {:.1} (remembering sightings: {:.1}); a troop in sight at {:.1}% of decisions | - | - |\n",
-            100.0 * r.accuracy,
-            100.0 * r.accuracy_with_memory,
-            100.0 * r.troops_in_sight
-        );
-    }
-    s
-}
-
 /// A small RTS task of `train` games per label (seed `seed`) and a quick grid of `iterations`.
 #[cfg(test)]
 fn small(
@@ -321,10 +220,31 @@ mod tests {
         assert!(tg.test_label.is_some(), "conditioned: the +label row too");
         let bc = crate::eval::grid::run(&task, &grid, &variant("bc").unwrap(), 1, &opts).unwrap();
         assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
-        let rule = crate::eval::rts::rts_label_rule(&task, crate::data::Split::Test).unwrap();
-        assert!(rule.decisions > 0 && (0.0..=1.0).contains(&rule.accuracy));
-        assert!(rule.accuracy_with_memory >= 0.0 && rule.troops_in_sight <= 1.0);
-        let table = table3(&[tg, bc], &scripted_rows(10, 1).unwrap(), Some(&rule));
+        // the selector is scored on the experts' games too, with and without a_prev
+        let d = tg.test.demo_selection.expect("a selector");
+        assert!(d
+            .with_prev
+            .iter()
+            .chain(&d.without_prev)
+            .all(|a| (0.0..=1.0).contains(a)));
+        assert!(bc.test.demo_selection.is_none());
+        assert_eq!(tg.test.vs_simple.outcomes.len(), 6);
+        assert!(tg
+            .test
+            .vs_simple
+            .outcomes
+            .iter()
+            .all(|o| (-1..=1).contains(o)));
+        let base = crate::eval::rts_selection::selection_baselines(&task, crate::data::Split::Test)
+            .unwrap();
+        assert_eq!(base.len(), 4);
+        // always anti-SIMPLE: right on every anti-SIMPLE decision, never on the others
+        assert_eq!(base[0].per_label, [1.0, 0.0]);
+        assert_eq!(base[0].balanced(), 0.5);
+        // the ceiling is at least a coin on every label and at least the remembering rule's
+        assert!(base[3].per_label.iter().all(|&a| a >= 0.5));
+        let runs = [tg, bc];
+        let table = crate::eval::rts_tables::table3(&runs, &scripted_rows(10, 1).unwrap());
         for row in [
             "| BC |",
             "| Triple-GAIL |",
@@ -333,6 +253,14 @@ mod tests {
         ] {
             assert!(table.contains(row), "{row} in\n{table}");
         }
+        let sel = crate::eval::rts_tables::selection_table(&runs, &base);
+        assert!(sel.contains("| always anti-SIMPLE (learns nothing) | experts' test games | 100.0 | 0.0 | 50.0 |"), "{sel}");
+        assert!(
+            sel.contains("| Triple-GAIL | its own test games |"),
+            "{sel}"
+        );
+        let diff = crate::eval::rts_tables::rts_differences(&runs);
+        assert!(diff.contains("| Triple-GAIL - BC | 1 / 1 |"), "{diff}");
         assert!(!table.contains("| GAIL |"), "no runs, no row");
     }
 }

@@ -42,9 +42,22 @@ pub fn run_match(
     games: usize,
     seed: u64,
 ) -> Result<MatchReport> {
+    Ok(run_match_outcomes(a, b, games, seed)?.0)
+}
+
+/// [`run_match`], with every game's outcome from a's side (+1 a win, -1 a loss, 0 a tie), in
+/// game order: game `k` of two matches of the same seed starts the same, so matches of two
+/// players can be compared game by game.
+pub fn run_match_outcomes(
+    a: &mut dyn FnMut() -> Box<dyn Player>,
+    b: &mut dyn FnMut() -> Box<dyn Player>,
+    games: usize,
+    seed: u64,
+) -> Result<(MatchReport, Vec<i8>)> {
     if games == 0 {
         return Err(Error::config("games", "must be at least 1"));
     }
+    let mut outcomes = Vec::with_capacity(games);
     let (mut wins, mut losses, mut ties, mut ticks) = (0, 0, 0, 0u64);
     let t0 = web_time::Instant::now();
     for k in 0..games {
@@ -57,14 +70,20 @@ pub fn run_match(
             play(&mut g, [pb.as_mut(), pa.as_mut()])
         };
         ticks += g.tick as u64;
-        match outcome {
-            Outcome::Win(p) if p == side => wins += 1,
-            Outcome::Win(_) => losses += 1,
-            Outcome::Tie => ties += 1,
+        let o = match outcome {
+            Outcome::Win(p) if p == side => 1,
+            Outcome::Win(_) => -1,
+            Outcome::Tie => 0,
+        };
+        match o {
+            1 => wins += 1,
+            -1 => losses += 1,
+            _ => ties += 1,
         }
+        outcomes.push(o);
     }
     let secs = t0.elapsed().as_secs_f64().max(1e-9);
-    Ok(MatchReport {
+    let report = MatchReport {
         games,
         wins,
         losses,
@@ -76,7 +95,8 @@ pub fn run_match(
         },
         mean_ticks: ticks as f64 / games as f64,
         ticks_per_s: ticks as f64 / secs,
-    })
+    };
+    Ok((report, outcomes))
 }
 
 /// The scripted players' names, as [`builtin_player`] takes them.

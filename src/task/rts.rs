@@ -97,9 +97,14 @@ impl RtsTask {
         self.input
     }
 
-    /// The expert's action of decision `t` of demonstration `ep` as this task's action vector.
+    /// The expert's action of decision `t` of demonstration `ep` as this task's action vector;
+    /// past its last decision (a replay at 50 ticks can outlast the expert's 20-tick game) the
+    /// empty set, START.
     fn action_of(&self, ep: usize, t: usize) -> [f32; ACTIONS] {
         let d = &self.set.demos[ep];
+        if t >= d.len() {
+            return ActionSet::default().to_vector();
+        }
         match self.input.head {
             Head::Categorical => ActionSet::one(d.primary(t)).to_vector(),
             _ => ActionSet(d.flags[t]).to_vector(),

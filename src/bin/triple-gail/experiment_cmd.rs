@@ -16,10 +16,9 @@ use triple_gail::eval::{
 use triple_gail::task::{HighwayTask, Task};
 
 use crate::data_cmd::DemoSource;
-use triple_gail::eval::rts::rts_label_rule;
-use triple_gail::eval::rts_experiment::{
-    scripted_rows, table3, RtsRunRecord, ScriptedRow, RTS_VARIANTS,
-};
+use triple_gail::eval::rts_experiment::{scripted_rows, RtsRunRecord, ScriptedRow, RTS_VARIANTS};
+use triple_gail::eval::rts_selection::selection_baselines;
+use triple_gail::eval::rts_tables::{rts_differences, selection_table, table3};
 use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
@@ -318,13 +317,20 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     let set = demos.load_any(TaskKind::Rts)?;
     let task = triple_gail::task::RtsTask::new(set.rts("Table III")?.clone());
     let trained_on = runs.first().map(|r| r.fingerprint.clone());
-    let rule = match trained_on {
-        Some(f) if f == task.fingerprint() => Some(rts_label_rule(&task, Split::Test)?),
-        _ => None,
+    // the rows that learn nothing read the experts' games the runs were trained on
+    let baselines = match trained_on {
+        Some(f) if f == task.fingerprint() => selection_baselines(&task, Split::Test)?,
+        _ => Vec::new(),
     };
-    let t3 = table3(&runs, &scripted, rule.as_ref());
-    let p = out.join("table3.md");
-    std::fs::write(&p, &t3).map_err(|e| io(&p, e))?;
+    let t3 = table3(&runs, &scripted);
+    for (name, text) in [
+        ("table3.md", t3.clone()),
+        ("selection.md", selection_table(&runs, &baselines)),
+        ("differences.md", rts_differences(&runs)),
+    ] {
+        let p = out.join(name);
+        std::fs::write(&p, text).map_err(|e| io(&p, e))?;
+    }
     let named: Vec<(&str, &[experiment::CurvePoint])> = runs
         .iter()
         .map(|r| (r.variant.as_str(), r.curve.as_slice()))
@@ -343,7 +349,7 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     std::fs::write(&p, figures::rts_frames(1, &[600, 1500, 30_000])).map_err(|e| io(&p, e))?;
     println!("{t3}");
     eprintln!(
-        "wrote {}/table3.md, curves.svg and fig3.svg from {} runs",
+        "wrote {}/table3.md, selection.md, differences.md, curves.svg and fig3.svg from {} runs",
         out.display(),
         runs.len()
     );

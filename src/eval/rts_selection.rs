@@ -1,0 +1,142 @@
+//! Selection on Mini-RTS, reported so that a selector can be told from the benchmark's free
+//! answers: per opponent (the fraction of the decisions in games against it that name its label),
+//! their mean (balanced accuracy, which "always anti-SIMPLE" puts at 50%), and pooled. The rows
+//! that learn nothing read the expert's games of a split, replayed exactly: always anti-SIMPLE,
+//! the sighting rule (enemy range units in sight mean HIT_N_RUN, melee SIMPLE, range first;
+//! nothing in sight anti-SIMPLE), the same rule remembering its last sighting, and the fogged
+//! ceiling (right once an enemy troop trained in the game, whose type names its AI, has ever
+//! been in sight; a coin before). A learned selector is scored on the same games
+//! teacher-forced ([`demo_selection`]) and in its own games (`RtsMatch::selection_accuracy`).
+
+use serde::{Deserialize, Serialize};
+
+use super::rts::DemoSelection;
+use crate::algo::Agent;
+use crate::data::rts_demo::replay;
+use crate::data::Split;
+use crate::error::Result;
+use crate::rts::fog::{visible_enemies, Fog};
+use crate::rts::rules::ACTIONS;
+use crate::rts::units::Kind;
+use crate::task::{RtsTask, Task};
+
+/// One selection row: per label, the fraction of that label's decisions named right.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct SelectionRow {
+    /// The row's name.
+    pub name: String,
+    /// Accuracy on the decisions of each label's games.
+    pub per_label: [f64; 2],
+    /// Decisions of each label.
+    pub decisions: [usize; 2],
+}
+
+impl SelectionRow {
+    /// The mean of the per-label accuracies.
+    pub fn balanced(&self) -> f64 {
+        (self.per_label[0] + self.per_label[1]) / 2.0
+    }
+
+    /// The accuracy over all decisions.
+    pub fn pooled(&self) -> f64 {
+        let n = (self.decisions[0] + self.decisions[1]).max(1) as f64;
+        (self.per_label[0] * self.decisions[0] as f64
+            + self.per_label[1] * self.decisions[1] as f64)
+            / n
+    }
+}
+
+/// The rows that learn nothing on the expert's games of `split` (see the module's
+/// documentation).
+///
+/// # Errors
+/// None today; kept fallible for tasks whose games cannot be replayed.
+pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<SelectionRow>> {
+    // right[row][label], n[label]
+    let mut right = [[0.0f64; 2]; 4];
+    let mut n = [0usize; 2];
+    for ep in task.episodes(split) {
+        let d = &task.set().demos[ep];
+        let label = d.label;
+        let (mut last, mut revealed, mut first_id) = (None, false, None::<u32>);
+        replay(d, &mut |g, me, _| {
+            // units of the starting layout have the smallest ids; later ones were trained
+            let start =
+                *first_id.get_or_insert_with(|| g.units.iter().map(|u| u.id).max().unwrap_or(0));
+            let fog = Fog::of(g, me);
+            let seen: Vec<_> = visible_enemies(g, me, &fog).collect();
+            let kinds: Vec<Kind> = seen.iter().map(|u| u.kind).collect();
+            let now = if kinds.contains(&Kind::Range) {
+                Some(1)
+            } else if kinds.contains(&Kind::Melee) {
+                Some(0)
+            } else {
+                None
+            };
+            last = now.or(last);
+            revealed |= seen.iter().any(|u| u.kind.troop() && u.id > start);
+            right[0][label] += f64::from(u8::from(label == 0));
+            right[1][label] += f64::from(u8::from(now.unwrap_or(0) == label));
+            right[2][label] += f64::from(u8::from(last.unwrap_or(0) == label));
+            right[3][label] += if revealed { 1.0 } else { 0.5 };
+            n[label] += 1;
+        });
+    }
+    let names = [
+        "always anti-SIMPLE",
+        "sighting rule (troops in sight now)",
+        "sighting rule, remembering the last sighting",
+        "fogged ceiling (right once a trained enemy troop was seen)",
+    ];
+    Ok(names
+        .iter()
+        .zip(right)
+        .map(|(name, r)| SelectionRow {
+            name: name.to_string(),
+            per_label: [0, 1].map(|l| r[l] / n[l].max(1) as f64),
+            decisions: n,
+        })
+        .collect())
+}
+
+/// `agent`'s selector on the expert's games of `split`, teacher-forced (see [`DemoSelection`]);
+/// `None` without a selector.
+///
+/// # Errors
+/// [`crate::Error::Data`] for a model whose state does not fit the task's.
+pub fn demo_selection(
+    agent: &Agent,
+    task: &RtsTask,
+    split: Split,
+) -> Result<Option<DemoSelection>> {
+    if !agent.has_selector() {
+        return Ok(None);
+    }
+    let e = task.expert(split);
+    let (sd, m) = (task.spec().state_size, agent.spec().state_size);
+    let states: Vec<f32> = e
+        .states
+        .chunks(sd)
+        .flat_map(|row| row[..m.min(sd)].iter().copied())
+        .collect();
+    let s = agent.normalise(&states);
+    let zeros = vec![0f32; e.prev_actions.len()];
+    let mut out = [[0f64; 2]; 2];
+    for (k, prev) in [&e.prev_actions, &zeros].into_iter().enumerate() {
+        let p = agent.probabilities(&s, prev);
+        let mut right = [0usize; 2];
+        let mut n = [0usize; 2];
+        for (t, &label) in e.labels.iter().enumerate() {
+            let named = usize::from(p[2 * t + 1] > p[2 * t]);
+            right[label] += usize::from(named == label);
+            n[label] += 1;
+        }
+        out[k] = [0, 1].map(|l| right[l] as f64 / n[l].max(1) as f64);
+    }
+    debug_assert_eq!(e.prev_actions.len(), e.labels.len() * ACTIONS);
+    Ok(Some(DemoSelection {
+        with_prev: out[0],
+        without_prev: out[1],
+    }))
+}

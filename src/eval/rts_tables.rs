@@ -1,0 +1,282 @@
+//! Table III's Markdown, computed from the run files: win rates with their 95% t intervals over
+//! seeds (over match seeds for the scripted rows), selection reported per opponent and balanced
+//! beside the rows that learn nothing, and paired differences between methods with intervals from
+//! a bootstrap that resamples the training seeds and the test games together (every model plays
+//! the same test games, game `k` of each match starting the same).
+
+use super::differences::difference_cell;
+use super::experiment::cell;
+use super::grid::{reports_of, At};
+use super::rts::{RtsEvaluation, RtsMatch};
+use super::rts_experiment::{RtsRunRecord, ScriptedRow};
+use super::rts_selection::SelectionRow;
+use super::stats::difference;
+
+/// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
+const TABLE3: [(&str, &str, bool, &str); 12] = [
+    ("BC", "bc", false, "42.7 ± 5.6 / 31.5 ± 3.8"),
+    ("BC+label", "bc+label", true, "-"),
+    ("GAIL", "gail", false, "60.4 ± 7.2 / 52.4 ± 6.4"),
+    ("CGAIL", "cgail", false, "67.5 ± 5.6 / 60.5 ± 6.3"),
+    (
+        "Triple-GAIL",
+        "triple-gail",
+        false,
+        "73.9 ± 3.2 / 68.3 ± 5.6",
+    ),
+    ("Triple-GAIL \\R_E", "triple-gail-no-re", false, "-"),
+    ("Triple-GAIL \\R_G", "triple-gail-no-rg", false, "-"),
+    ("CGAIL+label", "cgail", true, "69.5 ± 6.9 / 62.7 ± 7.3"),
+    (
+        "Triple-GAIL+label",
+        "triple-gail",
+        true,
+        "78.9 ± 3.2 / 76.3 ± 6.6",
+    ),
+    (
+        "BC, categorical head (primary flag)",
+        "bc-categorical",
+        false,
+        "-",
+    ),
+    (
+        "Triple-GAIL, categorical head",
+        "triple-gail-categorical",
+        false,
+        "-",
+    ),
+    (
+        "Triple-GAIL, current frame (no memory)",
+        "triple-gail-current-frame",
+        false,
+        "-",
+    ),
+];
+
+/// The paired differences: (row, A, B).
+const DIFFERENCES: [(&str, &str, &str); 8] = [
+    ("Triple-GAIL - BC", "triple-gail", "bc"),
+    ("Triple-GAIL - GAIL", "triple-gail", "gail"),
+    ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
+    ("\\R_E - Triple-GAIL", "triple-gail-no-re", "triple-gail"),
+    ("\\R_G - Triple-GAIL", "triple-gail-no-rg", "triple-gail"),
+    (
+        "categorical - flags (Triple-GAIL)",
+        "triple-gail-categorical",
+        "triple-gail",
+    ),
+    ("categorical - flags (BC)", "bc-categorical", "bc"),
+    (
+        "current frame - memory (Triple-GAIL)",
+        "triple-gail-current-frame",
+        "triple-gail",
+    ),
+];
+
+fn has_selector(runs: &[RtsRunRecord], variant: &str) -> bool {
+    runs.iter()
+        .any(|r| r.variant == variant && r.config.has_selector())
+}
+
+/// The balanced selection accuracy of an evaluation in the model's own games.
+fn balanced(e: &RtsEvaluation) -> f64 {
+    (e.vs_simple.selection_accuracy + e.vs_hit_n_run.selection_accuracy) / 2.0
+}
+
+/// Table III as Markdown: win % (ties excluded, as ELF counts) against each AI, mean [95% t
+/// interval] over seeds; the selector's balanced accuracy in the model's own games and on the
+/// expert's test games (teacher-forced); the paper's numbers.
+pub fn table3(runs: &[RtsRunRecord], scripted: &[ScriptedRow]) -> String {
+    let mut s = String::from(
+        "| Algorithm | vs SIMPLE | vs HIT_N_RUN | selection, own games (balanced) | selection, experts' games (balanced) | seeds | paper (vs S / vs H) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for (row, variant, label, paper) in TABLE3 {
+        let of = reports_of(
+            runs,
+            variant,
+            if label { At::TrueLabel } else { At::Selected },
+        );
+        if of.is_empty() {
+            continue;
+        }
+        let win = |f: fn(&RtsEvaluation) -> &RtsMatch| {
+            let v: Vec<f64> = of.iter().map(|e| f(e).report.win_rate).collect();
+            cell(&v, 100.0, 1, false)
+        };
+        let (own, demo) = if label || !has_selector(runs, variant) {
+            ("-".to_string(), "-".to_string())
+        } else {
+            let own: Vec<f64> = of.iter().map(|e| balanced(e)).collect();
+            let demo: Vec<f64> = of
+                .iter()
+                .filter_map(|e| e.demo_selection)
+                .map(|d| (d.with_prev[0] + d.with_prev[1]) / 2.0)
+                .collect();
+            (cell(&own, 100.0, 1, false), cell(&demo, 100.0, 1, false))
+        };
+        s += &format!(
+            "| {row} | {} | {} | {own} | {demo} | {} | {paper} |\n",
+            win(|e| &e.vs_simple),
+            win(|e| &e.vs_hit_n_run),
+            of.len(),
+        );
+    }
+    for r in scripted {
+        let paper = match r.name.as_str() {
+            "Expert matched" => "95.2 ± 1.7 / 90.6 ± 4.9",
+            "Expert mismatched" => "38.2 ± 4.5 / 54.3 ± 5.9",
+            _ => "-",
+        };
+        s += &format!(
+            "| {} | {} | {} | - | - | {} matches | {paper} |\n",
+            r.name,
+            cell(&r.vs_simple, 100.0, 1, false),
+            cell(&r.vs_hit_n_run, 100.0, 1, false),
+            r.vs_simple.len()
+        );
+    }
+    s
+}
+
+/// Selection as Markdown: per opponent and balanced, the rows that learn nothing on the expert's
+/// test games, then every learned selector on the same games (teacher-forced, with and without
+/// the previous action) and in its own games, mean [95% t interval] over seeds.
+pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> String {
+    let mut s = String::from(
+        "| selector | where | vs SIMPLE | vs HIT_N_RUN | balanced | seeds |\n|---|---|---|---|---|---|\n",
+    );
+    for b in baselines {
+        s += &format!(
+            "| {} (learns nothing) | experts' test games | {:.1} | {:.1} | {:.1} | - |\n",
+            b.name,
+            100.0 * b.per_label[0],
+            100.0 * b.per_label[1],
+            100.0 * b.balanced()
+        );
+    }
+    for (row, variant, label, _) in TABLE3 {
+        if label || !has_selector(runs, variant) {
+            continue;
+        }
+        let of = reports_of(runs, variant, At::Selected);
+        let demo: Vec<_> = of.iter().filter_map(|e| e.demo_selection).collect();
+        let c = |v: Vec<f64>| cell(&v, 100.0, 1, false);
+        type Pick = fn(&super::rts::DemoSelection) -> [f64; 2];
+        let picks: [(&str, Pick); 2] = [
+            ("experts' test games", |d| d.with_prev),
+            ("experts' test games, previous action zeroed", |d| {
+                d.without_prev
+            }),
+        ];
+        for (place, pick) in picks {
+            if demo.is_empty() {
+                continue;
+            }
+            s += &format!(
+                "| {row} | {place} | {} | {} | {} | {} |\n",
+                c(demo.iter().map(|d| pick(d)[0]).collect()),
+                c(demo.iter().map(|d| pick(d)[1]).collect()),
+                c(demo
+                    .iter()
+                    .map(|d| (pick(d)[0] + pick(d)[1]) / 2.0)
+                    .collect()),
+                demo.len()
+            );
+        }
+        s += &format!(
+            "| {row} | its own test games | {} | {} | {} | {} |\n",
+            c(of.iter().map(|e| e.vs_simple.selection_accuracy).collect()),
+            c(of.iter()
+                .map(|e| e.vs_hit_n_run.selection_accuracy)
+                .collect()),
+            c(of.iter().map(|e| balanced(e)).collect()),
+            of.len()
+        );
+    }
+    s
+}
+
+/// Per seed, the per-game scores of `variant` against one AI (win 1, tie 1/2, loss 0).
+fn scores(
+    runs: &[RtsRunRecord],
+    variant: &str,
+    f: fn(&RtsEvaluation) -> &RtsMatch,
+) -> Vec<Vec<f64>> {
+    reports_of(runs, variant, At::Selected)
+        .iter()
+        .map(|e| {
+            f(e).outcomes
+                .iter()
+                .map(|&o| (f64::from(o) + 1.0) / 2.0)
+                .collect()
+        })
+        .collect()
+}
+
+/// The paired differences as Markdown, A minus B in percentage points of the game score (win 1,
+/// tie 1/2, loss 0; ties are rare, so this is the win rate within a fraction of a point),
+/// against each AI and over both, with 95% intervals of a bootstrap over seeds and test games;
+/// and the balanced selection accuracy in the model's own games (over seeds). Bold where the
+/// interval excludes 0; the rest are not resolved at the row's seeds.
+pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
+    let mut s = String::from(
+        "| difference (A - B) | seeds (A / B) | vs SIMPLE | vs HIT_N_RUN | both AIs | balanced selection, own games |\n|---|---|---|---|---|---|\n",
+    );
+    for (k, (row, a, b)) in DIFFERENCES.iter().enumerate() {
+        let (ra, rb) = (
+            reports_of(runs, a, At::Selected),
+            reports_of(runs, b, At::Selected),
+        );
+        if ra.is_empty() || rb.is_empty() {
+            continue;
+        }
+        let seed = 0x7ab1e3 + k as u64;
+        let complete = ra
+            .iter()
+            .chain(&rb)
+            .all(|e| !e.vs_simple.outcomes.is_empty() && !e.vs_hit_n_run.outcomes.is_empty());
+        if !complete {
+            // runs made before per-game outcomes were kept
+            continue;
+        }
+        let per = |f: fn(&RtsEvaluation) -> &RtsMatch| {
+            let (sa, sb) = (scores(runs, a, f), scores(runs, b, f));
+            let games = sa.first().map_or(0, Vec::len);
+            let scenes: Vec<usize> = (0..games).collect();
+            difference(&sa, &sb, &scenes, seed)
+        };
+        let both = {
+            // each seed's games against both AIs, side by side
+            let join = |v: &str| -> Vec<Vec<f64>> {
+                scores(runs, v, |e| &e.vs_simple)
+                    .into_iter()
+                    .zip(scores(runs, v, |e| &e.vs_hit_n_run))
+                    .map(|(mut x, y)| {
+                        x.extend(y);
+                        x
+                    })
+                    .collect()
+            };
+            let (sa, sb) = (join(a), join(b));
+            let scenes: Vec<usize> = (0..sa.first().map_or(0, Vec::len)).collect();
+            difference(&sa, &sb, &scenes, seed + 1)
+        };
+        let sel = if has_selector(runs, a) && has_selector(runs, b) {
+            let v = |r: &[&RtsEvaluation]| -> Vec<Vec<f64>> {
+                r.iter().map(|e| vec![balanced(e)]).collect()
+            };
+            difference_cell(difference(&v(&ra), &v(&rb), &[], seed + 2), 100.0, 1)
+        } else {
+            "-".into()
+        };
+        s += &format!(
+            "| {row} | {} / {} | {} | {} | {} | {sel} |\n",
+            ra.len(),
+            rb.len(),
+            difference_cell(per(|e| &e.vs_simple), 100.0, 1),
+            difference_cell(per(|e| &e.vs_hit_n_run), 100.0, 1),
+            difference_cell(both, 100.0, 1),
+        );
+    }
+    s
+}
