@@ -66,6 +66,7 @@ mod tests {
     #[test]
     fn names_are_the_serde_names_and_others_are_refused_with_the_list() {
         serde_agrees::<crate::algo::Preset>();
+        serde_agrees::<crate::algo::RewardSource>();
         serde_agrees::<crate::algo::Algorithm>();
         serde_agrees::<crate::data::Split>();
         serde_agrees::<crate::nn::Compute>();

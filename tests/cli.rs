@@ -1107,12 +1107,17 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
     }
     for f in [
         "table3.md",
+        "selection.md",
+        "differences.md",
+        "diagnosis.md",
         "curves.svg",
         "scripted.json",
         "runs/bc-s1.json",
     ] {
         assert!(dir.join(f).exists(), "{f}");
     }
+    let sel = std::fs::read_to_string(dir.join("selection.md")).unwrap();
+    assert!(sel.contains("fogged ceiling"), "{sel}");
     // rendering again from the run files alone gives the same table
     let (ok, again, err) = cli(&["experiment", "--task", "rts", "--merge", "--out", out]);
     assert!(ok, "{err}");

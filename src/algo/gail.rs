@@ -51,6 +51,9 @@ pub struct DiscStats {
     pub d_expert: f64,
     /// Mean D on generated triples.
     pub d_generated: f64,
+    /// The share of expert and generated triples D tells apart (D < 1/2 on expert ones, above
+    /// on generated ones).
+    pub accuracy: f64,
 }
 
 /// `config.disc_epochs` epochs of Adam on the discriminator loss over the generated data `g`,
@@ -73,6 +76,7 @@ pub fn update(
     let ne = expert.len();
     let e = expert;
     let (mut loss_m, mut de, mut dg) = (Mean::default(), Mean::default(), Mean::default());
+    let mut acc = Mean::default();
     minibatches(
         rng,
         g.c.len(),
@@ -107,8 +111,11 @@ pub fn update(
                         .mean()
                         .mul_scalar(1.0 - omega);
             }
-            let d_e = values(sigmoid(le.detach()).mean())[0] as f64;
-            let d_g = values(sigmoid(lg.detach()).mean())[0] as f64;
+            let d_e = values(sigmoid(le.clone().detach()).mean())[0] as f64;
+            let d_g = values(sigmoid(lg.clone().detach()).mean())[0] as f64;
+            let told = values(le.detach()).iter().filter(|&&l| l < 0.0).count()
+                + values(lg.detach()).iter().filter(|&&l| l > 0.0).count();
+            acc.add(told as f64 / (2 * b) as f64);
             let l = descend(
                 opt,
                 config.disc_lr,
@@ -127,5 +134,6 @@ pub fn update(
         loss: loss_m.get(),
         d_expert: de.get(),
         d_generated: dg.get(),
+        accuracy: acc.get(),
     })
 }

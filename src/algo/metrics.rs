@@ -16,6 +16,9 @@ pub struct IterationMetrics {
     pub d_expert: f64,
     /// Mean D on generated triples (want 1 from the discriminator's view).
     pub d_generated: f64,
+    /// The share of expert and generated triples the discriminator tells apart in its update.
+    #[serde(default)]
+    pub d_accuracy: f64,
     /// Selector loss (all terms).
     pub selector_loss: f64,
     /// Its adversarial term sum_c C log D.
@@ -26,6 +29,11 @@ pub struct IterationMetrics {
     /// teach the selector anything.
     #[serde(default)]
     pub selector_signal_spread: f64,
+    /// The standard deviation of the reward -log D over the generated samples, within each
+    /// label, averaged over the labels: near 0, the reward is a constant that teaches the
+    /// generator nothing.
+    #[serde(default)]
+    pub reward_std: f64,
     /// R_E.
     pub r_e: f64,
     /// R_G.

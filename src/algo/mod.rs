@@ -25,7 +25,7 @@ pub(crate) mod update;
 pub mod value;
 
 pub use agent::{Agent, Decision, Hysteresis};
-pub use config::{Algorithm, Preset, TrainConfig};
+pub use config::{Algorithm, Preset, RewardSource, TrainConfig};
 pub use metrics::IterationMetrics;
 pub use trainer::Trainer;
 

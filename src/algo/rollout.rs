@@ -7,6 +7,7 @@
 use rand::Rng;
 use rand_distr::StandardNormal;
 
+use super::config::RewardSource;
 use super::context::UpdateCtx;
 use super::samples::{onehot, EpisodeSpan, Generated};
 use super::surrogate::{flag_probabilities, probabilities};
@@ -189,11 +190,16 @@ pub fn sample<T: Task>(
     let m = eps.len();
     let mut per: Vec<Generated> = (0..m).map(|_| Generated::default()).collect();
     let mut noise = vec![0f32; m * ad];
+    // rewarded by the outcome, an episode runs to it
+    let horizon = match ctx.config.reward {
+        RewardSource::Discriminator => Horizon::Demo,
+        RewardSource::Environment => Horizon::Evaluation,
+    };
     let results = run_episodes(
         task,
         envs,
         eps,
-        Horizon::Demo,
+        horizon,
         &mut |req: &StepRequest, _, out: &mut [f32]| {
             let live = req.slots.len();
             let mut s = req.states.to_vec();
@@ -268,6 +274,7 @@ pub fn sample<T: Task>(
             start,
             len: g.c.len(),
             failed: r.failed,
+            success: r.success,
             last,
         });
         out.s.extend(g.s);

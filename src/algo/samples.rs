@@ -60,6 +60,8 @@ pub struct EpisodeSpan {
     pub len: usize,
     /// Ended by a failure (no bootstrap from the last state).
     pub failed: bool,
+    /// Ended by reaching its goal (a success).
+    pub success: bool,
     /// The normalised state after the last step.
     pub last: Vec<f32>,
 }

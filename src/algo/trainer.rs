@@ -22,7 +22,7 @@ use web_time::Instant;
 
 use super::agent::Agent;
 use super::checkpoint::{self, Header, ModelFile, RngState};
-use super::config::{Algorithm, TrainConfig};
+use super::config::{Algorithm, RewardSource, TrainConfig};
 use super::context::UpdateCtx;
 use super::metrics::IterationMetrics;
 use super::parallel;
@@ -308,7 +308,10 @@ impl<T: Task> Trainer<T> {
         let (spec, cfg, idev) = (ctx.spec, ctx.config, ctx.idev);
         let (disc, value) = (self.nets.disc.valid(), self.nets.value.valid());
         let (rewards, advantages) = parallel::one_lane(|| {
-            let r = gail::rewards(&disc, g, spec, cfg.reward_clip, idev);
+            let r = match cfg.reward {
+                RewardSource::Discriminator => gail::rewards(&disc, g, spec, cfg.reward_clip, idev),
+                RewardSource::Environment => outcome_rewards(g),
+            };
             let a = value::advantages(&value, g, &r, spec, cfg, idev);
             (r, a)
         });
@@ -317,6 +320,7 @@ impl<T: Task> Trainer<T> {
             "the mean reward",
             ctx.iteration,
         )?;
+        m.reward_std = reward_std_by_label(&rewards, &g.c, spec.labels);
         Ok(advantages)
     }
 
@@ -401,4 +405,44 @@ impl<T: Task> Trainer<T> {
         t.rng = rng;
         Ok(t)
     }
+}
+
+/// The mean over the labels present of the standard deviation of `rewards` within each label.
+fn reward_std_by_label(rewards: &[f32], labels: &[usize], k: usize) -> f64 {
+    let mut stds = Vec::new();
+    for c in 0..k {
+        let r: Vec<f64> = rewards
+            .iter()
+            .zip(labels)
+            .filter(|(_, &l)| l == c)
+            .map(|(&x, _)| f64::from(x))
+            .collect();
+        if r.len() > 1 {
+            let m = r.iter().sum::<f64>() / r.len() as f64;
+            let var = r.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (r.len() - 1) as f64;
+            stds.push(var.sqrt());
+        }
+    }
+    if stds.is_empty() {
+        0.0
+    } else {
+        stds.iter().sum::<f64>() / stds.len() as f64
+    }
+}
+
+/// The outcome reward of every generated step: 0, but +1 on the last step of an episode that
+/// succeeded and -1 on the last of one that failed.
+fn outcome_rewards(g: &Generated) -> Vec<f32> {
+    let mut r = vec![0f32; g.c.len()];
+    for e in g.episodes.iter().filter(|e| e.len > 0) {
+        let last = e.start + e.len - 1;
+        r[last] = if e.success {
+            1.0
+        } else if e.failed {
+            -1.0
+        } else {
+            0.0
+        };
+    }
+    r
 }

@@ -128,6 +128,7 @@ pub(crate) fn update_players(
     m.disc_loss = d.loss;
     m.d_expert = d.d_expert;
     m.d_generated = d.d_generated;
+    m.d_accuracy = d.accuracy;
     if triple {
         m.lambda_g = cfg.lambda_g.at(it);
         m.selector_loss = s.loss;

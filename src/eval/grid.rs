@@ -36,7 +36,9 @@ pub struct Variant {
 /// the true label, both ablations, the adversarial methods without warm start, Triple-GAIL
 /// without its selector's warm start alone, Triple-GAIL without the history lags of 80
 /// and 130 steps (where the task has them), and on Mini-RTS the categorical head on the primary
-/// flag (BC and Triple-GAIL) and Triple-GAIL on the current frame alone (no memory).
+/// flag (BC and Triple-GAIL), Triple-GAIL on the current frame alone (no memory), and the
+/// diagnosis `trpo-win-reward`: the same warm start and TRPO, rewarded by the games' results
+/// instead of a discriminator, over whole games.
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
     let v = |name, overrides| Variant {
@@ -101,6 +103,14 @@ pub fn variants() -> Vec<Variant> {
                 json!({"algorithm": "triple-gail"}),
             )
         },
+        Variant {
+            // the default input: it only marks the diagnosis as Mini-RTS's
+            rts: Some(RtsInput::default()),
+            ..v(
+                "trpo-win-reward",
+                json!({"algorithm": "gail", "reward": "environment"}),
+            )
+        },
     ]
 }
 
@@ -138,6 +148,13 @@ pub struct CurvePoint {
     /// it, and absent in runs made before it was logged).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selector_signal: Option<f64>,
+    /// The discriminator's accuracy in this iteration's update (adversarial runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_accuracy: Option<f64>,
+    /// The within-label standard deviation of the generator's reward in this iteration
+    /// (`IterationMetrics::reward_std`; adversarial runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reward_std: Option<f64>,
 }
 
 /// How a grid's runs are made: the preset, and optionally fewer (or more) iterations.
@@ -262,6 +279,7 @@ pub fn run<T: Measured>(
         ..Default::default()
     };
     let n = config.iterations;
+    let adversarial = config.algorithm != crate::algo::Algorithm::Bc;
     let mut curve = Vec::new();
     for i in 0..n {
         let m = t.iterate()?;
@@ -273,6 +291,8 @@ pub fn run<T: Measured>(
                 skill_success: r.skill_success(),
                 selection_accuracy: r.selection_accuracy().filter(|_| agent.has_selector()),
                 selector_signal: agent.has_selector().then_some(m.selector_signal_spread),
+                d_accuracy: adversarial.then_some(m.d_accuracy),
+                reward_std: adversarial.then_some(m.reward_std),
             });
         }
     }

@@ -16,7 +16,7 @@ use crate::rts::expert::{Expert, Idle, RandomPlayer};
 
 /// The variants of Table III (the driving grid's names, and the Mini-RTS ablations of the head
 /// and the memory).
-pub const RTS_VARIANTS: [&str; 10] = [
+pub const RTS_VARIANTS: [&str; 11] = [
     "bc",
     "bc+label",
     "gail",
@@ -27,6 +27,7 @@ pub const RTS_VARIANTS: [&str; 10] = [
     "bc-categorical",
     "triple-gail-categorical",
     "triple-gail-current-frame",
+    "trpo-win-reward",
 ];
 
 /// One trained and evaluated RTS run (a JSON file of the grid).
@@ -259,9 +260,47 @@ mod tests {
             sel.contains("| Triple-GAIL | its own test games |"),
             "{sel}"
         );
+        let diag = crate::eval::rts_tables::diagnosis_table(&runs);
+        assert!(
+            diag.contains("| Triple-GAIL |") && !diag.contains("| BC |"),
+            "{diag}"
+        );
         let diff = crate::eval::rts_tables::rts_differences(&runs);
         assert!(diff.contains("| Triple-GAIL - BC | 1 / 1 |"), "{diff}");
         assert!(!table.contains("| GAIL |"), "no runs, no row");
+    }
+}
+
+#[cfg(test)]
+mod reward {
+    use super::*;
+
+    /// Rewarded by the outcome, the rollouts play whole games and the rewards are the games'
+    /// results on their last steps: the check that TRPO can improve on the BC start at all.
+    #[test]
+    fn an_outcome_rewarded_run_plays_whole_games_and_scores_their_results() {
+        let _g = crate::algo::tests::burn_lock();
+        let (task, _) = small(4, 2, 1, 1);
+        let mut config = crate::algo::TrainConfig::preset(crate::algo::Preset::Quick);
+        config.algorithm = crate::algo::Algorithm::Gail;
+        config.episodes_per_iteration = 4;
+        config.bc_epochs = 1;
+        config.reward = crate::algo::RewardSource::Environment;
+        let mut t = crate::algo::Trainer::new(task.clone(), config).unwrap();
+        let m = t.iterate().unwrap();
+        let total = m.mean_reward * m.env_steps;
+        assert!(
+            (total - total.round()).abs() < 1e-3,
+            "a sum of +-1s: {total}"
+        );
+        // every game was played to its end, won (+1) or lost or tied (-1): none was cut at the
+        // demonstration's length with no reward
+        let wins = m.rollout_success * 4.0;
+        assert!(
+            (total - (2.0 * wins - 4.0)).abs() < 1e-3,
+            "{total} from {wins} wins of 4"
+        );
+        assert!(m.d_accuracy >= 0.0 && m.d_accuracy <= 1.0);
     }
 }
 

@@ -13,7 +13,7 @@ use super::rts_selection::SelectionRow;
 use super::stats::difference;
 
 /// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
-const TABLE3: [(&str, &str, bool, &str); 12] = [
+const TABLE3: [(&str, &str, bool, &str); 13] = [
     ("BC", "bc", false, "42.7 ± 5.6 / 31.5 ± 3.8"),
     ("BC+label", "bc+label", true, "-"),
     ("GAIL", "gail", false, "60.4 ± 7.2 / 52.4 ± 6.4"),
@@ -51,10 +51,16 @@ const TABLE3: [(&str, &str, bool, &str); 12] = [
         false,
         "-",
     ),
+    (
+        "TRPO on the win reward from BC (diagnosis)",
+        "trpo-win-reward",
+        false,
+        "-",
+    ),
 ];
 
 /// The paired differences: (row, A, B).
-const DIFFERENCES: [(&str, &str, &str); 8] = [
+const DIFFERENCES: [(&str, &str, &str); 9] = [
     ("Triple-GAIL - BC", "triple-gail", "bc"),
     ("Triple-GAIL - GAIL", "triple-gail", "gail"),
     ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
@@ -71,6 +77,7 @@ const DIFFERENCES: [(&str, &str, &str); 8] = [
         "triple-gail-current-frame",
         "triple-gail",
     ),
+    ("TRPO on the win reward - BC", "trpo-win-reward", "bc"),
 ];
 
 fn has_selector(runs: &[RtsRunRecord], variant: &str) -> bool {
@@ -276,6 +283,62 @@ pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
             difference_cell(per(|e| &e.vs_simple), 100.0, 1),
             difference_cell(per(|e| &e.vs_hit_n_run), 100.0, 1),
             difference_cell(both, 100.0, 1),
+        );
+    }
+    s
+}
+
+/// Why the adversarial phase does or does not help, as Markdown: per adversarial variant, the
+/// discriminator's accuracy and the reward's within-label spread at the first and the last
+/// learning-curve point, and the validation win rate (mean of both AIs) at the first point (just
+/// after the warm start) and at the last, with the change over seeds (paired, run by run).
+pub fn diagnosis_table(runs: &[RtsRunRecord]) -> String {
+    let mut s = String::from(
+        "| variant | D accuracy (first / last) | reward std (first / last) | validation win rate (first / last) | last - first | seeds |\n|---|---|---|---|---|---|\n",
+    );
+    for (row, variant, label, _) in TABLE3 {
+        let of: Vec<&RtsRunRecord> = runs
+            .iter()
+            .filter(|r| r.variant == variant && r.curve.len() > 1)
+            .collect();
+        if label || of.is_empty() || of.iter().all(|r| r.curve[0].d_accuracy.is_none()) {
+            continue;
+        }
+        let at = |f: fn(&super::grid::CurvePoint) -> Option<f64>, last: bool| -> Vec<f64> {
+            of.iter()
+                .filter_map(|r| {
+                    f(if last {
+                        r.curve.last()?
+                    } else {
+                        r.curve.first()?
+                    })
+                })
+                .collect()
+        };
+        let pair = |f: fn(&super::grid::CurvePoint) -> Option<f64>, scale: f64, digits: usize| {
+            format!(
+                "{} / {}",
+                cell(&at(f, false), scale, digits, false),
+                cell(&at(f, true), scale, digits, false)
+            )
+        };
+        let (first, last): (Vec<Vec<f64>>, Vec<Vec<f64>>) = of
+            .iter()
+            .map(|r| {
+                (
+                    vec![r.curve[0].skill_success],
+                    vec![r.curve.last().expect("two points").skill_success],
+                )
+            })
+            .unzip();
+        let change = super::stats::paired_difference(&last, &first, &[], 0x0d1a6);
+        s += &format!(
+            "| {row} | {} | {} | {} | {} | {} |\n",
+            pair(|p| p.d_accuracy, 100.0, 1),
+            pair(|p| p.reward_std, 1.0, 3),
+            pair(|p| Some(p.skill_success), 100.0, 1),
+            difference_cell(change, 100.0, 1),
+            of.len()
         );
     }
     s

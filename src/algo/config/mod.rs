@@ -72,6 +72,22 @@ pub enum Preset {
 
 crate::choice::choice!(Preset { Paper => "paper", Web => "web", Quick => "quick" });
 
+/// Where the generator's reward comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "lowercase")]
+pub enum RewardSource {
+    /// -log D(s, a, c), the method's reward.
+    #[default]
+    Discriminator,
+    /// The task's own outcome, +1 at the end of an episode that succeeds (a won game) and -1 at
+    /// the end of one that fails, with rollouts to the evaluation horizon (whole games on
+    /// Mini-RTS): a check that the policy optimiser can improve on its warm start at all.
+    Environment,
+}
+
+crate::choice::choice!(RewardSource { Discriminator => "discriminator", Environment => "environment" });
+
 /// The policy optimiser.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
@@ -225,6 +241,10 @@ pub struct TrainConfig {
     pub disc_epochs: usize,
     /// Rewards -log D are clipped to [0, rewardClip] (D >= exp(-rewardClip)).
     pub reward_clip: f64,
+    /// Where the generator's reward comes from (the discriminator unless a diagnosis says
+    /// otherwise).
+    #[serde(default)]
+    pub reward: RewardSource,
     /// Adam learning rate of the selector.
     pub selector_lr: f64,
     /// Epochs of the selector per iteration.
@@ -280,6 +300,7 @@ impl TrainConfig {
             disc_lr: 3e-4,
             disc_epochs: 1,
             reward_clip: 10.0,
+            reward: RewardSource::Discriminator,
             selector_lr: 1e-3,
             selector_epochs: 1,
             bc_epochs: 20,

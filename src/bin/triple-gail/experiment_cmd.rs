@@ -18,7 +18,7 @@ use triple_gail::task::{HighwayTask, Task};
 use crate::data_cmd::DemoSource;
 use triple_gail::eval::rts_experiment::{scripted_rows, RtsRunRecord, ScriptedRow, RTS_VARIANTS};
 use triple_gail::eval::rts_selection::selection_baselines;
-use triple_gail::eval::rts_tables::{rts_differences, selection_table, table3};
+use triple_gail::eval::rts_tables::{diagnosis_table, rts_differences, selection_table, table3};
 use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
@@ -327,6 +327,7 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
         ("table3.md", t3.clone()),
         ("selection.md", selection_table(&runs, &baselines)),
         ("differences.md", rts_differences(&runs)),
+        ("diagnosis.md", diagnosis_table(&runs)),
     ] {
         let p = out.join(name);
         std::fs::write(&p, text).map_err(|e| io(&p, e))?;
@@ -349,7 +350,7 @@ fn render_rts(out: &Path, demos: &DemoSource) -> Result<()> {
     std::fs::write(&p, figures::rts_frames(1, &[600, 1500, 30_000])).map_err(|e| io(&p, e))?;
     println!("{t3}");
     eprintln!(
-        "wrote {}/table3.md, selection.md, differences.md, curves.svg and fig3.svg from {} runs",
+        "wrote {}/table3.md, selection.md, differences.md, diagnosis.md, curves.svg and fig3.svg from {} runs",
         out.display(),
         runs.len()
     );
