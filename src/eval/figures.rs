@@ -324,14 +324,14 @@ fn rts_frame(out: &mut String, x0: f64, title: &str, g: &crate::rts::Game, me: u
     let _ = write!(out, "</g>");
 }
 
-/// The paper's Fig. 3: frames of one game of the anti-SIMPLE expert (blue, side 0) against SIMPLE
-/// at the given ticks (the game's last tick if it ends before), seen from the expert's side.
+/// The paper's Fig. 3: frames of one game of the anti-SIMPLE instruction expert (blue, side 0)
+/// against SIMPLE at the given ticks (the game's last tick if it ends before), seen from the
+/// expert's side.
 pub fn rts_frames(seed: u64, ticks: &[u32]) -> String {
-    use crate::rts::ai::{BuiltIn, Player};
-    use crate::rts::expert::Expert;
+    use crate::rts::ai::{BuiltIn, Player, Script};
     use crate::rts::rules::apply;
     let mut g = crate::rts::Game::new(seed);
-    let (mut e, mut b) = (Expert::anti_simple(), BuiltIn::Simple);
+    let (mut e, mut b) = (Script::anti_simple(), BuiltIn::Simple);
     let w = 260.0;
     let mut s = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="280">"#,
