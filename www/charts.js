@@ -10,8 +10,9 @@ export const CHARTED = [
   ['valueLoss', 'value loss', 'training batch', null, []],
   ['meanReward', 'mean reward -log D', 'generated steps', null, []],
   ['policyKl', 'policy KL', 'policy step', null, []],
-  // three labels: a selector that guesses is right a third of the time
-  ['selectionAccuracy', 'selection accuracy', 'validation demonstrations', [0, 1], [[1 / 3, 'chance']]],
+  // its reference lines (chance, the most frequent label, the rule-based label readers) come
+  // from the core once a trainer exists (`setReferences`)
+  ['selectionAccuracy', 'selection accuracy', 'validation demonstrations', [0, 1], []],
 ];
 
 const W = 260; const H = 130;
@@ -42,6 +43,16 @@ export class Charts {
     this.draw();
   }
 
+  /** Replace the reference lines with the core's `[{ metric, value, label }]` and redraw. */
+  setReferences(references) {
+    this.refs = new Map();
+    for (const r of references) {
+      if (!this.refs.has(r.metric)) this.refs.set(r.metric, []);
+      this.refs.get(r.metric).push([r.value, r.label]);
+    }
+    this.draw();
+  }
+
   /** Clear every series. */
   reset() {
     for (const v of this.series.values()) v.length = 0;
@@ -58,7 +69,8 @@ export class Charts {
   }
 
   draw() {
-    for (const [key, title, , fixed, refs] of CHARTED) {
+    for (const [key, title, , fixed, fixedRefs] of CHARTED) {
+      const refs = this.refs?.get(key) ?? fixedRefs;
       const c = document.getElementById(`chart-${key}`);
       const ctx = c.getContext('2d');
       const pts = this.series.get(key);
@@ -95,7 +107,11 @@ export class Charts {
         ctx.fillStyle = '#92400e';
         ctx.fillText(`${label} ${tick(y)}`, LEFT + 4, py(y) - 3);
       }
-      if (pts.length === 0) continue;
+      const named = refs.length ? `; lines for what learns nothing: ${refs.map(([y, l]) => `${l} ${tick(y)}`).join(', ')}` : '';
+      if (pts.length === 0) {
+        c.setAttribute('aria-label', `${title}: no iterations yet${named}`);
+        continue;
+      }
       ctx.strokeStyle = '#2563eb';
       ctx.lineWidth = 1.5;
       ctx.beginPath();
@@ -106,7 +122,7 @@ export class Charts {
       ctx.textAlign = 'right';
       ctx.fillText(`now ${tick(now)}`, W - RIGHT, TOP + 7);
       ctx.textAlign = 'left';
-      c.setAttribute('aria-label', `${title}: ${tick(now)} at iteration ${tick(last)} (range ${tick(lo)} to ${tick(hi)})`);
+      c.setAttribute('aria-label', `${title}: ${tick(now)} at iteration ${tick(last)} (range ${tick(lo)} to ${tick(hi)})${named}`);
     }
   }
 }

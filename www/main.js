@@ -110,6 +110,7 @@ function onWorker(m) {
     started = null;
     $('train-status').textContent = `training on ${m.demos} demos`;
   }
+  if (m.type === 'references') charts.setReferences(m.references);
   if (m.type === 'metrics') {
     const x = m.metrics;
     charts.push(x);

@@ -71,6 +71,8 @@ async function train({ task, config, demos, iterations }) {
   postMessage({ type: 'ready', demos: set.length, heapBytes: set.heapBytes });
   const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
   kept = { set, trainer, rts, intent: demos?.benchmark === 'i80-intent' };
+  // the charts' lines for what learns nothing, from the core, on the same validation data
+  postMessage({ type: 'references', references: trainer.references() });
   await run(iterations ?? trainer.config.iterations);
 }
 

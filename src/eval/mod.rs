@@ -17,6 +17,7 @@ pub mod measured;
 pub mod metrics;
 pub mod modes;
 pub mod phases;
+pub mod references;
 pub mod rts;
 pub mod rts_experiment;
 pub mod rts_selection;

@@ -268,6 +268,18 @@ impl AnyTrainer {
         })
     }
 
+    /// The reference lines of the live charts: what learns nothing on the trainer's validation
+    /// data (`eval::references`).
+    ///
+    /// # Errors
+    /// As the Mini-RTS games' replay.
+    pub fn references(&self) -> Result<Vec<super::references::Reference>> {
+        Ok(match self {
+            AnyTrainer::Driving(t) => super::references::driving_references(t.task()),
+            AnyTrainer::Rts(t) => super::references::rts_references(t.task())?,
+        })
+    }
+
     /// The current model, frozen.
     pub fn agent(&self) -> Agent {
         each!(AnyTrainer, self, t => t.agent())

@@ -236,6 +236,18 @@ fn trivial_rows_and_the_label_rule_on_the_benchmark() {
     // once a lane change has happened its sign gives the label away; before it, it cannot
     assert!(rule.raw > 0.6, "{rule:?}");
     assert!(rule.pre_crossing < rule.raw, "{rule:?}");
+    // the charts' reference lines: chance, the most frequent label, the rule, on validation
+    let refs = super::references::driving_references(&task);
+    let names: Vec<&str> = refs.iter().map(|r| r.label.as_str()).collect();
+    assert_eq!(
+        names,
+        ["chance", "most frequent label", "displacement rule"]
+    );
+    assert!(refs.iter().all(|r| r.metric == "selectionAccuracy"));
+    assert!((refs[0].value - 1.0 / 3.0).abs() < 1e-12);
+    assert!(refs[1].value >= refs[0].value && refs[1].value <= 1.0);
+    let val = label_rule_accuracy(&task, Split::Validation, 1).raw;
+    assert_eq!(refs[2].value, val);
 }
 
 #[test]

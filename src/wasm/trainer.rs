@@ -204,6 +204,15 @@ impl Trainer {
         to_js(self.inner.config())
     }
 
+    /// The reference lines of the live charts, measured on the validation data: for
+    /// `selectionAccuracy`, chance, the most frequent label and the rule-based label readers
+    /// (driving: the displacement rule; Mini-RTS: always anti-SIMPLE, the sighting rule, the
+    /// fogged ceiling). `[{ metric, value, label }]`.
+    #[wasm_bindgen(unchecked_return_type = "Reference[]")]
+    pub fn references(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.references()?)
+    }
+
     /// The model file as bytes (config, normaliser, networks, optimiser states, checksum).
     pub fn save(&self) -> Result<Vec<u8>, JsError> {
         Ok(self.inner.save()?)

@@ -9,7 +9,7 @@ import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, MatchReport, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
+  RtsEvaluation, MatchReport, Reference, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
   IntentOptions, IntentDemo, ControllerOptions, ModeReport, Controller, LabelSource,
   Drive, EvalTraffic, CommandedReport, Controllability, PhaseReport, PhaseScore, SelectionByPhase,
 } from '../../pkg/triple_gail.js';
@@ -187,6 +187,8 @@ export async function everything(): Promise<number> {
   new RtsGame({ opponent: 'rush' });
   const rtsSet = DemoSet.minirts({ train: 3 });
   const rt = new Trainer({ task: 'rts', algorithm: 'bc' }, rtsSet);
+  const lines: Reference[] = rt.references();
+  const lineValue: number = lines[0].value;
   new Trainer({ task: 'rts', rtsInput: { head: 'categorical', memory: false } }, rtsSet).free();
   // @ts-expect-error not a head
   new Trainer({ task: 'rts', rtsInput: { head: 'softmax' } }, rtsSet);
@@ -203,7 +205,7 @@ export async function everything(): Promise<number> {
   const firstVariant = new Trainer({ ...vs[0].overrides, preset: 'web' }, demos);
   firstVariant.free();
   const rtsSum = [engine.ticksPerS, over, result, planes.length, units.length, seen.length, rate, played.label,
-    remembered.length, flagsOver, memoryNames.length].length;
+    remembered.length, flagsOver, memoryNames.length, lineValue].length;
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();

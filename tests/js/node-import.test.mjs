@@ -276,6 +276,13 @@ test('Trainer with task rts: Mini-RTS demonstrations, training, win rates and a 
     assert.equal(t.stateSize, 824);
     const m = t.iterate();
     assert.ok(Number.isFinite(m.seconds), algorithm);
+    if (algorithm === 'bc') {
+      // the charts' lines for what learns nothing, on the validation games
+      const refs = t.references();
+      assert.deepEqual(refs.map((r) => r.label), ['chance', 'always anti-SIMPLE', 'sighting rule', 'fogged ceiling']);
+      assert.ok(refs.every((r) => r.metric === 'selectionAccuracy' && r.value >= 0 && r.value <= 1));
+      assert.ok(refs[3].value >= 0.5, 'the ceiling is at least a coin');
+    }
     const e = t.evaluateRts({ split: 'validation', episodes: 4 });
     assert.throws(() => t.evaluate(), /evaluateRts/);
     for (const row of [e.vsSimple, e.vsHitNRun]) {

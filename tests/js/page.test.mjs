@@ -200,6 +200,12 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.ok(Number(eta[2]) < 150, `an honest first ETA: ${eta[0]}`);
   assert.equal(await page.$$eval('#charts canvas', (cs) => cs.length), 6);
   assert.notEqual(await page.evaluate(() => document.getElementById('chart-discLoss').toDataURL()), blankChart, 'the chart draws');
+  // the selection chart's lines for what learns nothing come from the core, on validation data
+  const sel = await page.getAttribute('#chart-selectionAccuracy', 'aria-label');
+  const line = (name) => Number((sel.match(new RegExp(`${name} ([\\d.]+)`)) ?? [])[1]);
+  assert.ok(Math.abs(line('chance') - 1 / 3) < 1e-3, sel);
+  assert.ok(line('most frequent label') > 0.33 && line('most frequent label') < 1, sel);
+  assert.ok(line('displacement rule') > line('chance'), sel);
   await page.click('#stop');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
   assert.match(await page.textContent('#train-status'), /test success \d\.\d\d, skill success \d\.\d\d, selection accuracy \d\.\d{3}/);
