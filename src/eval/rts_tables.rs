@@ -59,26 +59,50 @@ const TABLE3: [(&str, &str, bool, &str); 13] = [
     ),
 ];
 
-/// The paired differences: (row, A, B).
-const DIFFERENCES: [(&str, &str, &str); 9] = [
-    ("Triple-GAIL - BC", "triple-gail", "bc"),
-    ("Triple-GAIL - GAIL", "triple-gail", "gail"),
-    ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
-    ("\\R_E - Triple-GAIL", "triple-gail-no-re", "triple-gail"),
-    ("\\R_G - Triple-GAIL", "triple-gail-no-rg", "triple-gail"),
+/// The differences: (row, A, B), each a variant and its evaluation.
+const DIFFERENCES: [(&str, (&str, At), (&str, At)); 10] = [
+    ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
+    ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
+    ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
+    (
+        "\\R_E - Triple-GAIL",
+        ("triple-gail-no-re", At::Selected),
+        TG,
+    ),
+    (
+        "\\R_G - Triple-GAIL",
+        ("triple-gail-no-rg", At::Selected),
+        TG,
+    ),
     (
         "categorical - flags (Triple-GAIL)",
-        "triple-gail-categorical",
-        "triple-gail",
+        ("triple-gail-categorical", At::Selected),
+        TG,
     ),
-    ("categorical - flags (BC)", "bc-categorical", "bc"),
+    (
+        "categorical - flags (BC)",
+        ("bc-categorical", At::Selected),
+        ("bc", At::Selected),
+    ),
     (
         "current frame - memory (Triple-GAIL)",
-        "triple-gail-current-frame",
-        "triple-gail",
+        ("triple-gail-current-frame", At::Selected),
+        TG,
     ),
-    ("TRPO on the win reward - BC", "trpo-win-reward", "bc"),
+    (
+        "TRPO on the win reward - BC",
+        ("trpo-win-reward", At::Selected),
+        ("bc", At::Selected),
+    ),
+    (
+        "BC+label - BC (what the label is worth)",
+        ("bc+label", At::TrueLabel),
+        ("bc", At::Selected),
+    ),
 ];
+
+/// Triple-GAIL with its selector's labels.
+const TG: (&str, At) = ("triple-gail", At::Selected);
 
 fn has_selector(runs: &[RtsRunRecord], variant: &str) -> bool {
     runs.iter()
@@ -203,13 +227,14 @@ pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> Str
     s
 }
 
-/// Per seed, the per-game scores of `variant` against one AI (win 1, tie 1/2, loss 0).
+/// Per seed, the per-game scores of `variant` evaluated `at` against one AI (win 1, tie 1/2,
+/// loss 0).
 fn scores(
     runs: &[RtsRunRecord],
-    variant: &str,
+    (variant, at): (&str, At),
     f: fn(&RtsEvaluation) -> &RtsMatch,
 ) -> Vec<Vec<f64>> {
-    reports_of(runs, variant, At::Selected)
+    reports_of(runs, variant, at)
         .iter()
         .map(|e| {
             f(e).outcomes
@@ -230,10 +255,7 @@ pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
         "| difference (A - B) | seeds (A / B) | vs SIMPLE | vs HIT_N_RUN | both AIs | balanced selection, own games |\n|---|---|---|---|---|---|\n",
     );
     for (k, (row, a, b)) in DIFFERENCES.iter().enumerate() {
-        let (ra, rb) = (
-            reports_of(runs, a, At::Selected),
-            reports_of(runs, b, At::Selected),
-        );
+        let (ra, rb) = (reports_of(runs, a.0, a.1), reports_of(runs, b.0, b.1));
         if ra.is_empty() || rb.is_empty() {
             continue;
         }
@@ -247,14 +269,14 @@ pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
             continue;
         }
         let per = |f: fn(&RtsEvaluation) -> &RtsMatch| {
-            let (sa, sb) = (scores(runs, a, f), scores(runs, b, f));
+            let (sa, sb) = (scores(runs, *a, f), scores(runs, *b, f));
             let games = sa.first().map_or(0, Vec::len);
             let scenes: Vec<usize> = (0..games).collect();
             difference(&sa, &sb, &scenes, seed)
         };
         let both = {
             // each seed's games against both AIs, side by side
-            let join = |v: &str| -> Vec<Vec<f64>> {
+            let join = |v: (&str, At)| -> Vec<Vec<f64>> {
                 scores(runs, v, |e| &e.vs_simple)
                     .into_iter()
                     .zip(scores(runs, v, |e| &e.vs_hit_n_run))
@@ -264,11 +286,12 @@ pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
                     })
                     .collect()
             };
-            let (sa, sb) = (join(a), join(b));
+            let (sa, sb) = (join(*a), join(*b));
             let scenes: Vec<usize> = (0..sa.first().map_or(0, Vec::len)).collect();
             difference(&sa, &sb, &scenes, seed + 1)
         };
-        let sel = if has_selector(runs, a) && has_selector(runs, b) {
+        let selected = |v: (&str, At)| v.1 == At::Selected && has_selector(runs, v.0);
+        let sel = if selected(*a) && selected(*b) {
             let v = |r: &[&RtsEvaluation]| -> Vec<Vec<f64>> {
                 r.iter().map(|e| vec![balanced(e)]).collect()
             };
