@@ -8,7 +8,6 @@
 //!
 //! `cargo run --release --example rts_instruction_search -- 200` (a few minutes on two cores).
 
-use rayon::prelude::*;
 use triple_gail::rts::arena::run_match;
 use triple_gail::rts::{BuiltIn, Kind, Player, Script};
 
@@ -48,23 +47,33 @@ fn main() {
         }
     }
     eprintln!("{} scripts x 2 AIs x {games} games", grid.len());
-    let rows: Vec<(Script, [f64; 2])> = grid
-        .par_iter()
-        .map(|&s| {
-            let mut r = [0.0; 2];
-            for (i, b) in [BuiltIn::Simple, BuiltIn::HitNRun].into_iter().enumerate() {
-                r[i] = run_match(
-                    &mut || Box::new(s) as Box<dyn Player>,
-                    &mut || Box::new(b) as Box<dyn Player>,
-                    games,
-                    23,
-                )
-                .expect("games >= 1")
-                .win_rate;
-            }
-            (s, r)
-        })
-        .collect();
+    let rate = |s: Script| {
+        let mut r = [0.0; 2];
+        for (i, b) in [BuiltIn::Simple, BuiltIn::HitNRun].into_iter().enumerate() {
+            r[i] = run_match(
+                &mut || Box::new(s) as Box<dyn Player>,
+                &mut || Box::new(b) as Box<dyn Player>,
+                games,
+                23,
+            )
+            .expect("games >= 1")
+            .win_rate;
+        }
+        (s, r)
+    };
+    // every core takes a share of the grid (std threads: the example builds for wasm32 too)
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let share = grid.len().div_ceil(cores);
+    let rows: Vec<(Script, [f64; 2])> = std::thread::scope(|scope| {
+        let parts: Vec<_> = grid
+            .chunks(share)
+            .map(|part| scope.spawn(move || part.iter().map(|&s| rate(s)).collect::<Vec<_>>()))
+            .collect();
+        parts
+            .into_iter()
+            .flat_map(|h| h.join().expect("a search thread"))
+            .collect()
+    });
     for (col, name) in [(0usize, "SIMPLE"), (1, "HIT_N_RUN")] {
         let mut sorted = rows.clone();
         sorted.sort_by(|a, b| b.1[col].total_cmp(&a.1[col]));

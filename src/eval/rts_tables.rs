@@ -59,8 +59,11 @@ const TABLE3: [(&str, &str, bool, &str); 13] = [
     ),
 ];
 
-/// The differences: (row, A, B), each a variant and its evaluation.
-const DIFFERENCES: [(&str, (&str, At), (&str, At)); 10] = [
+/// A variant and which of its evaluations a difference reads.
+type Side = (&'static str, At);
+
+/// The differences: (row, A, B).
+const DIFFERENCES: [(&str, Side, Side); 10] = [
     ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
     ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
     ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
@@ -102,7 +105,7 @@ const DIFFERENCES: [(&str, (&str, At), (&str, At)); 10] = [
 ];
 
 /// Triple-GAIL with its selector's labels.
-const TG: (&str, At) = ("triple-gail", At::Selected);
+const TG: Side = ("triple-gail", At::Selected);
 
 fn has_selector(runs: &[RtsRunRecord], variant: &str) -> bool {
     runs.iter()

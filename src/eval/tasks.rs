@@ -124,7 +124,11 @@ impl AnyDemos {
             AnyDemos::Driving(s) => {
                 AnyReport::Driving(HighwayTask::new(s.clone())?.measure(agent, options)?)
             }
-            AnyDemos::Rts(s) => AnyReport::Rts(RtsTask::new(s.clone()).measure(agent, options)?),
+            AnyDemos::Rts(s) => AnyReport::Rts(
+                // the task as the model was trained on it (its head and its states)
+                RtsTask::with_input(s.clone(), RtsInput::of_spec(agent.spec()))
+                    .measure(agent, options)?,
+            ),
         })
     }
 
