@@ -130,7 +130,8 @@ function onWorker(m) {
   if (m.type === 'done') {
     const r = m.report;
     const acc = r.selectionAccuracy == null ? 'none (no selector)' : r.selectionAccuracy.toFixed(3);
-    $('train-status').textContent = `done at iteration ${m.iteration}: test success ${r.successRate.toFixed(2)}, skill success `
+    const on = m.split === 'train' ? 'success on the training demos (the set has no test demos)' : `${m.split} success`;
+    $('train-status').textContent = `done at iteration ${m.iteration}: ${on} ${r.successRate.toFixed(2)}, skill success `
       + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
     const rows = [['success', r.successRate], ['skill success', r.skillSuccessRate], ['selection accuracy', r.selectionAccuracy],
       ['mean distance (m)', r.meanDistanceM], ['collisions', r.collisionRate], ['episodes', r.episodes]];
@@ -212,7 +213,10 @@ function trainConfig() {
 }
 $('record-to-demos').addEventListener('click', () => {
   $('ngsim-summary').textContent = 'labelling the recorded drive in the Worker...';
-  getWorker().postMessage({ type: 'ngsim', text: recordedDrive(), location: 'synthetic-i80', name: 'my-drive.csv' });
+  // one drive is too short to hold out validation and test periods (each needs 13 s windows
+  // with their time limit after them): its demonstrations all train, and the model is measured on them
+  getWorker().postMessage({ type: 'ngsim', text: recordedDrive(), location: 'synthetic-i80', name: 'my-drive.csv',
+    recipe: { validationShare: 0, testShare: 0 } });
 });
 
 // The uploaded set's demonstrations, all selected; "Keep" makes the Worker drop the others.

@@ -7,8 +7,9 @@
 //      the config's by default)
 //      { type: 'stop' }: finish the current iteration, then report 'done' (the trainer is kept)
 //      { type: 'resume', iterations }: continue the kept trainer up to `iterations` in total
-//      { type: 'ngsim', text, location, name }: build demonstrations from an NGSIM file's text and
-//      keep them; a later 'train' with demos: 'uploaded' trains on them
+//      { type: 'ngsim', text, location, name, recipe? }: build demonstrations from an NGSIM file's
+//      text (recipe: more NgsimRecipe fields, such as the shares) and keep them; a later 'train'
+//      with demos: 'uploaded' trains on them
 //      { type: 'pick', indices }: keep only these demonstrations of the uploaded set
 //      { type: 'benchmark', options } (options 'trained': the set of the kept trainer): build the synthetic I-80 benchmark (DemoSet.synthetic
 //      options) and send it to the page as bytes
@@ -16,9 +17,10 @@
 //      driving set holds, DemoSet.heapBytes),
 //      { type: 'metrics', metrics, total, wasmBytes } after every iteration (wasmBytes: the
 //      Worker's wasm memory, which only grows: its high-water mark),
-//      { type: 'done', report, model, iteration } with the test-split evaluation (for 'rts': win
-//      rates over 50 validation games per AI; on i80-intent 60 test starts with their modes) and
-//      the model bytes,
+//      { type: 'done', report, split, model, iteration } with the test-split evaluation (for 'rts':
+//      win rates over 50 validation games per AI; on i80-intent 60 test starts with their modes;
+//      split 'train' for a set without test demonstrations, such as a recorded drive) and the
+//      model bytes,
 //      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
 //      (demos: [{ skill, split, frames }] of each demonstration, for picking),
 //      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
@@ -41,6 +43,8 @@ function benchmarkSet(options) {
 const ready = init();
 const wasmBytes = async () => (await ready).memory.buffer.byteLength;
 
+const total0 = (c) => c.left + c.keep + c.right;
+
 async function run(total) {
   const { trainer, rts } = kept;
   stop = false;
@@ -51,10 +55,12 @@ async function run(total) {
     await new Promise((r) => setTimeout(r, 0));
   }
   // on i80-intent also the executed skills against the experts' (modes) on 60 test starts
-  const report = rts ? trainer.evaluateRts({ split: 'validation', episodes: 50 })
-    : kept.intent ? trainer.evaluate({ modes: 1, episodes: 60 }) : trainer.evaluate({});
+  // a set without test demonstrations (a recorded drive) is measured on its training demos
+  const split = rts ? 'validation' : total0(kept.set.counts('test')) > 0 ? 'test' : 'train';
+  const report = rts ? trainer.evaluateRts({ split, episodes: 50 })
+    : kept.intent ? trainer.evaluate({ modes: 1, episodes: 60 }) : trainer.evaluate({ split });
   const model = trainer.save();
-  postMessage({ type: 'done', report, model, iteration: trainer.iteration }, [model.buffer]);
+  postMessage({ type: 'done', report, split, model, iteration: trainer.iteration }, [model.buffer]);
 }
 
 async function train({ task, config, demos, iterations }) {
@@ -91,9 +97,9 @@ function keepUploaded(set, name) {
   });
 }
 
-async function ngsim({ text, location, name }) {
+async function ngsim({ text, location, name, recipe }) {
   await ready;
-  keepUploaded(DemoSet.fromNgsim(text, { location: location || null, name: name || 'ngsim' }), name);
+  keepUploaded(DemoSet.fromNgsim(text, { ...recipe, location: location || null, name: name || 'ngsim' }), name);
 }
 
 async function pick({ indices, name }) {

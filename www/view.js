@@ -30,7 +30,8 @@ function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
   const density = Number($('density').value);
   if (sim) sim.free();
-  sim = new Simulator({ seed, density });
+  // live traffic on the I-80 study area's road, whose recorded drives label into demonstrations
+  sim = new Simulator({ seed, density, road: core.i80Road });
   road = sim.road();
   episodes += 1;
 }
@@ -86,6 +87,8 @@ const realisedSkill = (s, startLane) => ({ '-1': 0, 0: 1, 1: 2 })[s.ego().lane -
 /** The interleaved test order, starting from demonstration `from` (any split) if given. */
 function orderFrom(from) {
   const order = interleaved(demos);
+  // a set without test demonstrations (a recorded drive) drives its training demos
+  if (order.length === 0) order.push(...interleaved(demos, 'train'));
   if (from == null) return order;
   const at = order.indexOf(from);
   return at >= 0 ? [...order.slice(at), ...order.slice(0, at)] : [from, ...order];
@@ -446,11 +449,11 @@ export function viewDemos() {
 export function setViewDemos(set) {
   demos = set;
 }
-/** The test demonstrations with their skills interleaved (left, keep, right, left, ...), so
- * that a visitor sees every skill within the first minutes. */
-export function interleaved(set) {
+/** The demonstrations of `split` (test by default) with their skills interleaved (left, keep,
+ * right, left, ...), so that a visitor sees every skill within the first minutes. */
+export function interleaved(set, split = 'test') {
   const by = [[], [], []];
-  for (const i of set.indices('test')) by[set.info(i).label].push(i);
+  for (const i of set.indices(split)) by[set.info(i).label].push(i);
   const out = [];
   for (let k = 0; k < Math.max(...by.map((b) => b.length)); k++) for (const b of by) if (k < b.length) out.push(b[k]);
   return out;

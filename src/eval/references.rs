@@ -41,10 +41,14 @@ fn most_frequent(labels: &[usize], k: usize) -> f64 {
 }
 
 /// Driving: chance, the most frequent label, and the rule that reads the label from the lateral
-/// displacement so far (hindsight), per step on the validation demonstrations.
+/// displacement so far (hindsight), per step on the validation demonstrations; chance alone for
+/// a set without them (a single recorded drive), where nothing is measured.
 pub fn driving_references(task: &HighwayTask) -> Vec<Reference> {
     let k = task.spec().labels;
     let e = task.expert(Split::Validation);
+    if e.labels.is_empty() {
+        return vec![line(1.0 / k as f64, "chance")];
+    }
     vec![
         line(1.0 / k as f64, "chance"),
         line(most_frequent(&e.labels, k), "most frequent label"),

@@ -248,6 +248,13 @@ fn trivial_rows_and_the_label_rule_on_the_benchmark() {
     assert!(refs[1].value >= refs[0].value && refs[1].value <= 1.0);
     let val = label_rule_accuracy(&task, Split::Validation, 1).raw;
     assert_eq!(refs[2].value, val);
+    // a set without validation demonstrations (a recorded drive) measures nothing: chance alone
+    let set = benchmark();
+    let train = set.indices(Split::Train);
+    let task = HighwayTask::new(set.subset(&train).unwrap().into()).unwrap();
+    let refs = super::references::driving_references(&task);
+    assert_eq!(refs.len(), 1, "{refs:?}");
+    assert_eq!(refs[0].label, "chance");
 }
 
 #[test]

@@ -116,6 +116,10 @@ pub struct Layout {
     pub vehicle_flags: VehicleFlags,
     /// Through lanes (the on-ramp is lane `throughLanes + 1`).
     pub through_lanes: u8,
+    /// The I-80 study area's road (NGSIM's and the synthetic benchmarks'): live traffic on it
+    /// records drives that label into demonstrations (`SimConfig.road`).
+    #[serde(rename = "i80Road")]
+    pub i80_road: crate::sim::road::Road,
     /// The Mini-RTS map's side in cells (square).
     pub rts_map: i32,
     /// The fields of one unit in `RtsGame.units()`, in order.
@@ -154,6 +158,7 @@ pub fn layout() -> Result<JsValue, JsError> {
             replayed: flags::REPLAYED,
         },
         through_lanes: crate::sim::road::THROUGH_LANES,
+        i80_road: crate::data::ngsim::i80_road(),
         rts_map: crate::rts::map::MAP,
         unit_fields: rts::UNIT_FIELD_NAMES.to_vec(),
         unit_kinds: crate::rts::units::Kind::ALL

@@ -350,6 +350,33 @@ test('a recorded drive exports as NGSIM CSV that reads back into the demonstrati
   sim.free();
 });
 
+test('a drive recorded on the I-80 road labels into demonstrations that train and are measured', async () => {
+  const { Simulator, DemoSet, Trainer, layout } = await import('../../pkg/triple_gail.js');
+  const road = layout().i80Road;
+  assert.equal(road.lengthM, 503);
+  // a slowish drive (15 m/s): 13 s windows with 1.5 times that of traffic after their start fit
+  const sim = new Simulator({ seed: 4, density: 20, road, egoSpeed: 15 });
+  sim.startRecording();
+  let info;
+  while (!(info = sim.step(sim.autopilotAction())).done);
+  assert.equal(info.outcome, 'reachedEnd');
+  assert.ok(info.distanceM > 400, `${info.distanceM} m driven`);
+  const csv = sim.recordingCsv();
+  // the default shares hold out periods too short for a window; the page's shares keep them all
+  const all = DemoSet.fromNgsim(csv, { location: 'synthetic-i80', validationShare: 0, testShare: 0 });
+  assert.ok(all.length >= 5, `${all.length} demonstrations`);
+  assert.equal(all.indices('train').length, all.length);
+  const trainer = new Trainer({ preset: 'web', algorithm: 'bc', iterations: 1 }, all);
+  // nothing measured on validation demonstrations that do not exist: the chart draws chance alone
+  assert.deepEqual(trainer.references().map((r) => r.label), ['chance']);
+  trainer.iterate();
+  assert.throws(() => trainer.evaluate({}), /the Test split has no demonstrations/);
+  const r = trainer.evaluate({ split: 'train' });
+  assert.equal(r.episodes, all.length);
+  assert.ok(r.successRate >= 0 && r.successRate <= 1);
+  trainer.free(); all.free(); sim.free();
+});
+
 test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted bytes are refused', async () => {
   const { DemoSet, Simulator } = await import('../../pkg/triple_gail.js');
   const set = DemoSet.synthetic({ seed: 1, perSkill: 3, validationPerSkill: 1, testPerSkill: 1 });

@@ -295,6 +295,39 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   await page.close();
 });
 
+test('live traffic runs on the I-80 road: a recorded drive labels into demonstrations, trains, and the model drives them', async () => {
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 700 });
+  // the autopilot's drive passes 320 m (on the 300 m default road it ended before 270 m)
+  await page.selectOption('#speed', '20');
+  await page.waitForFunction(() => Number(document.getElementById('hud-dist').textContent) > 320, null, { timeout: 30000 });
+  // your own drive, slowed at the start so that it lasts the 20 s a demonstration needs
+  await page.click('#reset');
+  await page.click('#record');
+  await page.keyboard.down('ArrowDown');
+  await page.waitForTimeout(150);
+  await page.keyboard.up('ArrowDown');
+  await page.waitForFunction(() => /stopped because the episode ended/.test(document.getElementById('record-info').textContent), null, { timeout: 90000 });
+  assert.match(await page.textContent('#record-info'), /the episode ended: (the end of the road|the time limit)$/);
+  await page.selectOption('#speed', '1');
+  await page.click('#record-to-demos');
+  await page.waitForFunction(() => /^my-drive\.csv: \d+ demonstrations|refused/.test(document.getElementById('ngsim-summary').textContent), null, { timeout: 30000 });
+  const summary = await page.textContent('#ngsim-summary');
+  const n = Number((summary.match(/: (\d+) demonstrations/) ?? [])[1]);
+  assert.ok(n >= 1, summary);
+  assert.match(summary, new RegExp(`train ${n}, validation 0, test 0`));
+  assert.equal(await page.inputValue('#demo-source'), 'uploaded');
+  // trained on the drive, the model is measured and driven on its training demos (said so)
+  await page.fill('#iterations', '1');
+  await page.selectOption('#algorithm', 'bc');
+  await page.click('#train');
+  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
+  assert.match(await page.textContent('#train-status'), /success on the training demos \(the set has no test demos\)/);
+  await page.click('#drive');
+  await page.waitForFunction(() => /^model driving train demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('an uploaded NGSIM file becomes demonstrations in the Worker, trains, and a bad one is refused with its line', async () => {
   const { execFileSync } = await import('node:child_process');
   const { readFileSync, writeFileSync } = await import('node:fs');
