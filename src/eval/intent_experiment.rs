@@ -266,40 +266,45 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
             "sample-commit"
         }
     };
-    for (k, (name, a, b)) in [
-        ("Triple-GAIL - GAIL", "triple-gail", "gail"),
-        ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
-        ("CGAIL - GAIL", "cgail", "gail"),
-    ]
-    .iter()
-    .enumerate()
-    {
-        let (ta, tb) = (per_seed(a, "argmax", tv), per_seed(b, "argmax", tv));
-        if ta.is_empty() || tb.is_empty() {
-            continue;
+    // in the replayed traffic of the recording, then in reactive traffic (rows ", reactive")
+    for (traffic, tag) in [("", ""), ("-reactive", ", reactive")] {
+        for (k, (name, a, b)) in [
+            ("Triple-GAIL - GAIL", "triple-gail", "gail"),
+            ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
+            ("CGAIL - GAIL", "cgail", "gail"),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let argmax = format!("argmax{traffic}");
+            let (ta, tb) = (per_seed(a, &argmax, tv), per_seed(b, &argmax, tv));
+            if ta.is_empty() || tb.is_empty() {
+                continue;
+            }
+            let seed = 100 + k as u64;
+            let stochastic = |v: &str| format!("{}{traffic}", stochastic(v));
+            let d1 = difference(&ta, &tb, &[], seed);
+            let d2 = difference(
+                &per_seed(a, &stochastic(a), tv),
+                &per_seed(b, &stochastic(b), tv),
+                &[],
+                seed,
+            );
+            let d3 = difference(
+                &per_seed(a, &argmax, ctl),
+                &per_seed(b, &argmax, ctl),
+                &[],
+                seed,
+            );
+            s += &format!(
+                "| {name}{tag} | {} / {} | {} | {} | {} |\n",
+                ta.len(),
+                tb.len(),
+                difference_cell(d1, 1.0, 3),
+                difference_cell(d2, 1.0, 3),
+                difference_cell(d3, 1.0, 2)
+            );
         }
-        let seed = 100 + k as u64;
-        let d1 = difference(&ta, &tb, &[], seed);
-        let d2 = difference(
-            &per_seed(a, stochastic(a), tv),
-            &per_seed(b, stochastic(b), tv),
-            &[],
-            seed,
-        );
-        let d3 = difference(
-            &per_seed(a, "argmax", ctl),
-            &per_seed(b, "argmax", ctl),
-            &[],
-            seed,
-        );
-        s += &format!(
-            "| {name} | {} / {} | {} | {} | {} |\n",
-            ta.len(),
-            tb.len(),
-            difference_cell(d1, 1.0, 3),
-            difference_cell(d2, 1.0, 3),
-            difference_cell(d3, 1.0, 2)
-        );
     }
     // the ablations against Triple-GAIL, argmax
     for (k, (name, a)) in [
@@ -424,6 +429,10 @@ mod tests {
         };
         r.deployments.insert("argmax".into(), report(tv));
         r.deployments.insert(stochastic.into(), report(tv - 0.05));
+        r.deployments
+            .insert("argmax-reactive".into(), report(tv + 0.02));
+        r.deployments
+            .insert(format!("{stochastic}-reactive"), report(tv - 0.03));
         r
     }
 
@@ -446,13 +455,19 @@ mod tests {
         };
         assert!(row("Triple-GAIL - GAIL").contains("| **-0.150"), "{d}");
         assert!(!row("Triple-GAIL - CGAIL").contains("**"), "{d}");
+        // the same comparisons in reactive traffic, argmax and stochastic deployments
+        let reactive = row("Triple-GAIL - GAIL, reactive");
+        assert_eq!(reactive.matches("| **-0.150").count(), 2, "{d}");
+        assert!(!row("Triple-GAIL - CGAIL, reactive").contains("**"), "{d}");
         let base = baselines_of(
             &runs[0].test,
             [("keep, reactive".to_string(), runs[0].test.clone())].into(),
         );
         let t = intent_table(&runs, &base);
         assert!(
-            t.contains("| triple-gail | argmax | 8 |") && t.contains("| gail | sampled | 8 |"),
+            t.contains("| triple-gail | argmax | 8 |")
+                && t.contains("| gail | sampled | 8 |")
+                && t.contains("| cgail | sample-commit-reactive | 8 |"),
             "{t}"
         );
         assert!(

@@ -220,13 +220,16 @@ pub const EXPERIMENT_MODES: usize = 10;
 /// The deployments an experiment's run measures on `i80-intent` beside its test evaluation, by
 /// name ([`intent_deployment`] gives each one's options): `argmax` with every measure, and in
 /// reactive traffic, `sample-commit` for a selector, `prior` for a conditioned generator,
-/// `sampled` (draws of the Gaussian policy) for an unconditioned one.
-pub const INTENT_DEPLOYMENTS: [&str; 5] = [
+/// `sampled` (draws of the Gaussian policy) for an unconditioned one; the stochastic two also
+/// in reactive traffic.
+pub const INTENT_DEPLOYMENTS: [&str; 7] = [
     "argmax",
     "argmax-reactive",
     "sample-commit",
+    "sample-commit-reactive",
     "prior",
     "sampled",
+    "sampled-reactive",
 ];
 
 /// The options of the `i80-intent` deployment `name` for `agent`, if it applies to it.
@@ -250,12 +253,22 @@ pub fn intent_deployment(name: &str, agent: &Agent) -> Option<EvalOptions> {
             deploy: Some(Drive::SampleCommit),
             ..base
         }),
+        "sample-commit-reactive" => agent.has_selector().then_some(EvalOptions {
+            deploy: Some(Drive::SampleCommit),
+            traffic: EvalTraffic::Reactive,
+            ..base
+        }),
         "prior" => agent.is_conditioned().then_some(EvalOptions {
             deploy: Some(Drive::Prior),
             ..base
         }),
         "sampled" => (!agent.is_conditioned()).then_some(EvalOptions {
             sample_actions: true,
+            ..base
+        }),
+        "sampled-reactive" => (!agent.is_conditioned()).then_some(EvalOptions {
+            sample_actions: true,
+            traffic: EvalTraffic::Reactive,
             ..base
         }),
         _ => None,
