@@ -43,7 +43,7 @@ function benchmarkSet(options) {
 const ready = init();
 const wasmBytes = async () => (await ready).memory.buffer.byteLength;
 
-const total0 = (c) => c.left + c.keep + c.right;
+const demoCount = (c) => c.left + c.keep + c.right;
 
 async function run(total) {
   const { trainer, rts } = kept;
@@ -56,7 +56,7 @@ async function run(total) {
   }
   // on i80-intent also the executed skills against the experts' (modes) on 60 test starts
   // a set without test demonstrations (a recorded drive) is measured on its training demos
-  const split = rts ? 'validation' : total0(kept.set.counts('test')) > 0 ? 'test' : 'train';
+  const split = rts ? 'validation' : demoCount(kept.set.counts('test')) > 0 ? 'test' : 'train';
   const report = rts ? trainer.evaluateRts({ split, episodes: 50 })
     : kept.intent ? trainer.evaluate({ modes: 1, episodes: 60 }) : trainer.evaluate({ split });
   const model = trainer.save();
