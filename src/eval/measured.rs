@@ -218,10 +218,10 @@ pub const NO_HYSTERESIS: &str = "no-hysteresis";
 pub const EXPERIMENT_MODES: usize = 10;
 
 /// The deployments an experiment's run measures on `i80-intent` beside its test evaluation, by
-/// name ([`intent_deployment`] gives each one's options): `argmax` with every measure, and in
-/// reactive traffic, `sample-commit` for a selector, `prior` for a conditioned generator,
-/// `sampled` (draws of the Gaussian policy) for an unconditioned one; the stochastic two also
-/// in reactive traffic.
+/// name ([`intent_deployment`] gives each one's options): `argmax` with every measure (again in
+/// reactive traffic), `sample-commit` for a selector, `prior` for a conditioned generator,
+/// `sampled` (draws of the Gaussian policy) for an unconditioned one; the stochastic two also in
+/// reactive traffic (`-reactive`).
 pub const INTENT_DEPLOYMENTS: [&str; 7] = [
     "argmax",
     "argmax-reactive",
