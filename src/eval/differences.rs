@@ -9,11 +9,11 @@ use super::metrics::{EpisodeScore, EvalReport};
 type RunRecord = super::grid::Run<EvalReport>;
 use super::stats::{difference, paired_difference, Difference};
 
-/// A row's evaluations: a variant's test evaluation at `At`.
-type Rows = (&'static str, At);
+/// One side of a difference: a variant and which of its test evaluations it reads.
+pub(crate) type Side = (&'static str, At);
 
 /// The paired differences the README may state: (row, A, B), A minus B.
-const DIFFERENCES: [(&str, Rows, Rows); 11] = [
+const DIFFERENCES: [(&str, Side, Side); 11] = [
     ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
     ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
     ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
@@ -59,8 +59,8 @@ const DIFFERENCES: [(&str, Rows, Rows); 11] = [
     ),
 ];
 
-/// Triple-GAIL's own test evaluation.
-const TG: Rows = ("triple-gail", At::Selected);
+/// Triple-GAIL's own test evaluation (deployed with its own selector).
+pub(crate) const TG: Side = ("triple-gail", At::Selected);
 
 /// A measure of the differences table: its column, its per-episode value (where episodes can
 /// be resampled), its per-run value, and its scale.
@@ -115,7 +115,7 @@ const MEASURES: [Measure; 5] = [
 /// has them.
 fn values_of(
     runs: &[RunRecord],
-    (variant, at): Rows,
+    (variant, at): Side,
     m: &Measure,
 ) -> (Vec<Vec<f64>>, Option<Vec<usize>>) {
     let rs = reports_of(runs, variant, at);

@@ -4,7 +4,7 @@
 //! a bootstrap that resamples the training seeds and the test games together (every model plays
 //! the same test games, game `k` of each match starting the same).
 
-use super::differences::difference_cell;
+use super::differences::{difference_cell, Side, TG};
 use super::experiment::cell;
 use super::grid::{reports_of, At};
 use super::rts::{RtsEvaluation, RtsMatch};
@@ -59,9 +59,6 @@ const TABLE3: [(&str, &str, bool, &str); 13] = [
     ),
 ];
 
-/// A variant and which of its evaluations a difference reads.
-type Side = (&'static str, At);
-
 /// The differences: (row, A, B).
 const DIFFERENCES: [(&str, Side, Side); 10] = [
     ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
@@ -103,9 +100,6 @@ const DIFFERENCES: [(&str, Side, Side); 10] = [
         ("bc", At::Selected),
     ),
 ];
-
-/// Triple-GAIL with its selector's labels.
-const TG: Side = ("triple-gail", At::Selected);
 
 fn has_selector(runs: &[RtsRunRecord], variant: &str) -> bool {
     runs.iter()
