@@ -2,10 +2,13 @@
 
 /// Advantages and returns of one episode.
 ///
-/// `values` holds V(s_0..s_T): one more entry than `rewards`, the last being the value of the
-/// state after the final step. When the episode ended in a terminal state (`terminal`: a collision
-/// or leaving the road) that value is ignored; when it was cut by the time limit it bootstraps.
-/// Returns `(advantages, returns)` with `returns = advantages + values[..T]`.
+/// `values` holds V(s_0..s_T): one more entry than `rewards`, the last being the value of what
+/// follows the final step: the state after it for an episode cut by the horizon, the absorbing
+/// state's value for a terminated one under absorbing states. With `terminal` (an episode that
+/// ended in a terminal state without absorbing states) that value is ignored: nothing follows.
+/// The returns are the lambda-returns `G_t = r_t + gamma ((1 - lambda) V_{t+1} + lambda
+/// G_{t+1})`, computed as such (so a one-step terminated episode's return is its reward exactly),
+/// and the advantages `G_t - V_t`. Returns `(advantages, returns)`.
 pub fn gae(
     rewards: &[f32],
     values: &[f32],
@@ -19,19 +22,15 @@ pub fn gae(
         n + 1,
         "gae needs one value per state including the last"
     );
-    let mut adv = vec![0f32; n];
-    let mut next = 0f32;
+    let mut ret = vec![0f32; n];
+    let after = if terminal { 0.0 } else { values[n] };
+    let (mut next_v, mut next_g) = (after, after);
     for t in (0..n).rev() {
-        let v_next = if t == n - 1 && terminal {
-            0.0
-        } else {
-            values[t + 1]
-        };
-        let delta = rewards[t] + gamma * v_next - values[t];
-        next = delta + gamma * lambda * next;
-        adv[t] = next;
+        let g = rewards[t] + gamma * ((1.0 - lambda) * next_v + lambda * next_g);
+        ret[t] = g;
+        (next_v, next_g) = (values[t], g);
     }
-    let ret = adv.iter().zip(values).map(|(a, v)| a + v).collect();
+    let adv = ret.iter().zip(values).map(|(g, v)| g - v).collect();
     (adv, ret)
 }
 
@@ -54,6 +53,19 @@ mod tests {
         let (adv_t, _) = gae(&[1.0, 0.0, 2.0], &[0.5, 1.0, 0.2, 3.0], true, 0.9, 0.5);
         assert!((adv_t[2] - 1.8).abs() < 1e-6);
         assert!((adv_t[1] - (-0.82 + 0.45 * 1.8)).abs() < 1e-6);
+    }
+
+    /// A one-step terminated episode returns its reward, to the last bit, whatever the values;
+    /// truncated, it adds gamma times the bootstrap value.
+    #[test]
+    fn a_one_step_terminal_episode_returns_its_reward_exactly() {
+        for v0 in [0.0f32, 0.1, 0.3, 0.77, 99.0, -5.0] {
+            let (adv, ret) = gae(&[1.0], &[v0, 100.0], true, 0.99, 0.95);
+            assert_eq!(ret, vec![1.0], "V(s0) = {v0}");
+            assert_eq!(adv, vec![1.0 - v0]);
+            let (_, cut) = gae(&[1.0], &[v0, 100.0], false, 0.99, 0.95);
+            assert!((cut[0] - 100.0).abs() < 1e-4, "{cut:?}");
+        }
     }
 
     #[test]

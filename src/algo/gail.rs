@@ -8,7 +8,7 @@
 
 use burn::optim::ModuleOptimizer;
 use burn::tensor::activation::{sigmoid, softplus};
-use burn::tensor::Device;
+use burn::tensor::{Device, Tensor};
 use rand::Rng;
 
 use super::context::UpdateCtx;
@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::nn::host::{matrix, values};
 use crate::nn::Discriminator;
 use crate::sim::SimRng;
-use crate::task::TaskSpec;
+use crate::task::{EpisodeEnd, TaskSpec};
 
 /// Rewards `-log D(s, a, c)`, clipped to `[0, clip]`, per generated step; `disc` is the inference
 /// copy (`valid()`) on `idev`.
@@ -56,11 +56,112 @@ pub struct DiscStats {
     pub accuracy: f64,
 }
 
+/// Rewards `-log D(s_abs, 0, c)` of the absorbing state under every label `c`, clipped to
+/// `[0, clip]`; `disc` must have the absorbing-state indicator.
+pub fn absorbing_rewards(
+    disc: &Discriminator,
+    spec: &TaskSpec,
+    clip: f64,
+    idev: &Device,
+) -> Vec<f32> {
+    let k = spec.labels;
+    let c: Vec<usize> = (0..k).collect();
+    let logits = disc.forward_absorbing(
+        matrix(&onehot(&c, k), k, idev),
+        spec.state_size,
+        spec.action_size,
+    );
+    values(softplus(logits.neg(), 1.0))
+        .into_iter()
+        .map(|r| r.clamp(0.0, clip as f32))
+        .collect()
+}
+
+/// The rows D trains on from one side: `real` real triples (states, actions, labels) and after
+/// them the absorbing triples of the episodes that ended in a terminal state (their labels).
+struct Pool<'a> {
+    s: &'a [f32],
+    a: &'a [f32],
+    c: &'a [usize],
+    absorbing: &'a [usize],
+}
+
+impl Pool<'_> {
+    fn len(&self) -> usize {
+        self.c.len() + self.absorbing.len()
+    }
+
+    /// The label of row `i`.
+    fn label(&self, i: usize) -> usize {
+        self.c
+            .get(i)
+            .copied()
+            .unwrap_or_else(|| self.absorbing[i - self.c.len()])
+    }
+
+    /// Rows `idx` as tensors: the real ones first, then the absorbing ones.
+    fn batch(&self, idx: &[usize], spec: &TaskSpec, dev: &Device) -> Batch {
+        let (sd, ad) = (spec.state_size, spec.action_size);
+        let n = self.c.len();
+        let real: Vec<usize> = idx.iter().copied().filter(|&i| i < n).collect();
+        let mut order = real.clone();
+        order.extend(idx.iter().copied().filter(|&i| i >= n));
+        Batch {
+            real: (!real.is_empty()).then(|| {
+                (
+                    matrix(&gather(self.s, sd, &real), sd, dev),
+                    matrix(&gather(self.a, ad, &real), ad, dev),
+                )
+            }),
+            absorbing: order.len() - real.len(),
+            order,
+        }
+    }
+}
+
+/// A minibatch of one side's rows: the real triples' states and actions, then how many
+/// absorbing ones; `order` says which pool row each logit is.
+struct Batch {
+    real: Option<(Tensor<2>, Tensor<2>)>,
+    absorbing: usize,
+    order: Vec<usize>,
+}
+
+impl Batch {
+    /// D's logits of the rows in `order`, row j under label `labels[j]`.
+    fn logits(
+        &self,
+        disc: &Discriminator,
+        labels: &[usize],
+        spec: &TaskSpec,
+        dev: &Device,
+    ) -> Tensor<2> {
+        let k = spec.labels;
+        let hot = |l: &[usize]| matrix(&onehot(l, k), k, dev);
+        let real = self.order.len() - self.absorbing;
+        let lr = self
+            .real
+            .as_ref()
+            .map(|(s, a)| disc.forward(s.clone(), a.clone(), hot(&labels[..real])));
+        let la = (self.absorbing > 0).then(|| {
+            disc.forward_absorbing(hot(&labels[real..]), spec.state_size, spec.action_size)
+        });
+        match (lr, la) {
+            (Some(x), Some(y)) => Tensor::cat(vec![x, y], 0),
+            (Some(x), None) | (None, Some(x)) => x,
+            (None, None) => matrix(&[], 1, dev),
+        }
+    }
+}
+
 /// `config.disc_epochs` epochs of Adam on the discriminator loss over the generated data `g`,
 /// each minibatch against as many expert triples drawn at random. With `probs`, the selector's
 /// label probabilities of the generated steps (`n x labels`), the generated triples weigh omega
 /// and the selector-labelled ones 1 - omega (Triple-GAIL); without, the generated triples weigh 1
-/// (GAIL, CGAIL).
+/// (GAIL, CGAIL). With absorbing states (`absorbing`), each side's pool holds after its real
+/// triples one absorbing triple per episode that ended in a terminal state (generated: the
+/// terminated rollouts, labelled as generated and, for the selector's term, with the selector's
+/// probabilities at their last step; expert: `expert.terminal_labels`).
 pub fn update(
     disc: &mut Discriminator,
     opt: &mut ModuleOptimizer,
@@ -71,41 +172,66 @@ pub fn update(
     ctx: &UpdateCtx,
 ) -> Result<DiscStats> {
     let (spec, config, dev, iteration) = (ctx.spec, ctx.config, ctx.dev, ctx.iteration);
-    let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
+    let k = spec.labels;
     let omega = if probs.is_some() { config.omega } else { 1.0 };
-    let ne = expert.len();
     let e = expert;
+    // the generated absorbing triples: the label and last step of every terminated episode
+    let ended: Vec<(usize, usize)> = if config.absorbing {
+        g.episodes
+            .iter()
+            .filter(|ep| ep.end == EpisodeEnd::Terminated && ep.len > 0)
+            .map(|ep| (g.c[ep.start], ep.start + ep.len - 1))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let gen_abs: Vec<usize> = ended.iter().map(|&(c, _)| c).collect();
+    let exp_abs: &[usize] = if config.absorbing {
+        &e.terminal_labels
+    } else {
+        &[]
+    };
+    let gen = Pool {
+        s: &g.s,
+        a: &g.a,
+        c: &g.c,
+        absorbing: &gen_abs,
+    };
+    let exp = Pool {
+        s: &e.s,
+        a: &e.a,
+        c: &e.c_net,
+        absorbing: exp_abs,
+    };
+    let (ne, n) = (exp.len(), g.c.len());
+    // the selector's probabilities of row i of the generated pool
+    let prob_row = |p: &[f32], i: usize, c: usize| {
+        let step = if i < n { i } else { ended[i - n].1 };
+        p[step * k + c]
+    };
     let (mut loss_m, mut de, mut dg) = (Mean::default(), Mean::default(), Mean::default());
     let mut acc = Mean::default();
     minibatches(
         rng,
-        g.c.len(),
+        gen.len(),
         config.disc_epochs,
         config.minibatch,
         |_, chunk, rng| {
             let b = chunk.len();
             let e_idx: Vec<usize> = (0..b).map(|_| rng.random_range(0..ne)).collect();
-            let ec: Vec<usize> = e_idx.iter().map(|&i| e.c_net[i]).collect();
-            let le = disc.forward(
-                matrix(&gather(&e.s, sd, &e_idx), sd, dev),
-                matrix(&gather(&e.a, ad, &e_idx), ad, dev),
-                matrix(&onehot(&ec, k), k, dev),
-            );
-            let gs = matrix(&gather(&g.s, sd, chunk), sd, dev);
-            let ga = matrix(&gather(&g.a, ad, chunk), ad, dev);
-            let gc: Vec<usize> = chunk.iter().map(|&i| g.c[i]).collect();
-            let lg = disc.forward(gs.clone(), ga.clone(), matrix(&onehot(&gc, k), k, dev));
+            let eb = exp.batch(&e_idx, spec, dev);
+            let ec: Vec<usize> = eb.order.iter().map(|&i| exp.label(i)).collect();
+            let le = eb.logits(disc, &ec, spec, dev);
+            let gb = gen.batch(chunk, spec, dev);
+            let gc: Vec<usize> = gb.order.iter().map(|&i| gen.label(i)).collect();
+            let lg = gb.logits(disc, &gc, spec, dev);
             // expert: -log(1 - D) = softplus(l); generated: -log D = softplus(-l)
             let mut loss = softplus(le.clone(), 1.0).mean()
                 + softplus(lg.clone().neg(), 1.0).mean().mul_scalar(omega);
-            let p = probs.map(|p| gather(p, k, chunk)).unwrap_or_default();
             for c in (0..k).filter(|_| probs.is_some()) {
-                let lc = disc.forward(
-                    gs.clone(),
-                    ga.clone(),
-                    matrix(&onehot(&vec![c; b], k), k, dev),
-                );
-                let w: Vec<f32> = (0..b).map(|j| p[j * k + c]).collect();
+                let p = probs.unwrap_or_default();
+                let lc = gb.logits(disc, &vec![c; b], spec, dev);
+                let w: Vec<f32> = gb.order.iter().map(|&i| prob_row(p, i, c)).collect();
                 loss = loss
                     + (softplus(lc.neg(), 1.0) * matrix(&w, 1, dev))
                         .mean()

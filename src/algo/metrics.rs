@@ -54,6 +54,14 @@ pub struct IterationMetrics {
     pub mean_reward: f64,
     /// Share of the iteration's rollouts without collision or leaving the road.
     pub rollout_success: f64,
+    /// Share of the iteration's rollouts that ended in a terminal state (a game's end, a
+    /// collision, leaving the road, a reached destination) rather than at the horizon.
+    #[serde(default)]
+    pub rollout_terminated: f64,
+    /// With absorbing states, the reward -log D of the absorbing state, averaged over the
+    /// labels (0 without).
+    #[serde(default)]
+    pub absorbing_reward: f64,
     /// Mean distance of the rollouts (m).
     pub rollout_distance_m: f64,
     /// Per-step selector accuracy (argmax) on the validation demonstrations (0 without a

@@ -17,6 +17,7 @@ pub mod ppo;
 pub(crate) mod records;
 pub mod rollout;
 pub mod samples;
+pub mod score;
 pub mod selector;
 pub mod surrogate;
 pub mod trainer;
@@ -29,5 +30,7 @@ pub use config::{Algorithm, Preset, RewardSource, TrainConfig};
 pub use metrics::IterationMetrics;
 pub use trainer::Trainer;
 
+#[cfg(test)]
+mod end_tests;
 #[cfg(test)]
 pub(crate) mod tests;

@@ -37,7 +37,13 @@ impl Players {
             ),
             value: ConditionedNet::new(&config.generator, sd, k, 1, device),
             selector: ConditionedNet::new(&config.selector, sd, ad, k, device),
-            disc: Discriminator::new(&config.discriminator, sd, ad, k, device),
+            disc: Discriminator::new(
+                &config.discriminator,
+                disc_state(config, spec),
+                ad,
+                k,
+                device,
+            ),
         }
     }
 
@@ -48,9 +54,14 @@ impl Players {
             GaussianPolicy::parameters(&config.generator, sd, k, ad),
             ConditionedNet::parameters(&config.generator, sd, k, 1),
             ConditionedNet::parameters(&config.selector, sd, ad, k),
-            Discriminator::parameters(&config.discriminator, sd, ad, k),
+            Discriminator::parameters(&config.discriminator, disc_state(config, spec), ad, k),
         ]
     }
+}
+
+/// D's state inputs: the task's state, and the absorbing-state indicator with `absorbing`.
+pub fn disc_state(config: &TrainConfig, spec: &TaskSpec) -> usize {
+    spec.state_size + usize::from(config.absorbing)
 }
 
 /// The players' Adam states.

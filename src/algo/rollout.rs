@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{GaussianPolicy, Normaliser};
 use crate::sim::SimRng;
-use crate::task::{Head, Horizon, Task, TaskEnv};
+use crate::task::{EpisodeEnd, Head, Horizon, Task, TaskEnv};
 
 /// One finished evaluation episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,8 +26,10 @@ pub struct EpisodeResult {
     pub label: usize,
     /// Reached its goal (for driving, the destination) within the horizon.
     pub success: bool,
-    /// Ended in failure (collision, off the road), not by the horizon.
+    /// Ended in failure (collision, off the road; a lost or tied game), not by the horizon.
     pub failed: bool,
+    /// Why it ended: in a terminal state, or cut by the horizon.
+    pub end: EpisodeEnd,
     /// Ended by a collision.
     pub collided: bool,
     /// Distance travelled.
@@ -83,6 +85,7 @@ pub fn run_episodes<T: Task>(
             label: task.label(ep),
             success: false,
             failed: false,
+            end: EpisodeEnd::Truncated,
             collided: false,
             distance: 0.0,
             steps: 0,
@@ -141,7 +144,8 @@ pub fn run_episodes<T: Task>(
             r.steps += 1;
             r.distance = step.distance;
             r.positions.push(envs[k].position());
-            if step.done {
+            if let Some(end) = step.end {
+                r.end = end;
                 r.success = step.success;
                 r.failed = step.failed;
                 r.collided = step.collided;
@@ -263,16 +267,21 @@ pub fn sample<T: Task>(
             Ok(())
         },
     )?;
-    // The state after the last step, for bootstrapping episodes cut by the horizon.
+    // The state after the last step of an episode cut by the horizon, observed to bootstrap its
+    // return; a terminated episode has none (a finished game is not observed again).
     let mut out = Generated::default();
     for (slot, (g, r)) in per.into_iter().zip(&results).enumerate() {
         let start = out.c.len();
-        let mut last = vec![0f32; sd];
-        envs[slot].state(&mut last);
-        norm.apply(&mut last);
+        let last = (r.end == EpisodeEnd::Truncated).then(|| {
+            let mut last = vec![0f32; sd];
+            envs[slot].state(&mut last);
+            norm.apply(&mut last);
+            last
+        });
         out.episodes.push(EpisodeSpan {
             start,
             len: g.c.len(),
+            end: r.end,
             failed: r.failed,
             success: r.success,
             last,

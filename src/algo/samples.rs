@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::nn::Normaliser;
-use crate::task::{ExpertData, TaskSpec};
+use crate::task::{EpisodeEnd, ExpertData, TaskSpec};
 
 /// Expert data prepared for the networks.
 pub struct ExpertSamples {
@@ -21,10 +21,14 @@ pub struct ExpertSamples {
     pub c_net: Vec<usize>,
     /// The episode of each step.
     pub episode: Vec<usize>,
+    /// The labels (as `c_net`) of the episodes that end in a terminal state, one each: their
+    /// absorbing triples for D under absorbing states (see [`crate::task::Task::expert_end`]).
+    pub terminal_labels: Vec<usize>,
 }
 
 impl ExpertSamples {
-    /// Normalise and scale `d`; `conditioned` says whether the networks see its labels.
+    /// Normalise and scale `d`; `conditioned` says whether the networks see its labels. No
+    /// episode is terminal until [`ExpertSamples::with_ends`] says so.
     pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser, conditioned: bool) -> Self {
         let mut s = d.states;
         norm.apply(&mut s);
@@ -40,7 +44,23 @@ impl ExpertSamples {
             c: d.labels,
             c_net,
             episode: d.episode,
+            terminal_labels: Vec::new(),
         }
+    }
+
+    /// These samples with the episodes for which `end` says [`EpisodeEnd::Terminated`] marked
+    /// as ending in a terminal state.
+    pub fn with_ends(mut self, end: impl Fn(usize) -> EpisodeEnd) -> Self {
+        let mut seen = None;
+        self.terminal_labels = (0..self.len())
+            .filter(|&i| {
+                let first = seen != Some(self.episode[i]);
+                seen = Some(self.episode[i]);
+                first && end(self.episode[i]) == EpisodeEnd::Terminated
+            })
+            .map(|i| self.c_net[i])
+            .collect();
+        self
     }
     /// Number of steps.
     pub fn len(&self) -> usize {
@@ -58,12 +78,16 @@ pub struct EpisodeSpan {
     pub start: usize,
     /// Steps.
     pub len: usize,
-    /// Ended by a failure (no bootstrap from the last state).
+    /// Why it ended: a terminated episode's return does not bootstrap, a truncated one's does
+    /// from `last`.
+    pub end: EpisodeEnd,
+    /// Ended by a failure (the outcome reward's -1).
     pub failed: bool,
     /// Ended by reaching its goal (a success).
     pub success: bool,
-    /// The normalised state after the last step.
-    pub last: Vec<f32>,
+    /// The normalised state after the last step of a truncated episode (`None` when
+    /// terminated).
+    pub last: Option<Vec<f32>>,
 }
 
 /// Generated data of one iteration (normalised states, scaled actions).

@@ -425,32 +425,38 @@ fn the_two_lane_schedule_does_not_change_what_is_learned() {
     assert_eq!(lanes, turn, "two lanes and in turn learn the same");
 }
 
+/// Resumed from its model file a run continues exactly, also with absorbing states (whose D
+/// has one more state input).
 #[test]
 fn training_resumed_from_a_model_file_continues_exactly() {
     let _g = burn_lock();
     let task = HighwayTask::new(benchmark()).unwrap();
-    let config = quick(serde_json::json!({"bcEpochs": 1, "episodesPerIteration": 5}));
-    let mut a = Trainer::new(task.clone(), config.clone()).unwrap();
-    a.iterate().unwrap();
-    let ma = a.iterate().unwrap().without_timings();
-    let mut b = Trainer::new(task.clone(), config).unwrap();
-    b.iterate().unwrap();
-    let mut b = Trainer::load(task, &b.save().unwrap()).unwrap();
-    let mb = b.iterate().unwrap().without_timings();
-    assert_eq!(
-        ma, mb,
-        "the resumed run's second iteration is the uninterrupted run's"
-    );
-    let e = HighwayTask::new(benchmark()).unwrap().expert(Split::Test);
-    for i in [3, 300] {
-        let (s, p) = (
-            &e.states[i * 43..(i + 1) * 43],
-            &e.prev_actions[2 * i..2 * i + 2],
-        );
+    for absorbing in [false, true] {
+        let config = quick(serde_json::json!({
+            "bcEpochs": 1, "episodesPerIteration": 5, "absorbing": absorbing
+        }));
+        let mut a = Trainer::new(task.clone(), config.clone()).unwrap();
+        a.iterate().unwrap();
+        let ma = a.iterate().unwrap().without_timings();
+        let mut b = Trainer::new(task.clone(), config).unwrap();
+        b.iterate().unwrap();
+        let mut b = Trainer::load(task.clone(), &b.save().unwrap()).unwrap();
+        let mb = b.iterate().unwrap().without_timings();
         assert_eq!(
-            a.agent().act(s, p, None).unwrap(),
-            b.agent().act(s, p, None).unwrap()
+            ma, mb,
+            "the resumed run's second iteration is the uninterrupted run's (absorbing {absorbing})"
         );
+        let e = task.expert(Split::Test);
+        for i in [3, 300] {
+            let (s, p) = (
+                &e.states[i * 43..(i + 1) * 43],
+                &e.prev_actions[2 * i..2 * i + 2],
+            );
+            assert_eq!(
+                a.agent().act(s, p, None).unwrap(),
+                b.agent().act(s, p, None).unwrap()
+            );
+        }
     }
 }
 

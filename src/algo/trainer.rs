@@ -4,11 +4,11 @@
 //! 1. sample `episodesPerIteration` training demonstrations; reset an environment from each with
 //!    its label c_j fixed and run pi(. | s, c_j) until the demonstration's horizon or the episode's
 //!    end ([`rollout::sample`]);
-//! 2. rewards r = -log D(s, a, c_j), clipped ([`gail::rewards`]); advantages by GAE
-//!    ([`value::advantages`]);
+//! 2. rewards r = -log D(s, a, c_j), clipped, and advantages by GAE ([`score`]), which bootstrap
+//!    only episodes cut by the horizon;
 //! 3. the policy by TRPO ([`super::trpo`]) or PPO ([`super::ppo`]), the value net by Adam on the
 //!    returns;
-//! 4. the discriminator ([`gail::update`]); 5. the selector ([`selector::update`]).
+//! 4. the discriminator ([`super::gail::update`]); 5. the selector ([`selector::update`]).
 //!
 //! States are normalised by the expert training data's statistics ([`Normaliser`]), which are
 //! saved with the model; actions are scaled by the task's `action_scale`. Before the first
@@ -22,20 +22,20 @@ use web_time::Instant;
 
 use super::agent::Agent;
 use super::checkpoint::{self, Header, ModelFile, RngState};
-use super::config::{Algorithm, RewardSource, TrainConfig};
+use super::config::{Algorithm, TrainConfig};
 use super::context::UpdateCtx;
 use super::metrics::IterationMetrics;
 use super::parallel;
 use super::players::{Optimisers, Players};
 use super::rollout;
-use super::samples::{finite, ExpertSamples, Generated};
+use super::samples::{ExpertSamples, Generated};
 use super::update::{update_players, Learn};
-use super::{bc, gail, selector, value};
+use super::{bc, score, selector};
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::nn::{Compute, Normaliser};
 use crate::sim::SimRng;
-use crate::task::{ExpertData, Task, TaskSpec};
+use crate::task::{EpisodeEnd, ExpertData, Task, TaskSpec};
 
 /// The three players and their training state.
 pub struct Trainer<T: Task> {
@@ -114,8 +114,9 @@ impl<T: Task> Trainer<T> {
         let nets = Players::new(&config, &spec, &dev);
         let val = task.expert(Split::Validation);
         let cond = config.is_conditioned();
-        let expert_train = ExpertSamples::new(train, &spec, &norm, cond);
-        let expert_val = ExpertSamples::new(val, &spec, &norm, cond);
+        let ends = |ep| task.expert_end(ep);
+        let expert_train = ExpertSamples::new(train, &spec, &norm, cond).with_ends(ends);
+        let expert_val = ExpertSamples::new(val, &spec, &norm, cond).with_ends(ends);
         let train_eps = task.episodes(Split::Train);
         Ok(Trainer {
             rng: SimRng::seed_from_u64(config.seed ^ 0x7472_6970_6c65),
@@ -294,34 +295,24 @@ impl<T: Task> Trainer<T> {
         m.env_steps = n as f64;
         m.total_env_steps = self.env_steps as f64;
         m.rollout_success = g.successes as f64 / eps.len() as f64;
+        let ended = g
+            .episodes
+            .iter()
+            .filter(|e| e.end == EpisodeEnd::Terminated);
+        m.rollout_terminated = ended.count() as f64 / eps.len() as f64;
         m.rollout_distance_m = g.distance / eps.len() as f64;
         Ok(g)
     }
 
-    /// Step 2: the rewards -log D(s, a, c), clipped, and the advantages and returns by GAE.
+    /// Step 2: the rewards and the advantages and returns ([`score::score`]).
     fn score(
         &self,
         g: &Generated,
         ctx: &UpdateCtx,
         m: &mut IterationMetrics,
     ) -> Result<(Vec<f32>, Vec<f32>)> {
-        let (spec, cfg, idev) = (ctx.spec, ctx.config, ctx.idev);
         let (disc, value) = (self.nets.disc.valid(), self.nets.value.valid());
-        let (rewards, advantages) = parallel::one_lane(|| {
-            let r = match cfg.reward {
-                RewardSource::Discriminator => gail::rewards(&disc, g, spec, cfg.reward_clip, idev),
-                RewardSource::Environment => outcome_rewards(g),
-            };
-            let a = value::advantages(&value, g, &r, spec, cfg, idev);
-            (r, a)
-        });
-        m.mean_reward = finite(
-            rewards.iter().map(|&r| r as f64).sum::<f64>() / g.c.len().max(1) as f64,
-            "the mean reward",
-            ctx.iteration,
-        )?;
-        m.reward_std = reward_std_by_label(&rewards, &g.c, spec.labels);
-        Ok(advantages)
+        parallel::one_lane(|| score::score(&disc, &value, g, ctx, m))
     }
 
     /// Close iteration `m`: the validation accuracy, the counters, the wall time.
@@ -405,44 +396,4 @@ impl<T: Task> Trainer<T> {
         t.rng = rng;
         Ok(t)
     }
-}
-
-/// The mean over the labels present of the standard deviation of `rewards` within each label.
-fn reward_std_by_label(rewards: &[f32], labels: &[usize], k: usize) -> f64 {
-    let mut stds = Vec::new();
-    for c in 0..k {
-        let r: Vec<f64> = rewards
-            .iter()
-            .zip(labels)
-            .filter(|(_, &l)| l == c)
-            .map(|(&x, _)| f64::from(x))
-            .collect();
-        if r.len() > 1 {
-            let m = r.iter().sum::<f64>() / r.len() as f64;
-            let var = r.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (r.len() - 1) as f64;
-            stds.push(var.sqrt());
-        }
-    }
-    if stds.is_empty() {
-        0.0
-    } else {
-        stds.iter().sum::<f64>() / stds.len() as f64
-    }
-}
-
-/// The outcome reward of every generated step: 0, but +1 on the last step of an episode that
-/// succeeded and -1 on the last of one that failed.
-fn outcome_rewards(g: &Generated) -> Vec<f32> {
-    let mut r = vec![0f32; g.c.len()];
-    for e in g.episodes.iter().filter(|e| e.len > 0) {
-        let last = e.start + e.len - 1;
-        r[last] = if e.success {
-            1.0
-        } else if e.failed {
-            -1.0
-        } else {
-            0.0
-        };
-    }
-    r
 }

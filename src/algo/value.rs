@@ -13,18 +13,21 @@ use crate::error::Result;
 use crate::nn::host::{matrix, values};
 use crate::nn::ConditionedNet;
 use crate::sim::SimRng;
-use crate::task::TaskSpec;
+use crate::task::{EpisodeEnd, TaskSpec};
 
 /// The value net predicts returns divided by this.
 pub const VALUE_SCALE: f32 = 10.0;
 
 /// Advantages (normalised to zero mean and unit variance over the batch) and returns of every
-/// generated step by GAE, per episode, bootstrapping episodes cut by the horizon from the state
-/// after their last step; `vnet` is the inference copy on `idev`.
+/// generated step by GAE, per episode. An episode cut by the horizon bootstraps from the state
+/// after its last step; a terminated one does not, unless `absorbing` gives, per label, the value
+/// of the absorbing state its end leads to (in return units: its reward `/ (1 - gamma)`, as it
+/// loops there for ever). `vnet` is the inference copy on `idev`.
 pub fn advantages(
     vnet: &ConditionedNet,
     g: &Generated,
     rewards: &[f32],
+    absorbing: Option<&[f32]>,
     spec: &TaskSpec,
     config: &TrainConfig,
     idev: &Device,
@@ -33,24 +36,39 @@ pub fn advantages(
     let n = g.c.len();
     let c_hot = onehot(&g.c, k);
     let v_all = values(vnet.forward_onehot(matrix(&g.s, sd, idev), matrix(&c_hot, k, idev)));
+    let label = |ep: &super::samples::EpisodeSpan| g.c.get(ep.start).copied().unwrap_or(0);
+    // the states after the truncated episodes' last steps, valued in one pass
+    let cut: Vec<_> = g
+        .episodes
+        .iter()
+        .filter_map(|ep| ep.last.as_ref().map(|l| (ep, l)))
+        .collect();
+    let v_cut = if cut.is_empty() {
+        Vec::new()
+    } else {
+        let s: Vec<f32> = cut.iter().flat_map(|(_, l)| l.iter().copied()).collect();
+        let c: Vec<usize> = cut.iter().map(|(ep, _)| label(ep)).collect();
+        values(vnet.forward_onehot(matrix(&s, sd, idev), matrix(&onehot(&c, k), k, idev)))
+    };
+    let mut v_cut = v_cut.into_iter();
     let mut adv = Vec::with_capacity(n);
     let mut ret = Vec::with_capacity(n);
     for ep in &g.episodes {
         let (start, len) = (ep.start, ep.len);
-        let label = g.c.get(start).copied().unwrap_or(0);
-        let v_last = values(vnet.forward_onehot(
-            matrix(&ep.last, sd, idev),
-            matrix(&onehot(&[label], k), k, idev),
-        ))[0];
         let mut v: Vec<f32> = v_all[start..start + len]
             .iter()
             .map(|x| x * VALUE_SCALE)
             .collect();
-        v.push(v_last * VALUE_SCALE);
+        let (after, terminal) = match (ep.end, absorbing) {
+            (EpisodeEnd::Truncated, _) => (v_cut.next().unwrap_or(0.0) * VALUE_SCALE, false),
+            (EpisodeEnd::Terminated, Some(abs)) => (abs[label(ep)], false),
+            (EpisodeEnd::Terminated, None) => (0.0, true),
+        };
+        v.push(after);
         let (a, r) = gae(
             &rewards[start..start + len],
             &v,
-            ep.failed,
+            terminal,
             config.gamma as f32,
             config.gae_lambda as f32,
         );

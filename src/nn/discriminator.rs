@@ -82,8 +82,42 @@ impl Discriminator {
         }
     }
 
-    /// Logits `[batch, 1]`.
+    /// Whether the state input carries the absorbing-state indicator for states of `state`
+    /// features (the net was made with `state + 1` state inputs).
+    pub fn has_indicator(&self, state: usize) -> bool {
+        self.s.weight.dims()[0] == state + 1
+    }
+
+    /// Logits `[batch, 1]` of real states `s` (normalised, without the indicator; a net with the
+    /// absorbing-state indicator gets it as 0).
     pub fn forward(&self, s: Tensor<2>, a: Tensor<2>, c: Tensor<2>) -> Tensor<2> {
+        let [n, state] = s.dims();
+        let s = if self.has_indicator(state) {
+            let zero = super::host::matrix(&vec![0.0; n], 1, &s.device());
+            Tensor::cat(vec![s, zero], 1)
+        } else {
+            s
+        };
+        self.forward_marked(s, a, c)
+    }
+
+    /// Logits `[batch, 1]` of the absorbing state (every state feature 0, the indicator 1; the
+    /// action 0) under the one-hot labels `c`, for a net of `state` state features and
+    /// `actions` action inputs that has the indicator.
+    pub fn forward_absorbing(&self, c: Tensor<2>, state: usize, actions: usize) -> Tensor<2> {
+        let [n, _] = c.dims();
+        let device = c.device();
+        let mut s = vec![0f32; n * (state + 1)];
+        for row in s.chunks_mut(state + 1) {
+            row[state] = 1.0;
+        }
+        let s = super::host::matrix(&s, state + 1, &device);
+        let a = super::host::matrix(&vec![0.0; n * actions], actions, &device);
+        self.forward_marked(s, a, c)
+    }
+
+    /// Logits of states that already hold the indicator column, where the net has one.
+    fn forward_marked(&self, s: Tensor<2>, a: Tensor<2>, c: Tensor<2>) -> Tensor<2> {
         let h = Tensor::cat(
             vec![
                 relu(self.s.forward(s)),

@@ -8,12 +8,12 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
+use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::{ACCEL_RANGE, STEER_RANGE};
-use crate::sim::{Env, SimConfig};
+use crate::sim::{Env, Outcome, SimConfig};
 
 /// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
 pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
@@ -308,8 +308,12 @@ impl TaskEnv for HighwayEnv {
     fn step(&mut self, action: &[f32]) -> EnvStep {
         let info = self.env.step([action[0] as f64, action[1] as f64]);
         self.history.record(&self.env);
+        let end = info.outcome.map(|o| match o {
+            Outcome::TimeLimit => EpisodeEnd::Truncated,
+            Outcome::Collided | Outcome::OffRoad | Outcome::ReachedEnd => EpisodeEnd::Terminated,
+        });
         EnvStep {
-            done: info.done,
+            end,
             failed: info.collided || info.off_road,
             collided: info.collided,
             success: info.success,
@@ -475,5 +479,42 @@ mod tests {
         history_features(&ys, 59, &mut full);
         assert_eq!(&s[OBS_SIZE..], &full[..INTENT_HISTORY]);
         assert!(state_from(&d.obs[..OBS_SIZE], &ys, 50).is_err());
+    }
+
+    /// A reached destination, a collision and leaving the road end the episode in a terminal
+    /// state; the demonstration's horizon and the evaluation's time limit only cut it.
+    #[test]
+    fn a_reached_destination_terminates_and_the_horizon_truncates() {
+        let task = HighwayTask::new(crate::algo::tests::benchmark()).unwrap();
+        let mut env = task.make_env().unwrap();
+        let mut seen = Vec::new();
+        for ep in task.episodes(Split::Test).into_iter().take(6) {
+            for horizon in [Horizon::Evaluation, Horizon::Demo] {
+                env.reset(ep, horizon).unwrap();
+                let step = loop {
+                    let a = env.env_mut().autopilot_action();
+                    let step = env.step(&[a[0] as f32, a[1] as f32]);
+                    if step.done() {
+                        break step;
+                    }
+                };
+                let outcome = env.env().info().outcome.unwrap();
+                let want = if outcome == Outcome::TimeLimit {
+                    EpisodeEnd::Truncated
+                } else {
+                    EpisodeEnd::Terminated
+                };
+                assert_eq!(
+                    step.end,
+                    Some(want),
+                    "episode {ep} {horizon:?}: {outcome:?}"
+                );
+                seen.push(outcome);
+            }
+        }
+        // the autopilot arrives within most demonstrations' horizons and is cut in the others
+        for o in [Outcome::ReachedEnd, Outcome::TimeLimit] {
+            assert!(seen.contains(&o), "no {o:?} among {seen:?}");
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! label says go left (to -1), stay (at 0) or go right (to +1), and whose state carries a cue that
 //! tells the label from the situation, as the highway's history features do.
 
-use super::{EnvStep, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
+use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::Split;
 use crate::error::Result;
 
@@ -64,9 +64,14 @@ impl TaskEnv for LineEnv {
         self.x += 0.2 * self.v;
         self.t += 1;
         let failed = self.x.abs() > 3.0;
-        let done = failed || self.t >= LINE_H;
+        let end = if failed {
+            Some(EpisodeEnd::Terminated)
+        } else {
+            (self.t >= LINE_H).then_some(EpisodeEnd::Truncated)
+        };
+        let done = end.is_some();
         EnvStep {
-            done,
+            end,
             failed,
             collided: false,
             success: done && !failed,

@@ -130,12 +130,26 @@ impl TaskSpec {
     }
 }
 
+/// Why an episode ended, which decides whether its return bootstraps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum EpisodeEnd {
+    /// The task reached a terminal state (a game's end, won, lost or tied; a collision, leaving
+    /// the road, a reached destination): nothing follows it, so the return does not bootstrap
+    /// (or, with absorbing states, continues in the absorbing state that D judges).
+    Terminated,
+    /// The episode was cut with the task still running (the time limit, the demonstration's
+    /// horizon): the return bootstraps from the state after the last step.
+    Truncated,
+}
+
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EnvStep {
-    /// The episode has ended.
-    pub done: bool,
-    /// It ended in failure (collision, off the road): no bootstrap from the last state.
+    /// Why the episode ended, once it has (`None` while it runs).
+    pub end: Option<EpisodeEnd>,
+    /// It ended in failure (for driving a collision or leaving the road, for Mini-RTS a lost or
+    /// tied game): what the outcome reward and the success counts read, not whether to bootstrap.
     pub failed: bool,
     /// It ended by a collision.
     pub collided: bool,
@@ -143,6 +157,13 @@ pub struct EnvStep {
     pub success: bool,
     /// Progress measure since reset (for driving, metres along the road).
     pub distance: f64,
+}
+
+impl EnvStep {
+    /// Whether the episode has ended.
+    pub fn done(&self) -> bool {
+        self.end.is_some()
+    }
 }
 
 /// How long an episode may run.
@@ -231,6 +252,12 @@ pub trait Task: Send + Sync {
     /// on reads the outcome rather than the intent.
     fn crossing(&self, _ep: usize) -> Option<usize> {
         None
+    }
+    /// How episode `ep`'s demonstration ended: a demonstration cut from a longer drive is
+    /// truncated (the default); one that plays to the task's end (a whole Mini-RTS game) is
+    /// terminated, and leads to the absorbing state that D sees among the expert's triples.
+    fn expert_end(&self, _ep: usize) -> EpisodeEnd {
+        EpisodeEnd::Truncated
     }
     /// A new environment.
     fn make_env(&self) -> Result<Self::Env>;

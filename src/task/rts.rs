@@ -6,8 +6,8 @@
 //! the state is the compact observation and the player's own unit counts, followed (unless the
 //! input says not) by its memory of the game (`rts::features::agent_state`).
 //!
-//! Per step: `success` is a win, `failed` a loss or a tie (the game is over, nothing to
-//! bootstrap), `distance` the ticks played; positions are not meaningful here (always the
+//! Per step: every end of the game (a win, a loss, a tie) is terminal, the demonstration's
+//! horizon a truncation; `success` is a win, `failed` a loss or a tie, `distance` the ticks played; positions are not meaningful here (always the
 //! origin), and the label is the opponent's identity, which the episode does not realise by
 //! itself.
 
@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::{EnvStep, ExpertData, Head, Horizon, Task, TaskEnv, TaskSpec};
+use super::{EnvStep, EpisodeEnd, ExpertData, Head, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::rts_demo::{target_of, RtsDemoSet, RTS_LABELS, RTS_STATE_SIZE};
 use crate::data::Split;
 use crate::error::{Error, Result};
@@ -265,8 +265,15 @@ impl TaskEnv for RtsEnv {
         self.steps += 1;
         let outcome = self.game.outcome();
         let won = outcome == Some(Outcome::Win(me));
+        // a game's end (won, lost or tied at its tick limit) is terminal; the demonstration's
+        // horizon cuts a game that goes on
+        let end = if outcome.is_some() {
+            Some(EpisodeEnd::Terminated)
+        } else {
+            (self.steps >= self.limit).then_some(EpisodeEnd::Truncated)
+        };
         EnvStep {
-            done: outcome.is_some() || self.steps >= self.limit,
+            end,
             failed: outcome.is_some() && !won,
             collided: false,
             success: won,
@@ -334,6 +341,11 @@ impl Task for RtsTask {
         out
     }
 
+    /// Every demonstration is a whole game, played to its end.
+    fn expert_end(&self, _ep: usize) -> EpisodeEnd {
+        EpisodeEnd::Terminated
+    }
+
     fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)> {
         vec![(0.0, 0.0); self.set.demos[ep].len() + 1]
     }
@@ -376,6 +388,7 @@ mod tests {
         assert_eq!(spec.state_size, RTS_STATE_SIZE);
         let mut env = task.make_env().unwrap();
         let mut s = vec![0f32; spec.state_size];
+        let mut won = 0;
         for (k, label) in [(0usize, 0usize), (1, 1), (2, 0), (3, 1)] {
             let (seed, side) = (100 + k as u64, (k % 2) as u8);
             let mut expert = expert_of(label);
@@ -392,11 +405,29 @@ mod tests {
                     "{k} {t}"
                 );
                 last = env.step(&ActionSet(f).to_vector());
-                assert_eq!(last.done, t + 1 == flags.len(), "game {k} step {t}");
+                assert_eq!(last.done(), t + 1 == flags.len(), "game {k} step {t}");
             }
             assert_eq!(env.game().tick, ticks);
             assert_eq!(last.success, outcome == Outcome::Win(side));
+            // every end of a game, a win too, is terminal: nothing to bootstrap
+            assert_eq!(
+                last.end,
+                Some(EpisodeEnd::Terminated),
+                "game {k}: {outcome:?}"
+            );
+            won += usize::from(last.success);
+            // cut by a horizon of 3 decisions instead, the game goes on: truncated, and the
+            // state after the cut is the fourth decision's, observed for the bootstrap
+            env.start(seed, side, target_of(label), 3);
+            let mut cut = EnvStep::default();
+            for &f in &flags[..3] {
+                cut = env.step(&ActionSet(f).to_vector());
+            }
+            assert_eq!(cut.end, Some(EpisodeEnd::Truncated));
+            env.state(&mut s);
+            assert_eq!(s, states[3 * spec.state_size..4 * spec.state_size]);
         }
+        assert!(won >= 1, "none of the four experts' games was won");
     }
 
     #[test]
@@ -452,7 +483,7 @@ mod tests {
         let ep = task.episodes(Split::Train)[0];
         env.reset(ep, Horizon::Demo).unwrap();
         let mut steps = 0;
-        while !env.step(&task.spec().one_hot(0)).done {
+        while !env.step(&task.spec().one_hot(0)).done() {
             steps += 1;
         }
         assert!(steps < task.horizon(ep));

@@ -93,7 +93,7 @@ impl RtsGame {
         }
         let mut one = [0f32; ACTIONS];
         one[action as usize] = 1.0;
-        Ok(self.env.step(&one).done)
+        Ok(self.env.step(&one).done())
     }
 
     /// Play the flag set `flags` (bit i = action i, as `stepExpert` returns; 0 is START alone)
@@ -108,7 +108,7 @@ impl RtsGame {
         if self.env.game().done() {
             return Err(JsError::new("the game is over"));
         }
-        Ok(self.env.step(&ActionSet(flags as u16).to_vector()).done)
+        Ok(self.env.step(&ActionSet(flags as u16).to_vector()).done())
     }
 
     /// Let the instruction expert of `label` (0 = anti-SIMPLE, 1 = anti-HIT_N_RUN) set the

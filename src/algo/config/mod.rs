@@ -245,6 +245,14 @@ pub struct TrainConfig {
     /// otherwise).
     #[serde(default)]
     pub reward: RewardSource,
+    /// Absorbing states (Kostrikov et al., 2019, DAC): an episode that ends in a terminal state
+    /// (a game's end, a collision, a reached destination) leads to an absorbing state, which D
+    /// sees among the generated triples and, for demonstrations that end so, the expert's (its
+    /// state input gains an indicator), and whose reward `-log D` the return collects for ever
+    /// after, instead of 0. Off, a terminal state is worth 0. Episodes cut by the horizon
+    /// bootstrap from their last state either way.
+    #[serde(default)]
+    pub absorbing: bool,
     /// Adam learning rate of the selector.
     pub selector_lr: f64,
     /// Epochs of the selector per iteration.
@@ -301,6 +309,7 @@ impl TrainConfig {
             disc_epochs: 1,
             reward_clip: 10.0,
             reward: RewardSource::Discriminator,
+            absorbing: false,
             selector_lr: 1e-3,
             selector_epochs: 1,
             bc_epochs: 20,

@@ -195,6 +195,13 @@ impl TrainConfig {
             "true",
             "false or null for gail (conditioned GAIL is cgail)",
         )?;
+        check(
+            !self.absorbing || self.reward == super::RewardSource::Discriminator,
+            "absorbing",
+            "true",
+            "false with reward environment: the absorbing state's reward is D's, and the \
+             environment's end is worth nothing after it",
+        )?;
         Ok(())
     }
 }
