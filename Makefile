@@ -44,7 +44,7 @@ test-gpu:
 	cargo test --profile gpu-test --features gpu,ndarray --lib nn::compute
 
 test-wasm: setup-wasm
-	MIN_WASM_TESTS=11 scripts/wasm-test.sh
+	MIN_WASM_TESTS=12 scripts/wasm-test.sh
 
 ## site: a self-contained static site in target/site (page, package, pretrained model; relative paths)
 site: pkg
@@ -64,7 +64,7 @@ test-js: site setup-browser
 ## demonstration sets each in the wasm build (where a panic aborts); zero panics
 fuzz: setup-wasm
 	FUZZ_CASES=25000 cargo test --release --test fuzz -- --nocapture
-	FUZZ_CASES=2000 MIN_WASM_TESTS=11 scripts/wasm-test.sh
+	FUZZ_CASES=2000 MIN_WASM_TESTS=12 scripts/wasm-test.sh
 
 ## stress: 10,000 reactive episodes across densities 5-80 and resets from every demonstration
 stress:

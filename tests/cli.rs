@@ -270,8 +270,9 @@ fn bench_sim_prints_the_documented_fields() {
     assert_eq!(v["dt"], 0.1);
 }
 
-/// The CPU is the default; `--compute gpu` in this (CPU-only) build says how to get the GPU, for
-/// every command that trains, before doing any work.
+/// The CPU is the default; `--compute gpu` is refused before any work by every command that
+/// trains: in a CPU-only build with how to get the GPU, in a build with the `gpu` feature (as
+/// `make test` runs these) on a machine without an adapter with why.
 #[test]
 fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
     let dir = std::env::temp_dir().join(format!("tg-cli-compute-{}", std::process::id()));
@@ -303,9 +304,13 @@ fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
             args.push(&d);
         }
         let (ok, _, err) = cli(&args);
-        assert!(!ok, "{args:?}");
-        assert!(err.contains("--features gpu"), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
+        if cfg!(feature = "gpu") {
+            assert!(ok || err.contains("no GPU device"), "{args:?}: {err}");
+        } else {
+            assert!(!ok, "{args:?}");
+            assert!(err.contains("--features gpu"), "{args:?}: {err}");
+        }
     }
     let (ok, _, err) = cli(&["bench", "train", "--iterations", "1", "--compute", "tpu"]);
     assert!(
@@ -313,16 +318,23 @@ fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
             && err.contains("[possible values: cpu, gpu, ndarray]"),
         "{err}"
     );
-    // a backend this build lacks is refused before anything is timed, saying how to get it
-    let (ok, _, err) = cli(&[
+    // a backend this build lacks is refused before anything is timed, saying how to get it; one
+    // it has is timed beside the CPU's
+    let (ok, out, err) = cli(&[
         "bench",
         "train",
         "--iterations",
         "1",
         "--against",
         "ndarray",
+        "--json",
     ]);
-    assert!(!ok && err.contains("--features ndarray"), "{err}");
+    if cfg!(feature = "ndarray") {
+        assert!(ok, "{err}");
+        assert!(json(&out)["speedup"].as_f64().is_some_and(|s| s > 0.0), "{out}");
+    } else {
+        assert!(!ok && err.contains("--features ndarray"), "{err}");
+    }
     let (ok, out, err) = cli(&["bench", "train", "--iterations", "1", "--json"]);
     assert!(ok, "{err}");
     assert_eq!(json(&out)["compute"], "cpu");

@@ -39,6 +39,19 @@ fn run(seed: u32, steps: usize) -> Vec<f32> {
     out
 }
 
+/// The wasm build is the featureless one (the native tests run with `gpu` and `ndarray`): a
+/// backend it lacks is an error that says how to get it.
+#[wasm_bindgen_test]
+fn a_build_without_the_features_says_how_to_get_the_gpu_and_ndarray() {
+    use triple_gail::nn::Compute;
+    assert!(!triple_gail::nn::compute::GPU_COMPILED && !triple_gail::nn::compute::NDARRAY_COMPILED);
+    let e = Compute::Gpu.device().unwrap_err().to_string();
+    assert!(e.contains("--features gpu"), "{e}");
+    let e = Compute::Ndarray.device().unwrap_err().to_string();
+    assert!(e.contains("--features ndarray"), "{e}");
+    assert!(Compute::Cpu.device().is_ok());
+}
+
 #[wasm_bindgen_test]
 fn construct_with_defaults_and_step() {
     let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();

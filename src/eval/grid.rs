@@ -38,7 +38,8 @@ pub struct Variant {
 /// and 130 steps (where the task has them), and on Mini-RTS the categorical head on the primary
 /// flag (BC and Triple-GAIL), Triple-GAIL on the current frame alone (no memory), and the
 /// diagnosis `trpo-win-reward`: the same warm start and TRPO, rewarded by the games' results
-/// instead of a discriminator, over whole games.
+/// instead of a discriminator, over whole games. [`ABSORBING`] is listed for `--variants`
+/// only.
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
     let v = |name, overrides| Variant {
@@ -78,6 +79,10 @@ pub fn variants() -> Vec<Variant> {
             "triple-gail-no-selector-warm",
             json!({"algorithm": "triple-gail", "selectorWarmEpochs": 0}),
         ),
+        v(
+            ABSORBING,
+            json!({"algorithm": "triple-gail", "absorbing": true}),
+        ),
         Variant {
             history: Some(4),
             ..v(SHORT_LAGS, json!({"algorithm": "triple-gail"}))
@@ -113,6 +118,10 @@ pub fn variants() -> Vec<Variant> {
         },
     ]
 }
+
+/// Triple-GAIL with absorbing states (DAC's treatment of an episode's terminal end): the
+/// switch's measurement, run by name (`--variants`), not in the default grid.
+pub const ABSORBING: &str = "triple-gail-absorbing";
 
 /// The variant without the history lags of 80 and 130 steps. It is the same as `triple-gail`
 /// on a task that has no more than four lags (`i80-intent`), so an experiment runs it only

@@ -203,6 +203,7 @@ mod tests {
         assert!(Compute::Cpu.device().unwrap() == Device::flex());
     }
 
+    // tests/node.rs checks these messages in the wasm build too
     #[cfg(not(feature = "gpu"))]
     #[test]
     fn a_build_without_the_feature_says_how_to_get_the_gpu() {

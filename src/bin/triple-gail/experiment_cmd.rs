@@ -127,6 +127,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         None if a.task == TaskKind::Rts => RTS_VARIANTS.iter().map(|v| v.to_string()).collect(),
         None => experiment::variants()
             .iter()
+            .filter(|v| v.name != triple_gail::eval::grid::ABSORBING)
             .map(|v| v.name.to_string())
             .collect(),
     };
