@@ -331,7 +331,10 @@ fn compute_defaults_to_the_cpu_and_the_gpu_needs_its_feature() {
     ]);
     if cfg!(feature = "ndarray") {
         assert!(ok, "{err}");
-        assert!(json(&out)["speedup"].as_f64().is_some_and(|s| s > 0.0), "{out}");
+        assert!(
+            json(&out)["speedup"].as_f64().is_some_and(|s| s > 0.0),
+            "{out}"
+        );
     } else {
         assert!(!ok && err.contains("--features ndarray"), "{err}");
     }

@@ -109,9 +109,33 @@ impl PolicyBatch {
     /// Surrogate `mean(ratio * adv) + entropy_weight * H` of `policy` (a scalar tensor).
     pub fn surrogate(&self, policy: &GaussianPolicy, entropy_weight: f64) -> Tensor<1> {
         let out = policy.forward(self.s.clone(), self.c.clone());
+        self.surrogate_of(policy, out, entropy_weight)
+    }
+
+    /// [`surrogate`](Self::surrogate) from the policy's outputs `out` on this batch.
+    fn surrogate_of(
+        &self,
+        policy: &GaussianPolicy,
+        out: Tensor<2>,
+        entropy_weight: f64,
+    ) -> Tensor<1> {
         let ratio =
             (self.log_prob(policy, out.clone(), self.a.clone()) - self.old_logp.clone()).exp();
         (ratio * self.adv.clone()).mean() + self.entropy(policy, out).mul_scalar(entropy_weight)
+    }
+
+    /// The mean KL(old || policy) and the surrogate of `policy`, from one forward pass: what a
+    /// line search asks of each candidate.
+    pub fn kl_and_surrogate(
+        &self,
+        policy: &GaussianPolicy,
+        entropy_weight: f64,
+    ) -> (Tensor<1>, Tensor<1>) {
+        let out = policy.forward(self.s.clone(), self.c.clone());
+        (
+            self.kl_of(policy, out.clone()),
+            self.surrogate_of(policy, out, entropy_weight),
+        )
     }
 
     /// The policy's entropy on this batch (nats), a scalar tensor.
@@ -127,6 +151,11 @@ impl PolicyBatch {
     /// Mean KL(old || policy) over the batch (a scalar tensor).
     pub fn kl(&self, policy: &GaussianPolicy) -> Tensor<1> {
         let mean = policy.forward(self.s.clone(), self.c.clone());
+        self.kl_of(policy, mean)
+    }
+
+    /// [`kl`](Self::kl) from the policy's outputs `mean` on this batch.
+    fn kl_of(&self, policy: &GaussianPolicy, mean: Tensor<2>) -> Tensor<1> {
         match self.head {
             Head::Categorical => {
                 let lp0 = log_softmax(self.old_mean.clone(), 1);

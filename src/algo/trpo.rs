@@ -214,8 +214,8 @@ pub fn trpo_step(
             .collect();
         let candidate = flat::assign(policy.clone(), &theta);
         let valid = candidate.valid();
-        let kl = scalar(inner_batch.kl(&valid));
-        let improvement = scalar(inner_batch.surrogate(&valid, p.entropy_weight)) - surr0;
+        let (kl, surr) = inner_batch.kl_and_surrogate(&valid, p.entropy_weight);
+        let (kl, improvement) = (scalar(kl), scalar(surr) - surr0);
         if kl.is_finite()
             && improvement.is_finite()
             && kl <= p.kl_tolerance * p.max_kl
