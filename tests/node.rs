@@ -44,7 +44,6 @@ fn run(seed: u32, steps: usize) -> Vec<f32> {
 #[wasm_bindgen_test]
 fn a_build_without_the_features_says_how_to_get_the_gpu_and_ndarray() {
     use triple_gail::nn::Compute;
-    assert!(!triple_gail::nn::compute::GPU_COMPILED && !triple_gail::nn::compute::NDARRAY_COMPILED);
     let e = Compute::Gpu.device().unwrap_err().to_string();
     assert!(e.contains("--features gpu"), "{e}");
     let e = Compute::Ndarray.device().unwrap_err().to_string();

@@ -104,14 +104,15 @@ pub fn intent_window(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::data::demo::{DemoSet, Split};
     use crate::data::synthetic::{generate, Benchmark};
     use crate::sim::observe::OBS_SIZE;
     use crate::sim::{Env, SimConfig};
 
-    fn build(beta: f64, kappa: f64) -> DemoSet {
+    /// `i80-intent` at `beta` and `kappa`.
+    pub(crate) fn build(beta: f64, kappa: f64) -> DemoSet {
         let config = Benchmark::I80Intent
             .config(1, Some(beta), Some(kappa))
             .unwrap();
@@ -119,7 +120,7 @@ mod tests {
     }
 
     /// Test demonstrations that start in lanes 2-5, where all three skills are feasible.
-    fn headline(set: &DemoSet) -> Vec<&crate::data::demo::Demo> {
+    pub(crate) fn headline(set: &DemoSet) -> Vec<&crate::data::demo::Demo> {
         set.demos
             .iter()
             .filter(|d| d.split == Split::Test)
@@ -128,7 +129,7 @@ mod tests {
     }
 
     /// Share of the most frequent label among `demos`: what always guessing it scores.
-    fn prior(demos: &[&crate::data::demo::Demo]) -> f64 {
+    pub(crate) fn prior(demos: &[&crate::data::demo::Demo]) -> f64 {
         let mut n = [0usize; 3];
         for d in demos {
             n[d.skill.index()] += 1;
@@ -177,42 +178,52 @@ mod tests {
     /// commit point (`None`: at the window's start), fitted on the training demonstrations: its
     /// accuracy on `test`.
     fn classifier(set: &DemoSet, test: &[&crate::data::demo::Demo], after: Option<u32>) -> f64 {
+        let x = |d: &crate::data::demo::Demo| -> (Vec<f64>, usize) {
+            let t = after.map_or(0, |a| {
+                (d.intent.unwrap().commit_frame + a - d.start_frame) as usize
+            });
+            let f = d.obs[t * OBS_SIZE..(t + 1) * OBS_SIZE]
+                .iter()
+                .map(|&v| f64::from(v))
+                .collect();
+            (f, d.skill.index())
+        };
         let train: Vec<_> = set
             .demos
             .iter()
             .filter(|d| d.split == Split::Train)
+            .map(x)
             .collect();
-        let x = |d: &crate::data::demo::Demo| -> Vec<f64> {
-            let t = after.map_or(0, |a| {
-                (d.intent.unwrap().commit_frame + a - d.start_frame) as usize
-            });
-            d.obs[t * OBS_SIZE..(t + 1) * OBS_SIZE]
-                .iter()
-                .map(|&v| f64::from(v))
-                .collect()
-        };
+        let test: Vec<_> = test.iter().map(|d| x(d)).collect();
+        softmax_accuracy(&train, &test)
+    }
+
+    /// Softmax regression of three labels on standardised features, fitted on `train` (400 steps
+    /// of gradient descent, a little weight decay): its accuracy on `test`.
+    pub(crate) fn softmax_accuracy(train: &[(Vec<f64>, usize)], test: &[(Vec<f64>, usize)]) -> f64 {
+        let dims = train[0].0.len();
         let n = train.len() as f64;
-        let mut mean = vec![0.0; OBS_SIZE];
-        let mut sd = vec![0.0; OBS_SIZE];
-        for d in &train {
-            for (m, v) in mean.iter_mut().zip(x(d)) {
+        let mut mean = vec![0.0; dims];
+        let mut sd = vec![0.0; dims];
+        for (f, _) in train {
+            for (m, v) in mean.iter_mut().zip(f) {
                 *m += v / n;
             }
         }
-        for d in &train {
-            for ((s, v), m) in sd.iter_mut().zip(x(d)).zip(&mean) {
+        for (f, _) in train {
+            for ((s, v), m) in sd.iter_mut().zip(f).zip(&mean) {
                 *s += (v - m) * (v - m) / n;
             }
         }
-        let z = |d: &crate::data::demo::Demo| -> Vec<f64> {
-            x(d).iter()
+        let z = |f: &[f64]| -> Vec<f64> {
+            f.iter()
                 .zip(&mean)
                 .zip(&sd)
                 .map(|((v, m), s)| (v - m) / s.sqrt().max(1e-6))
                 .chain([1.0])
                 .collect()
         };
-        let k = OBS_SIZE + 1;
+        let k = dims + 1;
         let mut w = vec![[0.0f64; 3]; k];
         let scores = |w: &[[f64; 3]], f: &[f64]| -> [f64; 3] {
             let mut s = [0.0; 3];
@@ -223,7 +234,7 @@ mod tests {
             }
             s
         };
-        let feats: Vec<_> = train.iter().map(|d| (z(d), d.skill.index())).collect();
+        let feats: Vec<_> = train.iter().map(|(f, y)| (z(f), *y)).collect();
         for _ in 0..400 {
             let mut grad = vec![[0.0f64; 3]; k];
             for (f, y) in &feats {
@@ -246,10 +257,10 @@ mod tests {
         }
         let right = test
             .iter()
-            .filter(|d| {
-                let s = scores(&w, &z(d));
+            .filter(|(f, y)| {
+                let s = scores(&w, &z(f));
                 let best = (0..3).max_by(|&a, &b| s[a].total_cmp(&s[b])).unwrap();
-                best == d.skill.index()
+                best == *y
             })
             .count();
         right as f64 / test.len() as f64

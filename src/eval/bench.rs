@@ -307,7 +307,7 @@ pub fn policy_steps(steps: usize, batch: usize) -> Result<PolicyStepsBench> {
             format!("must be in 1..=100000 and batch in 1..=65536, got {steps} and {batch}"),
         ));
     }
-    let (sd, k, ad) = (crate::task::highway::HIGHWAY_STATE_SIZE, 3, 2);
+    let (sd, k, ad) = (crate::task::highway_state::HIGHWAY_STATE_SIZE, 3, 2);
     let dev = Compute::Cpu.device()?.autodiff();
     dev.seed(1);
     let mut policy = GaussianPolicy::new(&NetShape::web(), sd, k, ad, -1.0, &dev);

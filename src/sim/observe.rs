@@ -18,13 +18,18 @@
 //! own, right lane. Each slot is `[present, gap / range, relative speed / 30, lateral offset / lane
 //! width]`: the gap is bumper to bumper, the relative speed is other minus self, the offset is
 //! other minus self in y. An empty slot (no car within `range_m`, or no such lane) is `[0, 1, 0, 0]`.
-//! A builder is a trait so that an occupancy-grid variant can be added beside this one.
+//! A builder is a trait so that an occupancy-grid variant can be added beside this one. The
+//! driving task's state appends the ego's lateral history and, on a benchmark of intents, route
+//! features read from these slots (`task::highway_state`).
 
 use super::road::{LANES, RAMP_LANE};
 use super::world::World;
 
 /// Length of the `KinematicFeatures` vector.
 pub const OBS_SIZE: usize = 13 + 6 * 4;
+
+/// The default sensing range for neighbours (m), which scales the slots' gaps.
+pub const NEIGHBOUR_RANGE_M: f64 = 100.0;
 
 /// Turns a world into a feature vector for one vehicle.
 pub trait ObservationBuilder: Send + Sync {
@@ -43,7 +48,9 @@ pub struct KinematicFeatures {
 
 impl Default for KinematicFeatures {
     fn default() -> Self {
-        KinematicFeatures { range_m: 100.0 }
+        KinematicFeatures {
+            range_m: NEIGHBOUR_RANGE_M,
+        }
     }
 }
 

@@ -1,13 +1,15 @@
 //! The driving task: demonstrations of a [`DemoSet`] replayed in the highway simulator.
 //!
-//! States are the simulator's 37 observation features followed by [`HISTORY_LAGS`]`.len()` history
-//! features (the ego's lateral displacement over the last 5..130 steps, / 3.7 m); actions are
-//! `[acceleration m/s^2, steering rad]`; labels are 0 left, 1 keep, 2 right.
+//! States are laid out as `task::highway_state` says: the simulator's 37 observation features,
+//! the ego's lateral displacement over the last 5..130 steps (four lags on `i80-intent`), and on
+//! `i80-intent` the route features; actions are `[acceleration m/s^2, steering rad]`; labels are
+//! 0 left, 1 keep, 2 right.
 
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::highway_state::{LateralHistory, StateLayout};
 use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
@@ -18,36 +20,19 @@ use crate::sim::{Env, Outcome, SimConfig};
 /// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
 pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
 
-/// Lags (steps) of the history features appended to the highway observation.
-pub const HISTORY_LAGS: [usize; 6] = [5, 10, 20, 40, 80, 130];
-/// Length of a highway state: the kinematic observation plus the history features.
-pub const HIGHWAY_STATE_SIZE: usize = OBS_SIZE + HISTORY_LAGS.len();
-/// History features on a benchmark of latent intents (`i80-intent`): the lags up to 40 steps
-/// only. On 129-step windows the lags of 80 and 130 are the displacement since the start, a
-/// copy in hindsight of the label, where the label is an intent rather than what was done.
-pub const INTENT_HISTORY: usize = 4;
-
-/// The number of history features of states on `set`: [`INTENT_HISTORY`] on a set of latent
-/// intents, all of [`HISTORY_LAGS`] otherwise.
-pub fn history_size(set: &DemoSet) -> usize {
+/// The layout of the states of a task on `set`: [`StateLayout::intent`] on a set of latent
+/// intents (four lags and the route features), all six lags otherwise.
+pub fn state_layout(set: &DemoSet) -> StateLayout {
     if set.demos.iter().any(|d| d.intent.is_some()) {
-        INTENT_HISTORY
+        StateLayout::intent()
     } else {
-        HISTORY_LAGS.len()
+        StateLayout::FULL
     }
 }
-/// Lane width used to scale the history features (m).
-const HISTORY_SCALE_M: f32 = 3.7;
 
-/// The history features of step `t` given the ego's lateral positions `ys[0..=t]` since the
-/// episode start: `(y_t - y_{max(t - k, 0)}) / 3.7 m` for the first `out.len()` lags k of
-/// [`HISTORY_LAGS`]. They
-/// carry the recent lateral motion (the paper feeds its networks state sequences t-k..t), without
-/// which the label of a step after a completed lane change cannot be told from the state.
-pub fn history_features(ys: &[f32], t: usize, out: &mut [f32]) {
-    for (o, &k) in out.iter_mut().zip(&HISTORY_LAGS) {
-        *o = (ys[t] - ys[t.saturating_sub(k)]) / HISTORY_SCALE_M;
-    }
+/// The number of history features of states on `set` ([`state_layout`]).
+pub fn history_size(set: &DemoSet) -> usize {
+    state_layout(set).lags
 }
 
 /// The driving task: demonstrations of a [`DemoSet`] replayed in the highway simulator, states of
@@ -56,7 +41,7 @@ pub fn history_features(ys: &[f32], t: usize, out: &mut [f32]) {
 pub struct HighwayTask {
     set: Arc<DemoSet>,
     sim: SimConfig,
-    history: usize,
+    layout: StateLayout,
     traffic: EvalTraffic,
 }
 
@@ -95,7 +80,7 @@ impl HighwayTask {
             ..Default::default()
         };
         Ok(HighwayTask {
-            history: history_size(&set),
+            layout: state_layout(&set),
             set,
             sim,
             traffic: EvalTraffic::Replay,
@@ -112,18 +97,23 @@ impl HighwayTask {
     /// ablation: without the 80- and 130-step lags, on 129-step windows the displacement since
     /// the start); [`Error::Config`] if `lags` is more than the task has.
     pub fn with_history(mut self, lags: usize) -> Result<Self> {
-        let have = self.history;
+        let have = self.layout.lags;
         if lags > have {
             let why = format!("{lags} lags asked; this benchmark's states have {have}");
             return Err(Error::config("history", why));
         }
-        self.history = lags;
+        self.layout.lags = lags;
         Ok(self)
     }
 
     /// The number of history features of its states.
     pub fn history(&self) -> usize {
-        self.history
+        self.layout.lags
+    }
+
+    /// The layout of its states.
+    pub fn layout(&self) -> StateLayout {
+        self.layout
     }
 
     /// The traffic of evaluation episodes.
@@ -137,150 +127,13 @@ impl HighwayTask {
     }
 }
 
-/// The ego's lateral positions since the episode's start, from which a state's history
-/// features are built; one entry per state.
-#[derive(Clone, Debug, Default)]
-pub struct LateralHistory {
-    ys: Vec<f32>,
-}
-
-impl LateralHistory {
-    /// Start over at `env`'s current state (right after a reset).
-    pub fn reset(&mut self, env: &Env) {
-        self.ys.clear();
-        self.ys.push(env.ego().y as f32);
-    }
-
-    /// Add `env`'s current state (after a step).
-    pub fn record(&mut self, env: &Env) {
-        self.ys.push(env.ego().y as f32);
-    }
-
-    /// States recorded since the reset.
-    pub fn len(&self) -> usize {
-        self.ys.len()
-    }
-
-    /// Whether nothing has been recorded.
-    pub fn is_empty(&self) -> bool {
-        self.ys.is_empty()
-    }
-
-    /// Write the state of `env` now (observation, then history features) into `out`: the
-    /// observation and as many history features as `out` has room for.
-    pub fn state(&self, env: &Env, out: &mut [f32]) {
-        env.observe(&mut out[..OBS_SIZE]);
-        history_features(&self.ys, self.ys.len() - 1, &mut out[OBS_SIZE..]);
-    }
-}
-
-/// A state of `state_size` values from an observation and the ego's lateral positions y (m)
-/// since the episode's start (the last one current), for clients that keep the history themselves.
-pub fn state_from(
-    observation: &[f32],
-    lateral_positions: &[f32],
-    state_size: usize,
-) -> Result<Vec<f32>> {
-    if !(OBS_SIZE..=HIGHWAY_STATE_SIZE).contains(&state_size) {
-        return Err(Error::Data(format!(
-            "a driving state has {OBS_SIZE} to {HIGHWAY_STATE_SIZE} values, not {state_size}"
-        )));
-    }
-    if observation.len() != OBS_SIZE {
-        return Err(Error::Data(format!(
-            "observation must have {OBS_SIZE} values, got {}",
-            observation.len()
-        )));
-    }
-    if lateral_positions.is_empty() {
-        return Err(Error::Data(
-            "lateralPositions must hold at least the current y".into(),
-        ));
-    }
-    let mut s = observation.to_vec();
-    s.resize(state_size, 0.0);
-    history_features(
-        lateral_positions,
-        lateral_positions.len() - 1,
-        &mut s[OBS_SIZE..],
-    );
-    Ok(s)
-}
-
-/// Follows an episode of an [`Env`] that a client steps (a page, a keyboard driver), so that a
-/// policy of this task can be asked for an action at every step: it keeps the lateral history and
-/// reads the previous action from the ego.
-#[derive(Clone, Debug)]
-pub struct EpisodeTracker {
-    history: LateralHistory,
-    state_size: usize,
-}
-
-impl Default for EpisodeTracker {
-    fn default() -> Self {
-        EpisodeTracker::new(HIGHWAY_STATE_SIZE)
-    }
-}
-
-/// What [`EpisodeTracker::observe`] returns.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Observed {
-    /// The state (the tracker's state size).
-    pub state: Vec<f32>,
-    /// The action applied at the previous step (zero at an episode's first step).
-    pub prev_action: [f32; 2],
-    /// Whether this is the first step of a new episode.
-    pub new_episode: bool,
-}
-
-impl EpisodeTracker {
-    /// A tracker of states of `state_size` values (a model's, which its benchmark set).
-    pub fn new(state_size: usize) -> Self {
-        EpisodeTracker {
-            history: LateralHistory::default(),
-            state_size: state_size.clamp(OBS_SIZE, HIGHWAY_STATE_SIZE),
-        }
-    }
-
-    /// The state of `env` now. Call it once per step (more calls without a step in between are
-    /// harmless); an episode is new whenever `env` is at its step 0. An env stepped several times
-    /// since the last call is an error, as its history is lost.
-    pub fn observe(&mut self, env: &Env) -> Result<Observed> {
-        let steps = env.info().steps as usize;
-        let new_episode = steps == 0;
-        if new_episode {
-            self.history.reset(env);
-        } else if steps == self.history.len() {
-            self.history.record(env);
-        } else if steps + 1 != self.history.len() {
-            return Err(Error::Data(format!(
-                "the simulator is at step {steps} but this episode was followed for {} steps: \
-                 ask for an action at every step (or start a new episode)",
-                self.history.len().saturating_sub(1)
-            )));
-        }
-        let mut state = vec![0f32; self.state_size];
-        self.history.state(env, &mut state);
-        let e = env.ego();
-        let prev_action = if new_episode {
-            [0.0, 0.0]
-        } else {
-            [e.accel as f32, e.steering as f32]
-        };
-        Ok(Observed {
-            state,
-            prev_action,
-            new_episode,
-        })
-    }
-}
-
 /// An environment of [`HighwayTask`].
 pub struct HighwayEnv {
     set: Arc<DemoSet>,
     traffic: EvalTraffic,
     env: Env,
     history: LateralHistory,
+    layout: StateLayout,
     start_lane: i32,
 }
 
@@ -302,7 +155,7 @@ impl TaskEnv for HighwayEnv {
     }
 
     fn state(&self, out: &mut [f32]) {
-        self.history.state(&self.env, out);
+        self.history.state(&self.env, self.layout, out);
     }
 
     fn step(&mut self, action: &[f32]) -> EnvStep {
@@ -356,7 +209,7 @@ impl Task for HighwayTask {
     fn spec(&self) -> TaskSpec {
         TaskSpec {
             name: "highway".into(),
-            state_size: OBS_SIZE + self.history,
+            state_size: self.layout.size(),
             action_size: 2,
             labels: 3,
             action_scale: ACTION_SCALE.to_vec(),
@@ -386,15 +239,17 @@ impl Task for HighwayTask {
 
     fn expert(&self, split: Split) -> ExpertData {
         let mut out = ExpertData::default();
-        let mut h = vec![0f32; self.history];
+        let mut state = vec![0f32; self.layout.size()];
+        let commit = self.sim.intent.as_ref().map_or(0.0, |l| l.commit_x_m);
         for i in self.set.indices(split) {
             let d = &self.set.demos[i];
             let ys: Vec<f32> = d.positions.chunks(2).map(|p| p[1]).collect();
+            let half = 0.5 * d.start.length;
             for t in 0..d.horizon() as usize {
-                out.states
-                    .extend_from_slice(&d.obs[t * OBS_SIZE..(t + 1) * OBS_SIZE]);
-                history_features(&ys, t, &mut h);
-                out.states.extend_from_slice(&h);
+                let front = f64::from(d.positions[2 * t]) + half;
+                let obs = &d.obs[t * OBS_SIZE..(t + 1) * OBS_SIZE];
+                self.layout.write(obs, &ys[..=t], front, commit, &mut state);
+                out.states.extend_from_slice(&state);
                 out.actions.extend_from_slice(&d.actions[2 * t..2 * t + 2]);
                 if t == 0 {
                     out.prev_actions.extend_from_slice(&[0.0, 0.0]);
@@ -443,6 +298,7 @@ impl Task for HighwayTask {
             traffic: self.traffic,
             env: Env::new(self.sim.clone())?,
             history: LateralHistory::default(),
+            layout: self.layout,
             start_lane: 0,
         })
     }
@@ -453,8 +309,14 @@ mod tests {
     use super::*;
     use crate::data::synthetic::{generate, Benchmark};
 
+    /// On `i80-intent` states stop at the 40-step lag and end with the route features; the
+    /// expert's states are the ones an environment replaying its actions observes.
     #[test]
-    fn states_on_i80_intent_stop_at_the_40_step_lag() {
+    fn states_on_i80_intent_stop_at_the_40_step_lag_and_end_with_the_route() {
+        use crate::task::highway_state::{
+            history_features, route_features, state_from, HISTORY_LAGS, INTENT_HISTORY,
+            INTENT_STATE_SIZE, ROUTE_FEATURES,
+        };
         let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
         (
             config.per_skill,
@@ -463,11 +325,13 @@ mod tests {
         ) = (3, 1, 1);
         let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
         let task = HighwayTask::new(set.clone()).unwrap();
-        assert_eq!(task.spec().state_size, OBS_SIZE + INTENT_HISTORY);
+        let sd = task.spec().state_size;
+        assert_eq!(sd, INTENT_STATE_SIZE);
         let e = task.expert(Split::Train);
-        assert_eq!(e.states.len(), e.labels.len() * (OBS_SIZE + INTENT_HISTORY));
-        // the same features as the full history's first four
-        let d = &set.demos[e.episode[0]];
+        assert_eq!(e.states.len(), e.labels.len() * sd);
+        // the same history features as the full history's first four
+        let ep = e.episode[0];
+        let d = &set.demos[ep];
         let ys: Vec<f32> = d.positions.chunks(2).map(|p| p[1]).collect();
         let mut full = [0f32; HISTORY_LAGS.len()];
         history_features(&ys, 0, &mut full);
@@ -475,10 +339,35 @@ mod tests {
             &e.states[OBS_SIZE..OBS_SIZE + INTENT_HISTORY],
             &full[..INTENT_HISTORY]
         );
-        let s = state_from(&d.obs[..OBS_SIZE], &ys[..60], OBS_SIZE + INTENT_HISTORY).unwrap();
+        // then the route features of the observation and the front's position
+        let commit = set.intent_law.as_ref().unwrap().commit_x_m;
+        let mut route = [0f32; ROUTE_FEATURES];
+        let front = |t: usize| f64::from(d.positions[2 * t]) + 0.5 * d.start.length;
+        route_features(&d.obs[..OBS_SIZE], front(0), commit, &mut route);
+        assert_eq!(&e.states[OBS_SIZE + INTENT_HISTORY..sd], &route);
+        assert!(route[0] < 0.0, "a window starts before the commit point");
+        let s = state_from(&d.obs[..OBS_SIZE], &ys[..60], Some(250.0), sd).unwrap();
         history_features(&ys, 59, &mut full);
-        assert_eq!(&s[OBS_SIZE..], &full[..INTENT_HISTORY]);
-        assert!(state_from(&d.obs[..OBS_SIZE], &ys, 50).is_err());
+        assert_eq!(
+            &s[OBS_SIZE..OBS_SIZE + INTENT_HISTORY],
+            &full[..INTENT_HISTORY]
+        );
+        // an environment replaying the expert's actions observes the expert's states
+        let mut env = task.make_env().unwrap();
+        env.reset(ep, Horizon::Demo).unwrap();
+        let mut st = vec![0f32; sd];
+        let mut a = [0f32; 2];
+        for t in 0..60 {
+            env.state(&mut st);
+            let want = &e.states[t * sd..(t + 1) * sd];
+            let worst = st
+                .iter()
+                .zip(want)
+                .fold(0f32, |m, (p, q)| m.max((p - q).abs()));
+            assert!(worst < 1e-3, "step {t}: {worst}\n{st:?}\n{want:?}");
+            task.expert_action(ep, t, &mut a);
+            env.step(&a);
+        }
     }
 
     /// A reached destination, a collision and leaving the road end the episode in a terminal
@@ -516,5 +405,54 @@ mod tests {
         for o in [Outcome::ReachedEnd, Outcome::TimeLimit] {
             assert!(seen.contains(&o), "no {o:?} among {seen:?}");
         }
+    }
+
+    /// At beta 0 and kappa 0 the label is a pure route intent with no cue: a softmax regression
+    /// on the whole state (observation, history and route features) tells it no better than the
+    /// most frequent label, at the window's start and at the commit point; 3 s past the commit
+    /// point, when most lateral intents have begun their change, the same regression reads them
+    /// (the check can fail).
+    #[test]
+    fn at_beta_0_and_kappa_0_the_whole_state_tells_nothing_before_the_decision() {
+        use crate::data::intent::tests::{build, headline, prior, softmax_accuracy};
+        let set = Arc::new(build(0.0, 0.0));
+        let task = HighwayTask::new(set.clone()).unwrap();
+        let sd = task.spec().state_size;
+        let test = headline(&set);
+        let base = prior(&test);
+        let rows = |split: Split, after: Option<u32>| -> Vec<(Vec<f64>, usize)> {
+            let e = task.expert(split);
+            let mut first = std::collections::BTreeMap::new();
+            for (i, &ep) in e.episode.iter().enumerate() {
+                first.entry(ep).or_insert(i);
+            }
+            first
+                .into_iter()
+                .filter(|(ep, _)| {
+                    split != Split::Test
+                        || (2..=5).contains(&set.demos[*ep].intent.unwrap().start_lane)
+                })
+                .map(|(ep, i0)| {
+                    let d = &set.demos[ep];
+                    let t = after.map_or(0, |a| {
+                        (d.intent.unwrap().commit_frame + a - d.start_frame) as usize
+                    });
+                    let row = &e.states[(i0 + t) * sd..(i0 + t + 1) * sd];
+                    (row.iter().map(|&v| f64::from(v)).collect(), e.labels[i0])
+                })
+                .collect()
+        };
+        for after in [None, Some(0)] {
+            let test_rows = rows(Split::Test, after);
+            assert_eq!(test_rows.len(), test.len());
+            let acc = softmax_accuracy(&rows(Split::Train, after), &test_rows);
+            eprintln!("{after:?}: whole state {acc:.3}, prior {base:.3}");
+            assert!(
+                acc <= base + 0.08,
+                "{after:?}: whole state {acc:.3}, prior {base:.3}"
+            );
+        }
+        let late = softmax_accuracy(&rows(Split::Train, Some(30)), &rows(Split::Test, Some(30)));
+        assert!(late >= base + 0.1, "3 s on: {late:.3}, prior {base:.3}");
     }
 }

@@ -6,6 +6,7 @@
 //! a tiny task for tests and for reading how a task is built.
 
 pub mod highway;
+pub mod highway_state;
 pub mod line;
 pub mod rts;
 

@@ -12,7 +12,7 @@ use crate::algo::{self, Hysteresis};
 use crate::error::Error;
 use crate::eval::measured::{EvalOptions, Measured};
 use crate::rts::rules::ActionSet;
-use crate::task::highway::EpisodeTracker;
+use crate::task::highway_state::{EpisodeTracker, StateLayout};
 use crate::task::HighwayTask;
 
 /// A frozen policy and selector with the deployment rule, from `Trainer.agent()` or
@@ -30,7 +30,10 @@ impl Agent {
     pub fn from_core(inner: algo::Agent) -> Agent {
         Agent {
             rule: inner.hysteresis(),
-            tracker: EpisodeTracker::new(inner.spec().state_size),
+            // a Mini-RTS model's tracker is never asked (it plays an RtsGame)
+            tracker: EpisodeTracker::new(
+                StateLayout::of_size(inner.spec().state_size).unwrap_or(StateLayout::FULL),
+            ),
             inner,
             prev: Vec::new(),
         }

@@ -12,7 +12,7 @@ use crate::error::Error;
 use crate::eval::measured::EvalOptions;
 use crate::eval::tasks::{AnyReport, AnyTrainer};
 use crate::nn::Compute;
-use crate::task::highway::state_from;
+use crate::task::highway_state::state_from;
 use crate::task::rts::RtsInput;
 use crate::task::TaskKind;
 
@@ -173,16 +173,18 @@ impl Trainer {
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
     /// since the episode's start (the last one current): the observation followed by the
     /// lateral displacements over the last 5, 10, 20, 40, 80 and 130 steps, / 3.7 m; with
-    /// `stateSize` (a model's `stateSize`: 41 on `i80-intent`, whose states stop at the 40-step
-    /// lag) that many values.
+    /// `stateSize` (a model's `stateSize`) that many values: 50 on `i80-intent`, whose states
+    /// stop at the 40-step lag and end with the route features, which need `frontX`, the ego's
+    /// front position along the road (m).
     pub fn state(
         observation: &[f32],
         lateral_positions: &[f32],
         state_size: Option<usize>,
+        front_x: Option<f64>,
     ) -> Result<Float32Array, JsError> {
-        let n = state_size.unwrap_or(crate::task::highway::HIGHWAY_STATE_SIZE);
+        let n = state_size.unwrap_or(crate::task::highway_state::HIGHWAY_STATE_SIZE);
         Ok(Float32Array::from(
-            &state_from(observation, lateral_positions, n)?[..],
+            &state_from(observation, lateral_positions, front_x, n)?[..],
         ))
     }
 
