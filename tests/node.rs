@@ -402,16 +402,28 @@ mod trainer {
         assert!((0.0..=1.0).contains(&s));
         assert!(get(&get(&r, "klPerSkill"), "keep").as_f64().unwrap() >= 0.0);
         let obs = vec![0.5f32; 37];
-        let state = Trainer::state(&obs, &[10.0, 10.1, 10.3], None)
+        let state = Trainer::state(&obs, &[10.0, 10.1, 10.3], None, None)
             .unwrap()
             .to_vec();
         assert_eq!(state.len(), t.state_size());
-        // an i80-intent model's states stop at the 40-step lag
-        let short = Trainer::state(&obs, &[10.0, 10.1, 10.3], Some(41))
+        // four lags only
+        let short = Trainer::state(&obs, &[10.0, 10.1, 10.3], Some(41), None)
             .unwrap()
             .to_vec();
         assert_eq!(&short[..], &state[..41]);
-        assert!(Trainer::state(&obs, &[10.0], Some(50)).is_err());
+        assert!(Trainer::state(&obs, &[10.0], Some(49), None).is_err());
+        // an i80-intent model's states stop at the 40-step lag and end with the route features,
+        // which need the ego's front position
+        let e = Trainer::state(&obs, &[10.0], Some(50), None).err().unwrap();
+        assert!(message(e).contains("frontX"));
+        let intent = Trainer::state(&obs, &[10.0, 10.1, 10.3], Some(50), Some(240.0))
+            .unwrap()
+            .to_vec();
+        assert_eq!(&intent[..41], &state[..41]);
+        assert!(
+            (intent[41] - 0.1).abs() < 1e-6,
+            "10 m past the commit point"
+        );
         let d = t.agent().act(&state, &[0.0, 0.0], None).unwrap();
         let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
         let sum: f32 = p.to_vec().iter().sum();

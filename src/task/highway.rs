@@ -93,7 +93,7 @@ impl HighwayTask {
         self
     }
 
-    /// The same task with only the first `lags` history features of [`HISTORY_LAGS`] (an
+    /// The same task with only the first `lags` history features of [`super::highway_state::HISTORY_LAGS`] (an
     /// ablation: without the 80- and 130-step lags, on 129-step windows the displacement since
     /// the start); [`Error::Config`] if `lags` is more than the task has.
     pub fn with_history(mut self, lags: usize) -> Result<Self> {

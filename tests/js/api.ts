@@ -80,6 +80,8 @@ export async function everything(): Promise<number> {
   // @ts-expect-error: no such controller
   demos.evaluateController({ controller: 'fly' });
   const shortState: Float32Array = Trainer.state(new Float32Array(37), new Float32Array([1]), 41);
+  // an i80-intent model's state ends with the route features, which need the front's position
+  const intentState: Float32Array = Trainer.state(new Float32Array(37), new Float32Array([1]), 50, 240);
   const track: Float32Array = demos.track(0);
   const o2: Float32Array = demos.observations(0);
   const acts: Float32Array = demos.actions(0);
