@@ -45,6 +45,7 @@ pub struct Agent {
     hysteresis_steps: usize,
     conditioned: bool,
     has_selector: bool,
+    onset_threshold: Option<f32>,
     dev: Device,
 }
 
@@ -67,6 +68,7 @@ impl Agent {
             hysteresis_steps: config.hysteresis_steps,
             conditioned: config.is_conditioned(),
             has_selector: config.has_selector(),
+            onset_threshold: config.onset_threshold.map(|t| t as f32),
             dev,
         }
     }
@@ -136,13 +138,64 @@ impl Agent {
     }
 
     /// The generator's mean actions (raw, clipped to the action range; `n x actions`) of
-    /// normalised states under `labels` (ignored by an unconditioned generator).
+    /// normalised states under `labels` (ignored by an unconditioned generator). With the onset
+    /// head the event is the most likely lateral one if above the threshold (`onsetThreshold`,
+    /// 0.5 by default; [`Agent::actions_drawn`] draws it).
     pub fn actions(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
-        self.raw_actions(&self.means(s, labels))
+        self.actions_drawn(s, labels, None)
     }
 
-    /// The generator's outputs (its means in the network's action scale; `n x actions`) of
-    /// normalised states under `labels` (ignored by an unconditioned generator).
+    /// [`Agent::actions`], with the onset head's events drawn by the uniforms `u` (one per
+    /// state) unless the config thresholds them (`onsetThreshold`): the deployment's default.
+    pub fn actions_drawn(&self, s: &[f32], labels: &[usize], u: Option<&[f32]>) -> Vec<f32> {
+        let allowed = self.allowed(s, labels);
+        self.raw_actions(&self.means(s, labels), &allowed, u)
+    }
+
+    /// Whether the generator has the onset head.
+    pub fn has_onset(&self) -> bool {
+        self.spec.head == Head::GaussianOnset
+    }
+
+    /// With the onset head, the events each normalised state allows the generator under
+    /// `labels` (`n x 2`; see [`TaskSpec::onset_mask`]); empty otherwise.
+    pub fn allowed(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        if !self.has_onset() {
+            return Vec::new();
+        }
+        let sd = self.spec.state_size;
+        let mut raw = vec![0f32; sd];
+        s.chunks(sd)
+            .zip(labels)
+            .flat_map(|(row, &c)| {
+                for (i, r) in raw.iter_mut().enumerate() {
+                    *r = row[i] * self.norm.std[i] + self.norm.mean[i];
+                }
+                let label = self.conditioned.then_some(c);
+                self.spec
+                    .onset_mask(&raw, label)
+                    .map(|b| f32::from(u8::from(b)))
+            })
+            .collect()
+    }
+
+    /// With the onset head, the event's probabilities (none, left, right; `n x 3`) of normalised
+    /// states under `labels`; empty otherwise.
+    pub fn onset_probabilities(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        if !self.has_onset() {
+            return Vec::new();
+        }
+        let allowed = self.allowed(s, labels);
+        super::onset::probabilities(&self.means(s, labels), &allowed, self.spec.gaussian_dims())
+    }
+
+    /// The generator's outputs (its means in the network's action scale, then the onset head's
+    /// logits; `n x actions`) of normalised states under `labels` (ignored by an unconditioned
+    /// generator).
+    pub fn means_of(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+        self.means(s, labels)
+    }
+
     fn means(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
         let blind;
         let labels = if self.conditioned {
@@ -164,7 +217,13 @@ impl Agent {
     ///
     /// # Errors
     /// [`Error::Config`] on a discrete (categorical or flag) task, whose policy is not Gaussian.
-    pub fn sampled_actions(&self, s: &[f32], labels: &[usize], noise: &[f32]) -> Result<Vec<f32>> {
+    pub fn sampled_actions(
+        &self,
+        s: &[f32],
+        labels: &[usize],
+        noise: &[f32],
+        u: Option<&[f32]>,
+    ) -> Result<Vec<f32>> {
         if self.spec.discrete() {
             return Err(Error::config(
                 "sampleActions",
@@ -184,18 +243,21 @@ impl Agent {
             .iter()
             .map(|l| l.exp())
             .collect();
-        Ok(mean
+        let gd = self.spec.gaussian_dims();
+        let drawn: Vec<f32> = mean
             .iter()
             .zip(noise)
             .enumerate()
-            .map(|(i, (&m, &z))| self.spec.raw_action(i % ad, m + std[i % ad] * z))
-            .collect())
+            .map(|(i, (&m, &z))| if i % ad < gd { m + std[i % ad] * z } else { m })
+            .collect();
+        Ok(self.raw_actions(&drawn, &self.allowed(s, labels), u))
     }
 
     /// Raw actions from the generator's outputs (`n x actions`): means clipped to the action
     /// range; on a categorical task the one-hot of each row's most likely choice (greedy, as ELF
-    /// evaluates); on a flag task every flag more likely on than off (logit above 0).
-    fn raw_actions(&self, out: &[f32]) -> Vec<f32> {
+    /// evaluates); on a flag task every flag more likely on than off (logit above 0); with the
+    /// onset head the event under `allowed`, drawn by `u` or thresholded ([`Agent::actions`]).
+    fn raw_actions(&self, out: &[f32], allowed: &[f32], u: Option<&[f32]>) -> Vec<f32> {
         let ad = self.spec.action_size;
         match self.spec.head {
             Head::Categorical => {
@@ -205,6 +267,21 @@ impl Agent {
                     .collect()
             }
             Head::Flags => return out.iter().map(|&z| f32::from(u8::from(z > 0.0))).collect(),
+            Head::GaussianOnset => {
+                let gd = self.spec.gaussian_dims();
+                let p = super::onset::probabilities(out, allowed, gd);
+                let threshold = self.onset_threshold.unwrap_or(0.5);
+                let draw = u.filter(|_| self.onset_threshold.is_none());
+                let mut a = Vec::with_capacity(out.len());
+                for (j, row) in out.chunks(ad).enumerate() {
+                    a.extend((0..gd).map(|d| self.spec.raw_action(d, row[d])));
+                    let uj = draw.map(|u| u[j]);
+                    let al = &allowed[2 * j..2 * j + 2];
+                    let e = super::onset::choose(&p[3 * j..3 * j + 3], al, uj, threshold);
+                    a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
+                }
+                return a;
+            }
             Head::Gaussian => {}
         }
         out.iter()
@@ -246,7 +323,7 @@ impl Agent {
             Head::Flags => mean
                 .iter_mut()
                 .for_each(|z| *z = 1.0 / (1.0 + (-*z).exp()) - 0.5),
-            Head::Gaussian => {}
+            Head::Gaussian | Head::GaussianOnset => {}
         }
         let mut out = vec![0f32; n * ad];
         for c in 0..k {
@@ -256,7 +333,49 @@ impl Agent {
                 }
             }
         }
-        self.raw_actions(&out)
+        if self.has_onset() {
+            return self.mixture_onset(s, p, &mean, out);
+        }
+        self.raw_actions(&out, &[], None)
+    }
+
+    /// The onset head's mixture: the means mixed as above (`out`), the event from the mixture of
+    /// every label's event probabilities (each under its own mask), thresholded.
+    fn mixture_onset(&self, s: &[f32], p: &[f32], per_label: &[f32], out: Vec<f32>) -> Vec<f32> {
+        let (ad, k, gd) = (
+            self.spec.action_size,
+            self.spec.labels,
+            self.spec.gaussian_dims(),
+        );
+        let n = out.len() / ad;
+        let mut ev = vec![0f32; n * 3];
+        let mut any = vec![0f32; n * 2];
+        for c in 0..k {
+            let allowed = self.allowed(s, &vec![c; n]);
+            let rows = &per_label[c * n * ad..(c + 1) * n * ad];
+            let q = super::onset::probabilities(rows, &allowed, gd);
+            for j in 0..n {
+                for e in 0..3 {
+                    ev[3 * j + e] += p[j * k + c] * q[3 * j + e];
+                }
+                for e in 0..2 {
+                    any[2 * j + e] = any[2 * j + e].max(allowed[2 * j + e]);
+                }
+            }
+        }
+        let threshold = self.onset_threshold.unwrap_or(0.5);
+        let mut a = Vec::with_capacity(out.len());
+        for (j, row) in out.chunks(ad).enumerate() {
+            a.extend((0..gd).map(|d| self.spec.raw_action(d, row[d])));
+            let e = super::onset::choose(
+                &ev[3 * j..3 * j + 3],
+                &any[2 * j..2 * j + 2],
+                None,
+                threshold,
+            );
+            a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
+        }
+        a
     }
 
     /// The selector's label and the generator's mean action for one raw state and previous raw
@@ -267,6 +386,18 @@ impl Agent {
         state: &[f32],
         prev_action: &[f32],
         drive: Option<usize>,
+    ) -> Result<Decision> {
+        self.act_drawn(state, prev_action, drive, None)
+    }
+
+    /// [`Agent::act`] with the onset head's event drawn by the uniform `u` (unless the config
+    /// thresholds it).
+    pub fn act_drawn(
+        &self,
+        state: &[f32],
+        prev_action: &[f32],
+        drive: Option<usize>,
+        u: Option<f32>,
     ) -> Result<Decision> {
         let (sd, ad, k) = (
             self.spec.state_size,
@@ -296,7 +427,11 @@ impl Agent {
         let s = self.normalise(state);
         let probabilities = self.probabilities(&s, prev_action);
         let label = argmax(&probabilities);
-        let action = self.actions(&s, &[drive.unwrap_or(label)]);
+        let action = self.actions_drawn(
+            &s,
+            &[drive.unwrap_or(label)],
+            u.map(|u| [u]).as_ref().map(|a| &a[..]),
+        );
         Ok(Decision {
             action,
             label,
@@ -327,7 +462,20 @@ impl Agent {
         prev_action: &[f32],
         command: Option<usize>,
     ) -> Result<DeployedStep> {
-        let d = self.act(state, prev_action, command)?;
+        self.step_drawn(rule, state, prev_action, command, None)
+    }
+
+    /// [`Agent::step_commanded`] with the onset head's event drawn by the uniform `u` (unless
+    /// the config thresholds it).
+    pub fn step_drawn(
+        &self,
+        rule: &mut Hysteresis,
+        state: &[f32],
+        prev_action: &[f32],
+        command: Option<usize>,
+        u: Option<f32>,
+    ) -> Result<DeployedStep> {
+        let d = self.act_drawn(state, prev_action, command, u)?;
         let selected = rule.update(d.label);
         if command.is_some() {
             return Ok(DeployedStep {
@@ -338,8 +486,13 @@ impl Agent {
         let decision = if selected == d.label {
             d
         } else {
+            let u = u.map(|u| [u]);
             Decision {
-                action: self.actions(&self.normalise(state), &[selected]),
+                action: self.actions_drawn(
+                    &self.normalise(state),
+                    &[selected],
+                    u.as_ref().map(|a| &a[..]),
+                ),
                 ..d
             }
         };

@@ -4,16 +4,18 @@
 //! data.
 
 use burn::tensor::activation::log_softmax;
+use burn::tensor::Tensor;
 
 use super::context::UpdateCtx;
 use super::minibatch::{descend, minibatches, Mean};
+use super::onset;
 use super::players::{Optimisers, Players};
 use super::samples::{gather, onehot, ExpertSamples};
 use super::surrogate::flag_log_prob;
 use crate::error::Result;
-use crate::nn::host::matrix;
+use crate::nn::host::{matrix, values};
 use crate::sim::SimRng;
-use crate::task::Head;
+use crate::task::{Head, ONSET_EVENTS};
 
 /// Epochs of the warm starts: `policy` epochs of behaviour cloning of the policy and `selector`
 /// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
@@ -50,6 +52,11 @@ pub fn warm_start(
                     Head::Categorical => (log_softmax(out, 1) * a).sum_dim(1).mean().neg(),
                     Head::Flags => flag_log_prob(out, a).mean().neg(),
                     Head::Gaussian => (out - a).square().mean(),
+                    Head::GaussianOnset => {
+                        let allowed = gather(&e.allowed, ONSET_EVENTS, chunk);
+                        let w = (e.onset_weight, config.onset_loss_weight as f32);
+                        onset_loss(out, a, &allowed, w, spec.gaussian_dims(), dev)
+                    }
                 };
                 let l = descend(
                     &mut opts.policy,
@@ -82,4 +89,56 @@ pub fn warm_start(
         },
     )?;
     Ok(epoch_mean.1.get())
+}
+
+/// Behaviour cloning's loss for the onset head: the mean squared error of the means on the
+/// Gaussian's `g` dimensions, plus the cross entropy of the expert's event (none, left, right)
+/// under the allowed events, each row that shows an event weighing `weight` (about 1 / hazard:
+/// the onsets are a handful among the steps that allow one) and averaged over the rows that
+/// allow any; the weight's bias is taken out of the logits (prior correction), so they stay the
+/// expert's hazard. The cross entropy weighs `loss_weight` (`onsetLossWeight`) against the
+/// squared error.
+fn onset_loss(
+    out: Tensor<2>,
+    a: Tensor<2>,
+    allowed: &[f32],
+    (weight, loss_weight): (f32, f32),
+    g: usize,
+    dev: &burn::tensor::Device,
+) -> Tensor<1> {
+    let n = allowed.len() / ONSET_EVENTS;
+    // the cross entropy of the logits plus ln(weight) on the lateral events: weighted, its
+    // optimum is the expert's odds times the weight there, so the logits themselves learn the
+    // expert's odds (calibrated: the policy draws its events with the experts' hazard)
+    let shift = weight.max(1.0).ln();
+    let mut mask = onset::log_mask(allowed);
+    for row in mask.chunks_mut(3) {
+        row[1] += shift;
+        row[2] += shift;
+    }
+    let mask = matrix(&mask, 3, dev);
+    let (mean, lp) = onset::split(out, g, mask);
+    let mse = (mean - a.clone().slice([0..n, 0..g])).square().mean();
+    let events = onset::events(a, g);
+    let ce = (lp * events.clone()).sum_dim(1).neg();
+    let ev = values(events.clone().detach());
+    let w: Vec<f32> = (0..n)
+        .map(|i| {
+            let open = allowed[2 * i] > 0.5 || allowed[2 * i + 1] > 0.5;
+            let begun = ev[3 * i] < 0.5;
+            match (open, begun) {
+                (false, _) => 0.0,
+                (true, true) => weight,
+                (true, false) => 1.0,
+            }
+        })
+        .collect();
+    let total: f32 = w.iter().sum();
+    if total <= 0.0 {
+        return mse;
+    }
+    mse + (ce * matrix(&w, 1, dev))
+        .sum()
+        .div_scalar(total)
+        .mul_scalar(loss_weight)
 }

@@ -156,6 +156,7 @@ fn the_value_target_of_a_one_step_won_game_is_exactly_one() {
         a: vec![0.3],
         prev: vec![0.0],
         c: vec![2],
+        allowed: Vec::new(),
         episodes: vec![EpisodeSpan {
             start: 0,
             len: 1,

@@ -11,6 +11,7 @@ pub mod gae;
 pub mod gail;
 pub mod metrics;
 pub mod minibatch;
+pub mod onset;
 pub mod parallel;
 pub mod players;
 pub mod ppo;

@@ -248,18 +248,43 @@ pub fn sample<T: Task>(
                 return Ok(());
             }
             let mean = values(net_out);
+            let gd = spec.gaussian_dims();
             for x in noise[..live * ad].iter_mut() {
                 *x = rng.sample::<f32, _>(StandardNormal);
             }
+            // the onset head's events: allowed by the raw state and the label, then drawn
+            let mut allowed = Vec::new();
+            if gd < ad {
+                for (j, &slot) in req.slots.iter().enumerate() {
+                    let label = conditioned.then_some(labels[slot]);
+                    let m = spec.onset_mask(&req.states[j * sd..(j + 1) * sd], label);
+                    allowed.extend(m.map(|b| f32::from(u8::from(b))));
+                }
+            }
+            let p = super::onset::probabilities(&mean, &allowed, gd);
             for (j, &slot) in req.slots.iter().enumerate() {
                 let g = &mut per[slot];
                 g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
-                for d in 0..ad {
+                for d in 0..gd {
                     let sample = mean[j * ad + d] + std[d] * noise[j * ad + d];
                     let raw = spec.raw_action(d, sample);
                     out[j * ad + d] = raw;
                     g.sample.push(sample);
                     g.a.push(raw * spec.action_scale[d]);
+                }
+                if gd < ad {
+                    let row = &allowed[2 * j..2 * j + 2];
+                    let e =
+                        super::onset::choose(&p[3 * j..3 * j + 3], row, Some(rng.random()), 0.5);
+                    for d in gd..ad {
+                        let v = f32::from(u8::from(e == d - gd + 1));
+                        out[j * ad + d] = v;
+                        g.sample.push(v);
+                        g.a.push(v);
+                    }
+                    g.allowed.extend_from_slice(row);
+                }
+                for d in 0..ad {
                     g.prev.push(req.prev[j * ad + d] * spec.action_scale[d]);
                 }
                 g.c.push(labels[slot]);
@@ -291,6 +316,7 @@ pub fn sample<T: Task>(
         out.a.extend(g.a);
         out.prev.extend(g.prev);
         out.c.extend(g.c);
+        out.allowed.extend(g.allowed);
         out.successes += usize::from(!r.failed);
         out.distance += r.distance;
     }

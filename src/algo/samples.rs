@@ -21,6 +21,13 @@ pub struct ExpertSamples {
     pub c_net: Vec<usize>,
     /// The episode of each step.
     pub episode: Vec<usize>,
+    /// With the onset head, `n x 2` events each step allows the generator (begin left, begin
+    /// right: 1 or 0), from the raw state and `c_net`'s label (any for an unconditioned one).
+    pub allowed: Vec<f32>,
+    /// With the onset head, the weight of a step whose expert began a change in behaviour
+    /// cloning's cross entropy: the steps that allow an event but show none per step that
+    /// shows one (about 1 / hazard).
+    pub onset_weight: f32,
     /// The labels (as `c_net`) of the episodes that end in a terminal state, one each: their
     /// absorbing triples for D under absorbing states (see [`crate::task::Task::expert_end`]).
     pub terminal_labels: Vec<usize>,
@@ -30,6 +37,25 @@ impl ExpertSamples {
     /// Normalise and scale `d`; `conditioned` says whether the networks see its labels. No
     /// episode is terminal until [`ExpertSamples::with_ends`] says so.
     pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser, conditioned: bool) -> Self {
+        let sd = spec.state_size;
+        let mut allowed = Vec::new();
+        let (mut open, mut begun) = (0usize, 0usize);
+        if spec.head == crate::task::Head::GaussianOnset {
+            let ad = spec.action_size;
+            for (i, &c) in d.labels.iter().enumerate() {
+                let m = spec.onset_mask(&d.states[i * sd..(i + 1) * sd], conditioned.then_some(c));
+                let a = &d.actions[i * ad..(i + 1) * ad];
+                let event = a[ad - 2] > 0.5 || a[ad - 1] > 0.5;
+                open += usize::from(m[0] || m[1]);
+                begun += usize::from(event && (m[0] || m[1]));
+                allowed.extend(m.map(|b| f32::from(u8::from(b))));
+            }
+        }
+        let onset_weight = if begun > 0 {
+            (open - begun) as f32 / begun as f32
+        } else {
+            1.0
+        };
         let mut s = d.states;
         norm.apply(&mut s);
         let c_net = if conditioned {
@@ -44,6 +70,8 @@ impl ExpertSamples {
             c: d.labels,
             c_net,
             episode: d.episode,
+            allowed,
+            onset_weight,
             terminal_labels: Vec::new(),
         }
     }
@@ -103,6 +131,8 @@ pub struct Generated {
     pub prev: Vec<f32>,
     /// The generating label of each step, as the networks see it (0 when unconditioned).
     pub c: Vec<usize>,
+    /// With the onset head, `n x 2` events each step allowed (begin left, begin right: 1 or 0).
+    pub allowed: Vec<f32>,
     /// The episodes, in order.
     pub episodes: Vec<EpisodeSpan>,
     /// Episodes without failure.

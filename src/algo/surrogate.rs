@@ -1,12 +1,14 @@
 //! The data of one policy update and the quantities both policy optimisers need: the
 //! importance-weighted surrogate `mean(ratio * advantage) + lambda_H * H` and the mean
 //! KL(old || new), for the diagonal Gaussian policy, the categorical one (the network's outputs
-//! are then logits and an action is a one-hot vector) or the factored Bernoulli one over flags
-//! (one logit per flag, an action a 0/1 vector).
+//! are then logits and an action is a one-hot vector), the factored Bernoulli one over flags
+//! (one logit per flag, an action a 0/1 vector) or the onset head's Gaussian and masked event
+//! ([`onset`]).
 
 use burn::tensor::activation::{log_sigmoid, log_softmax, sigmoid, softmax};
 use burn::tensor::{Device, Tensor, TensorData};
 
+use super::onset;
 use crate::nn::host::matrix;
 use crate::nn::GaussianPolicy;
 use crate::task::Head;
@@ -22,6 +24,9 @@ pub struct PolicyData {
     pub a: Vec<f32>,
     /// `n` advantages (normalised by the caller).
     pub adv: Vec<f32>,
+    /// With the onset head, `n x 2` allowed events (begin left, begin right; 1 or 0) of each
+    /// row; empty otherwise.
+    pub allowed: Vec<f32>,
 }
 
 /// Tensors of a [`PolicyData`] on one device, with the old policy's means and log-probabilities.
@@ -36,6 +41,8 @@ pub struct PolicyBatch {
     pub(crate) n: usize,
     /// The policy's distribution.
     pub(crate) head: Head,
+    /// The onset head's additive event masks (`[n, 3]`) and Gaussian dimensions.
+    pub(crate) onset: Option<(Tensor<2>, usize)>,
 }
 
 /// What one policy update did.
@@ -65,25 +72,35 @@ impl PolicyBatch {
         let c = matrix(&d.c, labels, device);
         let a = matrix(&d.a, actions, device);
         let adv = matrix(&d.adv, 1, device);
+        let onset = (head == Head::GaussianOnset).then(|| {
+            let g = actions - crate::task::ONSET_EVENTS;
+            (matrix(&onset::log_mask(&d.allowed), 3, device), g)
+        });
         let old_mean = policy.forward(s.clone(), c.clone()).detach();
-        let old_logp = log_prob(policy, head, old_mean.clone(), a.clone()).detach();
-        let old_log_std = policy.log_std.val().detach();
-        PolicyBatch {
+        let mut batch = PolicyBatch {
+            old_logp: adv.clone(),
             s,
             c,
             a,
             adv,
+            old_log_std: policy.log_std.val().detach(),
             old_mean,
-            old_logp,
-            old_log_std,
             n,
             head,
-        }
+            onset,
+        };
+        batch.old_logp = batch
+            .log_prob(policy, batch.old_mean.clone(), batch.a.clone())
+            .detach();
+        batch
     }
 
     /// log pi(a | s, c) per row (`[batch, 1]`) from the policy's outputs `out`.
     pub fn log_prob(&self, policy: &GaussianPolicy, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
-        log_prob(policy, self.head, out, a)
+        match &self.onset {
+            Some((mask, g)) => onset::log_prob(policy, out, a, mask.clone(), *g),
+            None => log_prob(policy, self.head, out, a),
+        }
     }
 
     /// The policy's entropy (nats; for a categorical or flag policy the mean over the batch of
@@ -103,6 +120,10 @@ impl PolicyBatch {
                     .neg()
             }
             Head::Gaussian => policy.entropy(),
+            Head::GaussianOnset => {
+                let (mask, g) = self.onset.clone().expect("an onset batch has its masks");
+                onset::entropy(policy, out, mask, g)
+            }
         }
     }
 
@@ -143,6 +164,7 @@ impl PolicyBatch {
         let out = if self.head != Head::Gaussian {
             policy.forward(self.s.clone(), self.c.clone())
         } else {
+            // a Gaussian's entropy does not depend on the outputs
             self.old_mean.clone()
         };
         self.entropy(policy, out)
@@ -173,6 +195,15 @@ impl PolicyBatch {
                     .sum_dim(1)
                     .mean();
             }
+            Head::GaussianOnset => {
+                let (mask, g) = self.onset.clone().expect("an onset batch has its masks");
+                return onset::kl(
+                    (self.old_mean.clone(), self.old_log_std.clone()),
+                    (mean, policy.log_std.val()),
+                    mask,
+                    g,
+                );
+            }
             Head::Gaussian => {}
         }
         let [n, m] = mean.dims();
@@ -199,6 +230,7 @@ impl PolicyBatch {
             old_log_std: self.old_log_std.clone().inner(),
             n: self.n,
             head: self.head,
+            onset: self.onset.as_ref().map(|(m, g)| (m.clone().inner(), *g)),
         }
     }
 
@@ -218,10 +250,14 @@ impl PolicyBatch {
             a: self.a.clone().select(0, ids.clone()),
             adv: self.adv.clone().select(0, ids.clone()),
             old_mean: self.old_mean.clone().select(0, ids.clone()),
-            old_logp: self.old_logp.clone().select(0, ids),
+            old_logp: self.old_logp.clone().select(0, ids.clone()),
             old_log_std: self.old_log_std.clone(),
             n: idx.len(),
             head: self.head,
+            onset: self
+                .onset
+                .as_ref()
+                .map(|(m, g)| (m.clone().select(0, ids), *g)),
         }
     }
 }
@@ -232,7 +268,7 @@ fn log_prob(policy: &GaussianPolicy, head: Head, out: Tensor<2>, a: Tensor<2>) -
     match head {
         Head::Categorical => (log_softmax(out, 1) * a).sum_dim(1),
         Head::Flags => flag_log_prob(out, a),
-        Head::Gaussian => policy.log_prob(out, a),
+        Head::Gaussian | Head::GaussianOnset => policy.log_prob(out, a),
     }
 }
 

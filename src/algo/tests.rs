@@ -76,7 +76,8 @@ fn onehots(rng: &mut SimRng, n: usize, k: usize) -> Vec<f32> {
 }
 
 /// A random policy and batch: Gaussian over 2 dimensions, categorical over 4 choices with
-/// one-hot actions, or 4 Bernoulli flags with random 0/1 actions.
+/// one-hot actions, 4 Bernoulli flags with random 0/1 actions, or the onset head's Gaussian over
+/// 2 dimensions and an event (none, left, right) under random masks that allow it.
 fn policy_batch(seed: u64, n: usize, head: Head) -> (GaussianPolicy, PolicyBatch, Device) {
     let dev = Device::flex().autodiff();
     dev.seed(seed);
@@ -92,15 +93,48 @@ fn policy_batch(seed: u64, n: usize, head: Head) -> (GaussianPolicy, PolicyBatch
                 .map(|_| f32::from(u8::from(rng.random_bool(0.4))))
                 .collect(),
             Head::Gaussian => randn(&mut rng, n * ad),
+            Head::GaussianOnset => (0..n)
+                .flat_map(|_| {
+                    let e = rng.random_range(0..3);
+                    let [x, y]: [f32; 2] = [rng.sample(StandardNormal), rng.sample(StandardNormal)];
+                    [
+                        x,
+                        y,
+                        f32::from(u8::from(e == 1)),
+                        f32::from(u8::from(e == 2)),
+                    ]
+                })
+                .collect(),
         },
         adv: randn(&mut rng, n),
+        allowed: Vec::new(),
     };
+    // the onset head: every taken event allowed, the other lateral one at random
+    let mut data = data;
+    if head == Head::GaussianOnset {
+        data.allowed = data
+            .a
+            .chunks(4)
+            .flat_map(|a| {
+                let r: bool = rng.random_bool(0.5);
+                [
+                    f32::from(u8::from(a[2] > 0.5 || (a[3] < 0.5 && r))),
+                    f32::from(u8::from(a[3] > 0.5 || (a[2] < 0.5 && !r))),
+                ]
+            })
+            .collect();
+    }
     let batch = PolicyBatch::new(&data, (3, 3, head), &policy, &dev);
     (policy, batch, dev)
 }
 
-/// The three policy heads.
-const HEADS: [Head; 3] = [Head::Gaussian, Head::Categorical, Head::Flags];
+/// The four policy heads.
+const HEADS: [Head; 4] = [
+    Head::Gaussian,
+    Head::Categorical,
+    Head::Flags,
+    Head::GaussianOnset,
+];
 
 #[test]
 fn fisher_vector_product_matches_the_hessian_of_the_kl() {
@@ -147,13 +181,15 @@ fn fisher_vector_product_matches_the_hessian_of_the_kl() {
         );
         for k in net..theta.len() {
             // the log-std block is exactly 2 v (for the categorical and flag policies it is
-            // unused: its Hessian is 0 and 2 v keeps the system positive definite)
+            // unused: its Hessian is 0 and 2 v keeps the system positive definite; the onset
+            // head uses the first two of its four)
             assert!((fv[k] - 2.0 * v[k]).abs() < 1e-5);
-            let want = if head == Head::Gaussian {
-                2.0 * v[k]
-            } else {
-                0.0
+            let used = match head {
+                Head::Gaussian => true,
+                Head::GaussianOnset => k - net < 2,
+                Head::Categorical | Head::Flags => false,
             };
+            let want = if used { 2.0 * v[k] } else { 0.0 };
             assert!(
                 (hv[k] - want).abs() < 2e-2 * (1.0 + v[k].abs()),
                 "{} vs {}",
@@ -646,7 +682,7 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
         match head {
             Head::Categorical => assert!(step.entropy <= (4f64).ln() + 1e-6, "{step:?}"),
             Head::Flags => assert!(step.entropy <= 4.0 * (2f64).ln() + 1e-6, "{step:?}"),
-            Head::Gaussian => {}
+            Head::Gaussian | Head::GaussianOnset => {}
         }
     }
     // and the trainer runs with it
@@ -715,4 +751,52 @@ fn a_spec_without_a_head_reads_the_old_discrete_flag() {
     let json = serde_json::to_string(&flags).unwrap();
     assert!(json.contains(r#""head":"flags""#), "{json}");
     assert_eq!(serde_json::from_str::<TaskSpec>(&json).unwrap(), flags);
+}
+
+/// The onset head's log-probability is the Gaussian's over its two dimensions plus the log of
+/// the masked event's probability; its KL to itself is 0 and its entropy the two parts'.
+#[test]
+fn onset_log_probabilities_are_the_gaussian_and_the_masked_event() {
+    let _g = burn_lock();
+    let (policy, batch, _) = policy_batch(5, 12, Head::GaussianOnset);
+    let p = policy.valid();
+    let b = batch.inner();
+    let out = crate::nn::host::values(p.forward(b.s.clone(), b.c.clone()));
+    let lp =
+        crate::nn::host::values(b.log_prob(&p, p.forward(b.s.clone(), b.c.clone()), b.a.clone()));
+    let a = crate::nn::host::values(b.a.clone());
+    let mask = crate::nn::host::values(b.onset.clone().unwrap().0);
+    let ls = crate::nn::host::values(p.log_std.val());
+    for i in 0..12 {
+        let row = &out[4 * i..4 * i + 4];
+        let mut want = 0.0f64;
+        for d in 0..2 {
+            let z = (a[4 * i + d] - row[d]) as f64 / (ls[d] as f64).exp();
+            want += -0.5 * z * z - ls[d] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
+        }
+        let logits = [0.0, row[2] + mask[3 * i + 1], row[3] + mask[3 * i + 2]];
+        let lse = logits.iter().map(|&x| (x as f64).exp()).sum::<f64>().ln();
+        let e = if a[4 * i + 2] > 0.5 {
+            1
+        } else if a[4 * i + 3] > 0.5 {
+            2
+        } else {
+            0
+        };
+        assert!(mask[3 * i + e] == 0.0, "the taken event is allowed");
+        want += logits[e] as f64 - lse;
+        assert!(
+            (lp[i] as f64 - want).abs() < 1e-4,
+            "row {i}: {} vs {want}",
+            lp[i]
+        );
+    }
+    let kl = scalar(b.kl(&p));
+    assert!(kl.abs() < 1e-6, "KL(old || old) = {kl}");
+    let h = scalar(b.entropy_of(&p));
+    let gauss = (ls[0] + ls[1]) as f64 + 2.0 * (0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln());
+    assert!(
+        h > gauss,
+        "the event adds entropy: {h} against the Gaussian's {gauss}"
+    );
 }

@@ -8,7 +8,8 @@
 //! means over the batch; for a categorical policy `F v = J^T (diag(p) - p p^T) J v / N` with J the
 //! Jacobian of the logits and p the old choice probabilities, and for flags
 //! `F v = J^T diag(p (1 - p)) J v / N` with p the old on-probabilities (the log-std entries,
-//! unused, keep `2 v`). `J v` comes from a forward difference of the means and `J^T u` from one
+//! unused, keep `2 v`); the onset head's is block-diagonal, the Gaussian's on its means and the
+//! categorical's on the event's two free logits (`algo::onset`). `J v` comes from a forward difference of the means and `J^T u` from one
 //! backward pass of `sum(mean * u)`. Conjugate gradient solves `(F + damping I) x = g`; the step
 //! `x * sqrt(2 max_kl / x.Fx)` is backtracked (halving) until the KL is within `kl_tolerance *
 //! max_kl` and the surrogate improves; otherwise the old parameters are kept. As in OpenAI
@@ -53,7 +54,16 @@ pub fn fisher_vector_product(
         let inner_c = batch.c.clone().inner();
         let jv = (moved.forward(inner_s, inner_c) - batch.old_mean.clone().inner()).div_scalar(eps);
         let [n, am] = jv.dims();
-        let u = if batch.head == Head::Categorical {
+        let u = if let Some((mask, g)) = &batch.onset {
+            // block-diagonal: sigma^-2 on the means, diag(p) - p p^T on the event's logits
+            super::onset::fisher_weights(
+                batch.old_mean.clone().inner(),
+                batch.old_log_std.clone().inner(),
+                jv,
+                mask.clone().inner(),
+                *g,
+            )
+        } else if batch.head == Head::Categorical {
             // u = (diag(p) - p p^T) J v / N, the categorical Fisher in logit space
             let p = probabilities(batch.old_mean.clone().inner());
             let pjv = (p.clone() * jv.clone()).sum_dim(1).expand([n, am]);

@@ -61,6 +61,7 @@ pub(crate) fn update_players(
         c: onehot(&g.c, spec.labels),
         a: g.sample.clone(),
         adv: learn.adv,
+        allowed: g.allowed.clone(),
     };
     let batch = PolicyBatch::new(
         &data,

@@ -146,6 +146,14 @@ fn uniform(draw: u64, stream: u64, ep: usize) -> f64 {
 /// `sample-commit`'s stream of first-step draws (the prior's is the intent autopilot's, 0).
 const COMMIT_STREAM: u64 = 0x5A3C_0C0A_17D1_E5A1;
 
+/// The onset head's stream of event draws.
+const ONSET_STREAM: u64 = 0x0_5E7_0A5E_7E5E;
+
+/// The uniform of draw `draw` that decides the onset event at step `t` of episode `ep`.
+fn onset_uniform(draw: u64, ep: usize, t: usize) -> f32 {
+    unit(splitmix(splitmix(draw ^ ONSET_STREAM, ep as u64), t as u64)) as f32
+}
+
 /// Run `agent` on `task`'s `episodes` as `d` says.
 ///
 /// # Errors
@@ -231,6 +239,14 @@ pub fn deploy<T: Task>(
                     c
                 })
                 .collect();
+            // the onset head's events, drawn per episode and step from a stream of their own
+            let u: Vec<f32> = req
+                .episodes
+                .iter()
+                .zip(req.t)
+                .map(|(&ep, &t)| onset_uniform(d.draw, ep, t))
+                .collect();
+            let u = agent.has_onset().then_some(&u[..]);
             if d.drive == Drive::Mixture && d.command.is_none() {
                 out.copy_from_slice(&agent.mixture_actions(&s, &p));
             } else if d.sample_actions {
@@ -238,9 +254,9 @@ pub fn deploy<T: Task>(
                 noise.extend(
                     (0..labels.len() * ad).map(|_| -> f32 { StandardNormal.sample(&mut rng) }),
                 );
-                out.copy_from_slice(&agent.sampled_actions(&s, &labels, &noise)?);
+                out.copy_from_slice(&agent.sampled_actions(&s, &labels, &noise, u)?);
             } else {
-                out.copy_from_slice(&agent.actions(&s, &labels));
+                out.copy_from_slice(&agent.actions_drawn(&s, &labels, u));
             }
             Ok(())
         },

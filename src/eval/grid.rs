@@ -30,6 +30,9 @@ pub struct Variant {
     /// Mini-RTS: the policy head and the state's memory ([`Measured::with_rts_input`]; flags
     /// and memory by default). A variant that sets it runs on Mini-RTS only.
     pub rts: Option<RtsInput>,
+    /// Driving: the onset head ([`Measured::with_onset`]); a variant that sets it runs only on
+    /// a benchmark whose demonstrations record the experts' decisions (`i80-intent`).
+    pub onset: bool,
 }
 
 /// Every trained variant of the experiment, in the tables' order: the four algorithms, BC with
@@ -38,8 +41,9 @@ pub struct Variant {
 /// and 130 steps (where the task has them), and on Mini-RTS the categorical head on the primary
 /// flag (BC and Triple-GAIL), Triple-GAIL on the current frame alone (no memory), and the
 /// diagnosis `trpo-win-reward`: the same warm start and TRPO, rewarded by the games' results
-/// instead of a discriminator, over whole games. [`ABSORBING`] is listed for `--variants`
-/// only.
+/// instead of a discriminator, over whole games; on `i80-intent` the five rows with the onset
+/// head (`-onset`: BC, BC+label, GAIL, CGAIL, Triple-GAIL). [`ABSORBING`] is listed for
+/// `--variants` only.
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
     let v = |name, overrides| Variant {
@@ -47,6 +51,11 @@ pub fn variants() -> Vec<Variant> {
         overrides,
         history: None,
         rts: None,
+        onset: false,
+    };
+    let onset = |name, overrides| Variant {
+        onset: true,
+        ..v(name, overrides)
     };
     let categorical = RtsInput {
         head: Head::Categorical,
@@ -83,6 +92,14 @@ pub fn variants() -> Vec<Variant> {
             ABSORBING,
             json!({"algorithm": "triple-gail", "absorbing": true}),
         ),
+        onset("bc-onset", json!({"algorithm": "bc"})),
+        onset(
+            "bc+label-onset",
+            json!({"algorithm": "bc", "conditioned": true}),
+        ),
+        onset("gail-onset", json!({"algorithm": "gail"})),
+        onset("cgail-onset", json!({"algorithm": "cgail"})),
+        onset("triple-gail-onset", json!({"algorithm": "triple-gail"})),
         Variant {
             history: Some(4),
             ..v(SHORT_LAGS, json!({"algorithm": "triple-gail"}))
@@ -280,6 +297,11 @@ pub fn run<T: Measured>(
     let task = &match variant.rts {
         Some(input) => task.with_rts_input(input)?,
         None => task.clone(),
+    };
+    let task = &if variant.onset {
+        task.with_onset()?
+    } else {
+        task.clone()
     };
     let mut t = Trainer::new_on(task.clone(), config.clone(), grid.compute)?;
     let curve_options = EvalOptions {

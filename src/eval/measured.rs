@@ -197,6 +197,18 @@ pub trait Measured: Task + Clone {
         ))
     }
 
+    /// The same task with the onset head (driving on `i80-intent`).
+    ///
+    /// # Errors
+    /// [`Error::Config`] on a task without one; as the task for demonstrations that do not
+    /// record the experts' decisions.
+    fn with_onset(&self) -> Result<Self> {
+        Err(Error::config(
+            "variant",
+            "the onset head applies to driving on i80-intent",
+        ))
+    }
+
     /// The same task with another policy head and state memory (Mini-RTS).
     ///
     /// # Errors
@@ -298,6 +310,9 @@ impl Measured for HighwayTask {
         if o.intent_measures() {
             intent_measures(agent, &task, o, &d, &mut report)?;
         }
+        if agent.has_onset() {
+            report.onset = Some(super::onset::onset_diagnostics(agent, &task, o.split())?);
+        }
         Ok((report, traced.then(|| traces(&deployed))))
     }
 
@@ -340,6 +355,10 @@ impl Measured for HighwayTask {
 
     fn with_history(&self, lags: usize) -> Result<Self> {
         self.clone().with_history(lags)
+    }
+
+    fn with_onset(&self) -> Result<Self> {
+        self.clone().with_onset()
     }
 }
 

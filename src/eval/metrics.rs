@@ -68,6 +68,11 @@ pub struct EvalReport {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub phases: Option<Box<PhaseReport>>,
+    /// For a generator with the onset head: its event and first steering teacher-forced on the
+    /// split's expert states.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub onset: Option<super::onset::OnsetDiagnostics>,
     /// When asked for (`perEpisode`): every episode's outcome, for statistics over test scenes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
@@ -163,6 +168,7 @@ pub fn summarise<T: Task>(
         modes: None,
         commanded: None,
         phases: None,
+        onset: None,
         per_episode: None,
     }
 }

@@ -16,6 +16,7 @@ pub mod kl;
 pub mod measured;
 pub mod metrics;
 pub mod modes;
+pub mod onset;
 pub mod phases;
 pub mod references;
 pub mod rts;

@@ -121,9 +121,12 @@ impl AnyDemos {
     /// As [`Measured::measure`].
     pub fn evaluate(&self, agent: &Agent, options: &EvalOptions) -> Result<AnyReport> {
         Ok(match self {
-            AnyDemos::Driving(s) => {
-                AnyReport::Driving(HighwayTask::new(s.clone())?.measure(agent, options)?)
-            }
+            AnyDemos::Driving(s) => AnyReport::Driving(
+                // the task as the model was trained on it (its head and its states)
+                HighwayTask::new(s.clone())?
+                    .for_spec(agent.spec())?
+                    .measure(agent, options)?,
+            ),
             AnyDemos::Rts(s) => AnyReport::Rts(
                 // the task as the model was trained on it (its head and its states)
                 RtsTask::with_input(s.clone(), RtsInput::of_spec(agent.spec()))
@@ -180,6 +183,16 @@ impl AnyDemos {
     }
 }
 
+/// What a trainer's task is made with besides its demonstrations: Mini-RTS's policy head and
+/// memory, and driving's onset head.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TaskOptions {
+    /// Mini-RTS: the head and the state's memory.
+    pub rts: RtsInput,
+    /// Driving: the onset head (`HighwayTask::with_onset`).
+    pub onset: bool,
+}
+
 /// A trainer of either task.
 pub enum AnyTrainer {
     /// On driving demonstrations.
@@ -199,24 +212,29 @@ pub enum AnyReport {
 }
 
 impl AnyTrainer {
-    /// A fresh trainer on `demos`, its networks on `compute` (on Mini-RTS with input `rts`).
+    /// A fresh trainer on `demos`, its networks on `compute`, with the task's `options`.
     ///
     /// # Errors
-    /// [`Error::Config`] for an invalid config or compute.
+    /// [`Error::Config`] for an invalid config or compute; [`Error::Data`] for the onset head
+    /// on demonstrations that do not record the experts' decisions.
     pub fn new(
         demos: &AnyDemos,
         config: TrainConfig,
         compute: Compute,
-        rts: RtsInput,
+        options: TaskOptions,
     ) -> Result<Self> {
         Ok(match demos {
-            AnyDemos::Driving(s) => AnyTrainer::Driving(Box::new(Trainer::new_on(
-                HighwayTask::new(s.clone())?,
-                config,
-                compute,
-            )?)),
+            AnyDemos::Driving(s) => {
+                let task = HighwayTask::new(s.clone())?;
+                let task = if options.onset {
+                    task.with_onset()?
+                } else {
+                    task
+                };
+                AnyTrainer::Driving(Box::new(Trainer::new_on(task, config, compute)?))
+            }
             AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::new_on(
-                RtsTask::with_input(s.clone(), rts),
+                RtsTask::with_input(s.clone(), options.rts),
                 config,
                 compute,
             )?)),
@@ -230,7 +248,7 @@ impl AnyTrainer {
     pub fn load(demos: &AnyDemos, bytes: &[u8], compute: Compute) -> Result<Self> {
         Ok(match demos {
             AnyDemos::Driving(s) => AnyTrainer::Driving(Box::new(Trainer::load_on(
-                HighwayTask::new(s.clone())?,
+                HighwayTask::new(s.clone())?.for_spec(&ModelFile::read(bytes)?.header.spec)?,
                 bytes,
                 compute,
             )?)),

@@ -9,7 +9,9 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::highway_state::{LateralHistory, StateLayout};
+use super::highway_state::{
+    observed_lane, onset_direction, LateralHistory, Manoeuvre, StateLayout,
+};
 use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
@@ -116,6 +118,65 @@ impl HighwayTask {
         self.layout
     }
 
+    /// The same task with the onset head ([`crate::task::Head::GaussianOnset`]): actions
+    /// `[acceleration, steering, begin left, begin right]`, the last two an onset event the
+    /// policy chooses (at most one 1), and states that end with the manoeuvre phase. The
+    /// experts' event is their decision to change lane, one step before their first steering
+    /// toward the target lane (the demonstration's decision frame); [`Error::Data`] on
+    /// demonstrations that do not record it (only `i80-intent`'s do).
+    pub fn with_onset(mut self) -> Result<Self> {
+        if self.set.demos.iter().any(|d| d.intent.is_none()) {
+            return Err(Error::Data(
+                "the onset head learns the experts' decision to change lane, which only \
+                 demonstrations of latent intents record (i80-intent)"
+                    .into(),
+            ));
+        }
+        self.layout.phase = true;
+        Ok(self)
+    }
+
+    /// Whether the task has the onset head.
+    pub fn onset(&self) -> bool {
+        self.layout.phase
+    }
+
+    /// The same task as a model of `spec` was trained on: its head (the onset head or not) and
+    /// its history lags; [`Error::Model`] for a spec of another task or other states.
+    pub fn for_spec(self, spec: &TaskSpec) -> Result<Self> {
+        let onset = spec.head == crate::task::Head::GaussianOnset;
+        let task = if onset { self.with_onset()? } else { self };
+        let layout = StateLayout::of_size(spec.state_size, onset)?;
+        let task = if layout.lags < task.layout.lags {
+            task.with_history(layout.lags)?
+        } else {
+            task
+        };
+        let mine = task.spec();
+        if spec.name != mine.name || spec.state_size != mine.state_size || spec.head != mine.head {
+            return Err(Error::Model(format!(
+                "the model was trained on task `{}` with {} state features ({:?} head); these \
+                 demonstrations give `{}` with {} ({:?})",
+                spec.name, spec.state_size, spec.head, mine.name, mine.state_size, mine.head
+            )));
+        }
+        Ok(task)
+    }
+
+    /// The step of demonstration `ep` whose action carries the expert's onset event, and its
+    /// direction (-1 left, +1 right): the step before the decision frame, where the expert decided.
+    fn expert_onset(&self, ep: usize) -> Option<(usize, i8)> {
+        let d = &self.set.demos[ep];
+        let frame = d.intent?.decision_frame?;
+        let step = frame.checked_sub(d.start_frame + 1)? as usize;
+        let dir = match d.skill.index() {
+            0 => -1,
+            2 => 1,
+            _ => return None,
+        };
+        (step < d.horizon() as usize).then_some((step, dir))
+    }
+
     /// The traffic of evaluation episodes.
     pub fn traffic(&self) -> EvalTraffic {
         self.traffic
@@ -134,6 +195,7 @@ pub struct HighwayEnv {
     env: Env,
     history: LateralHistory,
     layout: StateLayout,
+    manoeuvre: Manoeuvre,
     start_lane: i32,
 }
 
@@ -150,17 +212,27 @@ impl TaskEnv for HighwayEnv {
             }
         }
         self.history.reset(&self.env);
+        self.manoeuvre = Manoeuvre::default();
         self.start_lane = self.lane();
         Ok(())
     }
 
     fn state(&self, out: &mut [f32]) {
-        self.history.state(&self.env, self.layout, out);
+        self.history
+            .state(&self.env, self.layout, self.manoeuvre.phase(), out);
     }
 
+    /// With the onset head an event (`action[2]` begin left, `action[3]` begin right, above
+    /// 0.5) begins a lane change, unless one is under way or the lane does not exist.
     fn step(&mut self, action: &[f32]) -> EnvStep {
+        if self.layout.phase {
+            let dir = onset_direction(action);
+            self.manoeuvre.begin(self.env.ego_view().lane, dir);
+        }
         let info = self.env.step([action[0] as f64, action[1] as f64]);
         self.history.record(&self.env);
+        let road = &self.env.config().road;
+        self.manoeuvre.after_step(self.env.ego().y, road);
         let end = info.outcome.map(|o| match o {
             Outcome::TimeLimit => EpisodeEnd::Truncated,
             Outcome::Collided | Outcome::OffRoad | Outcome::ReachedEnd => EpisodeEnd::Terminated,
@@ -207,17 +279,26 @@ impl Task for HighwayTask {
     type Env = HighwayEnv;
 
     fn spec(&self) -> TaskSpec {
+        let mut scale = ACTION_SCALE.to_vec();
+        let mut range = vec![
+            [ACCEL_RANGE.0 as f32, ACCEL_RANGE.1 as f32],
+            [STEER_RANGE.0 as f32, STEER_RANGE.1 as f32],
+        ];
+        let head = if self.layout.phase {
+            scale.extend([1.0, 1.0]);
+            range.extend([[0.0, 1.0], [0.0, 1.0]]);
+            crate::task::Head::GaussianOnset
+        } else {
+            crate::task::Head::Gaussian
+        };
         TaskSpec {
             name: "highway".into(),
             state_size: self.layout.size(),
-            action_size: 2,
+            action_size: scale.len(),
             labels: 3,
-            action_scale: ACTION_SCALE.to_vec(),
-            action_range: vec![
-                [ACCEL_RANGE.0 as f32, ACCEL_RANGE.1 as f32],
-                [STEER_RANGE.0 as f32, STEER_RANGE.1 as f32],
-            ],
-            head: crate::task::Head::Gaussian,
+            action_scale: scale,
+            action_range: range,
+            head,
         }
     }
 
@@ -241,22 +322,30 @@ impl Task for HighwayTask {
         let mut out = ExpertData::default();
         let mut state = vec![0f32; self.layout.size()];
         let commit = self.sim.intent.as_ref().map_or(0.0, |l| l.commit_x_m);
+        let ad = self.spec().action_size;
+        let (mut a, mut prev) = (vec![0f32; ad], vec![0f32; ad]);
         for i in self.set.indices(split) {
             let d = &self.set.demos[i];
             let ys: Vec<f32> = d.positions.chunks(2).map(|p| p[1]).collect();
             let half = 0.5 * d.start.length;
+            let mut m = Manoeuvre::default();
+            prev.fill(0.0);
             for t in 0..d.horizon() as usize {
                 let front = f64::from(d.positions[2 * t]) + half;
                 let obs = &d.obs[t * OBS_SIZE..(t + 1) * OBS_SIZE];
                 self.layout.write(obs, &ys[..=t], front, commit, &mut state);
-                out.states.extend_from_slice(&state);
-                out.actions.extend_from_slice(&d.actions[2 * t..2 * t + 2]);
-                if t == 0 {
-                    out.prev_actions.extend_from_slice(&[0.0, 0.0]);
-                } else {
-                    out.prev_actions
-                        .extend_from_slice(&d.actions[2 * (t - 1)..2 * t]);
+                if let Some(k) = self.layout.phase_index() {
+                    state[k] = m.phase();
                 }
+                out.states.extend_from_slice(&state);
+                self.expert_action(i, t, &mut a);
+                if self.layout.phase {
+                    m.begin(observed_lane(obs), onset_direction(&a));
+                    m.after_step(f64::from(ys[t + 1]), &self.sim.road);
+                }
+                out.actions.extend_from_slice(&a);
+                out.prev_actions.extend_from_slice(&prev);
+                prev.copy_from_slice(&a);
                 out.labels.push(d.skill.index());
                 out.episode.push(i);
             }
@@ -289,7 +378,14 @@ impl Task for HighwayTask {
     }
 
     fn expert_action(&self, ep: usize, t: usize, out: &mut [f32]) {
-        out.copy_from_slice(&self.set.demos[ep].actions[2 * t..2 * t + 2]);
+        out[..2].copy_from_slice(&self.set.demos[ep].actions[2 * t..2 * t + 2]);
+        if self.layout.phase {
+            out[2..4].fill(0.0);
+            if let Some((step, dir)) = self.expert_onset(ep).filter(|&(s, _)| s == t) {
+                out[if dir < 0 { 2 } else { 3 }] = 1.0;
+                debug_assert_eq!(step, t);
+            }
+        }
     }
 
     fn make_env(&self) -> Result<HighwayEnv> {
@@ -299,6 +395,7 @@ impl Task for HighwayTask {
             env: Env::new(self.sim.clone())?,
             history: LateralHistory::default(),
             layout: self.layout,
+            manoeuvre: Manoeuvre::default(),
             start_lane: 0,
         })
     }
@@ -454,5 +551,92 @@ mod tests {
         }
         let late = softmax_accuracy(&rows(Split::Train, Some(30)), &rows(Split::Test, Some(30)));
         assert!(late >= base + 0.1, "3 s on: {late:.3}, prior {base:.3}");
+    }
+
+    /// With the onset head the expert's event is its decision, one step before its first
+    /// steering toward the target lane, and the manoeuvre phase is on from that steering until
+    /// it has settled in the target lane; an environment replaying the expert's actions, events
+    /// included, observes the same phase (the same rule on the same trajectory), and masks what
+    /// a state does not allow.
+    #[test]
+    fn the_onset_head_marks_the_decision_and_the_phase_follows_the_change() {
+        use crate::task::highway_state::{onset_mask, MANOEUVRE_MAX_STEPS};
+        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+        (
+            config.per_skill,
+            config.validation_per_skill,
+            config.test_per_skill,
+        ) = (4, 1, 1);
+        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let plain = HighwayTask::new(set.clone()).unwrap();
+        assert!(
+            HighwayTask::new(crate::algo::tests::benchmark())
+                .unwrap()
+                .with_onset()
+                .is_err(),
+            "i80-synthetic records no decisions"
+        );
+        let task = plain.clone().with_onset().unwrap();
+        let spec = task.spec();
+        assert_eq!(spec.head, crate::task::Head::GaussianOnset);
+        assert_eq!(
+            (spec.action_size, spec.state_size),
+            (4, plain.spec().state_size + 1)
+        );
+        let layout = task.layout();
+        let phase = layout.phase_index().unwrap();
+        let e = task.expert(Split::Train);
+        let (sd, ad) = (spec.state_size, spec.action_size);
+        let mut checked = 0;
+        let mut env = task.make_env().unwrap();
+        for ep in task.episodes(Split::Train) {
+            let d = &set.demos[ep];
+            let rows: Vec<usize> = (0..e.len()).filter(|&i| e.episode[i] == ep).collect();
+            let events: Vec<usize> = rows
+                .iter()
+                .copied()
+                .filter(|&i| e.actions[i * ad + 2] + e.actions[i * ad + 3] > 0.5)
+                .collect();
+            let decision = d.intent.unwrap().decision_frame;
+            match (d.skill.index(), decision) {
+                (1, _) | (_, None) => assert!(events.is_empty(), "{ep}: {events:?}"),
+                (c, Some(f)) => {
+                    assert_eq!(events.len(), 1, "{ep}");
+                    let t = events[0] - rows[0];
+                    assert_eq!(
+                        t as u32 + 1,
+                        f - d.start_frame,
+                        "one step before the decision"
+                    );
+                    assert_eq!(e.actions[events[0] * ad + if c == 0 { 2 } else { 3 }], 1.0);
+                    // the event's state allows it; the phase is off before and on after it
+                    let s = &e.states[events[0] * sd..(events[0] + 1) * sd];
+                    assert!(onset_mask(s, layout, Some(c))[if c == 0 { 0 } else { 1 }]);
+                    assert_eq!(s[phase], 0.0);
+                    let on: Vec<usize> = rows
+                        .iter()
+                        .copied()
+                        .filter(|&i| e.states[i * sd + phase] > 0.5)
+                        .collect();
+                    assert_eq!(on.first(), Some(&(events[0] + 1)), "{ep}");
+                    assert!(on.len() < MANOEUVRE_MAX_STEPS as usize + 1);
+                    assert!(on.windows(2).all(|w| w[1] == w[0] + 1), "one stretch");
+                    // while it is on, no event is allowed
+                    let busy = &e.states[on[0] * sd..(on[0] + 1) * sd];
+                    assert_eq!(onset_mask(busy, layout, Some(c)), [false, false]);
+                    checked += 1;
+                }
+            }
+            // replayed with the expert's actions, events included, the environment observes the
+            // expert's states, the phase with them
+            env.reset(ep, Horizon::Demo).unwrap();
+            let mut st = vec![0f32; sd];
+            for &i in &rows {
+                env.state(&mut st);
+                assert_eq!(st[phase], e.states[i * sd + phase], "{ep} row {i}");
+                env.step(&e.actions[i * ad..(i + 1) * ad]);
+            }
+        }
+        assert!(checked >= 3, "{checked} decisions checked");
     }
 }

@@ -9,6 +9,7 @@
 //! | 0..37 | the observation (`sim::observe`) |
 //! | 37..37 + lags | the lateral displacement over the last 5, 10, 20, 40, 80 and 130 steps ([`HISTORY_LAGS`]), / 3.7 m: all six, or four on `i80-intent` |
 //! | then, on `i80-intent`, 9 | the route features ([`route_features`]) |
+//! | last, with the onset head, 1 | the manoeuvre phase: 1 while a lane change the policy began is under way ([`Manoeuvre`]) |
 //!
 //! The route features are label-independent functions of where the ego is and of the gaps it
 //! could take: how far its front is past the commit point (where the benchmark's drivers draw
@@ -20,6 +21,7 @@
 use crate::error::{Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::sim::observe::{NEIGHBOUR_RANGE_M, OBS_SIZE};
+use crate::sim::road::{Road, THROUGH_LANES};
 use crate::sim::Env;
 
 /// Lags (steps) of the history features appended to the highway observation.
@@ -49,6 +51,8 @@ pub struct StateLayout {
     pub lags: usize,
     /// Whether the route features follow.
     pub route: bool,
+    /// Whether the manoeuvre phase ends the state (the onset head's tasks).
+    pub phase: bool,
 }
 
 impl StateLayout {
@@ -56,6 +60,7 @@ impl StateLayout {
     pub const FULL: StateLayout = StateLayout {
         lags: HISTORY_LAGS.len(),
         route: false,
+        phase: false,
     };
 
     /// A benchmark of latent intents: four lags, then the route features.
@@ -63,41 +68,59 @@ impl StateLayout {
         StateLayout {
             lags: INTENT_HISTORY,
             route: true,
+            phase: false,
         }
     }
 
     /// Values in a state.
     pub fn size(&self) -> usize {
-        OBS_SIZE + self.lags + if self.route { ROUTE_FEATURES } else { 0 }
+        OBS_SIZE + self.lags + if self.route { ROUTE_FEATURES } else { 0 } + usize::from(self.phase)
     }
 
-    /// The layout of a state of `size` values: 37 to 43 are the observation and 0 to 6 lags,
+    /// The layout of a state of `size` values (`phase`: a model with the onset head, whose
+    /// states end with the manoeuvre phase): 37 to 43 are the observation and 0 to 6 lags,
     /// [`INTENT_STATE_SIZE`] the layout of a benchmark of intents.
-    pub fn of_size(size: usize) -> Result<Self> {
-        if size == INTENT_STATE_SIZE {
+    pub fn of_size(size: usize, phase: bool) -> Result<Self> {
+        let rest = size.checked_sub(usize::from(phase)).unwrap_or(0);
+        let layout = if rest == INTENT_STATE_SIZE {
             Ok(StateLayout::intent())
-        } else if (OBS_SIZE..=HIGHWAY_STATE_SIZE).contains(&size) {
+        } else if (OBS_SIZE..=HIGHWAY_STATE_SIZE).contains(&rest) {
             Ok(StateLayout {
-                lags: size - OBS_SIZE,
+                lags: rest - OBS_SIZE,
                 route: false,
+                phase: false,
             })
         } else {
             Err(Error::Data(format!(
                 "a driving state has {OBS_SIZE} to {HIGHWAY_STATE_SIZE} values, or \
-                 {INTENT_STATE_SIZE} on a benchmark of intents, not {size}"
+                 {INTENT_STATE_SIZE} on a benchmark of intents (one more with the onset head's \
+                 manoeuvre phase), not {size}"
             )))
-        }
+        };
+        layout.map(|l| StateLayout { phase, ..l })
+    }
+
+    /// Index of the manoeuvre phase in a state, if it has one.
+    pub fn phase_index(&self) -> Option<usize> {
+        self.phase.then(|| self.size() - 1)
     }
 
     /// Write the state (length [`size`](Self::size)) of an observation, the ego's lateral
     /// positions since the episode's start (the last one current), its front's position along
     /// the road and the commit point (m).
+    /// The manoeuvre phase, if the layout has one, is left as it is: the caller writes it
+    /// ([`StateLayout::phase_index`]).
     pub fn write(&self, obs: &[f32], ys: &[f32], front_x: f64, commit_x: f64, out: &mut [f32]) {
         out[..OBS_SIZE].copy_from_slice(obs);
         let lags_end = OBS_SIZE + self.lags;
         history_features(ys, ys.len() - 1, &mut out[OBS_SIZE..lags_end]);
         if self.route {
-            route_features(obs, front_x, commit_x, &mut out[lags_end..]);
+            route_features(
+                obs,
+                front_x,
+                commit_x,
+                &mut out[lags_end..lags_end + ROUTE_FEATURES],
+            );
         }
     }
 }
@@ -160,6 +183,88 @@ pub fn route_features(obs: &[f32], front_x: f64, commit_x: f64, out: &mut [f32])
     }
 }
 
+/// Steps after which a lane change the policy began ends, settled or not (an abort).
+pub const MANOEUVRE_MAX_STEPS: u32 = 80;
+/// A lane change has settled once the ego is in its target lane within this of its centre (m).
+pub const SETTLE_M: f64 = 0.2;
+
+/// A lane change the policy began with its onset event: under way from the step after the
+/// event until the ego has settled in the target lane ([`SETTLE_M`]) or
+/// [`MANOEUVRE_MAX_STEPS`] have passed. The same rule gives the experts' phase (from their
+/// decision frame) and the policy's (from its event), so the phase input means the same in both.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Manoeuvre {
+    target: Option<u8>,
+    steps: u32,
+}
+
+impl Manoeuvre {
+    /// Whether a change is under way.
+    pub fn active(&self) -> bool {
+        self.target.is_some()
+    }
+
+    /// The phase input: 1 while a change is under way, 0 otherwise.
+    pub fn phase(&self) -> f32 {
+        f32::from(u8::from(self.active()))
+    }
+
+    /// The lane a change under way goes to.
+    pub fn target(&self) -> Option<u8> {
+        self.target
+    }
+
+    /// Begin a change from `lane` one lane in `direction` (-1 left, +1 right), unless one is
+    /// under way or there is no such lane; whether it began.
+    pub fn begin(&mut self, lane: u8, direction: i8) -> bool {
+        let to = i16::from(lane) + i16::from(direction);
+        if self.active() || direction == 0 || !(1..=i16::from(THROUGH_LANES)).contains(&to) {
+            return false;
+        }
+        (self.target, self.steps) = (Some(to as u8), 0);
+        true
+    }
+
+    /// After a step that left the ego at lateral position `y` on `road`.
+    pub fn after_step(&mut self, y: f64, road: &Road) {
+        if let Some(t) = self.target {
+            self.steps += 1;
+            let settled = road.lane_at(y) == t && (y - road.lane_center(t)).abs() < SETTLE_M;
+            if settled || self.steps >= MANOEUVRE_MAX_STEPS {
+                self.target = None;
+            }
+        }
+    }
+}
+
+/// The direction of an onset action's event: -1 begin left, +1 begin right, 0 none.
+pub fn onset_direction(action: &[f32]) -> i8 {
+    match action.get(2..4) {
+        Some(&[l, _]) if l > 0.5 => -1,
+        Some(&[_, r]) if r > 0.5 => 1,
+        _ => 0,
+    }
+}
+
+/// The lane of an observation (its lane one-hot, indices 3..=9; lane 1 leftmost).
+pub fn observed_lane(obs: &[f32]) -> u8 {
+    (0..7)
+        .find(|&l| obs[3 + l] > 0.5)
+        .map_or(1, |l| l as u8 + 1)
+}
+
+/// Which onset events a raw state of `layout` allows, `[begin left, begin right]`: none while a
+/// change is under way, none toward a lane that does not exist (left of lane 1, right of lane 6
+/// or into the ramp), and for a generator told `label` (0 left, 1 keep, 2 right) only toward
+/// its lane (none for keep); `None` for an unconditioned generator, which may begin either.
+pub fn onset_mask(state: &[f32], layout: StateLayout, label: Option<usize>) -> [bool; 2] {
+    let busy = layout.phase_index().is_some_and(|i| state[i] > 0.5);
+    let lane = observed_lane(&state[..OBS_SIZE]);
+    let left = !busy && lane >= 2 && label.is_none_or(|c| c == 0);
+    let right = !busy && lane < THROUGH_LANES && label.is_none_or(|c| c == 2);
+    [left, right]
+}
+
 /// The commit point of `env`'s drivers: its intent law's, or the headline benchmark's where it
 /// has none (a page's live traffic).
 pub fn commit_point(env: &Env) -> f64 {
@@ -198,13 +303,17 @@ impl LateralHistory {
         self.ys.is_empty()
     }
 
-    /// Write the state of `env` now, laid out as `layout` says, into `out`.
-    pub fn state(&self, env: &Env, layout: StateLayout, out: &mut [f32]) {
+    /// Write the state of `env` now, laid out as `layout` says, into `out` (with `phase`, the
+    /// manoeuvre phase, where the layout has one).
+    pub fn state(&self, env: &Env, layout: StateLayout, phase: f32, out: &mut [f32]) {
         let mut obs = [0f32; OBS_SIZE];
         env.observe(&mut obs);
         let e = env.ego();
         let front = e.x + 0.5 * e.length;
         layout.write(&obs, &self.ys, front, commit_point(env), out);
+        if let Some(k) = layout.phase_index() {
+            out[k] = phase;
+        }
     }
 }
 
@@ -218,7 +327,7 @@ pub fn state_from(
     front_x: Option<f64>,
     state_size: usize,
 ) -> Result<Vec<f32>> {
-    let layout = StateLayout::of_size(state_size)?;
+    let layout = StateLayout::of_size(state_size, false)?;
     if observation.len() != OBS_SIZE {
         return Err(Error::Data(format!(
             "observation must have {OBS_SIZE} values, got {}",
@@ -255,6 +364,7 @@ pub fn state_from(
 pub struct EpisodeTracker {
     history: LateralHistory,
     layout: StateLayout,
+    manoeuvre: Manoeuvre,
 }
 
 impl Default for EpisodeTracker {
@@ -281,6 +391,17 @@ impl EpisodeTracker {
         EpisodeTracker {
             history: LateralHistory::default(),
             layout,
+            manoeuvre: Manoeuvre::default(),
+        }
+    }
+
+    /// Tell the tracker the action about to be applied to `env`: with the onset head, its
+    /// event begins a lane change (as the task's environment does), which the next states'
+    /// manoeuvre phase shows.
+    pub fn act(&mut self, env: &Env, action: &[f32]) {
+        if self.layout.phase {
+            self.manoeuvre
+                .begin(env.ego_view().lane, onset_direction(action));
         }
     }
 
@@ -292,8 +413,10 @@ impl EpisodeTracker {
         let new_episode = steps == 0;
         if new_episode {
             self.history.reset(env);
+            self.manoeuvre = Manoeuvre::default();
         } else if steps == self.history.len() {
             self.history.record(env);
+            self.manoeuvre.after_step(env.ego().y, &env.config().road);
         } else if steps + 1 != self.history.len() {
             return Err(Error::Data(format!(
                 "the simulator is at step {steps} but this episode was followed for {} steps: \
@@ -302,7 +425,8 @@ impl EpisodeTracker {
             )));
         }
         let mut state = vec![0f32; self.layout.size()];
-        self.history.state(env, self.layout, &mut state);
+        self.history
+            .state(env, self.layout, self.manoeuvre.phase(), &mut state);
         let e = env.ego();
         let prev_action = if new_episode {
             [0.0, 0.0]
@@ -359,16 +483,19 @@ mod tests {
 
     #[test]
     fn layouts_follow_from_the_state_size() {
-        assert_eq!(StateLayout::of_size(43).unwrap(), StateLayout::FULL);
-        assert_eq!(StateLayout::of_size(41).unwrap().lags, 4);
-        assert!(!StateLayout::of_size(41).unwrap().route);
+        assert_eq!(StateLayout::of_size(43, false).unwrap(), StateLayout::FULL);
+        assert_eq!(StateLayout::of_size(41, false).unwrap().lags, 4);
+        assert!(!StateLayout::of_size(41, false).unwrap().route);
+        let onset = StateLayout::of_size(INTENT_STATE_SIZE + 1, true).unwrap();
+        assert!(onset.route && onset.phase && onset.lags == INTENT_HISTORY);
+        assert_eq!(onset.phase_index(), Some(INTENT_STATE_SIZE));
         assert_eq!(
-            StateLayout::of_size(INTENT_STATE_SIZE).unwrap(),
+            StateLayout::of_size(INTENT_STATE_SIZE, false).unwrap(),
             StateLayout::intent()
         );
         assert_eq!(StateLayout::intent().size(), 50);
         for bad in [36, 44, 49, 51] {
-            assert!(StateLayout::of_size(bad).is_err(), "{bad}");
+            assert!(StateLayout::of_size(bad, false).is_err(), "{bad}");
         }
         let obs = scene();
         let ys = [1.0f32, 1.2, 1.5];

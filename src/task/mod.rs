@@ -45,7 +45,16 @@ pub enum Head {
     /// `action_size` independent on/off flags: an action is a 0/1 vector, the network outputs
     /// one Bernoulli logit per flag (Mini-RTS's flag sets).
     Flags,
+    /// A diagonal Gaussian over the first `action_size - 2` dimensions (driving: acceleration
+    /// and steering) and an onset event, a choice of none, begin a lane change left or begin one
+    /// right, one-hot in the last two dimensions (none is both 0). The network outputs the
+    /// means, then the logits of left and right against none's 0; the event is masked to what
+    /// the state and the label allow ([`TaskSpec::onset_mask`]; `HighwayTask::with_onset`).
+    GaussianOnset,
 }
+
+/// The event dimensions at the end of a [`Head::GaussianOnset`] action: begin left, begin right.
+pub const ONSET_EVENTS: usize = 2;
 
 /// Sizes and scales of a task.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -105,9 +114,33 @@ impl From<TaskSpecWire> for TaskSpec {
 }
 
 impl TaskSpec {
-    /// Whether actions are choices or flags (0/1 vectors) rather than continuous.
+    /// Whether actions are choices or flags (0/1 vectors) rather than continuous (the onset
+    /// head's actions are continuous, with an event beside).
     pub fn discrete(&self) -> bool {
-        self.head != Head::Gaussian
+        matches!(self.head, Head::Categorical | Head::Flags)
+    }
+
+    /// How many of the action's dimensions the Gaussian covers (all of a Gaussian head's, all but
+    /// the event's of the onset head's, none of a discrete head's).
+    pub fn gaussian_dims(&self) -> usize {
+        match self.head {
+            Head::Gaussian => self.action_size,
+            Head::GaussianOnset => self.action_size.saturating_sub(ONSET_EVENTS),
+            Head::Categorical | Head::Flags => 0,
+        }
+    }
+
+    /// The onset events `[begin left, begin right]` a raw state allows a generator told `label`
+    /// (`None`: unconditioned) on a task with [`Head::GaussianOnset`] (none on another): see
+    /// `highway_state::onset_mask`.
+    pub fn onset_mask(&self, state: &[f32], label: Option<usize>) -> [bool; 2] {
+        if self.head != Head::GaussianOnset {
+            return [false, false];
+        }
+        match highway_state::StateLayout::of_size(self.state_size, true) {
+            Ok(layout) => highway_state::onset_mask(state, layout, label),
+            Err(_) => [false, false],
+        }
     }
 
     /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.

@@ -14,6 +14,7 @@ use crate::eval::measured::{EvalOptions, Measured};
 use crate::rts::rules::ActionSet;
 use crate::task::highway_state::{EpisodeTracker, StateLayout};
 use crate::task::HighwayTask;
+use rand::Rng;
 
 /// A frozen policy and selector with the deployment rule, from `Trainer.agent()` or
 /// `Agent.load(bytes)`.
@@ -23,6 +24,7 @@ pub struct Agent {
     tracker: EpisodeTracker,
     rule: Hysteresis,
     prev: Vec<f32>,
+    rng: crate::sim::SimRng,
 }
 
 impl Agent {
@@ -32,10 +34,15 @@ impl Agent {
             rule: inner.hysteresis(),
             // a Mini-RTS model's tracker is never asked (it plays an RtsGame)
             tracker: EpisodeTracker::new(
-                StateLayout::of_size(inner.spec().state_size).unwrap_or(StateLayout::FULL),
+                StateLayout::of_size(
+                    inner.spec().state_size,
+                    inner.spec().head == crate::task::Head::GaussianOnset,
+                )
+                .unwrap_or(StateLayout::FULL),
             ),
             inner,
             prev: Vec::new(),
+            rng: rand::SeedableRng::seed_from_u64(0x0_5E7),
         }
     }
 }
@@ -74,13 +81,29 @@ impl Agent {
             self.rule.reset();
         }
         let command = command.map(|c| c as usize);
-        let s = self
+        let u = self.inner.has_onset().then(|| self.rng.random::<f32>());
+        // the previous action as the selector saw it in training: with the onset head, the
+        // driving action and the previous decision's event
+        let mut prev = o.prev_action.to_vec();
+        if self.inner.has_onset() {
+            let last = self.prev.get(2..4).filter(|_| !o.new_episode);
+            prev.extend(last.unwrap_or(&[0.0, 0.0]));
+        }
+        let mut s = self
             .inner
-            .step_commanded(&mut self.rule, &o.state, &o.prev_action, command)?;
+            .step_drawn(&mut self.rule, &o.state, &prev, command, u)?;
+        // the onset head's event begins a lane change the tracker follows; the simulator gets
+        // the driving action alone
+        self.tracker.act(sim.env(), &s.decision.action);
+        self.prev.clone_from(&s.decision.action);
+        let onset = crate::task::highway_state::onset_direction(&s.decision.action);
+        s.decision.action.truncate(2);
         let js = decision_to_js(&s.decision, Some(s.selected))?;
         let driven = command.unwrap_or(s.selected) as u32;
         js_sys::Reflect::set(&js, &"driven".into(), &driven.into())
             .map_err(|_| JsError::new("could not set `driven`"))?;
+        js_sys::Reflect::set(&js, &"onset".into(), &i32::from(onset).into())
+            .map_err(|_| JsError::new("could not set `onset`"))?;
         Ok(js)
     }
 

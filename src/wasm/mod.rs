@@ -58,6 +58,8 @@ export interface AgentStep {
   argmax: number;
   probabilities: Float32Array;
   driven?: number;
+  /** a driving model's onset event this step: -1 began a change left, 1 right, 0 none */
+  onset?: number;
 }
 
 "#;

@@ -10,7 +10,7 @@ use crate::algo::TrainConfig;
 use crate::choice::{self, Choice};
 use crate::error::Error;
 use crate::eval::measured::EvalOptions;
-use crate::eval::tasks::{AnyReport, AnyTrainer};
+use crate::eval::tasks::{AnyReport, AnyTrainer, TaskOptions};
 use crate::nn::Compute;
 use crate::task::highway_state::state_from;
 use crate::task::rts::RtsInput;
@@ -48,7 +48,7 @@ fn take_choice<T: Choice>(
 /// Split `config` into the task it asks for (`task`, if given), where the networks run
 /// (`compute`, cpu by default) and the training config.
 /// A config's parts: the task, where it computes, the Mini-RTS input and the training config.
-type ConfigParts = (Option<TaskKind>, Compute, RtsInput, TrainConfig);
+type ConfigParts = (Option<TaskKind>, Compute, TaskOptions, TrainConfig);
 
 fn split_config(config: JsValue) -> Result<ConfigParts, JsError> {
     let mut v = object_from_js(config, "training config")?;
@@ -64,7 +64,17 @@ fn split_config(config: JsValue) -> Result<ConfigParts, JsError> {
         })?,
         None => RtsInput::default(),
     };
-    Ok((task, compute, rts, TrainConfig::from_json(v)?))
+    let onset = match obj.remove("onset") {
+        None | Some(serde_json::Value::Null) => false,
+        Some(serde_json::Value::Bool(b)) => b,
+        Some(other) => {
+            return Err(
+                Error::config("onset", format!("must be true or false, got {other}")).into(),
+            )
+        }
+    };
+    let options = TaskOptions { rts, onset };
+    Ok((task, compute, options, TrainConfig::from_json(v)?))
 }
 
 #[wasm_bindgen]
@@ -75,7 +85,7 @@ impl Trainer {
     #[wasm_bindgen(js_name = checkConfig, unchecked_return_type = "TrainConfig")]
     pub fn check_config(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput> }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean }) | undefined"
         )]
         config: JsValue,
     ) -> Result<JsValue, JsError> {
@@ -88,12 +98,12 @@ impl Trainer {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput> }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean }) | undefined"
         )]
         config: JsValue,
         demos: &DemoSet,
     ) -> Result<Trainer, JsError> {
-        let (task, compute, rts, config) = split_config(config)?;
+        let (task, compute, options, config) = split_config(config)?;
         let kind = demos.core().kind();
         if let Some(t) = task.filter(|&t| t != kind) {
             let hint = match kind {
@@ -110,7 +120,7 @@ impl Trainer {
             )
             .into());
         }
-        let inner = AnyTrainer::new(demos.core(), config, compute, rts)?;
+        let inner = AnyTrainer::new(demos.core(), config, compute, options)?;
         Ok(Trainer { inner })
     }
 

@@ -275,6 +275,15 @@ pub struct TrainConfig {
     /// Deployment: a new label is adopted once it has been the selector's argmax for this many
     /// consecutive steps (1 = plain argmax).
     pub hysteresis_steps: usize,
+    /// The onset head's cross entropy against the squared error in behaviour cloning (0.1: of
+    /// 0.03, 0.1, 0.3 and 1, the best validation skill success of BC+label on `i80-intent`, three
+    /// seeds; at 1 the event's gradients, 80 times weighted, crowd out the steering's).
+    #[serde(default = "default_onset_loss_weight")]
+    pub onset_loss_weight: f64,
+    /// Deployment of the onset head's event: `null` draws it from a seeded stream (the default),
+    /// a number in (0, 1) begins a change once its probability passes it.
+    #[serde(default)]
+    pub onset_threshold: Option<f64>,
     /// Generator (policy and value) widths.
     pub generator: NetShape,
     /// Selector widths.
@@ -317,6 +326,8 @@ impl TrainConfig {
             bc_lr: 1e-3,
             conditioned: None,
             hysteresis_steps: 3,
+            onset_loss_weight: default_onset_loss_weight(),
+            onset_threshold: None,
             generator: NetShape::paper(),
             selector: NetShape::paper(),
             discriminator: DiscShape::paper(),
@@ -379,6 +390,10 @@ impl TrainConfig {
 
 fn default_selector_warm_epochs() -> usize {
     20
+}
+
+fn default_onset_loss_weight() -> f64 {
+    0.1
 }
 
 impl TrainConfig {

@@ -196,6 +196,20 @@ impl TrainConfig {
             "false or null for gail (conditioned GAIL is cgail)",
         )?;
         check(
+            nonneg(self.onset_loss_weight) && self.onset_loss_weight <= 100.0,
+            "onsetLossWeight",
+            self.onset_loss_weight,
+            "0..=100",
+        )?;
+        if let Some(t) = self.onset_threshold {
+            check(
+                t.is_finite() && t > 0.0 && t < 1.0,
+                "onsetThreshold",
+                t,
+                "0 < t < 1",
+            )?;
+        }
+        check(
             !self.absorbing || self.reward == super::RewardSource::Discriminator,
             "absorbing",
             "true",

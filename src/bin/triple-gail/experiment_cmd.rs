@@ -153,12 +153,15 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     } else {
         let set = a.demos.load()?;
         if a.variants.is_none() {
-            // a variant that cuts the history runs only where the benchmark has more
+            // a variant that cuts the history runs only where the benchmark has more, the onset
+            // head only where the demonstrations record the experts' decisions
             let lags = triple_gail::task::history_size(&set);
+            let decisions = set.demos.iter().all(|d| d.intent.is_some());
             // and the Mini-RTS ablations only there
             names.retain(|n| {
-                experiment::variant(n)
-                    .is_ok_and(|v| v.rts.is_none() && v.history.is_none_or(|h| h < lags))
+                experiment::variant(n).is_ok_and(|v| {
+                    v.rts.is_none() && v.history.is_none_or(|h| h < lags) && (decisions || !v.onset)
+                })
             });
         }
         shared = share_benchmark(a.out, &set)?;

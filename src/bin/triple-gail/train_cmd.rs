@@ -70,6 +70,10 @@ pub struct TrainCli {
     /// rts: states of the current frame only, without the player's memory of the game.
     #[arg(long)]
     pub current_frame: bool,
+    /// driving: the onset head, a Gaussian over the action and an event that begins a lane
+    /// change, with the manoeuvre phase in the state (i80-intent).
+    #[arg(long)]
+    pub onset: bool,
 }
 
 /// The options of `eval`.
@@ -170,13 +174,16 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
         quiet: t.quiet,
         resume: t.resume.as_deref(),
         compute: t.compute,
-        rts: triple_gail::task::rts::RtsInput {
-            head: if t.rts_head == "categorical" {
-                triple_gail::task::Head::Categorical
-            } else {
-                triple_gail::task::Head::Flags
+        options: triple_gail::eval::tasks::TaskOptions {
+            rts: triple_gail::task::rts::RtsInput {
+                head: if t.rts_head == "categorical" {
+                    triple_gail::task::Head::Categorical
+                } else {
+                    triple_gail::task::Head::Flags
+                },
+                memory: !t.current_frame,
             },
-            memory: !t.current_frame,
+            onset: t.onset,
         },
     };
     train(a, &demos.load_any(task)?)
@@ -262,7 +269,7 @@ pub struct TrainArgs<'a> {
     pub quiet: bool,
     pub resume: Option<&'a Path>,
     pub compute: triple_gail::nn::Compute,
-    pub rts: triple_gail::task::rts::RtsInput,
+    pub options: triple_gail::eval::tasks::TaskOptions,
 }
 
 /// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
@@ -298,7 +305,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             let total = config.iterations;
             let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
             (
-                AnyTrainer::new(demos, config, a.compute, a.rts)?,
+                AnyTrainer::new(demos, config, a.compute, a.options)?,
                 total,
                 metrics,
             )
