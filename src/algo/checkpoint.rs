@@ -5,7 +5,7 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `TGAILMDL` |
-//! | 4 | format version (1) |
+//! | 4 | format version (2; 1 is read too) |
 //! | 4 | header length H |
 //! | H | header: JSON with the training config, the task spec, the state normaliser, the dataset fingerprint, the iteration count, the sampling RNG's state and the length of every section |
 //! | ... | sections in header order: burn records (burnpack) of the policy, value net, selector and discriminator, then their Adam states |
@@ -31,8 +31,12 @@ use crate::task::TaskSpec;
 
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"TGAILMDL";
-/// Current format version.
-pub const VERSION: u32 = 1;
+/// Current format version: 2 adds the selector's temperature and the onset head (a header a
+/// version-1 reader refuses by its version rather than by an unknown field).
+pub const VERSION: u32 = 2;
+/// The oldest version this build reads: a version-1 file has neither, and reads as temperature
+/// 1 and its own head.
+pub const OLDEST_VERSION: u32 = 1;
 
 /// The file's JSON header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -54,6 +58,14 @@ pub struct Header {
     pub rng: RngState,
     /// `(name, byte length)` of each section, in order.
     pub sections: Vec<(String, usize)>,
+    /// The temperature the deployed selector's probabilities are taken at (fitted on the
+    /// validation demonstrations; 1 in files that predate it).
+    #[serde(default = "one")]
+    pub selector_temperature: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// The state of a ChaCha8 RNG: seed (hex), stream and word position (decimal, a u128).
@@ -134,9 +146,9 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Sections<'_>)> {
         return bad("not a triple-gail model (wrong magic bytes)".into());
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != VERSION {
+    if !(OLDEST_VERSION..=VERSION).contains(&version) {
         return bad(format!(
-            "format version {version} is not supported (this build reads version {VERSION})"
+            "format version {version} is not supported (this build reads versions {OLDEST_VERSION} to {VERSION})"
         ));
     }
     let (body, digest) = bytes.split_at(bytes.len() - 32);
@@ -333,6 +345,7 @@ mod tests {
                     action_range: vec![[-1.0, 1.0]],
                     head: crate::task::Head::Gaussian,
                 },
+                selector_temperature: 1.0,
                 normaliser: Normaliser {
                     mean: vec![0.0],
                     std: vec![1.0],

@@ -9,6 +9,7 @@ pub mod config;
 pub mod context;
 pub mod gae;
 pub mod gail;
+pub mod hysteresis;
 pub mod metrics;
 pub mod minibatch;
 pub mod onset;
@@ -26,8 +27,9 @@ pub mod trpo;
 pub(crate) mod update;
 pub mod value;
 
-pub use agent::{Agent, Decision, Hysteresis};
+pub use agent::{Agent, Decision};
 pub use config::{Algorithm, Preset, RewardSource, TrainConfig};
+pub use hysteresis::Hysteresis;
 pub use metrics::IterationMetrics;
 pub use trainer::Trainer;
 

@@ -13,8 +13,8 @@ use burn::tensor::activation::log_softmax;
 use burn::tensor::Tensor;
 
 use crate::nn::host::matrix;
-use crate::nn::GaussianPolicy;
-use crate::task::ONSET_EVENTS;
+use crate::nn::{GaussianPolicy, Normaliser};
+use crate::task::{TaskSpec, ONSET_EVENTS};
 
 /// ln(2 pi) / 2.
 const HALF_LN_2PI: f32 = 0.918_938_5;
@@ -58,7 +58,7 @@ pub fn events(a: Tensor<2>, g: usize) -> Tensor<2> {
 
 /// The Gaussian's log standard deviations over the first `g` dimensions.
 fn log_std(policy: &GaussianPolicy, g: usize) -> Tensor<1> {
-    policy.log_std.val().slice([0..g])
+    policy.log_std.val().slice(0..g)
 }
 
 /// log pi(a | s, c) per row (`[n, 1]`) of outputs `out` and actions `a`.
@@ -99,8 +99,8 @@ pub fn kl(
     let (m0, lp0) = split(old_out, g, mask.clone());
     let (m1, lp1) = split(new_out, g, mask);
     let n = m0.dims()[0];
-    let ls0 = old_log_std.slice([0..g]).unsqueeze::<2>().expand([n, g]);
-    let ls1 = new_log_std.slice([0..g]).unsqueeze::<2>().expand([n, g]);
+    let ls0 = old_log_std.slice(0..g).unsqueeze::<2>().expand([n, g]);
+    let ls1 = new_log_std.slice(0..g).unsqueeze::<2>().expand([n, g]);
     let (var0, var1) = (
         ls0.clone().mul_scalar(2.0).exp(),
         ls1.clone().mul_scalar(2.0).exp(),
@@ -126,7 +126,7 @@ pub fn fisher_weights(
     let jm = jv.clone().slice([0..n, 0..g]);
     let jz = jv.slice([0..n, g..w]);
     let inv_var = old_log_std
-        .slice([0..g])
+        .slice(0..g)
         .mul_scalar(-2.0)
         .exp()
         .unsqueeze::<2>()
@@ -163,7 +163,7 @@ pub fn probabilities(out: &[f32], allowed: &[f32], g: usize) -> Vec<f32> {
 /// above `threshold`; a forbidden event is never picked.
 pub fn choose(p: &[f32], allowed: &[f32], u: Option<f32>, threshold: f32) -> usize {
     let pick = match u {
-        Some(u) => super::rollout::sample_choice(p, u),
+        Some(u) => super::samples::sample_choice(p, u),
         None if p[1] >= p[2] && p[1] > threshold => 1,
         None if p[2] > threshold => 2,
         None => 0,
@@ -173,6 +173,86 @@ pub fn choose(p: &[f32], allowed: &[f32], u: Option<f32>, threshold: f32) -> usi
     } else {
         pick
     }
+}
+
+/// The events normalised states `s` allow a generator told `labels` (`None`: unconditioned),
+/// `n x 2`, read from the states un-normalised by `norm` (see [`TaskSpec::onset_mask`]).
+pub fn allowed(
+    spec: &TaskSpec,
+    norm: &Normaliser,
+    s: &[f32],
+    labels: &[Option<usize>],
+) -> Vec<f32> {
+    let sd = spec.state_size;
+    let mut raw = vec![0f32; sd];
+    s.chunks(sd)
+        .zip(labels)
+        .flat_map(|(row, &c)| {
+            for (i, r) in raw.iter_mut().enumerate() {
+                *r = row[i] * norm.std[i] + norm.mean[i];
+            }
+            spec.onset_mask(&raw, c).map(|b| f32::from(u8::from(b)))
+        })
+        .collect()
+}
+
+/// The raw actions of outputs `out` (`n x (g + 2)`): the means clipped to the action range and
+/// the event under `allowed`, drawn by the uniforms `u` (one per row) or, without, the likely
+/// lateral one above `threshold` ([`choose`]).
+pub fn deployed(
+    spec: &TaskSpec,
+    out: &[f32],
+    allowed: &[f32],
+    u: Option<&[f32]>,
+    threshold: f32,
+) -> Vec<f32> {
+    let (ad, g) = (spec.action_size, spec.gaussian_dims());
+    let p = probabilities(out, allowed, g);
+    let mut a = Vec::with_capacity(out.len());
+    for (j, row) in out.chunks(ad).enumerate() {
+        a.extend((0..g).map(|d| spec.raw_action(d, row[d])));
+        let al = &allowed[ONSET_EVENTS * j..ONSET_EVENTS * (j + 1)];
+        let e = choose(&p[3 * j..3 * j + 3], al, u.map(|u| u[j]), threshold);
+        a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
+    }
+    a
+}
+
+/// The raw actions of a marginal policy: `mixed_out` (`n x (g + 2)`) holds the means already
+/// mixed by the label probabilities `p` (`n x k`); the event comes from the mixture of each
+/// label's event probabilities (its outputs in `per_label`, `k` blocks of `n` rows, each under
+/// its own allowed events), thresholded.
+pub fn mixed(
+    spec: &TaskSpec,
+    (p, per_label, allowed): (&[f32], &[f32], &[Vec<f32>]),
+    mixed_out: Vec<f32>,
+    threshold: f32,
+) -> Vec<f32> {
+    let (ad, k, g) = (spec.action_size, spec.labels, spec.gaussian_dims());
+    let n = mixed_out.len() / ad;
+    let mut ev = vec![0f32; n * 3];
+    let mut any = vec![0f32; n * ONSET_EVENTS];
+    for c in 0..k {
+        let rows = &per_label[c * n * ad..(c + 1) * n * ad];
+        let q = probabilities(rows, &allowed[c], g);
+        for j in 0..n {
+            for e in 0..3 {
+                ev[3 * j + e] += p[j * k + c] * q[3 * j + e];
+            }
+            for e in 0..ONSET_EVENTS {
+                let i = ONSET_EVENTS * j + e;
+                any[i] = any[i].max(allowed[c][i]);
+            }
+        }
+    }
+    let mut a = Vec::with_capacity(mixed_out.len());
+    for (j, row) in mixed_out.chunks(ad).enumerate() {
+        a.extend((0..g).map(|d| spec.raw_action(d, row[d])));
+        let al = &any[ONSET_EVENTS * j..ONSET_EVENTS * (j + 1)];
+        let e = choose(&ev[3 * j..3 * j + 3], al, None, threshold);
+        a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
+    }
+    a
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use rand_distr::StandardNormal;
 
 use super::config::RewardSource;
 use super::context::UpdateCtx;
-use super::samples::{onehot, EpisodeSpan, Generated};
+use super::samples::{onehot, sample_choice, EpisodeSpan, Generated};
 use super::surrogate::{flag_probabilities, probabilities};
 use crate::error::{Error, Result};
 use crate::nn::host::{matrix, values};
@@ -321,17 +321,4 @@ pub fn sample<T: Task>(
         out.distance += r.distance;
     }
     Ok(out)
-}
-
-/// The choice a uniform draw `u` in [0, 1) picks from probabilities `p` (the last one if rounding
-/// leaves `u` above their sum).
-pub fn sample_choice(p: &[f32], u: f32) -> usize {
-    let mut acc = 0.0;
-    for (i, &x) in p.iter().enumerate() {
-        acc += x;
-        if u < acc {
-            return i;
-        }
-    }
-    p.len() - 1
 }

@@ -177,3 +177,16 @@ pub fn argmax(v: &[f32]) -> usize {
         .max_by(|&a, &b| v[a].total_cmp(&v[b]).then(b.cmp(&a)))
         .unwrap_or(0)
 }
+
+/// The choice a uniform draw `u` in [0, 1) picks from probabilities `p` (the last one if rounding
+/// leaves `u` above their sum).
+pub fn sample_choice(p: &[f32], u: f32) -> usize {
+    let mut acc = 0.0;
+    for (i, &x) in p.iter().enumerate() {
+        acc += x;
+        if u < acc {
+            return i;
+        }
+    }
+    p.len() - 1
+}

@@ -91,6 +91,54 @@ pub fn probabilities(
     ))
 }
 
+/// The temperature T in [1/20, 20] that minimises the mean negative log-likelihood of
+/// `softmax(logits / T)` on the expert samples `e` (a validation split): a golden-section
+/// search over ln T of the selector's logits, computed once (`selector` on `idev`). 1 with no
+/// samples.
+pub fn fit_temperature(
+    selector: &ConditionedNet,
+    e: &ExpertSamples,
+    spec: &TaskSpec,
+    idev: &Device,
+) -> f64 {
+    if e.is_empty() {
+        return 1.0;
+    }
+    let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
+    let z = values(selector.forward(matrix(&e.s, sd, idev), matrix(&e.prev, ad, idev)));
+    let nll = |ln_t: f64| {
+        let t = ln_t.exp();
+        let mut sum = 0.0;
+        for (row, &c) in z.chunks(k).zip(&e.c) {
+            let top = row.iter().fold(f32::NEG_INFINITY, |m, &x| m.max(x)) as f64 / t;
+            let lse = row
+                .iter()
+                .map(|&x| (x as f64 / t - top).exp())
+                .sum::<f64>()
+                .ln()
+                + top;
+            sum += lse - row[c] as f64 / t;
+        }
+        sum / e.len() as f64
+    };
+    let (mut lo, mut hi) = ((1.0f64 / 20.0).ln(), 20f64.ln());
+    let phi = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+    let (mut fa, mut fb) = (nll(a), nll(b));
+    for _ in 0..60 {
+        if fa < fb {
+            (hi, b, fb) = (b, a, fa);
+            a = hi - phi * (hi - lo);
+            fa = nll(a);
+        } else {
+            (lo, a, fa) = (a, b, fb);
+            b = lo + phi * (hi - lo);
+            fb = nll(b);
+        }
+    }
+    ((lo + hi) / 2.0).exp()
+}
+
 /// Share of rows whose argmax of `probs` (`n x k`) is the label.
 pub fn accuracy(probs: &[f32], labels: &[usize], k: usize) -> f64 {
     if labels.is_empty() {

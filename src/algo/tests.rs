@@ -700,7 +700,7 @@ fn ppo_is_an_alternative_optimiser_behind_the_same_interface() {
 
 #[test]
 fn a_uniform_draw_picks_the_choice_its_cumulative_probability_covers() {
-    use super::rollout::sample_choice;
+    use super::samples::sample_choice;
     let p = [0.2, 0.5, 0.3];
     assert_eq!(sample_choice(&p, 0.0), 0);
     assert_eq!(sample_choice(&p, 0.19), 0);
@@ -799,4 +799,55 @@ fn onset_log_probabilities_are_the_gaussian_and_the_masked_event() {
         h > gauss,
         "the event adds entropy: {h} against the Gaussian's {gauss}"
     );
+}
+
+/// The deployed selector is taken at the temperature that fits the validation demonstrations:
+/// its negative log-likelihood there is no worse than at 1 (and better for the overconfident
+/// selector a long warm start makes), its argmax is unchanged, and a model file's agent
+/// deploys it at the same temperature as the trainer's.
+#[test]
+fn the_deployed_selector_is_calibrated_on_validation() {
+    let _g = burn_lock();
+    let task = LineTask::default();
+    let mut config = line_config();
+    config.selector_warm_epochs = 300;
+    let mut t = Trainer::new(task.clone(), config.clone()).unwrap();
+    t.iterate().unwrap();
+    let temp = t.selector_temperature();
+    assert!(temp.is_finite() && temp > 0.0 && temp != 1.0, "{temp}");
+    let e = task.expert(Split::Validation);
+    let (sd, ad) = (3, 1);
+    let nll = |agent: &super::Agent| {
+        let mut total = 0.0;
+        for i in 0..e.len() {
+            let s = agent.normalise(&e.states[i * sd..(i + 1) * sd]);
+            let p = agent.probabilities(&s, &e.prev_actions[i * ad..(i + 1) * ad]);
+            total -= (p[e.labels[i]] as f64).max(1e-12).ln();
+        }
+        total / e.len() as f64
+    };
+    let calibrated = t.agent();
+    let mut raw_config = config;
+    raw_config.calibrate_selector = false;
+    let mut raw = Trainer::new(task.clone(), raw_config).unwrap();
+    raw.iterate().unwrap();
+    assert_eq!(raw.selector_temperature(), 1.0);
+    let (a, b) = (nll(&calibrated), nll(&raw.agent()));
+    eprintln!("temperature {temp:.3}: validation NLL {a:.4} against {b:.4} at 1");
+    assert!(a <= b + 1e-9, "{a} against {b}");
+    // the same argmax, and the model file deploys the same probabilities
+    let file = super::Agent::from_model_file(&t.save().unwrap()).unwrap();
+    for i in [0, 7, 30] {
+        let (s, p) = (
+            &e.states[i * sd..(i + 1) * sd],
+            &e.prev_actions[i * ad..(i + 1) * ad],
+        );
+        let (x, y, z) = (
+            calibrated.act(s, p, None).unwrap(),
+            file.act(s, p, None).unwrap(),
+            raw.agent().act(s, p, None).unwrap(),
+        );
+        assert_eq!(x.probabilities, y.probabilities);
+        assert_eq!(x.label, z.label);
+    }
 }

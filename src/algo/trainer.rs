@@ -174,16 +174,33 @@ impl<T: Task> Trainer<T> {
         &self.nets
     }
 
-    /// The current policy and selector, frozen for deployment.
+    /// The current policy and selector, frozen for deployment (the selector at the temperature
+    /// [`Trainer::selector_temperature`] fits).
     pub fn agent(&self) -> Agent {
+        let t = self.selector_temperature();
         Agent::new(
             self.spec.clone(),
             self.norm.clone(),
             self.nets.policy.valid(),
-            self.nets.selector.valid(),
+            self.nets
+                .selector
+                .valid()
+                .with_output_scale((1.0 / t) as f32),
             &self.config,
             self.idev.clone(),
         )
+    }
+
+    /// The temperature the deployed selector's probabilities are taken at: with
+    /// `calibrateSelector` and a selector, the one that minimises its negative log-likelihood on
+    /// the validation demonstrations ([`selector::fit_temperature`]); 1 otherwise. Training
+    /// itself runs at temperature 1.
+    pub fn selector_temperature(&self) -> f64 {
+        if !(self.config.calibrate_selector && self.config.has_selector()) {
+            return 1.0;
+        }
+        let net = self.nets.selector.valid();
+        selector::fit_temperature(&net, &self.expert_val, &self.spec, &self.idev)
     }
 
     /// Per-step argmax accuracy of the selector on the expert data of `split` (0 for an
@@ -351,6 +368,7 @@ impl<T: Task> Trainer<T> {
             env_steps: self.env_steps,
             rng: RngState::of(&self.rng),
             sections: Vec::new(),
+            selector_temperature: self.selector_temperature(),
         };
         checkpoint::save(header, &self.nets, &self.opts)
     }

@@ -147,7 +147,7 @@ fn uniform(draw: u64, stream: u64, ep: usize) -> f64 {
 const COMMIT_STREAM: u64 = 0x5A3C_0C0A_17D1_E5A1;
 
 /// The onset head's stream of event draws.
-const ONSET_STREAM: u64 = 0x0_5E7_0A5E_7E5E;
+const ONSET_STREAM: u64 = 0x05E7_0A5E_7E5E;
 
 /// The uniform of draw `draw` that decides the onset event at step `t` of episode `ep`.
 fn onset_uniform(draw: u64, ep: usize, t: usize) -> f32 {

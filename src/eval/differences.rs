@@ -1,8 +1,8 @@
 //! The paired differences of Tables I and II that the README may state: each with its 95%
 //! interval from a bootstrap over seeds and test scenes (`stats`), in bold where it excludes 0.
 
+use super::deployments::NO_HYSTERESIS;
 use super::grid::{reports_of, At, SHORT_LAGS};
-use super::measured::NO_HYSTERESIS;
 use super::metrics::{EpisodeScore, EvalReport};
 
 /// One driving run of the grid.

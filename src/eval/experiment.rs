@@ -11,9 +11,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::deployments::NO_HYSTERESIS;
 use super::grid::{reports_of, At, SHORT_LAGS};
 pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
-use super::measured::NO_HYSTERESIS;
 use super::metrics::{EvalReport, SelectionAccuracy};
 use super::stats::estimate;
 

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
 use super::evaluate::Trace;
-use super::measured::{EvalOptions, Measured, Summary};
+use super::measured::{Measured, Summary};
+use super::options::EvalOptions;
 use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};

@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 
 use super::commanded::controller_commanded;
 use super::controllers::{Controller, LabelSource};
+use super::deployments::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::differences::difference_cell;
 use super::evaluate::evaluate_controller_with;
 use super::experiment::{cell, Baselines, RunRecord};
-use super::measured::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::metrics::EvalReport;
 use super::modes::{measured_episodes, mode_report, Counterfactual};
 use super::phases::{phase_report, PhaseReport, PhaseScore, SelectionByPhase};

@@ -12,8 +12,9 @@ use crate::task::{HighwayTask, Task};
 use super::commanded::{controller_commanded, crossing_step};
 use super::controllers::{intent_direction, Controller, LabelSource};
 use super::deploy::{deploy, Deployment, Drive};
-use super::measured::{EvalOptions, Measured};
+use super::measured::Measured;
 use super::modes::{measured_episodes, Counterfactual};
+use super::options::EvalOptions;
 
 /// The headline `i80-intent` benchmark (beta 1, kappa 0.5), built once.
 fn intent_task() -> HighwayTask {

@@ -5,11 +5,12 @@
 use std::collections::BTreeMap;
 
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::commanded::commanded_report;
 use super::commanded_traces::commanded_traces;
 use super::deploy::{deploy, Deployment, Drive};
+use super::deployments::{intent_deployment, EXPERIMENT_MODES, INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::evaluate::{evaluate_deployed, traces, Trace};
 use super::metrics::{episode_scores, EvalReport};
 use super::modes::{measured_episodes, modes, Counterfactual};
@@ -23,91 +24,7 @@ use crate::task::rts::RtsInput;
 use crate::task::EvalTraffic;
 use crate::task::{HighwayTask, RtsTask, Task};
 
-/// Mini-RTS games per built-in AI of an evaluation that names no number.
-pub const RTS_DEFAULT_GAMES: usize = 100;
-
-/// How a model is evaluated, on either task (`Trainer.evaluate` in JS, `triple-gail eval`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct EvalOptions {
-    /// The split (test by default). Driving evaluates the split's demonstrations; Mini-RTS plays
-    /// fresh games of the split's match seed (test 1, validation 2; it has no training games).
-    pub split: Option<Split>,
-    /// Driving: episodes, cycling through the split's demonstrations (all of them once by
-    /// default). Mini-RTS: games per built-in AI ([`RTS_DEFAULT_GAMES`] by default).
-    pub episodes: Option<usize>,
-    /// Drive the generator with each episode's true label (the paper's "+label" rows).
-    pub demo_labels: bool,
-    /// Act with the mean of the marginal policy sum_c C(c|s) pi(a|s,c) (driving only).
-    pub mixture: bool,
-    /// Driving: where the generator's label comes from (`argmax` by default; `demoLabels` and
-    /// `mixture` are the same as `demo-label` and `mixture` here).
-    pub deploy: Option<Drive>,
-    /// Driving: act with draws from the generator's Gaussian policy instead of its mean.
-    pub sample_actions: bool,
-    /// Driving: the other cars of the evaluation episodes (`replay` by default).
-    pub traffic: EvalTraffic,
-    /// `i80-intent`: measure the deployment's skills against the counterfactual experts on the
-    /// split's starts in lanes 2-5 (`modeTv`, blending), with this many deployments per start.
-    pub modes: Option<usize>,
-    /// `i80-intent`: command every feasible label from every such start (`controllability`,
-    /// `klPerCommandedSkill`, crossing times).
-    pub commanded: bool,
-    /// `i80-intent`: the selector's accuracy, NLL and calibration by phase, teacher-forced and
-    /// closed-loop, beside the law's.
-    pub phases: bool,
-    /// Driving: every episode's outcome in the report (`perEpisode`), for statistics over test
-    /// scenes (Mini-RTS ignores it).
-    pub per_episode: bool,
-}
-
-impl EvalOptions {
-    /// The split, test by default.
-    pub fn split(&self) -> Split {
-        self.split.unwrap_or(Split::Test)
-    }
-
-    /// The driving deployment these options ask for.
-    ///
-    /// # Errors
-    /// [`Error::Config`] when `demoLabels` and `mixture` are both set, or `deploy` asks for
-    /// another deployment than they do.
-    pub fn drive(&self) -> Result<Drive> {
-        let flags = match (self.demo_labels, self.mixture) {
-            (true, true) => {
-                return Err(Error::config(
-                    "demoLabels and mixture",
-                    "exclude each other",
-                ))
-            }
-            (true, false) => Some(Drive::DemoLabel),
-            (false, true) => Some(Drive::Mixture),
-            (false, false) => None,
-        };
-        match (flags, self.deploy) {
-            (Some(f), Some(d)) if f != d => Err(Error::config(
-                "deploy",
-                format!(
-                    "is '{}' but {} asks for '{}'",
-                    d.name(),
-                    if f == Drive::Mixture {
-                        "mixture"
-                    } else {
-                        "demoLabels"
-                    },
-                    f.name()
-                ),
-            )),
-            (f, d) => Ok(d.or(f).unwrap_or_default()),
-        }
-    }
-
-    /// Whether any of the `i80-intent` measures is asked for.
-    pub fn intent_measures(&self) -> bool {
-        self.modes.is_some() || self.commanded || self.phases
-    }
-}
+use super::options::{EvalOptions, RTS_DEFAULT_GAMES};
 
 /// What a report of a task reduces to on a learning curve.
 pub trait Summary {
@@ -162,7 +79,7 @@ pub trait Measured: Task + Clone {
     ) -> Result<(Self::Report, Option<Vec<Trace>>)>;
 
     /// The deployments an experiment's run measures beside its test evaluation, by name (none
-    /// by default; on `i80-intent` see [`INTENT_DEPLOYMENTS`]).
+    /// by default; on `i80-intent` see [`super::deployments::INTENT_DEPLOYMENTS`]).
     ///
     /// # Errors
     /// As [`Measured::measure`].
@@ -219,71 +136,6 @@ pub trait Measured: Task + Clone {
             "variant",
             "the policy head and memory choices apply to Mini-RTS",
         ))
-    }
-}
-
-/// The deployment every driving run with a selector also measures: the selector's argmax at
-/// every step, without the deployment rule's hysteresis (its ablation).
-pub const NO_HYSTERESIS: &str = "no-hysteresis";
-
-/// Deployments per start of the modes an experiment measures on `i80-intent`.
-pub const EXPERIMENT_MODES: usize = 10;
-
-/// The deployments an experiment's run measures on `i80-intent` beside its test evaluation, by
-/// name ([`intent_deployment`] gives each one's options): `argmax` with every measure (again in
-/// reactive traffic), `sample-commit` for a selector, `prior` for a conditioned generator,
-/// `sampled` (draws of the Gaussian policy) for an unconditioned one; the stochastic two also in
-/// reactive traffic (`-reactive`).
-pub const INTENT_DEPLOYMENTS: [&str; 7] = [
-    "argmax",
-    "argmax-reactive",
-    "sample-commit",
-    "sample-commit-reactive",
-    "prior",
-    "sampled",
-    "sampled-reactive",
-];
-
-/// The options of the `i80-intent` deployment `name` for `agent`, if it applies to it.
-pub fn intent_deployment(name: &str, agent: &Agent) -> Option<EvalOptions> {
-    let base = EvalOptions {
-        modes: Some(EXPERIMENT_MODES),
-        ..Default::default()
-    };
-    match name {
-        "argmax" => Some(EvalOptions {
-            commanded: agent.is_conditioned(),
-            phases: agent.has_selector(),
-            ..base
-        }),
-        "argmax-reactive" => Some(EvalOptions {
-            commanded: agent.is_conditioned(),
-            traffic: EvalTraffic::Reactive,
-            ..base
-        }),
-        "sample-commit" => agent.has_selector().then_some(EvalOptions {
-            deploy: Some(Drive::SampleCommit),
-            ..base
-        }),
-        "sample-commit-reactive" => agent.has_selector().then_some(EvalOptions {
-            deploy: Some(Drive::SampleCommit),
-            traffic: EvalTraffic::Reactive,
-            ..base
-        }),
-        "prior" => agent.is_conditioned().then_some(EvalOptions {
-            deploy: Some(Drive::Prior),
-            ..base
-        }),
-        "sampled" => (!agent.is_conditioned()).then_some(EvalOptions {
-            sample_actions: true,
-            ..base
-        }),
-        "sampled-reactive" => (!agent.is_conditioned()).then_some(EvalOptions {
-            sample_actions: true,
-            traffic: EvalTraffic::Reactive,
-            ..base
-        }),
-        _ => None,
     }
 }
 

@@ -79,7 +79,7 @@ pub fn onset_diagnostics<T: Task>(
     }
     let s = agent.normalise(&e.states);
     let p = agent.onset_probabilities(&s, &e.labels);
-    let means = agent.means_of(&s, &e.labels);
+    let means = agent.means(&s, &e.labels);
     let (mut pos, mut neg): ([Vec<f32>; 2], [Vec<f32>; 2]) = Default::default();
     let (mut at, mut other) = (Vec::new(), Vec::new());
     let (mut model_steer, mut expert_steer) = (0.0f64, 0.0f64);

@@ -7,7 +7,7 @@ use std::rc::Rc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::algo::agent::{Agent, Hysteresis};
+use crate::algo::{Agent, Hysteresis};
 use crate::data::rts_demo::target_of;
 use crate::error::{Error, Result};
 use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};

@@ -12,8 +12,9 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use super::grid::{run, GridSettings, Run, RunOptions, Variant};
-use super::measured::{EvalOptions, Measured};
+use super::measured::Measured;
 use super::metrics::EvalReport;
+use super::options::EvalOptions;
 use super::rts::RtsEvaluation;
 use crate::algo::checkpoint::ModelFile;
 use crate::algo::{Agent, IterationMetrics, TrainConfig, Trainer};

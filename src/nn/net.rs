@@ -115,6 +115,16 @@ impl ConditionedNet {
         self.out.forward(h)
     }
 
+    /// The same network with its outputs multiplied by `k` (its last layer's weights and bias
+    /// scaled): a softmax over them is the original's at temperature `1 / k`.
+    pub fn with_output_scale(mut self, k: f32) -> Self {
+        self.out.weight = burn::module::Param::from_tensor(self.out.weight.val().mul_scalar(k));
+        if let Some(b) = self.out.bias.take() {
+            self.out.bias = Some(burn::module::Param::from_tensor(b.val().mul_scalar(k)));
+        }
+        self
+    }
+
     /// [`forward`](Self::forward) for a `c` whose rows are one-hot (a label): the same function,
     /// cheaper. The condition branch and its half of the first joint layer take only `c_size`
     /// distinct values, so they are computed once per label and each row picks its own by a

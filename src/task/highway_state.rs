@@ -81,7 +81,7 @@ impl StateLayout {
     /// states end with the manoeuvre phase): 37 to 43 are the observation and 0 to 6 lags,
     /// [`INTENT_STATE_SIZE`] the layout of a benchmark of intents.
     pub fn of_size(size: usize, phase: bool) -> Result<Self> {
-        let rest = size.checked_sub(usize::from(phase)).unwrap_or(0);
+        let rest = size.saturating_sub(usize::from(phase));
         let layout = if rest == INTENT_STATE_SIZE {
             Ok(StateLayout::intent())
         } else if (OBS_SIZE..=HIGHWAY_STATE_SIZE).contains(&rest) {

@@ -9,7 +9,7 @@ use super::data::DemoSet;
 use crate::algo::TrainConfig;
 use crate::choice::{self, Choice};
 use crate::error::Error;
-use crate::eval::measured::EvalOptions;
+use crate::eval::options::EvalOptions;
 use crate::eval::tasks::{AnyReport, AnyTrainer, TaskOptions};
 use crate::nn::Compute;
 use crate::task::highway_state::state_from;

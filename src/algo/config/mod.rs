@@ -275,6 +275,11 @@ pub struct TrainConfig {
     /// Deployment: a new label is adopted once it has been the selector's argmax for this many
     /// consecutive steps (1 = plain argmax).
     pub hysteresis_steps: usize,
+    /// Deployment: the selector's probabilities are taken at the temperature that fits the
+    /// validation demonstrations best (its negative log-likelihood; the trained network runs at
+    /// 1 in training). Off, at 1, as the paper deploys it.
+    #[serde(default = "default_true")]
+    pub calibrate_selector: bool,
     /// The onset head's cross entropy against the squared error in behaviour cloning (0.1: of
     /// 0.03, 0.1, 0.3 and 1, the best validation skill success of BC+label on `i80-intent`, three
     /// seeds; at 1 the event's gradients, 80 times weighted, crowd out the steering's).
@@ -326,6 +331,7 @@ impl TrainConfig {
             bc_lr: 1e-3,
             conditioned: None,
             hysteresis_steps: 3,
+            calibrate_selector: true,
             onset_loss_weight: default_onset_loss_weight(),
             onset_threshold: None,
             generator: NetShape::paper(),
@@ -394,6 +400,10 @@ fn default_selector_warm_epochs() -> usize {
 
 fn default_onset_loss_weight() -> f64 {
     0.1
+}
+
+fn default_true() -> bool {
+    true
 }
 
 impl TrainConfig {

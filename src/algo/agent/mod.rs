@@ -5,8 +5,11 @@
 
 use burn::tensor::Device;
 
+mod mixture;
+
 use super::checkpoint::ModelFile;
 use super::config::TrainConfig;
+use super::hysteresis::Hysteresis;
 use super::samples::{argmax, onehot};
 use super::selector;
 use crate::error::{Error, Result};
@@ -79,11 +82,17 @@ impl Agent {
         let dev = crate::nn::Compute::Cpu.device()?;
         let nets = file.players_on(&dev)?;
         let h = file.header;
+        let t = h.selector_temperature;
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::Model(format!(
+                "the selector's temperature must be a positive number, got {t}"
+            )));
+        }
         Ok(Agent::new(
             h.spec,
             h.normaliser,
             nets.policy,
-            nets.selector,
+            nets.selector.with_output_scale((1.0 / t) as f32),
             &h.config,
             dev,
         ))
@@ -163,20 +172,11 @@ impl Agent {
         if !self.has_onset() {
             return Vec::new();
         }
-        let sd = self.spec.state_size;
-        let mut raw = vec![0f32; sd];
-        s.chunks(sd)
-            .zip(labels)
-            .flat_map(|(row, &c)| {
-                for (i, r) in raw.iter_mut().enumerate() {
-                    *r = row[i] * self.norm.std[i] + self.norm.mean[i];
-                }
-                let label = self.conditioned.then_some(c);
-                self.spec
-                    .onset_mask(&raw, label)
-                    .map(|b| f32::from(u8::from(b)))
-            })
-            .collect()
+        let labels: Vec<Option<usize>> = labels
+            .iter()
+            .map(|&c| self.conditioned.then_some(c))
+            .collect();
+        super::onset::allowed(&self.spec, &self.norm, s, &labels)
     }
 
     /// With the onset head, the event's probabilities (none, left, right; `n x 3`) of normalised
@@ -192,11 +192,7 @@ impl Agent {
     /// The generator's outputs (its means in the network's action scale, then the onset head's
     /// logits; `n x actions`) of normalised states under `labels` (ignored by an unconditioned
     /// generator).
-    pub fn means_of(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
-        self.means(s, labels)
-    }
-
-    fn means(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
+    pub fn means(&self, s: &[f32], labels: &[usize]) -> Vec<f32> {
         let blind;
         let labels = if self.conditioned {
             labels
@@ -268,19 +264,9 @@ impl Agent {
             }
             Head::Flags => return out.iter().map(|&z| f32::from(u8::from(z > 0.0))).collect(),
             Head::GaussianOnset => {
-                let gd = self.spec.gaussian_dims();
-                let p = super::onset::probabilities(out, allowed, gd);
-                let threshold = self.onset_threshold.unwrap_or(0.5);
                 let draw = u.filter(|_| self.onset_threshold.is_none());
-                let mut a = Vec::with_capacity(out.len());
-                for (j, row) in out.chunks(ad).enumerate() {
-                    a.extend((0..gd).map(|d| self.spec.raw_action(d, row[d])));
-                    let uj = draw.map(|u| u[j]);
-                    let al = &allowed[2 * j..2 * j + 2];
-                    let e = super::onset::choose(&p[3 * j..3 * j + 3], al, uj, threshold);
-                    a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
-                }
-                return a;
+                let threshold = self.onset_threshold.unwrap_or(0.5);
+                return super::onset::deployed(&self.spec, out, allowed, draw, threshold);
             }
             Head::Gaussian => {}
         }
@@ -288,94 +274,6 @@ impl Agent {
             .enumerate()
             .map(|(i, &m)| self.spec.raw_action(i % ad, m))
             .collect()
-    }
-
-    /// The mean action of the model's marginal policy, sum_c C(c|s) pi(a|s,c), for normalised
-    /// states and label probabilities `p` (`n x labels`): the generator's means under every label,
-    /// weighted by the selector's probabilities, then clipped (raw; `n x actions`).
-    pub fn mixture_actions(&self, s: &[f32], p: &[f32]) -> Vec<f32> {
-        let (sd, ad, k) = (
-            self.spec.state_size,
-            self.spec.action_size,
-            self.spec.labels,
-        );
-        let n = s.len() / sd;
-        if !self.conditioned {
-            return self.actions(s, &vec![0; n]);
-        }
-        // One forward pass over the states repeated once per label.
-        let rows: Vec<f32> = (0..k).flat_map(|_| s.iter().copied()).collect();
-        let labels: Vec<usize> = (0..k).flat_map(|c| std::iter::repeat_n(c, n)).collect();
-        let mut mean = values(self.policy.forward(
-            matrix(&rows, sd, &self.dev),
-            matrix(&onehot(&labels, k), k, &self.dev),
-        ));
-        match self.spec.head {
-            // mix choice probabilities, not logits
-            Head::Categorical => {
-                for row in mean.chunks_mut(ad) {
-                    let m = row.iter().fold(f32::NEG_INFINITY, |a, &x| a.max(x));
-                    let z: f32 = row.iter().map(|&x| (x - m).exp()).sum();
-                    row.iter_mut().for_each(|x| *x = (*x - m).exp() / z);
-                }
-            }
-            // mix the flags' probabilities, centred so that 0 stays the threshold
-            Head::Flags => mean
-                .iter_mut()
-                .for_each(|z| *z = 1.0 / (1.0 + (-*z).exp()) - 0.5),
-            Head::Gaussian | Head::GaussianOnset => {}
-        }
-        let mut out = vec![0f32; n * ad];
-        for c in 0..k {
-            for j in 0..n {
-                for d in 0..ad {
-                    out[j * ad + d] += p[j * k + c] * mean[(c * n + j) * ad + d];
-                }
-            }
-        }
-        if self.has_onset() {
-            return self.mixture_onset(s, p, &mean, out);
-        }
-        self.raw_actions(&out, &[], None)
-    }
-
-    /// The onset head's mixture: the means mixed as above (`out`), the event from the mixture of
-    /// every label's event probabilities (each under its own mask), thresholded.
-    fn mixture_onset(&self, s: &[f32], p: &[f32], per_label: &[f32], out: Vec<f32>) -> Vec<f32> {
-        let (ad, k, gd) = (
-            self.spec.action_size,
-            self.spec.labels,
-            self.spec.gaussian_dims(),
-        );
-        let n = out.len() / ad;
-        let mut ev = vec![0f32; n * 3];
-        let mut any = vec![0f32; n * 2];
-        for c in 0..k {
-            let allowed = self.allowed(s, &vec![c; n]);
-            let rows = &per_label[c * n * ad..(c + 1) * n * ad];
-            let q = super::onset::probabilities(rows, &allowed, gd);
-            for j in 0..n {
-                for e in 0..3 {
-                    ev[3 * j + e] += p[j * k + c] * q[3 * j + e];
-                }
-                for e in 0..2 {
-                    any[2 * j + e] = any[2 * j + e].max(allowed[2 * j + e]);
-                }
-            }
-        }
-        let threshold = self.onset_threshold.unwrap_or(0.5);
-        let mut a = Vec::with_capacity(out.len());
-        for (j, row) in out.chunks(ad).enumerate() {
-            a.extend((0..gd).map(|d| self.spec.raw_action(d, row[d])));
-            let e = super::onset::choose(
-                &ev[3 * j..3 * j + 3],
-                &any[2 * j..2 * j + 2],
-                None,
-                threshold,
-            );
-            a.extend([f32::from(u8::from(e == 1)), f32::from(u8::from(e == 2))]);
-        }
-        a
     }
 
     /// The selector's label and the generator's mean action for one raw state and previous raw
@@ -497,82 +395,5 @@ impl Agent {
             }
         };
         Ok(DeployedStep { decision, selected })
-    }
-}
-
-/// Deployment rule of the selector: a new label is adopted once it has been the argmax for
-/// `steps` consecutive steps; the first step adopts the argmax at once.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Hysteresis {
-    steps: usize,
-    current: Option<usize>,
-    candidate: usize,
-    count: usize,
-}
-
-impl Hysteresis {
-    /// A rule with `steps` >= 1.
-    pub fn new(steps: usize) -> Self {
-        Hysteresis {
-            steps: steps.max(1),
-            current: None,
-            candidate: 0,
-            count: 0,
-        }
-    }
-
-    /// Consecutive steps a new argmax needs before it is adopted.
-    pub fn steps(&self) -> usize {
-        self.steps
-    }
-
-    /// Forget the current label (a new episode).
-    pub fn reset(&mut self) {
-        self.current = None;
-        self.count = 0;
-    }
-
-    /// The label to use given this step's argmax.
-    pub fn update(&mut self, argmax: usize) -> usize {
-        match self.current {
-            None => {
-                self.current = Some(argmax);
-                self.count = 0;
-            }
-            Some(c) if c == argmax => self.count = 0,
-            Some(_) => {
-                if self.count > 0 && self.candidate == argmax {
-                    self.count += 1;
-                } else {
-                    self.candidate = argmax;
-                    self.count = 1;
-                }
-                if self.count >= self.steps {
-                    self.current = Some(argmax);
-                    self.count = 0;
-                }
-            }
-        }
-        self.current.expect("set above")
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hysteresis_holds_a_label_against_short_flicker() {
-        let mut h = Hysteresis::new(3);
-        let seq = [1, 0, 1, 0, 0, 0, 0, 2, 2, 1, 2, 2, 2];
-        let got: Vec<usize> = seq.iter().map(|&a| h.update(a)).collect();
-        assert_eq!(got, vec![1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 2]);
-        h.reset();
-        assert_eq!(h.update(2), 2);
-        let mut plain = Hysteresis::new(1);
-        assert_eq!(
-            seq.iter().map(|&a| plain.update(a)).collect::<Vec<_>>(),
-            seq.to_vec()
-        );
     }
 }
