@@ -252,6 +252,67 @@ mod demos {
             .err()
             .unwrap();
         assert!(message(e).contains("deploy"));
+        // the onset head drives a Simulator with two-value actions and says when it began a
+        // change; with the lane-change primitive the change is then steered by the lane
+        // tracker: the same network (same seed) acts alike until its event, and after it only
+        // the primitive's ego moves across
+        let drive = |primitive: bool| {
+            let c = format!(
+                r#"{{"preset": "web", "seed": 2, "bcEpochs": 0, "selectorWarmEpochs": 0,
+                "onset": true, "primitive": {primitive}}}"#
+            );
+            let mut agent = triple_gail::wasm::Trainer::new(obj(&c), &set)
+                .unwrap()
+                .agent();
+            let i = set.indices("validation".into()).unwrap().get_index(0) as usize;
+            let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
+            sim.reset_from_demo(&set, i, None).unwrap();
+            let lane = get(&sim.ego().unwrap(), "lane").as_f64().unwrap();
+            let command = if lane > 1.0 { 0 } else { 2 };
+            let (mut steering, mut ys, mut onset) = (Vec::new(), Vec::new(), None);
+            for t in 0..60 {
+                let s = agent.step(&sim, Some(command)).unwrap();
+                let a: Vec<f32> = get(&s, "action")
+                    .dyn_into::<Float32Array>()
+                    .unwrap()
+                    .to_vec();
+                assert_eq!(a.len(), 2, "the simulator gets the driving action");
+                let e = get(&s, "onset").as_f64().unwrap();
+                if e != 0.0 && onset.is_none() {
+                    assert_eq!(
+                        e,
+                        if command == 0 { -1.0 } else { 1.0 },
+                        "toward the command"
+                    );
+                    onset = Some(t);
+                }
+                steering.push(a[1]);
+                let info = sim.step(&a).unwrap();
+                ys.push(get(&sim.ego().unwrap(), "y").as_f64().unwrap());
+                if get(&info, "done").as_bool() == Some(true) {
+                    break;
+                }
+            }
+            (steering, ys, onset)
+        };
+        let (own, own_y, t0) = drive(false);
+        let (prim, prim_y, t1) = drive(true);
+        assert_eq!(t0, t1, "the same events");
+        let t = t0.expect("an untrained event head begins a change within 60 steps");
+        assert_eq!(own[..=t], prim[..=t], "alike up to the event");
+        assert_ne!(own[t + 1], prim[t + 1], "the tracker steers after it");
+        let k = (t + 30).min(own_y.len().min(prim_y.len()) - 1);
+        let moved = |ys: &[f64]| (ys[k] - ys[t]).abs();
+        assert!(
+            moved(&prim_y) > 1.0 && moved(&prim_y) > moved(&own_y),
+            "primitive {} m, own steering {} m",
+            moved(&prim_y),
+            moved(&own_y)
+        );
+        let e = triple_gail::wasm::Trainer::new(obj(r#"{"preset": "web", "primitive": 3}"#), &set)
+            .err()
+            .unwrap();
+        assert!(message(e).contains("primitive"));
         let plain = set
             .evaluate_controller(obj(r#"{"controller": "zero", "episodes": 4}"#))
             .unwrap();

@@ -54,8 +54,14 @@ pub fn warm_start(
                     Head::Gaussian => (out - a).square().mean(),
                     Head::GaussianOnset => {
                         let allowed = gather(&e.allowed, ONSET_EVENTS, chunk);
+                        let g = spec.gaussian_dims();
+                        let steered = if e.gauss_weights.is_empty() {
+                            Vec::new()
+                        } else {
+                            gather(&e.gauss_weights, g, chunk)
+                        };
                         let w = (e.onset_weight, config.onset_loss_weight as f32);
-                        onset_loss(out, a, &allowed, w, spec.gaussian_dims(), dev)
+                        onset_loss(out, a, (&allowed, &steered), w, g, dev)
                     }
                 };
                 let l = descend(
@@ -97,11 +103,12 @@ pub fn warm_start(
 /// the onsets are a handful among the steps that allow one) and averaged over the rows that
 /// allow any; the weight's bias is taken out of the logits (prior correction), so they stay the
 /// expert's hazard. The cross entropy weighs `loss_weight` (`onsetLossWeight`) against the
-/// squared error.
+/// squared error; `gauss_weights` (`n x g`, or empty for all 1) leave out of the squared error
+/// the dimensions the lane-change primitive steers.
 fn onset_loss(
     out: Tensor<2>,
     a: Tensor<2>,
-    allowed: &[f32],
+    (allowed, gauss_weights): (&[f32], &[f32]),
     (weight, loss_weight): (f32, f32),
     g: usize,
     dev: &burn::tensor::Device,
@@ -118,7 +125,14 @@ fn onset_loss(
     }
     let mask = matrix(&mask, 3, dev);
     let (mean, lp) = onset::split(out, g, mask);
-    let mse = (mean - a.clone().slice([0..n, 0..g])).square().mean();
+    let sq = (mean - a.clone().slice([0..n, 0..g])).square();
+    let mse = if gauss_weights.is_empty() {
+        sq.mean()
+    } else {
+        (sq * matrix(gauss_weights, g, dev))
+            .sum()
+            .div_scalar((n * g) as f64)
+    };
     let events = onset::events(a, g);
     let ce = (lp * events.clone()).sum_dim(1).neg();
     let ev = values(events.clone().detach());

@@ -344,6 +344,7 @@ mod tests {
                     action_scale: vec![1.0],
                     action_range: vec![[-1.0, 1.0]],
                     head: crate::task::Head::Gaussian,
+                    primitive: false,
                 },
                 selector_temperature: 1.0,
                 normaliser: Normaliser {

@@ -157,6 +157,7 @@ fn the_value_target_of_a_one_step_won_game_is_exactly_one() {
         prev: vec![0.0],
         c: vec![2],
         allowed: Vec::new(),
+        gauss_weights: Vec::new(),
         episodes: vec![EpisodeSpan {
             start: 0,
             len: 1,

@@ -61,20 +61,26 @@ fn log_std(policy: &GaussianPolicy, g: usize) -> Tensor<1> {
     policy.log_std.val().slice(0..g)
 }
 
-/// log pi(a | s, c) per row (`[n, 1]`) of outputs `out` and actions `a`.
+/// log pi(a | s, c) per row (`[n, 1]`) of outputs `out` and actions `a`; with `weights`
+/// (`[n, g]`, [`TaskSpec::gaussian_weights`]) each Gaussian dimension's term is weighted, so that
+/// a dimension the lane-change primitive steers (weight 0) is not the policy's.
 pub fn log_prob(
     policy: &GaussianPolicy,
     out: Tensor<2>,
     a: Tensor<2>,
-    mask: Tensor<2>,
-    g: usize,
+    (mask, g): (Tensor<2>, usize),
+    weights: Option<Tensor<2>>,
 ) -> Tensor<2> {
     let (mean, lp) = split(out, g, mask);
     let n = mean.dims()[0];
     let ls = log_std(policy, g).unsqueeze::<2>().expand([n, g]);
     let cont = a.clone().slice([0..n, 0..g]);
     let z = (cont - mean) * ls.clone().neg().exp();
-    let gauss = (z.square().mul_scalar(-0.5) - ls - HALF_LN_2PI).sum_dim(1);
+    let terms = z.square().mul_scalar(-0.5) - ls - HALF_LN_2PI;
+    let gauss = match weights {
+        Some(w) => (terms * w).sum_dim(1),
+        None => terms.sum_dim(1),
+    };
     gauss + (lp * events(a, g)).sum_dim(1)
 }
 

@@ -265,13 +265,22 @@ pub fn sample<T: Task>(
             for (j, &slot) in req.slots.iter().enumerate() {
                 let g = &mut per[slot];
                 g.s.extend_from_slice(&s[j * sd..(j + 1) * sd]);
+                // where the lane-change primitive steers, the steering is not the policy's: it
+                // is recorded as 0 (as the experts' is) and left out of its log-probability
+                let weights = spec.gaussian_weights(&req.states[j * sd..(j + 1) * sd]);
                 for d in 0..gd {
                     let sample = mean[j * ad + d] + std[d] * noise[j * ad + d];
-                    let raw = spec.raw_action(d, sample);
+                    let mine = weights.get(d).is_none_or(|&w| w > 0.0);
+                    let raw = if mine {
+                        spec.raw_action(d, sample)
+                    } else {
+                        0.0
+                    };
                     out[j * ad + d] = raw;
                     g.sample.push(sample);
                     g.a.push(raw * spec.action_scale[d]);
                 }
+                g.gauss_weights.extend(weights);
                 if gd < ad {
                     let row = &allowed[2 * j..2 * j + 2];
                     let e =
@@ -317,6 +326,7 @@ pub fn sample<T: Task>(
         out.prev.extend(g.prev);
         out.c.extend(g.c);
         out.allowed.extend(g.allowed);
+        out.gauss_weights.extend(g.gauss_weights);
         out.successes += usize::from(!r.failed);
         out.distance += r.distance;
     }

@@ -24,6 +24,9 @@ pub struct ExpertSamples {
     /// With the onset head, `n x 2` events each step allows the generator (begin left, begin
     /// right: 1 or 0), from the raw state and `c_net`'s label (any for an unconditioned one).
     pub allowed: Vec<f32>,
+    /// With the lane-change primitive, `n x g` weights of the Gaussian's dimensions in behaviour
+    /// cloning's error ([`TaskSpec::gaussian_weights`]); empty otherwise.
+    pub gauss_weights: Vec<f32>,
     /// With the onset head, the weight of a step whose expert began a change in behaviour
     /// cloning's cross entropy: the steps that allow an event but show none per step that
     /// shows one (about 1 / hazard).
@@ -56,6 +59,7 @@ impl ExpertSamples {
         } else {
             1.0
         };
+        let gauss_weights = spec.gaussian_weights(&d.states);
         let mut s = d.states;
         norm.apply(&mut s);
         let c_net = if conditioned {
@@ -71,6 +75,7 @@ impl ExpertSamples {
             c_net,
             episode: d.episode,
             allowed,
+            gauss_weights,
             onset_weight,
             terminal_labels: Vec::new(),
         }
@@ -133,6 +138,9 @@ pub struct Generated {
     pub c: Vec<usize>,
     /// With the onset head, `n x 2` events each step allowed (begin left, begin right: 1 or 0).
     pub allowed: Vec<f32>,
+    /// With the lane-change primitive, `n x g` weights of the Gaussian's dimensions
+    /// ([`TaskSpec::gaussian_weights`]); empty otherwise.
+    pub gauss_weights: Vec<f32>,
     /// The episodes, in order.
     pub episodes: Vec<EpisodeSpan>,
     /// Episodes without failure.

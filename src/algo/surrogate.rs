@@ -27,6 +27,9 @@ pub struct PolicyData {
     /// With the onset head, `n x 2` allowed events (begin left, begin right; 1 or 0) of each
     /// row; empty otherwise.
     pub allowed: Vec<f32>,
+    /// With the lane-change primitive, `n x g` weights of the Gaussian's dimensions in the
+    /// log-probability ([`crate::task::TaskSpec::gaussian_weights`]); empty otherwise.
+    pub gauss_weights: Vec<f32>,
 }
 
 /// Tensors of a [`PolicyData`] on one device, with the old policy's means and log-probabilities.
@@ -43,6 +46,8 @@ pub struct PolicyBatch {
     pub(crate) head: Head,
     /// The onset head's additive event masks (`[n, 3]`) and Gaussian dimensions.
     pub(crate) onset: Option<(Tensor<2>, usize)>,
+    /// The Gaussian dimensions' weights in the log-probability (`[n, g]`), with the primitive.
+    pub(crate) gauss_weights: Option<Tensor<2>>,
 }
 
 /// What one policy update did.
@@ -76,6 +81,10 @@ impl PolicyBatch {
             let g = actions - crate::task::ONSET_EVENTS;
             (matrix(&onset::log_mask(&d.allowed), 3, device), g)
         });
+        let gauss_weights = (!d.gauss_weights.is_empty()).then(|| {
+            let g = d.gauss_weights.len() / n.max(1);
+            matrix(&d.gauss_weights, g, device)
+        });
         let old_mean = policy.forward(s.clone(), c.clone()).detach();
         let mut batch = PolicyBatch {
             old_logp: adv.clone(),
@@ -88,6 +97,7 @@ impl PolicyBatch {
             n,
             head,
             onset,
+            gauss_weights,
         };
         batch.old_logp = batch
             .log_prob(policy, batch.old_mean.clone(), batch.a.clone())
@@ -98,7 +108,13 @@ impl PolicyBatch {
     /// log pi(a | s, c) per row (`[batch, 1]`) from the policy's outputs `out`.
     pub fn log_prob(&self, policy: &GaussianPolicy, out: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
         match &self.onset {
-            Some((mask, g)) => onset::log_prob(policy, out, a, mask.clone(), *g),
+            Some((mask, g)) => onset::log_prob(
+                policy,
+                out,
+                a,
+                (mask.clone(), *g),
+                self.gauss_weights.clone(),
+            ),
             None => log_prob(policy, self.head, out, a),
         }
     }
@@ -231,6 +247,7 @@ impl PolicyBatch {
             n: self.n,
             head: self.head,
             onset: self.onset.as_ref().map(|(m, g)| (m.clone().inner(), *g)),
+            gauss_weights: self.gauss_weights.as_ref().map(|w| w.clone().inner()),
         }
     }
 
@@ -257,7 +274,11 @@ impl PolicyBatch {
             onset: self
                 .onset
                 .as_ref()
-                .map(|(m, g)| (m.clone().select(0, ids), *g)),
+                .map(|(m, g)| (m.clone().select(0, ids.clone()), *g)),
+            gauss_weights: self
+                .gauss_weights
+                .as_ref()
+                .map(|w| w.clone().select(0, ids)),
         }
     }
 }

@@ -108,6 +108,7 @@ fn policy_batch(seed: u64, n: usize, head: Head) -> (GaussianPolicy, PolicyBatch
         },
         adv: randn(&mut rng, n),
         allowed: Vec::new(),
+        gauss_weights: Vec::new(),
     };
     // the onset head: every taken event allowed, the other lateral one at random
     let mut data = data;
@@ -746,6 +747,7 @@ fn a_spec_without_a_head_reads_the_old_discrete_flag() {
     // a new file says its head, and reads back the same
     let flags = TaskSpec {
         head: Head::Flags,
+        primitive: false,
         ..spec
     };
     let json = serde_json::to_string(&flags).unwrap();
@@ -754,7 +756,8 @@ fn a_spec_without_a_head_reads_the_old_discrete_flag() {
 }
 
 /// The onset head's log-probability is the Gaussian's over its two dimensions plus the log of
-/// the masked event's probability; its KL to itself is 0 and its entropy the two parts'.
+/// the masked event's probability (with the lane-change primitive's weights, without the
+/// steering's term where it weighs 0); its KL to itself is 0 and its entropy the two parts'.
 #[test]
 fn onset_log_probabilities_are_the_gaussian_and_the_masked_event() {
     let _g = burn_lock();
@@ -767,12 +770,26 @@ fn onset_log_probabilities_are_the_gaussian_and_the_masked_event() {
     let a = crate::nn::host::values(b.a.clone());
     let mask = crate::nn::host::values(b.onset.clone().unwrap().0);
     let ls = crate::nn::host::values(p.log_std.val());
+    // the primitive steers every third row: its steering weighs 0 there
+    let weights: Vec<f32> = (0..12)
+        .flat_map(|i| [1.0, if i % 3 == 0 { 0.0 } else { 1.0 }])
+        .collect();
+    let mut weighted = batch.inner();
+    weighted.gauss_weights = Some(crate::nn::host::matrix(&weights, 2, &b.s.device()));
+    let lp_w = crate::nn::host::values(weighted.log_prob(
+        &p,
+        p.forward(b.s.clone(), b.c.clone()),
+        b.a.clone(),
+    ));
     for i in 0..12 {
         let row = &out[4 * i..4 * i + 4];
         let mut want = 0.0f64;
+        let mut steer = 0.0f64;
         for d in 0..2 {
             let z = (a[4 * i + d] - row[d]) as f64 / (ls[d] as f64).exp();
-            want += -0.5 * z * z - ls[d] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
+            let term = -0.5 * z * z - ls[d] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
+            want += term;
+            steer = term;
         }
         let logits = [0.0, row[2] + mask[3 * i + 1], row[3] + mask[3 * i + 2]];
         let lse = logits.iter().map(|&x| (x as f64).exp()).sum::<f64>().ln();
@@ -789,6 +806,12 @@ fn onset_log_probabilities_are_the_gaussian_and_the_masked_event() {
             (lp[i] as f64 - want).abs() < 1e-4,
             "row {i}: {} vs {want}",
             lp[i]
+        );
+        let want_w = want - if i % 3 == 0 { steer } else { 0.0 };
+        assert!(
+            (lp_w[i] as f64 - want_w).abs() < 1e-4,
+            "row {i} weighted: {} vs {want_w}",
+            lp_w[i]
         );
     }
     let kl = scalar(b.kl(&p));

@@ -62,6 +62,7 @@ pub(crate) fn update_players(
         a: g.sample.clone(),
         adv: learn.adv,
         allowed: g.allowed.clone(),
+        gauss_weights: g.gauss_weights.clone(),
     };
     let batch = PolicyBatch::new(
         &data,

@@ -34,6 +34,9 @@ pub struct Variant {
     /// Driving: the onset head ([`Measured::with_onset`]); a variant that sets it runs only on
     /// a benchmark whose demonstrations record the experts' decisions (`i80-intent`).
     pub onset: bool,
+    /// Driving, with the onset head: the lane-change primitive steers a change once begun
+    /// (`HighwayTask::with_primitive`).
+    pub primitive: bool,
 }
 
 /// Every trained variant of the experiment, in the tables' order: the four algorithms, BC with
@@ -43,7 +46,8 @@ pub struct Variant {
 /// flag (BC and Triple-GAIL), Triple-GAIL on the current frame alone (no memory), and the
 /// diagnosis `trpo-win-reward`: the same warm start and TRPO, rewarded by the games' results
 /// instead of a discriminator, over whole games; on `i80-intent` the five rows with the onset
-/// head (`-onset`: BC, BC+label, GAIL, CGAIL, Triple-GAIL). [`ABSORBING`] is listed for
+/// head (`-onset`: BC, BC+label, GAIL, CGAIL, Triple-GAIL) and four with the onset head and the
+/// lane-change primitive (`-primitive`: GAIL, BC+label, CGAIL, Triple-GAIL). [`ABSORBING`] is listed for
 /// `--variants` only.
 pub fn variants() -> Vec<Variant> {
     use serde_json::json;
@@ -53,10 +57,15 @@ pub fn variants() -> Vec<Variant> {
         history: None,
         rts: None,
         onset: false,
+        primitive: false,
     };
     let onset = |name, overrides| Variant {
         onset: true,
         ..v(name, overrides)
+    };
+    let primitive = |name, overrides| Variant {
+        primitive: true,
+        ..onset(name, overrides)
     };
     let categorical = RtsInput {
         head: Head::Categorical,
@@ -101,6 +110,13 @@ pub fn variants() -> Vec<Variant> {
         onset("gail-onset", json!({"algorithm": "gail"})),
         onset("cgail-onset", json!({"algorithm": "cgail"})),
         onset("triple-gail-onset", json!({"algorithm": "triple-gail"})),
+        primitive("gail-primitive", json!({"algorithm": "gail"})),
+        primitive(
+            "bc+label-primitive",
+            json!({"algorithm": "bc", "conditioned": true}),
+        ),
+        primitive("cgail-primitive", json!({"algorithm": "cgail"})),
+        primitive("triple-gail-primitive", json!({"algorithm": "triple-gail"})),
         Variant {
             history: Some(4),
             ..v(SHORT_LAGS, json!({"algorithm": "triple-gail"}))
@@ -300,7 +316,7 @@ pub fn run<T: Measured>(
         None => task.clone(),
     };
     let task = &if variant.onset {
-        task.with_onset()?
+        task.with_onset(variant.primitive)?
     } else {
         task.clone()
     };

@@ -114,12 +114,14 @@ pub trait Measured: Task + Clone {
         ))
     }
 
-    /// The same task with the onset head (driving on `i80-intent`).
+    /// The same task with the onset head (driving on `i80-intent`), with the lane-change
+    /// primitive if `primitive`.
     ///
     /// # Errors
     /// [`Error::Config`] on a task without one; as the task for demonstrations that do not
     /// record the experts' decisions.
-    fn with_onset(&self) -> Result<Self> {
+    fn with_onset(&self, primitive: bool) -> Result<Self> {
+        let _ = primitive;
         Err(Error::config(
             "variant",
             "the onset head applies to driving on i80-intent",
@@ -209,8 +211,12 @@ impl Measured for HighwayTask {
         self.clone().with_history(lags)
     }
 
-    fn with_onset(&self) -> Result<Self> {
-        self.clone().with_onset()
+    fn with_onset(&self, primitive: bool) -> Result<Self> {
+        if primitive {
+            self.clone().with_primitive()
+        } else {
+            self.clone().with_onset()
+        }
     }
 }
 

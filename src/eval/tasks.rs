@@ -192,6 +192,9 @@ pub struct TaskOptions {
     pub rts: RtsInput,
     /// Driving: the onset head (`HighwayTask::with_onset`).
     pub onset: bool,
+    /// Driving: the onset head with the lane-change primitive (`HighwayTask::with_primitive`;
+    /// implies `onset`).
+    pub primitive: bool,
 }
 
 /// A trainer of either task.
@@ -227,7 +230,9 @@ impl AnyTrainer {
         Ok(match demos {
             AnyDemos::Driving(s) => {
                 let task = HighwayTask::new(s.clone())?;
-                let task = if options.onset {
+                let task = if options.primitive {
+                    task.with_primitive()?
+                } else if options.onset {
                     task.with_onset()?
                 } else {
                     task

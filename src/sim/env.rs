@@ -355,6 +355,14 @@ impl Env {
         ]
     }
 
+    /// The steering angle (rad) of the built-in drivers' lane tracker toward the centre of
+    /// `lane` for the ego now: how the experts and the autopilot steer a lane change (the onset
+    /// head's lane-change primitive drives with it).
+    pub fn tracker_steering(&self, lane: u8) -> f64 {
+        self.driver
+            .steering(&self.world.road, &self.world.vehicles[0], lane)
+    }
+
     /// Length of the observation vector.
     pub fn observation_size(&self) -> usize {
         self.observer.size()

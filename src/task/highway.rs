@@ -45,6 +45,7 @@ pub struct HighwayTask {
     sim: SimConfig,
     layout: StateLayout,
     traffic: EvalTraffic,
+    primitive: bool,
 }
 
 /// The other cars of an evaluation episode (training always replays the demonstration's scene).
@@ -86,6 +87,7 @@ impl HighwayTask {
             set,
             sim,
             traffic: EvalTraffic::Replay,
+            primitive: false,
         })
     }
 
@@ -141,11 +143,30 @@ impl HighwayTask {
         self.layout.phase
     }
 
+    /// The same task with the onset head ([`HighwayTask::with_onset`]) and the lane-change
+    /// primitive: once a change begins, the simulator's lane tracker (the experts' own,
+    /// [`Env::tracker_steering`]) steers it to the target lane and the policy keeps the
+    /// acceleration ([`TaskSpec::primitive`]).
+    pub fn with_primitive(self) -> Result<Self> {
+        let mut task = self.with_onset()?;
+        task.primitive = true;
+        Ok(task)
+    }
+
+    /// Whether a change, once begun, is steered by the lane-change primitive.
+    pub fn primitive(&self) -> bool {
+        self.primitive
+    }
+
     /// The same task as a model of `spec` was trained on: its head (the onset head or not) and
     /// its history lags; [`Error::Model`] for a spec of another task or other states.
     pub fn for_spec(self, spec: &TaskSpec) -> Result<Self> {
         let onset = spec.head == crate::task::Head::GaussianOnset;
-        let task = if onset { self.with_onset()? } else { self };
+        let task = match (onset, spec.primitive) {
+            (true, true) => self.with_primitive()?,
+            (true, false) => self.with_onset()?,
+            (false, _) => self,
+        };
         let layout = StateLayout::of_size(spec.state_size, onset)?;
         let task = if layout.lags < task.layout.lags {
             task.with_history(layout.lags)?
@@ -153,7 +174,11 @@ impl HighwayTask {
             task
         };
         let mine = task.spec();
-        if spec.name != mine.name || spec.state_size != mine.state_size || spec.head != mine.head {
+        if spec.name != mine.name
+            || spec.state_size != mine.state_size
+            || spec.head != mine.head
+            || spec.primitive != mine.primitive
+        {
             return Err(Error::Model(format!(
                 "the model was trained on task `{}` with {} state features ({:?} head); these \
                  demonstrations give `{}` with {} ({:?})",
@@ -196,6 +221,7 @@ pub struct HighwayEnv {
     history: LateralHistory,
     layout: StateLayout,
     manoeuvre: Manoeuvre,
+    primitive: bool,
     start_lane: i32,
 }
 
@@ -223,13 +249,18 @@ impl TaskEnv for HighwayEnv {
     }
 
     /// With the onset head an event (`action[2]` begin left, `action[3]` begin right, above
-    /// 0.5) begins a lane change, unless one is under way or the lane does not exist.
+    /// 0.5) begins a lane change, unless one is under way or the lane does not exist; with the
+    /// primitive, a change under way is steered by the lane tracker (`action[1]` ignored).
     fn step(&mut self, action: &[f32]) -> EnvStep {
+        let mut steer = f64::from(action[1]);
         if self.layout.phase {
+            if let Some(lane) = self.manoeuvre.target().filter(|_| self.primitive) {
+                steer = self.env.tracker_steering(lane);
+            }
             let dir = onset_direction(action);
             self.manoeuvre.begin(self.env.ego_view().lane, dir);
         }
-        let info = self.env.step([action[0] as f64, action[1] as f64]);
+        let info = self.env.step([f64::from(action[0]), steer]);
         self.history.record(&self.env);
         let road = &self.env.config().road;
         self.manoeuvre.after_step(self.env.ego().y, road);
@@ -299,6 +330,7 @@ impl Task for HighwayTask {
             action_scale: scale,
             action_range: range,
             head,
+            primitive: self.primitive,
         }
     }
 
@@ -339,6 +371,10 @@ impl Task for HighwayTask {
                 }
                 out.states.extend_from_slice(&state);
                 self.expert_action(i, t, &mut a);
+                if self.primitive && m.active() {
+                    // the primitive's steering is not the policy's to imitate
+                    a[super::PRIMITIVE_DIM] = 0.0;
+                }
                 if self.layout.phase {
                     m.begin(observed_lane(obs), onset_direction(&a));
                     m.after_step(f64::from(ys[t + 1]), &self.sim.road);
@@ -396,6 +432,7 @@ impl Task for HighwayTask {
             history: LateralHistory::default(),
             layout: self.layout,
             manoeuvre: Manoeuvre::default(),
+            primitive: self.primitive,
             start_lane: 0,
         })
     }
@@ -638,5 +675,64 @@ mod tests {
             }
         }
         assert!(checked >= 3, "{checked} decisions checked");
+    }
+
+    /// With the lane-change primitive the environment steers a change once begun: the expert
+    /// data records no steering of the policy's (0) exactly while the phase is on, and those
+    /// rows' steering weighs 0 in the log-probability; replayed as recorded, the expert's events
+    /// with that zero steering still bring the ego into the expert's target lane, while the same
+    /// actions without the primitive leave it in its own.
+    #[test]
+    fn the_primitive_steers_a_begun_change_into_the_target_lane() {
+        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+        (
+            config.per_skill,
+            config.validation_per_skill,
+            config.test_per_skill,
+        ) = (4, 1, 1);
+        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let onset = HighwayTask::new(set.clone()).unwrap().with_onset().unwrap();
+        let task = HighwayTask::new(set.clone())
+            .unwrap()
+            .with_primitive()
+            .unwrap();
+        let spec = task.spec();
+        assert!(spec.primitive && !onset.spec().primitive);
+        let phase = task.layout().phase_index().unwrap();
+        let (sd, ad, g) = (spec.state_size, spec.action_size, spec.gaussian_dims());
+        let e = task.expert(Split::Train);
+        let weights = spec.gaussian_weights(&e.states);
+        for i in 0..e.len() {
+            let on = e.states[i * sd + phase] > 0.5;
+            let steer = e.actions[i * ad + super::super::PRIMITIVE_DIM];
+            assert!(
+                !on || steer == 0.0,
+                "row {i}: the primitive's steering recorded"
+            );
+            assert_eq!(weights[i * g + 1], if on { 0.0 } else { 1.0 }, "row {i}");
+            assert_eq!(weights[i * g], 1.0, "the acceleration stays the policy's");
+        }
+        let mut checked = 0;
+        let (mut with, mut without) = (task.make_env().unwrap(), onset.make_env().unwrap());
+        for ep in task.episodes(Split::Train) {
+            let c = task.label(ep);
+            if c == 1 || task.expert_onset(ep).is_none() {
+                continue;
+            }
+            let rows: Vec<usize> = (0..e.len()).filter(|&i| e.episode[i] == ep).collect();
+            let mut realised = Vec::new();
+            for env in [&mut with, &mut without] {
+                env.reset(ep, Horizon::Demo).unwrap();
+                for &i in &rows {
+                    if env.step(&e.actions[i * ad..(i + 1) * ad]).done() {
+                        break;
+                    }
+                }
+                realised.push(env.realised_label());
+            }
+            assert_eq!(realised, [Some(c), Some(1)], "episode {ep}, label {c}");
+            checked += 1;
+        }
+        assert!(checked >= 3, "{checked} changes checked");
     }
 }

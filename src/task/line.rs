@@ -103,6 +103,7 @@ impl Task for LineTask {
             action_scale: vec![1.0],
             action_range: vec![[-1.0, 1.0]],
             head: crate::task::Head::Gaussian,
+            primitive: false,
         }
     }
     fn fingerprint(&self) -> String {

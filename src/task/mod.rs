@@ -9,6 +9,7 @@ pub mod highway;
 pub mod highway_state;
 pub mod line;
 pub mod rts;
+pub mod tracker;
 
 pub use highway::{history_size, EvalTraffic, HighwayTask};
 pub use rts::RtsTask;
@@ -53,6 +54,10 @@ pub enum Head {
     GaussianOnset,
 }
 
+/// The action dimension the lane-change primitive steers ([`TaskSpec::primitive`]): the
+/// driving task's steering.
+pub const PRIMITIVE_DIM: usize = 1;
+
 /// The event dimensions at the end of a [`Head::GaussianOnset`] action: begin left, begin right.
 pub const ONSET_EVENTS: usize = 2;
 
@@ -75,6 +80,11 @@ pub struct TaskSpec {
     pub action_range: Vec<[f32; 2]>,
     /// The policy's distribution.
     pub head: Head,
+    /// With the onset head: whether a lane change, once begun, is steered by the simulator's
+    /// lane tracker (the lane-change primitive) rather than by the policy. While it steers, the
+    /// steering is not the policy's: its actions record 0 there, and its log-probability and
+    /// behaviour cloning's error leave that dimension out ([`TaskSpec::primitive_steers`]).
+    pub primitive: bool,
 }
 
 /// A spec as model files hold it: files written before [`Head`] say `discrete: true` for the
@@ -92,6 +102,8 @@ struct TaskSpecWire {
     head: Option<Head>,
     #[serde(default)]
     discrete: bool,
+    #[serde(default)]
+    primitive: bool,
 }
 
 impl From<TaskSpecWire> for TaskSpec {
@@ -109,6 +121,7 @@ impl From<TaskSpecWire> for TaskSpec {
             action_scale: w.action_scale,
             action_range: w.action_range,
             head: w.head.unwrap_or(legacy),
+            primitive: w.primitive,
         }
     }
 }
@@ -141,6 +154,34 @@ impl TaskSpec {
             Ok(layout) => highway_state::onset_mask(state, layout, label),
             Err(_) => [false, false],
         }
+    }
+
+    /// Whether the lane-change primitive steers at a raw state (a task with
+    /// [`TaskSpec::primitive`] whose manoeuvre phase is on); its steering is then not the
+    /// policy's.
+    pub fn primitive_steers(&self, state: &[f32]) -> bool {
+        self.primitive
+            && highway_state::StateLayout::of_size(self.state_size, true)
+                .ok()
+                .and_then(|l| l.phase_index())
+                .is_some_and(|i| state[i] > 0.5)
+    }
+
+    /// The weights of the Gaussian's `g` dimensions in a row's log-probability and in behaviour
+    /// cloning's error, `n x g` for raw states `states` (`n x state_size`): 1, except 0 on the
+    /// steering where the primitive steers. Empty without the primitive (every weight 1).
+    pub fn gaussian_weights(&self, states: &[f32]) -> Vec<f32> {
+        if !self.primitive {
+            return Vec::new();
+        }
+        let g = self.gaussian_dims();
+        states
+            .chunks(self.state_size)
+            .flat_map(|s| {
+                let off = self.primitive_steers(s);
+                (0..g).map(move |d| if off && d == PRIMITIVE_DIM { 0.0 } else { 1.0 })
+            })
+            .collect()
     }
 
     /// Raw actions (`n x action_size`, row-major) in the networks' scaled units.

@@ -302,6 +302,7 @@ impl Task for RtsTask {
             action_scale: vec![1.0; ACTIONS],
             action_range: vec![[0.0, 1.0]; ACTIONS],
             head: self.input.head,
+            primitive: false,
         }
     }
 

@@ -13,7 +13,8 @@ use crate::error::Error;
 use crate::eval::measured::Measured;
 use crate::eval::options::EvalOptions;
 use crate::rts::rules::ActionSet;
-use crate::task::highway_state::{EpisodeTracker, StateLayout};
+use crate::task::highway_state::StateLayout;
+use crate::task::tracker::EpisodeTracker;
 use crate::task::HighwayTask;
 use rand::Rng;
 
@@ -40,7 +41,8 @@ impl Agent {
                     inner.spec().head == crate::task::Head::GaussianOnset,
                 )
                 .unwrap_or(StateLayout::FULL),
-            ),
+            )
+            .with_primitive(inner.spec().primitive),
             inner,
             prev: Vec::new(),
             rng: rand::SeedableRng::seed_from_u64(0x0_5E7),
@@ -86,6 +88,10 @@ impl Agent {
         // the previous action as the selector saw it in training: with the onset head, the
         // driving action and the previous decision's event
         let mut prev = o.prev_action.to_vec();
+        if self.inner.spec().primitive && !o.new_episode {
+            // the steering the primitive drove is not the policy's: 0, as in training
+            prev[1] = self.prev.get(1).copied().unwrap_or(0.0);
+        }
         if self.inner.has_onset() {
             let last = self.prev.get(2..4).filter(|_| !o.new_episode);
             prev.extend(last.unwrap_or(&[0.0, 0.0]));
@@ -94,11 +100,11 @@ impl Agent {
             .inner
             .step_drawn(&mut self.rule, &o.state, &prev, command, u)?;
         // the onset head's event begins a lane change the tracker follows; the simulator gets
-        // the driving action alone
-        self.tracker.act(sim.env(), &s.decision.action);
+        // the driving action alone (with the primitive, its steering during a change)
+        let drive = self.tracker.act(sim.env(), &s.decision.action);
         self.prev.clone_from(&s.decision.action);
         let onset = crate::task::highway_state::onset_direction(&s.decision.action);
-        s.decision.action.truncate(2);
+        s.decision.action = drive.to_vec();
         let js = decision_to_js(&s.decision, Some(s.selected))?;
         let driven = command.unwrap_or(s.selected) as u32;
         js_sys::Reflect::set(&js, &"driven".into(), &driven.into())

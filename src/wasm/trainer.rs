@@ -64,16 +64,21 @@ fn split_config(config: JsValue) -> Result<ConfigParts, JsError> {
         })?,
         None => RtsInput::default(),
     };
-    let onset = match obj.remove("onset") {
-        None | Some(serde_json::Value::Null) => false,
-        Some(serde_json::Value::Bool(b)) => b,
-        Some(other) => {
-            return Err(
-                Error::config("onset", format!("must be true or false, got {other}")).into(),
-            )
-        }
+    let mut flag = |key: &str| match obj.remove(key) {
+        None | Some(serde_json::Value::Null) => Ok(false),
+        Some(serde_json::Value::Bool(b)) => Ok(b),
+        Some(other) => Err(Error::config(
+            key,
+            format!("must be true or false, got {other}"),
+        )),
     };
-    let options = TaskOptions { rts, onset };
+    let onset = flag("onset")?;
+    let primitive = flag("primitive")?;
+    let options = TaskOptions {
+        rts,
+        onset,
+        primitive,
+    };
     Ok((task, compute, options, TrainConfig::from_json(v)?))
 }
 
@@ -85,7 +90,7 @@ impl Trainer {
     #[wasm_bindgen(js_name = checkConfig, unchecked_return_type = "TrainConfig")]
     pub fn check_config(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean, primitive?: boolean }) | undefined"
         )]
         config: JsValue,
     ) -> Result<JsValue, JsError> {
@@ -98,7 +103,7 @@ impl Trainer {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(
-            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean }) | undefined"
+            unchecked_param_type = "(Overrides<TrainConfig> & { task?: TaskKind, compute?: Compute, rtsInput?: Partial<RtsInput>, onset?: boolean, primitive?: boolean }) | undefined"
         )]
         config: JsValue,
         demos: &DemoSet,

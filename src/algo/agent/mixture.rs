@@ -55,7 +55,7 @@ impl Agent {
         if self.has_onset() {
             return self.mixture_onset(s, p, &mean, out);
         }
-        self.raw_actions(&out, &[], None)
+        self.raw_actions(s, &out, &[], None)
     }
 
     /// The onset head's mixture: the means mixed as above (`out`), the event from the mixture of
@@ -64,6 +64,8 @@ impl Agent {
         let (k, n) = (self.spec.labels, out.len() / self.spec.action_size);
         let allowed: Vec<Vec<f32>> = (0..k).map(|c| self.allowed(s, &vec![c; n])).collect();
         let threshold = self.onset_threshold.unwrap_or(0.5);
-        onset::mixed(&self.spec, (p, per_label, &allowed), out, threshold)
+        let mut a = onset::mixed(&self.spec, (p, per_label, &allowed), out, threshold);
+        self.leave_to_primitive(s, &mut a);
+        a
     }
 }

@@ -158,7 +158,7 @@ impl Agent {
     /// state) unless the config thresholds them (`onsetThreshold`): the deployment's default.
     pub fn actions_drawn(&self, s: &[f32], labels: &[usize], u: Option<&[f32]>) -> Vec<f32> {
         let allowed = self.allowed(s, labels);
-        self.raw_actions(&self.means(s, labels), &allowed, u)
+        self.raw_actions(s, &self.means(s, labels), &allowed, u)
     }
 
     /// Whether the generator has the onset head.
@@ -246,14 +246,15 @@ impl Agent {
             .enumerate()
             .map(|(i, (&m, &z))| if i % ad < gd { m + std[i % ad] * z } else { m })
             .collect();
-        Ok(self.raw_actions(&drawn, &self.allowed(s, labels), u))
+        Ok(self.raw_actions(s, &drawn, &self.allowed(s, labels), u))
     }
 
     /// Raw actions from the generator's outputs (`n x actions`): means clipped to the action
     /// range; on a categorical task the one-hot of each row's most likely choice (greedy, as ELF
     /// evaluates); on a flag task every flag more likely on than off (logit above 0); with the
-    /// onset head the event under `allowed`, drawn by `u` or thresholded ([`Agent::actions`]).
-    fn raw_actions(&self, out: &[f32], allowed: &[f32], u: Option<&[f32]>) -> Vec<f32> {
+    /// onset head the event under `allowed`, drawn by `u` or thresholded ([`Agent::actions`]),
+    /// and 0 on the steering the lane-change primitive drives at the normalised states `s`.
+    fn raw_actions(&self, s: &[f32], out: &[f32], allowed: &[f32], u: Option<&[f32]>) -> Vec<f32> {
         let ad = self.spec.action_size;
         match self.spec.head {
             Head::Categorical => {
@@ -266,7 +267,9 @@ impl Agent {
             Head::GaussianOnset => {
                 let draw = u.filter(|_| self.onset_threshold.is_none());
                 let threshold = self.onset_threshold.unwrap_or(0.5);
-                return super::onset::deployed(&self.spec, out, allowed, draw, threshold);
+                let mut a = super::onset::deployed(&self.spec, out, allowed, draw, threshold);
+                self.leave_to_primitive(s, &mut a);
+                return a;
             }
             Head::Gaussian => {}
         }
@@ -274,6 +277,24 @@ impl Agent {
             .enumerate()
             .map(|(i, &m)| self.spec.raw_action(i % ad, m))
             .collect()
+    }
+
+    /// Set to 0 the steering of raw actions `a` (`n x actions`) at the normalised states `s` where
+    /// the lane-change primitive steers (as the task records it; the environment steers there).
+    pub(super) fn leave_to_primitive(&self, s: &[f32], a: &mut [f32]) {
+        if !self.spec.primitive {
+            return;
+        }
+        let (sd, ad) = (self.spec.state_size, self.spec.action_size);
+        let mut raw = vec![0f32; sd];
+        for (row, act) in s.chunks(sd).zip(a.chunks_mut(ad)) {
+            for (i, r) in raw.iter_mut().enumerate() {
+                *r = row[i] * self.norm.std[i] + self.norm.mean[i];
+            }
+            if self.spec.primitive_steers(&raw) {
+                act[crate::task::PRIMITIVE_DIM] = 0.0;
+            }
+        }
     }
 
     /// The selector's label and the generator's mean action for one raw state and previous raw

@@ -74,6 +74,10 @@ pub struct TrainCli {
     /// change, with the manoeuvre phase in the state (i80-intent).
     #[arg(long)]
     pub onset: bool,
+    /// driving: the onset head with the lane-change primitive: once a change begins, the
+    /// simulator's lane tracker steers it and the policy keeps the acceleration (i80-intent).
+    #[arg(long)]
+    pub primitive: bool,
 }
 
 /// The options of `eval`.
@@ -184,6 +188,7 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
                 memory: !t.current_frame,
             },
             onset: t.onset,
+            primitive: t.primitive,
         },
     };
     train(a, &demos.load_any(task)?)
