@@ -99,13 +99,23 @@ export class Charts {
       ctx.textAlign = 'right';
       ctx.fillText(`iteration ${tick(x1)}`, W - RIGHT, H - 6);
       ctx.textAlign = 'left';
+      // reference lines at the same value share one label ("chance = most frequent label 0.333");
+      // a label that would touch the one above it goes below its line
+      const merged = [];
       for (const [y, label] of refs) {
+        const same = merged.find(([v]) => tick(v) === tick(y));
+        if (same) same[1] += ` = ${label}`; else merged.push([y, label]);
+      }
+      let above = -Infinity;
+      for (const [y, label] of [...merged].sort((a, b) => py(a[0]) - py(b[0]))) {
         ctx.strokeStyle = '#b45309';
         ctx.setLineDash([4, 3]);
         ctx.beginPath(); ctx.moveTo(LEFT, py(y)); ctx.lineTo(W - RIGHT, py(y)); ctx.stroke();
         ctx.setLineDash([]);
         ctx.fillStyle = '#92400e';
-        ctx.fillText(`${label} ${tick(y)}`, LEFT + 4, py(y) - 3);
+        const at = py(y) - 3 - above < 11 ? py(y) + 11 : py(y) - 3;
+        ctx.fillText(`${label} ${tick(y)}`, LEFT + 4, at);
+        above = at;
       }
       const named = refs.length ? `; lines for what learns nothing: ${refs.map(([y, l]) => `${l} ${tick(y)}`).join(', ')}` : '';
       if (pts.length === 0) {

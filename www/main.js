@@ -1,8 +1,8 @@
 // The page's boot and wiring: the wasm package, the training form and its Worker, the charts,
 // models (download, load, IndexedDB, the pretrained one), uploads, and the Mini-RTS panel; the
-// simulation view itself is view.js.
+// simulation view itself is view/.
 import init, { DemoSet, Agent, Trainer, variants } from '../pkg/triple_gail.js';
-import { $, startView, viewDemos, setViewDemos, driveModel, compareModels, recordedDrive } from './view.js';
+import { $, startView, viewDemos, setViewDemos, driveModel, compareModels, recordedDrive } from './view/index.js';
 import { initRts } from './rts.js';
 import { Charts } from './charts.js';
 import { catchAll, showError, clearError, download, keepModel, keptModel } from './ui.js';
@@ -89,6 +89,9 @@ try {
 // Training runs in a module Worker so that the page keeps drawing.
 let worker = null;
 let modelBytes = null;
+// What the current model is called (its algorithm, or a loaded file's name): its download's name.
+let modelName = null;
+let trainingAlgo = null; // the algorithm of the run the Worker's trainer holds
 const charts = new Charts($('charts'));
 // The iteration the Worker's kept trainer stopped at (null before any run): Resume continues it
 // only while it is short of the iterations the form asks for.
@@ -104,11 +107,25 @@ const trainButtons = (busy) => {
 };
 $('iterations').addEventListener('input', () => { $('resume').disabled = !resumable(); });
 let started = null; let firstIt = 0; // when and at which iteration the ETA's timing began
+// The run's progress also under "Train your own" in the first screen, where the eyes are; at the
+// end its result and a button that lets the model drive.
+const trainHint = $('start-train').nextElementSibling;
+function startLine(text, done = false) {
+  trainHint.textContent = text;
+  if (!done) return;
+  const b = document.createElement('button');
+  b.type = 'button';
+  b.id = 'watch-trained';
+  b.textContent = 'watch your model';
+  b.addEventListener('click', () => $('drive').click());
+  trainHint.append(' ', b);
+}
 function onWorker(m) {
   if (m.type === 'ready') {
     // the ETA counts iterations, not the demonstrations' build before them
     started = null;
     $('train-status').textContent = `training on ${m.demos} demos`;
+    startLine(`warm start (behaviour cloning) on ${m.demos} demos, then the iterations...`);
   }
   if (m.type === 'references') charts.setReferences(m.references);
   if (m.type === 'metrics') {
@@ -121,10 +138,12 @@ function onWorker(m) {
       // the first iteration of a run carries the warm start: the rate is timed from its end
       started = performance.now(); firstIt = x.iteration;
       $('train-status').textContent = `iteration ${x.iteration}/${m.total}, estimating the time left; ${acc}`;
+      startLine(`iteration ${x.iteration}/${m.total} (warm start done), estimating the time left`);
     } else {
       const rate = (x.iteration - firstIt) / ((performance.now() - started) / 1000);
-      $('train-status').textContent = `iteration ${x.iteration}/${m.total}, ${rate.toFixed(2)} it/s, `
-        + `${((m.total - x.iteration) / rate).toFixed(0)} s left; ${acc}`;
+      const left = `${((m.total - x.iteration) / rate).toFixed(0)} s left`;
+      $('train-status').textContent = `iteration ${x.iteration}/${m.total}, ${rate.toFixed(2)} it/s, ${left}; ${acc}`;
+      startLine(`iteration ${x.iteration}/${m.total}, ${left}`);
     }
   }
   if (m.type === 'done') {
@@ -133,22 +152,27 @@ function onWorker(m) {
     const on = m.split === 'train' ? 'success on the training demos (the set has no test demos)' : `${m.split} success`;
     $('train-status').textContent = `done at iteration ${m.iteration}: ${on} ${r.successRate.toFixed(2)}, skill success `
       + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`;
-    const rows = [['success', r.successRate], ['skill success', r.skillSuccessRate], ['selection accuracy', r.selectionAccuracy],
-      ['mean distance (m)', r.meanDistanceM], ['collisions', r.collisionRate], ['episodes', r.episodes]];
-    $('metrics-table').tBodies[0].replaceChildren(...rows.map(([k, v]) => {
+    // shares as percentages, the distance in metres, the count as a count
+    const pct = (v) => `${(100 * v).toFixed(1)}%`;
+    const rows = [['success', r.successRate, pct], ['skill success', r.skillSuccessRate, pct],
+      ['selection accuracy', r.selectionAccuracy, pct], ['mean distance', r.meanDistanceM, (v) => `${v.toFixed(0)} m`],
+      ['collisions', r.collisionRate, pct], ['episodes', r.episodes, String]];
+    $('metrics-table').tBodies[0].replaceChildren(...rows.map(([k, v, f]) => {
       const tr = document.createElement('tr');
-      tr.innerHTML = `<td>${k}</td><td>${v == null ? '-' : Number(v).toFixed(3)}</td>`;
+      tr.innerHTML = `<td>${k}</td><td>${v == null ? '-' : f(Number(v))}</td>`;
       return tr;
     }));
     $('metrics-table').hidden = false;
     skillFrequencies(r.modes?.skillFrequencies ?? null, r.modes?.modeTv);
+    startLine(`done: ${trainingAlgo}, skill success ${(100 * r.skillSuccessRate).toFixed(0)}% on the ${m.split} demos`, true);
     modelBytes = m.model;
+    modelName = trainingAlgo;
     keptAt = m.iteration;
     $('drive').disabled = false;
     $('drive-this').disabled = viewDemos() == null;
     $('save-model').disabled = false;
     trainButtons(false);
-    keepModel(modelBytes, `${$('algorithm').value}, trained in the page`).catch((e) => showError(e.message, 'keeping the model'));
+    keepModel(modelBytes, `${trainingAlgo}, trained in the page`).catch((e) => showError(e.message, 'keeping the model'));
   }
   if (m.type === 'benchmark-ready') {
     try { benchmarkReady(m); } catch (e) { demosWanted?.reject(e); demosWanted = null; }
@@ -169,7 +193,11 @@ function onWorkerError(message, context) {
   if (context === 'benchmark' && demosWanted) { demosWanted.reject(new Error(message)); demosWanted = null; return; }
   const near = context === 'train' || context === 'resume' ? $('train') : $('ngsim-file');
   showError(message, context === 'ngsim' || context?.includes('.') ? context : 'training', near);
-  if (context === 'train' || context === 'resume') { $('train-status').textContent = `error: ${message}`; trainButtons(false); }
+  if (context === 'train' || context === 'resume') {
+    $('train-status').textContent = `error: ${message}`;
+    startLine(`training stopped by an error: ${message}`);
+    trainButtons(false);
+  }
   else $('ngsim-summary').textContent = context === 'pick' ? `nothing kept: ${message}` : `the file was refused: ${message}`;
 }
 /** On i80-intent: the model's executed-skill frequencies beside the experts', as paired bars
@@ -263,7 +291,9 @@ $('train').addEventListener('click', () => {
   charts.reset();
   started = null;
   trainButtons(true);
+  trainingAlgo = $('algorithm').value;
   $('train-status').textContent = 'building demonstrations';
+  startLine(`${trainingAlgo}: building the demonstrations in the Worker...`);
   const picked = $('demo-source').value;
   const source = picked === 'uploaded' ? 'uploaded' : picked === 'intent' ? { benchmark: 'i80-intent', seed: 1 } : { seed: 1 };
   runs += 1;
@@ -277,7 +307,7 @@ $('resume').addEventListener('click', () => {
   trainButtons(true);
   worker.postMessage({ type: 'resume', iterations });
 });
-$('save-model').addEventListener('click', () => download(modelBytes, `triple-gail-${$('algorithm').value}.bin`));
+$('save-model').addEventListener('click', () => download(modelBytes, `${modelName ?? 'model'}.bin`));
 $('load-model').addEventListener('change', async (e) => {
   const f = e.target.files[0];
   if (!f) return;
@@ -286,6 +316,7 @@ $('load-model').addEventListener('change', async (e) => {
     const a = Agent.load(bytes); // throws on a corrupted or foreign file
     a.free();
     modelBytes = bytes;
+    modelName = f.name.replace(/\.bin$/, '');
     $('drive').disabled = false;
     $('drive-this').disabled = viewDemos() == null;
     $('save-model').disabled = false;
@@ -298,17 +329,17 @@ $('load-model').addEventListener('change', async (e) => {
 
 // A model trained by the documented command (www/models/README.md), so a visitor sees a good
 // driver without training first.
-$('pretrained').addEventListener('click', async () => {
-  try {
-    modelBytes = await shipped('triple-gail-web.bin');
-    $('save-model').disabled = false;
-    $('drive').disabled = false;
-    $('drive-this').disabled = viewDemos() == null;
-    $('train-status').textContent = `pretrained model (${modelBytes.length} bytes): Triple-GAIL, web preset, seed 1`;
-    $('drive').click();
-  } catch (e) {
-    showError(e.message, 'pretrained model', $('pretrained'));
-  }
+async function watchPretrained() {
+  modelBytes = await shipped('triple-gail-web.bin');
+  modelName = 'triple-gail-web';
+  $('save-model').disabled = false;
+  $('drive').disabled = false;
+  $('drive-this').disabled = viewDemos() == null;
+  $('train-status').textContent = `pretrained model (${modelBytes.length} bytes): Triple-GAIL, web preset, seed 1`;
+  await driveCurrent();
+}
+$('pretrained').addEventListener('click', () => {
+  watchPretrained().catch((e) => showError(e.message, 'pretrained model', $('pretrained')));
 });
 /** A shipped model's bytes (www/models/, see its README). */
 async function shipped(file) {
@@ -327,13 +358,14 @@ $('compare').addEventListener('click', async () => {
     showError(e.message, 'compare', $('compare'));
   }
 });
-$('drive').addEventListener('click', async () => {
-  try {
-    await loadDemos(true); // the set the model was trained on, if the page trained it
-    driveModel(modelBytes);
-  } catch (e) {
-    showError(e.message, 'drive', $('drive'));
-  }
+/** The current model drives the set it was trained on (if the page trained it), from the
+ * first test demonstration. */
+async function driveCurrent() {
+  await loadDemos(true);
+  driveModel(modelBytes);
+}
+$('drive').addEventListener('click', () => {
+  driveCurrent().catch((e) => showError(e.message, 'drive', $('drive')));
 });
 $('drive-this').addEventListener('click', () => {
   try {
@@ -343,11 +375,36 @@ $('drive-this').addEventListener('click', () => {
   }
 });
 // The first screen's three actions.
-$('start-watch').addEventListener('click', () => $('pretrained').click());
+// A click before the demonstrations exist is acknowledged beside the button, with the seconds
+// it has waited, until the car moves.
+const watchHint = $('start-watch').nextElementSibling;
+const watchHintText = watchHint.textContent;
+let watchWaiting = false;
+$('start-watch').addEventListener('click', async () => {
+  if (watchWaiting) return;
+  watchWaiting = true;
+  const t0 = performance.now();
+  const tick = () => {
+    watchHint.textContent = `starting: the car moves once the test demonstrations are built in the Worker `
+      + `(${((performance.now() - t0) / 1000).toFixed(0)} s so far)`;
+  };
+  const ready = viewDemos() != null && demosWanted == null;
+  if (!ready) tick();
+  const timer = ready ? null : setInterval(tick, 250);
+  try {
+    await watchPretrained();
+  } catch (e) {
+    showError(e.message, 'pretrained model', $('start-watch'));
+  } finally {
+    clearInterval(timer);
+    watchWaiting = false;
+    watchHint.textContent = watchHintText;
+  }
+});
 $('start-train').addEventListener('click', () => {
   $('preset').value = 'web';
   $('iterations').value = '30';
-  $('train-form').scrollIntoView({ block: 'nearest' });
+  // no scroll: the run's progress shows under this button, beside the road
   if (!training) $('train').click();
 });
 $('start-drive').addEventListener('click', () => {
@@ -361,6 +418,7 @@ if (booted) {
     try {
       Agent.load(kept.bytes).free();
       modelBytes = kept.bytes;
+      modelName = String(kept.label).split(',')[0].replace(/\.bin$/, '');
       $('drive').disabled = false;
       $('drive-this').disabled = viewDemos() == null;
       $('save-model').disabled = false;
@@ -371,11 +429,9 @@ if (booted) {
   }
   status.textContent = 'ready';
   // the demonstrations the first action needs are built now, in the Worker, not after its click
-  const hint = $('start-watch').nextElementSibling;
-  const was = hint.textContent;
-  hint.textContent = 'preparing the test demonstrations in the Worker (about 20 s)...';
-  loadDemos(false, true).then(() => { hint.textContent = was; }, (e) => {
-    hint.textContent = `the demonstrations could not be built: ${e.message}`;
+  watchHint.textContent = 'preparing the test demonstrations in the Worker (about 20 s)...';
+  loadDemos(false, true).then(() => { if (!watchWaiting) watchHint.textContent = watchHintText; }, (e) => {
+    watchHint.textContent = `the demonstrations could not be built: ${e.message}`;
     showError(e.message, 'demonstrations');
   });
 }

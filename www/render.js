@@ -34,6 +34,8 @@ function egoOf(cars) {
  */
 export function draw(ctx, road, cars, opts = {}) {
   const { width, height } = ctx.canvas;
+  // backing-store pixels per CSS pixel (2 on a doubled screen): text keeps its CSS size
+  const px = ctx.canvas.clientWidth > 0 ? width / ctx.canvas.clientWidth : 1;
   ctx.fillStyle = VERGE;
   ctx.fillRect(0, 0, width, height);
   const inset = 28; // the overview strip at the top
@@ -101,9 +103,9 @@ export function draw(ctx, road, cars, opts = {}) {
     }
     ctx.restore();
     if (isEgo && opts.tag) {
-      ctx.font = 'bold 12px sans-serif';
+      ctx.font = `bold ${Math.round(12 * px)}px sans-serif`;
       ctx.fillStyle = '#ffffff';
-      ctx.fillText(opts.tag, X(x) - 10, Y(y) - wid * ly / 2 - 4);
+      ctx.fillText(opts.tag, X(x) - 10 * px, Y(y) - wid * ly / 2 - 4 * px);
     }
   }
   // ghosts: the egos of other simulators of the same scene (`{ cars, colour, tag }`), translucent
@@ -125,9 +127,9 @@ export function draw(ctx, road, cars, opts = {}) {
       ctx.strokeRect(-len / 2, -wid / 2, len, wid);
       ctx.restore();
       if (g.tag) {
-        ctx.font = '12px sans-serif';
+        ctx.font = `${Math.round(12 * px)}px sans-serif`;
         ctx.fillStyle = '#ffffff';
-        ctx.fillText(g.tag, X(x) - 10, Y(y) + wid * ly / 2 + 13);
+        ctx.fillText(g.tag, X(x) - 10 * px, Y(y) + wid * ly / 2 + 13 * px);
       }
     }
   }

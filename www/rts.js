@@ -98,7 +98,9 @@ function hud() {
   $('rts-res').textContent = game ? `${game.resource(game.side)} / ${game.resource(1 - game.side)}` : '-';
   $('rts-action').textContent = info.action;
   $('rts-label').textContent = info.label === null ? '-' : core.rtsLabels[info.label];
-  $('rts-outcome').textContent = game?.outcome ?? 'playing';
+  // a status region: written only when the outcome changes, not every frame
+  const outcome = game?.outcome ?? 'playing';
+  if ($('rts-outcome').textContent !== outcome) $('rts-outcome').textContent = outcome;
   drawMemory();
 }
 
@@ -110,6 +112,7 @@ export function newGame() {
   info = { action: '-', label: null, probs: null };
   drawProbs(null, null);
   running = true;
+  $('rts-pause').textContent = 'Pause';
   hud();
 }
 
@@ -200,6 +203,8 @@ export function initRts() {
   });
   $('rts-train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));
   newGame();
+  // with prefers-reduced-motion the first game waits for Play, as the road does
+  if (window.matchMedia?.('(prefers-reduced-motion: reduce)').matches) $('rts-pause').click();
   const loop = (now) => { rtsFrame(now, ctx); requestAnimationFrame(loop); };
   requestAnimationFrame(loop);
 }

@@ -6,9 +6,19 @@ const panel = () => document.getElementById('error-panel');
  * that caused it where given (where the user is looking). */
 export function showError(message, context = '', near = null) {
   const p = panel();
-  const li = document.createElement('li');
-  li.textContent = context ? `${context}: ${message}` : message;
-  p.querySelector('ul').append(li);
+  const text = context ? `${context}: ${message}` : message;
+  // the same error again is counted on its line, not listed twice
+  const same = [...p.querySelectorAll('li')].find((l) => l.dataset.text === text);
+  if (same) {
+    same.dataset.count = String(Number(same.dataset.count) + 1);
+    same.textContent = `${text} (${same.dataset.count} times)`;
+  } else {
+    const li = document.createElement('li');
+    li.dataset.text = text;
+    li.dataset.count = '1';
+    li.textContent = text;
+    p.querySelector('ul').append(li);
+  }
   p.hidden = false;
   if (near) {
     let e = near.nextElementSibling;
