@@ -443,6 +443,18 @@ mod tests {
     use super::*;
     use crate::data::synthetic::{generate, Benchmark};
 
+    /// A small `i80-intent` set: `per_skill` training demonstrations per skill, one each for
+    /// validation and test.
+    fn intent_set(per_skill: usize) -> Arc<DemoSet> {
+        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+        (
+            config.per_skill,
+            config.validation_per_skill,
+            config.test_per_skill,
+        ) = (per_skill, 1, 1);
+        Arc::new(generate(&config, &mut |_, _| {}).unwrap())
+    }
+
     /// On `i80-intent` states stop at the 40-step lag and end with the route features; the
     /// expert's states are the ones an environment replaying its actions observes.
     #[test]
@@ -451,13 +463,7 @@ mod tests {
             history_features, route_features, state_from, HISTORY_LAGS, INTENT_HISTORY,
             INTENT_STATE_SIZE, ROUTE_FEATURES,
         };
-        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-        (
-            config.per_skill,
-            config.validation_per_skill,
-            config.test_per_skill,
-        ) = (3, 1, 1);
-        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let set = intent_set(3);
         let task = HighwayTask::new(set.clone()).unwrap();
         let sd = task.spec().state_size;
         assert_eq!(sd, INTENT_STATE_SIZE);
@@ -598,13 +604,7 @@ mod tests {
     #[test]
     fn the_onset_head_marks_the_decision_and_the_phase_follows_the_change() {
         use crate::task::highway_state::{onset_mask, MANOEUVRE_MAX_STEPS};
-        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-        (
-            config.per_skill,
-            config.validation_per_skill,
-            config.test_per_skill,
-        ) = (4, 1, 1);
-        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let set = intent_set(4);
         let plain = HighwayTask::new(set.clone()).unwrap();
         assert!(
             HighwayTask::new(crate::algo::tests::benchmark())
@@ -684,13 +684,7 @@ mod tests {
     /// actions without the primitive leave it in its own.
     #[test]
     fn the_primitive_steers_a_begun_change_into_the_target_lane() {
-        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-        (
-            config.per_skill,
-            config.validation_per_skill,
-            config.test_per_skill,
-        ) = (4, 1, 1);
-        let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let set = intent_set(4);
         let onset = HighwayTask::new(set.clone()).unwrap().with_onset().unwrap();
         let task = HighwayTask::new(set.clone())
             .unwrap()

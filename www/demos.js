@@ -1,0 +1,77 @@
+// The view's demonstrations: the Worker builds a benchmark (or keeps the set the page's last run
+// trained on) and posts it as bytes; the page reads them back (DemoSet.fromBytes), hands them to
+// the view and fills the demo picker.
+import { DemoSet } from '../pkg/triple_gail.js';
+import { $, viewDemos, setViewDemos } from './view/index.js';
+import { showError } from './ui.js';
+import { pageWorker, handle, handleError } from './page-worker.js';
+
+const status = $('status');
+let wanted = null; // { promise, resolve, reject, key } while the Worker builds the benchmark
+let viewKey = null; // which set the view holds: 'synthetic', or 'trained #k' for the k-th page run
+let trainedKey = null; // the set the page's last training run learned on
+let runs = 0;
+
+/** Record that a training run starts on `picked` ('synthetic', 'intent' or 'uploaded'): a model
+ * it trains drives that set. */
+export function trainingOn(picked) {
+  runs += 1;
+  trainedKey = picked === 'synthetic' ? 'synthetic' : `trained #${runs}`;
+}
+/** Whether a set is being built (the first drive waits for it). */
+export const building = () => wanted != null;
+
+/** The view's demonstrations: the synthetic benchmark, or with `trained` the set the page's
+ * last training run learned on (an uploaded file's, kept in the Worker); `quiet` leaves the
+ * status line alone. */
+export function loadDemos(trained = false, quiet = false) {
+  const key = trained && trainedKey ? trainedKey : 'synthetic';
+  if (viewDemos() && viewKey === key) return Promise.resolve(viewDemos());
+  if (wanted && wanted.key !== key) return wanted.promise.then(() => loadDemos(trained));
+  if (!wanted) {
+    let resolve; let reject;
+    const promise = new Promise((ok, fail) => { resolve = ok; reject = fail; });
+    wanted = { promise, resolve, reject, key };
+    pageWorker().postMessage({ type: 'benchmark', options: key === 'synthetic' ? { seed: 1 } : 'trained' });
+  }
+  if (!quiet) status.textContent = 'building demonstrations in the Worker...';
+  return wanted.promise;
+}
+
+function ready(m) {
+  const demos = DemoSet.fromBytes(m.bytes);
+  const old = viewDemos();
+  setViewDemos(demos);
+  viewKey = wanted.key;
+  if (old && old !== demos) old.free();
+  const sel = $('demo');
+  sel.innerHTML = '';
+  for (let i = 0; i < demos.length; i++) {
+    const d = demos.info(i);
+    const o = document.createElement('option');
+    o.value = String(i);
+    o.textContent = `#${i} ${d.skill} (${d.split})`;
+    sel.append(o);
+  }
+  sel.disabled = false;
+  $('replay').disabled = false;
+  // "drive this demo" needs a model too: the Drive button is enabled exactly when there is one
+  $('drive-this').disabled = $('drive').disabled;
+  const c = demos.counts();
+  status.textContent = `ready: ${demos.length} demos (left ${c.left}, keep ${c.keep}, right ${c.right}; `
+    + `${(m.heapBytes / 1e6).toFixed(0)} MB in the Worker, ${(m.bytes.length / 1e6).toFixed(0)} MB sent)`;
+  wanted.resolve(demos);
+  wanted = null;
+}
+handle('benchmark-ready', (m) => {
+  try { ready(m); } catch (e) { wanted?.reject(e); wanted = null; }
+});
+handleError((context) => context === 'benchmark', (message) => {
+  if (wanted) { wanted.reject(new Error(message)); wanted = null; } else showError(message, 'demonstrations');
+});
+$('load-demos').addEventListener('click', () => {
+  loadDemos().catch((e) => {
+    status.textContent = `error: ${e.message}`;
+    showError(e.message, 'demonstrations');
+  });
+});
