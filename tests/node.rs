@@ -69,6 +69,13 @@ fn construct_with_defaults_and_step() {
     let road = sim.road().unwrap();
     assert_eq!(get(&road, "laneWidthM").as_f64(), Some(3.7));
     assert_eq!(get(&road, "lanes").as_f64(), Some(7.0));
+    // the realised label, as the core's scorers read it: from one lane to the left of the
+    // ego's it is a change right, from its own lane keeping, two lanes away none
+    let lane = get(&sim.ego().unwrap(), "lane").as_f64().unwrap() as i32;
+    assert_eq!(
+        [lane + 1, lane, lane - 1, lane - 2].map(|l| sim.realised_label(l)),
+        [Some(0), Some(1), Some(2), None]
+    );
 }
 
 #[wasm_bindgen_test]

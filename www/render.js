@@ -67,7 +67,7 @@ export function draw(ctx, road, cars, opts = {}) {
   ctx.setLineDash([]);
   ctx.strokeStyle = '#ffffff';
   ctx.lineWidth = 2;
-  ctx.strokeRect(X(0), Y(0), road.lengthM * sx, 6 * road.laneWidthM * ly);
+  ctx.strokeRect(X(0), Y(0), road.lengthM * sx, (road.lanes - 1) * road.laneWidthM * ly); // the through lanes' edges
   // the trail fades from old (transparent) to recent (opaque)
   const trail = opts.trail;
   if (trail && trail.length > 3) {

@@ -4,6 +4,7 @@
 import { Trainer } from '../pkg/triple_gail.js';
 import { $ } from './view/index.js';
 import { Charts } from './charts.js';
+import { core } from './core.js';
 import { showError, clearError } from './ui.js';
 import { pageWorker, workerStarted, handle, handleError } from './page-worker.js';
 import { trainingOn } from './demos.js';
@@ -109,7 +110,7 @@ function skillFrequencies(f, tv) {
   if (!f) return;
   const box = fig.querySelector('.freq-bars');
   const pct = (x) => `${(100 * x).toFixed(0)}%`;
-  box.replaceChildren(...['left', 'keep', 'right'].map((skill, i) => {
+  box.replaceChildren(...core.skills.map((skill, i) => {
     const row = document.createElement('div');
     row.className = 'freq-row';
     row.innerHTML = `<span class="freq-skill">${skill}</span>`
@@ -117,7 +118,7 @@ function skillFrequencies(f, tv) {
       + `<span class="freq-bar experts" style="width:${(100 * f.experts[i]).toFixed(1)}%"></span> <span>experts ${pct(f.experts[i])}</span>`;
     return row;
   }));
-  box.setAttribute('aria-label', ['left', 'keep', 'right'].map((s, i) => `${s}: model ${pct(f.agent[i])}, experts ${pct(f.experts[i])}`).join('; ')
+  box.setAttribute('aria-label', core.skills.map((s, i) => `${s}: model ${pct(f.agent[i])}, experts ${pct(f.experts[i])}`).join('; ')
     + (tv == null ? '' : `; modeTv ${tv.toFixed(3)}`));
 }
 

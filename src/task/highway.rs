@@ -283,12 +283,19 @@ impl TaskEnv for HighwayEnv {
     }
 
     fn realised_label(&self) -> Option<usize> {
-        match self.lane() - self.start_lane {
-            -1 => Some(0),
-            0 => Some(1),
-            1 => Some(2),
-            _ => None,
-        }
+        realised_label(self.start_lane, self.lane())
+    }
+}
+
+/// The skill an episode did from lane `start` to lane `end` (lanes numbered from the left): 0
+/// left, 1 keep, 2 right, `None` for more than one lane change. Every scorer uses this rule, and
+/// the page reads it through `Simulator.realisedLabel`.
+pub fn realised_label(start: i32, end: i32) -> Option<usize> {
+    match end - start {
+        -1 => Some(0),
+        0 => Some(1),
+        1 => Some(2),
+        _ => None,
     }
 }
 

@@ -146,6 +146,15 @@ impl Simulator {
         to_js(&self.env.ego_view())
     }
 
+    /// The skill the ego has done since it was in lane `startLane`: 0 left, 1 keep, 2 right, or
+    /// undefined for more than one lane change (the core's realised label, which every scorer
+    /// uses).
+    #[wasm_bindgen(js_name = realisedLabel)]
+    pub fn realised_label(&self, start_lane: i32) -> Option<u32> {
+        crate::task::highway::realised_label(start_lane, i32::from(self.env.ego_view().lane))
+            .map(|c| c as u32)
+    }
+
     /// Lane geometry for drawing.
     #[wasm_bindgen(unchecked_return_type = "RoadView")]
     pub fn road(&self) -> Result<JsValue, JsError> {

@@ -35,9 +35,9 @@ export function endReason(info) {
   return 'the time limit';
 }
 
-/** The skill an episode of `s` from lane `startLane` did: 0 left, 1 keep, 2 right, or
- * undefined for more than one lane change (the core's realised label). */
-export const realisedSkill = (s, startLane) => ({ '-1': 0, 0: 1, 1: 2 })[s.ego().lane - startLane];
+/** The skill an episode of simulator `s` from lane `startLane` did: 0 left, 1 keep, 2 right,
+ * or undefined for more than one lane change (the core's realised label). */
+export const realisedSkill = (s, startLane) => s.realisedLabel(startLane);
 
 /** The demonstrations of `split` (test by default) with their skills interleaved (left, keep,
  * right, left, ...), so that a visitor sees every skill within the first minutes. */
