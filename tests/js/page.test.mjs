@@ -525,6 +525,15 @@ test('a first visit: the first screen explains and links, the pretrained model d
   // compare: Triple-GAIL drives the car and GAIL its ghost on the same demonstration, each
   // one's outcome after it
   const beforeCompare = await snap(page);
+  // the tags drawn on the road, to see what the ghost's says
+  await page.evaluate(() => {
+    window.roadTags = new Set();
+    const fill = CanvasRenderingContext2D.prototype.fillText;
+    CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
+      if (this.canvas.id === 'road') window.roadTags.add(String(text));
+      return fill.call(this, text, ...rest);
+    };
+  });
   await page.click('#compare');
   await page.waitForFunction(() => /^comparing on test demo #\d+ \(expert: left\)/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
   assert.equal(await page.isDisabled('#command-left'), true, 'a comparison takes no command');
@@ -532,7 +541,18 @@ test('a first visit: the first screen explains and links, the pretrained model d
   await page.waitForFunction(() => /^#\d+, expert left: [✓✗] Triple-GAIL: .+; [✓✗] GAIL: .+$/.test(document.getElementById('compare-info').textContent), null, { timeout: 60000 });
   // a paired badge per compared demonstration, and both models' counts
   assert.match(await page.textContent('#outcome-list li'), /^#\d+, expert left: [✓✗] Triple-GAIL: .+; [✓✗] GAIL: .+$/);
-  assert.match(await page.textContent('#outcome-tally'), /^compare, \d+ demonstrations: the expert's skill done and arrived by Triple-GAIL \d+, GAIL \d+ \((level|Triple-GAIL ahead|GAIL ahead)\)$/);
+  // read in one frame: the tally and the badges as they stand after the sixth demonstration
+  const [pairs, tally] = await (await page.waitForFunction(() => {
+    const t = document.getElementById('outcome-tally').textContent;
+    return /^compare, 6 demonstrations/.test(t) && [document.querySelectorAll('#outcome-list li.pair').length, t];
+  }, null, { timeout: 120000 })).jsonValue();
+  assert.equal(pairs, 6, 'six paired badges');
+  assert.match(tally, /^compare, 6 demonstrations: the expert's skill done and arrived by Triple-GAIL \d, GAIL \d \((level|Triple-GAIL ahead|GAIL ahead)\)$/);
+  // GAIL has no selector and takes no label: its ghost's tag names no skill
+  const tags = await page.evaluate(() => [...window.roadTags]);
+  const ghost = tags.filter((t) => t.startsWith('GAIL'));
+  assert.ok(ghost.length > 0 && ghost.every((t) => /^GAIL( \(done\))? \(ghost\)$/.test(t)), ghost.join(' | '));
+  assert.ok(tags.some((t) => /^Triple-GAIL: (left|keep|right)/.test(t)), tags.join(' | '));
   await page.selectOption('#speed', '1');
   assert.notEqual(await snap(page), beforeCompare);
   await page.screenshot({ path: join(root, 'target', 'page-compare.png') });
