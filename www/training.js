@@ -22,15 +22,38 @@ let started = null; let firstIt = 0; // when and at which iteration the ETA's ti
 /** Whether a run is going on. */
 export const isTraining = () => training;
 
-const resumable = () => !training && workerStarted() && keptAt != null
+// The run the Worker's trainer holds, as the form described it: Resume continues that run only
+// while the form still describes it (another algorithm or seed is a new run: Train).
+let keptRun = null;
+const formRun = () => ({ algorithm: $('algorithm').value, preset: $('preset').value, seed: $('train-seed').value,
+  omega: $('omega').value, source: $('demo-source').value });
+const sameRun = () => keptRun != null && Object.entries(formRun()).every(([k, v]) => keptRun[k] === v);
+const resumable = () => !training && workerStarted() && keptAt != null && sameRun()
   && keptAt < Math.floor(Number($('iterations').value) || 0);
 const trainButtons = (busy) => {
   training = busy;
   $('train').disabled = busy;
   $('stop').disabled = !busy;
   $('resume').disabled = !resumable();
+  $('resume').title = keptRun && !sameRun()
+    ? `Resume continues the last run (${keptRun.algorithm}, seed ${keptRun.seed}, ${keptRun.preset}): the form now describes another one, which Train starts`
+    : '';
 };
-$('iterations').addEventListener('input', () => { $('resume').disabled = !resumable(); });
+for (const id of ['iterations', 'algorithm', 'preset', 'train-seed', 'omega', 'demo-source']) {
+  $(id).addEventListener('input', () => trainButtons(training));
+  $(id).addEventListener('change', () => trainButtons(training));
+}
+
+/** What is wrong with the form before the core sees it, in the form's words (null if nothing):
+ * the seed and the iterations are whole numbers. */
+function formProblem() {
+  const whole = (id, what, min) => {
+    const text = $(id).value.trim();
+    const v = Number(text);
+    return text === '' || !Number.isInteger(v) || v < min ? `${what} must be a whole number of at least ${min} (got "${text}")` : null;
+  };
+  return whole('train-seed', 'the seed', 0) ?? whole('iterations', 'the iterations', 1);
+}
 
 // The run's progress also under "Train your own" in the first screen, where the eyes are; at the
 // end its result and a button that lets the model drive.
@@ -155,6 +178,8 @@ $('train').addEventListener('click', () => {
   // the form is checked by the core before any work starts
   const iterations = Math.floor(Number($('iterations').value));
   try {
+    const problem = formProblem();
+    if (problem) throw new Error(problem);
     Trainer.checkConfig({ ...trainConfig(), iterations });
     clearError($('train'));
   } catch (e) {
@@ -166,6 +191,8 @@ $('train').addEventListener('click', () => {
   started = null;
   trainButtons(true);
   algorithm = $('algorithm').value;
+  keptRun = formRun();
+  keptAt = null;
   $('train-status').textContent = 'building demonstrations';
   startLine(`${algorithm}: building the demonstrations in the Worker...`);
   const picked = $('demo-source').value;

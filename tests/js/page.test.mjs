@@ -220,6 +220,12 @@ test('the trainer runs in a module Worker, and the page trains with it', async (
   assert.equal(await page.isEnabled('#resume'), false, 'Resume after a finished run');
   await page.fill('#iterations', '21');
   assert.equal(await page.isEnabled('#resume'), true);
+  // another algorithm is another run: Resume would continue the old one, so it waits and says why
+  await page.selectOption('#algorithm', 'gail');
+  assert.equal(await page.isEnabled('#resume'), false, 'no Resume for another algorithm');
+  assert.match(await page.getAttribute('#resume', 'title'), /^Resume continues the last run \(triple-gail, seed 1, web\)/);
+  await page.selectOption('#algorithm', 'triple-gail');
+  assert.equal(await page.isEnabled('#resume'), true);
   await page.fill('#iterations', '20');
   assert.equal(await page.isEnabled('#resume'), false);
   // the model round-trips through Download and Load
@@ -473,6 +479,16 @@ test('a first visit: the first screen explains and links, the pretrained model d
   assert.equal(await page.textContent('#train-status'), 'not started: the form has an invalid value');
   assert.equal(await page.isEnabled('#train'), true, 'nothing started');
   await page.fill('#omega', '0.5');
+  // a seed or a number of iterations that is not a whole number is refused in the form's words
+  for (const [id, bad, words] of [['#train-seed', '-1', /^the seed must be a whole number of at least 0 \(got "-1"\)$/],
+    ['#iterations', '2.5', /^the iterations must be a whole number of at least 1 \(got "2\.5"\)$/]]) {
+    const was = await page.inputValue(id);
+    await page.fill(id, bad);
+    await page.click('#train');
+    assert.match(await page.textContent('#train + .field-error'), words);
+    assert.equal(await page.isEnabled('#train'), true, 'nothing started');
+    await page.fill(id, was);
+  }
   await page.click('#error-panel button');
   // the demonstrations are built in the background after the page is ready, not after a click
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
