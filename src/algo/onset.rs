@@ -181,25 +181,29 @@ pub fn choose(p: &[f32], allowed: &[f32], u: Option<f32>, threshold: f32) -> usi
     }
 }
 
-/// The events normalised states `s` allow a generator told `labels` (`None`: unconditioned),
-/// `n x 2`, read from the states un-normalised by `norm` (see [`TaskSpec::onset_mask`]).
+/// The events raw states `raw` allow a generator told `labels` (`None`: unconditioned), one
+/// label per state: `n x 2`, 1 or 0 (see [`TaskSpec::onset_mask`]).
+pub fn masks(
+    spec: &TaskSpec,
+    raw: &[f32],
+    labels: impl IntoIterator<Item = Option<usize>>,
+) -> Vec<f32> {
+    raw.chunks(spec.state_size)
+        .zip(labels)
+        .flat_map(|(row, c)| spec.onset_mask(row, c).map(|b| f32::from(u8::from(b))))
+        .collect()
+}
+
+/// [`masks`] of normalised states `s`, read from the states un-normalised by `norm`.
 pub fn allowed(
     spec: &TaskSpec,
     norm: &Normaliser,
     s: &[f32],
     labels: &[Option<usize>],
 ) -> Vec<f32> {
-    let sd = spec.state_size;
-    let mut raw = vec![0f32; sd];
-    s.chunks(sd)
-        .zip(labels)
-        .flat_map(|(row, &c)| {
-            for (i, r) in raw.iter_mut().enumerate() {
-                *r = row[i] * norm.std[i] + norm.mean[i];
-            }
-            spec.onset_mask(&raw, c).map(|b| f32::from(u8::from(b)))
-        })
-        .collect()
+    let mut raw = s.to_vec();
+    norm.invert(&mut raw);
+    masks(spec, &raw, labels.iter().copied())
 }
 
 /// The raw actions of outputs `out` (`n x (g + 2)`): the means clipped to the action range and

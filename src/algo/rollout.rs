@@ -253,14 +253,15 @@ pub fn sample<T: Task>(
                 *x = rng.sample::<f32, _>(StandardNormal);
             }
             // the onset head's events: allowed by the raw state and the label, then drawn
-            let mut allowed = Vec::new();
-            if gd < ad {
-                for (j, &slot) in req.slots.iter().enumerate() {
-                    let label = conditioned.then_some(labels[slot]);
-                    let m = spec.onset_mask(&req.states[j * sd..(j + 1) * sd], label);
-                    allowed.extend(m.map(|b| f32::from(u8::from(b))));
-                }
-            }
+            let allowed = if gd < ad {
+                let told = req
+                    .slots
+                    .iter()
+                    .map(|&slot| conditioned.then_some(labels[slot]));
+                super::onset::masks(spec, &req.states[..req.slots.len() * sd], told)
+            } else {
+                Vec::new()
+            };
             let p = super::onset::probabilities(&mean, &allowed, gd);
             for (j, &slot) in req.slots.iter().enumerate() {
                 let g = &mut per[slot];

@@ -40,18 +40,16 @@ impl ExpertSamples {
     /// Normalise and scale `d`; `conditioned` says whether the networks see its labels. No
     /// episode is terminal until [`ExpertSamples::with_ends`] says so.
     pub fn new(d: ExpertData, spec: &TaskSpec, norm: &Normaliser, conditioned: bool) -> Self {
-        let sd = spec.state_size;
         let mut allowed = Vec::new();
         let (mut open, mut begun) = (0usize, 0usize);
         if spec.head == crate::task::Head::GaussianOnset {
             let ad = spec.action_size;
-            for (i, &c) in d.labels.iter().enumerate() {
-                let m = spec.onset_mask(&d.states[i * sd..(i + 1) * sd], conditioned.then_some(c));
-                let a = &d.actions[i * ad..(i + 1) * ad];
-                let event = a[ad - 2] > 0.5 || a[ad - 1] > 0.5;
-                open += usize::from(m[0] || m[1]);
-                begun += usize::from(event && (m[0] || m[1]));
-                allowed.extend(m.map(|b| f32::from(u8::from(b))));
+            let told = d.labels.iter().map(|&c| conditioned.then_some(c));
+            allowed = super::onset::masks(spec, &d.states, told);
+            for (m, a) in allowed.chunks(2).zip(d.actions.chunks(ad)) {
+                let (may, event) = (m[0] > 0.5 || m[1] > 0.5, a[ad - 2] > 0.5 || a[ad - 1] > 0.5);
+                open += usize::from(may);
+                begun += usize::from(event && may);
             }
         }
         let onset_weight = if begun > 0 {

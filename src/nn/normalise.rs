@@ -41,6 +41,16 @@ impl Normaliser {
         }
     }
 
+    /// Undo [`Normaliser::apply`] in place (exact up to its clip): the raw rows back.
+    pub fn invert(&self, rows: &mut [f32]) {
+        let d = self.mean.len();
+        for r in rows.chunks_mut(d) {
+            for (x, (m, s)) in r.iter_mut().zip(self.mean.iter().zip(&self.std)) {
+                *x = *x * s + m;
+            }
+        }
+    }
+
     /// Normalise rows in place.
     pub fn apply(&self, rows: &mut [f32]) {
         let d = self.mean.len();

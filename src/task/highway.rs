@@ -252,14 +252,12 @@ impl TaskEnv for HighwayEnv {
     /// 0.5) begins a lane change, unless one is under way or the lane does not exist; with the
     /// primitive, a change under way is steered by the lane tracker (`action[1]` ignored).
     fn step(&mut self, action: &[f32]) -> EnvStep {
-        let mut steer = f64::from(action[1]);
-        if self.layout.phase {
-            if let Some(lane) = self.manoeuvre.target().filter(|_| self.primitive) {
-                steer = self.env.tracker_steering(lane);
-            }
-            let dir = onset_direction(action);
-            self.manoeuvre.begin(self.env.ego_view().lane, dir);
-        }
+        let steer = if self.layout.phase {
+            self.manoeuvre
+                .before_step(&self.env, action, self.primitive)
+        } else {
+            f64::from(action[1])
+        };
         let info = self.env.step([f64::from(action[0]), steer]);
         self.history.record(&self.env);
         let road = &self.env.config().road;
@@ -424,9 +422,8 @@ impl Task for HighwayTask {
         out[..2].copy_from_slice(&self.set.demos[ep].actions[2 * t..2 * t + 2]);
         if self.layout.phase {
             out[2..4].fill(0.0);
-            if let Some((step, dir)) = self.expert_onset(ep).filter(|&(s, _)| s == t) {
+            if let Some((_, dir)) = self.expert_onset(ep).filter(|&(s, _)| s == t) {
                 out[if dir < 0 { 2 } else { 3 }] = 1.0;
-                debug_assert_eq!(step, t);
             }
         }
     }

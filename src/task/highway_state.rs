@@ -225,6 +225,18 @@ impl Manoeuvre {
         true
     }
 
+    /// Before a step of `env` with `action`: the steering to apply (with the lane-change
+    /// `primitive`, the lane tracker's toward the target of a change under way; otherwise the
+    /// action's), and a change begun by the action's onset event.
+    pub fn before_step(&mut self, env: &Env, action: &[f32], primitive: bool) -> f64 {
+        let steer = match self.target.filter(|_| primitive) {
+            Some(lane) => env.tracker_steering(lane),
+            None => f64::from(action[1]),
+        };
+        self.begin(env.ego_view().lane, onset_direction(action));
+        steer
+    }
+
     /// After a step that left the ego at lateral position `y` on `road`.
     pub fn after_step(&mut self, y: f64, road: &Road) {
         if let Some(t) = self.target {

@@ -156,15 +156,17 @@ impl TaskSpec {
         }
     }
 
+    /// The index of the manoeuvre phase in a state: the last feature with [`Head::GaussianOnset`]
+    /// (`highway_state::StateLayout::phase_index`), none otherwise.
+    pub fn phase_index(&self) -> Option<usize> {
+        (self.head == Head::GaussianOnset).then(|| self.state_size - 1)
+    }
+
     /// Whether the lane-change primitive steers at a raw state (a task with
     /// [`TaskSpec::primitive`] whose manoeuvre phase is on); its steering is then not the
     /// policy's.
     pub fn primitive_steers(&self, state: &[f32]) -> bool {
-        self.primitive
-            && highway_state::StateLayout::of_size(self.state_size, true)
-                .ok()
-                .and_then(|l| l.phase_index())
-                .is_some_and(|i| state[i] > 0.5)
+        self.primitive && self.phase_index().is_some_and(|i| state[i] > 0.5)
     }
 
     /// The weights of the Gaussian's `g` dimensions in a row's log-probability and in behaviour

@@ -2,7 +2,7 @@
 //! themselves (a page, a keyboard driver), with the onset head's manoeuvre phase and the
 //! lane-change primitive's steering as the task's environment has them.
 
-use super::highway_state::{onset_direction, LateralHistory, Manoeuvre, StateLayout};
+use super::highway_state::{LateralHistory, Manoeuvre, StateLayout};
 use crate::error::{Error, Result};
 use crate::sim::Env;
 
@@ -59,15 +59,11 @@ impl EpisodeTracker {
     /// primitive, a change under way is steered by the lane tracker, as the task's environment
     /// steers it.
     pub fn act(&mut self, env: &Env, action: &[f32]) -> [f32; 2] {
-        let mut drive = [action[0], action[1]];
-        if self.layout.phase {
-            if let Some(lane) = self.manoeuvre.target().filter(|_| self.primitive) {
-                drive[1] = env.tracker_steering(lane) as f32;
-            }
-            self.manoeuvre
-                .begin(env.ego_view().lane, onset_direction(action));
+        if !self.layout.phase {
+            return [action[0], action[1]];
         }
-        drive
+        let steer = self.manoeuvre.before_step(env, action, self.primitive);
+        [action[0], steer as f32]
     }
 
     /// The state of `env` now. Call it once per step (more calls without a step in between are

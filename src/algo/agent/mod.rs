@@ -285,13 +285,14 @@ impl Agent {
         if !self.spec.primitive {
             return;
         }
+        let Some(k) = self.spec.phase_index() else {
+            return;
+        };
         let (sd, ad) = (self.spec.state_size, self.spec.action_size);
-        let mut raw = vec![0f32; sd];
+        let (mean, std) = (self.norm.mean[k], self.norm.std[k]);
         for (row, act) in s.chunks(sd).zip(a.chunks_mut(ad)) {
-            for (i, r) in raw.iter_mut().enumerate() {
-                *r = row[i] * self.norm.std[i] + self.norm.mean[i];
-            }
-            if self.spec.primitive_steers(&raw) {
+            // the raw phase, un-normalised: the primitive steers while it is on
+            if row[k] * std + mean > 0.5 {
                 act[crate::task::PRIMITIVE_DIM] = 0.0;
             }
         }
