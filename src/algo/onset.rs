@@ -181,20 +181,8 @@ pub fn choose(p: &[f32], allowed: &[f32], u: Option<f32>, threshold: f32) -> usi
     }
 }
 
-/// The events raw states `raw` allow a generator told `labels` (`None`: unconditioned), one
-/// label per state: `n x 2`, 1 or 0 (see [`TaskSpec::onset_mask`]).
-pub fn masks(
-    spec: &TaskSpec,
-    raw: &[f32],
-    labels: impl IntoIterator<Item = Option<usize>>,
-) -> Vec<f32> {
-    raw.chunks(spec.state_size)
-        .zip(labels)
-        .flat_map(|(row, c)| spec.onset_mask(row, c).map(|b| f32::from(u8::from(b))))
-        .collect()
-}
-
-/// [`masks`] of normalised states `s`, read from the states un-normalised by `norm`.
+/// [`TaskSpec::onset_masks`] of normalised states `s`, read from the states un-normalised by
+/// `norm`.
 pub fn allowed(
     spec: &TaskSpec,
     norm: &Normaliser,
@@ -203,7 +191,7 @@ pub fn allowed(
 ) -> Vec<f32> {
     let mut raw = s.to_vec();
     norm.invert(&mut raw);
-    masks(spec, &raw, labels.iter().copied())
+    spec.onset_masks(&raw, labels.iter().copied())
 }
 
 /// The raw actions of outputs `out` (`n x (g + 2)`): the means clipped to the action range and

@@ -258,7 +258,7 @@ pub fn sample<T: Task>(
                     .slots
                     .iter()
                     .map(|&slot| conditioned.then_some(labels[slot]));
-                super::onset::masks(spec, &req.states[..req.slots.len() * sd], told)
+                spec.onset_masks(&req.states[..req.slots.len() * sd], told)
             } else {
                 Vec::new()
             };

@@ -45,7 +45,7 @@ impl ExpertSamples {
         if spec.head == crate::task::Head::GaussianOnset {
             let ad = spec.action_size;
             let told = d.labels.iter().map(|&c| conditioned.then_some(c));
-            allowed = super::onset::masks(spec, &d.states, told);
+            allowed = spec.onset_masks(&d.states, told);
             for (m, a) in allowed.chunks(2).zip(d.actions.chunks(ad)) {
                 let (may, event) = (m[0] > 0.5 || m[1] > 0.5, a[ad - 2] > 0.5 || a[ad - 1] > 0.5);
                 open += usize::from(may);

@@ -156,6 +156,19 @@ impl TaskSpec {
         }
     }
 
+    /// Every [`TaskSpec::onset_mask`] of raw states `raw` (`n x state_size`), one label per state:
+    /// `n x 2`, 1 or 0.
+    pub fn onset_masks(
+        &self,
+        raw: &[f32],
+        labels: impl IntoIterator<Item = Option<usize>>,
+    ) -> Vec<f32> {
+        raw.chunks(self.state_size)
+            .zip(labels)
+            .flat_map(|(row, c)| self.onset_mask(row, c).map(|b| f32::from(u8::from(b))))
+            .collect()
+    }
+
     /// The index of the manoeuvre phase in a state: the last feature with [`Head::GaussianOnset`]
     /// (`highway_state::StateLayout::phase_index`), none otherwise.
     pub fn phase_index(&self) -> Option<usize> {
