@@ -268,6 +268,8 @@ pub(crate) fn run_with(variant: &str, seed: u64, skill: Option<&[bool]>) -> RunR
                     skill_success: ok,
                     collided: false,
                     distance_m: 200.0,
+                    label: None,
+                    realised: None,
                 })
                 .collect(),
         );

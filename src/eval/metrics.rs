@@ -96,6 +96,14 @@ pub struct EpisodeScore {
     pub collided: bool,
     /// Distance travelled (m).
     pub distance_m: f64,
+    /// The episode's (demonstration's) label (absent in run records written before it was kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub label: Option<usize>,
+    /// The skill the episode did (its realised label), where the task tells one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub realised: Option<usize>,
 }
 
 /// The outcomes of finished episodes.
@@ -109,6 +117,8 @@ pub fn episode_scores<T: Task>(task: &T, results: &[EpisodeResult]) -> Vec<Episo
             skill_success: r.success && r.realised == Some(r.label),
             collided: r.collided,
             distance_m: r.distance,
+            label: Some(r.label),
+            realised: r.realised,
         })
         .collect()
 }

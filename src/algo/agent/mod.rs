@@ -161,6 +161,28 @@ impl Agent {
         self.raw_actions(s, &self.means(s, labels), &allowed, u)
     }
 
+    /// This agent with the onset head's event deployed by `threshold` (`None` draws it from the
+    /// seeded stream; `Some(t)`, 0 < t < 1, begins a change once its probability passes t): a
+    /// deployment choice, tuned on validation, that overrides the model file's `onsetThreshold`.
+    ///
+    /// # Errors
+    /// [`Error::Config`] for a threshold outside (0, 1), or on a generator without the onset head.
+    pub fn with_onset_threshold(mut self, threshold: Option<f64>) -> Result<Self> {
+        if let Some(t) = threshold {
+            if !(t.is_finite() && t > 0.0 && t < 1.0) {
+                return Err(Error::config("onsetThreshold", format!("must be in (0, 1), got {t}")));
+            }
+            if !self.has_onset() {
+                return Err(Error::config(
+                    "onsetThreshold",
+                    "needs a generator with the onset head (this model has none: train it with --onset)",
+                ));
+            }
+        }
+        self.onset_threshold = threshold.map(|t| t as f32);
+        Ok(self)
+    }
+
     /// Whether the generator has the onset head.
     pub fn has_onset(&self) -> bool {
         self.spec.head == Head::GaussianOnset

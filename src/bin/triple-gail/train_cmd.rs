@@ -126,6 +126,11 @@ pub struct EvalCli {
     /// Act with draws from the generator's Gaussian policy instead of its mean (GAIL sampled).
     #[arg(long)]
     pub sample_actions: bool,
+    /// With the onset head: begin a lane change once the event's probability passes this
+    /// threshold (0 < t < 1) instead of drawing it, overriding the model's `onsetThreshold`
+    /// (tune it on the validation split).
+    #[arg(long)]
+    pub onset_threshold: Option<f64>,
     /// The other cars: replay (their recorded tracks) or reactive (the benchmark's own law).
     #[arg(long, default_value = "replay", value_parser = choice::<EvalTraffic>())]
     pub traffic: EvalTraffic,
@@ -249,7 +254,10 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         );
         return Ok(());
     };
-    let agent = load_agent(model)?;
+    let mut agent = load_agent(model)?;
+    if e.onset_threshold.is_some() {
+        agent = agent.with_onset_threshold(e.onset_threshold)?;
+    }
     print(&demos.load_any(e.task)?.evaluate(&agent, &options)?, e.json);
     Ok(())
 }
