@@ -874,3 +874,57 @@ fn the_deployed_selector_is_calibrated_on_validation() {
         assert_eq!(x.label, z.label);
     }
 }
+
+/// The deployment's onset threshold can be overridden on a loaded agent (tuning on validation):
+/// a threshold near 0 begins a change wherever the state allows one, one near 1 nowhere, and
+/// drawing (no threshold) lies between; a threshold outside (0, 1) and a generator without the
+/// onset head are refused with a message naming `onsetThreshold`.
+#[test]
+fn the_onset_threshold_override_fires_where_allowed_and_is_checked() {
+    use crate::data::synthetic::Benchmark;
+    let _g = burn_lock();
+    let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+    (
+        config.per_skill,
+        config.validation_per_skill,
+        config.test_per_skill,
+    ) = (2, 1, 1);
+    let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+    let plain = HighwayTask::new(set).unwrap();
+    let task = plain.clone().with_onset().unwrap();
+    let mut c = TrainConfig::preset(Preset::Quick);
+    (c.algorithm, c.conditioned, c.generator, c.selector) =
+        (super::Algorithm::Bc, Some(true), tiny(), tiny());
+    let agent = Trainer::new(task.clone(), c.clone()).unwrap().agent();
+    let e = task.expert(Split::Train);
+    let (s, labels) = (&agent.normalise(&e.states), &e.labels);
+    let events = |a: &[f32]| {
+        a.chunks(task.spec().action_size)
+            .filter(|r| r[2] + r[3] > 0.5)
+            .count()
+    };
+    let allowed = agent
+        .allowed(s, labels)
+        .chunks(2)
+        .filter(|r| r[0] + r[1] > 0.5)
+        .count();
+    assert!(allowed > 0, "some expert states allow a change");
+    let u: Vec<f32> = (0..labels.len()).map(|i| (i % 97) as f32 / 97.0).collect();
+    let drawn = events(&agent.actions_drawn(s, labels, Some(&u)));
+    let low = agent.clone().with_onset_threshold(Some(1e-6)).unwrap();
+    let high = agent.clone().with_onset_threshold(Some(0.999_999)).unwrap();
+    // a threshold overrides the draw, whatever the uniforms
+    assert_eq!(events(&low.actions_drawn(s, labels, Some(&u))), allowed);
+    assert_eq!(events(&high.actions_drawn(s, labels, Some(&u))), 0);
+    assert!(drawn > 0 && drawn < allowed, "drawn {drawn} of {allowed}");
+    // back to drawing
+    let again = low.with_onset_threshold(None).unwrap();
+    assert_eq!(events(&again.actions_drawn(s, labels, Some(&u))), drawn);
+    for bad in [0.0, 1.0, -0.5, f64::NAN] {
+        let err = agent.clone().with_onset_threshold(Some(bad)).unwrap_err();
+        assert!(err.to_string().contains("onsetThreshold"), "{err}");
+    }
+    let gaussian = Trainer::new(plain, c).unwrap().agent();
+    let err = gaussian.with_onset_threshold(Some(0.1)).unwrap_err();
+    assert!(err.to_string().contains("onset head"), "{err}");
+}
