@@ -39,7 +39,10 @@ test-native:
 	cargo test --release
 
 ## test-gpu: the gpu feature (burn's wgpu backend) natively: the CPU stays the default in it (no
-## GPU here: a GPU request is an error that says why); lint checks it for wasm32
+## GPU here: a GPU request is an error that says why); lint checks it for wasm32. Its own
+## unoptimised profile on purpose: running the native tests once with the features instead took
+## 18 minutes to build here (wgpu, cubecl and its kernels at opt-level 3), against about 4 for
+## this profile beside the featureless release build
 test-gpu:
 	cargo test --profile gpu-test --features gpu,ndarray --lib nn::compute
 
