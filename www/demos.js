@@ -1,6 +1,8 @@
 // The view's demonstrations: the Worker builds a benchmark (or keeps the set the page's last run
 // trained on) and posts it as bytes; the page reads them back (DemoSet.fromBytes), hands them to
-// the view and fills the demo picker.
+// the view and fills the demo picker. Until the benchmark is built, Watch drives the shipped
+// first-drive set (www/models/first-demos.bin: the benchmark's first six test demonstrations in
+// the view's order, checked against their checksum), so that the first drive starts at once.
 import { DemoSet } from '../pkg/triple_gail.js';
 import { $, viewDemos, setViewDemos } from './view/index.js';
 import { showError } from './ui.js';
@@ -18,8 +20,50 @@ export function trainingOn(picked) {
   runs += 1;
   trainedKey = picked === 'synthetic' ? 'synthetic' : `trained #${runs}`;
 }
-/** Whether a set is being built (the first drive waits for it). */
-export const building = () => wanted != null;
+
+let firstFiles = null; // the shipped first-drive set's bytes and manifest, once fetched
+
+/** The shipped first-drive set and each of its demonstrations' index in the benchmark; throws
+ * when a file is missing or its checksum is not the manifest's. */
+async function firstDemos() {
+  const url = (f) => new URL(`./models/${f}`, import.meta.url);
+  if (!firstFiles) {
+    firstFiles = Promise.all([fetch(url('first-demos.json')), fetch(url('first-demos.bin'))]).then(async ([m, b]) => {
+      if (!m.ok || !b.ok) throw new Error(`models/first-demos: HTTP ${m.ok ? b.status : m.status}`);
+      return { manifest: await m.json(), bytes: new Uint8Array(await b.arrayBuffer()) };
+    });
+    firstFiles.catch(() => { firstFiles = null; });
+  }
+  const { manifest, bytes } = await firstFiles;
+  const set = DemoSet.fromBytes(bytes);
+  if (set.checksum() !== manifest.checksum) {
+    set.free();
+    throw new Error('models/first-demos.bin does not match the checksum in first-demos.json');
+  }
+  return { set, names: manifest.indices };
+}
+
+/** The demonstrations the pretrained model drives: the synthetic benchmark once built, before
+ * that the shipped first-drive set (the benchmark replaces it when it arrives, and a drive goes
+ * on from the same place of the same order); the benchmark's build starts if it has not. */
+export async function demosForWatch() {
+  if (viewDemos() && (viewKey === 'synthetic' || viewKey === 'first')) return viewDemos();
+  const full = loadDemos(false, true);
+  if (!wanted || wanted.key !== 'synthetic') return full;
+  let first;
+  try {
+    first = await firstDemos();
+  } catch (e) {
+    showError(e.message, 'first-drive demonstrations');
+    return full; // the benchmark, once built
+  }
+  if (viewKey === 'synthetic' || viewKey === 'first') { first.set.free(); return viewDemos(); }
+  const old = viewDemos();
+  setViewDemos(first.set, first.names);
+  viewKey = 'first';
+  if (old) old.free();
+  return first.set;
+}
 
 /** The view's demonstrations: the synthetic benchmark, or with `trained` the set the page's
  * last training run learned on (an uploaded file's, kept in the Worker); `quiet` leaves the

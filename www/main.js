@@ -2,11 +2,11 @@
 // training form (training.js), models (models.js), the view's demonstrations (demos.js),
 // uploads (uploads.js) and the Mini-RTS panel (rts.js); and the first screen's three actions.
 import init, { variants } from '../pkg/triple_gail.js';
-import { $, startView, viewDemos } from './view/index.js';
+import { $, startView } from './view/index.js';
 import { initRts } from './rts.js';
 import { catchAll, showError } from './ui.js';
 import { loadCore } from './core.js';
-import { loadDemos, building } from './demos.js';
+import { loadDemos } from './demos.js';
 import { modelBytes, watchPretrained, restoreKept } from './models.js';
 import { initTraining, isTraining } from './training.js';
 import './uploads.js';
@@ -27,8 +27,9 @@ try {
   showError(e.message, 'start');
 }
 
-// The first screen's three actions. A Watch click before the demonstrations exist is
-// acknowledged beside the button, with the seconds it has waited, until the car moves.
+// The first screen's three actions. A Watch click is acknowledged beside the button, with the
+// seconds it has waited, until the car moves (it drives the shipped first-drive demonstrations
+// while the Worker builds the benchmark).
 const watchHint = $('start-watch').nextElementSibling;
 const watchHintText = watchHint.textContent;
 let watchWaiting = false;
@@ -37,12 +38,11 @@ $('start-watch').addEventListener('click', async () => {
   watchWaiting = true;
   const t0 = performance.now();
   const tick = () => {
-    watchHint.textContent = `starting: the car moves once the test demonstrations are built in the Worker `
+    watchHint.textContent = `starting: reading the model and its first test demonstrations `
       + `(${((performance.now() - t0) / 1000).toFixed(0)} s so far)`;
   };
-  const ready = viewDemos() != null && !building();
-  if (!ready) tick();
-  const timer = ready ? null : setInterval(tick, 250);
+  tick();
+  const timer = setInterval(tick, 250);
   try {
     await watchPretrained();
   } catch (e) {
@@ -68,8 +68,8 @@ if (booted) {
   await restoreKept();
   status.textContent = 'ready';
   // the demonstrations the first action needs are built now, in the Worker, not after its click
-  watchHint.textContent = 'preparing the test demonstrations in the Worker (about 20 s)...';
-  loadDemos(false, true).then(() => { if (!watchWaiting) watchHint.textContent = watchHintText; }, (e) => {
+  // (Watch does not wait for them: it drives the shipped first six until they arrive)
+  loadDemos(false, true).catch((e) => {
     watchHint.textContent = `the demonstrations could not be built: ${e.message}`;
     showError(e.message, 'demonstrations');
   });

@@ -4,7 +4,7 @@
 import { Agent } from '../pkg/triple_gail.js';
 import { $, viewDemos, driveModel, compareModels } from './view/index.js';
 import { showError, download, keepModel, keptModel } from './ui.js';
-import { loadDemos } from './demos.js';
+import { loadDemos, demosForWatch } from './demos.js';
 
 const model = { bytes: null, name: null }; // name: its algorithm or file, the download's name
 
@@ -17,7 +17,7 @@ export function setModel(bytes, name, status, keep = null) {
   model.bytes = bytes;
   model.name = name;
   $('drive').disabled = false;
-  $('drive-this').disabled = viewDemos() == null;
+  $('drive-this').disabled = viewDemos() == null || $('demo').disabled; // the picker's set
   $('save-model').disabled = false;
   $('train-status').textContent = status;
   if (keep) keepModel(bytes, keep).catch((e) => showError(e.message, 'keeping the model'));
@@ -50,11 +50,12 @@ export async function driveCurrent() {
   driveModel(model.bytes);
 }
 /** The pretrained model (trained by the documented command, www/models/README.md) becomes the
- * current one and drives, so a visitor sees a good driver without training first. */
+ * current one and drives the synthetic benchmark's test demonstrations (the shipped first ones
+ * until the Worker has built the rest), so a visitor sees a good driver without training first. */
 export async function watchPretrained() {
-  const bytes = await shipped('triple-gail-web.bin');
+  const [bytes] = await Promise.all([shipped('triple-gail-web.bin'), demosForWatch()]);
   setModel(bytes, 'triple-gail-web', `pretrained model (${bytes.length} bytes): Triple-GAIL, web preset, seed 1`);
-  await driveCurrent();
+  driveModel(bytes);
 }
 $('pretrained').addEventListener('click', () => {
   watchPretrained().catch((e) => showError(e.message, 'pretrained model', $('pretrained')));

@@ -372,6 +372,52 @@ mod tests {
     use super::*;
     use crate::sim::Env;
 
+    /// The page's first-drive demonstrations (`www/models/first-demos.bin`, read before the
+    /// Worker has built the benchmark, so that the first Watch drives within seconds) are the
+    /// first six test demonstrations of the benchmark in the page's interleaved order (left,
+    /// keep, right, left, ...: `interleaved` in `www/view/state.js`), byte for byte, and
+    /// `first-demos.json` names their indices and checksums. `TRIPLE_GAIL_BLESS=1` writes both.
+    #[test]
+    fn the_pages_first_drive_demonstrations_are_current() {
+        let set = generate(&SyntheticConfig::default(), &mut |_, _| {}).unwrap();
+        let mut by = [Vec::new(), Vec::new(), Vec::new()];
+        for (i, d) in set.demos.iter().enumerate() {
+            if d.split == Split::Test {
+                by[d.skill.index()].push(i);
+            }
+        }
+        let order: Vec<usize> = (0..by.iter().map(Vec::len).max().unwrap())
+            .flat_map(|k| by.iter().filter_map(move |b| b.get(k).copied()))
+            .collect();
+        let indices = &order[..6];
+        let first = set.subset(indices).unwrap();
+        let bytes = first.to_bytes();
+        let manifest = format!(
+            "{{\"of\": \"{}\", \"checksum\": \"{}\", \"indices\": {:?}}}\n",
+            set.checksum(),
+            first.checksum(),
+            indices
+        );
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/www/models/");
+        if std::env::var_os("TRIPLE_GAIL_BLESS").is_some() {
+            std::fs::write(format!("{dir}first-demos.bin"), &bytes).unwrap();
+            std::fs::write(format!("{dir}first-demos.json"), &manifest).unwrap();
+        }
+        assert_eq!(
+            std::fs::read_to_string(format!("{dir}first-demos.json")).unwrap(),
+            manifest,
+            "www/models/first-demos.json is current (TRIPLE_GAIL_BLESS=1 writes it)"
+        );
+        assert!(
+            std::fs::read(format!("{dir}first-demos.bin")).unwrap() == bytes,
+            "www/models/first-demos.bin is current (TRIPLE_GAIL_BLESS=1 writes it)"
+        );
+        let back = DemoSet::from_bytes(&bytes).unwrap();
+        assert_eq!(back.checksum(), first.checksum());
+        let skills: Vec<usize> = back.demos.iter().map(|d| d.skill.index()).collect();
+        assert_eq!(skills, [0, 1, 2, 0, 1, 2]);
+    }
+
     #[test]
     fn benchmark_is_deterministic_balanced_and_replayable() {
         let config = SyntheticConfig::default();

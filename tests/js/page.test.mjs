@@ -2,6 +2,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
+import { spawn } from 'node:child_process';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { launch, openPage } from './browser.mjs';
@@ -585,13 +586,56 @@ test('a first visit: the first screen explains and links, the pretrained model d
 
 test('one view mode at a time: a recording is stopped and kept on leaving, Watch leaves Compare, the loop survives', async () => {
   const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 800 });
-  // a Watch click before the demonstrations exist is acknowledged beside the button, counting
-  const hint = () => page.textContent('#start-watch + .hint');
-  await page.click('#start-watch');
-  await page.waitForFunction(() => /^starting: the car moves once .*\(\d+ s so far\)$/.test(document.querySelector('#start-watch + .hint').textContent), null, { timeout: 300 });
-  await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 90000 });
-  assert.match(await hint(), /^it drives the test demonstrations/, 'the hint is back once the car moves');
+  // a Watch click 2 s after load with the machine busy (a CPU hog beside the browser): the car
+  // moves within 5 s (on the shipped first-drive demonstrations, before the Worker has built the
+  // benchmark), and the text beside the button changes within 0.3 s and at least once a second
+  // until then
+  const hog = spawn(process.execPath, ['-e', 'for (;;) {}'], { stdio: 'ignore' });
+  try {
+    await page.waitForTimeout(2000);
+    await page.evaluate(() => {
+      const hint = document.querySelector('#start-watch + .hint');
+      window.watchLog = { changes: [], clicked: 0, moved: 0 };
+      new MutationObserver(() => window.watchLog.changes.push({ t: performance.now(), text: hint.textContent }))
+        .observe(hint, { childList: true, characterData: true, subtree: true });
+      const time = document.getElementById('hud-time');
+      const info = document.getElementById('demo-info');
+      const t0 = time.textContent;
+      new MutationObserver(() => {
+        if (!window.watchLog.moved && /^model driving/.test(info.textContent) && time.textContent !== t0) window.watchLog.moved = performance.now();
+      }).observe(time, { childList: true, characterData: true, subtree: true });
+      document.getElementById('start-watch').addEventListener('click', () => { window.watchLog.clicked = performance.now(); }, { capture: true });
+    });
+    const near = await page.evaluate(() => {
+      const a = document.getElementById('start-watch').getBoundingClientRect();
+      const b = document.querySelector('#start-watch + .hint').getBoundingClientRect();
+      return Math.max(0, b.left - a.right, a.left - b.right, b.top - a.bottom, a.top - b.bottom);
+    });
+    assert.ok(near <= 50, `the hint is ${near} px from the button`);
+    await page.click('#start-watch');
+    await page.waitForFunction(() => window.watchLog.moved > 0, null, { timeout: 5000 });
+    const log = await page.evaluate(() => window.watchLog);
+    const moved = log.moved - log.clicked;
+    console.log(`Watch click to the car moving, CPU hog beside: ${moved.toFixed(0)} ms (target 5000 ms)`);
+    assert.ok(moved <= 5000, `the car moved ${moved.toFixed(0)} ms after the click`);
+    const before = log.changes.filter((c) => c.t <= log.moved);
+    assert.ok(before.length > 0 && before[0].t - log.clicked <= 300, `the hint changed ${before.length ? (before[0].t - log.clicked).toFixed(0) : '-'} ms after the click`);
+    assert.match(before[0].text, /^starting: reading the model and its first test demonstrations \(\d+ s so far\)$/);
+    const times = [log.clicked, ...before.map((c) => c.t), log.moved];
+    const gap = Math.max(...times.slice(1).map((t, i) => t - times[i]));
+    assert.ok(gap <= 1000, `the hint changed at least once a second until the car moved (longest gap ${gap.toFixed(0)} ms)`);
+  } finally {
+    hog.kill();
+  }
+  assert.match(await page.textContent('#demo-info'), /^model driving test demo #201 \(expert: left\)$/, 'the first test demo, named as in the picker');
+  await page.waitForFunction(() => /^it drives the test demonstrations/.test(document.querySelector('#start-watch + .hint').textContent), null, { timeout: 3000 });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
+  // the benchmark replaced the first-drive set under the drive: it goes on in the same order
+  await page.selectOption('#speed', '20');
+  await page.waitForFunction(() => document.querySelectorAll('#outcome-list li').length >= 3, null, { timeout: 60000 });
+  await page.selectOption('#speed', '1');
+  const firstThree = (await page.$$eval('#outcome-list li', (li) => li.map((l) => l.textContent))).slice(-3).reverse();
+  assert.deepEqual(firstThree.map((t) => t.match(/#(\d+): expert (\w+)/).slice(1).join(' ')), ['201 left', '251 keep', '301 right'], firstThree.join(' | '));
   const panelErrors = () => page.$$eval('#error-panel li', (li) => li.map((l) => l.textContent));
   const advancing = async (what) => {
     const t0 = Number(await page.textContent('#hud-time'));

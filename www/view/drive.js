@@ -4,7 +4,7 @@
 import { Agent } from '../../pkg/triple_gail.js';
 import { draw, SKILL_COLOURS } from '../render.js';
 import { core } from '../core.js';
-import { $, view, camera, endReason, realisedSkill, orderFrom } from './state.js';
+import { $, view, camera, endReason, realisedSkill, orderFrom, demoName } from './state.js';
 import { skillBars, clearSkill } from './hud.js';
 
 // Commanding a skill: while a model drives, the generator is told left, keep or right instead
@@ -61,11 +61,11 @@ function outcome(d, info) {
     const obeyed = safe && realised === d.told;
     tally.commanded += 1;
     tally.obeyed += obeyed ? 1 : 0;
-    badge(obeyed, `#${d.index}: told ${core.skills[d.told]} (expert ${core.skills[d.label]}): ${didWords(realised)}, ${endReason(info)}`);
+    badge(obeyed, `#${d.name}: told ${core.skills[d.told]} (expert ${core.skills[d.label]}): ${didWords(realised)}, ${endReason(info)}`);
   } else {
     const skill = info.success && realised === d.label;
     tally.skill += skill ? 1 : 0;
-    badge(skill, `#${d.index}: expert ${core.skills[d.label]}, model ${didWords(realised)}, ${endReason(info)}`);
+    badge(skill, `#${d.name}: expert ${core.skills[d.label]}, model ${didWords(realised)}, ${endReason(info)}`);
   }
   const pct = (x, n) => `${x} (${(100 * x / Math.max(1, n)).toFixed(0)}%)`;
   const own = tally.episodes - tally.commanded;
@@ -105,22 +105,29 @@ function drawStrip(d) {
 
 /** The model in `bytes` drives the ego through the test demonstrations in interleaved order,
  * from demonstration `from` (any split) if given. Throws (and enters nothing) for a refused
- * model file or before the demonstrations exist. */
+ * model file or before the demonstrations exist. When the view's set is replaced while it
+ * drives (the benchmark arriving after the shipped first-drive set, which is its first test
+ * demonstrations in the same order), the next episode is the next of the new set's order. */
 export function driveMode(bytes, from = null) {
-  const order = orderFrom(from);
+  let set = view.demos;
+  let order = orderFrom(from);
   const agent = Agent.load(bytes);
-  const d = { k: 0, index: -1, label: 0 };
+  const d = { k: 0, index: -1, name: -1, label: 0 };
   const begin = (k) => {
+    if (view.demos !== set) {
+      set = view.demos;
+      order = orderFrom(null);
+    }
     const index = order[k % order.length];
     const { sim, demos } = view;
     sim.resetFromDemo(demos, index);
     view.road = sim.road();
     const info = demos.info(index);
-    Object.assign(d, { k, index, current: -1, driven: -1, label: info.label, trail: demos.track(index), probs: null,
+    Object.assign(d, { k, index, name: demoName(index), current: -1, driven: -1, label: info.label, trail: demos.track(index), probs: null,
       startLane: sim.ego().lane, told: null, history: [], horizon: Math.ceil(1.5 * info.frames) });
     $('strip').hidden = !agent.hasSelector;
-    if (index < $('demo').options.length) $('demo').value = String(index); // the picker shows the demo driven
-    $('demo-info').textContent = `model driving ${info.split} demo #${index} (expert: ${info.skill})`;
+    if (!view.names && index < $('demo').options.length) $('demo').value = String(index); // the picker shows the demo driven
+    $('demo-info').textContent = `model driving ${info.split} demo #${d.name} (expert: ${info.skill})`;
   };
   return {
     name: 'drive',

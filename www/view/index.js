@@ -135,9 +135,11 @@ export function startView(models) {
 }
 /** The demonstrations the picker replays and a model drives (a DemoSet), or null. */
 export const viewDemos = () => view.demos;
-/** Use `set` for replay and model driving. */
-export function setViewDemos(set) {
+/** Use `set` for replay and model driving; `names`, for a part of the benchmark (the shipped
+ * first-drive set), gives each of its demonstrations' index in the whole. */
+export function setViewDemos(set, names = null) {
   view.demos = set;
+  view.names = names;
 }
 /** Let the model in `bytes` drive the ego through the test demonstrations, one after another
  * in interleaved order, from demonstration `from` (any split) if given. Throws for a refused

@@ -11,6 +11,7 @@ export const view = {
   sim: null,
   road: null,
   demos: null, // the DemoSet the picker replays and a model drives, or null
+  names: null, // for a first-drive set, each demonstration's index in the full benchmark
   mode: null,
   episodes: 0,
   stepsThisSecond: 0,
@@ -26,6 +27,10 @@ export function makeSim() {
   view.road = view.sim.road();
   view.episodes += 1;
 }
+
+/** The number a demonstration of the view's set goes by: its index in the full benchmark (the
+ * picker's), also while the view holds the shipped first-drive set. */
+export const demoName = (i) => (view.names ? view.names[i] : i);
 
 /** Why an episode ended, in words. */
 export function endReason(info) {
