@@ -5,11 +5,12 @@ import { $, recordedDrive } from './view/index.js';
 import { showError } from './ui.js';
 import { pageWorker, handle, handleError } from './page-worker.js';
 
+const RECORDED = 'my-drive.csv'; // the name a recorded drive is labelled under
 $('record-to-demos').addEventListener('click', () => {
   $('ngsim-summary').textContent = 'labelling the recorded drive in the Worker...';
   // one drive is too short to hold out validation and test periods (each needs 13 s windows
   // with their time limit after them): its demonstrations all train, and the model is measured on them
-  pageWorker().postMessage({ type: 'ngsim', text: recordedDrive(), location: 'synthetic-i80', name: 'my-drive.csv',
+  pageWorker().postMessage({ type: 'ngsim', text: recordedDrive(), location: 'synthetic-i80', name: RECORDED,
     recipe: { validationShare: 0, testShare: 0 } });
 });
 $('ngsim-file').addEventListener('change', async (e) => {
@@ -42,8 +43,14 @@ handle('ngsim-ready', (m) => {
   showPicker(m);
   const c = m.counts;
   const n = (s) => s.left + s.keep + s.right;
+  // a recorded drive: say whose demonstrations these are and why a drive can give none of its own
+  const recorded = m.name === RECORDED;
   $('ngsim-summary').textContent = `${m.name}: ${m.length} demonstrations (left ${c.all.left}, keep ${c.all.keep}, right ${c.all.right}; `
-    + `train ${n(c.train)}, validation ${n(c.validation)}, test ${n(c.test)})`;
+    + `train ${n(c.train)}, validation ${n(c.validation)}, test ${n(c.test)})`
+    + (recorded ? '. Every car of the recording is labelled, yours among them: a car gives one demonstration, '
+      + 'the window before it reaches the end of the road, labelled left or right when that window holds exactly one '
+      + 'lane change, keep when it holds none, and dropped otherwise (two changes, or a car that queued), '
+      + 'so a drive with two changes near its end adds no demonstration of yours' : '');
   const opt = $('demo-source').querySelector('option[value=uploaded]');
   opt.disabled = m.length === 0;
   if (m.length > 0) $('demo-source').value = 'uploaded';

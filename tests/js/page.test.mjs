@@ -337,6 +337,7 @@ test('live traffic runs on the I-80 road: a recorded drive labels into demonstra
   const n = Number((summary.match(/: (\d+) demonstrations/) ?? [])[1]);
   assert.ok(n >= 1, summary);
   assert.match(summary, new RegExp(`train ${n}, validation 0, test 0`));
+  assert.match(summary, /Every car of the recording is labelled, yours among them: .*exactly one lane change/, 'why a drive can give none of its own');
   assert.equal(await page.inputValue('#demo-source'), 'uploaded');
   // trained on the drive, the model is measured and driven on its training demos (said so)
   await page.fill('#iterations', '1');

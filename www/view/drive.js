@@ -157,7 +157,12 @@ export function driveMode(bytes, from = null) {
         trailColour: SKILL_COLOURS[d.label], tag });
       const p = d.probs ? ` (${[...d.probs].map((x) => x.toFixed(2)).join(' / ')})` : '';
       skillBars(agent.hasSelector ? d.probs : null);
-      const own = !agent.hasSelector ? 'none (no selector)' : d.current >= 0 ? `${core.skills[d.current]}${p}` : '-';
+      // the deployment rule holds a label until the selector has preferred another for a few
+      // steps, so the held label and the most likely one can differ for a moment: say so
+      const likely = d.probs ? [...d.probs].indexOf(Math.max(...d.probs)) : d.current;
+      const held = agent.hasSelector && d.current >= 0 && likely !== d.current
+        ? `, held until ${core.skills[likely]} leads ${agent.hysteresisSteps} steps` : '';
+      const own = !agent.hasSelector ? 'none (no selector)' : d.current >= 0 ? `${core.skills[d.current]}${p}${held}` : '-';
       $('hud-skill').textContent = told ? `told ${core.skills[d.driven]}; the selector's own: ${own}` : own;
     },
     leave() {

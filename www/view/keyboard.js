@@ -98,7 +98,8 @@ export function keyboardMode(bytes) {
           $('record').disabled = true;
           setTimeout(() => { $('record').disabled = false; }, 1000);
         }
-        makeSim(); // counts the new episode
+        view.episodes += 1;
+        makeSim();
       }
       return info;
     },

@@ -14,6 +14,7 @@ export function enter(next) {
   const old = view.mode;
   view.mode = null;
   old?.leave(next.name);
+  view.episodes = 0; // the HUD counts the new mode's episodes
   try {
     next.start();
     view.mode = next;
@@ -42,6 +43,7 @@ export function trafficMode() {
       const info = view.sim.step(view.sim.autopilotAction());
       view.stepsThisSecond += 1;
       if (info.done) {
+        view.episodes += 1;
         $('seed').value = String(Number($('seed').value) + 1);
         makeSim();
       }
@@ -78,7 +80,7 @@ export function replayMode(index) {
       const info = view.sim.step(actions.subarray(2 * t, 2 * t + 2));
       t += 1;
       view.stepsThisSecond += 1;
-      if (info.done) reset(); // loop the demonstration
+      if (info.done) { view.episodes += 1; reset(); } // loop the demonstration
       return info;
     },
     render(ctx) {

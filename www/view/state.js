@@ -13,19 +13,18 @@ export const view = {
   demos: null, // the DemoSet the picker replays and a model drives, or null
   names: null, // for a first-drive set, each demonstration's index in the full benchmark
   mode: null,
-  episodes: 0,
+  episodes: 0, // episodes ended in the active mode, whoever drove (the HUD's count)
   stepsThisSecond: 0,
 };
 
 /** A fresh live-traffic simulator on the I-80 study area's road (whose recorded drives label
- * into demonstrations), from the seed and density inputs; counts a new episode. */
+ * into demonstrations), from the seed and density inputs. */
 export function makeSim() {
   const seed = Math.max(0, Math.floor(Number($('seed').value) || 0));
   const density = Number($('density').value);
   if (view.sim) view.sim.free();
   view.sim = new Simulator({ seed, density, road: core.i80Road });
   view.road = view.sim.road();
-  view.episodes += 1;
 }
 
 /** The number a demonstration of the view's set goes by: its index in the full benchmark (the
