@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod commanded;
 pub mod commanded_traces;
+pub mod controller_report;
 pub mod controllers;
 pub mod deploy;
 pub mod deployments;

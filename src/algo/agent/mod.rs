@@ -170,7 +170,10 @@ impl Agent {
     pub fn with_onset_threshold(mut self, threshold: Option<f64>) -> Result<Self> {
         if let Some(t) = threshold {
             if !(t.is_finite() && t > 0.0 && t < 1.0) {
-                return Err(Error::config("onsetThreshold", format!("must be in (0, 1), got {t}")));
+                return Err(Error::config(
+                    "onsetThreshold",
+                    format!("must be in (0, 1), got {t}"),
+                ));
             }
             if !self.has_onset() {
                 return Err(Error::config(

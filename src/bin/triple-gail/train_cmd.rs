@@ -8,14 +8,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
-use triple_gail::eval::commanded::controller_commanded;
-use triple_gail::eval::modes::{measured_episodes, mode_report, Counterfactual};
+use triple_gail::eval::controller_report::ControllerOptions;
 use triple_gail::eval::options::EvalOptions;
-use triple_gail::eval::phases::phase_report;
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
-use triple_gail::eval::{evaluate_controller_with, Controller, Drive, LabelSource};
+use triple_gail::eval::{Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
-use triple_gail::task::{EvalTraffic, HighwayTask, TaskKind};
+use triple_gail::task::{EvalTraffic, TaskKind};
 
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
@@ -219,39 +217,23 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         let what = "--expert or --controller (eval --task rts needs --model; on Mini-RTS the rows \
                     that learn nothing are `rts play` players)";
         let set = demos.load_any(e.task)?;
-        let task = HighwayTask::new(set.driving(what)?.clone())?.with_traffic(e.traffic);
         let controller = if e.expert {
             Controller::Expert
         } else {
             e.controller
                 .expect("clap requires --model, --expert or --controller")
         };
-        let report = evaluate_controller_with(&task, controller, e.label, e.split, e.episodes)?;
-        let modes = match e.modes {
-            Some(k) => Some(mode_report(&task, controller, e.label, e.split, true, k)?),
-            None => None,
+        let options = ControllerOptions {
+            controller,
+            label: e.label,
+            split: e.split,
+            episodes: e.episodes,
+            modes: e.modes,
+            commanded: e.commanded,
+            phases: e.phases,
+            traffic: e.traffic,
         };
-        let commanded = if e.commanded {
-            let cf = Counterfactual::new(&task, &measured_episodes(&task, e.split, true)?)?;
-            Some(controller_commanded(&task, &cf, controller)?)
-        } else {
-            None
-        };
-        let phases = if e.phases {
-            let eps = measured_episodes(&task, e.split, true)?;
-            Some(Box::new(phase_report(&task, e.split, &eps, None)))
-        } else {
-            None
-        };
-        print(
-            &triple_gail::eval::EvalReport {
-                modes: modes.map(Box::new),
-                commanded: commanded.map(Box::new),
-                phases,
-                ..report
-            },
-            e.json,
-        );
+        print(&options.evaluate(set.driving(what)?)?, e.json);
         return Ok(());
     };
     let mut agent = load_agent(model)?;
