@@ -637,6 +637,26 @@ test('one view mode at a time: a recording is stopped and kept on leaving, Watch
   await page.selectOption('#speed', '1');
   const firstThree = (await page.$$eval('#outcome-list li', (li) => li.map((l) => l.textContent))).slice(-3).reverse();
   assert.deepEqual(firstThree.map((t) => t.match(/#(\d+): expert (\w+)/).slice(1).join(' ')), ['201 left', '251 keep', '301 right'], firstThree.join(' | '));
+  await modeSequences(page);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+// The same sequences on a phone's screen (touch-sized layout; the keyboard still drives).
+test('one view mode at a time at phone width: the same sequences, no page error, the loop survives', async () => {
+  const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 390, height: 844 });
+  await page.click('#start-watch');
+  await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 5000 });
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
+  await modeSequences(page);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+/** Drive yourself -> Record -> Watch -> Drive yourself -> Stop recording; Record -> Compare ->
+ * Drive yourself -> drive to the episode's end; Compare -> Watch: each with no error in the
+ * page's panel and the HUD time still moving, and the model still driving 20 s after Watch. */
+async function modeSequences(page) {
   const panelErrors = () => page.$$eval('#error-panel li', (li) => li.map((l) => l.textContent));
   const advancing = async (what) => {
     const t0 = Number(await page.textContent('#hud-time'));
@@ -695,9 +715,7 @@ test('one view mode at a time: a recording is stopped and kept on leaving, Watch
   await page.selectOption('#speed', '1');
   assert.equal(await page.textContent('#compare-info'), '');
   assert.deepEqual(await panelErrors(), []);
-  assert.deepEqual(errors, []);
-  await page.close();
-});
+}
 
 test('at phone width the page fits, the road is readable and touch drives; reduced motion starts paused', async () => {
   const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, reducedMotion: 'reduce', deviceScaleFactor: 2 });
