@@ -17,10 +17,10 @@
 //      driving set holds, DemoSet.heapBytes),
 //      { type: 'metrics', metrics, total, wasmBytes } after every iteration (wasmBytes: the
 //      Worker's wasm memory, which only grows: its high-water mark),
-//      { type: 'done', report, split, model, iteration } with the test-split evaluation (for 'rts':
-//      win rates over 50 validation games per AI; on i80-intent 60 test starts with their modes;
-//      split 'train' for a set without test demonstrations, such as a recorded drive) and the
-//      model bytes,
+//      { type: 'done', report, split, model, iteration } with the closing evaluation the core
+//      picks (Trainer.evaluateRunEnd: for 'rts' win rates over 50 validation games per AI; on
+//      i80-intent 60 test starts with their modes; split 'train' for a set without test
+//      demonstrations, such as a recorded drive; the test split otherwise) and the model bytes,
 //      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
 //      (demos: [{ skill, split, frames }] of each demonstration, for picking),
 //      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
@@ -28,7 +28,7 @@
 import init, { DemoSet, Trainer } from '../pkg/triple_gail.js';
 
 let stop = false;
-let kept = null; // { set, trainer, rts }
+let kept = null; // { set, trainer }
 let uploaded = null; // DemoSet from an NGSIM file
 const synthetic = new Map(); // DemoSet.synthetic options (JSON) -> the set, built once
 function benchmarkSet(options) {
@@ -43,10 +43,8 @@ function benchmarkSet(options) {
 const ready = init();
 const wasmBytes = async () => (await ready).memory.buffer.byteLength;
 
-const demoCount = (c) => c.left + c.keep + c.right;
-
 async function run(total) {
-  const { trainer, rts } = kept;
+  const { trainer } = kept;
   stop = false;
   while (trainer.iteration < total && !stop) {
     const metrics = trainer.iterate();
@@ -54,11 +52,9 @@ async function run(total) {
     // yield so that a 'stop' message can arrive
     await new Promise((r) => setTimeout(r, 0));
   }
-  // on i80-intent also the executed skills against the experts' (modes) on 60 test starts
-  // a set without test demonstrations (a recorded drive) is measured on its training demos
-  const split = rts ? 'validation' : demoCount(kept.set.counts('test')) > 0 ? 'test' : 'train';
-  const report = rts ? trainer.evaluateRts({ split, episodes: 50 })
-    : kept.intent ? trainer.evaluate({ modes: 1, episodes: 60 }) : trainer.evaluate({ split });
+  // the core picks the closing evaluation (Mini-RTS' validation games, i80-intent's executed
+  // skills, a recorded drive's training demos) and says which split it read
+  const { split, report } = trainer.evaluateRunEnd();
   const model = trainer.save();
   postMessage({ type: 'done', report, split, model, iteration: trainer.iteration }, [model.buffer]);
 }
@@ -76,7 +72,7 @@ async function train({ task, config, demos, iterations }) {
     : demos === 'uploaded' ? uploaded : benchmarkSet(demos);
   postMessage({ type: 'ready', demos: set.length, heapBytes: set.heapBytes });
   const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
-  kept = { set, trainer, rts, intent: demos?.benchmark === 'i80-intent' };
+  kept = { set, trainer };
   // the charts' lines for what learns nothing, from the core, on the same validation data
   postMessage({ type: 'references', references: trainer.references() });
   await run(iterations ?? trainer.config.iterations);

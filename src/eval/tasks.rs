@@ -21,11 +21,11 @@ use crate::algo::{Agent, IterationMetrics, TrainConfig, Trainer};
 use crate::data::benchmark;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, SyntheticConfig};
-use crate::data::DemoSet;
+use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::nn::Compute;
 use crate::task::rts::RtsInput;
-use crate::task::{HighwayTask, RtsTask, TaskKind};
+use crate::task::{HighwayTask, RtsTask, Task, TaskKind};
 
 /// A task's demonstrations, whichever the task.
 #[derive(Clone, Debug)]
@@ -197,6 +197,23 @@ pub struct TaskOptions {
     pub primitive: bool,
 }
 
+/// Mini-RTS games per built-in AI of [`AnyTrainer::run_end_options`].
+pub const RUN_END_GAMES: usize = 50;
+/// `i80-intent` test episodes of [`AnyTrainer::run_end_options`].
+pub const RUN_END_EPISODES: usize = 60;
+
+/// A short run's closing evaluation ([`AnyTrainer::evaluate_run_end`]): the split it read and
+/// the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct RunEnd {
+    /// The split evaluated.
+    pub split: Split,
+    /// The report (`EvalReport` for driving, `RtsEvaluation` for Mini-RTS).
+    pub report: AnyReport,
+}
+
 /// A trainer of either task.
 pub enum AnyTrainer {
     /// On driving demonstrations.
@@ -207,6 +224,7 @@ pub enum AnyTrainer {
 
 /// A report of either task.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(untagged)]
 pub enum AnyReport {
     /// Driving.
@@ -293,6 +311,46 @@ impl AnyTrainer {
         Ok(match self {
             AnyTrainer::Driving(t) => AnyReport::Driving(t.task().measure(&t.agent(), options)?),
             AnyTrainer::Rts(t) => AnyReport::Rts(t.task().measure(&t.agent(), options)?),
+        })
+    }
+
+    /// The evaluation a short run ends with (the page's, after its last iteration): on
+    /// Mini-RTS [`RUN_END_GAMES`] validation games against each built-in AI; on a set with an
+    /// intent law the first [`RUN_END_EPISODES`] test episodes with the executed skills against
+    /// the experts' (`modes`, one deployment per start); on other driving sets the test split,
+    /// or the training split of a set without test demonstrations (a recorded drive).
+    pub fn run_end_options(&self) -> EvalOptions {
+        match self {
+            AnyTrainer::Rts(_) => EvalOptions {
+                split: Some(Split::Validation),
+                episodes: Some(RUN_END_GAMES),
+                ..Default::default()
+            },
+            AnyTrainer::Driving(t) if t.task().demos().intent_law.is_some() => EvalOptions {
+                split: Some(Split::Test),
+                episodes: Some(RUN_END_EPISODES),
+                modes: Some(1),
+                ..Default::default()
+            },
+            AnyTrainer::Driving(t) => {
+                let none = t.task().episodes(Split::Test).is_empty();
+                EvalOptions {
+                    split: Some(if none { Split::Train } else { Split::Test }),
+                    ..Default::default()
+                }
+            }
+        }
+    }
+
+    /// [`AnyTrainer::run_end_options`]' evaluation of the current model, with its split.
+    ///
+    /// # Errors
+    /// As [`AnyTrainer::evaluate`].
+    pub fn evaluate_run_end(&self) -> Result<RunEnd> {
+        let options = self.run_end_options();
+        Ok(RunEnd {
+            split: options.split(),
+            report: self.evaluate(&options)?,
         })
     }
 

@@ -299,3 +299,70 @@ fn the_policy_steps_bench_trains_the_web_network_and_refuses_bad_sizes() {
         assert!(e.contains("steps must be in"), "{e}");
     }
 }
+
+/// The closing evaluation of a short run (the page's) is the core's choice per task and set:
+/// Mini-RTS' validation games, `i80-intent`'s test starts with their modes, the test split of
+/// another driving set, and the training demonstrations of a set without test ones; the
+/// report is the one that choice asks for.
+#[test]
+fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
+    use super::tasks::RUN_END_GAMES;
+    use super::tasks::{AnyDemos, AnyReport, AnyTrainer, TaskOptions, RUN_END_EPISODES};
+    use crate::algo::{Algorithm, Preset, TrainConfig};
+    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+    use crate::data::synthetic::Benchmark;
+    use crate::nn::Compute;
+    use std::sync::Arc;
+    let _g = crate::algo::tests::burn_lock();
+    let config = || {
+        let mut c = TrainConfig::preset(Preset::Web);
+        c.algorithm = Algorithm::Bc;
+        c
+    };
+    let trainer = |demos: AnyDemos| {
+        AnyTrainer::new(&demos, config(), Compute::Cpu, TaskOptions::default()).unwrap()
+    };
+    let synthetic = crate::algo::tests::benchmark();
+    let t = trainer(AnyDemos::Driving(synthetic.clone()));
+    let o = t.run_end_options();
+    assert_eq!((o.split(), o.modes, o.episodes), (Split::Test, None, None));
+    // a set without test demonstrations (a recorded drive): its training demos
+    let train: Vec<usize> = (0..synthetic.demos.len())
+        .filter(|&i| synthetic.demos[i].split == Split::Train)
+        .take(6)
+        .collect();
+    let drive = Arc::new(synthetic.subset(&train).unwrap());
+    let t = trainer(AnyDemos::Driving(drive));
+    assert_eq!(t.run_end_options().split(), Split::Train);
+    match t.evaluate_run_end().unwrap() {
+        super::tasks::RunEnd {
+            split: Split::Train,
+            report: AnyReport::Driving(r),
+        } => assert_eq!(r.episodes, 6),
+        other => panic!("{other:?}"),
+    }
+    let mut intent = Benchmark::I80Intent.config(1, None, None).unwrap();
+    (
+        intent.per_skill,
+        intent.validation_per_skill,
+        intent.test_per_skill,
+    ) = (2, 1, 1);
+    let intent = Arc::new(crate::data::synthetic::generate(&intent, &mut |_, _| {}).unwrap());
+    let o = trainer(AnyDemos::Driving(intent)).run_end_options();
+    assert_eq!(
+        (o.split(), o.modes, o.episodes),
+        (Split::Test, Some(1), Some(RUN_END_EPISODES))
+    );
+    let rts = RtsDemoSet::generate(&RtsDemoConfig {
+        seed: 1,
+        train: 2,
+        validation: 1,
+        test: 1,
+    })
+    .unwrap();
+    let o = trainer(AnyDemos::Rts(Arc::new(rts))).run_end_options();
+    assert_eq!(
+        (o.split(), o.episodes),
+        (Split::Validation, Some(RUN_END_GAMES))
+    );
+}

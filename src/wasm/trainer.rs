@@ -147,6 +147,15 @@ impl Trainer {
         to_js(&self.inner.iterate()?)
     }
 
+    /// The evaluation a short run ends with, and the split it read (`{ split, report }`): on
+    /// Mini-RTS 50 validation games against each built-in AI; on `i80-intent` 60 test episodes
+    /// with the executed skills against the experts' (`modes`); on other driving sets the test
+    /// split, or the training split of a set without test demonstrations (a recorded drive).
+    #[wasm_bindgen(js_name = evaluateRunEnd, unchecked_return_type = "RunEnd")]
+    pub fn evaluate_run_end(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.evaluate_run_end()?)
+    }
+
     /// The RTS task's measure of the current model: its win rates against both built-in AIs
     /// over fresh games of the split's match seed (`{ split: 'test', episodes: 100, demoLabels:
     /// false }` by default; `episodes` is games per AI).

@@ -9,7 +9,7 @@ import type {
   Overrides, Complete, SimConfig, StepInfo, EgoView, RoadView, SkillCounts, DemoInfo, Split, Preset,
   TrainConfig, IterationMetrics, EvalReport, Decision, AgentStep, SimBench, TrainBench,
   SyntheticConfig, NgsimRecipe, EvalOptions, PerSkill, Outcome, TrafficMode, Algorithm,
-  RtsEvaluation, MatchReport, Reference, TaskKind, PolicyStepsBench, Phases, Compute, Layout,
+  RtsEvaluation, MatchReport, Reference, TaskKind, RunEnd, AnyReport, PolicyStepsBench, Phases, Compute, Layout,
   IntentOptions, IntentDemo, ControllerOptions, ModeReport, Controller, LabelSource,
   Drive, EvalTraffic, CommandedReport, Controllability, PhaseReport, PhaseScore, SelectionByPhase,
 } from '../../pkg/triple_gail.js';
@@ -112,6 +112,10 @@ export async function everything(): Promise<number> {
   // @ts-expect-error: not a deployment
   t.evaluate({ deploy: 'greedy' });
   t.evaluate(undefined);
+  const end: RunEnd = t.evaluateRunEnd();
+  const endSplit: Split = end.split;
+  const endReport: AnyReport = end.report;
+  const endRate: number = 'vsSimple' in endReport ? endReport.vsSimple.report.winRate : endReport.skillSuccessRate;
   const kl: PerSkill = r.klPerSkill;
   const score: number = r.successRate + r.meanDistanceM + r.collisionRate + r.episodes + r.meanSteps
     + kl.left + kl.keep + kl.right + r.laneChangeCompletion.right;
@@ -211,7 +215,7 @@ export async function everything(): Promise<number> {
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();
-  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore]
+  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore, endRate, endSplit.length]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
     + probs.length + a.length + d3.label + rtsSum;

@@ -19,7 +19,7 @@ test('every config, report and info type is declared and used by the API', () =>
   for (const name of ['SimConfig', 'StepInfo', 'EgoView', 'RoadView', 'SkillCounts', 'DemoInfo',
     'TrainConfig', 'IterationMetrics', 'EvalReport', 'PerSkill', 'SimBench', 'TrainBench',
     'SyntheticConfig', 'NgsimRecipe', 'LabelRules', 'Road', 'Idm', 'Mobil', 'Decision', 'AgentStep',
-    'EvalOptions', 'Layout', 'TaskKind', 'RtsEvaluation', 'MatchReport']) {
+    'EvalOptions', 'Layout', 'TaskKind', 'RtsEvaluation', 'MatchReport', 'RunEnd', 'AnyReport']) {
     assert.match(dts, new RegExp(`export (interface|type) ${name}\\b`), name);
   }
   for (const name of ['Split', 'Preset', 'Algorithm', 'TrafficMode', 'Outcome', 'PolicyOptimizer', 'Compute']) {
@@ -31,6 +31,7 @@ test('every config, report and info type is declared and used by the API', () =>
     /constructor\(config: Overrides<SimConfig> \| undefined\)/,
     /iterate\(\): IterationMetrics;/,
     /evaluate\(options: EvalOptions \| undefined\): EvalReport;/,
+    /evaluateRunEnd\(\): RunEnd;/,
     /info\(index: number\): DemoInfo;/,
     /step\(sim: Simulator, command\?: number \| null\): AgentStep;/,
   ]) {
