@@ -188,8 +188,11 @@ export function initRts() {
       }
       if (m.type === 'done') {
         const r = m.report;
-        $('rts-train-status').textContent = `done: wins ${(100 * r.vsSimple.report.winRate).toFixed(0)}% vs SIMPLE, `
-          + `${(100 * r.vsHitNRun.report.winRate).toFixed(0)}% vs HIT_N_RUN (${r.vsSimple.report.games} validation games each)`;
+        const pct = (x) => `${(100 * x).toFixed(0)}%`;
+        const [es, eh] = m.experts ?? [];
+        $('rts-train-status').textContent = `done: wins ${pct(r.vsSimple.report.winRate)} vs SIMPLE, `
+          + `${pct(r.vsHitNRun.report.winRate)} vs HIT_N_RUN (${r.vsSimple.report.games} validation games each)`
+          + (m.experts ? `; the matched experts, deciding as often, win ${pct(es)} and ${pct(eh)} of the same games` : '');
         setModel(m.model);
         done();
       }

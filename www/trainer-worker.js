@@ -20,7 +20,8 @@
 //      { type: 'done', report, split, model, iteration } with the closing evaluation the core
 //      picks (Trainer.evaluateRunEnd: for 'rts' win rates over 50 validation games per AI; on
 //      i80-intent 60 test starts with their modes; split 'train' for a set without test
-//      demonstrations, such as a recorded drive; the test split otherwise) and the model bytes,
+//      demonstrations, such as a recorded drive; the test split otherwise; on Mini-RTS `experts`,
+//      the matched experts' win rates on the same games) and the model bytes,
 //      { type: 'ngsim-ready', name, length, counts: { all, train, validation, test }, demos }
 //      (demos: [{ skill, split, frames }] of each demonstration, for picking),
 //      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
@@ -54,9 +55,9 @@ async function run(total) {
   }
   // the core picks the closing evaluation (Mini-RTS' validation games, i80-intent's executed
   // skills, a recorded drive's training demos) and says which split it read
-  const { split, report } = trainer.evaluateRunEnd();
+  const { split, report, experts } = trainer.evaluateRunEnd();
   const model = trainer.save();
-  postMessage({ type: 'done', report, split, model, iteration: trainer.iteration }, [model.buffer]);
+  postMessage({ type: 'done', report, split, experts, model, iteration: trainer.iteration }, [model.buffer]);
 }
 
 async function train({ task, config, demos, iterations }) {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::algo::{Agent, Hysteresis};
 use crate::data::rts_demo::target_of;
 use crate::error::{Error, Result};
-use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
+use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
 use crate::rts::arena::{run_match_outcomes, MatchReport};
 use crate::rts::features::agent_state;
 use crate::rts::memory::Memory;
@@ -156,6 +156,34 @@ pub struct RtsEvaluation {
     /// runs made before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub demo_selection: Option<DemoSelection>,
+}
+
+/// The matched experts' win rates, `[against SIMPLE, against HIT_N_RUN]`: the anti-SIMPLE
+/// expert against SIMPLE and the anti-HIT_N_RUN one against HIT_N_RUN, deciding every
+/// [`AGENT_FRAME_SKIP`] ticks as the imitators do (their ceiling), over the `games` games of
+/// match seed `seed` that [`evaluate_rts`] plays a model on.
+///
+/// # Errors
+/// As [`run_match_outcomes`] (a match of no games).
+pub fn matched_experts(games: usize, seed: u64) -> Result<[f64; 2]> {
+    let mut out = [0.0; 2];
+    for (label, opponent) in [(0, BuiltIn::Simple), (1, BuiltIn::HitNRun)] {
+        debug_assert_eq!(target_of(label), opponent);
+        let mut me = || {
+            let mut s = if label == 0 {
+                Script::anti_simple()
+            } else {
+                Script::anti_hit_n_run()
+            };
+            s.frame_skip = AGENT_FRAME_SKIP;
+            Box::new(s) as Box<dyn Player>
+        };
+        let mut them = || Box::new(opponent) as Box<dyn Player>;
+        out[label] = run_match_outcomes(&mut me, &mut them, games, seed)?
+            .0
+            .win_rate;
+    }
+    Ok(out)
 }
 
 /// Play `games` games of `agent` against each built-in AI (match seed `seed`; the model takes

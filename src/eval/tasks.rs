@@ -212,6 +212,11 @@ pub struct RunEnd {
     pub split: Split,
     /// The report (`EvalReport` for driving, `RtsEvaluation` for Mini-RTS).
     pub report: AnyReport,
+    /// Mini-RTS: the matched experts' win rates on the same games, `[against SIMPLE, against
+    /// HIT_N_RUN]`, deciding as often as the model (`eval::rts::matched_experts`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub experts: Option<[f64; 2]>,
 }
 
 /// A trainer of either task.
@@ -342,15 +347,24 @@ impl AnyTrainer {
         }
     }
 
-    /// [`AnyTrainer::run_end_options`]' evaluation of the current model, with its split.
+    /// [`AnyTrainer::run_end_options`]' evaluation of the current model, with its split (and on
+    /// Mini-RTS the matched experts' win rates on the same games).
     ///
     /// # Errors
     /// As [`AnyTrainer::evaluate`].
     pub fn evaluate_run_end(&self) -> Result<RunEnd> {
         let options = self.run_end_options();
+        let experts = match self {
+            AnyTrainer::Rts(_) => Some(super::rts::matched_experts(
+                RUN_END_GAMES,
+                super::rts::VALIDATION_SEED,
+            )?),
+            AnyTrainer::Driving(_) => None,
+        };
         Ok(RunEnd {
             split: options.split(),
             report: self.evaluate(&options)?,
+            experts,
         })
     }
 

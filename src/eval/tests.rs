@@ -338,6 +338,7 @@ fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
         super::tasks::RunEnd {
             split: Split::Train,
             report: AnyReport::Driving(r),
+            experts: None,
         } => assert_eq!(r.episodes, 6),
         other => panic!("{other:?}"),
     }
@@ -364,5 +365,14 @@ fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
     assert_eq!(
         (o.split(), o.episodes),
         (Split::Validation, Some(RUN_END_GAMES))
+    );
+    // what a Mini-RTS model's win rates are read against: the matched experts on the same
+    // games, deciding as often as a model (Table III: 78% and 63% on the test games)
+    let [s, h] = super::rts::matched_experts(RUN_END_GAMES, super::rts::VALIDATION_SEED).unwrap();
+    assert!(s > 0.6 && h > 0.45 && s <= 1.0 && h <= 1.0, "{s} {h}");
+    assert_eq!(
+        super::rts::matched_experts(RUN_END_GAMES, super::rts::VALIDATION_SEED).unwrap(),
+        [s, h],
+        "the same games"
     );
 }

@@ -114,6 +114,7 @@ export async function everything(): Promise<number> {
   t.evaluate(undefined);
   const end: RunEnd = t.evaluateRunEnd();
   const endSplit: Split = end.split;
+  const experts: [number, number] | undefined = end.experts;
   const endReport: AnyReport = end.report;
   const endRate: number = 'vsSimple' in endReport ? endReport.vsSimple.report.winRate : endReport.skillSuccessRate;
   const kl: PerSkill = r.klPerSkill;
@@ -215,7 +216,7 @@ export async function everything(): Promise<number> {
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();
-  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore, endRate, endSplit.length]
+  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore, endRate, endSplit.length, experts?.[0] ?? 0]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
     + probs.length + a.length + d3.label + rtsSum;

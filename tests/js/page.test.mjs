@@ -306,7 +306,7 @@ test('the Mini-RTS panel plays a game, trains a model in the Worker, and shows i
   await page.fill('#rts-iterations', '2');
   await page.click('#rts-train');
   await page.waitForFunction(() => document.getElementById('rts-train-status').textContent.startsWith('done'), null, { timeout: 180000 });
-  assert.match(await page.textContent('#rts-train-status'), /wins \d+% vs SIMPLE, \d+% vs HIT_N_RUN/);
+  assert.match(await page.textContent('#rts-train-status'), /wins \d+% vs SIMPLE, \d+% vs HIT_N_RUN \(50 validation games each\); the matched experts, deciding as often, win \d+% and \d+% of the same games$/);
   assert.equal(await page.inputValue('#rts-player'), 'model');
   await page.selectOption('#rts-opponent', 'hit-n-run');
   await page.click('#rts-start');
