@@ -310,8 +310,9 @@ pub fn rts_differences(runs: &[RtsRunRecord]) -> String {
 
 /// Why the adversarial phase does or does not help, as Markdown: per adversarial variant, the
 /// discriminator's accuracy and the reward's within-label spread at the first and the last
-/// learning-curve point, and the validation win rate (mean of both AIs) at the first point (just
-/// after the warm start) and at the last, with the change over seeds (paired, run by run).
+/// learning-curve point, and the validation win rate (mean of both AIs) at the first point
+/// (iteration 10 of the experiment's curves: ten adversarial iterations after the warm start, not
+/// the warm start itself) and at the last, with the change over seeds (paired, run by run).
 pub fn diagnosis_table(runs: &[RtsRunRecord]) -> String {
     let mut s = String::from(
         "| variant | D accuracy (first / last) | reward std (first / last) | validation win rate (first / last) | last - first | seeds |\n|---|---|---|---|---|---|\n",

@@ -53,11 +53,13 @@ pub fn spawn_cell(units: &[Unit], cx: i32, cy: i32) -> Option<(i32, i32)> {
 
 /// The barracks site near a base at cell `(bx, by)`: the first free cell of the 7x7 square
 /// around it that is at least 2 cells from the map's edge, scanned as ELF's
-/// `FindEmptyPlaceNearby` does: x outer and y inner, each from the side away from the map's centre
-/// toward it, so the barracks usually lands at the base's corner facing the centre.
+/// `FindEmptyPlaceNearby` does: x outer and y inner, each from the side facing the map's centre
+/// to the side away from it, so the barracks usually lands at the base's corner facing the
+/// centre.
 pub fn barracks_site(units: &[Unit], bx: i32, by: i32) -> Option<(i32, i32)> {
-    let toward = |c: i32| if c < MAP / 2 { -1 } else { 1 };
-    let (sx, sy) = (toward(bx), toward(by));
+    // the direction away from the centre: the scan's offsets run from -3 of it to +3
+    let away = |c: i32| if c < MAP / 2 { -1 } else { 1 };
+    let (sx, sy) = (away(bx), away(by));
     for dx in (-3..=3).map(|k| k * sx) {
         for dy in (-3..=3).map(|k| k * sy) {
             let (x, y) = (bx + dx, by + dy);
