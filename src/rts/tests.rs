@@ -511,3 +511,52 @@ fn players_by_name_take_a_frame_skip_suffix() {
         assert!(err.contains(bad.split('@').next().unwrap()), "{bad}: {err}");
     }
 }
+
+/// Why START alone wins about 0.5% of games: only in games where the opponent never gets a
+/// barracks (its builder holds a Build order it never completes), so it never trains a troop;
+/// once the resources run out, the rule layer sends each side's units at the other's base, and
+/// the idle player's starting melee and range units (the random extras) beat workers.
+#[test]
+fn start_alone_wins_only_against_an_opponent_that_never_got_a_barracks() {
+    use crate::rts::arena::game_seed;
+    use crate::rts::expert::Idle;
+    let (mut wins, mut games) = (0, 0);
+    for k in 0..1000usize {
+        let mut g = Game::new(game_seed(1, k));
+        let idle = (k % 2) as u8;
+        let mut players: [Box<dyn Player>; 2] = if idle == 0 {
+            [Box::new(Idle), Box::new(BuiltIn::Simple)]
+        } else {
+            [Box::new(BuiltIn::Simple), Box::new(Idle)]
+        };
+        let mut barracks = false;
+        while !g.done() {
+            for (me, p) in players.iter_mut().enumerate() {
+                if g.tick % p.frame_skip() == 0 {
+                    let set = p.decide(&g, me as u8);
+                    apply(&mut g, me as u8, set);
+                }
+            }
+            g.step();
+            barracks |= g
+                .units
+                .iter()
+                .any(|u| u.owner != idle && u.kind == Kind::Barracks);
+        }
+        games += 1;
+        if g.outcome() == Some(Outcome::Win(idle)) {
+            wins += 1;
+            assert!(
+                !barracks,
+                "game {k}: START won against an opponent with a barracks"
+            );
+            assert!(
+                g.units
+                    .iter()
+                    .any(|u| u.owner == idle && matches!(u.kind, Kind::Melee | Kind::Range)),
+                "game {k}: won without troops"
+            );
+        }
+    }
+    assert!(wins > 0 && wins * 100 < games, "{wins} of {games}");
+}
