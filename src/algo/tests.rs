@@ -881,15 +881,8 @@ fn the_deployed_selector_is_calibrated_on_validation() {
 /// onset head are refused with a message naming `onsetThreshold`.
 #[test]
 fn the_onset_threshold_override_fires_where_allowed_and_is_checked() {
-    use crate::data::synthetic::Benchmark;
     let _g = burn_lock();
-    let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-    (
-        config.per_skill,
-        config.validation_per_skill,
-        config.test_per_skill,
-    ) = (2, 1, 1);
-    let set = Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+    let set = crate::data::synthetic::small_intent_set(2);
     let plain = HighwayTask::new(set).unwrap();
     let task = plain.clone().with_onset().unwrap();
     let mut c = TrainConfig::preset(Preset::Quick);

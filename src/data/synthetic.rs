@@ -367,6 +367,19 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
     })
 }
 
+/// A small `i80-intent` set for tests: `per_skill` training demonstrations per skill, one each
+/// for validation and test.
+#[cfg(test)]
+pub(crate) fn small_intent_set(per_skill: usize) -> std::sync::Arc<DemoSet> {
+    let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
+    (
+        config.per_skill,
+        config.validation_per_skill,
+        config.test_per_skill,
+    ) = (per_skill, 1, 1);
+    std::sync::Arc::new(generate(&config, &mut |_, _| {}).unwrap())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -145,16 +145,9 @@ mod tests {
     fn behaviour_cloning_learns_the_onset_on_a_small_intent_set() {
         use crate::algo::tests::{burn_lock, majority, mean_of, LEARNING_SEEDS};
         use crate::algo::{Preset, TrainConfig, Trainer};
-        use crate::data::synthetic::{generate, Benchmark};
         use crate::task::HighwayTask;
         let _g = burn_lock();
-        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-        (
-            config.per_skill,
-            config.validation_per_skill,
-            config.test_per_skill,
-        ) = (14, 1, 1);
-        let set = std::sync::Arc::new(generate(&config, &mut |_, _| {}).unwrap());
+        let set = crate::data::synthetic::small_intent_set(14);
         let task = HighwayTask::new(set).unwrap().with_onset().unwrap();
         let runs: Vec<OnsetDiagnostics> = LEARNING_SEEDS[..3]
             .iter()

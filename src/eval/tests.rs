@@ -310,7 +310,6 @@ fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
     use super::tasks::{AnyDemos, AnyReport, AnyTrainer, TaskOptions, RUN_END_EPISODES};
     use crate::algo::{Algorithm, Preset, TrainConfig};
     use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
-    use crate::data::synthetic::Benchmark;
     use crate::nn::Compute;
     use std::sync::Arc;
     let _g = crate::algo::tests::burn_lock();
@@ -342,13 +341,7 @@ fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
         } => assert_eq!(r.episodes, 6),
         other => panic!("{other:?}"),
     }
-    let mut intent = Benchmark::I80Intent.config(1, None, None).unwrap();
-    (
-        intent.per_skill,
-        intent.validation_per_skill,
-        intent.test_per_skill,
-    ) = (2, 1, 1);
-    let intent = Arc::new(crate::data::synthetic::generate(&intent, &mut |_, _| {}).unwrap());
+    let intent = crate::data::synthetic::small_intent_set(2);
     let o = trainer(AnyDemos::Driving(intent)).run_end_options();
     assert_eq!(
         (o.split(), o.modes, o.episodes),

@@ -445,19 +445,7 @@ impl Task for HighwayTask {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::synthetic::{generate, Benchmark};
-
-    /// A small `i80-intent` set: `per_skill` training demonstrations per skill, one each for
-    /// validation and test.
-    fn intent_set(per_skill: usize) -> Arc<DemoSet> {
-        let mut config = Benchmark::I80Intent.config(1, None, None).unwrap();
-        (
-            config.per_skill,
-            config.validation_per_skill,
-            config.test_per_skill,
-        ) = (per_skill, 1, 1);
-        Arc::new(generate(&config, &mut |_, _| {}).unwrap())
-    }
+    use crate::data::synthetic::small_intent_set as intent_set;
 
     /// On `i80-intent` states stop at the 40-step lag and end with the route features; the
     /// expert's states are the ones an environment replaying its actions observes.
