@@ -64,6 +64,13 @@ pub struct IterationMetrics {
     pub absorbing_reward: f64,
     /// Mean distance of the rollouts (m).
     pub rollout_distance_m: f64,
+    /// With the onset head and a label-conditioned generator: the share of the iteration's
+    /// rollouts under a lateral label (left or right) in which the generator began a lane
+    /// change (whether the event fires along its own trajectories, beside the teacher-forced
+    /// ranking `eval --split validation` reports); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub rollout_lateral_onset: Option<f64>,
     /// Per-step selector accuracy (argmax) on the validation demonstrations (0 without a
     /// selector).
     pub selection_accuracy: f64,

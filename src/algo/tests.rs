@@ -921,3 +921,33 @@ fn the_onset_threshold_override_fires_where_allowed_and_is_checked() {
     let err = gaussian.with_onset_threshold(Some(0.1)).unwrap_err();
     assert!(err.to_string().contains("onset head"), "{err}");
 }
+
+/// The rollouts' lateral onset share (whether the generator begins the changes it is told along
+/// its own trajectories) is reported with the onset head and a conditioned generator, as a
+/// share, and not otherwise.
+#[test]
+fn the_rollouts_lateral_onset_share_is_reported_with_the_onset_head() {
+    let _g = burn_lock();
+    let set = crate::data::synthetic::small_intent_set(2);
+    let plain = HighwayTask::new(set).unwrap();
+    let mut c = TrainConfig::preset(Preset::Quick);
+    (c.generator, c.selector, c.episodes_per_iteration) = (tiny(), tiny(), 6);
+    (c.bc_epochs, c.selector_warm_epochs) = (1, 1);
+    let share = |task: HighwayTask, c: TrainConfig| {
+        let mut t = Trainer::new(task, c).unwrap();
+        t.iterate().unwrap().rollout_lateral_onset
+    };
+    let s = share(plain.clone().with_onset().unwrap(), c.clone());
+    assert!(s.is_some_and(|s| (0.0..=1.0).contains(&s)), "{s:?}");
+    assert_eq!(
+        share(plain.clone(), c.clone()),
+        None,
+        "the Gaussian head has no event"
+    );
+    c.algorithm = super::Algorithm::Gail;
+    assert_eq!(
+        share(plain.with_onset().unwrap(), c),
+        None,
+        "an unconditioned generator is told no label"
+    );
+}

@@ -318,6 +318,7 @@ impl<T: Task> Trainer<T> {
             .filter(|e| e.end == EpisodeEnd::Terminated);
         m.rollout_terminated = ended.count() as f64 / eps.len() as f64;
         m.rollout_distance_m = g.distance / eps.len() as f64;
+        m.rollout_lateral_onset = lateral_onset_share(&g, &self.spec, ctx.config);
         Ok(g)
     }
 
@@ -414,4 +415,31 @@ impl<T: Task> Trainer<T> {
         t.rng = rng;
         Ok(t)
     }
+}
+
+/// With the onset head and a label-conditioned generator, the share of `g`'s episodes under a
+/// lateral label in which an event (a lane change's beginning) was applied; `None` otherwise or
+/// without such episodes.
+fn lateral_onset_share(g: &Generated, spec: &TaskSpec, config: &TrainConfig) -> Option<f64> {
+    if spec.head != crate::task::Head::GaussianOnset || !config.is_conditioned() {
+        return None;
+    }
+    let (ad, gd) = (spec.action_size, spec.gaussian_dims());
+    let keep = crate::data::Skill::Keep.index();
+    let lateral: Vec<_> = g
+        .episodes
+        .iter()
+        .filter(|ep| g.c.get(ep.start).is_some_and(|&c| c != keep))
+        .collect();
+    if lateral.is_empty() {
+        return None;
+    }
+    let began = lateral
+        .iter()
+        .filter(|ep| {
+            (ep.start..ep.start + ep.len)
+                .any(|i| g.a[i * ad + gd..(i + 1) * ad].iter().any(|&e| e > 0.5))
+        })
+        .count();
+    Some(began as f64 / lateral.len() as f64)
 }
