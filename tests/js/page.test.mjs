@@ -648,15 +648,16 @@ test('one view mode at a time at phone width: the same sequences, no page error,
   await page.click('#start-watch');
   await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 5000 });
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('ready: 351 demos'), null, { timeout: 90000 });
-  await modeSequences(page);
+  await modeSequences(page, 5000); // the 20 s hold is checked at 1280x800
   assert.deepEqual(errors, []);
   await page.close();
 });
 
 /** Drive yourself -> Record -> Watch -> Drive yourself -> Stop recording; Record -> Compare ->
  * Drive yourself -> drive to the episode's end; Compare -> Watch: each with no error in the
- * page's panel and the HUD time still moving, and the model still driving 20 s after Watch. */
-async function modeSequences(page) {
+ * page's panel and the HUD time still moving, and the model still driving `hold` ms after Watch
+ * (20 s by default). */
+async function modeSequences(page, hold = 20000) {
   const panelErrors = () => page.$$eval('#error-panel li', (li) => li.map((l) => l.textContent));
   const advancing = async (what) => {
     const t0 = Number(await page.textContent('#hud-time'));
@@ -710,8 +711,8 @@ async function modeSequences(page) {
   await page.selectOption('#speed', '20');
   await page.waitForFunction((n) => document.querySelectorAll('#outcome-list li').length > n, n0, { timeout: 60000 });
   assert.match(await page.textContent('#outcome-list li'), /^[✓✗] #\d+: expert (left|keep|right), model /, 'a drive badge, not a compare one');
-  await page.waitForTimeout(Math.max(0, 20000 - (Date.now() - watched)));
-  assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/, 'still driving 20 s later');
+  await page.waitForTimeout(Math.max(0, hold - (Date.now() - watched)));
+  assert.match(await page.textContent('#demo-info'), /^model driving test demo #\d+/, `still driving ${hold / 1000} s later`);
   await page.selectOption('#speed', '1');
   assert.equal(await page.textContent('#compare-info'), '');
   assert.deepEqual(await panelErrors(), []);
