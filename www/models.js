@@ -2,7 +2,7 @@
 // pretrained one, or the one kept across reloads (IndexedDB); its download, and what drives
 // with it (Drive, drive this demo, Compare with the shipped GAIL).
 import { Agent } from '../pkg/triple_gail.js';
-import { $, viewDemos, driveModel, compareModels } from './view/index.js';
+import { $, viewDemos, driveModel, compareModels, setCommandMeasure } from './view/index.js';
 import { showError, download, keepModel, keptModel } from './ui.js';
 import { loadDemos, demosForWatch } from './demos.js';
 
@@ -12,10 +12,13 @@ const model = { bytes: null, name: null }; // name: its algorithm or file, the d
 export const modelBytes = () => model.bytes;
 
 /** Make `bytes` the current model, called `name` (its download is `name.bin`), with `status`
- * on the training line; `keep` keeps it across reloads under that label. */
-export function setModel(bytes, name, status, keep = null) {
+ * on the training line; `keep` keeps it across reloads under that label; `commanded` is its
+ * commanded report where its training ended with one (i80-intent), shown beside the command
+ * buttons while it drives. */
+export function setModel(bytes, name, status, keep = null, commanded = null) {
   model.bytes = bytes;
   model.name = name;
+  setCommandMeasure(commanded);
   $('drive').disabled = false;
   $('drive-this').disabled = viewDemos() == null || $('demo').disabled; // the picker's set
   $('save-model').disabled = false;

@@ -100,7 +100,7 @@ handle('done', (m) => {
   const on = m.split === 'train' ? 'success on the training demos (the set has no test demos)' : `${m.split} success`;
   setModel(m.model, algorithm, `done at iteration ${m.iteration}: ${on} ${r.successRate.toFixed(2)}, skill success `
     + `${r.skillSuccessRate.toFixed(2)}, selection accuracy ${acc}, mean distance ${r.meanDistanceM.toFixed(0)} m (${m.model.length} bytes)`,
-  `${algorithm}, trained in the page`);
+  `${algorithm}, trained in the page`, r.commanded ?? null);
   // shares as percentages, the distance in metres, the count as a count
   const pct = (v) => `${(100 * v).toFixed(1)}%`;
   const rows = [['success', r.successRate, pct], ['skill success', r.skillSuccessRate, pct],

@@ -322,7 +322,8 @@ impl AnyTrainer {
     /// The evaluation a short run ends with (the page's, after its last iteration): on
     /// Mini-RTS [`RUN_END_GAMES`] validation games against each built-in AI; on a set with an
     /// intent law the first [`RUN_END_EPISODES`] test episodes with the executed skills against
-    /// the experts' (`modes`, one deployment per start); on other driving sets the test split,
+    /// the experts' (`modes`, one deployment per start) and every feasible label commanded from
+    /// each start (`commanded`: how far a command is obeyed); on other driving sets the test split,
     /// or the training split of a set without test demonstrations (a recorded drive).
     pub fn run_end_options(&self) -> EvalOptions {
         match self {
@@ -335,6 +336,7 @@ impl AnyTrainer {
                 split: Some(Split::Test),
                 episodes: Some(RUN_END_EPISODES),
                 modes: Some(1),
+                commanded: true,
                 ..Default::default()
             },
             AnyTrainer::Driving(t) => {

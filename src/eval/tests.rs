@@ -344,8 +344,8 @@ fn a_short_runs_closing_evaluation_is_chosen_by_task_and_set() {
     let intent = crate::data::synthetic::small_intent_set(2);
     let o = trainer(AnyDemos::Driving(intent)).run_end_options();
     assert_eq!(
-        (o.split(), o.modes, o.episodes),
-        (Split::Test, Some(1), Some(RUN_END_EPISODES))
+        (o.split(), o.modes, o.episodes, o.commanded),
+        (Split::Test, Some(1), Some(RUN_END_EPISODES), true)
     );
     let rts = RtsDemoSet::generate(&RtsDemoConfig {
         seed: 1,

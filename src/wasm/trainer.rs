@@ -149,7 +149,7 @@ impl Trainer {
 
     /// The evaluation a short run ends with, and the split it read (`{ split, report }`): on
     /// Mini-RTS 50 validation games against each built-in AI; on `i80-intent` 60 test episodes
-    /// with the executed skills against the experts' (`modes`); on other driving sets the test
+    /// with the executed skills against the experts' (`modes`) and the commanded runs; on other driving sets the test
     /// split, or the training split of a set without test demonstrations (a recorded drive).
     #[wasm_bindgen(js_name = evaluateRunEnd, unchecked_return_type = "RunEnd")]
     pub fn evaluate_run_end(&self) -> Result<JsValue, JsError> {

@@ -509,7 +509,9 @@ test('a first visit: the first screen explains and links, the pretrained model d
   const s0 = await strip();
   await page.waitForTimeout(500);
   assert.notEqual(await strip(), s0, 'the strip chart grows with the episode');
-  // command a skill: the generator is told right, the selector's own choice is shown beside
+  // command a skill: the generator is told right, the selector's own choice is shown beside;
+  // the shipped model's obedience was never measured (its benchmark has no counterfactual experts)
+  assert.equal(await page.textContent('#command-measured'), 'how often it obeys is not measured for this model (the commanded runs need i80-intent)');
   assert.equal(await page.isEnabled('#command-right'), true);
   await page.click('#command-right');
   assert.equal(await page.getAttribute('#command-right', 'aria-pressed'), 'true');
@@ -774,10 +776,12 @@ test('a model trained on i80-intent in the page shows its executed skills agains
   const label = await page.getAttribute('#skill-frequencies .freq-bars', 'aria-label');
   assert.match(label, /^left: model \d+%, experts \d+%; keep: model \d+%, experts \d+%; right: model \d+%, experts \d+%; modeTv 0\.\d{3}$/);
   assert.equal(await page.$$eval('#skill-frequencies .freq-row', (rows) => rows.length), 3);
-  // it drives the benchmark it learned on
+  // it drives the benchmark it learned on, and the line beside the command buttons says how
+  // often it obeyed a command in the core's commanded runs, beside the experts' law
   await page.click('#drive');
   await page.waitForFunction(() => /^ready: 681 demos/.test(document.getElementById('status').textContent), null, { timeout: 60000 });
   await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
+  assert.match(await page.textContent('#command-measured'), /^commanded from \d+ test starts, it did as told and arrived: left (\d+%|-) \(the experts' law (\d+%|-)\), keep (\d+%|-) \(the experts' law (\d+%|-)\), right (\d+%|-) \(the experts' law (\d+%|-)\); a command against the situation often ends in a collision$/);
   // a run on the synthetic benchmark has no modes: the chart goes
   await page.selectOption('#demo-source', 'synthetic');
   await page.click('#train');

@@ -17,12 +17,30 @@ function setCommand(c) {
   COMMAND_IDS.forEach((id, i) => $(id).setAttribute('aria-pressed', String(c === i)));
   $('command-info').textContent = c == null ? 'the selector chooses' : `you command ${core.skills[c]}`;
 }
+// What a command can be expected to do: the current model's commanded runs as the core measured
+// them at the end of its training (on i80-intent), or null.
+let measured = null;
+/** The current model's commanded report (`EvalReport.commanded`), or null where none was made. */
+export function setCommandMeasure(report) {
+  measured = report ?? null;
+}
+const pct = (x) => (x == null ? '-' : `${(100 * x).toFixed(0)}%`);
+/** The line beside the buttons: how often this model did what it was told, against the experts'. */
+function measuredLine(usable) {
+  if (!usable) return '';
+  if (!measured) return 'how often it obeys is not measured for this model (the commanded runs need i80-intent)';
+  const s = measured.success; const c = measured.ceiling;
+  return `commanded from ${measured.starts} test starts, it did as told and arrived: `
+    + core.skills.map((k) => `${k} ${pct(s[k])} (the experts' law ${pct(c[k])})`).join(', ')
+    + '; a command against the situation often ends in a collision';
+}
 /** The command buttons usable only while a label-conditioned generator drives. */
 function commandButtons(agent) {
   const usable = agent?.isConditioned === true;
   for (const id of COMMAND_IDS) $(id).disabled = !usable;
   if (!usable) setCommand(null);
   $('command-info').title = agent && !usable ? 'this model\'s generator takes no label (GAIL, BC)' : '';
+  $('command-measured').textContent = measuredLine(usable);
 }
 const commandable = () => view.mode?.name === 'drive' && view.mode.agent.isConditioned;
 COMMAND_IDS.forEach((id, i) => $(id).addEventListener('click', () => setCommand(command === i ? null : i)));

@@ -13,6 +13,7 @@ import { keyboardMode, isRecording, startRecording, stopRecording, recordedDrive
 
 export { $, recordedDrive };
 export { interleaved } from './state.js';
+export { setCommandMeasure } from './drive.js';
 
 const canvas = $('road');
 const ctx = canvas.getContext('2d');
