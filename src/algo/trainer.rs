@@ -426,20 +426,13 @@ fn lateral_onset_share(g: &Generated, spec: &TaskSpec, config: &TrainConfig) -> 
     }
     let (ad, gd) = (spec.action_size, spec.gaussian_dims());
     let keep = crate::data::Skill::Keep.index();
-    let lateral: Vec<_> = g
-        .episodes
-        .iter()
-        .filter(|ep| g.c.get(ep.start).is_some_and(|&c| c != keep))
-        .collect();
-    if lateral.is_empty() {
-        return None;
+    let (mut lateral, mut began) = (0usize, 0usize);
+    for ep in &g.episodes {
+        if g.c.get(ep.start).is_some_and(|&c| c != keep) {
+            lateral += 1;
+            let events = &g.a[ep.start * ad..(ep.start + ep.len) * ad];
+            began += usize::from(events.chunks(ad).any(|a| a[gd..].iter().any(|&e| e > 0.5)));
+        }
     }
-    let began = lateral
-        .iter()
-        .filter(|ep| {
-            (ep.start..ep.start + ep.len)
-                .any(|i| g.a[i * ad + gd..(i + 1) * ad].iter().any(|&e| e > 0.5))
-        })
-        .count();
-    Some(began as f64 / lateral.len() as f64)
+    (lateral > 0).then(|| began as f64 / lateral as f64)
 }

@@ -15,10 +15,9 @@ use super::evaluate::{evaluate_deployed, traces, Trace};
 use super::metrics::{episode_scores, EvalReport};
 use super::modes::{measured_episodes, modes, Counterfactual};
 use super::phases::phase_report;
-use super::rts::{evaluate_rts, RtsDrive, RtsEvaluation, TEST_SEED, VALIDATION_SEED};
+use super::rts::{evaluate_rts, match_seed, RtsDrive, RtsEvaluation};
 use crate::algo::Agent;
 use crate::choice::Choice;
-use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::task::rts::RtsInput;
 use crate::task::EvalTraffic;
@@ -229,15 +228,7 @@ impl Measured for RtsTask {
         o: &EvalOptions,
         _traced: bool,
     ) -> Result<(RtsEvaluation, Option<Vec<Trace>>)> {
-        let seed =
-            match o.split() {
-                Split::Test => TEST_SEED,
-                Split::Validation => VALIDATION_SEED,
-                Split::Train => return Err(Error::config(
-                    "split",
-                    "must be test or validation on Mini-RTS (it plays fresh games of their seeds)",
-                )),
-            };
+        let seed = match_seed(o.split())?;
         if o.sample_actions || o.traffic != EvalTraffic::Replay || o.intent_measures() {
             return Err(Error::config(
                 "sampleActions, traffic, modes, commanded and phases",

@@ -8,9 +8,10 @@ use std::rc::Rc;
 use serde::{Deserialize, Serialize};
 
 use crate::algo::{Agent, Hysteresis};
-use crate::data::rts_demo::target_of;
+use crate::data::rts_demo::{expert_of, target_of};
+use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
+use crate::rts::ai::{BuiltIn, Player, AGENT_FRAME_SKIP};
 use crate::rts::arena::{run_match_outcomes, MatchReport};
 use crate::rts::features::agent_state;
 use crate::rts::memory::Memory;
@@ -32,6 +33,21 @@ pub enum RtsDrive {
 pub const TEST_SEED: u64 = 1;
 /// Match seed of the learning curve's games (none shared with the test games).
 pub const VALIDATION_SEED: u64 = 2;
+
+/// The match seed of a split's fresh games: [`TEST_SEED`] or [`VALIDATION_SEED`].
+///
+/// # Errors
+/// [`Error::Config`] for the training split (Mini-RTS plays no training games).
+pub fn match_seed(split: Split) -> Result<u64> {
+    match split {
+        Split::Test => Ok(TEST_SEED),
+        Split::Validation => Ok(VALIDATION_SEED),
+        Split::Train => Err(Error::config(
+            "split",
+            "must be test or validation on Mini-RTS (it plays fresh games of their seeds)",
+        )),
+    }
+}
 
 /// What the players of one match share: decisions, right labels, the first error.
 #[derive(Debug, Default)]
@@ -167,19 +183,14 @@ pub struct RtsEvaluation {
 /// As [`run_match_outcomes`] (a match of no games).
 pub fn matched_experts(games: usize, seed: u64) -> Result<[f64; 2]> {
     let mut out = [0.0; 2];
-    for (label, opponent) in [(0, BuiltIn::Simple), (1, BuiltIn::HitNRun)] {
-        debug_assert_eq!(target_of(label), opponent);
+    for (label, rate) in out.iter_mut().enumerate() {
         let mut me = || {
-            let mut s = if label == 0 {
-                Script::anti_simple()
-            } else {
-                Script::anti_hit_n_run()
-            };
+            let mut s = expert_of(label);
             s.frame_skip = AGENT_FRAME_SKIP;
             Box::new(s) as Box<dyn Player>
         };
-        let mut them = || Box::new(opponent) as Box<dyn Player>;
-        out[label] = run_match_outcomes(&mut me, &mut them, games, seed)?
+        let mut them = || Box::new(target_of(label)) as Box<dyn Player>;
+        *rate = run_match_outcomes(&mut me, &mut them, games, seed)?
             .0
             .win_rate;
     }

@@ -357,10 +357,10 @@ impl AnyTrainer {
     pub fn evaluate_run_end(&self) -> Result<RunEnd> {
         let options = self.run_end_options();
         let experts = match self {
-            AnyTrainer::Rts(_) => Some(super::rts::matched_experts(
-                RUN_END_GAMES,
-                super::rts::VALIDATION_SEED,
-            )?),
+            AnyTrainer::Rts(_) => {
+                let seed = super::rts::match_seed(options.split())?;
+                Some(super::rts::matched_experts(RUN_END_GAMES, seed)?)
+            }
             AnyTrainer::Driving(_) => None,
         };
         Ok(RunEnd {

@@ -147,10 +147,11 @@ impl Trainer {
         to_js(&self.inner.iterate()?)
     }
 
-    /// The evaluation a short run ends with, and the split it read (`{ split, report }`): on
-    /// Mini-RTS 50 validation games against each built-in AI; on `i80-intent` 60 test episodes
-    /// with the executed skills against the experts' (`modes`) and the commanded runs; on other driving sets the test
-    /// split, or the training split of a set without test demonstrations (a recorded drive).
+    /// The evaluation a short run ends with, and the split it read (`{ split, report, experts }`):
+    /// on Mini-RTS 50 validation games against each built-in AI (and the matched experts' win
+    /// rates on them); on `i80-intent` 60 test episodes with the executed skills against the
+    /// experts' (`modes`) and the commanded runs; on other driving sets the test split, or the
+    /// training split of a set without test demonstrations (a recorded drive).
     #[wasm_bindgen(js_name = evaluateRunEnd, unchecked_return_type = "RunEnd")]
     pub fn evaluate_run_end(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.evaluate_run_end()?)

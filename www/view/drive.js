@@ -130,6 +130,7 @@ export function driveMode(bytes, from = null) {
   let set = view.demos;
   let order = orderFrom(from);
   const agent = Agent.load(bytes);
+  const holdSteps = agent.hysteresisSteps; // read once: render runs every frame
   const d = { k: 0, index: -1, name: -1, label: 0 };
   const begin = (k) => {
     if (view.demos !== set) {
@@ -179,7 +180,7 @@ export function driveMode(bytes, from = null) {
       // steps, so the held label and the most likely one can differ for a moment: say so
       const likely = d.probs ? [...d.probs].indexOf(Math.max(...d.probs)) : d.current;
       const held = agent.hasSelector && d.current >= 0 && likely !== d.current
-        ? `, held until ${core.skills[likely]} leads ${agent.hysteresisSteps} steps` : '';
+        ? `, held until ${core.skills[likely]} leads ${holdSteps} steps` : '';
       const own = !agent.hasSelector ? 'none (no selector)' : d.current >= 0 ? `${core.skills[d.current]}${p}${held}` : '-';
       $('hud-skill').textContent = told ? `told ${core.skills[d.driven]}; the selector's own: ${own}` : own;
     },
