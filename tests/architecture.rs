@@ -1,12 +1,12 @@
 //! The house rules of ARCHITECTURE.md, checked on the source: each layer imports only the layers
-//! below it (sim, data, nn, task, algo, eval, wasm, bin, in that order), no two files import each
+//! below it (sim, data, nn, task, algo, eval, experiment, report, wasm, bin, in that order), no two files import each
 //! other in a circle, and no source file is longer than 450 lines before its unit tests.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The layers, lowest first; a layer may import only layers of a lower rank (and itself).
-const RANK: [(&str, usize); 9] = [
+const RANK: [(&str, usize); 11] = [
     ("sim", 0),
     ("rts", 0),
     ("data", 1),
@@ -14,8 +14,10 @@ const RANK: [(&str, usize); 9] = [
     ("task", 3),
     ("algo", 4),
     ("eval", 5),
-    ("wasm", 6),
-    ("bin", 7),
+    ("experiment", 6),
+    ("report", 7),
+    ("wasm", 8),
+    ("bin", 9),
 ];
 const MAX_LINES: usize = 450;
 

@@ -254,7 +254,7 @@ fn a_gail_policy_deployed_with_sampled_actions_differs_by_draw_and_has_no_phases
 }
 
 #[test]
-fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row() {
+fn commanded_traces_follow_the_command_from_feasible_starts() {
     let task = intent_task();
     let agent = untrained(&task, "triple-gail");
     let got = Measured::commanded_traces(&task, &agent).unwrap().unwrap();
@@ -288,14 +288,6 @@ fn commanded_traces_follow_the_command_from_feasible_starts_and_are_drawn_by_row
         "{left_moves} of {}",
         experts[0].len()
     );
-    let svg =
-        super::figures::fig2_commanded(&[("experts".into(), experts), ("Triple-GAIL".into(), got)]);
-    assert_eq!(svg.matches("told keep").count(), 2);
-    // each row in its own colour
-    for colour in super::figures::SKILL_COLOURS {
-        assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
-    }
-    assert!(svg.matches("<polyline").count() > 100);
     // none for an unconditioned generator, nor off i80-intent
     assert!(Measured::commanded_traces(&task, &untrained(&task, "gail"))
         .unwrap()

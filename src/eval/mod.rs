@@ -1,5 +1,7 @@
-//! Evaluation: the paper's metrics, the per-skill position KL divergence, the evaluation of a
-//! deployed agent or of the expert, and the throughput benchmarks.
+//! Measuring one model on one task: the paper's metrics, the per-skill position KL divergence,
+//! the evaluation of a deployed agent, of the expert or of a controller that learns nothing
+//! (modes, commanded runs, phases, Mini-RTS games), the tasks by kind, and the throughput
+//! benchmarks. The experiment grid (`experiment`) and its tables (`report`) sit above.
 
 pub mod bench;
 pub mod commanded;
@@ -8,12 +10,7 @@ pub mod controller_report;
 pub mod controllers;
 pub mod deploy;
 pub mod deployments;
-pub mod differences;
 pub mod evaluate;
-pub mod experiment;
-pub mod figures;
-pub mod grid;
-pub mod intent_experiment;
 pub mod kl;
 pub mod measured;
 pub mod metrics;
@@ -23,12 +20,8 @@ pub mod options;
 pub mod phases;
 pub mod references;
 pub mod rts;
-pub mod rts_experiment;
 pub mod rts_selection;
-pub mod rts_tables;
 pub mod skills;
-pub mod stats;
-pub mod sweep;
 pub mod tasks;
 
 pub use controllers::{Controller, LabelSource};

@@ -1,17 +1,16 @@
 //! The tasks by kind: the one place that knows which tasks exist. The edges (the wasm boundary,
 //! the CLI) hold an [`AnyDemos`] and an [`AnyTrainer`] and never branch on the task; each task's
-//! evaluation sits behind [`Measured`] (`eval::measured`), and `eval::grid::run` is the one
-//! experiment runner of Tables I-III.
+//! evaluation sits behind [`Measured`] (`eval::measured`), and `experiment::grid::run` is the one
+//! experiment runner of Tables I-III (its runs of either task are `experiment::tasks::AnyRun`).
 //!
 //! A new task implements `Task` (in `task/`) and `Measured`, and is registered once: a variant
-//! of [`crate::task::TaskKind`], then of [`AnyDemos`], [`AnyTrainer`], [`AnyReport`] and
-//! [`AnyRun`], all in this file.
+//! of [`crate::task::TaskKind`], then of [`AnyDemos`], [`AnyTrainer`] and [`AnyReport`] in this
+//! file, and of `AnyRun` in `experiment::tasks`.
 
 use std::sync::Arc;
 
 use serde::Serialize;
 
-use super::grid::{run, GridSettings, Run, RunOptions, Variant};
 use super::measured::Measured;
 use super::metrics::EvalReport;
 use super::options::EvalOptions;
@@ -148,39 +147,6 @@ impl AnyDemos {
                 "needs Mini-RTS games (DemoSet.minirts, `rts demos`), not driving demonstrations",
             )),
         }
-    }
-
-    /// Train and evaluate one grid run on them (see [`run`]): on driving, the whole test split
-    /// (its episodes traced where `traces`); on Mini-RTS, `games` test games per AI and a tenth
-    /// of them (at least 50) of validation games for each learning-curve point.
-    ///
-    /// # Errors
-    /// As [`run`].
-    pub fn run(
-        &self,
-        grid: &GridSettings,
-        variant: &Variant,
-        seed: u64,
-        games: usize,
-        traces: bool,
-    ) -> Result<AnyRun> {
-        Ok(match self {
-            AnyDemos::Driving(s) => {
-                let o = RunOptions {
-                    traces,
-                    ..Default::default()
-                };
-                AnyRun::Driving(run(&HighwayTask::new(s.clone())?, grid, variant, seed, &o)?)
-            }
-            AnyDemos::Rts(s) => {
-                let o = RunOptions {
-                    test_episodes: Some(games),
-                    curve_episodes: Some((games / 10).max(50)),
-                    traces: false,
-                };
-                AnyRun::Rts(run(&RtsTask::new(s.clone()), grid, variant, seed, &o)?)
-            }
-        })
     }
 }
 
@@ -414,14 +380,4 @@ impl AnyTrainer {
     pub fn state_size(&self) -> usize {
         each!(AnyTrainer, self, t => t.spec().state_size)
     }
-}
-
-/// A run of either task, as its JSON file holds it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum AnyRun {
-    /// Driving (Tables I and II).
-    Driving(Run<EvalReport>),
-    /// Mini-RTS (Table III).
-    Rts(Run<RtsEvaluation>),
 }

@@ -224,7 +224,7 @@ pub fn bench_policy_steps(steps: usize, batch: usize) -> Result<JsValue, JsError
 /// the overrides being a training config's fields (`new Trainer({ ...overrides, preset }, demos)`).
 #[wasm_bindgen(unchecked_return_type = "{ name: string, overrides: Overrides<TrainConfig> }[]")]
 pub fn variants() -> Result<JsValue, JsError> {
-    let v: Vec<serde_json::Value> = crate::eval::experiment::variants()
+    let v: Vec<serde_json::Value> = crate::experiment::grid::variants()
         .into_iter()
         // a variant that changes the task's states, not the config, has no overrides to pass
         .filter(|v| v.history.is_none() && v.rts.is_none())

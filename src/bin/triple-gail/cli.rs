@@ -331,7 +331,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             games,
             compute,
         } => {
-            let grid = triple_gail::eval::experiment::GridSettings {
+            let grid = triple_gail::experiment::grid::GridSettings {
                 preset,
                 iterations,
                 curve_every,

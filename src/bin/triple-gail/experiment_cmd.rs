@@ -9,16 +9,18 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::data::DemoSet;
 use triple_gail::data::Split;
-use triple_gail::eval::experiment::{self, Baselines, GridSettings, RunRecord};
 use triple_gail::eval::{
-    evaluate_controller, evaluate_expert, expert_traces, figures, label_rule_accuracy, Controller,
+    evaluate_controller, evaluate_expert, expert_traces, label_rule_accuracy, Controller,
 };
+use triple_gail::experiment::grid::{self as experiment, GridSettings};
+use triple_gail::experiment::records::{intent_baselines, Baselines, RunRecord};
+use triple_gail::report::{figures, intent_tables, tables};
 use triple_gail::task::{HighwayTask, Task};
 
 use crate::data_cmd::DemoSource;
-use triple_gail::eval::rts_experiment::{scripted_rows, RtsRunRecord, ScriptedRow, RTS_VARIANTS};
 use triple_gail::eval::rts_selection::selection_baselines;
-use triple_gail::eval::rts_tables::{diagnosis_table, rts_differences, selection_table, table3};
+use triple_gail::experiment::rts::{scripted_rows, RtsRunRecord, ScriptedRow, RTS_VARIANTS};
+use triple_gail::report::rts_tables::{diagnosis_table, rts_differences, selection_table, table3};
 use triple_gail::task::TaskKind;
 use triple_gail::{Error, Result};
 
@@ -127,7 +129,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         None if a.task == TaskKind::Rts => RTS_VARIANTS.iter().map(|v| v.to_string()).collect(),
         None => experiment::variants()
             .iter()
-            .filter(|v| v.name != triple_gail::eval::grid::ABSORBING)
+            .filter(|v| v.name != experiment::ABSORBING)
             .map(|v| v.name.to_string())
             .collect(),
     };
@@ -284,7 +286,7 @@ fn baselines(task: &HighwayTask) -> Result<Baselines> {
         expert: evaluate_expert(task, &task.episodes(Split::Test))?,
         label_rule: label_rule_accuracy(task, Split::Test, 3),
         intent: if task.demos().intent_law.is_some() {
-            triple_gail::eval::intent_experiment::intent_baselines(task)?
+            intent_baselines(task)?
         } else {
             Default::default()
         },
@@ -372,22 +374,22 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     let base: Baselines =
         serde_json::from_str(&std::fs::read_to_string(&bf).map_err(|e| io(&bf, e))?)
             .map_err(|e| Error::Data(format!("{}: {e}", bf.display())))?;
-    let t1 = experiment::table1(&runs, &base);
-    let t2 = experiment::table2(&runs, &base);
+    let t1 = tables::table1(&runs, &base);
+    let t2 = tables::table2(&runs, &base);
     let write = |name: &str, s: &str| {
         let p = out.join(name);
         std::fs::write(&p, s).map_err(|e| io(&p, e))
     };
-    let diffs = triple_gail::eval::differences::differences(&runs);
+    let diffs = triple_gail::report::differences::differences(&runs);
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
     if runs.iter().any(|r| r.deployments.contains_key("argmax")) {
-        let it = triple_gail::eval::intent_experiment::intent_table(&runs, &base);
-        let id = triple_gail::eval::intent_experiment::intent_differences(&runs);
+        let it = intent_tables::intent_table(&runs, &base);
+        let id = intent_tables::intent_differences(&runs);
         write("intent.md", &it)?;
         write("intent-differences.md", &id)?;
-        let phases = triple_gail::eval::intent_experiment::intent_table2(&runs, &base);
+        let phases = intent_tables::intent_table2(&runs, &base);
         write("table2-phases.md", &phases)?;
         println!("{phases}");
         println!("{it}\n{id}");

@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use triple_gail::eval::experiment::{Baselines, RunRecord};
-use triple_gail::eval::sweep::{sweep_figure, sweep_table, SweepPoint};
+use triple_gail::experiment::records::{Baselines, RunRecord};
+use triple_gail::report::sweep::{sweep_figure, sweep_table, SweepPoint};
 use triple_gail::{Error, Result};
 
 use crate::experiment_cmd::read_runs;

@@ -8,12 +8,12 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
-use super::evaluate::Trace;
-use super::measured::{Measured, Summary};
-use super::options::EvalOptions;
 use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::eval::evaluate::Trace;
+use crate::eval::measured::{Measured, Summary};
+use crate::eval::options::EvalOptions;
 use crate::nn::Compute;
 use crate::task::rts::RtsInput;
 use crate::task::Head;

@@ -1,77 +1,14 @@
-//! The experiment on `i80-intent`: the rows that learn nothing with the benchmark's measures,
-//! the table of every model's deployments (modes, controllability, selection before the
-//! decision) and their differences.
+//! The tables of the experiment on `i80-intent`: every model's deployments (modes,
+//! controllability, selection before the decision) beside the rows that learn nothing
+//! (`experiment::records::intent_baselines`), their phases, and their differences.
 
-use std::collections::BTreeMap;
-
-use super::commanded::controller_commanded;
-use super::controllers::{Controller, LabelSource};
-use super::deployments::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use super::differences::difference_cell;
-use super::evaluate::evaluate_controller_with;
-use super::experiment::{cell, Baselines, RunRecord};
-use super::metrics::EvalReport;
-use super::modes::{measured_episodes, mode_report, Counterfactual};
-use super::phases::{phase_report, PhaseReport, PhaseScore, SelectionByPhase};
 use super::stats::{difference, estimate, paired_difference};
-use crate::data::Split;
-use crate::error::Result;
-use crate::task::{EvalTraffic, HighwayTask};
-
-/// The rows that learn nothing on `i80-intent`'s test split, in replay and in reactive traffic,
-/// each with its modes (50 deployments for the sampled intent autopilot, one otherwise), its
-/// commanded runs and (once, in replay) the phases of the law and the hindsight rule.
-///
-/// # Errors
-/// [`Error::Data`](crate::Error::Data) for demonstrations without intents.
-pub fn intent_baselines(task: &HighwayTask) -> Result<BTreeMap<String, EvalReport>> {
-    use super::controllers::Controller as C;
-    let mut out = BTreeMap::new();
-    for traffic in [EvalTraffic::Replay, EvalTraffic::Reactive] {
-        let t = task.clone().with_traffic(traffic);
-        let eps = measured_episodes(&t, Split::Test, true)?;
-        let cf = Counterfactual::new(&t, &eps)?;
-        for (name, c, label, k) in INTENT_ROWS {
-            let mut r = evaluate_controller_with(&t, c, label, Split::Test, None)?;
-            r.modes = Some(Box::new(mode_report(&t, c, label, Split::Test, true, k)?));
-            r.commanded = Some(Box::new(controller_commanded(&t, &cf, c)?));
-            if traffic == EvalTraffic::Replay && c == C::Zero {
-                r.phases = Some(Box::new(phase_report(&t, Split::Test, &eps, None)));
-            }
-            let key = match traffic {
-                EvalTraffic::Replay => name.to_string(),
-                EvalTraffic::Reactive => format!("{name}, reactive"),
-            };
-            out.insert(key, r);
-        }
-    }
-    Ok(out)
-}
-
-/// `i80-intent`'s rows that learn nothing: (name, controller, label, deployments for the modes).
-const INTENT_ROWS: [(&str, Controller, LabelSource, usize); 6] = [
-    ("zero", Controller::Zero, LabelSource::True, 1),
-    ("keep", Controller::Keep, LabelSource::True, 1),
-    (
-        "label-blind autopilot",
-        Controller::Autopilot,
-        LabelSource::True,
-        1,
-    ),
-    ("expert replay", Controller::Expert, LabelSource::True, 1),
-    (
-        "intent autopilot, true label",
-        Controller::IntentAutopilot,
-        LabelSource::True,
-        1,
-    ),
-    (
-        "intent autopilot, sampled label",
-        Controller::IntentAutopilot,
-        LabelSource::Sampled,
-        50,
-    ),
-];
+use super::tables::cell;
+use crate::eval::deployments::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
+use crate::eval::metrics::EvalReport;
+use crate::eval::phases::{PhaseReport, PhaseScore, SelectionByPhase};
+use crate::experiment::records::{Baselines, RunRecord, INTENT_ROWS};
 
 /// The `i80-intent` table as Markdown: per variant and deployment, skill success, success,
 /// `modeTv`, the abort rate, controllability (left / keep / right, and the smallest) and the
@@ -94,7 +31,7 @@ pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
         let c = |g: &dyn Fn(&EvalReport) -> Option<f64>, scale, digits| {
             cell(&f(g), scale, digits, false)
         };
-        let ctl = |g: fn(&super::commanded::Controllability) -> Option<f64>| {
+        let ctl = |g: fn(&crate::eval::commanded::Controllability) -> Option<f64>| {
             let v = f(&|r| r.commanded.as_ref().and_then(|c| g(&c.controllability)));
             estimate(&v).map_or("-".into(), |e| format!("{:.2}", e.mean))
         };
@@ -400,8 +337,9 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::experiment::{baselines_of, run_with};
     use super::*;
+    use crate::experiment::records::{baselines_of, run_with};
+    use std::collections::BTreeMap;
 
     /// A run of `variant` whose `i80-intent` deployments have `modeTv` `tv` (argmax and its
     /// stochastic deployment) and controllability `ctl`.
@@ -409,12 +347,12 @@ mod tests {
         let mut r = run_with(variant, seed, None);
         let report = |tv: f64| {
             let mut x = r.test.clone();
-            x.modes = Some(Box::new(super::super::modes::ModeReport {
+            x.modes = Some(Box::new(crate::eval::modes::ModeReport {
                 mode_tv: tv,
                 ..Default::default()
             }));
-            x.commanded = Some(Box::new(super::super::commanded::CommandedReport {
-                controllability: super::super::commanded::Controllability {
+            x.commanded = Some(Box::new(crate::eval::commanded::CommandedReport {
+                controllability: crate::eval::commanded::Controllability {
                     min: Some(ctl),
                     ..Default::default()
                 },

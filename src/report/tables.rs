@@ -1,44 +1,17 @@
-//! Tables I and II: the driving grid's runs (`eval::grid::run` trains every variant over several
-//! seeds and evaluates each on the test split, with the selected label and, where the generator
-//! is conditioned, with the true label), beside the rows a benchmark gives for free.
+//! Tables I and II: the driving grid's runs (`experiment::grid::run` trains every variant over
+//! several seeds and evaluates each on the test split, with the selected label and, where the
+//! generator is conditioned, with the true label), beside the rows a benchmark gives for free.
 //!
 //! One run is one [`RunRecord`] (a JSON file); [`table1`] and [`table2`] render any set of them
 //! as Markdown with the mean and 95% interval over seeds and the paper's own numbers beside,
 //! `differences.rs` the paired differences, so a grid can be
 //! run in pieces, resumed, or merged from several machines.
 
-use std::collections::BTreeMap;
-
-use serde::{Deserialize, Serialize};
-
-use super::deployments::NO_HYSTERESIS;
-use super::grid::{reports_of, At, SHORT_LAGS};
-pub use super::grid::{run_config, variant, variants, CurvePoint, GridSettings, Variant};
-use super::metrics::{EvalReport, SelectionAccuracy};
 use super::stats::estimate;
-
-/// One trained and evaluated driving run (a JSON file of the grid).
-pub type RunRecord = super::grid::Run<EvalReport>;
-
-/// The rows that learn nothing, measured once (they have no seed).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub struct Baselines {
-    /// Constant speed, zero steering.
-    pub zero: EvalReport,
-    /// The label-blind IDM lane keeper.
-    pub keep: EvalReport,
-    /// The label-blind IDM + MOBIL autopilot (the synthetic experts' own law).
-    pub autopilot: EvalReport,
-    /// The expert replaying its actions.
-    pub expert: EvalReport,
-    /// The rule that reads the label from the lateral displacement so far.
-    pub label_rule: SelectionAccuracy,
-    /// On `i80-intent`: the rows that learn nothing with the benchmark's measures, by name
-    /// (made by `intent_baselines`).
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub intent: BTreeMap<String, EvalReport>,
-}
+use crate::eval::deployments::NO_HYSTERESIS;
+use crate::eval::metrics::EvalReport;
+use crate::experiment::grid::{reports_of, At, SHORT_LAGS};
+use crate::experiment::records::{Baselines, RunRecord};
 
 /// Mean and sample standard deviation.
 pub fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -230,53 +203,6 @@ pub fn table2(runs: &[RunRecord], base: &Baselines) -> String {
         100.0 * l.pre_crossing
     );
     s
-}
-
-/// Rows that learn nothing for a test: `r` for every controller row, and `intent`.
-#[cfg(test)]
-pub(crate) fn baselines_of(r: &EvalReport, intent: BTreeMap<String, EvalReport>) -> Baselines {
-    Baselines {
-        zero: r.clone(),
-        keep: r.clone(),
-        autopilot: r.clone(),
-        expert: r.clone(),
-        label_rule: SelectionAccuracy::default(),
-        intent,
-    }
-}
-
-/// A run of `variant` with seed `seed` from a committed run file, its test outcomes replaced
-/// by `skill[e]` over 120 episodes of 40 scenes (or its means alone without `skill`).
-#[cfg(test)]
-pub(crate) fn run_with(variant: &str, seed: u64, skill: Option<&[bool]>) -> RunRecord {
-    let text = include_str!("../../docs/results/runs/gail-s1.json");
-    let mut r: RunRecord = serde_json::from_str(text).unwrap();
-    r.variant = variant.into();
-    r.seed = seed;
-    r.traces = None;
-    // a run of the means alone, as made before per-episode outcomes were kept
-    r.test.per_episode = None;
-    if let Some(skill) = skill {
-        r.test.per_episode = Some(
-            skill
-                .iter()
-                .enumerate()
-                .map(|(e, &ok)| super::metrics::EpisodeScore {
-                    episode: e,
-                    scene: e / 3,
-                    success: true,
-                    skill_success: ok,
-                    collided: false,
-                    distance_m: 200.0,
-                    label: None,
-                    realised: None,
-                })
-                .collect(),
-        );
-        r.test.skill_success_rate =
-            skill.iter().filter(|&&x| x).count() as f64 / skill.len() as f64;
-    }
-    r
 }
 
 #[cfg(test)]

@@ -5,12 +5,12 @@
 //! the same test games, game `k` of each match starting the same).
 
 use super::differences::{difference_cell, Side, TG};
-use super::experiment::cell;
-use super::grid::{reports_of, At};
-use super::rts::{RtsEvaluation, RtsMatch};
-use super::rts_experiment::{RtsRunRecord, ScriptedRow};
-use super::rts_selection::SelectionRow;
 use super::stats::difference;
+use super::tables::cell;
+use crate::eval::rts::{RtsEvaluation, RtsMatch};
+use crate::eval::rts_selection::SelectionRow;
+use crate::experiment::grid::{reports_of, At};
+use crate::experiment::rts::{RtsRunRecord, ScriptedRow};
 
 /// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
 const TABLE3: [(&str, &str, bool, &str); 13] = [
@@ -189,7 +189,7 @@ pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> Str
         let of = reports_of(runs, variant, At::Selected);
         let demo: Vec<_> = of.iter().filter_map(|e| e.demo_selection).collect();
         let c = |v: Vec<f64>| cell(&v, 100.0, 1, false);
-        type Pick = fn(&super::rts::DemoSelection) -> [f64; 2];
+        type Pick = fn(&crate::eval::rts::DemoSelection) -> [f64; 2];
         let picks: [(&str, Pick); 2] = [
             ("experts' test games", |d| d.with_prev),
             ("experts' test games, previous action zeroed", |d| {
@@ -325,18 +325,21 @@ pub fn diagnosis_table(runs: &[RtsRunRecord]) -> String {
         if label || of.is_empty() || of.iter().all(|r| r.curve[0].d_accuracy.is_none()) {
             continue;
         }
-        let at = |f: fn(&super::grid::CurvePoint) -> Option<f64>, last: bool| -> Vec<f64> {
-            of.iter()
-                .filter_map(|r| {
-                    f(if last {
-                        r.curve.last()?
-                    } else {
-                        r.curve.first()?
+        let at =
+            |f: fn(&crate::experiment::grid::CurvePoint) -> Option<f64>, last: bool| -> Vec<f64> {
+                of.iter()
+                    .filter_map(|r| {
+                        f(if last {
+                            r.curve.last()?
+                        } else {
+                            r.curve.first()?
+                        })
                     })
-                })
-                .collect()
-        };
-        let pair = |f: fn(&super::grid::CurvePoint) -> Option<f64>, scale: f64, digits: usize| {
+                    .collect()
+            };
+        let pair = |f: fn(&crate::experiment::grid::CurvePoint) -> Option<f64>,
+                    scale: f64,
+                    digits: usize| {
             format!(
                 "{} / {}",
                 cell(&at(f, false), scale, digits, false),

@@ -4,8 +4,9 @@
 
 use std::fmt::Write as _;
 
-use super::evaluate::Trace;
-use super::experiment::{CurvePoint, RunRecord};
+use crate::eval::evaluate::Trace;
+use crate::experiment::grid::CurvePoint;
+use crate::experiment::records::RunRecord;
 
 /// Skill colours, as in the paper's Figure 2: left blue, keep green, right red.
 pub const SKILL_COLOURS: [&str; 3] = ["#1f6fd1", "#2a9d3c", "#d62728"];
@@ -377,6 +378,29 @@ mod tests {
         // a model without a selector is coloured by the demonstration's label: one run
         let svg = fig2(&[("model".into(), vec![t], true)]);
         assert_eq!(svg.matches("<polyline").count(), 1, "{svg}");
+    }
+
+    #[test]
+    fn commanded_figure_draws_each_row_in_the_colour_it_was_told() {
+        // a trace told right whose selected labels say keep: drawn in right's colour all along
+        let t = |y: f32| Trace {
+            label: 1,
+            points: (0..20).map(|i| (i as f32 * 5.0, y)).collect(),
+            selected: vec![1; 19],
+        };
+        let per_label = vec![vec![t(2.0)], vec![t(5.0), t(6.0)], vec![t(9.0)]];
+        let svg = fig2_commanded(&[
+            ("experts".into(), per_label.clone()),
+            ("Triple-GAIL".into(), per_label),
+        ]);
+        assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
+        assert_eq!(svg.matches("told keep (2 starts)").count(), 2, "{svg}");
+        assert_eq!(svg.matches("told left (1 starts)").count(), 2, "{svg}");
+        for colour in SKILL_COLOURS {
+            assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
+        }
+        // one polyline per trace: 4 traces in each of 2 columns
+        assert_eq!(svg.matches("<polyline").count(), 8, "{svg}");
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! Table III: the Mini-RTS grid's runs (`eval::grid::run` trains every variant over several
+//! Table III: the Mini-RTS grid's runs (`experiment::grid::run` trains every variant over several
 //! seeds, each model playing fresh games against SIMPLE and HIT_N_RUN: test match seed
 //! [`TEST_SEED`], the learning curve's validation games seed [`VALIDATION_SEED`]), beside the
 //! scripted rows: the experts matched and mismatched, the built-in AIs, and two players that learn
@@ -7,9 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::grid::Run;
-use super::rts::RtsEvaluation;
-pub use super::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::error::Result;
+use crate::eval::rts::RtsEvaluation;
+pub use crate::eval::rts::{TEST_SEED, VALIDATION_SEED};
 use crate::rts::ai::{BuiltIn, Player, Script, AGENT_FRAME_SKIP};
 use crate::rts::arena::{game_seed, run_match, EveryTicks, MatchReport};
 use crate::rts::expert::{Expert, Idle, RandomPlayer};
@@ -151,8 +151,8 @@ fn small(
     train: usize,
     iterations: usize,
     curve_every: usize,
-) -> (crate::task::RtsTask, super::experiment::GridSettings) {
-    use super::experiment::GridSettings;
+) -> (crate::task::RtsTask, super::grid::GridSettings) {
+    use super::grid::GridSettings;
     use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
     use crate::task::RtsTask;
     let set = RtsDemoSet::generate(&RtsDemoConfig {
@@ -174,7 +174,7 @@ fn small(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::experiment::variant;
+    use crate::experiment::grid::variant;
 
     #[test]
     fn scripted_rows_measure_the_experts_and_the_floors() {
@@ -208,18 +208,20 @@ mod tests {
     fn a_run_trains_evaluates_and_renders_into_table_three() {
         let _g = crate::algo::tests::burn_lock();
         let (task, grid) = small(2, 3, 2, 1);
-        let opts = crate::eval::grid::RunOptions {
+        let opts = crate::experiment::grid::RunOptions {
             test_episodes: Some(6),
             curve_episodes: Some(4),
             traces: false,
         };
-        let tg = crate::eval::grid::run(&task, &grid, &variant("triple-gail").unwrap(), 1, &opts)
-            .unwrap();
+        let tg =
+            crate::experiment::grid::run(&task, &grid, &variant("triple-gail").unwrap(), 1, &opts)
+                .unwrap();
         assert_eq!(tg.curve.len(), 2);
         assert!(tg.curve.iter().all(|p| p.selection_accuracy.is_some()));
         assert_eq!(tg.test.vs_simple.report.games, 6);
         assert!(tg.test_label.is_some(), "conditioned: the +label row too");
-        let bc = crate::eval::grid::run(&task, &grid, &variant("bc").unwrap(), 1, &opts).unwrap();
+        let bc =
+            crate::experiment::grid::run(&task, &grid, &variant("bc").unwrap(), 1, &opts).unwrap();
         assert!(bc.test_label.is_none() && bc.curve[0].selection_accuracy.is_none());
         // the selector is scored on the experts' games too, with and without a_prev
         let d = tg.test.demo_selection.expect("a selector");
@@ -245,7 +247,7 @@ mod tests {
         // the ceiling is at least a coin on every label and at least the remembering rule's
         assert!(base[3].per_label.iter().all(|&a| a >= 0.5));
         let runs = [tg, bc];
-        let table = crate::eval::rts_tables::table3(&runs, &scripted_rows(10, 1).unwrap());
+        let table = crate::report::rts_tables::table3(&runs, &scripted_rows(10, 1).unwrap());
         for row in [
             "| BC |",
             "| Triple-GAIL |",
@@ -254,18 +256,18 @@ mod tests {
         ] {
             assert!(table.contains(row), "{row} in\n{table}");
         }
-        let sel = crate::eval::rts_tables::selection_table(&runs, &base);
+        let sel = crate::report::rts_tables::selection_table(&runs, &base);
         assert!(sel.contains("| always anti-SIMPLE (learns nothing) | experts' test games | 100.0 | 0.0 | 50.0 |"), "{sel}");
         assert!(
             sel.contains("| Triple-GAIL | its own test games |"),
             "{sel}"
         );
-        let diag = crate::eval::rts_tables::diagnosis_table(&runs);
+        let diag = crate::report::rts_tables::diagnosis_table(&runs);
         assert!(
             diag.contains("| Triple-GAIL |") && !diag.contains("| BC |"),
             "{diag}"
         );
-        let diff = crate::eval::rts_tables::rts_differences(&runs);
+        let diff = crate::report::rts_tables::rts_differences(&runs);
         assert!(diff.contains("| Triple-GAIL - BC | 1 / 1 |"), "{diff}");
         assert!(!table.contains("| GAIL |"), "no runs, no row");
     }
@@ -307,7 +309,7 @@ mod reward {
 #[cfg(test)]
 mod learning {
     use super::*;
-    use crate::eval::experiment::variant;
+    use crate::experiment::grid::variant;
 
     /// Behaviour cloning given the true label, on a small budget, wins clearly more often than
     /// the players that learn nothing (random actions win about 17% against SIMPLE and 19%
@@ -321,12 +323,12 @@ mod learning {
         let wins: Vec<(f64, f64)> = LEARNING_SEEDS[..3]
             .iter()
             .map(|&seed| {
-                let r = crate::eval::grid::run(
+                let r = crate::experiment::grid::run(
                     &task,
                     &grid,
                     &variant("bc+label").unwrap(),
                     seed,
-                    &crate::eval::grid::RunOptions {
+                    &crate::experiment::grid::RunOptions {
                         test_episodes: Some(200),
                         curve_episodes: Some(50),
                         traces: false,

@@ -1,13 +1,12 @@
 //! The paired differences of Tables I and II that the README may state: each with its 95%
 //! interval from a bootstrap over seeds and test scenes (`stats`), in bold where it excludes 0.
 
-use super::deployments::NO_HYSTERESIS;
-use super::grid::{reports_of, At, SHORT_LAGS};
-use super::metrics::{EpisodeScore, EvalReport};
-
 /// One driving run of the grid.
-type RunRecord = super::grid::Run<EvalReport>;
 use super::stats::{difference, paired_difference, Difference};
+use crate::eval::deployments::NO_HYSTERESIS;
+use crate::eval::metrics::{EpisodeScore, EvalReport};
+use crate::experiment::grid::{reports_of, At, SHORT_LAGS};
+use crate::experiment::records::RunRecord;
 
 /// One side of a difference: a variant and which of its test evaluations it reads.
 pub(crate) type Side = (&'static str, At);
@@ -223,8 +222,8 @@ pub fn differences(runs: &[RunRecord]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::experiment::run_with;
     use super::*;
+    use crate::experiment::records::run_with;
 
     #[test]
     fn differences_resolve_only_what_their_interval_separates() {

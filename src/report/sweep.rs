@@ -7,9 +7,10 @@
 
 use std::fmt::Write as _;
 
-use super::experiment::{cell, Baselines, RunRecord};
-use super::metrics::EvalReport;
 use super::stats::estimate;
+use super::tables::cell;
+use crate::eval::metrics::EvalReport;
+use crate::experiment::records::{Baselines, RunRecord};
 
 /// The models of the sweep, in its order, with their colours.
 const MODELS: [(&str, &str); 3] = [
@@ -284,9 +285,9 @@ pub fn sweep_figure(points: &[SweepPoint]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::experiment::{baselines_of, run_with};
-    use super::super::modes::ModeReport;
     use super::*;
+    use crate::eval::modes::ModeReport;
+    use crate::experiment::records::{baselines_of, run_with};
 
     fn point(label: &str, tv: f64) -> SweepPoint {
         let mut runs = Vec::new();
