@@ -123,6 +123,9 @@ pub fn drive(
     mut act: impl FnMut(&mut crate::sim::Env, usize) -> [f64; 2],
 ) -> Result<Vec<EpisodeResult>> {
     let mut envs = Vec::new();
+    // an action of the task's size: with the onset head the event's two dimensions stay 0 (the
+    // rule steers its own changes)
+    let width = task.spec().action_size;
     run_episodes(
         task,
         &mut envs,
@@ -131,8 +134,10 @@ pub fn drive(
         &mut |req, envs, out| {
             for (j, (&slot, &ep)) in req.slots.iter().zip(req.episodes).enumerate() {
                 let a = act(envs[slot].env_mut(), ep);
-                out[2 * j] = a[0] as f32;
-                out[2 * j + 1] = a[1] as f32;
+                let row = &mut out[width * j..width * (j + 1)];
+                row.fill(0.0);
+                row[0] = a[0] as f32;
+                row[1] = a[1] as f32;
             }
             Ok(())
         },

@@ -7,7 +7,7 @@ use crate::algo::tests::{burn_lock, quick};
 use crate::algo::{Agent, Trainer};
 use crate::data::synthetic::{generate, Benchmark};
 use crate::data::Split;
-use crate::task::{HighwayTask, Task};
+use crate::task::{HighwayTask, LawPart, Task};
 
 use super::commanded::{controller_commanded, crossing_step};
 use super::controllers::{intent_direction, Controller, LabelSource};
@@ -292,4 +292,68 @@ fn commanded_traces_follow_the_command_from_feasible_starts() {
     assert!(Measured::commanded_traces(&task, &untrained(&task, "gail"))
         .unwrap()
         .is_none());
+}
+
+/// The law's parts (`EvalOptions::law`): handing the onset to the experts' law makes a model
+/// whose own event never fires change lanes as told, and handing it everything (with the
+/// primitive) drives well above the model; the options that cannot apply are refused.
+#[test]
+fn the_law_takes_over_the_parts_it_is_given() {
+    let _guard = burn_lock();
+    let task = intent_task().with_primitive().unwrap();
+    // an event that never fires on its own: a threshold the untrained logits never pass
+    let agent = untrained(&task, "triple-gail")
+        .with_onset_threshold(Some(0.999))
+        .unwrap();
+    let eval = |law: Option<LawPart>| {
+        let o = EvalOptions {
+            split: Some(Split::Validation),
+            demo_labels: true,
+            per_episode: true,
+            law,
+            ..Default::default()
+        };
+        Measured::measure(&task, &agent, &o).unwrap()
+    };
+    let changed_as_told = |r: &crate::eval::EvalReport| {
+        let eps = r.per_episode.as_ref().unwrap();
+        let lateral: Vec<_> = eps.iter().filter(|e| e.label != Some(1)).collect();
+        let told = lateral.iter().filter(|e| e.realised == e.label).count();
+        (told, lateral.len())
+    };
+    let (own, n) = changed_as_told(&eval(None));
+    let (law, _) = changed_as_told(&eval(Some(LawPart::Onset)));
+    assert!(n >= 30, "{n} lateral episodes");
+    // (its untrained steering drifts a few across a marking without an event)
+    assert!(
+        law >= own + n / 3,
+        "the law's onset: {law} of {n} changed as told, {own} without it"
+    );
+    eprintln!("changed as told: {own} of {n} by the model's own event, {law} by the law's");
+    // everything handed over but the untrained steering before a change (which drifts the ego
+    // off the lane centre, where the law does not commit): well above the model's own
+    let own_success = eval(None).skill_success_rate;
+    let both = eval(Some(LawPart::Both)).skill_success_rate;
+    eprintln!("skill success: {own_success} the model's own, {both} with everything the law's");
+    assert!(both >= own_success + 0.1, "{both} against {own_success}");
+    // a rule's actions on the onset head's task (its event none) drive as on the plain task
+    let ceiling = |t: &HighwayTask| {
+        crate::eval::evaluate_controller_with(
+            t,
+            Controller::IntentAutopilot,
+            LabelSource::True,
+            Split::Validation,
+            None,
+        )
+        .unwrap()
+    };
+    assert_eq!(ceiling(&task), ceiling(&intent_task()));
+    // refused: the onset of a model without the onset head; the law off a benchmark of intents
+    let plain = intent_task();
+    let err = plain.clone().with_law(Some(LawPart::Onset)).err().unwrap();
+    assert!(err.to_string().contains("onset head"), "{err}");
+    assert!(plain.with_law(Some(LawPart::Acceleration)).is_ok());
+    let synthetic = HighwayTask::new(crate::algo::tests::benchmark()).unwrap();
+    let err = synthetic.with_law(Some(LawPart::Both)).err().unwrap();
+    assert!(err.to_string().contains("benchmark of intents"), "{err}");
 }

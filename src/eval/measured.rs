@@ -149,7 +149,7 @@ impl Measured for HighwayTask {
         o: &EvalOptions,
         traced: bool,
     ) -> Result<(EvalReport, Option<Vec<Trace>>)> {
-        let task = self.clone().with_traffic(o.traffic);
+        let task = self.clone().with_traffic(o.traffic).with_law(o.law)?;
         let d = Deployment {
             drive: o.drive()?,
             sample_actions: o.sample_actions,
@@ -229,9 +229,10 @@ impl Measured for RtsTask {
         _traced: bool,
     ) -> Result<(RtsEvaluation, Option<Vec<Trace>>)> {
         let seed = match_seed(o.split())?;
-        if o.sample_actions || o.traffic != EvalTraffic::Replay || o.intent_measures() {
+        let law = o.law.is_some();
+        if o.sample_actions || o.traffic != EvalTraffic::Replay || o.intent_measures() || law {
             return Err(Error::config(
-                "sampleActions, traffic, modes, commanded and phases",
+                "sampleActions, traffic, law, modes, commanded and phases",
                 "are driving options (Mini-RTS plays the selector's label or the true one)",
             ));
         }

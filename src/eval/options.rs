@@ -7,7 +7,7 @@ use super::deploy::Drive;
 use crate::choice::Choice;
 use crate::data::Split;
 use crate::error::{Error, Result};
-use crate::task::EvalTraffic;
+use crate::task::{EvalTraffic, LawPart};
 
 /// Mini-RTS games per built-in AI of an evaluation that names no number.
 pub const RTS_DEFAULT_GAMES: usize = 100;
@@ -34,6 +34,9 @@ pub struct EvalOptions {
     pub sample_actions: bool,
     /// Driving: the other cars of the evaluation episodes (`replay` by default).
     pub traffic: EvalTraffic,
+    /// `i80-intent`, a diagnostic: the part of the model's action the experts' law takes over
+    /// (`onset`, `acceleration` or `both`; none by default).
+    pub law: Option<LawPart>,
     /// `i80-intent`: measure the deployment's skills against the counterfactual experts on the
     /// split's starts in lanes 2-5 (`modeTv`, blending), with this many deployments per start.
     pub modes: Option<usize>,

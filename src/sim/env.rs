@@ -339,6 +339,13 @@ impl Env {
         self.driver.act(&mut self.world, 0).0
     }
 
+    /// [`Env::intent_autopilot_action`] and the lane the autopilot then steers for (its own
+    /// lane until it decides a change).
+    pub fn intent_autopilot_decision(&mut self, direction: i8) -> ([f64; 2], u8) {
+        let a = self.intent_autopilot_action(direction);
+        (a, self.world.drivers[0].target_lane)
+    }
+
     /// The ego's intent, once given (by [`Env::intent_autopilot_action`]).
     pub fn ego_intent(&self) -> Option<super::intent::Intent> {
         self.world.drivers[0].intent

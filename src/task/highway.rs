@@ -7,10 +7,9 @@
 
 use std::sync::Arc;
 
-use serde::{Deserialize, Serialize};
-
+pub use super::highway_eval::{EvalTraffic, LawPart};
 use super::highway_state::{
-    observed_lane, onset_direction, LateralHistory, Manoeuvre, StateLayout,
+    observed_lane, onset_direction, state_layout, LateralHistory, Manoeuvre, StateLayout,
 };
 use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
 use crate::data::{DemoSet, Split};
@@ -22,21 +21,6 @@ use crate::sim::{Env, Outcome, SimConfig};
 /// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
 pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
 
-/// The layout of the states of a task on `set`: [`StateLayout::intent`] on a set of latent
-/// intents (four lags and the route features), all six lags otherwise.
-pub fn state_layout(set: &DemoSet) -> StateLayout {
-    if set.demos.iter().any(|d| d.intent.is_some()) {
-        StateLayout::intent()
-    } else {
-        StateLayout::FULL
-    }
-}
-
-/// The number of history features of states on `set` ([`state_layout`]).
-pub fn history_size(set: &DemoSet) -> usize {
-    state_layout(set).lags
-}
-
 /// The driving task: demonstrations of a [`DemoSet`] replayed in the highway simulator, states of
 /// `37 + history` features (the history: all six lags, or four on `i80-intent`), actions `[acceleration m/s^2, steering rad]`, three labels.
 #[derive(Clone)]
@@ -46,23 +30,8 @@ pub struct HighwayTask {
     layout: StateLayout,
     traffic: EvalTraffic,
     primitive: bool,
+    law: Option<LawPart>,
 }
-
-/// The other cars of an evaluation episode (training always replays the demonstration's scene).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "kebab-case")]
-pub enum EvalTraffic {
-    /// They follow their recorded tracks (the paper's replay simulator); the recorded follower
-    /// in the expert's target lane reacts from the expert's decision, which a policy can read.
-    #[default]
-    Replay,
-    /// They start from the scene and then drive by the benchmark's own law (IDM + MOBIL, and on
-    /// `i80-intent` intents of their own): nothing in them tells what the expert did.
-    Reactive,
-}
-
-crate::choice::choice!(EvalTraffic { Replay => "replay", Reactive => "reactive" });
 
 impl HighwayTask {
     /// A task over `set`; the simulator uses its default configuration (replayed traffic).
@@ -88,7 +57,29 @@ impl HighwayTask {
             sim,
             traffic: EvalTraffic::Replay,
             primitive: false,
+            law: None,
         })
+    }
+
+    /// The same task with `part` of the model's action taken over by the experts' law in every
+    /// episode (a diagnostic, [`LawPart`]; `None`: the model's own).
+    ///
+    /// # Errors
+    /// [`Error::Config`] on a benchmark without an intent law, or for the onset on a task without
+    /// the onset head.
+    pub fn with_law(mut self, part: Option<LawPart>) -> Result<Self> {
+        if part.is_some() && self.set.intent_law.is_none() {
+            let why = "the experts' law drives only on a benchmark of intents (i80-intent)";
+            return Err(Error::config("law", why));
+        }
+        if part.is_some_and(LawPart::onset) && !self.layout.phase {
+            return Err(Error::config(
+                "law",
+                "the onset is a part of the onset head's models only",
+            ));
+        }
+        self.law = part;
+        Ok(self)
     }
 
     /// The same task with evaluation episodes in `traffic`.
@@ -223,6 +214,8 @@ pub struct HighwayEnv {
     manoeuvre: Manoeuvre,
     primitive: bool,
     start_lane: i32,
+    law: Option<LawPart>,
+    direction: i8,
 }
 
 impl TaskEnv for HighwayEnv {
@@ -240,6 +233,7 @@ impl TaskEnv for HighwayEnv {
         self.history.reset(&self.env);
         self.manoeuvre = Manoeuvre::default();
         self.start_lane = self.lane();
+        self.direction = self.set.demos[episode].skill.index() as i8 - 1;
         Ok(())
     }
 
@@ -252,6 +246,16 @@ impl TaskEnv for HighwayEnv {
     /// 0.5) begins a lane change, unless one is under way or the lane does not exist; with the
     /// primitive, a change under way is steered by the lane tracker (`action[1]` ignored).
     fn step(&mut self, action: &[f32]) -> EnvStep {
+        let mut law = [0f32; 4];
+        let action = match self.law {
+            Some(part) => {
+                let own = &mut law[..action.len()];
+                own.copy_from_slice(action);
+                part.apply(&mut self.env, self.direction, self.manoeuvre.active(), own);
+                &law[..action.len()]
+            }
+            None => action,
+        };
         let steer = if self.layout.phase {
             self.manoeuvre
                 .before_step(&self.env, action, self.primitive)
@@ -438,6 +442,8 @@ impl Task for HighwayTask {
             manoeuvre: Manoeuvre::default(),
             primitive: self.primitive,
             start_lane: 0,
+            law: self.law,
+            direction: 0,
         })
     }
 }

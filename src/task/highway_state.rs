@@ -18,6 +18,7 @@
 //! products and ratios gap acceptance reads, which a small network does not find from the few
 //! lane-change onsets of a training set.
 
+use crate::data::DemoSet;
 use crate::error::{Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::sim::observe::{NEIGHBOUR_RANGE_M, OBS_SIZE};
@@ -123,6 +124,21 @@ impl StateLayout {
             );
         }
     }
+}
+
+/// The layout of the states of a task on `set`: [`StateLayout::intent`] on a set of latent
+/// intents (four lags and the route features), all six lags otherwise.
+pub fn state_layout(set: &DemoSet) -> StateLayout {
+    if set.demos.iter().any(|d| d.intent.is_some()) {
+        StateLayout::intent()
+    } else {
+        StateLayout::FULL
+    }
+}
+
+/// The number of history features of states on `set` ([`state_layout`]).
+pub fn history_size(set: &DemoSet) -> usize {
+    state_layout(set).lags
 }
 
 /// The history features of step `t` given the ego's lateral positions `ys[0..=t]` since the

@@ -6,12 +6,14 @@
 //! a tiny task for tests and for reading how a task is built.
 
 pub mod highway;
+pub mod highway_eval;
 pub mod highway_state;
 pub mod line;
 pub mod rts;
 pub mod tracker;
 
-pub use highway::{history_size, EvalTraffic, HighwayTask};
+pub use highway::{EvalTraffic, HighwayTask, LawPart};
+pub use highway_state::history_size;
 pub use rts::RtsTask;
 
 use crate::data::Split;

@@ -13,7 +13,7 @@ use triple_gail::eval::options::EvalOptions;
 use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
 use triple_gail::eval::{Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
-use triple_gail::task::{EvalTraffic, TaskKind};
+use triple_gail::task::{EvalTraffic, LawPart, TaskKind};
 
 use crate::args::{choice, print};
 use crate::data_cmd::DemoSource;
@@ -132,6 +132,11 @@ pub struct EvalCli {
     /// The other cars: replay (their recorded tracks) or reactive (the benchmark's own law).
     #[arg(long, default_value = "replay", value_parser = choice::<EvalTraffic>())]
     pub traffic: EvalTraffic,
+    /// A diagnostic on i80-intent: the experts' law (the intent autopilot told each
+    /// demonstration's own label) takes over the model's onset event, its acceleration, or both,
+    /// from wherever the model has brought the ego, to tell what each part of the model costs.
+    #[arg(long, value_parser = choice::<LawPart>(), requires = "model")]
+    pub law: Option<LawPart>,
     /// Task: driving (the I-80 benchmark) or rts (Mini-RTS: win rates against both built-in AIs
     /// over fresh games).
     #[arg(long, default_value = "driving", value_parser = choice::<TaskKind>())]
@@ -208,6 +213,7 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         deploy: e.deploy,
         sample_actions: e.sample_actions,
         traffic: e.traffic,
+        law: e.law,
         modes: e.modes,
         commanded: e.commanded,
         phases: e.phases,
