@@ -10,7 +10,9 @@ use serde::Serialize;
 use super::commanded::commanded_report;
 use super::commanded_traces::commanded_traces;
 use super::deploy::{deploy, Deployment, Drive};
-use super::deployments::{intent_deployment, EXPERIMENT_MODES, INTENT_DEPLOYMENTS, NO_HYSTERESIS};
+use super::deployments::{
+    intent_deployment, DeploymentKey, EXPERIMENT_MODES, INTENT_DEPLOYMENTS, NO_HYSTERESIS,
+};
 use super::evaluate::{evaluate_deployed, traces, Trace};
 use super::metrics::{episode_scores, EvalReport};
 use super::modes::{measured_episodes, modes, Counterfactual};
@@ -82,7 +84,7 @@ pub trait Measured: Task + Clone {
     ///
     /// # Errors
     /// As [`Measured::measure`].
-    fn deployments(&self, _agent: &Agent) -> Result<BTreeMap<String, Self::Report>> {
+    fn deployments(&self, _agent: &Agent) -> Result<BTreeMap<DeploymentKey, Self::Report>> {
         Ok(BTreeMap::new())
     }
 
@@ -169,7 +171,7 @@ impl Measured for HighwayTask {
         Ok((report, traced.then(|| traces(&deployed))))
     }
 
-    fn deployments(&self, agent: &Agent) -> Result<BTreeMap<String, EvalReport>> {
+    fn deployments(&self, agent: &Agent) -> Result<BTreeMap<DeploymentKey, EvalReport>> {
         let mut out = BTreeMap::new();
         if agent.has_selector() {
             // the deployment rule's ablation: the selector's raw argmax at every step
@@ -182,17 +184,14 @@ impl Measured for HighwayTask {
                     .then_some(EXPERIMENT_MODES),
                 ..Default::default()
             };
-            out.insert(
-                NO_HYSTERESIS.to_string(),
-                self.measure(&agent.with_hysteresis(1), &o)?,
-            );
+            out.insert(NO_HYSTERESIS, self.measure(&agent.with_hysteresis(1), &o)?);
         }
         if self.demos().intent_law.is_none() {
             return Ok(out);
         }
-        for name in INTENT_DEPLOYMENTS {
-            if let Some(o) = intent_deployment(name, agent) {
-                out.insert(name.to_string(), self.measure(agent, &o)?);
+        for key in INTENT_DEPLOYMENTS {
+            if let Some(o) = intent_deployment(key, agent) {
+                out.insert(key, self.measure(agent, &o)?);
             }
         }
         Ok(out)

@@ -11,6 +11,7 @@ use web_time::Instant;
 use crate::algo::{Preset, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};
+use crate::eval::deployments::DeploymentKey;
 use crate::eval::evaluate::Trace;
 use crate::eval::measured::{Measured, Summary};
 use crate::eval::options::EvalOptions;
@@ -248,10 +249,11 @@ pub struct Run<R> {
     /// The test episodes for figures (driving, where asked).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub traces: Option<Vec<Trace>>,
-    /// The task's further deployments of the model on the test split, by name
-    /// ([`Measured::deployments`]; on `i80-intent` with the benchmark's measures).
+    /// The task's further deployments of the model on the test split
+    /// ([`Measured::deployments`]; on `i80-intent` with the benchmark's measures), written by
+    /// their names.
     #[serde(default = "BTreeMap::new", skip_serializing_if = "BTreeMap::is_empty")]
-    pub deployments: BTreeMap<String, R>,
+    pub deployments: BTreeMap<DeploymentKey, R>,
     /// Per label, test episodes commanded that label, for the commanded Figure 2
     /// ([`Measured::commanded_traces`]; where traces are kept, on `i80-intent`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -265,8 +267,8 @@ pub enum At {
     Selected,
     /// The test evaluation with the true label (conditioned runs only).
     TrueLabel,
-    /// One of the run's further deployments ([`Run::deployments`]), by name.
-    Deployment(&'static str),
+    /// One of the run's further deployments ([`Run::deployments`]).
+    Deployment(DeploymentKey),
 }
 
 /// The test reports of `variant`'s runs at `at` (runs without that evaluation are left out).
@@ -276,7 +278,7 @@ pub fn reports_of<'a, R>(runs: &'a [Run<R>], variant: &str, at: At) -> Vec<&'a R
         .filter_map(|r| match at {
             At::Selected => Some(&r.test),
             At::TrueLabel => r.test_label.as_ref(),
-            At::Deployment(d) => r.deployments.get(d),
+            At::Deployment(d) => r.deployments.get(&d),
         })
         .collect()
 }

@@ -138,7 +138,7 @@ fn has(r: &RunRecord, at: At) -> bool {
     match at {
         At::Selected => true,
         At::TrueLabel => r.test_label.is_some(),
-        At::Deployment(d) => r.deployments.contains_key(d),
+        At::Deployment(d) => r.deployments.contains_key(&d),
     }
 }
 

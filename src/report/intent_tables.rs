@@ -5,10 +5,11 @@
 use super::differences::difference_cell;
 use super::stats::{difference, estimate, paired_difference};
 use super::tables::cell;
-use crate::eval::deployments::{INTENT_DEPLOYMENTS, NO_HYSTERESIS};
+use crate::eval::deployments::{DeploymentKey, Rule, ARGMAX, INTENT_DEPLOYMENTS, NO_HYSTERESIS};
 use crate::eval::metrics::EvalReport;
 use crate::eval::phases::{PhaseReport, PhaseScore, SelectionByPhase};
 use crate::experiment::records::{Baselines, RunRecord, INTENT_ROWS};
+use crate::task::EvalTraffic;
 
 /// The `i80-intent` table as Markdown: per variant and deployment, skill success, success,
 /// `modeTv`, the abort rate, controllability (left / keep / right, and the smallest) and the
@@ -74,10 +75,10 @@ pub fn intent_table(runs: &[RunRecord], base: &Baselines) -> String {
             let rs: Vec<&EvalReport> = runs
                 .iter()
                 .filter(|r| r.variant == v)
-                .filter_map(|r| r.deployments.get(dep))
+                .filter_map(|r| r.deployments.get(&dep))
                 .collect();
             if !rs.is_empty() {
-                s += &row(v, dep, &rs, &rs.len().to_string());
+                s += &row(v, &dep.name(), &rs, &rs.len().to_string());
             }
         }
     }
@@ -115,7 +116,7 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
     for r in runs {
         let has = r
             .deployments
-            .get("argmax")
+            .get(&ARGMAX)
             .is_some_and(|d| d.phases.is_some());
         if has && !names.contains(&r.variant.as_str()) {
             names.push(&r.variant);
@@ -125,7 +126,7 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
         let ps: Vec<&PhaseReport> = runs
             .iter()
             .filter(|r| r.variant == v)
-            .filter_map(|r| r.deployments.get("argmax")?.phases.as_deref())
+            .filter_map(|r| r.deployments.get(&ARGMAX)?.phases.as_deref())
             .collect();
         s += &format!("| {v} | {} |", ps.len());
         for (_, phase) in PHASES {
@@ -150,7 +151,7 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
     }
     let free = runs
         .iter()
-        .find_map(|r| r.deployments.get("argmax")?.phases.as_deref().copied())
+        .find_map(|r| r.deployments.get(&ARGMAX)?.phases.as_deref().copied())
         .or_else(|| {
             base.intent
                 .get("zero")
@@ -183,28 +184,29 @@ pub fn intent_table2(runs: &[RunRecord], base: &Baselines) -> String {
 /// deployment (sample-commit for a selector, draws of the policy for GAIL); bold where the 95%
 /// bootstrap interval excludes 0.
 pub fn intent_differences(runs: &[RunRecord]) -> String {
-    let per_seed = |v: &str, dep: &str, g: fn(&EvalReport) -> Option<f64>| -> Vec<Vec<f64>> {
+    const SAMPLE_COMMIT: DeploymentKey = DeploymentKey::replay(Rule::SampleCommit);
+    const PRIOR: DeploymentKey = DeploymentKey::replay(Rule::Prior);
+    // a variant's runs, each read at the deployment `dep` picks for it
+    type Pick = dyn Fn(&RunRecord) -> Option<DeploymentKey>;
+    let per_seed = |v: &str, dep: &Pick, g: fn(&EvalReport) -> Option<f64>| -> Vec<Vec<f64>> {
         runs.iter()
             .filter(|r| r.variant == v)
-            .filter_map(|r| r.deployments.get(dep).and_then(g))
+            .filter_map(|r| r.deployments.get(&dep(r)?).and_then(g))
             .map(|x| vec![x])
             .collect()
     };
+    let at = |k: DeploymentKey| move |_: &RunRecord| Some(k);
     let tv: fn(&EvalReport) -> Option<f64> = |r| r.modes.as_ref().map(|m| m.mode_tv);
     let ctl: fn(&EvalReport) -> Option<f64> =
         |r| r.commanded.as_ref().and_then(|c| c.controllability.min);
     let mut s = String::from(
         "| difference (A - B) | seeds (A / B) | modeTv, argmax | modeTv, A stochastic - B stochastic | controllability min, argmax |\n|---|---|---|---|---|\n",
     );
-    let stochastic = |v: &str| {
-        if v == "gail" {
-            "sampled"
-        } else {
-            "sample-commit"
-        }
-    };
     // in the replayed traffic of the recording, then in reactive traffic (rows ", reactive")
-    for (traffic, tag) in [("", ""), ("-reactive", ", reactive")] {
+    for (traffic, tag) in [
+        (EvalTraffic::Replay, ""),
+        (EvalTraffic::Reactive, ", reactive"),
+    ] {
         for (k, (name, a, b)) in [
             ("Triple-GAIL - GAIL", "triple-gail", "gail"),
             ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
@@ -213,17 +215,20 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
         .iter()
         .enumerate()
         {
-            let argmax = format!("argmax{traffic}");
+            let argmax = at(ARGMAX.in_traffic(traffic));
             let (ta, tb) = (per_seed(a, &argmax, tv), per_seed(b, &argmax, tv));
             if ta.is_empty() || tb.is_empty() {
                 continue;
             }
             let seed = 100 + k as u64;
-            let stochastic = |v: &str| format!("{}{traffic}", stochastic(v));
+            // each model's own stochastic deployment: its selector's sample-commit, or draws
+            // of an unconditioned policy
+            let stochastic =
+                move |r: &RunRecord| DeploymentKey::stochastic(&r.deployments, traffic);
             let d1 = difference(&ta, &tb, &[], seed);
             let d2 = difference(
-                &per_seed(a, &stochastic(a), tv),
-                &per_seed(b, &stochastic(b), tv),
+                &per_seed(a, &stochastic, tv),
+                &per_seed(b, &stochastic, tv),
                 &[],
                 seed,
             );
@@ -260,8 +265,8 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
     .enumerate()
     {
         let (ta, tb) = (
-            per_seed(a, "argmax", tv),
-            per_seed("triple-gail", "argmax", tv),
+            per_seed(a, &at(ARGMAX), tv),
+            per_seed("triple-gail", &at(ARGMAX), tv),
         );
         if ta.is_empty() || tb.is_empty() {
             continue;
@@ -269,8 +274,8 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
         let seed = 300 + k as u64;
         let d1 = difference(&ta, &tb, &[], seed);
         let d3 = difference(
-            &per_seed(a, "argmax", ctl),
-            &per_seed("triple-gail", "argmax", ctl),
+            &per_seed(a, &at(ARGMAX), ctl),
+            &per_seed("triple-gail", &at(ARGMAX), ctl),
             &[],
             seed,
         );
@@ -288,26 +293,26 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
         (
             "Triple-GAIL: sample-commit - prior",
             "triple-gail",
-            "sample-commit",
-            "prior",
+            SAMPLE_COMMIT,
+            PRIOR,
         ),
         (
             "CGAIL: sample-commit - prior",
             "cgail",
-            "sample-commit",
-            "prior",
+            SAMPLE_COMMIT,
+            PRIOR,
         ),
         (
             "Triple-GAIL: no hysteresis - argmax",
             "triple-gail",
             NO_HYSTERESIS,
-            "argmax",
+            ARGMAX,
         ),
         (
             "CGAIL: no hysteresis - argmax",
             "cgail",
             NO_HYSTERESIS,
-            "argmax",
+            ARGMAX,
         ),
     ]
     .iter()
@@ -317,7 +322,7 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
         let both: Vec<(f64, f64)> = runs
             .iter()
             .filter(|r| r.variant == *v)
-            .filter_map(|r| Some((tv(r.deployments.get(*a)?)?, tv(r.deployments.get(*b)?)?)))
+            .filter_map(|r| Some((tv(r.deployments.get(a)?)?, tv(r.deployments.get(b)?)?)))
             .collect();
         if both.is_empty() {
             continue;
@@ -360,17 +365,19 @@ mod tests {
             }));
             x
         };
+        // an unconditioned generator's is its sampled actions, a selector's sample-commit
         let stochastic = if variant == "gail" {
-            "sampled"
+            Rule::Sampled
         } else {
-            "sample-commit"
+            Rule::SampleCommit
         };
-        r.deployments.insert("argmax".into(), report(tv));
-        r.deployments.insert(stochastic.into(), report(tv - 0.05));
+        r.deployments.insert(ARGMAX, report(tv));
+        let replay = DeploymentKey::replay(stochastic);
+        r.deployments.insert(replay, report(tv - 0.05));
         r.deployments
-            .insert("argmax-reactive".into(), report(tv + 0.02));
+            .insert(DeploymentKey::reactive(Rule::Argmax), report(tv + 0.02));
         r.deployments
-            .insert(format!("{stochastic}-reactive"), report(tv - 0.03));
+            .insert(DeploymentKey::reactive(stochastic), report(tv - 0.03));
         r
     }
 
@@ -430,7 +437,7 @@ mod tests {
         let mut runs = Vec::new();
         for seed in 1..=3 {
             let mut r = intent_run("triple-gail", seed, 0.3, 0.5);
-            let argmax = r.deployments.get_mut("argmax").unwrap();
+            let argmax = r.deployments.get_mut(&ARGMAX).unwrap();
             argmax.phases = Some(Box::new(PhaseReport {
                 teacher_forced: Some(by(0.5)),
                 closed_loop: Some(by(0.4)),

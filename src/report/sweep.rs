@@ -9,8 +9,10 @@ use std::fmt::Write as _;
 
 use super::stats::estimate;
 use super::tables::cell;
+use crate::eval::deployments::{DeploymentKey, ARGMAX};
 use crate::eval::metrics::EvalReport;
 use crate::experiment::records::{Baselines, RunRecord};
+use crate::task::EvalTraffic;
 
 /// The models of the sweep, in its order, with their colours.
 const MODELS: [(&str, &str); 3] = [
@@ -40,17 +42,18 @@ pub struct SweepPoint {
 /// A measure of the sweep, per run (`None` where the run does not have it).
 type Of = fn(&str, &RunRecord) -> Option<f64>;
 
-/// The stochastic deployment of `variant`: GAIL's sampled actions, a selector's sample-commit.
-fn stochastic(variant: &str) -> &'static str {
-    if variant == "gail" {
-        "sampled"
-    } else {
-        "sample-commit"
-    }
+/// A run's argmax deployment.
+fn argmax(r: &RunRecord) -> Option<&EvalReport> {
+    r.deployments.get(&ARGMAX)
 }
 
-fn deployment<'a>(r: &'a RunRecord, name: &str) -> Option<&'a EvalReport> {
-    r.deployments.get(name)
+/// A run's stochastic deployment in replayed traffic: a selector's sample-commit, GAIL's
+/// sampled actions ([`DeploymentKey::stochastic`]).
+fn stochastic(r: &RunRecord) -> Option<&EvalReport> {
+    r.deployments.get(&DeploymentKey::stochastic(
+        &r.deployments,
+        EvalTraffic::Replay,
+    )?)
 }
 
 /// A measure of a row that learns nothing (`None` where it does not have it).
@@ -60,34 +63,28 @@ type OfBase = fn(&EvalReport) -> Option<f64>;
 const MEASURES: [(&str, Of, OfBase, f64, usize); 5] = [
     (
         "modeTv, argmax",
-        |_, r| Some(deployment(r, "argmax")?.modes.as_ref()?.mode_tv),
+        |_, r| Some(argmax(r)?.modes.as_ref()?.mode_tv),
         |b| Some(b.modes.as_ref()?.mode_tv),
         1.0,
         3,
     ),
     (
         "modeTv, stochastic",
-        |v, r| Some(deployment(r, stochastic(v))?.modes.as_ref()?.mode_tv),
+        |_, r| Some(stochastic(r)?.modes.as_ref()?.mode_tv),
         |_| None,
         1.0,
         3,
     ),
     (
         "controllability min",
-        |_, r| {
-            deployment(r, "argmax")?
-                .commanded
-                .as_ref()?
-                .controllability
-                .min
-        },
+        |_, r| argmax(r)?.commanded.as_ref()?.controllability.min,
         |b| b.commanded.as_ref()?.controllability.min,
         1.0,
         2,
     ),
     (
         "abort (%)",
-        |_, r| Some(deployment(r, "argmax")?.modes.as_ref()?.abort_rate),
+        |_, r| Some(argmax(r)?.modes.as_ref()?.abort_rate),
         |b| Some(b.modes.as_ref()?.abort_rate),
         100.0,
         1,
@@ -299,7 +296,7 @@ mod tests {
                     mode_tv: tv + 0.01 * k as f64 + 0.001 * seed as f64,
                     ..Default::default()
                 }));
-                r.deployments.insert("argmax".into(), d);
+                r.deployments.insert(ARGMAX, d);
                 runs.push(r);
             }
         }

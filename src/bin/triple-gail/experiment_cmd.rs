@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use triple_gail::data::DemoSet;
 use triple_gail::data::Split;
+use triple_gail::eval::deployments::ARGMAX;
 use triple_gail::eval::{
     evaluate_controller, evaluate_expert, expert_traces, label_rule_accuracy, Controller,
 };
@@ -384,7 +385,7 @@ pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
     write("table1.md", &t1)?;
     write("table2.md", &t2)?;
     write("differences.md", &diffs)?;
-    if runs.iter().any(|r| r.deployments.contains_key("argmax")) {
+    if runs.iter().any(|r| r.deployments.contains_key(&ARGMAX)) {
         let it = intent_tables::intent_table(&runs, &base);
         let id = intent_tables::intent_differences(&runs);
         write("intent.md", &it)?;
