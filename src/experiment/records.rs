@@ -9,11 +9,13 @@ use crate::data::Split;
 use crate::error::Result;
 use crate::eval::commanded::controller_commanded;
 use crate::eval::controllers::{Controller, LabelSource};
-use crate::eval::evaluate::evaluate_controller_with;
+use crate::eval::evaluate::{
+    evaluate_controller, evaluate_controller_with, evaluate_expert, label_rule_accuracy,
+};
 use crate::eval::metrics::{EvalReport, SelectionAccuracy};
 use crate::eval::modes::{measured_episodes, mode_report, Counterfactual};
 use crate::eval::phases::phase_report;
-use crate::task::{EvalTraffic, HighwayTask};
+use crate::task::{EvalTraffic, HighwayTask, Task};
 
 /// One trained and evaluated driving run (a JSON file of the grid).
 pub type RunRecord = super::grid::Run<EvalReport>;
@@ -36,6 +38,28 @@ pub struct Baselines {
     /// (made by `intent_baselines`).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub intent: BTreeMap<String, EvalReport>,
+}
+
+/// The rows that learn nothing on `task`'s test split: the zero controller, the IDM lane keeper,
+/// the label-blind autopilot, the expert's replay, the label rule and, on `i80-intent`,
+/// [`intent_baselines`].
+///
+/// # Errors
+/// As the evaluations.
+pub fn baselines(task: &HighwayTask) -> Result<Baselines> {
+    let c = |k| evaluate_controller(task, k, Split::Test, None);
+    Ok(Baselines {
+        zero: c(Controller::Zero)?,
+        keep: c(Controller::Keep)?,
+        autopilot: c(Controller::Autopilot)?,
+        expert: evaluate_expert(task, &task.episodes(Split::Test))?,
+        label_rule: label_rule_accuracy(task, Split::Test, 3),
+        intent: if task.demos().intent_law.is_some() {
+            intent_baselines(task)?
+        } else {
+            Default::default()
+        },
+    })
 }
 
 /// The rows that learn nothing on `i80-intent`'s test split, in replay and in reactive traffic,

@@ -9,8 +9,10 @@ use std::fmt::Write as _;
 
 use super::stats::estimate;
 use super::tables::cell;
+use crate::error::{Error, Result};
 use crate::eval::deployments::{DeploymentKey, ARGMAX};
 use crate::eval::metrics::EvalReport;
+use crate::experiment::folder::ExperimentDir;
 use crate::experiment::records::{Baselines, RunRecord};
 use crate::task::EvalTraffic;
 
@@ -37,6 +39,33 @@ pub struct SweepPoint {
     pub runs: Vec<RunRecord>,
     /// The rows that learn nothing.
     pub base: Baselines,
+}
+
+impl SweepPoint {
+    /// The point `label` from the experiment folder `dir`: its runs of seeds 1..=`seeds` and its
+    /// rows that learn nothing.
+    ///
+    /// # Errors
+    /// As [`ExperimentDir::read_runs`] and `read_json`; [`Error::Data`] for a folder without a
+    /// run of those seeds.
+    pub fn read(label: &str, dir: &ExperimentDir, seeds: u64) -> Result<Self> {
+        let runs: Vec<RunRecord> = dir
+            .read_runs::<RunRecord>()?
+            .into_iter()
+            .filter(|r| r.seed <= seeds)
+            .collect();
+        if runs.is_empty() {
+            return Err(Error::Data(format!(
+                "{}: no runs of seeds 1..={seeds}",
+                dir.root().display()
+            )));
+        }
+        Ok(SweepPoint {
+            label: label.to_string(),
+            runs,
+            base: dir.read_json("baselines.json")?,
+        })
+    }
 }
 
 /// A measure of the sweep, per run (`None` where the run does not have it).

@@ -216,25 +216,12 @@ impl DemoSource {
         dir.map_or(DemoSource::Synthetic(seed), DemoSource::Dir)
     }
 
-    /// The driving demonstrations.
-    pub fn load(&self) -> Result<std::sync::Arc<DemoSet>> {
-        Ok(self
-            .load_any(TaskKind::Driving)?
-            .driving("--demos")?
-            .clone())
-    }
-
     /// The demonstrations of `kind`.
     pub fn load_any(&self, kind: TaskKind) -> Result<AnyDemos> {
         match self {
             DemoSource::Synthetic(seed) => AnyDemos::generate(kind, *seed),
             DemoSource::Dir(d) => AnyDemos::read(kind, d),
         }
-    }
-
-    /// The driving task over them.
-    pub fn task(&self) -> Result<triple_gail::task::HighwayTask> {
-        triple_gail::task::HighwayTask::new(self.load()?)
     }
 
     /// The command-line arguments that name this source (for child processes).
