@@ -20,6 +20,7 @@ pub mod options;
 pub mod phases;
 pub mod references;
 pub mod rts;
+pub mod rts_bounds;
 pub mod rts_selection;
 pub mod skills;
 pub mod tasks;

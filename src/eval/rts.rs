@@ -29,6 +29,36 @@ pub enum RtsDrive {
     TrueLabel,
 }
 
+/// Where an [`AgentPlayer`]'s generator gets its label at each 50-tick decision: the
+/// deployments of Table III, and the rows that bound what a selector can buy this generator
+/// (`eval::rts_bounds`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", tag = "kind")]
+pub enum LabelPlan {
+    /// The model's selector, after the deployment rule (label 0 for a model without one).
+    Selector,
+    /// The opponent's label throughout.
+    True,
+    /// `label` against every opponent.
+    Constant {
+        /// The label.
+        label: usize,
+    },
+    /// `before` until decision `decision` (0-based), the opponent's label from it on.
+    RevealedFrom {
+        /// The first decision that plays the true label.
+        decision: u32,
+        /// The label before it.
+        before: usize,
+    },
+    /// `before` until the player has seen a trained enemy troop in its own fogged view of the
+    /// game (its memory), the opponent's label from then on.
+    FoggedOracle {
+        /// The label before the first sighting.
+        before: usize,
+    },
+}
+
 /// Match seed of the final evaluation's games.
 pub const TEST_SEED: u64 = 1;
 /// Match seed of the learning curve's games (none shared with the test games).
@@ -65,7 +95,7 @@ pub struct AgentPlayer {
     rule: Hysteresis,
     memory: Memory,
     prev: Vec<f32>,
-    drive: Option<usize>,
+    plan: LabelPlan,
     truth: Option<usize>,
     tally: Rc<RefCell<Tally>>,
 }
@@ -73,25 +103,59 @@ pub struct AgentPlayer {
 impl AgentPlayer {
     /// A player of `agent`; with `drive` the generator plays that label.
     pub fn new(agent: Rc<Agent>, drive: Option<usize>) -> Self {
+        let plan = drive.map_or(LabelPlan::Selector, |label| LabelPlan::Constant { label });
+        Self::with_plan(agent, plan, None)
+    }
+
+    /// A player of `agent` whose labels follow `plan`, facing the opponent of label `truth`
+    /// (which the plans that reveal it play, and against which its selection is scored).
+    pub fn with_plan(agent: Rc<Agent>, plan: LabelPlan, truth: Option<usize>) -> Self {
         let rule = agent.hysteresis();
         AgentPlayer {
             agent,
             rule,
             memory: Memory::new(),
             prev: vec![0.0; ACTIONS],
-            drive,
-            truth: None,
+            plan,
+            truth,
             tally: Rc::default(),
+        }
+    }
+
+    /// The label `plan` forces at the decision just observed (`None`: the selector's).
+    fn forced(&self) -> Option<usize> {
+        let truth = |before: usize| self.truth.unwrap_or(before);
+        match self.plan {
+            LabelPlan::Selector => None,
+            LabelPlan::True => Some(truth(0)),
+            LabelPlan::Constant { label } => Some(label),
+            LabelPlan::RevealedFrom { decision, before } => {
+                // the memory has counted this decision: it is number decisions() - 1
+                let now = self.memory.decisions().saturating_sub(1);
+                Some(if now >= decision {
+                    truth(before)
+                } else {
+                    before
+                })
+            }
+            LabelPlan::FoggedOracle { before } => Some(if self.memory.troop_seen() {
+                truth(before)
+            } else {
+                before
+            }),
         }
     }
 
     fn choose(&mut self, g: &Game, me: u8) -> Result<ActionSet> {
         let mut state = agent_state(&mut self.memory, g, me);
         state.truncate(self.agent.spec().state_size);
-        let (label, action) = match self.drive {
+        let (label, action) = match self.forced() {
             Some(c) => {
                 let d = self.agent.act(&state, &self.prev, Some(c))?;
-                (d.label, d.action)
+                // a bound row is scored on the labels it plays; the true-label deployment on
+                // its selector's argmax beside the generator (which names the opponent or not)
+                let played = !matches!(self.plan, LabelPlan::True);
+                (if played { c } else { d.label }, d.action)
             }
             None if self.agent.has_selector() => {
                 let s = self.agent.step(&mut self.rule, &state, &self.prev)?;
@@ -205,6 +269,24 @@ pub fn evaluate_rts(
     seed: u64,
     drive: RtsDrive,
 ) -> Result<RtsEvaluation> {
+    let plan = match drive {
+        RtsDrive::Selector => LabelPlan::Selector,
+        RtsDrive::TrueLabel => LabelPlan::True,
+    };
+    evaluate_rts_plan(agent, games, seed, plan)
+}
+
+/// [`evaluate_rts`] with the generator's labels following `plan`; the selection accuracy is
+/// that of the labels played (of the selector's under [`LabelPlan::Selector`]).
+///
+/// # Errors
+/// [`Error::Config`] for a model of another task; as the model's forward passes.
+pub fn evaluate_rts_plan(
+    agent: &Agent,
+    games: usize,
+    seed: u64,
+    plan: LabelPlan,
+) -> Result<RtsEvaluation> {
     if !agent.spec().discrete() || agent.spec().action_size != ACTIONS {
         return Err(Error::config(
             "model",
@@ -217,9 +299,7 @@ pub fn evaluate_rts(
         debug_assert_eq!(target_of(label), opponent);
         let tally: Rc<RefCell<Tally>> = Rc::default();
         let mut me = || {
-            let drive = (drive == RtsDrive::TrueLabel).then_some(label);
-            let mut p = AgentPlayer::new(agent.clone(), drive);
-            p.truth = Some(label);
+            let mut p = AgentPlayer::with_plan(agent.clone(), plan, Some(label));
             p.tally = tally.clone();
             Box::new(p) as Box<dyn Player>
         };
@@ -229,7 +309,9 @@ pub fn evaluate_rts(
         if let Some(e) = t.error {
             return Err(e);
         }
-        let selection_accuracy = if agent.has_selector() {
+        // (the labels a bound row plays are scored too; the deployments keep 0 without a selector)
+        let bound = !matches!(plan, LabelPlan::Selector | LabelPlan::True);
+        let selection_accuracy = if agent.has_selector() || bound {
             t.right as f64 / t.decisions.max(1) as f64
         } else {
             0.0

@@ -8,6 +8,7 @@ pub mod differences;
 pub mod figures;
 pub mod intent_tables;
 pub mod render;
+pub mod rts_bounds;
 pub mod rts_tables;
 pub mod stats;
 pub mod sweep;

@@ -67,6 +67,11 @@ impl Memory {
         Memory::default()
     }
 
+    /// Whether a trained enemy troop (melee or range) has been seen in the game so far.
+    pub fn troop_seen(&self) -> bool {
+        self.troops.iter().any(|s| s.first.is_some())
+    }
+
     /// Decisions observed so far.
     pub fn decisions(&self) -> u32 {
         self.decisions

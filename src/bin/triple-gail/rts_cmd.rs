@@ -6,7 +6,9 @@ use serde::Serialize;
 use std::path::Path;
 
 use triple_gail::data::rts_demo::{RtsDemoConfig, RtsDemoSet, RtsSplitSummary};
-use triple_gail::eval::rts::AgentPlayer;
+use triple_gail::eval::rts::{matched_experts, AgentPlayer, TEST_SEED};
+use triple_gail::eval::rts_bounds::{mismatched_experts, selection_bounds};
+use triple_gail::report::rts_bounds::bounds_table;
 use triple_gail::rts::arena::{builtin_player, run_match, MatchReport};
 use triple_gail::rts::Player;
 use triple_gail::Result;
@@ -31,6 +33,24 @@ pub enum RtsWhat {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// What selection can buy the generators of trained models: each constant label, a fogged
+    /// oracle, the true label revealed from decision 10, 20 or 40, the true label and the
+    /// model's own selector, over fresh test games, beside the experts matched and mismatched;
+    /// one model per seed, the table over them.
+    Bounds {
+        /// Model files (`train --task rts`), one per seed.
+        #[arg(long, required = true, num_args = 1..)]
+        model: Vec<std::path::PathBuf>,
+        /// Test games per AI and row.
+        #[arg(long, default_value_t = 1000)]
+        games: usize,
+        /// Validation games per AI on which each model's better constant label is chosen.
+        #[arg(long, default_value_t = 200)]
+        validation_games: usize,
+        /// Print JSON (every model's rows) instead of the table.
         #[arg(long)]
         json: bool,
     },
@@ -67,6 +87,25 @@ pub fn run(what: RtsWhat) -> Result<()> {
             seed,
             json,
         } => print(&play(&a, &b, games, seed)?, json),
+        RtsWhat::Bounds {
+            model,
+            games,
+            validation_games,
+            json,
+        } => {
+            let mut all = Vec::new();
+            for m in &model {
+                let agent = crate::train_cmd::load_agent(m)?;
+                all.push(selection_bounds(&agent, games, validation_games)?);
+            }
+            if json {
+                print(&all, true);
+            } else {
+                let matched = matched_experts(games, TEST_SEED)?;
+                let mismatched = mismatched_experts(games, TEST_SEED)?;
+                println!("{}", bounds_table(&all, matched, mismatched));
+            }
+        }
         RtsWhat::Demos {
             seed,
             train,
