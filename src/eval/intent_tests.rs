@@ -255,6 +255,7 @@ fn a_gail_policy_deployed_with_sampled_actions_differs_by_draw_and_has_no_phases
 
 #[test]
 fn commanded_traces_follow_the_command_from_feasible_starts() {
+    let _guard = burn_lock();
     let task = intent_task();
     let agent = untrained(&task, "triple-gail");
     let got = Measured::commanded_traces(&task, &agent).unwrap().unwrap();
