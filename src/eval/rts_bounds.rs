@@ -96,13 +96,13 @@ pub fn selection_bounds(
             LabelPlan::Constant { label: 1 },
         ),
         (
-            format!("fogged oracle (label {best} until a trained enemy troop is seen)"),
+            "fogged oracle (the best constant until a trained enemy troop is seen)".to_string(),
             LabelPlan::FoggedOracle { before: best },
         ),
     ];
     for k in REVEAL_DECISIONS {
         plans.push((
-            format!("true label from decision {k} (label {best} before)"),
+            format!("true label from decision {k} (the best constant before)"),
             LabelPlan::RevealedFrom {
                 decision: k,
                 before: best,
