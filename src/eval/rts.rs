@@ -57,6 +57,21 @@ pub enum LabelPlan {
         /// The label before the first sighting.
         before: usize,
     },
+    /// The other label than the opponent's throughout (the leak test: a selector that reads the
+    /// opponent keeps naming it; one that reads its own player follows the wrong label).
+    Wrong,
+}
+
+impl LabelPlan {
+    /// Whether a decision is scored on the selector's own argmax beside the generator (the
+    /// true-label and wrong-label drives, which test the selector) rather than on the label
+    /// played (the bound rows).
+    pub fn scores_selector(self) -> bool {
+        matches!(
+            self,
+            LabelPlan::Selector | LabelPlan::True | LabelPlan::Wrong
+        )
+    }
 }
 
 /// Match seed of the final evaluation's games.
@@ -143,6 +158,7 @@ impl AgentPlayer {
             } else {
                 before
             }),
+            LabelPlan::Wrong => Some(1 - truth(0).min(1)),
         }
     }
 
@@ -154,7 +170,7 @@ impl AgentPlayer {
                 let d = self.agent.act(&state, &self.prev, Some(c))?;
                 // a bound row is scored on the labels it plays; the true-label deployment on
                 // its selector's argmax beside the generator (which names the opponent or not)
-                let played = !matches!(self.plan, LabelPlan::True);
+                let played = !self.plan.scores_selector();
                 (if played { c } else { d.label }, d.action)
             }
             None if self.agent.has_selector() => {
@@ -310,7 +326,7 @@ pub fn evaluate_rts_plan(
             return Err(e);
         }
         // (the labels a bound row plays are scored too; the deployments keep 0 without a selector)
-        let bound = !matches!(plan, LabelPlan::Selector | LabelPlan::True);
+        let bound = !plan.scores_selector();
         let selection_accuracy = if agent.has_selector() || bound {
             t.right as f64 / t.decisions.max(1) as f64
         } else {

@@ -119,6 +119,15 @@ pub fn selection_bounds(
     ));
     if agent.has_selector() {
         plans.push(("its own selector".to_string(), LabelPlan::Selector));
+        // the leak test: the selector scored beside a generator told the true or the other label
+        plans.push((
+            "the generator on the true label; its selector's labels scored".to_string(),
+            LabelPlan::True,
+        ));
+        plans.push((
+            "the generator on the other label; its selector's labels scored".to_string(),
+            LabelPlan::Wrong,
+        ));
     }
     let rows = plans
         .into_iter()
@@ -208,6 +217,11 @@ mod tests {
         let a = from10.vs_hit_n_run.selection_accuracy;
         assert!(a > 0.0 && a < 1.0, "{a}");
         // the fogged oracle against the opponent of its first label plays that label throughout
+        // the wrong label plays against its opponent what the other label's constant plays
+        let c1 = eval(LabelPlan::Constant { label: 1 });
+        let wrong = eval(LabelPlan::Wrong);
+        assert_eq!(wrong.vs_simple.outcomes, c1.vs_simple.outcomes);
+        assert_eq!(wrong.vs_hit_n_run.outcomes, c0.vs_hit_n_run.outcomes);
         let oracle = eval(LabelPlan::FoggedOracle { before: 0 });
         assert_eq!(oracle.vs_simple.outcomes, c0.vs_simple.outcomes);
         assert_eq!(oracle.vs_simple.selection_accuracy, 1.0);
@@ -223,9 +237,10 @@ mod tests {
         let v = b.validation_constants;
         assert_eq!(b.best_constant, usize::from(v[1] > v[0]));
         let names: Vec<&str> = b.rows.iter().map(|r| r.name.as_str()).collect();
-        assert_eq!(names.len(), 3 + REVEAL_DECISIONS.len() + 2, "{names:?}");
+        assert_eq!(names.len(), 3 + REVEAL_DECISIONS.len() + 4, "{names:?}");
         assert!(names[2].starts_with("fogged oracle"), "{names:?}");
-        assert_eq!(*names.last().unwrap(), "its own selector");
+        assert_eq!(names[names.len() - 3], "its own selector");
+        assert!(names.last().unwrap().contains("other label"), "{names:?}");
         for r in &b.rows {
             assert!((r.mean - 0.5 * (r.vs_simple + r.vs_hit_n_run)).abs() < 1e-12);
         }
