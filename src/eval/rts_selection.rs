@@ -5,7 +5,9 @@
 //! the sighting rule (enemy range units in sight mean HIT_N_RUN, melee SIMPLE, range first;
 //! nothing in sight anti-SIMPLE), the same rule remembering its last sighting, and the fogged
 //! ceiling (right once an enemy troop trained in the game, whose type names its AI, has ever
-//! been in sight; a coin before). A learned selector is scored on the same games
+//! been in sight; a coin before), and the leak test's one-feature stump on the player's own
+//! worker count (three or more: anti-SIMPLE, as that expert keeps three and the other two),
+//! which reads the player rather than the opponent. A learned selector is scored on the same games
 //! teacher-forced ([`demo_selection`]) and in its own games (`RtsMatch::selection_accuracy`).
 
 use serde::{Deserialize, Serialize};
@@ -54,7 +56,7 @@ impl SelectionRow {
 /// None today; kept fallible for tasks whose games cannot be replayed.
 pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<SelectionRow>> {
     // right[row][label], n[label]
-    let mut right = [[0.0f64; 2]; 4];
+    let mut right = [[0.0f64; 2]; 5];
     let mut n = [0usize; 2];
     for ep in task.episodes(split) {
         let d = &task.set().demos[ep];
@@ -80,6 +82,9 @@ pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<Selection
             right[1][label] += f64::from(u8::from(now.unwrap_or(0) == label));
             right[2][label] += f64::from(u8::from(last.unwrap_or(0) == label));
             right[3][label] += if revealed { 1.0 } else { 0.5 };
+            let workers = g.units.iter().filter(|u| u.owner == me && u.kind == Kind::Worker);
+            let own = usize::from(workers.count() < 3);
+            right[4][label] += f64::from(u8::from(own == label));
             n[label] += 1;
         });
     }
@@ -88,6 +93,7 @@ pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<Selection
         "sighting rule (troops in sight now)",
         "sighting rule, remembering the last sighting",
         "fogged ceiling (right once a trained enemy troop was seen)",
+        "the player's own workers (3 or more: anti-SIMPLE), which read the player",
     ];
     Ok(names
         .iter()

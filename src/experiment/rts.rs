@@ -240,7 +240,9 @@ mod tests {
             .all(|o| (-1..=1).contains(o)));
         let base = crate::eval::rts_selection::selection_baselines(&task, crate::data::Split::Test)
             .unwrap();
-        assert_eq!(base.len(), 4);
+        assert_eq!(base.len(), 5);
+        // the player's own workers name the expert it is (each keeps its own count) on its games
+        assert!(base[4].balanced() > 0.8, "{:?}", base[4]);
         // always anti-SIMPLE: right on every anti-SIMPLE decision, never on the others
         assert_eq!(base[0].per_label, [1.0, 0.0]);
         assert_eq!(base[0].balanced(), 0.5);
