@@ -253,6 +253,9 @@ impl Measured for RtsTask {
         if drive == RtsDrive::Selector {
             e.demo_selection = super::rts_selection::demo_selection(agent, self, o.split())?;
         }
+        if drive == RtsDrive::TrueLabel || !agent.is_conditioned() {
+            e.flag_accuracy = Some(super::rts_selection::flag_accuracy(agent, self, o.split())?);
+        }
         Ok((e, None))
     }
 

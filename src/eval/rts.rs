@@ -252,6 +252,10 @@ pub struct RtsEvaluation {
     /// runs made before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub demo_selection: Option<DemoSelection>,
+    /// The generator's flags teacher-forced on the expert's games of the split, told the true
+    /// label (in the true-label evaluation; absent in runs made before it was measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flag_accuracy: Option<super::rts_selection::FlagAccuracy>,
 }
 
 /// The matched experts' win rates, `[against SIMPLE, against HIT_N_RUN]`: the anti-SIMPLE
@@ -345,5 +349,6 @@ pub fn evaluate_rts_plan(
         vs_simple,
         vs_hit_n_run,
         demo_selection: None,
+        flag_accuracy: None,
     })
 }

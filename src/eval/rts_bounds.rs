@@ -174,7 +174,7 @@ mod tests {
     use crate::algo::tests::{burn_lock, quick};
     use crate::algo::Trainer;
     use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
-    use crate::task::RtsTask;
+    use crate::task::{RtsTask, Task};
 
     /// An untrained Triple-GAIL model of Mini-RTS (its networks from the seed alone).
     fn untrained() -> Agent {
@@ -227,6 +227,27 @@ mod tests {
         assert_eq!(oracle.vs_simple.selection_accuracy, 1.0);
         let a = oracle.vs_hit_n_run.selection_accuracy;
         assert!((0.0..1.0).contains(&a), "{a}");
+    }
+
+    #[test]
+    fn flag_accuracy_scores_every_expert_decision_per_flag_and_whole() {
+        let _guard = burn_lock();
+        let agent = untrained();
+        let set = RtsDemoSet::generate(&RtsDemoConfig {
+            seed: 1,
+            train: 2,
+            validation: 1,
+            test: 1,
+        })
+        .unwrap();
+        let task = RtsTask::new(std::sync::Arc::new(set));
+        let f = crate::eval::rts_selection::flag_accuracy(&agent, &task, crate::data::Split::Test)
+            .unwrap();
+        assert_eq!(f.decisions, task.expert(crate::data::Split::Test).len());
+        assert!(f.decisions > 0);
+        let lowest = f.per_flag.iter().copied().fold(1.0, f64::min);
+        assert!(f.whole_set <= lowest, "{f:?}");
+        assert!(f.per_flag.iter().all(|a| (0.0..=1.0).contains(a)), "{f:?}");
     }
 
     #[test]

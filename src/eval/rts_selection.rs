@@ -82,7 +82,10 @@ pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<Selection
             right[1][label] += f64::from(u8::from(now.unwrap_or(0) == label));
             right[2][label] += f64::from(u8::from(last.unwrap_or(0) == label));
             right[3][label] += if revealed { 1.0 } else { 0.5 };
-            let workers = g.units.iter().filter(|u| u.owner == me && u.kind == Kind::Worker);
+            let workers = g
+                .units
+                .iter()
+                .filter(|u| u.owner == me && u.kind == Kind::Worker);
             let own = usize::from(workers.count() < 3);
             right[4][label] += f64::from(u8::from(own == label));
             n[label] += 1;
@@ -145,4 +148,50 @@ pub fn demo_selection(
         with_prev: out[0],
         without_prev: out[1],
     }))
+}
+
+/// `agent`'s generator teacher-forced on the expert's games of `split`: at every decision, from
+/// the recorded state and the expert's previous flag set, told the true label, the share of
+/// decisions at which each of the 9 flags of its most likely flag set equals the expert's
+/// (`rts::rules::Action` order), and the share at which the whole set does.
+///
+/// # Errors
+/// [`crate::Error::Data`] for a model whose state does not fit the task's; as its forward passes.
+pub fn flag_accuracy(agent: &Agent, task: &RtsTask, split: Split) -> Result<FlagAccuracy> {
+    let e = task.expert(split);
+    let (sd, m) = (task.spec().state_size, agent.spec().state_size);
+    let mut same = [0usize; ACTIONS];
+    let mut whole = 0usize;
+    for t in 0..e.len() {
+        let state = &e.states[t * sd..t * sd + m.min(sd)];
+        let prev = &e.prev_actions[t * ACTIONS..(t + 1) * ACTIONS];
+        let expert = &e.actions[t * ACTIONS..(t + 1) * ACTIONS];
+        let d = agent.act(state, prev, Some(e.labels[t]))?;
+        let mut all = true;
+        for (k, (a, b)) in d.action.iter().zip(expert).enumerate() {
+            let ok = (*a > 0.5) == (*b > 0.5);
+            same[k] += usize::from(ok);
+            all &= ok;
+        }
+        whole += usize::from(all);
+    }
+    let n = e.len().max(1) as f64;
+    Ok(FlagAccuracy {
+        per_flag: same.map(|k| k as f64 / n),
+        whole_set: whole as f64 / n,
+        decisions: e.len(),
+    })
+}
+
+/// What [`flag_accuracy`] measures.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct FlagAccuracy {
+    /// Per flag, in `rts::rules::Action` order, the share of decisions it matches the expert's.
+    pub per_flag: [f64; ACTIONS],
+    /// The share of decisions whose whole flag set matches.
+    pub whole_set: f64,
+    /// Decisions scored.
+    pub decisions: usize,
 }
