@@ -266,6 +266,20 @@ pub struct RtsEvaluation {
 /// # Errors
 /// As [`run_match_outcomes`] (a match of no games).
 pub fn matched_experts(games: usize, seed: u64) -> Result<[f64; 2]> {
+    experts_against(games, seed, |label| label)
+}
+
+/// The win rates of the experts of labels 0 and 1 (in that order), each against the built-in AI
+/// of label `opponent(label)`, deciding every [`AGENT_FRAME_SKIP`] ticks, over `games` games of
+/// match seed `seed`.
+///
+/// # Errors
+/// As [`run_match_outcomes`].
+pub fn experts_against(
+    games: usize,
+    seed: u64,
+    opponent: impl Fn(usize) -> usize,
+) -> Result<[f64; 2]> {
     let mut out = [0.0; 2];
     for (label, rate) in out.iter_mut().enumerate() {
         let mut me = || {
@@ -273,7 +287,8 @@ pub fn matched_experts(games: usize, seed: u64) -> Result<[f64; 2]> {
             s.frame_skip = AGENT_FRAME_SKIP;
             Box::new(s) as Box<dyn Player>
         };
-        let mut them = || Box::new(target_of(label)) as Box<dyn Player>;
+        let them_label = opponent(label);
+        let mut them = || Box::new(target_of(them_label)) as Box<dyn Player>;
         *rate = run_match_outcomes(&mut me, &mut them, games, seed)?
             .0
             .win_rate;

@@ -6,12 +6,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::rts::{evaluate_rts_plan, LabelPlan, RtsEvaluation, TEST_SEED, VALIDATION_SEED};
+use super::rts::{
+    evaluate_rts_plan, experts_against, LabelPlan, RtsEvaluation, TEST_SEED, VALIDATION_SEED,
+};
 use crate::algo::Agent;
-use crate::data::rts_demo::{expert_of, target_of};
 use crate::error::Result;
-use crate::rts::ai::{Player, AGENT_FRAME_SKIP};
-use crate::rts::arena::run_match_outcomes;
 
 /// The decisions from which the true label is revealed in the bound rows (0 is the true label
 /// throughout, its own row).
@@ -147,25 +146,13 @@ pub fn selection_bounds(
 }
 
 /// The experts facing the other AI, `[anti-SIMPLE against HIT_N_RUN, anti-HIT_N_RUN against
-/// SIMPLE]`, deciding every [`AGENT_FRAME_SKIP`] ticks as the imitators do, over `games` games
+/// SIMPLE]`, deciding every `AGENT_FRAME_SKIP` ticks as the imitators do, over `games` games
 /// of match seed `seed` (beside `eval::rts::matched_experts`).
 ///
 /// # Errors
-/// As [`run_match_outcomes`].
+/// As [`experts_against`].
 pub fn mismatched_experts(games: usize, seed: u64) -> Result<[f64; 2]> {
-    let mut out = [0.0; 2];
-    for (label, rate) in out.iter_mut().enumerate() {
-        let mut me = || {
-            let mut s = expert_of(label);
-            s.frame_skip = AGENT_FRAME_SKIP;
-            Box::new(s) as Box<dyn Player>
-        };
-        let mut them = || Box::new(target_of(1 - label)) as Box<dyn Player>;
-        *rate = run_match_outcomes(&mut me, &mut them, games, seed)?
-            .0
-            .win_rate;
-    }
-    Ok(out)
+    experts_against(games, seed, |label| 1 - label)
 }
 
 #[cfg(test)]
@@ -176,8 +163,8 @@ mod tests {
     use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
     use crate::task::{RtsTask, Task};
 
-    /// An untrained Triple-GAIL model of Mini-RTS (its networks from the seed alone).
-    fn untrained() -> Agent {
+    /// A small Mini-RTS task: two training games per label, one of each other split.
+    fn small_task() -> RtsTask {
         let set = RtsDemoSet::generate(&RtsDemoConfig {
             seed: 1,
             train: 2,
@@ -185,7 +172,12 @@ mod tests {
             test: 1,
         })
         .unwrap();
-        let task = RtsTask::new(std::sync::Arc::new(set));
+        RtsTask::new(std::sync::Arc::new(set))
+    }
+
+    /// An untrained Triple-GAIL model of Mini-RTS (its networks from the seed alone).
+    fn untrained() -> Agent {
+        let task = small_task();
         let config = quick(serde_json::json!({"algorithm": "triple-gail", "seed": 2,
             "bcEpochs": 0, "selectorWarmEpochs": 0, "iterations": 1}));
         Trainer::new(task, config).unwrap().agent()
@@ -233,14 +225,7 @@ mod tests {
     fn flag_accuracy_scores_every_expert_decision_per_flag_and_whole() {
         let _guard = burn_lock();
         let agent = untrained();
-        let set = RtsDemoSet::generate(&RtsDemoConfig {
-            seed: 1,
-            train: 2,
-            validation: 1,
-            test: 1,
-        })
-        .unwrap();
-        let task = RtsTask::new(std::sync::Arc::new(set));
+        let task = small_task();
         let f = crate::eval::rts_selection::flag_accuracy(&agent, &task, crate::data::Split::Test)
             .unwrap();
         assert_eq!(f.decisions, task.expert(crate::data::Split::Test).len());
