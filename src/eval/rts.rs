@@ -239,6 +239,19 @@ pub struct DemoSelection {
     pub without_prev: [f64; 2],
 }
 
+/// A generator's flags teacher-forced on the expert's games (`eval::rts_selection::flag_accuracy`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "camelCase")]
+pub struct FlagAccuracy {
+    /// Per flag, in `rts::rules::Action` order, the share of decisions it matches the expert's.
+    pub per_flag: [f64; ACTIONS],
+    /// The share of decisions whose whole flag set matches.
+    pub whole_set: f64,
+    /// Decisions scored.
+    pub decisions: usize,
+}
+
 /// A model's win rates against both built-in AIs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
@@ -255,7 +268,7 @@ pub struct RtsEvaluation {
     /// The generator's flags teacher-forced on the expert's games of the split, told the true
     /// label (in the true-label evaluation; absent in runs made before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub flag_accuracy: Option<super::rts_selection::FlagAccuracy>,
+    pub flag_accuracy: Option<FlagAccuracy>,
 }
 
 /// The matched experts' win rates, `[against SIMPLE, against HIT_N_RUN]`: the anti-SIMPLE

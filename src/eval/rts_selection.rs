@@ -12,7 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::rts::DemoSelection;
+use super::rts::{DemoSelection, FlagAccuracy};
 use crate::algo::Agent;
 use crate::data::rts_demo::replay;
 use crate::data::Split;
@@ -181,17 +181,4 @@ pub fn flag_accuracy(agent: &Agent, task: &RtsTask, split: Split) -> Result<Flag
         whole_set: whole as f64 / n,
         decisions: e.len(),
     })
-}
-
-/// What [`flag_accuracy`] measures.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase")]
-pub struct FlagAccuracy {
-    /// Per flag, in `rts::rules::Action` order, the share of decisions it matches the expert's.
-    pub per_flag: [f64; ACTIONS],
-    /// The share of decisions whose whole flag set matches.
-    pub whole_set: f64,
-    /// Decisions scored.
-    pub decisions: usize,
 }
