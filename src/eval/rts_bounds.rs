@@ -18,7 +18,6 @@ pub const REVEAL_DECISIONS: [u32; 3] = [10, 20, 40];
 
 /// One row: a way of choosing the generator's labels and the win rates it buys.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct BoundRow {
     /// What the row is.
@@ -37,7 +36,6 @@ pub struct BoundRow {
 
 /// [`selection_bounds`]' rows and how the best constant label was chosen.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct SelectionBounds {
     /// The constant label with the better mean win rate on the validation games (the label the
