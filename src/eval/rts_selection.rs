@@ -123,13 +123,7 @@ pub fn demo_selection(
         return Ok(None);
     }
     let e = task.expert(split);
-    let (sd, m) = (task.spec().state_size, agent.spec().state_size);
-    let states: Vec<f32> = e
-        .states
-        .chunks(sd)
-        .flat_map(|row| row[..m.min(sd)].iter().copied())
-        .collect();
-    let s = agent.normalise(&states);
+    let s = expert_states(agent, task, &e);
     let zeros = vec![0f32; e.prev_actions.len()];
     let mut out = [[0f64; 2]; 2];
     for (k, prev) in [&e.prev_actions, &zeros].into_iter().enumerate() {
@@ -156,19 +150,17 @@ pub fn demo_selection(
 /// (`rts::rules::Action` order), and the share at which the whole set does.
 ///
 /// # Errors
-/// [`crate::Error::Data`] for a model whose state does not fit the task's; as its forward passes.
+/// None today (the expert's states fit every model of the task); kept fallible as
+/// [`demo_selection`] is.
 pub fn flag_accuracy(agent: &Agent, task: &RtsTask, split: Split) -> Result<FlagAccuracy> {
     let e = task.expert(split);
-    let (sd, m) = (task.spec().state_size, agent.spec().state_size);
+    // one batch: every decision's generator actions under its true label
+    let played = agent.actions(&expert_states(agent, task, &e), &e.labels);
     let mut same = [0usize; ACTIONS];
     let mut whole = 0usize;
-    for t in 0..e.len() {
-        let state = &e.states[t * sd..t * sd + m.min(sd)];
-        let prev = &e.prev_actions[t * ACTIONS..(t + 1) * ACTIONS];
-        let expert = &e.actions[t * ACTIONS..(t + 1) * ACTIONS];
-        let d = agent.act(state, prev, Some(e.labels[t]))?;
+    for (mine, expert) in played.chunks(ACTIONS).zip(e.actions.chunks(ACTIONS)) {
         let mut all = true;
-        for (k, (a, b)) in d.action.iter().zip(expert).enumerate() {
+        for (k, (a, b)) in mine.iter().zip(expert).enumerate() {
             let ok = (*a > 0.5) == (*b > 0.5);
             same[k] += usize::from(ok);
             all &= ok;
@@ -181,4 +173,16 @@ pub fn flag_accuracy(agent: &Agent, task: &RtsTask, split: Split) -> Result<Flag
         whole_set: whole as f64 / n,
         decisions: e.len(),
     })
+}
+
+/// The expert's recorded states `e`, cut to the model's state (a model without memory reads a
+/// prefix) and normalised as `agent` normalises them.
+fn expert_states(agent: &Agent, task: &RtsTask, e: &crate::task::ExpertData) -> Vec<f32> {
+    let (sd, m) = (task.spec().state_size, agent.spec().state_size);
+    let states: Vec<f32> = e
+        .states
+        .chunks(sd)
+        .flat_map(|row| row[..m.min(sd)].iter().copied())
+        .collect();
+    agent.normalise(&states)
 }

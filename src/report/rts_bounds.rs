@@ -5,6 +5,7 @@
 
 use super::stats::estimate;
 use super::tables::cell;
+use crate::eval::rts::LabelPlan;
 use crate::eval::rts_bounds::SelectionBounds;
 
 /// The bound rows of `models` (one [`SelectionBounds`] per seed, rows in the same order) as
@@ -50,14 +51,21 @@ pub fn bounds_table(models: &[SelectionBounds], matched: [f64; 2], mismatched: [
     }
     // the bound: the fogged oracle against the better constant label, seed by seed (each
     // model's constant chosen on its validation games)
-    let oracle = first
-        .rows
-        .iter()
-        .position(|r| r.name.starts_with("fogged oracle"));
-    if let Some(o) = oracle {
+    let mean_of = |m: &SelectionBounds, pick: &dyn Fn(&LabelPlan) -> bool| {
+        m.rows.iter().find(|r| pick(&r.plan)).map(|r| r.mean)
+    };
+    let oracle = |p: &LabelPlan| matches!(p, LabelPlan::FoggedOracle { .. });
+    if first.rows.iter().any(|r| oracle(&r.plan)) {
         let gain: Vec<f64> = models
             .iter()
-            .filter_map(|m| Some(m.rows.get(o)?.mean - m.rows.get(m.best_constant)?.mean))
+            .filter_map(|m| {
+                let best = |p: &LabelPlan| {
+                    *p == LabelPlan::Constant {
+                        label: m.best_constant,
+                    }
+                };
+                Some(mean_of(m, &oracle)? - mean_of(m, &best)?)
+            })
             .collect();
         if let Some(e) = estimate(&gain) {
             s += &format!(
@@ -84,13 +92,12 @@ pub fn bounds_table(models: &[SelectionBounds], matched: [f64; 2], mismatched: [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::rts::LabelPlan;
     use crate::eval::rts_bounds::BoundRow;
 
     fn model(c1: f64, oracle: f64) -> SelectionBounds {
-        let r = |name: &str, mean: f64| BoundRow {
+        let r = |name: &str, plan: LabelPlan, mean: f64| BoundRow {
             name: name.into(),
-            plan: LabelPlan::True,
+            plan,
             vs_simple: mean,
             vs_hit_n_run: mean,
             mean,
@@ -100,9 +107,13 @@ mod tests {
             best_constant: 1,
             validation_constants: [0.3, 0.4],
             rows: vec![
-                r("constant label 0", 0.3),
-                r("constant label 1", c1),
-                r("fogged oracle (x)", oracle),
+                r("constant label 0", LabelPlan::Constant { label: 0 }, 0.3),
+                r("constant label 1", LabelPlan::Constant { label: 1 }, c1),
+                r(
+                    "fogged oracle (x)",
+                    LabelPlan::FoggedOracle { before: 1 },
+                    oracle,
+                ),
             ],
         }
     }

@@ -7,6 +7,7 @@ use std::process::{Child, Command, Stdio};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use triple_gail::eval::tasks::AnyDemos;
 use triple_gail::experiment::folder::ExperimentDir;
 use triple_gail::experiment::grid::{self as experiment, GridSettings};
 use triple_gail::experiment::plan::{default_variants, prepare};
@@ -186,13 +187,20 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
         );
         return Ok(());
     }
-    render(a.out, demos, a.task)
+    // the tables from the demonstrations already loaded (the runs were trained on them)
+    show(&dir, &set)
 }
 
 /// The tables and figures of the experiment folder `out` (Tables I and II, Figure 2 and the
 /// learning curves; Table III and its curves for Mini-RTS), from its run files.
 pub fn render(out: &Path, demos: &DemoSource, kind: TaskKind) -> Result<()> {
-    let r = triple_gail::report::render::render(&ExperimentDir::new(out), &demos.load_any(kind)?)?;
+    show(&ExperimentDir::new(out), &demos.load_any(kind)?)
+}
+
+/// Render `dir` beside `set`, print its tables and say what it wrote.
+fn show(dir: &ExperimentDir, set: &AnyDemos) -> Result<()> {
+    let r = triple_gail::report::render::render(dir, set)?;
+    let out = dir.root();
     println!("{}", r.tables);
     eprintln!(
         "wrote {} in {} from {} runs",
