@@ -11,6 +11,7 @@ use super::minibatch::{descend, minibatches, Mean};
 use super::onset;
 use super::players::{Optimisers, Players};
 use super::samples::{gather, onehot, ExpertSamples};
+use super::selector;
 use super::surrogate::flag_log_prob;
 use crate::error::Result;
 use crate::nn::host::{matrix, values};
@@ -21,10 +22,14 @@ use crate::task::{Head, ONSET_EVENTS};
 /// epochs of cross entropy of the selector, on the same shuffled minibatches (policy first);
 /// returns the last policy epoch's mean squared error (scaled units; cross entropy on a discrete
 /// task), 0 without one.
+///
+/// With `selector_expert` (a selector that learns from other expert data than the policy,
+/// [`crate::task::Task::selector_expert`]) the selector's epochs run on it after the policy's.
 pub fn warm_start(
     nets: &mut Players,
     opts: &mut Optimisers,
     expert: &ExpertSamples,
+    selector_expert: Option<&ExpertSamples>,
     (policy_epochs, selector_epochs): (usize, usize),
     rng: &mut SimRng,
     ctx: &UpdateCtx,
@@ -32,11 +37,15 @@ pub fn warm_start(
     let (spec, config, dev, iteration) = (ctx.spec, ctx.config, ctx.dev, ctx.iteration);
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
     let e = expert;
+    let (shared_epochs, own_epochs) = match selector_expert {
+        None => (selector_epochs, 0),
+        Some(_) => (0, selector_epochs),
+    };
     let mut epoch_mean = (0, Mean::default());
     minibatches(
         rng,
         e.len(),
-        policy_epochs.max(selector_epochs),
+        policy_epochs.max(shared_epochs),
         config.minibatch,
         |epoch, chunk, _| {
             let s = matrix(&gather(&e.s, sd, chunk), sd, dev);
@@ -74,27 +83,55 @@ pub fn warm_start(
                 )?;
                 epoch_mean.1.add(l);
             }
-            if epoch < selector_epochs {
-                let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c[i]).collect();
-                let c = matrix(&onehot(&c_idx, k), k, dev);
-                let prev = matrix(&gather(&e.prev, ad, chunk), ad, dev);
-                let ce = (log_softmax(nets.selector.forward(s, prev), 1) * c)
-                    .sum_dim(1)
-                    .mean()
-                    .neg();
-                descend(
-                    &mut opts.selector,
-                    config.bc_lr,
-                    &mut nets.selector,
-                    ce,
-                    "the selector's warm-start loss",
-                    iteration,
-                )?;
+            if epoch < shared_epochs {
+                selector_step(nets, opts, e, chunk, s, ctx)?;
             }
             Ok(())
         },
     )?;
+    if let Some(se) = selector_expert {
+        minibatches(
+            rng,
+            se.len(),
+            own_epochs,
+            config.minibatch,
+            |_, chunk, _| {
+                let s = matrix(&gather(&se.s, sd, chunk), sd, dev);
+                selector_step(nets, opts, se, chunk, s, ctx)
+            },
+        )?;
+    }
     Ok(epoch_mean.1.get())
+}
+
+/// One Adam step of the selector's cross entropy on the expert labels of `chunk` of `e` (whose
+/// states `s` the caller has gathered).
+fn selector_step(
+    nets: &mut Players,
+    opts: &mut Optimisers,
+    e: &ExpertSamples,
+    chunk: &[usize],
+    s: Tensor<2>,
+    ctx: &UpdateCtx,
+) -> Result<()> {
+    let (spec, dev) = (ctx.spec, ctx.dev);
+    let (ad, k) = (spec.action_size, spec.labels);
+    let c_idx: Vec<usize> = chunk.iter().map(|&i| e.c[i]).collect();
+    let c = matrix(&onehot(&c_idx, k), k, dev);
+    let prev = matrix(&gather(&e.prev, ad, chunk), ad, dev);
+    let ce = (log_softmax(selector::logits(&nets.selector, spec, s, prev), 1) * c)
+        .sum_dim(1)
+        .mean()
+        .neg();
+    descend(
+        &mut opts.selector,
+        ctx.config.bc_lr,
+        &mut nets.selector,
+        ce,
+        "the selector's warm-start loss",
+        ctx.iteration,
+    )?;
+    Ok(())
 }
 
 /// Behaviour cloning's loss for the onset head: the mean squared error of the means on the

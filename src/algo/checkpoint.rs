@@ -345,6 +345,7 @@ mod tests {
                     action_range: vec![[-1.0, 1.0]],
                     head: crate::task::Head::Gaussian,
                     primitive: false,
+                    selector_inputs: None,
                 },
                 selector_temperature: 1.0,
                 normaliser: Normaliser {

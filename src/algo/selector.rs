@@ -50,19 +50,46 @@ pub struct SelectorTerms {
     pub r_g: Tensor<1>,
 }
 
+/// The selector's logits of states `s` and previous actions `prev`, each masked as `spec`
+/// says ([`TaskSpec::selector_mask`]: a selector that reads only some of the state and no
+/// previous action sees zeros elsewhere); every use of the selector goes through here.
+pub fn logits(
+    selector: &ConditionedNet,
+    spec: &TaskSpec,
+    s: Tensor<2>,
+    prev: Tensor<2>,
+) -> Tensor<2> {
+    match spec.selector_mask() {
+        None => selector.forward(s, prev),
+        Some((ms, mp)) => {
+            let dev = s.device();
+            let ms = matrix(&ms, spec.state_size, &dev);
+            let mp = matrix(&mp, spec.action_size, &dev);
+            selector.forward(s * ms, prev * mp)
+        }
+    }
+}
+
 /// The selector objective (minimised). The adversarial term is the exact expectation over
 /// labels and its gradient flows through C into the selector.
 pub fn selector_loss(
     selector: &ConditionedNet,
+    spec: &TaskSpec,
     x: &SelectorInputs,
     omega: f64,
     lambda_e: f64,
     lambda_g: f64,
 ) -> SelectorTerms {
-    let logp = log_softmax(selector.forward(x.gen_s.clone(), x.gen_prev.clone()), 1);
+    let logp = log_softmax(
+        logits(selector, spec, x.gen_s.clone(), x.gen_prev.clone()),
+        1,
+    );
     let adversarial = (logp.clone().exp() * x.gen_log_d.clone()).sum_dim(1).mean();
     let r_g = (logp * x.gen_c.clone()).sum_dim(1).mean().neg();
-    let le = log_softmax(selector.forward(x.exp_s.clone(), x.exp_prev.clone()), 1);
+    let le = log_softmax(
+        logits(selector, spec, x.exp_s.clone(), x.exp_prev.clone()),
+        1,
+    );
     let r_e = (le * x.exp_c.clone()).sum_dim(1).mean().neg();
     let loss = adversarial.clone().mul_scalar(1.0 - omega)
         + r_e.clone().mul_scalar(lambda_e)
@@ -86,7 +113,7 @@ pub fn probabilities(
 ) -> Vec<f32> {
     let (sd, ad) = (spec.state_size, spec.action_size);
     values(softmax(
-        selector.forward(matrix(s, sd, idev), matrix(prev, ad, idev)),
+        logits(selector, spec, matrix(s, sd, idev), matrix(prev, ad, idev)),
         1,
     ))
 }
@@ -105,7 +132,12 @@ pub fn fit_temperature(
         return 1.0;
     }
     let (sd, ad, k) = (spec.state_size, spec.action_size, spec.labels);
-    let z = values(selector.forward(matrix(&e.s, sd, idev), matrix(&e.prev, ad, idev)));
+    let z = values(logits(
+        selector,
+        spec,
+        matrix(&e.s, sd, idev),
+        matrix(&e.prev, ad, idev),
+    ));
     let nll = |ln_t: f64| {
         let t = ln_t.exp();
         let mut sum = 0.0;
@@ -228,6 +260,7 @@ pub fn update(
             let ec: Vec<usize> = e_idx.iter().map(|&i| e.c[i]).collect();
             let terms = selector_loss(
                 selector,
+                spec,
                 &SelectorInputs {
                     gen_s: matrix(&gather(&g.s, sd, chunk), sd, dev),
                     gen_prev: matrix(&gather(&g.prev, ad, chunk), ad, dev),

@@ -269,12 +269,24 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
         exp_c: matrix(&onehots(rng, m, 3), 3, d),
     };
     let x = inputs(&dev, &mut rng);
+    let spec = TaskSpec {
+        name: "t".into(),
+        state_size: 4,
+        action_size: 2,
+        labels: 3,
+        action_scale: vec![1.0; 2],
+        action_range: vec![[-1.0, 1.0]; 2],
+        head: Head::Gaussian,
+        primitive: false,
+        selector_inputs: None,
+    };
     let (omega, le, lg) = (0.5, 1.0, 0.3);
-    let loss = selector_loss(&sel, &x, omega, le, lg).loss;
+    let loss = selector_loss(&sel, &spec, &x, omega, le, lg).loss;
     let g = flat::grads(&sel, &GradientsParams::from_grads(loss.backward(), &sel));
     let theta = flat::params(&sel);
-    let at =
-        |th: &[f32]| scalar(selector_loss(&flat::assign(sel.clone(), th), &x, omega, le, lg).loss);
+    let at = |th: &[f32]| {
+        scalar(selector_loss(&flat::assign(sel.clone(), th), &spec, &x, omega, le, lg).loss)
+    };
     let h = 1e-3f32;
     for _ in 0..12 {
         let k = rng.random_range(0..theta.len());
@@ -290,7 +302,7 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
     }
     // With both cross-entropy weights at zero the gradient is the adversarial term's alone:
     // it must reach the selector (the public implementation detached it).
-    let adv_only = selector_loss(&sel, &x, omega, 0.0, 0.0).loss;
+    let adv_only = selector_loss(&sel, &spec, &x, omega, 0.0, 0.0).loss;
     let g = flat::grads(
         &sel,
         &GradientsParams::from_grads(adv_only.backward(), &sel),
@@ -299,6 +311,55 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
         flat::dot(&g, &g) > 1e-8,
         "the adversarial term has a gradient"
     );
+}
+
+#[test]
+fn a_masked_selector_reads_only_its_inputs_and_no_previous_action() {
+    let _g = burn_lock();
+    let dev = Device::flex();
+    dev.seed(6);
+    let mut rng = SimRng::seed_from_u64(6);
+    let sel = ConditionedNet::new(&tiny(), 4, 2, 3, &dev);
+    let spec = TaskSpec {
+        name: "t".into(),
+        state_size: 4,
+        action_size: 2,
+        labels: 3,
+        action_scale: vec![1.0; 2],
+        action_range: vec![[-1.0, 1.0]; 2],
+        head: Head::Gaussian,
+        primitive: false,
+        selector_inputs: Some(vec![0, 2]),
+    };
+    let (s, prev) = (randn(&mut rng, 4), randn(&mut rng, 2));
+    let p = |s: &[f32], prev: &[f32]| super::selector::probabilities(&sel, s, prev, &spec, &dev);
+    let base = p(&s, &prev);
+    // the masked-out state values and the previous action change nothing
+    let mut other = s.clone();
+    other[1] += 3.0;
+    other[3] -= 2.0;
+    assert_eq!(p(&other, &[5.0, -5.0]), base);
+    // a value it reads does (for some change: a tiny network's units can be dead at one)
+    let moved = [(0, 2.0), (0, -2.0), (2, 2.0), (2, -2.0)]
+        .iter()
+        .any(|&(i, d)| {
+            let mut read = s.clone();
+            read[i] += d;
+            p(&read, &prev) != base
+        });
+    assert!(moved, "the selector reads state values 0 and 2");
+    // the paper's selector reads everything
+    let paper = TaskSpec {
+        selector_inputs: None,
+        ..spec.clone()
+    };
+    let q = |s: &[f32], prev: &[f32]| super::selector::probabilities(&sel, s, prev, &paper, &dev);
+    assert_ne!(q(&s, &[5.0, -5.0]), q(&s, &prev));
+    // a model file keeps the inputs; one without them reads as the paper's
+    let json = serde_json::to_string(&spec).unwrap();
+    assert_eq!(serde_json::from_str::<TaskSpec>(&json).unwrap(), spec);
+    let json = serde_json::to_string(&paper).unwrap();
+    assert!(!json.contains("selectorInputs"), "{json}");
 }
 
 /// On three seeds, D learns to tell a label-dependent expert from random actions.

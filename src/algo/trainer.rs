@@ -52,6 +52,9 @@ pub struct Trainer<T: Task> {
     env_steps: u64,
     expert_train: ExpertSamples,
     expert_val: ExpertSamples,
+    /// The selector's own expert data, where the task gives it ([`Task::selector_expert`]):
+    /// training, validation.
+    selector_data: Option<(ExpertSamples, ExpertSamples)>,
     train_eps: Vec<usize>,
     envs: Vec<T::Env>,
     warm: bool,
@@ -117,6 +120,16 @@ impl<T: Task> Trainer<T> {
         let ends = |ep| task.expert_end(ep);
         let expert_train = ExpertSamples::new(train, &spec, &norm, cond).with_ends(ends);
         let expert_val = ExpertSamples::new(val, &spec, &norm, cond).with_ends(ends);
+        let selector_data = match (
+            task.selector_expert(Split::Train),
+            task.selector_expert(Split::Validation),
+        ) {
+            (Some(t), Some(v)) if config.has_selector() => Some((
+                ExpertSamples::new(t, &spec, &norm, cond),
+                ExpertSamples::new(v, &spec, &norm, cond),
+            )),
+            _ => None,
+        };
         let train_eps = task.episodes(Split::Train);
         Ok(Trainer {
             rng: SimRng::seed_from_u64(config.seed ^ 0x7472_6970_6c65),
@@ -132,6 +145,7 @@ impl<T: Task> Trainer<T> {
             env_steps,
             expert_train,
             expert_val,
+            selector_data,
             train_eps,
             envs: Vec::new(),
             warm,
@@ -200,7 +214,11 @@ impl<T: Task> Trainer<T> {
             return 1.0;
         }
         let net = self.nets.selector.valid();
-        selector::fit_temperature(&net, &self.expert_val, &self.spec, &self.idev)
+        let val = self
+            .selector_data
+            .as_ref()
+            .map_or(&self.expert_val, |d| &d.1);
+        selector::fit_temperature(&net, val, &self.spec, &self.idev)
     }
 
     /// Per-step argmax accuracy of the selector on the expert data of `split` (0 for an
@@ -284,6 +302,10 @@ impl<T: Task> Trainer<T> {
             adv,
             ret,
             expert: &self.expert_train,
+            selector_expert: self
+                .selector_data
+                .as_ref()
+                .map_or(&self.expert_train, |d| &d.0),
         };
         update_players(
             &mut self.nets,
@@ -350,6 +372,7 @@ impl<T: Task> Trainer<T> {
             &mut self.nets,
             &mut self.opts,
             &self.expert_train,
+            self.selector_data.as_ref().map(|d| &d.0),
             epochs,
             &mut self.rng,
             ctx,

@@ -41,6 +41,9 @@ pub(crate) struct Learn<'a> {
     pub ret: Vec<f32>,
     /// The expert training data.
     pub expert: &'a ExpertSamples,
+    /// The selector's expert training data (the same, unless the task gives the selector its
+    /// own: [`crate::task::Task::selector_expert`]).
+    pub selector_expert: &'a ExpertSamples,
 }
 
 /// Update the four players from `learn`, taking the players' seeds and the shared draws from
@@ -88,6 +91,7 @@ pub(crate) fn update_players(
         disc: dopt,
     } = opts;
     let (expert, ret) = (learn.expert, &learn.ret);
+    let learn_selector = learn.selector_expert;
     // D, updated, and the shared RNG, from the first lane to the selector on the second
     let (giver, taker) = parallel::hand_over();
     let timed = |t: Instant| t.elapsed().as_secs_f64();
@@ -108,7 +112,8 @@ pub(crate) fn update_players(
             let s = match taker.take() {
                 Some((d, rng)) if triple => {
                     let t = Instant::now();
-                    selector::update(snet, sopt, &d, g, expert, rng, ctx).map(|s| (s, timed(t)))
+                    selector::update(snet, sopt, &d, g, learn_selector, rng, ctx)
+                        .map(|s| (s, timed(t)))
                 }
                 _ => Ok((selector::SelectorStats::default(), 0.0)),
             };

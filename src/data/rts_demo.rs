@@ -185,14 +185,34 @@ pub fn play_expert_game(
 /// Replay demonstration `d`'s game exactly (its expert at its own frame skip), calling
 /// `on_decision` at each of its recorded decisions.
 pub fn replay(d: &RtsDemo, on_decision: &mut dyn FnMut(&Game, u8, ActionSet)) {
+    replay_as(d, d.label, on_decision);
+}
+
+/// Replay the crossed game of demonstration `d` ([`RtsDemoSet::crossed`]: the other label's
+/// expert against `d`'s opponent), calling `on_decision` at each of its decisions.
+pub fn replay_crossed(d: &RtsDemo, on_decision: &mut dyn FnMut(&Game, u8, ActionSet)) {
+    replay_as(d, 1 - d.label, on_decision);
+}
+
+/// `d`'s game (seed, side, opponent) played by the expert of label `expert`.
+fn replay_as(d: &RtsDemo, expert: usize, on_decision: &mut dyn FnMut(&Game, u8, ActionSet)) {
     let mut opp = target_of(d.label);
     play_expert_game(
         d.seed,
         d.side,
-        &mut expert_of(d.label),
+        &mut expert_of(expert),
         &mut opp,
         on_decision,
     );
+}
+
+/// +1 a win of `side`, -1 a loss, 0 a tie.
+fn result_of(outcome: Outcome, side: u8) -> i8 {
+    match outcome {
+        Outcome::Win(p) if p == side => 1,
+        Outcome::Win(_) => -1,
+        Outcome::Tie => 0,
+    }
 }
 
 /// A set of RTS demonstrations.
@@ -226,17 +246,12 @@ impl RtsDemoSet {
                     let mut opp = target_of(label);
                     let (states, flags, outcome, ticks) =
                         record_game(seed, side, &mut expert_of(label), &mut opp);
-                    let result = match outcome {
-                        Outcome::Win(p) if p == side => 1,
-                        Outcome::Win(_) => -1,
-                        Outcome::Tie => 0,
-                    };
                     demos.push(RtsDemo {
                         split,
                         label,
                         seed,
                         side,
-                        result,
+                        result: result_of(outcome, side),
                         ticks,
                         states,
                         flags,
@@ -248,6 +263,36 @@ impl RtsDemoSet {
             config: config.clone(),
             demos,
         })
+    }
+
+    /// The crossed games of `split`: for each of its demonstrations, the *other* label's expert
+    /// playing the same seed and side against the same opponent, labelled by that opponent (the
+    /// demonstration's label), its states recorded at the agent's 50-tick decisions as the
+    /// demonstrations' are. Beside the matched games they decorrelate the player from the label:
+    /// each opponent is met by both experts, so a selector that names the opponent from these
+    /// games cannot do it by reading its own player.
+    pub fn crossed(&self, split: Split) -> RtsDemoSet {
+        let demos = self
+            .demos
+            .iter()
+            .filter(|d| d.split == split)
+            .map(|d| {
+                let mut opp = target_of(d.label);
+                let (states, flags, outcome, ticks) =
+                    record_game(d.seed, d.side, &mut expert_of(1 - d.label), &mut opp);
+                RtsDemo {
+                    result: result_of(outcome, d.side),
+                    ticks,
+                    states,
+                    flags,
+                    ..d.clone()
+                }
+            })
+            .collect();
+        RtsDemoSet {
+            config: self.config.clone(),
+            demos,
+        }
     }
 
     /// Indices of the demos of `split`.
@@ -387,6 +432,41 @@ mod tests {
         };
         let err = RtsDemoSet::generate(&bad).unwrap_err().to_string();
         assert!(err.contains("at least one game"), "{err}");
+    }
+
+    #[test]
+    fn crossed_games_meet_the_same_opponent_with_the_other_expert() {
+        let config = RtsDemoConfig {
+            seed: 5,
+            train: 2,
+            validation: 1,
+            test: 1,
+        };
+        let set = RtsDemoSet::generate(&config).unwrap();
+        let crossed = set.crossed(Split::Train);
+        let matched: Vec<&RtsDemo> = set
+            .demos
+            .iter()
+            .filter(|d| d.split == Split::Train)
+            .collect();
+        assert_eq!(crossed.demos.len(), matched.len());
+        for (c, m) in crossed.demos.iter().zip(&matched) {
+            // same game, same side, same opponent's label
+            assert_eq!(
+                (c.split, c.label, c.seed, c.side),
+                (m.split, m.label, m.seed, m.side)
+            );
+            assert_eq!(c.states.len(), c.len() * RTS_STATE_SIZE);
+            assert_eq!(c.len() as u32, c.ticks.div_ceil(50));
+            // the other expert played it: the first state (tick 0) is the same, the flags are not
+            assert_eq!(c.states[..RTS_STATE_SIZE], m.states[..RTS_STATE_SIZE]);
+            assert_ne!(c.flags, m.flags);
+            // and a crossed replay of the demonstration passes the crossed game's decisions
+            let mut flags = Vec::new();
+            replay_crossed(m, &mut |_, _, f| flags.push(f.0));
+            assert_eq!(flags, c.flags);
+        }
+        assert_eq!(set.crossed(Split::Train), crossed, "deterministic");
     }
 
     #[test]

@@ -163,8 +163,11 @@ impl AgentPlayer {
     }
 
     fn choose(&mut self, g: &Game, me: u8) -> Result<ActionSet> {
-        let mut state = agent_state(&mut self.memory, g, me);
-        state.truncate(self.agent.spec().state_size);
+        let full = agent_state(&mut self.memory, g, me);
+        // the memory has counted this decision: it is number decisions() - 1
+        let decision = self.memory.decisions().saturating_sub(1) as usize;
+        let mut state = vec![0f32; self.agent.spec().state_size];
+        crate::task::rts::lay_out(&full, decision, &mut state);
         let (label, action) = match self.forced() {
             Some(c) => {
                 let d = self.agent.act(&state, &self.prev, Some(c))?;
@@ -237,6 +240,13 @@ pub struct DemoSelection {
     pub with_prev: [f64; 2],
     /// With the previous action zeroed.
     pub without_prev: [f64; 2],
+    /// On the crossed games of the split (each AI met by the *other* label's expert,
+    /// `RtsDemoSet::crossed`), labelled by the opponent, with the previous flag set: per
+    /// opponent (SIMPLE, then HIT_N_RUN), the fraction of decisions it names the opponent's
+    /// label. A selector that reads the opponent scores here as on the matched games; one that
+    /// reads its own player falls below a coin. Absent in runs made before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossed: Option<[f64; 2]>,
 }
 
 /// A generator's flags teacher-forced on the expert's games (`eval::rts_selection::flag_accuracy`).

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::rts::{DemoSelection, FlagAccuracy};
 use crate::algo::Agent;
-use crate::data::rts_demo::replay;
+use crate::data::rts_demo::{replay, replay_crossed};
 use crate::data::Split;
 use crate::error::Result;
 use crate::rts::fog::{visible_enemies, Fog};
@@ -55,6 +55,20 @@ impl SelectionRow {
 /// # Errors
 /// None today; kept fallible for tasks whose games cannot be replayed.
 pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<SelectionRow>> {
+    rule_rows(task, split, false)
+}
+
+/// The same rows on the crossed games of `split` (each AI met by the other label's expert,
+/// `RtsDemoSet::crossed`), labelled by the opponent: a rule that reads the opponent scores as
+/// on the matched games, one that reads the player does not.
+///
+/// # Errors
+/// As [`selection_baselines`].
+pub fn crossed_selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<SelectionRow>> {
+    rule_rows(task, split, true)
+}
+
+fn rule_rows(task: &RtsTask, split: Split, crossed: bool) -> Result<Vec<SelectionRow>> {
     // right[row][label], n[label]
     let mut right = [[0.0f64; 2]; 5];
     let mut n = [0usize; 2];
@@ -62,7 +76,8 @@ pub fn selection_baselines(task: &RtsTask, split: Split) -> Result<Vec<Selection
         let d = &task.set().demos[ep];
         let label = d.label;
         let (mut last, mut revealed, mut first_id) = (None, false, None::<u32>);
-        replay(d, &mut |g, me, _| {
+        let play = if crossed { replay_crossed } else { replay };
+        play(d, &mut |g, me, _| {
             // units of the starting layout have the smallest ids; later ones were trained
             let start =
                 *first_id.get_or_insert_with(|| g.units.iter().map(|u| u.id).max().unwrap_or(0));
@@ -125,22 +140,28 @@ pub fn demo_selection(
     let e = task.expert(split);
     let s = expert_states(agent, task, &e);
     let zeros = vec![0f32; e.prev_actions.len()];
-    let mut out = [[0f64; 2]; 2];
-    for (k, prev) in [&e.prev_actions, &zeros].into_iter().enumerate() {
-        let p = agent.probabilities(&s, prev);
+    let named = |s: &[f32], prev: &[f32], labels: &[usize]| {
+        let p = agent.probabilities(s, prev);
         let mut right = [0usize; 2];
         let mut n = [0usize; 2];
-        for (t, &label) in e.labels.iter().enumerate() {
+        for (t, &label) in labels.iter().enumerate() {
             let named = usize::from(p[2 * t + 1] > p[2 * t]);
             right[label] += usize::from(named == label);
             n[label] += 1;
         }
-        out[k] = [0, 1].map(|l| right[l] as f64 / n[l].max(1) as f64);
-    }
+        [0, 1].map(|l| right[l] as f64 / n[l].max(1) as f64)
+    };
     debug_assert_eq!(e.prev_actions.len(), e.labels.len() * ACTIONS);
+    let crossed = task.with_set(std::sync::Arc::new(task.set().crossed(split)));
+    let x = crossed.expert(split);
     Ok(Some(DemoSelection {
-        with_prev: out[0],
-        without_prev: out[1],
+        with_prev: named(&s, &e.prev_actions, &e.labels),
+        without_prev: named(&s, &zeros, &e.labels),
+        crossed: Some(named(
+            &expert_states(agent, &crossed, &x),
+            &x.prev_actions,
+            &x.labels,
+        )),
     }))
 }
 
@@ -185,4 +206,43 @@ fn expert_states(agent: &Agent, task: &RtsTask, e: &crate::task::ExpertData) -> 
         .flat_map(|row| row[..m.min(sd)].iter().copied())
         .collect();
     agent.normalise(&states)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
+
+    #[test]
+    fn on_crossed_games_a_rule_that_reads_the_player_falls_and_a_constant_does_not() {
+        let set = RtsDemoSet::generate(&RtsDemoConfig {
+            seed: 1,
+            train: 1,
+            validation: 1,
+            test: 4,
+        })
+        .unwrap();
+        let task = RtsTask::new(std::sync::Arc::new(set));
+        let matched = selection_baselines(&task, Split::Test).unwrap();
+        let crossed = crossed_selection_baselines(&task, Split::Test).unwrap();
+        assert_eq!(matched.len(), crossed.len());
+        // the constant names SIMPLE's games and no other, wherever they are played
+        assert_eq!(crossed[0].per_label, [1.0, 0.0]);
+        // the own-worker stump reads the player: right on the matched games, wrong on the
+        // crossed ones, where each player meets the other AI
+        let stump = |rows: &[SelectionRow]| rows.last().unwrap().balanced();
+        assert!(stump(&matched) > 0.8, "{}", stump(&matched));
+        assert!(stump(&crossed) < 0.3, "{}", stump(&crossed));
+        // the crossed games are other games: as many decisions as the crossed set has
+        let c = task.set().crossed(Split::Test);
+        for label in 0..2 {
+            let n: usize = c
+                .demos
+                .iter()
+                .filter(|d| d.label == label)
+                .map(|d| d.len())
+                .sum();
+            assert_eq!(crossed[0].decisions[label], n);
+        }
+    }
 }

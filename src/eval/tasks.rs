@@ -229,7 +229,10 @@ impl AnyTrainer {
                 AnyTrainer::Driving(Box::new(Trainer::new_on(task, config, compute)?))
             }
             AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::new_on(
-                RtsTask::with_input(s.clone(), options.rts),
+                RtsTask::with_input(s.clone(), {
+                    options.rts.validate()?;
+                    options.rts
+                }),
                 config,
                 compute,
             )?)),

@@ -16,7 +16,7 @@ use crate::eval::evaluate::Trace;
 use crate::eval::measured::{Measured, Summary};
 use crate::eval::options::EvalOptions;
 use crate::nn::Compute;
-use crate::task::rts::RtsInput;
+use crate::task::rts::{RtsInput, RtsSelector};
 use crate::task::Head;
 
 /// A row of the grid: a name and the config overrides that make it.
@@ -71,6 +71,8 @@ pub fn variants() -> Vec<Variant> {
     let categorical = RtsInput {
         head: Head::Categorical,
         memory: true,
+        selector: RtsSelector::Paper,
+        clock: false,
     };
     vec![
         v("bc", json!({"algorithm": "bc"})),
@@ -137,10 +139,25 @@ pub fn variants() -> Vec<Variant> {
             rts: Some(RtsInput {
                 head: Head::Flags,
                 memory: false,
+                selector: RtsSelector::Paper,
+                clock: false,
             }),
             ..v(
                 "triple-gail-current-frame",
                 json!({"algorithm": "triple-gail"}),
+            )
+        },
+        Variant {
+            // a departure from the paper: the selector reads only evidence of the opponent and
+            // learns from the matched and crossed games; R_G off (on the generator's own games
+            // the player is the label, which would teach it the player again)
+            rts: Some(RtsInput {
+                selector: RtsSelector::Opponent,
+                ..RtsInput::default()
+            }),
+            ..v(
+                OPPONENT_SELECTOR,
+                json!({"algorithm": "triple-gail", "lambdaG": {"max": 0.0}}),
             )
         },
         Variant {
@@ -153,6 +170,11 @@ pub fn variants() -> Vec<Variant> {
         },
     ]
 }
+
+/// Triple-GAIL on Mini-RTS with the opponent-reading selector (`task::rts::RtsSelector::Opponent`,
+/// without R_G): a departure from the paper's C(c | s, a_prev), whose row in Table III is an
+/// ablation of it.
+pub const OPPONENT_SELECTOR: &str = "triple-gail-opponent";
 
 /// Triple-GAIL with absorbing states (DAC's treatment of an episode's terminal end): the
 /// switch's measurement, run by name (`--variants`), not in the default grid.

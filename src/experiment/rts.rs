@@ -16,7 +16,7 @@ use crate::rts::expert::{Expert, Idle, RandomPlayer};
 
 /// The variants of Table III (the driving grid's names, and the Mini-RTS ablations of the head
 /// and the memory).
-pub const RTS_VARIANTS: [&str; 11] = [
+pub const RTS_VARIANTS: [&str; 12] = [
     "bc",
     "bc+label",
     "gail",
@@ -28,6 +28,7 @@ pub const RTS_VARIANTS: [&str; 11] = [
     "triple-gail-categorical",
     "triple-gail-current-frame",
     "trpo-win-reward",
+    super::grid::OPPONENT_SELECTOR,
 ];
 
 /// One trained and evaluated RTS run (a JSON file of the grid).
@@ -258,8 +259,19 @@ mod tests {
         ] {
             assert!(table.contains(row), "{row} in\n{table}");
         }
-        let sel = crate::report::rts_tables::selection_table(&runs, &base);
+        let crossed = crate::eval::rts_selection::crossed_selection_baselines(
+            &task,
+            crate::data::Split::Test,
+        )
+        .unwrap();
+        let sel = crate::report::rts_tables::selection_table(&runs, &base, &crossed);
         assert!(sel.contains("| always anti-SIMPLE (learns nothing) | experts' test games | 100.0 | 0.0 | 50.0 |"), "{sel}");
+        assert!(sel.contains("| always anti-SIMPLE (learns nothing) | crossed test games (each AI met by the other expert) | 100.0 | 0.0 | 50.0 |"), "{sel}");
+        // the runs measured their selector on the crossed games too
+        assert!(
+            sel.contains("| Triple-GAIL | crossed test games (each AI met by the other expert) |"),
+            "{sel}"
+        );
         assert!(
             sel.contains("| Triple-GAIL | its own test games |"),
             "{sel}"

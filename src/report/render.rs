@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::eval::commanded_traces::expert_commanded_traces;
 use crate::eval::deployments::ARGMAX;
 use crate::eval::expert_traces;
-use crate::eval::rts_selection::selection_baselines;
+use crate::eval::rts_selection::{crossed_selection_baselines, selection_baselines};
 use crate::eval::tasks::AnyDemos;
 use crate::experiment::folder::ExperimentDir;
 use crate::experiment::grid::{variants, CurvePoint};
@@ -120,9 +120,12 @@ fn rts(dir: &ExperimentDir, task: &RtsTask) -> Result<Rendered> {
     let runs: Vec<RtsRunRecord> = dir.read_runs()?;
     let scripted: Vec<ScriptedRow> = dir.read_json("scripted.json")?;
     // the rows that learn nothing read the experts' games the runs were trained on
-    let baselines = match runs.first() {
-        Some(r) if r.fingerprint == task.fingerprint() => selection_baselines(task, Split::Test)?,
-        _ => Vec::new(),
+    let (baselines, crossed) = match runs.first() {
+        Some(r) if r.fingerprint == task.fingerprint() => (
+            selection_baselines(task, Split::Test)?,
+            crossed_selection_baselines(task, Split::Test)?,
+        ),
+        _ => (Vec::new(), Vec::new()),
     };
     let mut out = Rendered {
         runs: runs.len(),
@@ -145,7 +148,7 @@ fn rts(dir: &ExperimentDir, task: &RtsTask) -> Result<Rendered> {
         ("table3.md", t3.clone()),
         (
             "selection.md",
-            rts_tables::selection_table(&runs, &baselines),
+            rts_tables::selection_table(&runs, &baselines, &crossed),
         ),
         ("differences.md", rts_tables::rts_differences(&runs)),
         ("diagnosis.md", rts_tables::diagnosis_table(&runs)),

@@ -13,7 +13,7 @@ use crate::experiment::grid::{reports_of, At};
 use crate::experiment::rts::{RtsRunRecord, ScriptedRow};
 
 /// Table III's trained rows: (row name, variant, with the true label), the paper's numbers.
-const TABLE3: [(&str, &str, bool, &str); 13] = [
+const TABLE3: [(&str, &str, bool, &str); 14] = [
     ("BC", "bc", false, "42.7 ± 5.6 / 31.5 ± 3.8"),
     ("BC+label", "bc+label", true, "-"),
     ("GAIL", "gail", false, "60.4 ± 7.2 / 52.4 ± 6.4"),
@@ -57,10 +57,16 @@ const TABLE3: [(&str, &str, bool, &str); 13] = [
         false,
         "-",
     ),
+    (
+        "Triple-GAIL, opponent selector (a departure: reads only the opponent, no R_G)",
+        "triple-gail-opponent",
+        false,
+        "-",
+    ),
 ];
 
 /// The differences: (row, A, B).
-const DIFFERENCES: [(&str, Side, Side); 10] = [
+const DIFFERENCES: [(&str, Side, Side); 13] = [
     ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
     ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
     ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
@@ -97,6 +103,21 @@ const DIFFERENCES: [(&str, Side, Side); 10] = [
     (
         "BC+label - BC (what the label is worth)",
         ("bc+label", At::TrueLabel),
+        ("bc", At::Selected),
+    ),
+    (
+        "opponent selector - the paper's (Triple-GAIL)",
+        ("triple-gail-opponent", At::Selected),
+        TG,
+    ),
+    (
+        "opponent selector - the paper's, both without R_G",
+        ("triple-gail-opponent", At::Selected),
+        ("triple-gail-no-rg", At::Selected),
+    ),
+    (
+        "Triple-GAIL, opponent selector - BC",
+        ("triple-gail-opponent", At::Selected),
         ("bc", At::Selected),
     ),
 ];
@@ -166,16 +187,29 @@ pub fn table3(runs: &[RtsRunRecord], scripted: &[ScriptedRow]) -> String {
     s
 }
 
+/// Where the crossed rows are scored: each AI met by the other label's expert.
+const CROSSED: &str = "crossed test games (each AI met by the other expert)";
+
 /// Selection as Markdown: per opponent and balanced, the rows that learn nothing on the expert's
-/// test games, then every learned selector on the same games (teacher-forced, with and without
-/// the previous action) and in its own games, mean [95% t interval] over seeds.
-pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> String {
+/// test games and on the crossed ones (`crossed`, each AI met by the other expert; empty to
+/// leave them out), then every learned selector on the same games (teacher-forced, with and
+/// without the previous action, and on the crossed games where its runs measured them) and in
+/// its own games, mean [95% t interval] over seeds.
+pub fn selection_table(
+    runs: &[RtsRunRecord],
+    baselines: &[SelectionRow],
+    crossed: &[SelectionRow],
+) -> String {
     let mut s = String::from(
         "| selector | where | vs SIMPLE | vs HIT_N_RUN | balanced | seeds |\n|---|---|---|---|---|---|\n",
     );
-    for b in baselines {
+    let rows = baselines
+        .iter()
+        .map(|b| (b, "experts' test games"))
+        .chain(crossed.iter().map(|b| (b, CROSSED)));
+    for (b, place) in rows {
         s += &format!(
-            "| {} (learns nothing) | experts' test games | {:.1} | {:.1} | {:.1} | - |\n",
+            "| {} (learns nothing) | {place} | {:.1} | {:.1} | {:.1} | - |\n",
             b.name,
             100.0 * b.per_label[0],
             100.0 * b.per_label[1],
@@ -196,6 +230,7 @@ pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> Str
                 d.without_prev
             }),
         ];
+        let crossed_demo: Vec<[f64; 2]> = demo.iter().filter_map(|d| d.crossed).collect();
         for (place, pick) in picks {
             if demo.is_empty() {
                 continue;
@@ -209,6 +244,16 @@ pub fn selection_table(runs: &[RtsRunRecord], baselines: &[SelectionRow]) -> Str
                     .map(|d| (pick(d)[0] + pick(d)[1]) / 2.0)
                     .collect()),
                 demo.len()
+            );
+        }
+        if !crossed_demo.is_empty() {
+            let x = &crossed_demo;
+            s += &format!(
+                "| {row} | {CROSSED} | {} | {} | {} | {} |\n",
+                c(x.iter().map(|v| v[0]).collect()),
+                c(x.iter().map(|v| v[1]).collect()),
+                c(x.iter().map(|v| (v[0] + v[1]) / 2.0).collect()),
+                x.len()
             );
         }
         s += &format!(

@@ -340,6 +340,7 @@ impl Task for HighwayTask {
             action_range: range,
             head,
             primitive: self.primitive,
+            selector_inputs: None,
         }
     }
 

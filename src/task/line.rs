@@ -104,6 +104,7 @@ impl Task for LineTask {
             action_range: vec![[-1.0, 1.0]],
             head: crate::task::Head::Gaussian,
             primitive: false,
+            selector_inputs: None,
         }
     }
     fn fingerprint(&self) -> String {

@@ -87,6 +87,27 @@ pub struct TaskSpec {
     /// steering is not the policy's: its actions record 0 there, and its log-probability and
     /// behaviour cloning's error leave that dimension out ([`TaskSpec::primitive_steers`]).
     pub primitive: bool,
+    /// The state indices the selector reads, with no previous action (a selector that sees only
+    /// evidence of the situation, not of its own player); `None`, the paper's C(c | s, a_prev):
+    /// the whole state and the previous action ([`TaskSpec::selector_mask`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selector_inputs: Option<Vec<usize>>,
+}
+
+impl TaskSpec {
+    /// The selector's input masks, `(state, previous action)`, 1 where it reads a value and 0
+    /// where it does not; `None` when it reads everything ([`TaskSpec::selector_inputs`]).
+    pub fn selector_mask(&self) -> Option<(Vec<f32>, Vec<f32>)> {
+        self.selector_inputs.as_ref().map(|keep| {
+            let mut s = vec![0f32; self.state_size];
+            for &i in keep {
+                if let Some(v) = s.get_mut(i) {
+                    *v = 1.0;
+                }
+            }
+            (s, vec![0f32; self.action_size])
+        })
+    }
 }
 
 /// A spec as model files hold it: files written before [`Head`] say `discrete: true` for the
@@ -106,6 +127,8 @@ struct TaskSpecWire {
     discrete: bool,
     #[serde(default)]
     primitive: bool,
+    #[serde(default)]
+    selector_inputs: Option<Vec<usize>>,
 }
 
 impl From<TaskSpecWire> for TaskSpec {
@@ -124,6 +147,7 @@ impl From<TaskSpecWire> for TaskSpec {
             action_range: w.action_range,
             head: w.head.unwrap_or(legacy),
             primitive: w.primitive,
+            selector_inputs: w.selector_inputs,
         }
     }
 }
@@ -335,6 +359,13 @@ pub trait Task: Send + Sync {
     fn horizon(&self, ep: usize) -> usize;
     /// Per-step expert data of `split`.
     fn expert(&self, split: Split) -> ExpertData;
+    /// The expert data the selector learns from (its cross entropy R_E, its warm start and its
+    /// temperature), where it differs from [`Task::expert`]: Mini-RTS's opponent-reading selector
+    /// also learns from the crossed games, each opponent met by both experts. `None`: the
+    /// selector learns from [`Task::expert`].
+    fn selector_expert(&self, _split: Split) -> Option<ExpertData> {
+        None
+    }
     /// The expert's positions over episode `ep` (one per state).
     fn expert_positions(&self, ep: usize) -> Vec<(f64, f64)>;
     /// The expert's recorded action at step `t` of episode `ep`.

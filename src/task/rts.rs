@@ -35,6 +35,13 @@ pub struct RtsInput {
     /// Whether the state carries the player's memory of the game (else the current frame only:
     /// the compact observation and the own unit counts).
     pub memory: bool,
+    /// What the selector reads: `paper`, C(c | s, a_prev) on the whole state and the previous
+    /// action; `opponent`, only evidence of the opponent (a departure from the paper).
+    pub selector: RtsSelector,
+    /// Whether the state ends with a game clock (the decision / 100, capped at 1; [`clock`]),
+    /// which every player sees (an opponent-reading selector among its few inputs). It needs
+    /// the memory.
+    pub clock: bool,
 }
 
 impl Default for RtsInput {
@@ -42,22 +49,104 @@ impl Default for RtsInput {
         RtsInput {
             head: Head::Flags,
             memory: true,
+            selector: RtsSelector::Paper,
+            clock: false,
         }
     }
+}
+
+/// What a Mini-RTS selector reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "kebab-case")]
+pub enum RtsSelector {
+    /// The paper's C(c | s, a_prev): the whole state and the previous action, which hold the
+    /// player's own script (its workers, its units, its flags) as well as the opponent.
+    #[default]
+    Paper,
+    /// Evidence of the opponent alone: the memory's enemy-troop sightings and its hits from out
+    /// of sight ([`OPPONENT_FIELDS`]) and the game clock if the state has one
+    /// ([`RtsInput::clock`]), with no previous action; trained on the matched and the crossed
+    /// games (both experts against each AI, labelled by the opponent). It needs the memory.
+    Opponent,
+}
+
+/// The memory fields (`rts::memory::MEMORY_FIELDS`) an opponent-reading selector sees: the
+/// enemy troops' sightings (0-9) and the hits from out of sight (12, 13); not whether the enemy
+/// barracks or base were seen (10, 11), which the player's own raids decide.
+pub const OPPONENT_FIELDS: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13];
+
+/// Decisions that the game clock spans (it reads `decision / CLOCK_DECISIONS`, capped at 1).
+pub const CLOCK_DECISIONS: f32 = 100.0;
+
+/// The game clock at decision `t` (see [`RtsInput::clock`]).
+pub fn clock(t: usize) -> f32 {
+    (t as f32 / CLOCK_DECISIONS).min(1.0)
 }
 
 impl RtsInput {
     /// The input a model of `spec` was trained with (a flag or categorical head; memory when its
     /// states are the full length).
     pub fn of_spec(spec: &TaskSpec) -> RtsInput {
+        let opponent = spec.selector_inputs.is_some();
         RtsInput {
             head: if spec.head == Head::Categorical {
                 Head::Categorical
             } else {
                 Head::Flags
             },
-            memory: spec.state_size == RTS_STATE_SIZE,
+            memory: spec.state_size >= RTS_STATE_SIZE,
+            selector: if opponent {
+                RtsSelector::Opponent
+            } else {
+                RtsSelector::Paper
+            },
+            clock: spec.state_size > RTS_STATE_SIZE,
         }
+    }
+
+    /// Refuse an input that cannot be built: an opponent-reading selector or a clock without
+    /// the memory.
+    ///
+    /// # Errors
+    /// A [`Error::Config`] that says why.
+    pub fn validate(&self) -> Result<()> {
+        if self.memory {
+            return Ok(());
+        }
+        if self.selector == RtsSelector::Opponent {
+            return Err(Error::config(
+                "selector",
+                "an opponent-reading selector reads the memory of the game: it needs the memory \
+                 (drop --current-frame)",
+            ));
+        }
+        if self.clock {
+            return Err(Error::config(
+                "clock",
+                "the game clock follows the memory in the state: it needs the memory (drop \
+                 --current-frame)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The state length of this input: the current frame, then the memory if it has one, then
+    /// the clock if it has one.
+    pub fn state_size(&self) -> usize {
+        state_size(self.memory) + usize::from(self.clock)
+    }
+
+    /// The state indices an opponent-reading selector sees (the [`OPPONENT_FIELDS`] of the
+    /// memory, and the clock if the state has one); `None` for the paper's selector.
+    pub fn selector_inputs(&self) -> Option<Vec<usize>> {
+        (self.selector == RtsSelector::Opponent).then(|| {
+            OPPONENT_FIELDS
+                .iter()
+                .map(|&f| FRAME_SIZE + f)
+                .chain(self.clock.then_some(RTS_STATE_SIZE))
+                .collect()
+        })
     }
 }
 
@@ -87,6 +176,11 @@ impl RtsTask {
         RtsTask::with_input(self.set.clone(), input)
     }
 
+    /// Other demonstrations (such as [`RtsDemoSet::crossed`]'s) with the same input.
+    pub fn with_set(&self, set: Arc<RtsDemoSet>) -> RtsTask {
+        RtsTask::with_input(set, self.input)
+    }
+
     /// Its demonstrations.
     pub fn set(&self) -> &RtsDemoSet {
         &self.set
@@ -97,6 +191,40 @@ impl RtsTask {
         self.input
     }
 
+    /// Append the games of `split` in `set` (this task's set or its crossed games) to `out`: per
+    /// decision the state laid out for this input, the player's action and previous action, the
+    /// label; episodes are indices into `set`.
+    fn append_games(&self, set: &RtsDemoSet, split: Split, out: &mut ExpertData) {
+        let sd = self.input.state_size();
+        let mut state = vec![0f32; sd];
+        for i in set.indices(split) {
+            let d = &set.demos[i];
+            let mut prev = [0f32; ACTIONS];
+            for t in 0..d.len() {
+                lay_out(
+                    &d.states[t * RTS_STATE_SIZE..(t + 1) * RTS_STATE_SIZE],
+                    t,
+                    &mut state,
+                );
+                out.states.extend_from_slice(&state);
+                let a = self.vector_of(ActionSet(d.flags[t]));
+                out.actions.extend_from_slice(&a);
+                out.prev_actions.extend_from_slice(&prev);
+                prev = a;
+                out.labels.push(d.label);
+                out.episode.push(i);
+            }
+        }
+    }
+
+    /// A flag set as this task's action vector (the categorical head's: its primary flag).
+    fn vector_of(&self, set: ActionSet) -> [f32; ACTIONS] {
+        match self.input.head {
+            Head::Categorical => ActionSet::one(crate::data::rts_demo::primary(set)).to_vector(),
+            _ => set.to_vector(),
+        }
+    }
+
     /// The expert's action of decision `t` of demonstration `ep` as this task's action vector;
     /// past its last decision (a replay at 50 ticks can outlast the expert's 20-tick game) the
     /// empty set, START.
@@ -105,10 +233,19 @@ impl RtsTask {
         if t >= d.len() {
             return ActionSet::default().to_vector();
         }
-        match self.input.head {
-            Head::Categorical => ActionSet::one(d.primary(t)).to_vector(),
-            _ => ActionSet(d.flags[t]).to_vector(),
-        }
+        self.vector_of(ActionSet(d.flags[t]))
+    }
+}
+
+/// Lay a decision's full state (`full`: the current frame and the memory, length
+/// [`RTS_STATE_SIZE`]) out as a state of `out.len()` values: the current frame alone
+/// ([`FRAME_SIZE`]), with the memory ([`RTS_STATE_SIZE`]), or with the memory and the game
+/// clock at decision `decision` (one more).
+pub fn lay_out(full: &[f32], decision: usize, out: &mut [f32]) {
+    let n = out.len().min(full.len());
+    out[..n].copy_from_slice(&full[..n]);
+    if out.len() > RTS_STATE_SIZE {
+        out[RTS_STATE_SIZE] = clock(decision);
     }
 }
 
@@ -183,6 +320,14 @@ impl RtsEnv {
         &self.state
     }
 
+    /// The state at this decision laid out for a model whose states have `size` values
+    /// ([`lay_out`]: the current frame, the memory, the clock).
+    pub fn state_of(&self, size: usize) -> Vec<f32> {
+        let mut out = vec![0f32; size];
+        lay_out(&self.state, self.steps, &mut out);
+        out
+    }
+
     /// Record the current decision's state (and the memory's observation of it).
     fn observe(&mut self) {
         if !self.game.done() {
@@ -231,7 +376,7 @@ impl TaskEnv for RtsEnv {
     }
 
     fn state(&self, out: &mut [f32]) {
-        out.copy_from_slice(&self.state[..out.len()]);
+        lay_out(&self.state, self.steps, out);
     }
 
     /// Play `action` (a one-hot choice or 0/1 flags: every entry above 0.5) for 50 ticks.
@@ -296,13 +441,14 @@ impl Task for RtsTask {
     fn spec(&self) -> TaskSpec {
         TaskSpec {
             name: "minirts".into(),
-            state_size: state_size(self.input.memory),
+            state_size: self.input.state_size(),
             action_size: ACTIONS,
             labels: RTS_LABELS.len(),
             action_scale: vec![1.0; ACTIONS],
             action_range: vec![[0.0, 1.0]; ACTIONS],
             head: self.input.head,
             primitive: false,
+            selector_inputs: self.input.selector_inputs(),
         }
     }
 
@@ -324,22 +470,21 @@ impl Task for RtsTask {
 
     fn expert(&self, split: Split) -> ExpertData {
         let mut out = ExpertData::default();
-        let sd = state_size(self.input.memory);
-        for i in self.set.indices(split) {
-            let d = &self.set.demos[i];
-            let mut prev = [0f32; ACTIONS];
-            for t in 0..d.len() {
-                let row = &d.states[t * RTS_STATE_SIZE..(t + 1) * RTS_STATE_SIZE];
-                out.states.extend_from_slice(&row[..sd]);
-                let a = self.action_of(i, t);
-                out.actions.extend_from_slice(&a);
-                out.prev_actions.extend_from_slice(&prev);
-                prev = a;
-                out.labels.push(d.label);
-                out.episode.push(i);
-            }
-        }
+        self.append_games(&self.set, split, &mut out);
         out
+    }
+
+    /// With the opponent-reading selector: the matched games of `split`, then the crossed ones
+    /// ([`RtsDemoSet::crossed`]: the other expert against the same opponent), each labelled by
+    /// the opponent (their actions and previous actions are the players', which this selector
+    /// does not read).
+    fn selector_expert(&self, split: Split) -> Option<ExpertData> {
+        if self.input.selector != RtsSelector::Opponent {
+            return None;
+        }
+        let mut out = self.expert(split);
+        self.append_games(&self.set.crossed(split), split, &mut out);
+        Some(out)
     }
 
     /// Every demonstration is a whole game, played to its end.
@@ -432,6 +577,95 @@ mod tests {
     }
 
     #[test]
+    fn the_opponent_reading_selector_sees_the_opponent_fields_and_the_clock_and_learns_from_crossed_games(
+    ) {
+        let task = task();
+        let input = RtsInput {
+            selector: RtsSelector::Opponent,
+            clock: true,
+            ..RtsInput::default()
+        };
+        let opp = task.with(input);
+        let spec = opp.spec();
+        assert_eq!(spec.state_size, RTS_STATE_SIZE + 1);
+        let keep = spec.selector_inputs.clone().unwrap();
+        // the enemy troops' sightings, the hits from out of sight and the clock; not the frame,
+        // not whether the enemy barracks or base were seen
+        assert_eq!(keep.len(), 13);
+        assert!(keep.iter().all(|&i| i >= FRAME_SIZE));
+        assert!(!keep.contains(&(FRAME_SIZE + 10)) && !keep.contains(&(FRAME_SIZE + 11)));
+        assert_eq!(*keep.last().unwrap(), RTS_STATE_SIZE);
+        assert_eq!(RtsInput::of_spec(&spec), input);
+        assert_eq!(RtsInput::of_spec(&task.spec()), RtsInput::default());
+        // the state is the paper's with the clock after it, decision / 100
+        let (paper, e) = (task.expert(Split::Train), opp.expert(Split::Train));
+        let n = paper.labels.len();
+        assert_eq!(e.states.len(), n * (RTS_STATE_SIZE + 1));
+        let mut t = 0;
+        for i in 0..n {
+            if i > 0 && paper.episode[i] != paper.episode[i - 1] {
+                t = 0;
+            }
+            let row = &e.states[i * (RTS_STATE_SIZE + 1)..(i + 1) * (RTS_STATE_SIZE + 1)];
+            assert_eq!(
+                row[..RTS_STATE_SIZE],
+                paper.states[i * RTS_STATE_SIZE..(i + 1) * RTS_STATE_SIZE]
+            );
+            assert_eq!(row[RTS_STATE_SIZE], (t as f32 / 100.0).min(1.0));
+            t += 1;
+        }
+        // the environment lays its states out the same way
+        let mut env = opp.make_env().unwrap();
+        let ep = opp.episodes(Split::Train)[0];
+        env.reset(ep, Horizon::Demo).unwrap();
+        let mut s = vec![0f32; spec.state_size];
+        for t in 0..3 {
+            env.state(&mut s);
+            assert_eq!(s[..RTS_STATE_SIZE], *env.full_state());
+            assert_eq!(s[RTS_STATE_SIZE], t as f32 / 100.0);
+            assert_eq!(env.state_of(spec.state_size), s);
+            env.step(&ActionSet::default().to_vector());
+        }
+        // its own expert data: the matched games, then the crossed ones, labelled by the
+        // opponent; the paper's selector has none
+        assert!(task.selector_expert(Split::Train).is_none());
+        let sel = opp.selector_expert(Split::Train).unwrap();
+        let crossed = task.set().crossed(Split::Train);
+        let decisions: usize = crossed.demos.iter().map(|d| d.len()).sum();
+        assert_eq!(sel.labels.len(), n + decisions);
+        assert_eq!(sel.labels[..n], e.labels[..]);
+        let mut by_game = crossed
+            .demos
+            .iter()
+            .flat_map(|d| std::iter::repeat_n(d.label, d.len()));
+        assert!(sel.labels[n..].iter().all(|&l| Some(l) == by_game.next()));
+        // without the clock it reads the memory's fields alone
+        let unclocked = RtsInput {
+            clock: false,
+            ..input
+        };
+        assert_eq!(unclocked.selector_inputs().unwrap(), keep[..12]);
+        assert_eq!(unclocked.state_size(), RTS_STATE_SIZE);
+        assert_eq!(RtsInput::of_spec(&task.with(unclocked).spec()), unclocked);
+        // without the memory neither can be built
+        for bad in [
+            RtsInput {
+                memory: false,
+                ..input
+            },
+            RtsInput {
+                memory: false,
+                selector: RtsSelector::Paper,
+                ..input
+            },
+        ] {
+            let err = bad.validate().unwrap_err().to_string();
+            assert!(err.contains("needs the memory"), "{err}");
+        }
+        assert!(input.validate().is_ok() && RtsInput::default().validate().is_ok());
+    }
+
+    #[test]
     fn expert_data_holds_flag_sets_and_previous_flag_sets() {
         let task = task();
         let e = task.expert(Split::Train);
@@ -464,6 +698,8 @@ mod tests {
             RtsInput {
                 head: Head::Categorical,
                 memory: false,
+                selector: RtsSelector::Paper,
+                clock: false,
             },
         );
         assert_eq!(cat.spec().state_size, FRAME_SIZE);

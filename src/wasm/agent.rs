@@ -157,8 +157,7 @@ impl Agent {
             self.rule.reset();
             self.prev = vec![0.0; self.inner.spec().action_size];
         }
-        let mut state = game.state_vec();
-        state.truncate(self.inner.spec().state_size);
+        let state = game.state_of(self.inner.spec().state_size);
         let s = self.inner.step(&mut self.rule, &state, &self.prev)?;
         game.step_flags(u32::from(ActionSet::from_vector(&s.decision.action).0))?;
         self.prev.clone_from(&s.decision.action);

@@ -57,6 +57,12 @@ impl RtsGame {
     pub fn state_vec(&self) -> Vec<f32> {
         self.env.full_state().to_vec()
     }
+
+    /// The state laid out for a model whose states have `size` values (the current frame, the
+    /// memory, the clock: `task::rts::lay_out`).
+    pub fn state_of(&self, size: usize) -> Vec<f32> {
+        self.env.state_of(size)
+    }
 }
 
 #[wasm_bindgen]

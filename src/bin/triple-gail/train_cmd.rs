@@ -68,6 +68,15 @@ pub struct TrainCli {
     /// rts: states of the current frame only, without the player's memory of the game.
     #[arg(long)]
     pub current_frame: bool,
+    /// rts: what the selector reads: paper (the paper's C(c | s, a_prev), the whole state and
+    /// the previous action) or opponent (only evidence of the opponent, with a game clock,
+    /// learned from matched and crossed expert games; a departure from the paper).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "opponent"])]
+    pub rts_selector: String,
+    /// rts: a game clock (the decision / 100, capped at 1) at the end of the state, which every
+    /// player sees.
+    #[arg(long)]
+    pub rts_clock: bool,
     /// driving: the onset head, a Gaussian over the action and an event that begins a lane
     /// change, with the manoeuvre phase in the state (i80-intent).
     #[arg(long)]
@@ -194,6 +203,12 @@ pub fn train_cli(t: TrainCli) -> Result<()> {
                     triple_gail::task::Head::Flags
                 },
                 memory: !t.current_frame,
+                selector: if t.rts_selector == "opponent" {
+                    triple_gail::task::rts::RtsSelector::Opponent
+                } else {
+                    triple_gail::task::rts::RtsSelector::Paper
+                },
+                clock: t.rts_clock,
             },
             onset: t.onset,
             primitive: t.primitive,
