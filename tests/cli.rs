@@ -1088,6 +1088,62 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
         v["secondsPerIteration"].as_f64().unwrap() > 0.0
             && v["ratioToReplay"].as_f64().unwrap() > 0.0
     );
+    // the opponent-reading selector: trained, evaluated on the crossed games too, and refused
+    // without the memory it reads
+    let opp = dir.join("opponent");
+    let o = opp.to_str().unwrap();
+    let (ok, _, err) = cli(&[
+        "train",
+        "--task",
+        "rts",
+        "--algo",
+        "triple-gail",
+        "--rts-selector",
+        "opponent",
+        "--rts-clock",
+        "--iterations",
+        "1",
+        "--quiet",
+        "--out",
+        o,
+    ]);
+    assert!(ok, "{err}");
+    let om = opp.join("model.bin");
+    let (ok, stdout, err) = cli(&[
+        "eval",
+        "--task",
+        "rts",
+        "--model",
+        om.to_str().unwrap(),
+        "--games",
+        "4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&stdout);
+    let crossed = v["demoSelection"]["crossed"]
+        .as_array()
+        .expect("crossed games scored");
+    assert!(
+        crossed
+            .iter()
+            .all(|a| (0.0..=1.0).contains(&a.as_f64().unwrap())),
+        "{v}"
+    );
+    let (ok, _, err) = cli(&[
+        "train",
+        "--task",
+        "rts",
+        "--rts-selector",
+        "opponent",
+        "--current-frame",
+        "--iterations",
+        "1",
+        "--quiet",
+        "--out",
+        o,
+    ]);
+    assert!(!ok && err.contains("needs the memory"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
