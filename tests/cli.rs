@@ -1026,20 +1026,8 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
         cat.to_str().unwrap(),
     ]);
     assert!(ok, "{err}");
-    let cm = cat.join("model.bin");
-    let (ok, stdout, err) = cli(&[
-        "eval",
-        "--task",
-        "rts",
-        "--model",
-        cm.to_str().unwrap(),
-        "--games",
-        "2",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
     assert!(
-        json(&stdout)["demoSelection"].is_null(),
+        eval_rts(&cat.join("model.bin"), 2)["demoSelection"].is_null(),
         "BC has no selector"
     );
     let (ok, _, err) = cli(&["train", "--task", "rts", "--rts-head", "softmax"]);
@@ -1108,19 +1096,7 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
         o,
     ]);
     assert!(ok, "{err}");
-    let om = opp.join("model.bin");
-    let (ok, stdout, err) = cli(&[
-        "eval",
-        "--task",
-        "rts",
-        "--model",
-        om.to_str().unwrap(),
-        "--games",
-        "4",
-        "--json",
-    ]);
-    assert!(ok, "{err}");
-    let v = json(&stdout);
+    let v = eval_rts(&opp.join("model.bin"), 4);
     let crossed = v["demoSelection"]["crossed"]
         .as_array()
         .expect("crossed games scored");
@@ -1194,6 +1170,17 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
     assert!(ok, "{err}");
     assert_eq!(again, stdout);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `eval --task rts` of a model over `games` games per AI, as JSON.
+fn eval_rts(model: &std::path::Path, games: usize) -> serde_json::Value {
+    let g = games.to_string();
+    let m = model.to_str().unwrap();
+    let (ok, out, err) = cli(&[
+        "eval", "--task", "rts", "--model", m, "--games", &g, "--json",
+    ]);
+    assert!(ok, "{err}");
+    json(&out)
 }
 
 /// `eval` of a shipped page model on the test split, as JSON.

@@ -244,6 +244,21 @@ fn trpo_steps_stay_inside_the_trust_region_and_improve_the_surrogate() {
     }
 }
 
+/// A spec of 4 state values, 2 actions and 3 labels whose selector reads `selector_inputs`.
+fn small_spec(selector_inputs: Option<Vec<usize>>) -> TaskSpec {
+    TaskSpec {
+        name: "t".into(),
+        state_size: 4,
+        action_size: 2,
+        labels: 3,
+        action_scale: vec![1.0; 2],
+        action_range: vec![[-1.0, 1.0]; 2],
+        head: Head::Gaussian,
+        primitive: false,
+        selector_inputs,
+    }
+}
+
 #[test]
 fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_term() {
     let _g = burn_lock();
@@ -269,17 +284,7 @@ fn selector_gradient_matches_finite_differences_and_includes_the_adversarial_ter
         exp_c: matrix(&onehots(rng, m, 3), 3, d),
     };
     let x = inputs(&dev, &mut rng);
-    let spec = TaskSpec {
-        name: "t".into(),
-        state_size: 4,
-        action_size: 2,
-        labels: 3,
-        action_scale: vec![1.0; 2],
-        action_range: vec![[-1.0, 1.0]; 2],
-        head: Head::Gaussian,
-        primitive: false,
-        selector_inputs: None,
-    };
+    let spec = small_spec(None);
     let (omega, le, lg) = (0.5, 1.0, 0.3);
     let loss = selector_loss(&sel, &spec, &x, omega, le, lg).loss;
     let g = flat::grads(&sel, &GradientsParams::from_grads(loss.backward(), &sel));
@@ -320,17 +325,7 @@ fn a_masked_selector_reads_only_its_inputs_and_no_previous_action() {
     dev.seed(6);
     let mut rng = SimRng::seed_from_u64(6);
     let sel = ConditionedNet::new(&tiny(), 4, 2, 3, &dev);
-    let spec = TaskSpec {
-        name: "t".into(),
-        state_size: 4,
-        action_size: 2,
-        labels: 3,
-        action_scale: vec![1.0; 2],
-        action_range: vec![[-1.0, 1.0]; 2],
-        head: Head::Gaussian,
-        primitive: false,
-        selector_inputs: Some(vec![0, 2]),
-    };
+    let spec = small_spec(Some(vec![0, 2]));
     let (s, prev) = (randn(&mut rng, 4), randn(&mut rng, 2));
     let p = |s: &[f32], prev: &[f32]| super::selector::probabilities(&sel, s, prev, &spec, &dev);
     let base = p(&s, &prev);

@@ -391,14 +391,19 @@ pub const RTS_STATE_SIZE: usize = STATE_SIZE;
 mod tests {
     use super::*;
 
-    #[test]
-    fn demos_record_every_decision_and_replay_bit_for_bit() {
-        let config = RtsDemoConfig {
+    /// A small set: two training games per label, one of each other split.
+    fn small() -> RtsDemoConfig {
+        RtsDemoConfig {
             seed: 5,
             train: 2,
             validation: 1,
             test: 1,
-        };
+        }
+    }
+
+    #[test]
+    fn demos_record_every_decision_and_replay_bit_for_bit() {
+        let config = small();
         let set = RtsDemoSet::generate(&config).unwrap();
         assert_eq!(set.demos.len(), 8);
         assert_eq!(set.indices(Split::Train).len(), 4);
@@ -436,13 +441,7 @@ mod tests {
 
     #[test]
     fn crossed_games_meet_the_same_opponent_with_the_other_expert() {
-        let config = RtsDemoConfig {
-            seed: 5,
-            train: 2,
-            validation: 1,
-            test: 1,
-        };
-        let set = RtsDemoSet::generate(&config).unwrap();
+        let set = RtsDemoSet::generate(&small()).unwrap();
         let crossed = set.crossed(Split::Train);
         let matched: Vec<&RtsDemo> = set
             .demos
