@@ -73,23 +73,7 @@ impl<T: Task> Trainer<T> {
         config.validate()?;
         let spec = task.spec();
         let train = task.expert(Split::Train);
-        if train.is_empty() {
-            return Err(Error::Data(
-                "the task has no training demonstrations".into(),
-            ));
-        }
-        if let Some(i) = train.states.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Data(format!(
-                "expert state value {i} is not finite ({})",
-                train.states[i]
-            )));
-        }
-        if let Some(i) = train.actions.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Data(format!(
-                "expert action value {i} is not finite ({})",
-                train.actions[i]
-            )));
-        }
+        train.check()?;
         let norm = Normaliser::fit(&train.states, spec.state_size);
         Self::build(task, config, norm, train, (0, 0), false, compute)
     }

@@ -316,6 +316,29 @@ impl ExpertData {
     pub fn is_empty(&self) -> bool {
         self.labels.is_empty()
     }
+
+    /// Refuse data that cannot be learned from: none at all, or a state or an action value
+    /// that is not finite (named by its index).
+    ///
+    /// # Errors
+    /// [`crate::Error::Data`] that says which.
+    pub fn check(&self) -> crate::error::Result<()> {
+        use crate::error::Error;
+        if self.is_empty() {
+            return Err(Error::Data(
+                "the task has no training demonstrations".into(),
+            ));
+        }
+        for (what, values) in [("state", &self.states), ("action", &self.actions)] {
+            if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+                return Err(Error::Data(format!(
+                    "expert {what} value {i} is not finite ({})",
+                    values[i]
+                )));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// One environment instance of a task.

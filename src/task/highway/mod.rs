@@ -7,16 +7,19 @@
 
 use std::sync::Arc;
 
+mod env;
+
 pub use super::highway_eval::{EvalTraffic, LawPart};
 use super::highway_state::{
     observed_lane, onset_direction, state_layout, LateralHistory, Manoeuvre, StateLayout,
 };
-use super::{EnvStep, EpisodeEnd, ExpertData, Horizon, Task, TaskEnv, TaskSpec};
+use super::{ExpertData, Task, TaskSpec};
 use crate::data::{DemoSet, Split};
 use crate::error::{Error, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::{ACCEL_RANGE, STEER_RANGE};
-use crate::sim::{Env, Outcome, SimConfig};
+use crate::sim::{Env, SimConfig};
+pub use env::{realised_label, HighwayEnv};
 
 /// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
 pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
@@ -204,117 +207,6 @@ impl HighwayTask {
     }
 }
 
-/// An environment of [`HighwayTask`].
-pub struct HighwayEnv {
-    set: Arc<DemoSet>,
-    traffic: EvalTraffic,
-    env: Env,
-    history: LateralHistory,
-    layout: StateLayout,
-    manoeuvre: Manoeuvre,
-    primitive: bool,
-    start_lane: i32,
-    law: Option<LawPart>,
-    direction: i8,
-}
-
-impl TaskEnv for HighwayEnv {
-    fn reset(&mut self, episode: usize, horizon: Horizon) -> Result<()> {
-        match horizon {
-            Horizon::Demo => self.set.reset_env(&mut self.env, episode)?,
-            Horizon::Evaluation => {
-                let start = self.set.eval_start(episode)?;
-                match self.traffic {
-                    EvalTraffic::Replay => self.env.reset_replay(&start),
-                    EvalTraffic::Reactive => self.env.reset_reactive(&start),
-                }
-            }
-        }
-        self.history.reset(&self.env);
-        self.manoeuvre = Manoeuvre::default();
-        self.start_lane = self.lane();
-        self.direction = self.set.demos[episode].skill.index() as i8 - 1;
-        Ok(())
-    }
-
-    fn state(&self, out: &mut [f32]) {
-        self.history
-            .state(&self.env, self.layout, self.manoeuvre.phase(), out);
-    }
-
-    /// With the onset head an event (`action[2]` begin left, `action[3]` begin right, above
-    /// 0.5) begins a lane change, unless one is under way or the lane does not exist; with the
-    /// primitive, a change under way is steered by the lane tracker (`action[1]` ignored).
-    fn step(&mut self, action: &[f32]) -> EnvStep {
-        let mut law = [0f32; 4];
-        let action = match self.law {
-            Some(part) => {
-                let own = &mut law[..action.len()];
-                own.copy_from_slice(action);
-                part.apply(&mut self.env, self.direction, self.manoeuvre.active(), own);
-                &law[..action.len()]
-            }
-            None => action,
-        };
-        let steer = if self.layout.phase {
-            self.manoeuvre
-                .before_step(&self.env, action, self.primitive)
-        } else {
-            f64::from(action[1])
-        };
-        let info = self.env.step([f64::from(action[0]), steer]);
-        self.history.record(&self.env);
-        let road = &self.env.config().road;
-        self.manoeuvre.after_step(self.env.ego().y, road);
-        let end = info.outcome.map(|o| match o {
-            Outcome::TimeLimit => EpisodeEnd::Truncated,
-            Outcome::Collided | Outcome::OffRoad | Outcome::ReachedEnd => EpisodeEnd::Terminated,
-        });
-        EnvStep {
-            end,
-            failed: info.collided || info.off_road,
-            collided: info.collided,
-            success: info.success,
-            distance: info.distance_m,
-        }
-    }
-
-    fn position(&self) -> (f64, f64) {
-        let e = self.env.ego();
-        (e.x, e.y)
-    }
-
-    fn realised_label(&self) -> Option<usize> {
-        realised_label(self.start_lane, self.lane())
-    }
-}
-
-/// The skill an episode did from lane `start` to lane `end` (lanes numbered from the left): 0
-/// left, 1 keep, 2 right, `None` for more than one lane change. Every scorer uses this rule, and
-/// the page reads it through `Simulator.realisedLabel`.
-pub fn realised_label(start: i32, end: i32) -> Option<usize> {
-    match end - start {
-        -1 => Some(0),
-        0 => Some(1),
-        1 => Some(2),
-        _ => None,
-    }
-}
-
-impl HighwayEnv {
-    fn lane(&self) -> i32 {
-        self.env.ego_view().lane as i32
-    }
-    /// The simulator.
-    pub fn env(&self) -> &Env {
-        &self.env
-    }
-    /// The simulator, to ask its built-in drivers for an action.
-    pub fn env_mut(&mut self) -> &mut Env {
-        &mut self.env
-    }
-}
-
 impl Task for HighwayTask {
     type Env = HighwayEnv;
 
@@ -453,6 +345,8 @@ impl Task for HighwayTask {
 mod tests {
     use super::*;
     use crate::data::synthetic::small_intent_set as intent_set;
+    use crate::sim::Outcome;
+    use crate::task::{EpisodeEnd, Horizon, TaskEnv};
 
     /// On `i80-intent` states stop at the 40-step lag and end with the route features; the
     /// expert's states are the ones an environment replaying its actions observes.
