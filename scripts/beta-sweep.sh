@@ -17,5 +17,6 @@ for beta in 0 3; do
     --jobs 2 --quiet --out "$out/beta$beta" > /dev/null
 done
 # the synthetic benchmark as the large-beta end: the headline grid's first seeds
-"$bin" sweep 0="$out/beta0" 1=docs/results/intent 3="$out/beta3" synthetic=docs/results \
+# (each folder records its benchmark, so the sweep reads each point's beta from it)
+"$bin" sweep "$out/beta0" docs/results/intent "$out/beta3" docs/results \
   --seeds 5 --out "$out"

@@ -705,8 +705,26 @@ fn the_experiment_grid_runs_resumes_and_renders() {
     assert!(std::fs::read_to_string(sweep.join("beta-sweep.svg"))
         .unwrap()
         .contains("<polyline"));
+    // a folder records its benchmark, so a bare DIR is labelled by its beta ("synthetic" here)
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("benchmark.json")).unwrap())
+            .unwrap();
+    assert_eq!(record["checksum"], run["fingerprint"], "{record}");
+    assert!(record["intentLaw"].is_null(), "{record}");
+    let (ok, bare, err) = cli(&[
+        "sweep",
+        dir.to_str().unwrap(),
+        "--seeds",
+        "1",
+        "--out",
+        sweep.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(bare, out, "labelled by the folder's own record");
+    // a folder without the record (made before it was kept) needs its label
+    std::fs::remove_file(dir.join("benchmark.json")).unwrap();
     let (ok, _, err) = cli(&["sweep", dir.to_str().unwrap(), "--out", "target/x"]);
-    assert!(!ok && err.contains("a point is LABEL=DIR"), "{err}");
+    assert!(!ok && err.contains("give the point as LABEL=DIR"), "{err}");
 }
 
 #[test]

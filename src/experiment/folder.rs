@@ -7,16 +7,51 @@
 //! | `baselines.json` | driving: the rows that learn nothing (`records::Baselines`) |
 //! | `scripted.json` | Mini-RTS: the scripted rows (`rts::ScriptedRow`) |
 //! | `benchmark-CHECKSUM/` | the driving benchmark shared as bytes with the grid's runs |
+//! | `benchmark.json` | driving: which benchmark the grid ran on, with its intent law ([`BenchmarkRecord`]) |
 //!
 //! and beside them the tables and figures `report` renders from the run files.
 
 use std::path::{Path, PathBuf};
 
 use serde::de::DeserializeOwned;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::data::DemoSet;
 use crate::error::{Error, Result};
+use crate::sim::intent::IntentLaw;
+
+/// Which driving benchmark an experiment folder's grid ran on (`benchmark.json`): its name,
+/// checksum and, on a benchmark of latent intents, the intent law its drivers followed, so that
+/// a reader (the beta sweep) need not be told its beta.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct BenchmarkRecord {
+    /// The set's name.
+    pub name: String,
+    /// Its checksum (the runs' `fingerprint`).
+    pub checksum: String,
+    /// Its intent law (`i80-intent`); `None` on a benchmark without intents.
+    pub intent_law: Option<IntentLaw>,
+}
+
+impl BenchmarkRecord {
+    /// The record of `set`.
+    pub fn of(set: &DemoSet) -> Self {
+        BenchmarkRecord {
+            name: set.name.clone(),
+            checksum: set.checksum(),
+            intent_law: set.intent_law.clone(),
+        }
+    }
+
+    /// Its tick on the beta sweep's axis: the intent law's beta ("0", "1", "0.5"), or
+    /// "synthetic" for a benchmark without intents (the large-beta end).
+    pub fn beta_label(&self) -> String {
+        self.intent_law
+            .as_ref()
+            .map_or_else(|| "synthetic".to_string(), |l| format!("{}", l.beta))
+    }
+}
 
 /// An experiment's folder ([the layout above](self)).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -133,6 +168,23 @@ impl ExperimentDir {
             .collect()
     }
 
+    /// The benchmark this folder's grid ran on (`benchmark.json`, written by
+    /// [`crate::experiment::plan::prepare`]).
+    ///
+    /// # Errors
+    /// [`Error::Data`] for a folder without one (made before it was recorded): it says to give
+    /// the point's label by hand; as [`read_json`](Self::read_json) for an unreadable one.
+    pub fn benchmark(&self) -> Result<BenchmarkRecord> {
+        if !self.file("benchmark.json").exists() {
+            return Err(Error::Data(format!(
+                "{}: no benchmark.json (an experiment folder records its benchmark from this \
+                 version on): give the point as LABEL=DIR",
+                self.root.display()
+            )));
+        }
+        self.read_json("benchmark.json")
+    }
+
     /// The driving benchmark `set` as a directory in the folder that holds its demonstrations as
     /// bytes (`benchmark-CHECKSUM/`, as `demos --bytes` writes and `--demos DIR` reads), so that
     /// the grid's runs read it in a fraction of a second instead of each rebuilding it (about 7 s
@@ -162,6 +214,24 @@ impl ExperimentDir {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_benchmark_record_names_its_beta() {
+        let mut law = IntentLaw::default();
+        let rec = |intent_law| BenchmarkRecord {
+            name: "b".into(),
+            checksum: "c".into(),
+            intent_law,
+        };
+        assert_eq!(rec(None).beta_label(), "synthetic");
+        assert_eq!(rec(Some(law.clone())).beta_label(), "1");
+        for (beta, label) in [(0.0, "0"), (3.0, "3"), (0.5, "0.5")] {
+            law.beta = beta;
+            assert_eq!(rec(Some(law.clone())).beta_label(), label);
+        }
+        let json = serde_json::to_string(&rec(Some(law))).unwrap();
+        assert!(json.contains(r#""intentLaw":{"beta":0.5"#), "{json}");
+    }
 
     #[test]
     fn runs_are_written_whole_and_read_back_in_name_order_and_bad_files_are_named() {

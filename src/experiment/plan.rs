@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use super::folder::ExperimentDir;
+use super::folder::{BenchmarkRecord, ExperimentDir};
 use super::grid::{variants, ABSORBING};
 use super::records::baselines;
 use super::rts::{scripted_rows, RTS_VARIANTS};
@@ -54,6 +54,7 @@ pub fn prepare(
         }
         AnyDemos::Driving(set) => {
             let shared = dir.share_benchmark(set)?;
+            dir.write_json(&dir.file("benchmark.json"), &BenchmarkRecord::of(set))?;
             let f = dir.file("baselines.json");
             if !f.exists() {
                 dir.write_json(&f, &baselines(&HighwayTask::new(set.clone())?)?)?;

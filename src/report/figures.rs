@@ -167,8 +167,15 @@ pub fn curves(runs: &[RunRecord], variants: &[&str]) -> String {
 }
 
 /// Learning curves of `(variant, curve)` runs: the curve points' `skill_success` (left) and
-/// `selection_accuracy` (right) under `titles`, the mean over each variant's runs.
+/// `selection_accuracy` (right) under `titles`, the mean over each variant's runs. Of
+/// `variants` (the order of the lines, their colours and the legend) only those with runs are
+/// drawn and named, so a variant added to the grid does not move another's colour.
 pub fn curves_of(runs: &[(&str, &[CurvePoint])], variants: &[&str], titles: [&str; 2]) -> String {
+    let variants: Vec<&str> = variants
+        .iter()
+        .copied()
+        .filter(|v| runs.iter().any(|r| r.0 == *v))
+        .collect();
     let (w, h) = (420.0, 240.0);
     let max_it = runs
         .iter()
@@ -362,6 +369,31 @@ pub fn rts_frames(seed: u64, ticks: &[u32]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn curves_name_and_colour_only_the_variants_with_runs() {
+        let point = |iteration, v| CurvePoint {
+            iteration,
+            skill_success: v,
+            selection_accuracy: Some(v),
+            selector_signal: None,
+            d_accuracy: None,
+            reward_std: None,
+        };
+        let (a, b) = (
+            [point(10, 0.2), point(20, 0.4)],
+            [point(10, 0.6), point(20, 0.8)],
+        );
+        let runs: Vec<(&str, &[CurvePoint])> = vec![("bc", &a), ("triple-gail", &b)];
+        let svg = curves_of(&runs, &["bc", "gail", "triple-gail"], ["left", "right"]);
+        // two lines in each panel, two names in the legend, and no name without runs
+        assert_eq!(svg.matches("<polyline").count(), 4);
+        assert!(svg.contains(">bc</text>") && svg.contains(">triple-gail</text>"));
+        assert!(!svg.contains(">gail</text>"), "{svg}");
+        // the second drawn variant takes the second colour, whatever was listed between
+        let second = format!(r#"stroke="{}" stroke-width"#, LINE_COLOURS[1]);
+        assert_eq!(svg.matches(&second).count(), 2, "{svg}");
+    }
 
     #[test]
     fn figure_two_draws_one_coloured_polyline_per_label_run() {

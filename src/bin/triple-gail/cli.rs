@@ -112,9 +112,10 @@ enum Command {
     /// paper's metrics (with --task rts: a model's win rates).
     Eval(crate::train_cmd::EvalCli),
     /// The beta sweep: one table and one figure (OUT/beta-sweep.md, OUT/beta-sweep.svg) of
-    /// experiment directories on benchmarks of several betas, each given as LABEL=DIR.
+    /// experiment directories on benchmarks of several betas, each given as DIR (its folder
+    /// records its benchmark's beta) or LABEL=DIR.
     Sweep {
-        /// LABEL=DIR, in the figure's order (e.g. 0=results/beta0 1=results/intent
+        /// DIR or LABEL=DIR, in the figure's order (e.g. results/beta0 results/intent
         /// synthetic=results/quick).
         #[arg(required = true)]
         points: Vec<String>,

@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::sim::{Env, Outcome};
 use crate::task::{EnvStep, EpisodeEnd, Horizon, TaskEnv};
 
-/// An environment of [`HighwayTask`].
+/// An environment of [`HighwayTask`](super::HighwayTask).
 pub struct HighwayEnv {
     pub(super) set: Arc<DemoSet>,
     pub(super) traffic: EvalTraffic,
