@@ -199,9 +199,9 @@ export function initRts() {
     }, (message) => { $('rts-train-status').textContent = `error: ${message}`; done(); });
     const iterations = Math.max(1, Math.floor(Number($('rts-iterations').value) || 1));
     worker.postMessage({
-      type: 'train', task: 'rts', iterations,
+      type: 'train', iterations,
       config: { preset: 'web', seed: 1, algorithm: $('rts-algorithm').value },
-      demos: { train: 40, validation: 10, test: 10 },
+      demos: { benchmark: 'minirts', train: 40, validation: 10, test: 10 },
     });
   });
   $('rts-train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));

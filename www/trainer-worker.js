@@ -1,18 +1,18 @@
 // Module Worker that trains a model off the main thread, for either task.
 //
-// in:  { type: 'train', task, config, demos, iterations }  (task: 'driving' (default) or 'rts';
-//      config: the CLI's camelCase training config, e.g. { preset: 'web', seed: 1 }; demos:
-//      DemoSet.synthetic options ({ benchmark: 'i80-intent', ... }: DemoSet.intent options), or
-//      DemoSet.minirts options for 'rts'; iterations: the total,
-//      the config's by default)
+// in:  { type: 'train', config, demos, iterations }  (config: the CLI's camelCase training
+//      config, e.g. { preset: 'web', seed: 1 }; demos: DemoSet.benchmark options, a benchmark of
+//      layout().benchmarks by name with its builder's options ({ benchmark: 'i80-intent', seed },
+//      { benchmark: 'minirts', train: 40 }; the synthetic I-80 benchmark by default), or
+//      'uploaded'; the task is the set's; iterations: the total, the config's by default)
 //      { type: 'stop' }: finish the current iteration, then report 'done' (the trainer is kept)
 //      { type: 'resume', iterations }: continue the kept trainer up to `iterations` in total
 //      { type: 'ngsim', text, location, name, recipe? }: build demonstrations from an NGSIM file's
 //      text (recipe: more NgsimRecipe fields, such as the shares) and keep them; a later 'train'
 //      with demos: 'uploaded' trains on them
 //      { type: 'pick', indices }: keep only these demonstrations of the uploaded set
-//      { type: 'benchmark', options } (options 'trained': the set of the kept trainer): build the synthetic I-80 benchmark (DemoSet.synthetic
-//      options) and send it to the page as bytes
+//      { type: 'benchmark', options } (options 'trained': the set of the kept trainer): build a
+//      driving benchmark (DemoSet.benchmark options) and send it to the page as bytes
 // out: { type: 'ready', demos, heapBytes } after the demonstrations are built (heapBytes: what the
 //      driving set holds, DemoSet.heapBytes),
 //      { type: 'metrics', metrics, total, wasmBytes } after every iteration (wasmBytes: the
@@ -31,15 +31,11 @@ import init, { DemoSet, Trainer } from '../pkg/triple_gail.js';
 let stop = false;
 let kept = null; // { set, trainer }
 let uploaded = null; // DemoSet from an NGSIM file
-const synthetic = new Map(); // DemoSet.synthetic options (JSON) -> the set, built once
+const built = new Map(); // DemoSet.benchmark options (JSON) -> the set, built once
 function benchmarkSet(options) {
   const key = JSON.stringify(options ?? { seed: 1 });
-  if (!synthetic.has(key)) {
-    // { benchmark: 'i80-intent', ...DemoSet.intent options }: the benchmark of latent intents
-    const { benchmark, ...rest } = options ?? { seed: 1 };
-    synthetic.set(key, benchmark === 'i80-intent' ? DemoSet.intent(rest) : DemoSet.synthetic(rest));
-  }
-  return synthetic.get(key);
+  if (!built.has(key)) built.set(key, DemoSet.benchmark(options ?? { seed: 1 }));
+  return built.get(key);
 }
 const ready = init();
 const wasmBytes = async () => (await ready).memory.buffer.byteLength;
@@ -60,19 +56,18 @@ async function run(total) {
   postMessage({ type: 'done', report, split, experts, model, iteration: trainer.iteration }, [model.buffer]);
 }
 
-async function train({ task, config, demos, iterations }) {
+async function train({ config, demos, iterations }) {
   await ready;
   if (kept) {
     kept.trainer.free();
-    if (kept.set !== uploaded && ![...synthetic.values()].includes(kept.set)) kept.set.free();
+    if (kept.set !== uploaded && ![...built.values()].includes(kept.set)) kept.set.free();
     kept = null;
   }
-  const rts = task === 'rts';
   if (demos === 'uploaded' && !uploaded) throw new Error('no NGSIM file uploaded');
-  const set = rts ? DemoSet.minirts(demos ?? {})
-    : demos === 'uploaded' ? uploaded : benchmarkSet(demos);
+  const set = demos === 'uploaded' ? uploaded : benchmarkSet(demos);
   postMessage({ type: 'ready', demos: set.length, heapBytes: set.heapBytes });
-  const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: rts ? 'rts' : 'driving' }, set);
+  // the demonstrations name the task (DemoSet.task)
+  const trainer = new Trainer({ ...(config ?? { preset: 'web' }), task: set.task }, set);
   kept = { set, trainer };
   // the charts' lines for what learns nothing, from the core, on the same validation data
   postMessage({ type: 'references', references: trainer.references() });

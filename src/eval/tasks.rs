@@ -26,6 +26,15 @@ use crate::nn::Compute;
 use crate::task::rts::RtsInput;
 use crate::task::{HighwayTask, RtsTask, Task, TaskKind};
 
+/// The benchmarks a client can build by name (the page's `DemoSet.benchmark`), with the task
+/// each is for: the synthetic I-80 benchmark, the benchmark of latent intents, and the Mini-RTS
+/// experts' games.
+pub const BENCHMARKS: [(&str, TaskKind); 3] = [
+    ("i80-synthetic", TaskKind::Driving),
+    ("i80-intent", TaskKind::Driving),
+    ("minirts", TaskKind::Rts),
+];
+
 /// A task's demonstrations, whichever the task.
 #[derive(Clone, Debug)]
 pub enum AnyDemos {

@@ -168,8 +168,8 @@ impl ExperimentDir {
             .collect()
     }
 
-    /// The benchmark this folder's grid ran on (`benchmark.json`, written by
-    /// [`crate::experiment::plan::prepare`]).
+    /// The benchmark this folder's grid ran on (`benchmark.json`, which the grid's `prepare`
+    /// writes beside the runs).
     ///
     /// # Errors
     /// [`Error::Data`] for a folder without one (made before it was recorded): it says to give

@@ -118,6 +118,47 @@ impl DemoSet {
         Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
     }
 
+    /// `DemoSet.benchmark({ benchmark, ...options })`: a benchmark by its name in
+    /// `layout().benchmarks` (`'i80-synthetic'` by default, `'i80-intent'`, `'minirts'`), the
+    /// other fields the options of its own builder (`DemoSet.synthetic`, `DemoSet.intent`,
+    /// `DemoSet.minirts`); the set's `task` says which task it is for.
+    pub fn benchmark(
+        #[wasm_bindgen(unchecked_param_type = "BenchmarkOptions | undefined")] options: JsValue,
+    ) -> Result<DemoSet, JsError> {
+        let key = JsValue::from_str("benchmark");
+        let (name, rest) = if options.is_undefined() || options.is_null() {
+            (None, JsValue::UNDEFINED)
+        } else if options.is_object() {
+            let rest = js_sys::Object::assign(&js_sys::Object::new(), &options.clone().into());
+            let name = js_sys::Reflect::get(&rest, &key)
+                .ok()
+                .filter(|v| !v.is_undefined());
+            js_sys::Reflect::delete_property(&rest, &key)
+                .map_err(|_| JsError::new("DemoSet.benchmark: options are not a plain object"))?;
+            (name, rest.into())
+        } else {
+            return Err(JsError::new("DemoSet.benchmark options must be an object"));
+        };
+        let name = match name {
+            None => "i80-synthetic".to_string(),
+            Some(v) => v.as_string().ok_or_else(|| {
+                JsError::new("DemoSet.benchmark: `benchmark` must be a benchmark's name")
+            })?,
+        };
+        match name.as_str() {
+            "i80-synthetic" => DemoSet::synthetic(rest),
+            "i80-intent" => DemoSet::intent(rest),
+            "minirts" => DemoSet::minirts(rest),
+            other => {
+                let known: Vec<&str> = crate::eval::tasks::BENCHMARKS.iter().map(|b| b.0).collect();
+                Err(JsError::new(&format!(
+                    "unknown benchmark \"{other}\": one of {}",
+                    known.join(", ")
+                )))
+            }
+        }
+    }
+
     /// `DemoSet.fromBytes(bytes)`: a driving set from `toBytes()`'s bytes (for example posted
     /// by a Worker that built it); corrupted bytes throw an error saying so.
     #[wasm_bindgen(js_name = fromBytes)]

@@ -34,6 +34,13 @@ export type Overrides<T> = {
     : Exclude<T[K], undefined> extends object ? Overrides<Exclude<T[K], undefined>> : T[K];
 };
 
+/** `DemoSet.benchmark`'s options: a benchmark's name (`layout().benchmarks`) and its builder's
+ *  options. */
+export type BenchmarkOptions =
+  | ({ benchmark?: 'i80-synthetic' } & Overrides<SyntheticConfig>)
+  | ({ benchmark: 'i80-intent' } & IntentOptions)
+  | ({ benchmark: 'minirts' } & Overrides<RtsDemoConfig>);
+
 /** `T` with every field present, nested objects included: a config as the core reports it (the
  *  declarations mark fields with defaults optional, as they are when passed in). */
 export type Complete<T> = {
@@ -91,6 +98,16 @@ pub struct FieldRange {
     pub open: bool,
 }
 
+/// A benchmark `DemoSet.benchmark` builds: its name and the task it is for.
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+pub struct BenchmarkName {
+    /// Its name (`DemoSet.benchmark({ benchmark: name })`).
+    pub name: &'static str,
+    /// The task its demonstrations are for (`'driving'` or `'rts'`).
+    pub task: &'static str,
+}
+
 /// The ranges of the training form's fields, as `TrainConfig` validates them.
 #[derive(Clone, Debug, serde::Serialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
@@ -134,6 +151,8 @@ pub struct Layout {
     pub algorithms: Vec<&'static str>,
     /// Tasks.
     pub tasks: Vec<&'static str>,
+    /// The benchmarks `DemoSet.benchmark` builds by name, with their tasks.
+    pub benchmarks: Vec<BenchmarkName>,
     /// The training form's ranges.
     pub ranges: FormRanges,
 }
@@ -143,7 +162,7 @@ pub struct Layout {
 #[wasm_bindgen(unchecked_return_type = "Layout")]
 pub fn layout() -> Result<JsValue, JsError> {
     use crate::algo::config::validate::{ITERATIONS, OMEGA_OPEN};
-    use crate::choice::names;
+    use crate::choice::{names, Choice};
     use crate::sim::world::flags;
     to_js(&Layout {
         skills: crate::data::Skill::ALL.iter().map(|s| s.name()).collect(),
@@ -170,6 +189,13 @@ pub fn layout() -> Result<JsValue, JsError> {
         memory_fields: crate::rts::memory::MEMORY_FIELDS.to_vec(),
         algorithms: names::<crate::algo::Algorithm>(),
         tasks: names::<crate::task::TaskKind>(),
+        benchmarks: crate::eval::tasks::BENCHMARKS
+            .iter()
+            .map(|&(name, task)| BenchmarkName {
+                name,
+                task: task.name(),
+            })
+            .collect(),
         ranges: FormRanges {
             iterations: FieldRange {
                 min: ITERATIONS[0] as f64,

@@ -12,6 +12,7 @@ import type {
   RtsEvaluation, MatchReport, Reference, TaskKind, RunEnd, AnyReport, PolicyStepsBench, Phases, Compute, Layout,
   IntentOptions, IntentDemo, ControllerOptions, ModeReport, Controller, LabelSource,
   Drive, EvalTraffic, CommandedReport, Controllability, PhaseReport, PhaseScore, SelectionByPhase,
+  BenchmarkName,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -193,6 +194,17 @@ export async function everything(): Promise<number> {
   // @ts-expect-error not a built-in AI
   new RtsGame({ opponent: 'rush' });
   const rtsSet = DemoSet.minirts({ train: 3 });
+  // a benchmark by its name, with its builder's options
+  const byName = DemoSet.benchmark({ benchmark: 'minirts', train: 3 });
+  const benchTask: TaskKind = byName.task;
+  DemoSet.benchmark({ benchmark: 'i80-intent', beta: 0 });
+  DemoSet.benchmark(undefined);
+  const named: BenchmarkName[] = layout().benchmarks;
+  // @ts-expect-error not a benchmark
+  DemoSet.benchmark({ benchmark: 'ngsim-101' });
+  new Trainer({ task: 'rts', rtsInput: { selector: 'opponent', clock: true } }, rtsSet).free();
+  // @ts-expect-error not a selector
+  new Trainer({ task: 'rts', rtsInput: { selector: 'oracle' } }, rtsSet);
   const rt = new Trainer({ task: 'rts', algorithm: 'bc' }, rtsSet);
   const lines: Reference[] = rt.references();
   const lineValue: number = lines[0].value;

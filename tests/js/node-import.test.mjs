@@ -408,6 +408,25 @@ test('DemoSet: bytes round-trip (as a Worker posts them), subsets, and corrupted
   sim.free(); set.free(); back.free(); sub.free(); rts.free();
 });
 
+test('DemoSet.benchmark builds a benchmark by its name, and the set names its task', async () => {
+  const { DemoSet, layout } = await import('../../pkg/triple_gail.js');
+  const rts = DemoSet.benchmark({ benchmark: 'minirts', train: 1, validation: 1, test: 1 });
+  assert.equal(rts.task, 'rts');
+  assert.equal(rts.length, 6);
+  const direct = DemoSet.minirts({ train: 1, validation: 1, test: 1 });
+  assert.equal(rts.checksum(), direct.checksum());
+  rts.free(); direct.free();
+  const intent = DemoSet.benchmark({ benchmark: 'i80-intent' });
+  assert.equal(intent.task, 'driving');
+  assert.ok(intent.info(0).intent, 'a benchmark of intents');
+  intent.free();
+  for (const b of layout().benchmarks) assert.ok(['driving', 'rts'].includes(b.task));
+  assert.throws(() => DemoSet.benchmark({ benchmark: 'ngsim-101' }), /unknown benchmark "ngsim-101": one of i80-synthetic, i80-intent, minirts/);
+  assert.throws(() => DemoSet.benchmark({ benchmark: 7 }), /must be a benchmark's name/);
+  assert.throws(() => DemoSet.benchmark('minirts'), /must be an object/);
+  assert.throws(() => DemoSet.benchmark({ benchmark: 'minirts', games: 3 }), /games/);
+});
+
 test('layout: the core names what the page draws, once', async () => {
   const { layout } = await import('../../pkg/triple_gail.js');
   const L = layout();
@@ -421,7 +440,13 @@ test('layout: the core names what the page draws, once', async () => {
   assert.equal(L.rtsMap, 20);
   assert.equal(L.unitKinds.length, 6);
   assert.ok(L.algorithms.includes('triple-gail') && L.tasks.includes('rts'));
-  // the form's omega bounds are open: the core refuses 0 and 1
+  // the benchmarks the page builds by name, each for its task
+  assert.deepEqual(L.benchmarks, [
+    { name: 'i80-synthetic', task: 'driving' },
+    { name: 'i80-intent', task: 'driving' },
+    { name: 'minirts', task: 'rts' },
+  ]);
+  // the omega bounds of the form are open: the core refuses 0 and 1
   assert.deepEqual(L.ranges.omega, { min: 0, max: 1, open: true });
   assert.equal(L.ranges.iterations.open, false);
 });
