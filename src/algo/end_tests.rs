@@ -218,6 +218,48 @@ fn whole_games_are_terminal_and_their_last_targets_are_their_results() {
     }
 }
 
+/// With `wholeEpisodes` the discriminator-rewarded rollouts of Mini-RTS play each game to its
+/// end (terminated, some past their demonstration's length); without it they stop at the
+/// demonstration's length.
+#[test]
+fn whole_episodes_play_past_the_demonstration() {
+    let _g = burn_lock();
+    let set = crate::data::rts_demo::RtsDemoSet::generate(&crate::data::rts_demo::RtsDemoConfig {
+        seed: 5,
+        train: 3,
+        validation: 1,
+        test: 1,
+    })
+    .unwrap();
+    let task = crate::task::RtsTask::new(std::sync::Arc::new(set));
+    let eps: Vec<usize> = task.episodes(Split::Train);
+    let run = |whole: bool| {
+        let mut config = TrainConfig::preset(super::Preset::Quick);
+        config.algorithm = Algorithm::TripleGail;
+        config.whole_episodes = whole;
+        let (nets, norm, dev) = players(&task, &config);
+        let idev = dev.clone().inner();
+        let spec = task.spec();
+        let c = ctx(&spec, &config, &dev, &idev);
+        let mut rng = SimRng::seed_from_u64(9);
+        let policy = (&nets.policy.valid(), &norm);
+        rollout::sample(&task, &mut Vec::new(), &eps, policy, &mut rng, &c).unwrap()
+    };
+    let (cut, whole) = (run(false), run(true));
+    let mut longer = 0;
+    for (k, (a, b)) in cut.episodes.iter().zip(&whole.episodes).enumerate() {
+        let demo = task.horizon(eps[k]);
+        assert!(
+            a.len <= demo,
+            "cut at the demonstration: {} > {demo}",
+            a.len
+        );
+        assert_eq!(b.end, EpisodeEnd::Terminated, "a whole game ends");
+        longer += usize::from(b.len > demo);
+    }
+    assert!(longer > 0, "some games outlast their demonstrations");
+}
+
 /// Under absorbing states D sees one absorbing triple per terminated episode on each side, and
 /// learns from them: where only the expert's episodes end (the generator's are cut), D comes to
 /// call the absorbing state the expert's and its reward rises; where only the generator's do, it

@@ -194,10 +194,10 @@ pub fn sample<T: Task>(
     let m = eps.len();
     let mut per: Vec<Generated> = (0..m).map(|_| Generated::default()).collect();
     let mut noise = vec![0f32; m * ad];
-    // rewarded by the outcome, an episode runs to it
+    // rewarded by the outcome (or asked to), an episode runs to its end
     let horizon = match ctx.config.reward {
-        RewardSource::Discriminator => Horizon::Demo,
-        RewardSource::Environment => Horizon::Evaluation,
+        RewardSource::Discriminator if !ctx.config.whole_episodes => Horizon::Demo,
+        _ => Horizon::Evaluation,
     };
     let results = run_episodes(
         task,

@@ -253,6 +253,13 @@ pub struct TrainConfig {
     /// bootstrap from their last state either way.
     #[serde(default)]
     pub absorbing: bool,
+    /// Rollouts run to the episode's end (a whole Mini-RTS game; a drive to its evaluation time
+    /// limit) instead of the demonstration's length, so that the states past it get an
+    /// adversarial update too. Off by default (the paper's rollouts follow the demonstrations);
+    /// a reward from the environment always runs whole episodes.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
+    pub whole_episodes: bool,
     /// Adam learning rate of the selector.
     pub selector_lr: f64,
     /// Epochs of the selector per iteration.
@@ -324,6 +331,7 @@ impl TrainConfig {
             reward_clip: 10.0,
             reward: RewardSource::Discriminator,
             absorbing: false,
+            whole_episodes: false,
             selector_lr: 1e-3,
             selector_epochs: 1,
             bc_epochs: 20,
