@@ -993,19 +993,7 @@ fn rts_experts_play_and_rts_demos_write_the_committed_dataset() {
 #[test]
 fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     let dir = std::env::temp_dir().join(format!("tg-rts-train-{}", std::process::id()));
-    let out = dir.to_str().unwrap();
-    let (ok, _, err) = cli(&[
-        "train",
-        "--task",
-        "rts",
-        "--algo",
-        "triple-gail",
-        "--iterations",
-        "2",
-        "--quiet",
-        "--out",
-        out,
-    ]);
+    let (ok, err) = train_rts(&dir, &["--algo", "triple-gail", "--iterations", "2"]);
     assert!(ok, "{err}");
     let model = dir.join("model.bin");
     let m = model.to_str().unwrap();
@@ -1028,21 +1016,18 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     );
     // the ablations train from the CLI too: one action a decision, the current frame alone
     let cat = dir.join("categorical");
-    let (ok, _, err) = cli(&[
-        "train",
-        "--task",
-        "rts",
-        "--algo",
-        "bc",
-        "--iterations",
-        "2",
-        "--rts-head",
-        "categorical",
-        "--current-frame",
-        "--quiet",
-        "--out",
-        cat.to_str().unwrap(),
-    ]);
+    let (ok, err) = train_rts(
+        &cat,
+        &[
+            "--algo",
+            "bc",
+            "--iterations",
+            "2",
+            "--rts-head",
+            "categorical",
+            "--current-frame",
+        ],
+    );
     assert!(ok, "{err}");
     assert!(
         eval_rts(&cat.join("model.bin"), 2)["demoSelection"].is_null(),
@@ -1097,22 +1082,18 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
     // the opponent-reading selector: trained, evaluated on the crossed games too, and refused
     // without the memory it reads
     let opp = dir.join("opponent");
-    let o = opp.to_str().unwrap();
-    let (ok, _, err) = cli(&[
-        "train",
-        "--task",
-        "rts",
-        "--algo",
-        "triple-gail",
-        "--rts-selector",
-        "opponent",
-        "--rts-clock",
-        "--iterations",
-        "1",
-        "--quiet",
-        "--out",
-        o,
-    ]);
+    let (ok, err) = train_rts(
+        &opp,
+        &[
+            "--algo",
+            "triple-gail",
+            "--rts-selector",
+            "opponent",
+            "--rts-clock",
+            "--iterations",
+            "1",
+        ],
+    );
     assert!(ok, "{err}");
     let v = eval_rts(&opp.join("model.bin"), 4);
     let crossed = v["demoSelection"]["crossed"]
@@ -1124,19 +1105,16 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
             .all(|a| (0.0..=1.0).contains(&a.as_f64().unwrap())),
         "{v}"
     );
-    let (ok, _, err) = cli(&[
-        "train",
-        "--task",
-        "rts",
-        "--rts-selector",
-        "opponent",
-        "--current-frame",
-        "--iterations",
-        "1",
-        "--quiet",
-        "--out",
-        o,
-    ]);
+    let (ok, err) = train_rts(
+        &opp,
+        &[
+            "--rts-selector",
+            "opponent",
+            "--current-frame",
+            "--iterations",
+            "1",
+        ],
+    );
     assert!(!ok && err.contains("needs the memory"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -1188,6 +1166,21 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
     assert!(ok, "{err}");
     assert_eq!(again, stdout);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `train --task rts --quiet --out OUT` with `args`: whether it succeeded, and its stderr.
+fn train_rts(out: &std::path::Path, args: &[&str]) -> (bool, String) {
+    let mut all = vec![
+        "train",
+        "--task",
+        "rts",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    all.extend_from_slice(args);
+    let (ok, _, err) = cli(&all);
+    (ok, err)
 }
 
 /// `eval --task rts` of a model over `games` games per AI, as JSON.

@@ -61,11 +61,9 @@ pub fn logits(
 ) -> Tensor<2> {
     match spec.selector_mask() {
         None => selector.forward(s, prev),
-        Some((ms, mp)) => {
-            let dev = s.device();
-            let ms = matrix(&ms, spec.state_size, &dev);
-            let mp = matrix(&mp, spec.action_size, &dev);
-            selector.forward(s * ms, prev * mp)
+        Some(mask) => {
+            let mask = matrix(&mask, spec.state_size, &s.device());
+            selector.forward(s * mask, prev.zeros_like())
         }
     }
 }

@@ -104,15 +104,18 @@ impl<T: Task> Trainer<T> {
         let ends = |ep| task.expert_end(ep);
         let expert_train = ExpertSamples::new(train, &spec, &norm, cond).with_ends(ends);
         let expert_val = ExpertSamples::new(val, &spec, &norm, cond).with_ends(ends);
-        let selector_data = match (
-            task.selector_expert(Split::Train),
-            task.selector_expert(Split::Validation),
-        ) {
-            (Some(t), Some(v)) if config.has_selector() => Some((
-                ExpertSamples::new(t, &spec, &norm, cond),
-                ExpertSamples::new(v, &spec, &norm, cond),
-            )),
-            _ => None,
+        // (asked only for a selector: Mini-RTS plays its crossed games to build them)
+        let selector_data = if config.has_selector() {
+            task.selector_expert(Split::Train)
+                .zip(task.selector_expert(Split::Validation))
+                .map(|(t, v)| {
+                    (
+                        ExpertSamples::new(t, &spec, &norm, cond),
+                        ExpertSamples::new(v, &spec, &norm, cond),
+                    )
+                })
+        } else {
+            None
         };
         let train_eps = task.episodes(Split::Train);
         Ok(Trainer {

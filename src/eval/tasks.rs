@@ -237,14 +237,14 @@ impl AnyTrainer {
                 };
                 AnyTrainer::Driving(Box::new(Trainer::new_on(task, config, compute)?))
             }
-            AnyDemos::Rts(s) => AnyTrainer::Rts(Box::new(Trainer::new_on(
-                RtsTask::with_input(s.clone(), {
-                    options.rts.validate()?;
-                    options.rts
-                }),
-                config,
-                compute,
-            )?)),
+            AnyDemos::Rts(s) => {
+                options.rts.validate()?;
+                AnyTrainer::Rts(Box::new(Trainer::new_on(
+                    RtsTask::with_input(s.clone(), options.rts),
+                    config,
+                    compute,
+                )?))
+            }
         })
     }
 

@@ -95,9 +95,9 @@ pub struct TaskSpec {
 }
 
 impl TaskSpec {
-    /// The selector's input masks, `(state, previous action)`, 1 where it reads a value and 0
-    /// where it does not; `None` when it reads everything ([`TaskSpec::selector_inputs`]).
-    pub fn selector_mask(&self) -> Option<(Vec<f32>, Vec<f32>)> {
+    /// The selector's state mask, 1 where it reads a value and 0 where it does not (it reads no
+    /// previous action then); `None` when it reads everything ([`TaskSpec::selector_inputs`]).
+    pub fn selector_mask(&self) -> Option<Vec<f32>> {
         self.selector_inputs.as_ref().map(|keep| {
             let mut s = vec![0f32; self.state_size];
             for &i in keep {
@@ -105,7 +105,7 @@ impl TaskSpec {
                     *v = 1.0;
                 }
             }
-            (s, vec![0f32; self.action_size])
+            s
         })
     }
 }
