@@ -42,7 +42,9 @@ test-native:
 ## GPU here: a GPU request is an error that says why); lint checks it for wasm32. Its own
 ## unoptimised profile on purpose: running the native tests once with the features instead took
 ## 18 minutes to build here (wgpu, cubecl and its kernels at opt-level 3), against about 4 for
-## this profile beside the featureless release build
+## this profile beside the featureless release build; with the wgpu stack at opt-level 0 in
+## that one build it was still compiling after 21 minutes (burn-dispatch instantiates every
+## backend's ops in itself, at the CPU path's opt-level)
 test-gpu:
 	cargo test --profile gpu-test --features gpu,ndarray --lib nn::compute
 
