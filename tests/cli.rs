@@ -1123,6 +1123,28 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
 fn the_experiment_renders_table_three_for_the_rts_task() {
     let dir = std::env::temp_dir().join(format!("tg-rts-exp-{}", std::process::id()));
     let out = dir.to_str().unwrap();
+    // refused before any run starts, by the task's own check
+    let (ok, _, err) = cli(&[
+        "experiment",
+        "--task",
+        "rts",
+        "--games",
+        "0",
+        "--out",
+        out,
+        "--quiet",
+    ]);
+    assert!(
+        !ok && err.contains("--games") && err.contains("at least 1"),
+        "{err}"
+    );
+    assert!(!dir.join("runs").exists());
+    // the controllers drive: on Mini-RTS the rows that learn nothing are players
+    let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
+    assert!(
+        !ok && err.contains("rts play") && err.contains("driving"),
+        "{err}"
+    );
     let (ok, stdout, err) = cli(&[
         "experiment",
         "--task",

@@ -234,7 +234,7 @@ mod demos {
             &set,
         )
         .unwrap();
-        let agent = t.agent();
+        let agent = t.agent().unwrap();
         let o = r#"{"split": "validation", "episodes": 8, "deploy": "sample-commit", "modes": 2,
             "commanded": true, "phases": true, "traffic": "reactive"}"#;
         let r = agent.evaluate(&set, obj(o)).unwrap();
@@ -270,7 +270,8 @@ mod demos {
             );
             let mut agent = triple_gail::wasm::Trainer::new(obj(&c), &set)
                 .unwrap()
-                .agent();
+                .agent()
+                .unwrap();
             let i = set.indices("validation".into()).unwrap().get_index(0) as usize;
             let mut sim = Simulator::new(JsValue::UNDEFINED).unwrap();
             sim.reset_from_demo(&set, i, None).unwrap();
@@ -340,7 +341,7 @@ mod demos {
         let e = set.evaluate_controller(obj(r#"{"controller": "autopilot", "commanded": true}"#));
         assert!(message(e.err().unwrap()).contains("i80-intent"));
         let t = triple_gail::wasm::Trainer::new(obj(r#"{"preset": "web"}"#), &set).unwrap();
-        let e = t.agent().evaluate(&set, obj(r#"{"modes": 3}"#));
+        let e = t.agent().unwrap().evaluate(&set, obj(r#"{"modes": 3}"#));
         assert!(message(e.err().unwrap()).contains("i80-intent"));
     }
 
@@ -492,7 +493,7 @@ mod trainer {
             (intent[41] - 0.1).abs() < 1e-6,
             "10 m past the commit point"
         );
-        let d = t.agent().act(&state, &[0.0, 0.0], None).unwrap();
+        let d = t.agent().unwrap().act(&state, &[0.0, 0.0], None).unwrap();
         let p: Float32Array = get(&d, "probabilities").dyn_into().unwrap();
         let sum: f32 = p.to_vec().iter().sum();
         assert!((sum - 1.0).abs() < 1e-4);
@@ -501,7 +502,7 @@ mod trainer {
         let bytes = t.save().unwrap();
         let u = Trainer::load(&bytes, &set, None).unwrap();
         assert_eq!(u.iteration(), 2);
-        let e = u.agent().act(&state, &[0.0, 0.0], None).unwrap();
+        let e = u.agent().unwrap().act(&state, &[0.0, 0.0], None).unwrap();
         let a1: Float32Array = get(&d, "action").dyn_into().unwrap();
         let a2: Float32Array = get(&e, "action").dyn_into().unwrap();
         assert_eq!(a1.to_vec(), a2.to_vec(), "identical after a round trip");
@@ -522,9 +523,17 @@ mod trainer {
         let e = Trainer::new(obj(r#"{"bogus": 1}"#), &set).err().unwrap();
         assert!(message(e).contains("bogus"));
         let mut t = Trainer::new(config(), &set).unwrap();
-        assert!(message(t.agent().act(&[0.0; 3], &[0.0, 0.0], None).err().unwrap()).contains("43"));
         assert!(message(
             t.agent()
+                .unwrap()
+                .act(&[0.0; 3], &[0.0, 0.0], None)
+                .err()
+                .unwrap()
+        )
+        .contains("43"));
+        assert!(message(
+            t.agent()
+                .unwrap()
                 .act(&[f32::NAN; 43], &[0.0, 0.0], None)
                 .err()
                 .unwrap()

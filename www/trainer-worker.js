@@ -37,17 +37,23 @@ function benchmarkSet(options) {
   if (!built.has(key)) built.set(key, DemoSet.benchmark(options ?? { seed: 1 }));
   return built.get(key);
 }
-const ready = init();
-const wasmBytes = async () => (await ready).memory.buffer.byteLength;
+let wasm = null; // the module's exports, once initialised
+const ready = init().then((w) => (wasm = w));
+let running = null; // the promise of the Trainer.train run in flight
 
 async function run(total) {
   const { trainer } = kept;
   stop = false;
-  while (trainer.iteration < total && !stop) {
-    const metrics = trainer.iterate();
-    postMessage({ type: 'metrics', metrics, total, wasmBytes: await wasmBytes() });
-    // yield so that a 'stop' message can arrive
-    await new Promise((r) => setTimeout(r, 0));
+  // the core's training loop; it waits for the next task between iterations, so that a 'stop'
+  // message arrives, and the callback's false ends the run there
+  running = trainer.train(total, (metrics) => {
+    postMessage({ type: 'metrics', metrics, total, wasmBytes: wasm.memory.buffer.byteLength });
+    return !stop;
+  });
+  try {
+    await running;
+  } finally {
+    running = null;
   }
   // the core picks the closing evaluation (Mini-RTS' validation games, i80-intent's executed
   // skills, a recorded drive's training demos) and says which split it read
@@ -56,8 +62,16 @@ async function run(total) {
   postMessage({ type: 'done', report, split, experts, model, iteration: trainer.iteration }, [model.buffer]);
 }
 
+// a run in flight stopped at its current iteration (before its trainer is replaced).
+async function stopRunning() {
+  if (!running) return;
+  stop = true;
+  await running.catch(() => {});
+}
+
 async function train({ config, demos, iterations }) {
   await ready;
+  await stopRunning();
   if (kept) {
     kept.trainer.free();
     if (kept.set !== uploaded && ![...built.values()].includes(kept.set)) kept.set.free();
@@ -119,6 +133,7 @@ onmessage = (e) => {
   if (msg.type === 'train') train(msg).catch(fail);
   if (msg.type === 'resume') {
     if (!kept) fail(new Error('nothing to resume: train first'));
+    else if (running) fail(new Error('already training: stop first'));
     else run(msg.iterations ?? kept.trainer.config.iterations).catch(fail);
   }
 };

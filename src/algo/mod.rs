@@ -23,6 +23,7 @@ pub mod score;
 pub mod selector;
 pub mod surrogate;
 pub mod trainer;
+pub mod training;
 pub mod trpo;
 pub(crate) mod update;
 pub mod value;
@@ -32,6 +33,7 @@ pub use config::{Algorithm, Preset, RewardSource, TrainConfig};
 pub use hysteresis::Hysteresis;
 pub use metrics::IterationMetrics;
 pub use trainer::Trainer;
+pub use training::{train, Callback, Iterate, Step, Trained};
 
 #[cfg(test)]
 mod end_tests;

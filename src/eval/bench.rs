@@ -1,16 +1,18 @@
 //! Benchmarks shared by the CLI and the wasm build (`triple-gail bench sim|train`, `benchSim()`
 //! and `benchTrain()` in JS), each with a baseline measured in the same run.
 
+use std::ops::ControlFlow;
+
 use serde::Serialize;
 use web_time::Instant;
 
-use crate::algo::{Preset, TrainConfig, Trainer};
+use crate::algo::{train, Preset, Step, TrainConfig, Trainer};
 use crate::data::synthetic::generate;
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::nn::Compute;
 use crate::sim::{Env, SimConfig, DT};
-use crate::task::{HighwayTask, Task};
+use crate::task::{HighwayTask, Task, TaskKind};
 
 /// Simulator throughput figures.
 #[derive(Clone, Debug, Serialize)]
@@ -189,6 +191,23 @@ pub fn train_throughput(preset: Preset, iterations: usize, compute: Compute) -> 
     )
 }
 
+/// [`train_throughput`] on `task`'s benchmark: the synthetic I-80 one or the Mini-RTS
+/// demonstrations.
+///
+/// # Errors
+/// As [`train_throughput`] and [`rts_train_throughput`].
+pub fn train_throughput_of(
+    task: TaskKind,
+    preset: Preset,
+    iterations: usize,
+    compute: Compute,
+) -> Result<TrainBench> {
+    match task {
+        TaskKind::Driving => train_throughput(preset, iterations, compute),
+        TaskKind::Rts => rts_train_throughput(preset, iterations, compute),
+    }
+}
+
 /// [`train_throughput`] on the Mini-RTS task (the committed demonstrations, `datasets/minirts`).
 pub fn rts_train_throughput(
     preset: Preset,
@@ -242,13 +261,17 @@ fn train_throughput_on<T: Task>(
     let name = task.spec().name;
     let mut trainer = Trainer::new_on(task, config, compute)?;
     let t1 = Instant::now();
-    trainer.iterate()?;
-    let first_iteration_s = t1.elapsed().as_secs_f64();
+    let mut first_iteration_s = 0.0;
     let (mut steps, mut secs) = (0.0, 0.0);
     let mut p = Phases::default();
     let k = 1.0 / iterations as f64;
-    for _ in 0..iterations {
-        let m = trainer.iterate()?;
+    // the first iteration (with the warm start) timed apart, then `iterations` averaged
+    let mut time = |_: &Trainer<T>, step: &Step<'_>| -> Result<ControlFlow<()>> {
+        let m = step.metrics;
+        if step.iteration == 1 {
+            first_iteration_s = t1.elapsed().as_secs_f64();
+            return Ok(ControlFlow::Continue(()));
+        }
         steps += m.env_steps;
         secs += m.seconds;
         p.rollout += k * m.rollout_seconds;
@@ -259,7 +282,9 @@ fn train_throughput_on<T: Task>(
         p.disc += k * m.disc_seconds;
         p.selector += k * m.selector_seconds;
         p.other += k * m.other_seconds;
-    }
+        Ok(ControlFlow::Continue(()))
+    };
+    train(&mut trainer, 1 + iterations, &mut time)?;
     let env_steps_per_s = steps / secs;
     Ok(TrainBench {
         task: name,

@@ -11,6 +11,7 @@ use super::evaluate::evaluate_controller_with;
 use super::metrics::EvalReport;
 use super::modes::{measured_episodes, mode_report, Counterfactual};
 use super::phases::phase_report;
+use super::tasks::AnyDemos;
 use super::{Controller, LabelSource};
 use crate::data::{DemoSet, Split};
 use crate::error::Result;
@@ -65,6 +66,20 @@ impl Default for ControllerOptions {
 }
 
 impl ControllerOptions {
+    /// [`ControllerOptions::evaluate`] on demonstrations of either task, as an edge loads them:
+    /// the controllers drive, so Mini-RTS games are refused.
+    ///
+    /// # Errors
+    /// [`crate::Error::Config`] for Mini-RTS demonstrations; otherwise as
+    /// [`ControllerOptions::evaluate`].
+    pub fn evaluate_any(&self, demos: &AnyDemos) -> Result<EvalReport> {
+        self.evaluate(demos.driving(
+            "a controller's evaluation (the expert, the autopilots; on Mini-RTS the rows that \
+             learn nothing are the built-in and scripted players of `rts play`, and eval needs \
+             --model)",
+        )?)
+    }
+
     /// The controller's report on the driving demonstrations `set`: the metrics, and the modes,
     /// commanded runs and phases where these options ask for them.
     ///

@@ -213,6 +213,15 @@ pub enum AnyReport {
     Rts(RtsEvaluation),
 }
 
+impl crate::algo::Iterate for AnyTrainer {
+    fn iterate(&mut self) -> Result<IterationMetrics> {
+        AnyTrainer::iterate(self)
+    }
+    fn iteration(&self) -> usize {
+        AnyTrainer::iteration(self)
+    }
+}
+
 impl AnyTrainer {
     /// A fresh trainer on `demos`, its networks on `compute`, with the task's `options`.
     ///

@@ -4,11 +4,12 @@
 //! true label).
 
 use std::collections::BTreeMap;
+use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
-use crate::algo::{Preset, TrainConfig, Trainer};
+use crate::algo::{train, Preset, Step, TrainConfig, Trainer};
 use crate::data::Split;
 use crate::error::{Error, Result};
 use crate::eval::deployments::DeploymentKey;
@@ -350,16 +351,14 @@ pub fn run<T: Measured>(
         episodes: o.curve_episodes,
         ..Default::default()
     };
-    let n = config.iterations;
     let adversarial = config.algorithm != crate::algo::Algorithm::Bc;
     let mut curve = Vec::new();
-    for i in 0..n {
-        let m = t.iterate()?;
-        if (i + 1) % grid.curve_every.max(1) == 0 || i + 1 == n {
-            let agent = t.agent();
+    let mut point = |t: &Trainer<T>, step: &Step<'_>| -> Result<ControlFlow<()>> {
+        if step.every(grid.curve_every.max(1)) {
+            let (m, agent) = (step.metrics, t.agent());
             let r = task.measure(&agent, &curve_options)?;
             curve.push(CurvePoint {
-                iteration: i + 1,
+                iteration: step.iteration,
                 skill_success: r.skill_success(),
                 selection_accuracy: r.selection_accuracy().filter(|_| agent.has_selector()),
                 selector_signal: agent.has_selector().then_some(m.selector_signal_spread),
@@ -367,7 +366,9 @@ pub fn run<T: Measured>(
                 reward_std: adversarial.then_some(m.reward_std),
             });
         }
-    }
+        Ok(ControlFlow::Continue(()))
+    };
+    train(&mut t, config.iterations, &mut point)?;
     let agent = t.agent();
     let test_options = EvalOptions {
         episodes: o.test_episodes,

@@ -4,13 +4,25 @@
 use serde::Serialize;
 
 use super::grid::{run, GridSettings, Run, RunOptions, Variant};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::eval::metrics::EvalReport;
 use crate::eval::rts::RtsEvaluation;
 use crate::eval::tasks::AnyDemos;
 use crate::task::{HighwayTask, RtsTask};
 
 impl AnyDemos {
+    /// Refuse, before any run starts, the `games` a grid run on them cannot play: on Mini-RTS at
+    /// least one test game per AI (driving runs read no game count).
+    ///
+    /// # Errors
+    /// [`Error::Config`] naming `--games`.
+    pub fn check_games(&self, games: usize) -> Result<()> {
+        match self {
+            AnyDemos::Rts(_) if games == 0 => Err(Error::config("--games", "must be at least 1")),
+            _ => Ok(()),
+        }
+    }
+
     /// Train and evaluate one grid run on them (see [`run`]): on driving, the whole test split
     /// (its episodes traced where `traces`); on Mini-RTS, `games` test games per AI and a tenth
     /// of them (at least 50) of validation games for each learning-curve point.

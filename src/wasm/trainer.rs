@@ -1,11 +1,18 @@
 //! `Trainer`: the Triple-GAIL trainer exported to JavaScript (Node and Workers).
 
+use std::cell::{Cell, Ref, RefCell, RefMut};
+use std::future::Future;
+use std::ops::ControlFlow;
+use std::rc::Rc;
+
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 use super::agent::Agent;
 use super::convert::{from_js, object_from_js, to_js};
 use super::data::DemoSet;
+use crate::algo::training::{self, Step};
 use crate::algo::TrainConfig;
 use crate::choice::{self, Choice};
 use crate::error::Error;
@@ -24,7 +31,40 @@ use crate::task::TaskKind;
 /// `new Trainer({ task: 'rts', ... }, DemoSet.minirts({ train: 40 }))`: the Mini-RTS task.
 #[wasm_bindgen]
 pub struct Trainer {
-    inner: AnyTrainer,
+    /// Shared with a `train()` run in flight, which holds it borrowed while it runs.
+    inner: Rc<RefCell<AnyTrainer>>,
+    /// Iterations done, readable while a run holds the trainer.
+    iteration: Rc<Cell<usize>>,
+    /// Facts of the trainer that never change, readable while a run holds it.
+    compute: Compute,
+    kind: TaskKind,
+    state_size: usize,
+}
+
+/// What a method called while `train()` runs throws.
+fn busy() -> JsError {
+    JsError::new(
+        "the trainer is training: wait for the promise train() returned (or return false from \
+         its callback to stop it)",
+    )
+}
+
+/// A promise of the event loop's next task (a 0 ms timer): the pause between two iterations
+/// of `train()`, in which a Worker's messages are delivered.
+fn next_task() -> impl Future<Output = ()> {
+    let p = js_sys::Promise::new(&mut |resolve, _| {
+        let global = js_sys::global();
+        let timer = js_sys::Reflect::get(&global, &JsValue::from_str("setTimeout"))
+            .ok()
+            .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+        let scheduled = timer.is_some_and(|f| f.call2(&global, &resolve, &0.into()).is_ok());
+        if !scheduled {
+            let _ = resolve.call0(&JsValue::NULL);
+        }
+    });
+    async move {
+        let _ = wasm_bindgen_futures::JsFuture::from(p).await;
+    }
 }
 
 /// The value of `key` taken out of `obj`, one of `T`'s names, if given.
@@ -125,26 +165,81 @@ impl Trainer {
             )
             .into());
         }
-        let inner = AnyTrainer::new(demos.core(), config, compute, options)?;
-        Ok(Trainer { inner })
+        Ok(Trainer::wrap(AnyTrainer::new(
+            demos.core(),
+            config,
+            compute,
+            options,
+        )?))
     }
 
     /// Where the networks run: `'cpu'` or `'gpu'`.
     #[wasm_bindgen(getter, unchecked_return_type = "Compute")]
     pub fn compute(&self) -> String {
-        self.inner.compute().name().into()
+        self.compute.name().into()
     }
 
     /// The task: `'driving'` or `'rts'`.
     #[wasm_bindgen(getter, unchecked_return_type = "TaskKind")]
     pub fn task(&self) -> String {
-        self.inner.kind().name().into()
+        self.kind.name().into()
     }
 
     /// Run one iteration; returns its metrics.
     #[wasm_bindgen(unchecked_return_type = "IterationMetrics")]
     pub fn iterate(&mut self) -> Result<JsValue, JsError> {
-        to_js(&self.inner.iterate()?)
+        let mut t = self.inner_mut()?;
+        let m = t.iterate()?;
+        self.iteration.set(t.iteration());
+        to_js(&m)
+    }
+
+    /// Train until `until` iterations are done in all (the core's training loop, which the CLI
+    /// and the experiments run too), calling `onIteration(metrics)` after each; returning
+    /// `false` from it stops the run there. Between iterations the run waits for the event
+    /// loop's next task (a 0 ms timer), so that a Worker receives its messages (a stop) while it
+    /// trains; meanwhile `iteration`, `compute`, `task` and `stateSize` read as usual and the
+    /// other methods throw. Resolves to `{ iterations, iteration, stopped }` (iterations this
+    /// run did, done in all, whether the callback stopped it early); rejects with an
+    /// iteration's error or what the callback threw.
+    #[wasm_bindgen(unchecked_return_type = "Promise<Trained>")]
+    pub fn train(
+        &self,
+        until: usize,
+        #[wasm_bindgen(
+            js_name = onIteration,
+            unchecked_param_type = "(metrics: IterationMetrics) => boolean | void"
+        )]
+        on_iteration: js_sys::Function,
+    ) -> js_sys::Promise {
+        let (inner, count) = (self.inner.clone(), self.iteration.clone());
+        // The run holds the trainer borrowed across its pauses on purpose: that is what makes
+        // every other method throw `busy` until it ends (one thread; nothing else awaits it).
+        #[allow(clippy::await_holding_refcell_ref)]
+        wasm_bindgen_futures::future_to_promise(async move {
+            let mut t = inner.try_borrow_mut().map_err(|_| busy())?;
+            let mut thrown: Option<JsValue> = None;
+            let mut after_each = |_: &AnyTrainer, step: &Step<'_>| {
+                count.set(step.iteration);
+                let go = to_js(step.metrics)
+                    .map_err(JsValue::from)
+                    .and_then(|m| on_iteration.call1(&JsValue::NULL, &m));
+                Ok(match go {
+                    Ok(v) if v == JsValue::FALSE => ControlFlow::Break(()),
+                    Ok(_) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        thrown = Some(e);
+                        ControlFlow::Break(())
+                    }
+                })
+            };
+            let run = training::train_pausing(&mut *t, until, &mut after_each, next_task).await;
+            count.set(t.iteration());
+            if let Some(e) = thrown {
+                return Err(e);
+            }
+            Ok(to_js(&run.map_err(JsError::from)?)?)
+        })
     }
 
     /// The evaluation a short run ends with, and the split it read (`{ split, report, experts }`):
@@ -154,7 +249,7 @@ impl Trainer {
     /// training split of a set without test demonstrations (a recorded drive).
     #[wasm_bindgen(js_name = evaluateRunEnd, unchecked_return_type = "RunEnd")]
     pub fn evaluate_run_end(&self) -> Result<JsValue, JsError> {
-        to_js(&self.inner.evaluate_run_end()?)
+        to_js(&self.inner()?.evaluate_run_end()?)
     }
 
     /// The RTS task's measure of the current model: its win rates against both built-in AIs
@@ -191,8 +286,8 @@ impl Trainer {
     /// The current model, frozen for deployment: `agent.act(state, prevAction, label)` asks it
     /// for one decision, `agent.step(simulator)` drives with it. (A copy of the networks: take it
     /// once, not at every step.)
-    pub fn agent(&self) -> Agent {
-        Agent::from_core(self.inner.agent())
+    pub fn agent(&self) -> Result<Agent, JsError> {
+        Ok(Agent::from_core(self.inner()?.agent()))
     }
 
     /// A state for `act` from a `Simulator.observation()` and the ego's lateral positions y (m)
@@ -216,19 +311,19 @@ impl Trainer {
     /// Length of a state.
     #[wasm_bindgen(getter, js_name = stateSize)]
     pub fn state_size(&self) -> usize {
-        self.inner.state_size()
+        self.state_size
     }
 
     /// Iterations done.
     #[wasm_bindgen(getter)]
     pub fn iteration(&self) -> usize {
-        self.inner.iteration()
+        self.iteration.get()
     }
 
     /// The full configuration (preset values filled in).
     #[wasm_bindgen(getter, unchecked_return_type = "Complete<TrainConfig>")]
     pub fn config(&self) -> Result<JsValue, JsError> {
-        to_js(self.inner.config())
+        to_js(self.inner()?.config())
     }
 
     /// The reference lines of the live charts, measured on the validation data: for
@@ -237,12 +332,12 @@ impl Trainer {
     /// fogged ceiling). `[{ metric, value, label }]`.
     #[wasm_bindgen(unchecked_return_type = "Reference[]")]
     pub fn references(&self) -> Result<JsValue, JsError> {
-        to_js(&self.inner.references()?)
+        to_js(&self.inner()?.references()?)
     }
 
     /// The model file as bytes (config, normaliser, networks, optimiser states, checksum).
     pub fn save(&self) -> Result<Vec<u8>, JsError> {
-        Ok(self.inner.save()?)
+        Ok(self.inner()?.save()?)
     }
 
     /// A trainer restored from `save()` bytes for the same demonstrations, its networks on
@@ -253,14 +348,36 @@ impl Trainer {
         #[wasm_bindgen(unchecked_optional_param_type = "Compute")] compute: Option<String>,
     ) -> Result<Trainer, JsError> {
         let compute: Compute = compute.as_deref().unwrap_or("cpu").parse()?;
-        let inner = AnyTrainer::load(demos.core(), bytes, compute)?;
-        Ok(Trainer { inner })
+        Ok(Trainer::wrap(AnyTrainer::load(
+            demos.core(),
+            bytes,
+            compute,
+        )?))
     }
 }
 
 impl Trainer {
+    fn wrap(inner: AnyTrainer) -> Trainer {
+        Trainer {
+            iteration: Rc::new(Cell::new(inner.iteration())),
+            compute: inner.compute(),
+            kind: inner.kind(),
+            state_size: inner.state_size(),
+            inner: Rc::new(RefCell::new(inner)),
+        }
+    }
+
+    /// The trainer, unless a `train()` run holds it.
+    fn inner(&self) -> Result<Ref<'_, AnyTrainer>, JsError> {
+        self.inner.try_borrow().map_err(|_| busy())
+    }
+
+    fn inner_mut(&self) -> Result<RefMut<'_, AnyTrainer>, JsError> {
+        self.inner.try_borrow_mut().map_err(|_| busy())
+    }
+
     fn evaluate_any(&self, options: JsValue) -> Result<AnyReport, JsError> {
         let o: EvalOptions = from_js(options, "evaluate options")?;
-        Ok(self.inner.evaluate(&o)?)
+        Ok(self.inner()?.evaluate(&o)?)
     }
 }

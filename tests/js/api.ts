@@ -12,7 +12,7 @@ import type {
   RtsEvaluation, MatchReport, Reference, TaskKind, RunEnd, AnyReport, PolicyStepsBench, Phases, Compute, Layout,
   IntentOptions, IntentDemo, ControllerOptions, ModeReport, Controller, LabelSource,
   Drive, EvalTraffic, CommandedReport, Controllability, PhaseReport, PhaseScore, SelectionByPhase,
-  BenchmarkName,
+  BenchmarkName, Trained,
 } from '../../pkg/triple_gail.js';
 
 declare const wasmBytes: Uint8Array;
@@ -96,6 +96,11 @@ export async function everything(): Promise<number> {
   const trainConfig: Overrides<TrainConfig> = { algorithm, preset, seed: 1, trpo: { maxKl: 0.02 } };
   const t = new Trainer(trainConfig, demos);
   const m: IterationMetrics = t.iterate();
+  const trained: Trained = await t.train(3, (metrics: IterationMetrics) => metrics.iteration < 2);
+  const runs: number = trained.iterations + trained.iteration + (trained.stopped ? 1 : 0);
+  await t.train(4, () => {});
+  // @ts-expect-error the callback gets the metrics, not a number of iterations
+  await t.train(4, (metrics: string) => metrics.length > 0);
   const loss: number = m.discLoss + m.selectorLoss + m.valueLoss + m.meanReward + m.policyKl
     + m.selectionAccuracy + m.envSteps + m.seconds + m.iteration;
   const evalOptions: EvalOptions = { episodes: 3, split: 'test', demoLabels: false, mixture: false };
@@ -228,7 +233,7 @@ export async function everything(): Promise<number> {
   game.free(); rt.free(); rtsSet.free();
 
   agent.free(); agent2.free(); u.free(); t.free(); demos.free(); sim.free(); intents.free();
-  return [done, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore, endRate, endSplit.length, experts?.[0] ?? 0]
+  return [done, runs, dist, n, lane, w, seed, total, label, loss, score, iters, chosen, sizes, speed, tv, phaseScore, endRate, endSplit.length, experts?.[0] ?? 0]
     .map(Number).reduce((x, y) => x + y, 0)
     + [outcome, mode, skill, event, sel, sum, wrong].length + track.length + o2.length + acts.length
     + probs.length + a.length + d3.label + rtsSum;

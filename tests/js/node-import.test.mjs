@@ -58,6 +58,43 @@ test('Trainer.checkConfig resolves a form against its preset, or says what is wr
   assert.throws(() => Trainer.checkConfig({ omgea: 0.5 }), /unknown field `omgea`/);
 });
 
+test('Trainer.train: the core loop, a callback per iteration, a pause between them, a stop by false', async () => {
+  const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
+  const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });
+  const config = { algorithm: 'triple-gail', preset: 'web', seed: 3, episodesPerIteration: 4, bcEpochs: 1 };
+  const t = new Trainer(config, set);
+  // a timer set before the run fires in the pause after the first iteration, not before it
+  let timerFired = false;
+  setTimeout(() => { timerFired = true; }, 0);
+  const seen = [];
+  const run = t.train(5, (m) => {
+    seen.push({ m, iteration: t.iteration, timerFired });
+    assert.throws(() => t.save(), /the trainer is training: wait for the promise/);
+    assert.throws(() => t.evaluate({ episodes: 1 }), /the trainer is training/);
+    assert.equal(t.task, 'driving');
+    return m.iteration < 2;
+  });
+  assert.ok(run instanceof Promise);
+  assert.deepEqual(await run, { iterations: 2, iteration: 2, stopped: true });
+  assert.deepEqual(seen.map((s) => [s.m.iteration, s.iteration, s.timerFired]), [[1, 1, false], [2, 2, true]]);
+  assert.ok(t.save().length > 0, 'usable again once the run has ended');
+  // resumed to 3: one more iteration, and the callback's return value may be nothing
+  assert.deepEqual(await t.train(3, () => {}), { iterations: 1, iteration: 3, stopped: false });
+  assert.deepEqual(await t.train(3, () => assert.fail('nothing left to run')), { iterations: 0, iteration: 3, stopped: false });
+  // the same iterations as iterate() on a twin (every field but the timings)
+  const twin = new Trainer(config, set);
+  const untimed = (m) => Object.fromEntries(Object.entries(m).filter(([k]) => !/seconds$/i.test(k)));
+  for (const s of seen) assert.deepEqual(untimed(twin.iterate()), untimed(s.m));
+  // what the callback throws rejects the run, and the trainer stays usable
+  await assert.rejects(t.train(9, () => { throw new Error('chart failed'); }), /chart failed/);
+  assert.equal(t.iteration, 4);
+  t.iterate();
+  assert.equal(t.iteration, 5);
+  twin.free();
+  t.free();
+  set.free();
+});
+
 test('Trainer: iterate, evaluate, act, save and load in Node', async () => {
   const { DemoSet, Trainer } = await import('../../pkg/triple_gail.js');
   const set = DemoSet.synthetic({ seed: 1, perSkill: 6, validationPerSkill: 2, testPerSkill: 2 });

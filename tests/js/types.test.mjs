@@ -19,7 +19,7 @@ test('every config, report and info type is declared and used by the API', () =>
   for (const name of ['SimConfig', 'StepInfo', 'EgoView', 'RoadView', 'SkillCounts', 'DemoInfo',
     'TrainConfig', 'IterationMetrics', 'EvalReport', 'PerSkill', 'SimBench', 'TrainBench',
     'SyntheticConfig', 'NgsimRecipe', 'LabelRules', 'Road', 'Idm', 'Mobil', 'Decision', 'AgentStep',
-    'EvalOptions', 'Layout', 'TaskKind', 'RtsEvaluation', 'MatchReport', 'RunEnd', 'AnyReport']) {
+    'EvalOptions', 'Layout', 'TaskKind', 'RtsEvaluation', 'MatchReport', 'RunEnd', 'AnyReport', 'Trained']) {
     assert.match(dts, new RegExp(`export (interface|type) ${name}\\b`), name);
   }
   for (const name of ['Split', 'Preset', 'Algorithm', 'TrafficMode', 'Outcome', 'PolicyOptimizer', 'Compute']) {
@@ -32,6 +32,7 @@ test('every config, report and info type is declared and used by the API', () =>
     /iterate\(\): IterationMetrics;/,
     /evaluate\(options: EvalOptions \| undefined\): EvalReport;/,
     /evaluateRunEnd\(\): RunEnd;/,
+    /train\(until: number, onIteration: \(metrics: IterationMetrics\) => boolean \| void\): Promise<Trained>;/,
     /info\(index: number\): DemoInfo;/,
     /step\(sim: Simulator, command\?: number \| null\): AgentStep;/,
   ]) {

@@ -375,9 +375,8 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
                     json,
                 },
         } => {
-            let bench = match task {
-                TaskKind::Driving => triple_gail::eval::bench::train_throughput,
-                TaskKind::Rts => triple_gail::eval::bench::rts_train_throughput,
+            let bench = |preset, iterations, compute| {
+                triple_gail::eval::bench::train_throughput_of(task, preset, iterations, compute)
             };
             if let Some(b) = against {
                 b.device()?; // refuse a backend this build lacks before timing anything

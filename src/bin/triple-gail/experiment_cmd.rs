@@ -7,6 +7,7 @@ use std::process::{Child, Command, Stdio};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use triple_gail::choice::Choice;
 use triple_gail::eval::tasks::AnyDemos;
 use triple_gail::experiment::folder::ExperimentDir;
 use triple_gail::experiment::grid::{self as experiment, GridSettings};
@@ -69,13 +70,11 @@ pub fn run_one(
 
 /// The whole grid, then the tables and figures.
 pub fn experiment(a: ExperimentArgs) -> Result<()> {
-    if a.task == TaskKind::Rts && a.games == 0 {
-        return Err(Error::config("--games", "must be at least 1"));
-    }
     if a.seeds == 0 || a.jobs == 0 {
         return Err(Error::config("--seeds, --jobs", "must be at least 1"));
     }
     let set = a.demos.load_any(a.task)?;
+    set.check_games(a.games)?;
     let names: Vec<String> = match &a.variants {
         Some(v) => {
             for n in v {
@@ -138,9 +137,7 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
                 .args(["--preset", &preset_name])
                 .args(["--curve-every", &a.grid.curve_every.to_string()])
                 .args(["--compute", a.grid.compute.name()]);
-            if a.task == TaskKind::Rts {
-                cmd.args(["--task", "rts", "--games", &a.games.to_string()]);
-            }
+            cmd.args(["--task", a.task.name(), "--games", &a.games.to_string()]);
             if let Some(n) = a.grid.iterations {
                 cmd.args(["--iterations", &n.to_string()]);
             }

@@ -1,11 +1,13 @@
 //! `train` and `eval`: the learning commands.
 
 use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use triple_gail::algo::training::{self, Step};
 use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::controller_report::ControllerOptions;
@@ -235,8 +237,6 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
         per_episode: e.per_episode,
     };
     let Some(model) = e.model.as_deref() else {
-        let what = "--expert or --controller (eval --task rts needs --model; on Mini-RTS the rows \
-                    that learn nothing are `rts play` players)";
         let set = demos.load_any(e.task)?;
         let controller = if e.expert {
             Controller::Expert
@@ -254,7 +254,7 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
             phases: e.phases,
             traffic: e.traffic,
         };
-        print(&options.evaluate(set.driving(what)?)?, e.json);
+        print(&options.evaluate_any(&set)?, e.json);
         return Ok(());
     };
     let mut agent = load_agent(model)?;
@@ -287,6 +287,9 @@ pub struct TrainArgs<'a> {
     pub compute: triple_gail::nn::Compute,
     pub options: triple_gail::eval::tasks::TaskOptions,
 }
+
+/// The checkpoint's cadence: `model.bin` is rewritten every this many iterations and at the end.
+const CHECKPOINT_EVERY: usize = 10;
 
 /// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
 pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
@@ -361,12 +364,12 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             .progress_chars("=> "),
     );
     let model = a.out.join("model.bin");
-    for it in start..total {
-        let m = trainer.iterate()?;
+    let mut after_each = |t: &AnyTrainer, step: &Step<'_>| -> Result<ControlFlow<()>> {
+        let m = step.metrics;
         writeln!(
             metrics,
             "{}",
-            serde_json::to_string(&m).expect("metrics serialise")
+            serde_json::to_string(m).expect("metrics serialise")
         )?;
         bar.set_message(format!(
             "D {:.3} (E {:.2} G {:.2}) C {:.3} acc {:.3} succ {:.2} kl {:.4} H {:.2}",
@@ -380,10 +383,12 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             m.entropy
         ));
         bar.inc(1);
-        if (it + 1) % 10 == 0 || it + 1 == total {
-            std::fs::write(&model, trainer.save()?)?;
+        if step.every(CHECKPOINT_EVERY) {
+            std::fs::write(&model, t.save()?)?;
         }
-    }
+        Ok(ControlFlow::Continue(()))
+    };
+    training::train(&mut trainer, total, &mut after_each)?;
     bar.finish();
     if !a.quiet {
         eprintln!(
