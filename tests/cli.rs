@@ -1056,9 +1056,10 @@ fn train_and_eval_run_on_the_rts_task_and_a_model_plays_rts() {
             && err.contains("[possible values: driving, rts]"),
         "{err}"
     );
+    // the controllers drive: on Mini-RTS the rows that learn nothing are players
     let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
     assert!(
-        !ok && err.contains("eval --task rts needs --model"),
+        !ok && err.contains("eval needs --model") && err.contains("rts play"),
         "{err}"
     );
     let (ok, stdout, err) = cli(&[
@@ -1139,12 +1140,6 @@ fn the_experiment_renders_table_three_for_the_rts_task() {
         "{err}"
     );
     assert!(!dir.join("runs").exists());
-    // the controllers drive: on Mini-RTS the rows that learn nothing are players
-    let (ok, _, err) = cli(&["eval", "--task", "rts", "--expert"]);
-    assert!(
-        !ok && err.contains("rts play") && err.contains("driving"),
-        "{err}"
-    );
     let (ok, stdout, err) = cli(&[
         "experiment",
         "--task",
