@@ -258,6 +258,43 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
         "--mixture",
     ]);
     assert!(!ok && err.contains("--mixture"), "{err}");
+    // DAgger with the law: a report per round, the last round's model evaluated like any other
+    let dagger_out = dir.join("dagger");
+    let (ok, out, err) = cli(&[
+        "dagger",
+        "--demos",
+        d,
+        "--rounds",
+        "1",
+        "--epochs",
+        "1",
+        "--out",
+        dagger_out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v = json(&out);
+    let rounds = v.as_array().unwrap();
+    assert_eq!(rounds.len(), 2);
+    assert_eq!(rounds[0]["addedSteps"], 0);
+    assert!(rounds[1]["addedSteps"].as_u64().unwrap() > 0);
+    assert!(rounds[1]["laneChangeCompletion"]["left"].as_f64().is_some());
+    let m = dagger_out.join("model.bin");
+    let (ok, out, err) = cli(&[
+        "eval",
+        "--demos",
+        d,
+        "--model",
+        m.to_str().unwrap(),
+        "--episodes",
+        "3",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["episodes"], 3);
+    // the law drives on a benchmark of intents only
+    let (ok, _, err) = cli_fast(&["dagger", "--rounds", "0", "--epochs", "1"]);
+    assert!(!ok && err.contains("i80-intent"), "{err}");
 }
 
 #[test]

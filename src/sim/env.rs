@@ -346,6 +346,17 @@ impl Env {
         (a, self.world.drivers[0].target_lane)
     }
 
+    /// Make the ego's driver head for `lane` (its lane-change decision, as if it had made it):
+    /// for asking the intent autopilot about a trajectory someone else drives, whose changes it
+    /// should continue and whose lane it should take as its own. Lane 0 (none) is ignored.
+    pub fn set_ego_target_lane(&mut self, lane: u8) {
+        if !(1..=super::road::RAMP_LANE).contains(&lane) {
+            return;
+        }
+        self.world.drivers[0].target_lane = lane;
+        self.world.index_insert(0, lane);
+    }
+
     /// The ego's intent, once given (by [`Env::intent_autopilot_action`]).
     pub fn ego_intent(&self) -> Option<super::intent::Intent> {
         self.world.drivers[0].intent

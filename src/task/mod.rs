@@ -317,6 +317,15 @@ impl ExpertData {
         self.labels.is_empty()
     }
 
+    /// `other`'s steps after these (of the same task: the same state and action widths).
+    pub fn extend(&mut self, other: ExpertData) {
+        self.states.extend(other.states);
+        self.actions.extend(other.actions);
+        self.prev_actions.extend(other.prev_actions);
+        self.labels.extend(other.labels);
+        self.episode.extend(other.episode);
+    }
+
     /// Refuse data that cannot be learned from: none at all, or a state or an action value
     /// that is not finite (named by its index).
     ///

@@ -59,6 +59,8 @@ pub struct Trainer<T: Task> {
     train_eps: Vec<usize>,
     envs: Vec<T::Env>,
     warm: bool,
+    /// Steps added to the training data by [`Trainer::aggregate`] (DAgger), none by default.
+    aggregated: ExpertData,
     compute: Compute,
 }
 
@@ -146,6 +148,7 @@ impl<T: Task> Trainer<T> {
             train_eps,
             envs: Vec::new(),
             warm,
+            aggregated: ExpertData::default(),
             compute,
         })
     }
@@ -243,6 +246,41 @@ impl<T: Task> Trainer<T> {
             &self.idev,
         );
         selector::accuracy(&p, &e.c, self.spec.labels)
+    }
+
+    /// DAgger's aggregation (Ross et al., 2011; a diagnostic, see
+    /// `experiment::dagger`): `extra`, steps an expert labelled at states the policy itself
+    /// visited, joins the training demonstrations that behaviour cloning and the discriminator
+    /// read (and every earlier aggregate). The normaliser stays the demonstrations'; the added
+    /// steps are not saved with the model.
+    ///
+    /// # Errors
+    /// [`Error::Data`] for no steps, a non-finite value or a width other than the task's.
+    pub fn aggregate(&mut self, extra: ExpertData) -> Result<()> {
+        extra.check()?;
+        let (sd, ad, n) = (self.spec.state_size, self.spec.action_size, extra.len());
+        if extra.states.len() != n * sd
+            || extra.actions.len() != n * ad
+            || extra.prev_actions.len() != n * ad
+            || extra.episode.len() != n
+        {
+            return Err(Error::Data(format!(
+                "aggregated steps must have {sd} state and {ad} action values each"
+            )));
+        }
+        self.aggregated.extend(extra);
+        let mut train = self.task.expert(Split::Train);
+        train.extend(self.aggregated.clone());
+        let cond = self.config.is_conditioned();
+        let task = &self.task;
+        self.expert_train = ExpertSamples::new(train, &self.spec, &self.norm, cond)
+            .with_ends(|ep| task.expert_end(ep));
+        Ok(())
+    }
+
+    /// Steps in the training data (the demonstrations' and any [`Trainer::aggregate`]d).
+    pub fn training_steps(&self) -> usize {
+        self.expert_train.len()
     }
 
     /// One iteration of Algorithm 1 (the first one runs the warm start before it). A non-finite

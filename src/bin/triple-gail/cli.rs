@@ -111,6 +111,10 @@ enum Command {
     /// Evaluate a model, the expert replaying its actions, or a trivial controller, with the
     /// paper's metrics (with --task rts: a model's win rates).
     Eval(crate::train_cmd::EvalCli),
+    /// DAgger with the experts' law as the expert (a diagnostic on i80-intent, not an imitation
+    /// method): behaviour cloning with the true label, then rounds that add the law's actions at
+    /// the states the policy itself visits; the validation skill success after each round.
+    Dagger(crate::dagger_cmd::DaggerCli),
     /// The beta sweep: one table and one figure (OUT/beta-sweep.md, OUT/beta-sweep.svg) of
     /// experiment directories on benchmarks of several betas, each given as DIR (its folder
     /// records its benchmark's beta) or LABEL=DIR.
@@ -313,6 +317,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
         }
         Command::Train(t) => crate::train_cmd::train_cli(t)?,
         Command::Eval(e) => crate::train_cmd::eval_cli(e)?,
+        Command::Dagger(d) => crate::dagger_cmd::dagger_cli(d)?,
         Command::Experiment {
             preset,
             seeds,
