@@ -30,13 +30,9 @@ pub struct DaggerCli {
     /// The lane-change primitive (with the onset head); the onset head alone by default.
     #[arg(long)]
     pub primitive: bool,
-    /// Seed of the synthetic benchmark.
-    #[arg(long, default_value_t = 1)]
-    pub demos_seed: u64,
-    /// A benchmark directory with an intent law (`demos --benchmark i80-intent --out DIR`,
-    /// such as datasets/i80-intent).
-    #[arg(long)]
-    pub demos: Option<std::path::PathBuf>,
+    /// A benchmark directory with an intent law (`demos --benchmark i80-intent --out DIR`).
+    #[arg(long, default_value = "datasets/i80-intent")]
+    pub demos: std::path::PathBuf,
     /// Write the last round's model to DIR/model.bin (for `eval --model`).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -47,7 +43,7 @@ pub struct DaggerCli {
 
 /// `dagger`: one line (or JSON object) per round.
 pub fn dagger_cli(d: DaggerCli) -> Result<()> {
-    let demos = DemoSource::new(d.demos, d.demos_seed).load_any(TaskKind::Driving)?;
+    let demos = DemoSource::Dir(d.demos).load_any(TaskKind::Driving)?;
     let set = demos.driving("dagger")?;
     let task = HighwayTask::new(set.clone())?;
     let task = if d.primitive {
