@@ -3,10 +3,9 @@
 use clap::Args;
 
 use crate::args::{choice, print};
-use crate::data_cmd::DemoSource;
 use triple_gail::algo::{Preset, TrainConfig};
 use triple_gail::experiment::dagger::{dagger, DaggerOptions};
-use triple_gail::task::{HighwayTask, TaskKind};
+use triple_gail::task::HighwayTask;
 use triple_gail::{Error, Result};
 
 /// The options of `dagger`.
@@ -43,9 +42,8 @@ pub struct DaggerCli {
 
 /// `dagger`: one line (or JSON object) per round.
 pub fn dagger_cli(d: DaggerCli) -> Result<()> {
-    let demos = DemoSource::Dir(d.demos).load_any(TaskKind::Driving)?;
-    let set = demos.driving("dagger")?;
-    let task = HighwayTask::new(set.clone())?;
+    let set = triple_gail::data::benchmark::read(&d.demos)?;
+    let task = HighwayTask::new(std::sync::Arc::new(set))?;
     let task = if d.primitive {
         task.with_primitive()?
     } else {
