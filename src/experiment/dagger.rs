@@ -16,12 +16,13 @@ use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
 use crate::algo::{train, Algorithm, Step, TrainConfig, Trainer};
-use crate::data::Split;
+use crate::data::{Skill, Split};
 use crate::error::{Error, Result};
 use crate::eval::measured::Measured;
 use crate::eval::options::EvalOptions;
 use crate::eval::skills::PerSkill;
 use crate::sim::SimRng;
+use crate::task::highway_state::onset_direction;
 use crate::task::{ExpertData, HighwayTask, Horizon, Task, TaskEnv};
 
 /// How a DAgger run goes.
@@ -179,14 +180,14 @@ fn law_labelled_rollouts(
             out.prev_actions.extend_from_slice(&prev);
             out.labels.push(c);
             out.episode.push(ep);
-            changed |= ad >= 4 && (acted[2] > 0.5 || acted[3] > 0.5);
+            changed |= onset_direction(&acted) != 0;
             let step = env.step(&acted);
             prev.copy_from_slice(&acted);
             if step.end.is_some() {
                 break;
             }
         }
-        if c != 1 {
+        if c != Skill::Keep.index() {
             lateral += 1;
             began += usize::from(changed);
         }

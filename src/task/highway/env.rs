@@ -113,37 +113,31 @@ impl HighwayEnv {
     /// [`TaskEnv::step`]). The intent autopilot is told the episode's label and asked from
     /// wherever the ego is, the trajectory's lane taken as its own (a change under way is its
     /// change; with none, it decides afresh at every step whether to begin one, its intent kept
-    /// from the commit point): its acceleration (within the vehicle's range), and with the onset
-    /// head its event, begin toward its target lane while no change is under way. The steering is the experts' tracker toward the lane the episode is
-    /// headed for: the ego's own lane while no change is under way (the experts' decision step
-    /// steers no differently from the steps before it), the change's target once one is (a
-    /// change the policy began is continued, not undone); with the primitive a change under way
-    /// is not the policy's to steer (0, as the demonstrations record it).
+    /// from the commit point): [`LawPart::Both`], its acceleration (within the vehicle's range)
+    /// and with the onset head its event. The steering is the experts' tracker toward the lane
+    /// the episode is headed for: the ego's own lane while no change is under way (the experts'
+    /// decision step steers no differently from the steps before it), the change's target once
+    /// one is (a change the policy began is continued, not undone); with the primitive a change
+    /// under way is not the policy's to steer (0, as the demonstrations record it).
     ///
     /// # Errors
     /// [`crate::Error::Config`] on a benchmark without an intent law.
     pub fn law_action(&mut self, out: &mut [f32]) -> Result<()> {
         if self.set.intent_law.is_none() {
-            let why = "the experts' law drives only on a benchmark of intents (i80-intent)";
-            return Err(crate::Error::config("law", why));
+            return Err(crate::Error::config("law", super::LAW_NEEDS_INTENTS));
         }
-        let lane = self.env.ego_view().lane;
         // the law continues a change under way and otherwise decides afresh from the ego's lane
-        let headed = self.manoeuvre.target().unwrap_or(lane);
+        let headed = self.manoeuvre.target().unwrap_or(self.env.ego_view().lane);
         self.env.set_ego_target_lane(headed);
-        let (law, target) = self.env.intent_autopilot_decision(self.direction);
+        let changing = self.manoeuvre.active();
+        LawPart::Both.apply(&mut self.env, self.direction, changing, out);
         let (accel, steer) = (
             crate::sim::vehicle::ACCEL_RANGE,
             crate::sim::vehicle::STEER_RANGE,
         );
-        out[0] = law[0].clamp(accel.0, accel.1) as f32;
+        out[0] = f64::from(out[0]).clamp(accel.0, accel.1) as f32;
         out[1] = self.env.tracker_steering(headed).clamp(steer.0, steer.1) as f32;
-        if out.len() >= 4 {
-            let begin = !self.manoeuvre.active() && target != lane;
-            out[2] = f32::from(u8::from(begin && target < lane));
-            out[3] = f32::from(u8::from(begin && target > lane));
-        }
-        if self.primitive && self.manoeuvre.active() {
+        if self.primitive && changing {
             out[crate::task::PRIMITIVE_DIM] = 0.0;
         }
         Ok(())

@@ -21,6 +21,10 @@ use crate::sim::vehicle::{ACCEL_RANGE, STEER_RANGE};
 use crate::sim::{Env, SimConfig};
 pub use env::{realised_label, HighwayEnv};
 
+/// What asking for the experts' law on a benchmark without one is answered.
+const LAW_NEEDS_INTENTS: &str =
+    "the experts' law drives only on a benchmark of intents (i80-intent)";
+
 /// Scale of actions in the networks' units: acceleration / 3 m/s^2, steering / 0.02 rad.
 pub const ACTION_SCALE: [f32; 2] = [1.0 / 3.0, 1.0 / 0.02];
 
@@ -72,8 +76,7 @@ impl HighwayTask {
     /// the onset head.
     pub fn with_law(mut self, part: Option<LawPart>) -> Result<Self> {
         if part.is_some() && self.set.intent_law.is_none() {
-            let why = "the experts' law drives only on a benchmark of intents (i80-intent)";
-            return Err(Error::config("law", why));
+            return Err(Error::config("law", LAW_NEEDS_INTENTS));
         }
         if part.is_some_and(LawPart::onset) && !self.layout.phase {
             return Err(Error::config(
