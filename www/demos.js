@@ -7,18 +7,19 @@ import { DemoSet } from '../pkg/triple_gail.js';
 import { $, viewDemos, setViewDemos } from './view/index.js';
 import { showError } from './ui.js';
 import { pageWorker, handle, handleError } from './page-worker.js';
+import { core } from './core.js';
 
 const status = $('status');
 let wanted = null; // { promise, resolve, reject, key } while the Worker builds the benchmark
-let viewKey = null; // which set the view holds: 'synthetic', or 'trained #k' for the k-th page run
+let viewKey = null; // which set the view holds: 'default' (the core's default benchmark), 'first' or 'trained #k' for the k-th page run
 let trainedKey = null; // the set the page's last training run learned on
 let runs = 0;
 
-/** Record that a training run starts on `picked` ('synthetic', 'intent' or 'uploaded'): a model
- * it trains drives that set. */
+/** Record that a training run starts on `picked` (a benchmark of `layout().benchmarks` by name,
+ * or 'uploaded'): a model it trains drives that set. */
 export function trainingOn(picked) {
   runs += 1;
-  trainedKey = picked === 'synthetic' ? 'synthetic' : `trained #${runs}`;
+  trainedKey = picked === core.benchmarks[0].name ? 'default' : `trained #${runs}`;
 }
 
 let firstFiles = null; // the shipped first-drive set's bytes and manifest, once fetched
@@ -47,9 +48,9 @@ async function firstDemos() {
  * that the shipped first-drive set (the benchmark replaces it when it arrives, and a drive goes
  * on from the same place of the same order); the benchmark's build starts if it has not. */
 export async function demosForWatch() {
-  if (viewDemos() && (viewKey === 'synthetic' || viewKey === 'first')) return viewDemos();
+  if (viewDemos() && (viewKey === 'default' || viewKey === 'first')) return viewDemos();
   const full = loadDemos(false, true);
-  if (!wanted || wanted.key !== 'synthetic') return full;
+  if (!wanted || wanted.key !== 'default') return full;
   let first;
   try {
     first = await firstDemos();
@@ -57,7 +58,7 @@ export async function demosForWatch() {
     showError(e.message, 'first-drive demonstrations');
     return full; // the benchmark, once built
   }
-  if (viewKey === 'synthetic' || viewKey === 'first') { first.set.free(); return viewDemos(); }
+  if (viewKey === 'default' || viewKey === 'first') { first.set.free(); return viewDemos(); }
   const old = viewDemos();
   setViewDemos(first.set, first.names);
   viewKey = 'first';
@@ -69,14 +70,14 @@ export async function demosForWatch() {
  * last training run learned on (an uploaded file's, kept in the Worker); `quiet` leaves the
  * status line alone. */
 export function loadDemos(trained = false, quiet = false) {
-  const key = trained && trainedKey ? trainedKey : 'synthetic';
+  const key = trained && trainedKey ? trainedKey : 'default';
   if (viewDemos() && viewKey === key) return Promise.resolve(viewDemos());
   if (wanted && wanted.key !== key) return wanted.promise.then(() => loadDemos(trained));
   if (!wanted) {
     let resolve; let reject;
     const promise = new Promise((ok, fail) => { resolve = ok; reject = fail; });
     wanted = { promise, resolve, reject, key };
-    pageWorker().postMessage({ type: 'benchmark', options: key === 'synthetic' ? { seed: 1 } : 'trained' });
+    pageWorker().postMessage({ type: 'benchmark', options: key === 'default' ? { seed: 1 } : 'trained' });
   }
   if (!quiet) status.textContent = 'building demonstrations in the Worker...';
   return wanted.promise;

@@ -201,7 +201,7 @@ export function initRts() {
     worker.postMessage({
       type: 'train', iterations,
       config: { preset: 'web', seed: 1, algorithm: $('rts-algorithm').value },
-      demos: { benchmark: 'minirts', train: 40, validation: 10, test: 10 },
+      demos: { benchmark: core.benchmarks.find((b) => b.task === 'rts').name, train: 40, validation: 10, test: 10 },
     });
   });
   $('rts-train-stop').addEventListener('click', () => worker?.postMessage({ type: 'stop' }));

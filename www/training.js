@@ -156,6 +156,15 @@ export function initTraining(ranges, variants) {
     return o;
   }));
   $('algorithm').value = 'triple-gail';
+  // the driving benchmarks the core builds by name (the first is its default), then an upload
+  const source = $('demo-source');
+  source.prepend(...core.benchmarks.filter((b) => b.task === 'driving').map((b) => {
+    const o = document.createElement('option');
+    o.value = b.name;
+    o.textContent = b.title;
+    return o;
+  }));
+  source.value = core.benchmarks[0].name;
   const set = (id, range) => {
     const el = $(id);
     const step = Number(el.step) || 1;
@@ -196,7 +205,7 @@ $('train').addEventListener('click', () => {
   $('train-status').textContent = 'building demonstrations';
   startLine(`${algorithm}: building the demonstrations in the Worker...`);
   const picked = $('demo-source').value;
-  const source = picked === 'uploaded' ? 'uploaded' : picked === 'intent' ? { benchmark: 'i80-intent', seed: 1 } : { seed: 1 };
+  const source = picked === 'uploaded' ? 'uploaded' : { benchmark: picked, seed: 1 };
   trainingOn(picked);
   pageWorker().postMessage({ type: 'train', config: trainConfig(), demos: source, iterations });
 });

@@ -140,7 +140,7 @@ impl DemoSet {
             return Err(JsError::new("DemoSet.benchmark options must be an object"));
         };
         let name = match name {
-            None => "i80-synthetic".to_string(),
+            None => crate::eval::tasks::BENCHMARKS[0].name.to_string(),
             Some(v) => v.as_string().ok_or_else(|| {
                 JsError::new("DemoSet.benchmark: `benchmark` must be a benchmark's name")
             })?,
@@ -150,7 +150,10 @@ impl DemoSet {
             "i80-intent" => DemoSet::intent(rest),
             "minirts" => DemoSet::minirts(rest),
             other => {
-                let known: Vec<&str> = crate::eval::tasks::BENCHMARKS.iter().map(|b| b.0).collect();
+                let known: Vec<&str> = crate::eval::tasks::BENCHMARKS
+                    .iter()
+                    .map(|b| b.name)
+                    .collect();
                 Err(JsError::new(&format!(
                     "unknown benchmark \"{other}\": one of {}",
                     known.join(", ")

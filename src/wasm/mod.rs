@@ -106,6 +106,8 @@ pub struct BenchmarkName {
     pub name: &'static str,
     /// The task its demonstrations are for (`'driving'` or `'rts'`).
     pub task: &'static str,
+    /// A one-line description for a reader.
+    pub title: &'static str,
 }
 
 /// The ranges of the training form's fields, as `TrainConfig` validates them.
@@ -151,7 +153,7 @@ pub struct Layout {
     pub algorithms: Vec<&'static str>,
     /// Tasks.
     pub tasks: Vec<&'static str>,
-    /// The benchmarks `DemoSet.benchmark` builds by name, with their tasks.
+    /// The benchmarks `DemoSet.benchmark` builds by name, with their tasks; the first is its default.
     pub benchmarks: Vec<BenchmarkName>,
     /// The training form's ranges.
     pub ranges: FormRanges,
@@ -191,9 +193,10 @@ pub fn layout() -> Result<JsValue, JsError> {
         tasks: names::<crate::task::TaskKind>(),
         benchmarks: crate::eval::tasks::BENCHMARKS
             .iter()
-            .map(|&(name, task)| BenchmarkName {
-                name,
-                task: task.name(),
+            .map(|b| BenchmarkName {
+                name: b.name,
+                task: b.task.name(),
+                title: b.title,
             })
             .collect(),
         ranges: FormRanges {

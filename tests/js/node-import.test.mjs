@@ -477,12 +477,13 @@ test('layout: the core names what the page draws, once', async () => {
   assert.equal(L.rtsMap, 20);
   assert.equal(L.unitKinds.length, 6);
   assert.ok(L.algorithms.includes('triple-gail') && L.tasks.includes('rts'));
-  // the benchmarks the page builds by name, each for its task
-  assert.deepEqual(L.benchmarks, [
+  // the benchmarks the page builds by name, each for its task with a title, the default first
+  assert.deepEqual(L.benchmarks.map(({ name, task }) => ({ name, task })), [
     { name: 'i80-synthetic', task: 'driving' },
     { name: 'i80-intent', task: 'driving' },
     { name: 'minirts', task: 'rts' },
   ]);
+  for (const b of L.benchmarks) assert.ok(b.title.length > 10, `${b.name} has a title`);
   // the omega bounds of the form are open: the core refuses 0 and 1
   assert.deepEqual(L.ranges.omega, { min: 0, max: 1, open: true });
   assert.equal(L.ranges.iterations.open, false);

@@ -768,7 +768,11 @@ test('at phone width the page fits, the road is readable and touch drives; reduc
 test('a model trained on i80-intent in the page shows its executed skills against the experts\', and drives that set', async () => {
   const { page, errors } = await openPage(browser, `http://127.0.0.1:${PORT}/`, { width: 1280, height: 900 });
   assert.equal(await page.isHidden('#skill-frequencies'), true, 'no chart before a run on i80-intent');
-  await page.selectOption('#demo-source', 'intent');
+  // the picker lists the core's driving benchmarks (layout().benchmarks), then an upload
+  assert.deepEqual(await page.$$eval('#demo-source option', (os) => os.map((o) => o.value)),
+    ['i80-synthetic', 'i80-intent', 'uploaded']);
+  assert.equal(await page.inputValue('#demo-source'), 'i80-synthetic');
+  await page.selectOption('#demo-source', 'i80-intent');
   await page.fill('#iterations', '1');
   await page.click('#train');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 180000 });
@@ -783,7 +787,7 @@ test('a model trained on i80-intent in the page shows its executed skills agains
   await page.waitForFunction(() => /^model driving test demo #\d+/.test(document.getElementById('demo-info').textContent), null, { timeout: 30000 });
   assert.match(await page.textContent('#command-measured'), /^commanded from \d+ test starts, it did as told and arrived: left (\d+%|-) \(the experts' law (\d+%|-)\), keep (\d+%|-) \(the experts' law (\d+%|-)\), right (\d+%|-) \(the experts' law (\d+%|-)\); a command against the situation often ends in a collision$/);
   // a run on the synthetic benchmark has no modes: the chart goes
-  await page.selectOption('#demo-source', 'synthetic');
+  await page.selectOption('#demo-source', 'i80-synthetic');
   await page.click('#train');
   await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 180000 });
   assert.equal(await page.isHidden('#skill-frequencies'), true);
