@@ -4,6 +4,7 @@
 //! benchmarks. The experiment grid (`experiment`) and its tables (`report`) sit above.
 
 pub mod bench;
+pub mod benchmarks;
 pub mod commanded;
 pub mod commanded_traces;
 pub mod controller_report;

@@ -26,37 +26,6 @@ use crate::nn::Compute;
 use crate::task::rts::RtsInput;
 use crate::task::{HighwayTask, RtsTask, Task, TaskKind};
 
-/// A benchmark a client can build by name (the page's `DemoSet.benchmark`).
-#[derive(Clone, Copy, Debug)]
-pub struct BenchmarkEntry {
-    /// Its name (`DemoSet.benchmark({ benchmark: name })`).
-    pub name: &'static str,
-    /// The task its demonstrations are for.
-    pub task: TaskKind,
-    /// A one-line description for a reader (the page's benchmark picker shows it).
-    pub title: &'static str,
-}
-
-/// The benchmarks a client can build by name, the default first: the synthetic I-80 benchmark,
-/// the benchmark of latent intents, and the Mini-RTS experts' games.
-pub const BENCHMARKS: [BenchmarkEntry; 3] = [
-    BenchmarkEntry {
-        name: "i80-synthetic",
-        task: TaskKind::Driving,
-        title: "synthetic I-80 benchmark",
-    },
-    BenchmarkEntry {
-        name: "i80-intent",
-        task: TaskKind::Driving,
-        title: "i80-intent (latent intents: one situation, several skills)",
-    },
-    BenchmarkEntry {
-        name: "minirts",
-        task: TaskKind::Rts,
-        title: "Mini-RTS experts' games (one targeted expert per built-in AI)",
-    },
-];
-
 /// A task's demonstrations, whichever the task.
 #[derive(Clone, Debug)]
 pub enum AnyDemos {

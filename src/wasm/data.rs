@@ -6,13 +6,14 @@ use js_sys::{Float32Array, Uint32Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::convert::{from_js, from_value, to_js};
+use super::convert::{from_js, from_value, object_from_js, to_js};
 use crate::choice::Choice;
 use crate::data::demo::IntentDemo;
 use crate::data::ngsim::NgsimRecipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use crate::data::synthetic::{generate, Benchmark, SyntheticConfig};
 use crate::data::{self, Split};
+use crate::eval::benchmarks::{self, IntentOptions, BENCHMARKS};
 use crate::eval::tasks::AnyDemos;
 
 /// What `DemoSet.info` returns of one demonstration.
@@ -39,32 +40,6 @@ pub struct DemoInfo {
     pub event_frame: Option<u32>,
     /// On `i80-intent` (whose label is the intent): what became of the intent.
     pub intent: Option<IntentDemo>,
-}
-
-/// `DemoSet.intent(options)`: the `i80-intent` benchmark's seed and intent law.
-#[derive(Clone, Debug, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
-pub struct IntentOptions {
-    /// Dataset seed (1, the published benchmark, by default).
-    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub seed: u64,
-    /// How strongly the situation sways a driver's intent (1 by default).
-    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub beta: Option<f64>,
-    /// Legibility: the drift toward the target lane as a share of 0.4 m (0.5 by default).
-    #[cfg_attr(target_arch = "wasm32", tsify(optional))]
-    pub kappa: Option<f64>,
-}
-
-impl Default for IntentOptions {
-    fn default() -> Self {
-        IntentOptions {
-            seed: 1,
-            beta: None,
-            kappa: None,
-        }
-    }
 }
 
 /// Labelled demonstrations: driving demonstrations with their scenes, or (`DemoSet.minirts`)
@@ -125,41 +100,19 @@ impl DemoSet {
     pub fn benchmark(
         #[wasm_bindgen(unchecked_param_type = "BenchmarkOptions | undefined")] options: JsValue,
     ) -> Result<DemoSet, JsError> {
-        let key = JsValue::from_str("benchmark");
-        let (name, rest) = if options.is_undefined() || options.is_null() {
-            (None, JsValue::UNDEFINED)
-        } else if options.is_object() {
-            let rest = js_sys::Object::assign(&js_sys::Object::new(), &options.clone().into());
-            let name = js_sys::Reflect::get(&rest, &key)
-                .ok()
-                .filter(|v| !v.is_undefined());
-            js_sys::Reflect::delete_property(&rest, &key)
-                .map_err(|_| JsError::new("DemoSet.benchmark: options are not a plain object"))?;
-            (name, rest.into())
-        } else {
-            return Err(JsError::new("DemoSet.benchmark options must be an object"));
-        };
-        let name = match name {
-            None => crate::eval::tasks::BENCHMARKS[0].name.to_string(),
-            Some(v) => v.as_string().ok_or_else(|| {
-                JsError::new("DemoSet.benchmark: `benchmark` must be a benchmark's name")
-            })?,
-        };
-        match name.as_str() {
-            "i80-synthetic" => DemoSet::synthetic(rest),
-            "i80-intent" => DemoSet::intent(rest),
-            "minirts" => DemoSet::minirts(rest),
-            other => {
-                let known: Vec<&str> = crate::eval::tasks::BENCHMARKS
-                    .iter()
-                    .map(|b| b.name)
-                    .collect();
-                Err(JsError::new(&format!(
-                    "unknown benchmark \"{other}\": one of {}",
-                    known.join(", ")
-                )))
+        let mut options = object_from_js(options, "DemoSet.benchmark options")?;
+        let name = match options.as_object_mut().and_then(|o| o.remove("benchmark")) {
+            None => BENCHMARKS[0].name.to_string(),
+            Some(serde_json::Value::String(name)) => name,
+            Some(_) => {
+                return Err(JsError::new(
+                    "DemoSet.benchmark: `benchmark` must be a benchmark's name",
+                ))
             }
-        }
+        };
+        Ok(DemoSet {
+            inner: benchmarks::build(&name, options)?,
+        })
     }
 
     /// `DemoSet.fromBytes(bytes)`: a driving set from `toBytes()`'s bytes (for example posted

@@ -191,7 +191,7 @@ pub fn layout() -> Result<JsValue, JsError> {
         memory_fields: crate::rts::memory::MEMORY_FIELDS.to_vec(),
         algorithms: names::<crate::algo::Algorithm>(),
         tasks: names::<crate::task::TaskKind>(),
-        benchmarks: crate::eval::tasks::BENCHMARKS
+        benchmarks: crate::eval::benchmarks::BENCHMARKS
             .iter()
             .map(|b| BenchmarkName {
                 name: b.name,

@@ -458,9 +458,9 @@ test('DemoSet.benchmark builds a benchmark by its name, and the set names its ta
   assert.ok(intent.info(0).intent, 'a benchmark of intents');
   intent.free();
   for (const b of layout().benchmarks) assert.ok(['driving', 'rts'].includes(b.task));
-  assert.throws(() => DemoSet.benchmark({ benchmark: 'ngsim-101' }), /unknown benchmark "ngsim-101": one of i80-synthetic, i80-intent, minirts/);
+  assert.throws(() => DemoSet.benchmark({ benchmark: 'ngsim-101' }), /benchmark must be one of i80-synthetic, i80-intent, minirts, got "ngsim-101"/);
   assert.throws(() => DemoSet.benchmark({ benchmark: 7 }), /must be a benchmark's name/);
-  assert.throws(() => DemoSet.benchmark('minirts'), /must be an object/);
+  assert.throws(() => DemoSet.benchmark('minirts'), /DemoSet.benchmark options: expected an object/);
   assert.throws(() => DemoSet.benchmark({ benchmark: 'minirts', games: 3 }), /games/);
 });
 
