@@ -24,7 +24,7 @@ use sha2::{Digest, Sha256};
 use super::config::TrainConfig;
 use super::players::{adam, Optimisers, Players};
 use super::records;
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelFault, Result};
 use crate::nn::Normaliser;
 use crate::sim::SimRng;
 use crate::task::TaskSpec;
@@ -93,7 +93,12 @@ impl RngState {
     /// The RNG at this state.
     pub fn restore(&self) -> Result<SimRng> {
         use rand::SeedableRng;
-        let bad = || Error::Model("the RNG state in the header is malformed".into());
+        let bad = || {
+            Error::model(
+                ModelFault::Corrupt,
+                "the RNG state in the header is malformed",
+            )
+        };
         if self.seed.len() != 64 || !self.seed.is_ascii() {
             return Err(bad());
         }
@@ -135,7 +140,7 @@ pub fn encode(mut header: Header, sections: Vec<(&str, Vec<u8>)>) -> Vec<u8> {
 
 /// Check and split a model file into its header and sections.
 pub fn decode(bytes: &[u8]) -> Result<(Header, Sections<'_>)> {
-    let bad = |m: String| Err(Error::Model(m));
+    let bad = |m: String| Err(Error::model(ModelFault::Corrupt, m));
     if bytes.len() < 16 + 32 {
         return bad(format!(
             "{} bytes is too short for a model file",
@@ -147,8 +152,11 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Sections<'_>)> {
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
     if !(OLDEST_VERSION..=VERSION).contains(&version) {
-        return bad(format!(
-            "format version {version} is not supported (this build reads versions {OLDEST_VERSION} to {VERSION})"
+        return Err(Error::model(
+            ModelFault::Version,
+            format!(
+                "format version {version} is not supported (this build reads versions {OLDEST_VERSION} to {VERSION})"
+            ),
         ));
     }
     let (body, digest) = bytes.split_at(bytes.len() - 32);
@@ -160,7 +168,7 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, Sections<'_>)> {
         return bad(format!("header length {h} runs past the end of the file"));
     }
     let header: Header = serde_json::from_slice(&body[16..16 + h])
-        .map_err(|e| Error::Model(format!("unreadable header: {e}")))?;
+        .map_err(|e| Error::model(ModelFault::Corrupt, format!("unreadable header: {e}")))?;
     let mut at = 16 + h;
     let mut sections = Vec::new();
     for (name, len) in &header.sections {
@@ -195,7 +203,12 @@ pub const SECTIONS: [&str; 8] = [
 
 fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
     Ok(o.into_bytes()
-        .map_err(|e| Error::Model(format!("cannot serialise the optimiser state: {e:?}")))?
+        .map_err(|e| {
+            Error::model(
+                ModelFault::Encode,
+                format!("cannot serialise the optimiser state: {e:?}"),
+            )
+        })?
         .to_vec())
 }
 
@@ -203,15 +216,16 @@ fn optim_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>> {
 fn load_optim(name: &str, bytes: &[u8]) -> Result<ModuleOptimizer> {
     adam()
         .from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))
+        .map_err(|e| Error::model(ModelFault::Corrupt, format!("section `{name}`: {e:?}")))
 }
 
 fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
-    let bytes = m
-        .clone()
-        .into_record()
-        .into_bytes()
-        .map_err(|e| Error::Model(format!("cannot serialise the networks: {e:?}")))?;
+    let bytes = m.clone().into_record().into_bytes().map_err(|e| {
+        Error::model(
+            ModelFault::Encode,
+            format!("cannot serialise the networks: {e:?}"),
+        )
+    })?;
     Ok(bytes.to_vec())
 }
 
@@ -219,11 +233,12 @@ fn record_bytes<M: Module>(m: &M) -> Result<Vec<u8>> {
 fn load_record<M: Module>(m: M, name: &str, bytes: &[u8]) -> Result<M> {
     records::check_network(name, bytes, &record_bytes(&m)?)?;
     let record = burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| Error::Model(format!("section `{name}`: {e:?}")))?;
+        .map_err(|e| Error::model(ModelFault::Corrupt, format!("section `{name}`: {e:?}")))?;
     m.try_load_record(record).map_err(|e| {
-        Error::Model(format!(
-            "section `{name}` does not fit the configured network: {e:?}"
-        ))
+        Error::model(
+            ModelFault::Mismatch,
+            format!("section `{name}` does not fit the configured network: {e:?}"),
+        )
     })
 }
 
@@ -258,29 +273,36 @@ impl<'a> ModelFile<'a> {
         header
             .config
             .validate()
-            .map_err(|e| Error::Model(e.to_string()))?;
+            .map_err(|e| Error::model(ModelFault::Invalid, e.to_string()))?;
         let n = header.spec.state_size;
         if header.normaliser.mean.len() != n || header.normaliser.std.len() != n {
-            return Err(Error::Model(format!(
-                "normaliser has {} features, the task {n}",
-                header.normaliser.mean.len()
-            )));
+            return Err(Error::model(
+                ModelFault::Corrupt,
+                format!(
+                    "normaliser has {} features, the task {n}",
+                    header.normaliser.mean.len()
+                ),
+            ));
         }
         let names: Vec<&str> = sections.iter().map(|(n, _)| n.as_str()).collect();
         if names != SECTIONS {
-            return Err(Error::Model(format!(
-                "expected sections {SECTIONS:?}, found {names:?}"
-            )));
+            return Err(Error::model(
+                ModelFault::Corrupt,
+                format!("expected sections {SECTIONS:?}, found {names:?}"),
+            ));
         }
         // Before any network is built: a network section holds 4 bytes a parameter, so a small
         // file cannot make the reader build (allocate) a large network.
         let sizes = Players::parameters(&header.config, &header.spec);
         for ((name, bytes), n) in sections.iter().zip(sizes) {
             if bytes.len() / 4 < n {
-                return Err(Error::Model(format!(
+                return Err(Error::model(
+                    ModelFault::Mismatch,
+                    format!(
                     "section `{name}` holds {} bytes; the configured network has {n} parameters",
                     bytes.len()
-                )));
+                ),
+                ));
             }
         }
         // Every Adam state against the parameters its network's section holds (the networks'

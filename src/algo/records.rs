@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use burn::tensor::{Bytes, DType};
 use burn_pack::{Reader, Scalar};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelFault, Result};
 
 /// Parameter id -> shape, of one network as its record in the file holds it.
 pub(crate) type Params = BTreeMap<u64, Vec<usize>>;
@@ -34,7 +34,10 @@ struct Layout {
 }
 
 fn bad(section: &str, what: String) -> Error {
-    Error::Model(format!("section `{section}` is malformed: {what}"))
+    Error::model(
+        ModelFault::Corrupt,
+        format!("section `{section}` is malformed: {what}"),
+    )
 }
 
 fn layout(section: &str, bytes: &[u8]) -> Result<Layout> {

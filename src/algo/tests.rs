@@ -16,7 +16,7 @@ use super::trainer::Trainer;
 use super::trpo::{fisher_vector_product, trpo_step, TrpoParams};
 use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{DemoSet, Split};
-use crate::error::Error;
+use crate::error::{DataFault, Error, ModelFault};
 use crate::nn::flat;
 use crate::nn::host::{matrix, scalar};
 use crate::nn::{ConditionedNet, DiscShape, Discriminator, GaussianPolicy, NetShape};
@@ -606,6 +606,31 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
     let mut magic = bytes.clone();
     magic[0] = b'X';
     assert!(err(&magic).contains("magic"));
+    // each refusal is of a kind a caller can match on
+    let kind = |b: &[u8]| match Trainer::load(task.clone(), b) {
+        Err(Error::Model { kind, file, .. }) => {
+            assert_eq!(file, None, "the core names no file it did not read");
+            kind
+        }
+        Err(e) => panic!("not a model error: {e}"),
+        Ok(_) => panic!("accepted a bad model file"),
+    };
+    assert_eq!(kind(&flipped), ModelFault::Corrupt);
+    assert_eq!(kind(&magic), ModelFault::Corrupt);
+    let mut version = bytes.clone();
+    version[8..12].copy_from_slice(&99u32.to_le_bytes());
+    assert_eq!(kind(&version), ModelFault::Version);
+    assert!(err(&version).contains("format version 99"));
+    let named = Trainer::load(task.clone(), &version)
+        .err()
+        .unwrap()
+        .in_model_file("runs/x/model.bin");
+    assert!(
+        named
+            .to_string()
+            .starts_with("invalid model file runs/x/model.bin: format version 99"),
+        "{named}"
+    );
     // a different dataset is refused by name
     let other = Arc::new(
         generate(
@@ -620,22 +645,36 @@ fn save_load_round_trip_is_exact_and_corruption_is_refused() {
         )
         .unwrap(),
     );
-    assert!(err_with(HighwayTask::new(other).unwrap(), &bytes).contains("expert data"));
+    let other = HighwayTask::new(other).unwrap();
+    assert!(matches!(
+        Trainer::load(other.clone(), &bytes),
+        Err(Error::Model {
+            kind: ModelFault::Mismatch,
+            ..
+        })
+    ));
+    assert!(err_with(other, &bytes).contains("expert data"));
     // bad inputs to act
-    assert!(t
-        .agent()
-        .act(&[0.0; 5], &[0.0; 2], None)
-        .unwrap_err()
-        .to_string()
-        .contains("43"));
+    let short = t.agent().act(&[0.0; 5], &[0.0; 2], None).unwrap_err();
+    assert!(short.to_string().contains("43"));
+    assert!(matches!(
+        short,
+        Error::Data {
+            kind: DataFault::Shape,
+            ..
+        }
+    ));
     let mut s = e.states[..43].to_vec();
     s[3] = f32::NAN;
-    assert!(t
-        .agent()
-        .act(&s, &[0.0; 2], None)
-        .unwrap_err()
-        .to_string()
-        .contains("finite"));
+    let nan = t.agent().act(&s, &[0.0; 2], None).unwrap_err();
+    assert!(nan.to_string().contains("finite"));
+    assert!(matches!(
+        nan,
+        Error::Data {
+            kind: DataFault::NotFinite,
+            ..
+        }
+    ));
 }
 
 fn err_with(task: HighwayTask, b: &[u8]) -> String {

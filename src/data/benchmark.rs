@@ -18,7 +18,7 @@ use super::ngsim::{write_csv, NgsimRecipe};
 use super::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use super::synthetic::{generate, SyntheticConfig};
 use crate::choice::Choice;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 
 /// `ngsim.json`: the files of a benchmark cut from NGSIM data, one time period (scene) each, and
 /// how they are cut.
@@ -67,7 +67,7 @@ impl Recipe {
                     match n
                         .recipe
                         .demos_or_reason(&text, &name)
-                        .map_err(|e| Error::Data(format!("{name}: {e}")))?
+                        .map_err(|e| Error::data(DataFault::Malformed, format!("{name}: {e}")))?
                     {
                         Ok(set) => sets.push(set),
                         // a file too short for any window is fine beside others
@@ -78,7 +78,7 @@ impl Recipe {
                     }
                 }
                 if sets.is_empty() {
-                    return Err(Error::Data(empty.join("; ")));
+                    return Err(Error::data(DataFault::Empty, empty.join("; ")));
                 }
                 Ok(DemoSet::merge(&n.recipe.name, sets))
             }
@@ -208,7 +208,8 @@ pub fn read(dir: &Path) -> Result<DemoSet> {
     let bin = dir.join("demos.bin");
     let set = if bin.exists() {
         let bytes = std::fs::read(&bin).map_err(|e| Error::file(&bin, e))?;
-        DemoSet::from_bytes(&bytes).map_err(|e| Error::Data(format!("{}: {e}", bin.display())))?
+        DemoSet::from_bytes(&bytes)
+            .map_err(|e| Error::data(DataFault::Malformed, format!("{}: {e}", bin.display())))?
     } else {
         Recipe::read(dir)?.build(&mut |_, _| {})?
     };
@@ -219,11 +220,14 @@ pub fn read(dir: &Path) -> Result<DemoSet> {
 fn check(dir: &Path, got: String) -> Result<()> {
     let want = read_text(&dir.join("checksum.txt"))?;
     if got != want.trim() {
-        return Err(Error::Data(format!(
-            "{}: the demonstrations' checksum {got} is not the recorded {}",
-            dir.display(),
-            want.trim()
-        )));
+        return Err(Error::data(
+            DataFault::Checksum,
+            format!(
+                "{}: the demonstrations' checksum {got} is not the recorded {}",
+                dir.display(),
+                want.trim()
+            ),
+        ));
     }
     Ok(())
 }

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use super::demo::{Demo, DemoSet, Split, TIME_LIMIT_FACTOR};
 use super::label::Window;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::observe::{KinematicFeatures, ObservationBuilder, OBS_SIZE};
 use crate::sim::replay::ReplayTraffic;
 use crate::sim::traffic::TrafficModel;
@@ -51,10 +51,13 @@ pub fn replay_store(scene: &Scene, windows: &[Window]) -> Result<ReplayScene> {
             .track(w.vehicle)
             .and_then(|t| t.vehicle_at(w.start_frame))
             .ok_or_else(|| {
-                Error::Data(format!(
-                    "vehicle {} has no row at frame {}",
-                    w.vehicle, w.start_frame
-                ))
+                Error::data(
+                    DataFault::Missing,
+                    format!(
+                        "vehicle {} has no row at frame {}",
+                        w.vehicle, w.start_frame
+                    ),
+                )
             })?;
         eps.push((w.start_frame, w.start_frame + time_limit(w), ego));
     }
@@ -103,9 +106,12 @@ pub fn make_demo(
     window: &Window,
     split: Split,
 ) -> Result<Demo> {
-    let track = scene
-        .track(window.vehicle)
-        .ok_or_else(|| Error::Data(format!("vehicle {} is not in the scene", window.vehicle)))?;
+    let track = scene.track(window.vehicle).ok_or_else(|| {
+        Error::data(
+            DataFault::Missing,
+            format!("vehicle {} is not in the scene", window.vehicle),
+        )
+    })?;
     let builder = KinematicFeatures::default();
     let mut world = World::new(scene.road.clone(), scene.dt);
     let mut replay = ReplayTraffic::new(store.clone(), window.start_frame, Some(window.vehicle));
@@ -118,10 +124,10 @@ pub fn make_demo(
     for k in 0..n {
         let f = window.start_frame + k as u32;
         let ego = track.vehicle_at(f).ok_or_else(|| {
-            Error::Data(format!(
-                "vehicle {} has no row at frame {f}",
-                window.vehicle
-            ))
+            Error::data(
+                DataFault::Missing,
+                format!("vehicle {} has no row at frame {f}", window.vehicle),
+            )
         })?;
         start.get_or_insert(ego);
         world.clear();
@@ -148,7 +154,7 @@ pub fn make_demo(
         event_frame: window.event_frame,
         intent: None,
         split,
-        start: start.ok_or_else(|| Error::Data("a window of no frames".into()))?,
+        start: start.ok_or_else(|| Error::data(DataFault::Empty, "a window of no frames"))?,
         obs,
         actions,
         positions,
@@ -171,7 +177,8 @@ pub fn from_scene(
     validation_share: f64,
     test_share: f64,
 ) -> Result<DemoSet> {
-    from_scene_or_reason(scene, rules, validation_share, test_share)?.map_err(Error::Data)
+    from_scene_or_reason(scene, rules, validation_share, test_share)?
+        .map_err(|why| Error::data(DataFault::Empty, why))
 }
 
 /// A scene's demonstrations, or why it has none.

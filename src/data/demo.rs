@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::label::{Skill, SKILLS};
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::Vehicle;
 use crate::sim::{Env, ReplayScene, ReplayStart, StepInfo};
@@ -181,10 +181,13 @@ impl DemoSet {
     /// Demonstration `i`, or an error naming the valid range.
     pub fn get(&self, i: usize) -> Result<&Demo> {
         self.demos.get(i).ok_or_else(|| {
-            Error::Data(format!(
-                "demo index {i} out of range (the set has {})",
-                self.demos.len()
-            ))
+            Error::data(
+                DataFault::OutOfRange,
+                format!(
+                    "demo index {i} out of range (the set has {})",
+                    self.demos.len()
+                ),
+            )
         })
     }
 

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::demo::{Demo, DemoSet};
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::ACTION_SIZE;
@@ -57,7 +57,10 @@ impl DemoSet {
     /// with only the scenes they are cut from: what a user keeps of an uploaded file.
     pub fn subset(&self, indices: &[usize]) -> Result<DemoSet> {
         if indices.is_empty() {
-            return Err(Error::Data("pick at least one demonstration".into()));
+            return Err(Error::data(
+                DataFault::Empty,
+                "pick at least one demonstration",
+            ));
         }
         let mut seen = vec![false; self.demos.len()];
         let mut scene_map = vec![usize::MAX; self.scenes.len()];
@@ -70,7 +73,10 @@ impl DemoSet {
         for &i in indices {
             let mut d = self.get(i)?.clone();
             if std::mem::replace(&mut seen[i], true) {
-                return Err(Error::Data(format!("demonstration {i} is picked twice")));
+                return Err(Error::data(
+                    DataFault::OutOfRange,
+                    format!("demonstration {i} is picked twice"),
+                ));
             }
             if scene_map[d.scene] == usize::MAX {
                 scene_map[d.scene] = out.scenes.len();
@@ -85,7 +91,12 @@ impl DemoSet {
     /// A set from [`to_bytes`](Self::to_bytes)'s bytes; anything else is a [`Error::Data`] that
     /// says what is wrong.
     pub fn from_bytes(bytes: &[u8]) -> Result<DemoSet> {
-        let bad = |m: String| Error::Data(format!("demonstration set bytes: {m}"));
+        let bad = |m: String| {
+            Error::data(
+                DataFault::Malformed,
+                format!("demonstration set bytes: {m}"),
+            )
+        };
         if bytes.len() >= 8 && (&bytes[..8] == b"TGDEMOS1" || &bytes[..8] == b"TGDEMOS2") {
             return Err(bad(format!(
                 "an older format ({}): build the set again with this version",

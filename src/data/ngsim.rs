@@ -23,7 +23,7 @@ use super::cut::{from_scene_or_reason, Cut};
 use super::demo::DemoSet;
 use super::inverse::{forward_mean, infer_track};
 use super::label::LabelRules;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::road::Road;
 use crate::sim::scene::{Scene, Track};
 use crate::sim::vehicle::VehicleClass;
@@ -85,7 +85,8 @@ impl NgsimRecipe {
     /// [`Error::Config`] for an invalid recipe, [`Error::Data`] for text that does not parse or
     /// gives no demonstration (saying why).
     pub fn demos(&self, text: &str, scene: &str) -> Result<DemoSet> {
-        self.demos_or_reason(text, scene)?.map_err(Error::Data)
+        self.demos_or_reason(text, scene)?
+            .map_err(|why| Error::data(DataFault::Empty, why))
     }
 
     /// [`NgsimRecipe::demos`], a file without demonstrations being `Ok(Err(why))` (the other
@@ -121,7 +122,7 @@ struct Row {
 }
 
 fn data_err(line: u64, msg: impl std::fmt::Display) -> Error {
-    Error::Data(format!("line {line}: {msg}"))
+    Error::data(DataFault::Malformed, format!("line {line}: {msg}"))
 }
 
 fn num(field: &str, line: u64, col: usize, name: &str) -> Result<f64> {
@@ -189,10 +190,10 @@ impl Columns {
         };
         let need = |names: &[&str]| {
             find(names).ok_or_else(|| {
-                Error::Data(format!(
-                    "line 1: missing column `{}` in the header",
-                    names[0]
-                ))
+                Error::data(
+                    DataFault::Missing,
+                    format!("line 1: missing column `{}` in the header", names[0]),
+                )
             })
         };
         Ok(Columns {
@@ -255,7 +256,7 @@ fn parse_rows(text: &str) -> Result<Vec<Row>> {
     let first = text
         .lines()
         .find(|l| !l.trim().is_empty())
-        .ok_or_else(|| Error::Data("the file is empty".into()))?;
+        .ok_or_else(|| Error::data(DataFault::Empty, "the file is empty"))?;
     let mut rows = Vec::new();
     if first.to_ascii_lowercase().contains("vehicle_id") {
         let mut rdr = csv::ReaderBuilder::new()
@@ -264,7 +265,7 @@ fn parse_rows(text: &str) -> Result<Vec<Row>> {
             .from_reader(text.as_bytes());
         let header = rdr
             .headers()
-            .map_err(|e| Error::Data(format!("line 1: {e}")))?
+            .map_err(|e| Error::data(DataFault::Malformed, format!("line 1: {e}")))?
             .clone();
         let cols = Columns::from_header(&header)?;
         for rec in rdr.records() {
@@ -303,7 +304,7 @@ fn parse_rows(text: &str) -> Result<Vec<Row>> {
         }
     }
     if rows.is_empty() {
-        return Err(Error::Data("the file has no data rows".into()));
+        return Err(Error::data(DataFault::Empty, "the file has no data rows"));
     }
     Ok(rows)
 }
@@ -333,18 +334,24 @@ pub fn read_ngsim(text: &str, name: &str, opts: &NgsimRecipe) -> Result<Scene> {
             });
             if rows.is_empty() {
                 let list: Vec<_> = locs.into_iter().collect();
-                return Err(Error::Data(format!(
-                    "location `{want}` is not in the file; it holds: {}",
-                    list.join(", ")
-                )));
+                return Err(Error::data(
+                    DataFault::Missing,
+                    format!(
+                        "location `{want}` is not in the file; it holds: {}",
+                        list.join(", ")
+                    ),
+                ));
             }
         }
         None if locs.len() > 1 => {
             let list: Vec<_> = locs.into_iter().collect();
-            return Err(Error::Data(format!(
-                "the file holds several locations ({}); choose one with --location",
-                list.join(", ")
-            )));
+            return Err(Error::data(
+                DataFault::Unsupported,
+                format!(
+                    "the file holds several locations ({}); choose one with --location",
+                    list.join(", ")
+                ),
+            ));
         }
         None => {}
     }
@@ -397,10 +404,10 @@ pub fn read_ngsim(text: &str, name: &str, opts: &NgsimRecipe) -> Result<Scene> {
         });
     }
     if tracks.is_empty() {
-        return Err(Error::Data(format!(
-            "no vehicle has at least {} rows",
-            opts.min_rows
-        )));
+        return Err(Error::data(
+            DataFault::Empty,
+            format!("no vehicle has at least {} rows", opts.min_rows),
+        ));
     }
     Ok(Scene::new(
         name,

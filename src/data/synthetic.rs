@@ -16,7 +16,7 @@ use super::demo::{Demo, DemoSet, IntentDemo, Split, TIME_LIMIT_FACTOR};
 use super::intent::intent_window;
 use super::label::{windows, LabelRules, Skill, Window};
 use super::ngsim::i80_road;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::sim::record::record_reactive_intents;
 use crate::sim::road::Road;
@@ -343,7 +343,7 @@ pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -
             .map(|((sp, sk), n)| format!("{sp:?} {}: {n}", sk.name()))
             .collect();
         found.sort();
-        return Err(Error::Data(format!(
+        return Err(Error::data(DataFault::Empty, format!(
             "only {} of {needed} demonstrations found in {} scenes ({}); raise maxScenes or sceneSeconds",
             demos.len(),
             config.max_scenes,

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::algo::rollout::{run_episodes, EpisodeResult};
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::task::{HighwayTask, Horizon, Task};
 
@@ -67,8 +67,9 @@ pub fn intent_direction(
 ) -> Result<i8> {
     let d = &task.demos().demos[ep];
     let it = d.intent.ok_or_else(|| {
-        Error::Data(
-            "the intent autopilot drives demonstrations of latent intents (i80-intent)".into(),
+        Error::data(
+            DataFault::Unsupported,
+            "the intent autopilot drives demonstrations of latent intents (i80-intent)",
         )
     })?;
     Ok(match label {

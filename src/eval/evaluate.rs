@@ -9,7 +9,7 @@ use crate::algo::rollout::{pick_episodes, run_episodes};
 use crate::algo::samples::argmax;
 use crate::algo::{Agent, Hysteresis};
 use crate::data::Split;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, ModelFault, Result};
 use crate::task::{ExpertData, HighwayTask, Horizon, Task};
 
 use super::controllers::{run_controller, Controller, LabelSource};
@@ -166,9 +166,10 @@ pub fn evaluate_deployed<T: Task>(
     check_spec(agent, task)?;
     let eps = pick_episodes(&task.episodes(split), episodes)?;
     if eps.is_empty() {
-        return Err(Error::Data(format!(
-            "the {split:?} split has no demonstrations"
-        )));
+        return Err(Error::data(
+            DataFault::Empty,
+            format!("the {split:?} split has no demonstrations"),
+        ));
     }
     let deployed = deploy(agent, task, &eps, d)?;
     let report = summarise(
@@ -186,13 +187,16 @@ pub fn evaluate_deployed<T: Task>(
 pub fn check_spec<T: Task>(agent: &Agent, task: &T) -> Result<()> {
     let spec = task.spec();
     if agent.spec() != &spec {
-        return Err(Error::Model(format!(
+        return Err(Error::model(
+            ModelFault::Mismatch,
+            format!(
             "the model was trained on task `{}` with {} state features; this task is `{}` with {}",
             agent.spec().name,
             agent.spec().state_size,
             spec.name,
             spec.state_size
-        )));
+        ),
+        ));
     }
     Ok(())
 }

@@ -21,7 +21,7 @@ use super::controllers::{drive, run_controller, Controller, LabelSource};
 use crate::algo::rollout::EpisodeResult;
 use crate::choice::Choice;
 use crate::data::Split;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::base::DT;
 use crate::sim::intent::IntentLaw;
 use crate::task::{HighwayTask, Task};
@@ -160,10 +160,10 @@ impl Counterfactual {
                     .intent
                     .map(|it| it.probabilities.map(f64::from))
                     .ok_or_else(|| {
-                        Error::Data(
+                        Error::data(
+                            DataFault::Unsupported,
                             "modes and commanded runs measure against counterfactual experts, \
-                             which need demonstrations of intents (i80-intent)"
-                                .into(),
+                             which need demonstrations of intents (i80-intent)",
                         )
                     })
             })
@@ -222,10 +222,10 @@ pub fn expert_distributions(task: &HighwayTask, episodes: &[usize]) -> Result<Ve
 /// [`Error::Data`] when none is left.
 pub fn measured_episodes(task: &HighwayTask, split: Split, headline: bool) -> Result<Vec<usize>> {
     if task.demos().intent_law.is_none() {
-        return Err(Error::Data(
+        return Err(Error::data(
+            DataFault::Unsupported,
             "modes, commanded runs and phases measure demonstrations of latent intents \
-             (i80-intent); these have none"
-                .into(),
+             (i80-intent); these have none",
         ));
     }
     let demos = &task.demos().demos;
@@ -240,10 +240,10 @@ pub fn measured_episodes(task: &HighwayTask, split: Split, headline: bool) -> Re
         })
         .collect();
     if eps.is_empty() {
-        return Err(Error::Data(format!(
-            "no {} demonstrations to measure",
-            split.name()
-        )));
+        return Err(Error::data(
+            DataFault::Empty,
+            format!("no {} demonstrations to measure", split.name()),
+        ));
     }
     Ok(eps)
 }

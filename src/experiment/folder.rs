@@ -17,7 +17,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::data::DemoSet;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::intent::IntentLaw;
 
 /// Which driving benchmark an experiment folder's grid ran on (`benchmark.json`): its name,
@@ -122,7 +122,8 @@ impl ExperimentDir {
     /// # Errors
     /// [`Error::File`] if it cannot be written.
     pub fn write_json<T: Serialize>(&self, path: &Path, value: &T) -> Result<()> {
-        let bytes = serde_json::to_vec(value).map_err(|e| Error::Data(e.to_string()))?;
+        let bytes = serde_json::to_vec(value)
+            .map_err(|e| Error::data(DataFault::Malformed, e.to_string()))?;
         write_atomic(path, &bytes)
     }
 
@@ -142,7 +143,8 @@ impl ExperimentDir {
     pub fn read_json<T: DeserializeOwned>(&self, name: &str) -> Result<T> {
         let p = self.file(name);
         let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
-        serde_json::from_str(&text).map_err(|e| Error::Data(format!("{}: {e}", p.display())))
+        serde_json::from_str(&text)
+            .map_err(|e| Error::data(DataFault::Malformed, format!("{}: {e}", p.display())))
     }
 
     /// Every run file under `runs/`, in name order.
@@ -163,7 +165,7 @@ impl ExperimentDir {
             .map(|p| {
                 let text = std::fs::read_to_string(p).map_err(|e| io(p, e))?;
                 serde_json::from_str(&text)
-                    .map_err(|e| Error::Data(format!("{}: {e}", p.display())))
+                    .map_err(|e| Error::data(DataFault::Malformed, format!("{}: {e}", p.display())))
             })
             .collect()
     }
@@ -176,11 +178,14 @@ impl ExperimentDir {
     /// the point's label by hand; as [`read_json`](Self::read_json) for an unreadable one.
     pub fn benchmark(&self) -> Result<BenchmarkRecord> {
         if !self.file("benchmark.json").exists() {
-            return Err(Error::Data(format!(
-                "{}: no benchmark.json (an experiment folder records its benchmark from this \
+            return Err(Error::data(
+                DataFault::Missing,
+                format!(
+                    "{}: no benchmark.json (an experiment folder records its benchmark from this \
                  version on): give the point as LABEL=DIR",
-                self.root.display()
-            )));
+                    self.root.display()
+                ),
+            ));
         }
         self.read_json("benchmark.json")
     }

@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 
 use super::stats::estimate;
 use super::tables::cell;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::eval::deployments::{DeploymentKey, ARGMAX};
 use crate::eval::metrics::EvalReport;
 use crate::experiment::folder::ExperimentDir;
@@ -55,10 +55,10 @@ impl SweepPoint {
             .filter(|r| r.seed <= seeds)
             .collect();
         if runs.is_empty() {
-            return Err(Error::Data(format!(
-                "{}: no runs of seeds 1..={seeds}",
-                dir.root().display()
-            )));
+            return Err(Error::data(
+                DataFault::Missing,
+                format!("{}: no runs of seeds 1..={seeds}", dir.root().display()),
+            ));
         }
         Ok(SweepPoint {
             label: label.to_string(),

@@ -176,23 +176,27 @@ impl ReplayScene {
     /// Whether the store is one [`keeping`](Self::keeping) can build (finite axes, segments in
     /// order and inside the frames), or what is wrong: for stores read from bytes.
     pub fn check(&self) -> crate::Result<()> {
-        self.road
-            .validate()
-            .map_err(|e| crate::Error::Data(format!("road: {e}")))?;
+        self.road.validate().map_err(|e| {
+            crate::Error::data(crate::error::DataFault::Malformed, format!("road: {e}"))
+        })?;
         if !(self.dt.is_finite() && self.dt > 0.0) || self.first_frame > self.last_frame {
-            return Err(crate::Error::Data(format!(
-                "dt {} or frames {}..={} are invalid",
-                self.dt, self.first_frame, self.last_frame
-            )));
+            return Err(crate::Error::data(
+                crate::error::DataFault::Malformed,
+                format!(
+                    "dt {} or frames {}..={} are invalid",
+                    self.dt, self.first_frame, self.last_frame
+                ),
+            ));
         }
         if let Some(a) = self
             .axes
             .iter()
             .position(|a| !(a.origin.is_finite() && a.quantum.is_finite() && a.quantum > 0.0))
         {
-            return Err(crate::Error::Data(format!(
-                "axis {a} is not finite and positive"
-            )));
+            return Err(crate::Error::data(
+                crate::error::DataFault::Malformed,
+                format!("axis {a} is not finite and positive"),
+            ));
         }
         for (k, s) in self.segments.iter().enumerate() {
             let sorted = k == 0 || {
@@ -203,15 +207,17 @@ impl ReplayScene {
                 .iter()
                 .all(|v| v.is_finite() && *v > 0.0);
             if s.rows.is_empty() || !sorted || !sized {
-                return Err(crate::Error::Data(format!(
-                    "segment {k} is empty, out of order or of invalid size"
-                )));
+                return Err(crate::Error::data(
+                    crate::error::DataFault::Malformed,
+                    format!("segment {k} is empty, out of order or of invalid size"),
+                ));
             }
             let last = u64::from(s.first_frame) + s.rows.len() as u64 - 1;
             if s.first_frame < self.first_frame || last > u64::from(self.last_frame) {
-                return Err(crate::Error::Data(format!(
-                    "segment {k} lies outside the frames"
-                )));
+                return Err(crate::Error::data(
+                    crate::error::DataFault::Malformed,
+                    format!("segment {k} lies outside the frames"),
+                ));
             }
         }
         Ok(())

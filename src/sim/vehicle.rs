@@ -24,16 +24,19 @@ pub const ACTION_SIZE: usize = 2;
 /// non-finite value (the simulator clips finite values to range itself).
 pub fn action_from(a: &[f32]) -> crate::Result<[f64; 2]> {
     if a.len() != ACTION_SIZE {
-        return Err(crate::Error::Data(format!(
-            "action must have 2 values [acceleration, steering], got {}",
-            a.len()
-        )));
+        return Err(crate::Error::data(
+            crate::error::DataFault::Shape,
+            format!(
+                "action must have 2 values [acceleration, steering], got {}",
+                a.len()
+            ),
+        ));
     }
     if let Some(k) = a.iter().position(|v| !v.is_finite()) {
-        return Err(crate::Error::Data(format!(
-            "action[{k}] is not a finite number ({})",
-            a[k]
-        )));
+        return Err(crate::Error::data(
+            crate::error::DataFault::NotFinite,
+            format!("action[{k}] is not a finite number ({})", a[k]),
+        ));
     }
     Ok([a[0] as f64, a[1] as f64])
 }

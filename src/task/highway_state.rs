@@ -19,7 +19,7 @@
 //! lane-change onsets of a training set.
 
 use crate::data::DemoSet;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::intent::IntentLaw;
 use crate::sim::observe::{NEIGHBOUR_RANGE_M, OBS_SIZE};
 use crate::sim::road::{Road, THROUGH_LANES};
@@ -92,11 +92,14 @@ impl StateLayout {
                 phase: false,
             })
         } else {
-            Err(Error::Data(format!(
-                "a driving state has {OBS_SIZE} to {HIGHWAY_STATE_SIZE} values, or \
+            Err(Error::data(
+                DataFault::Shape,
+                format!(
+                    "a driving state has {OBS_SIZE} to {HIGHWAY_STATE_SIZE} values, or \
                  {INTENT_STATE_SIZE} on a benchmark of intents (one more with the onset head's \
                  manoeuvre phase), not {size}"
-            )))
+                ),
+            ))
         };
         layout.map(|l| StateLayout { phase, ..l })
     }
@@ -357,27 +360,37 @@ pub fn state_from(
 ) -> Result<Vec<f32>> {
     let layout = StateLayout::of_size(state_size, false)?;
     if observation.len() != OBS_SIZE {
-        return Err(Error::Data(format!(
-            "observation must have {OBS_SIZE} values, got {}",
-            observation.len()
-        )));
+        return Err(Error::data(
+            DataFault::Shape,
+            format!(
+                "observation must have {OBS_SIZE} values, got {}",
+                observation.len()
+            ),
+        ));
     }
     if lateral_positions.is_empty() {
-        return Err(Error::Data(
-            "lateralPositions must hold at least the current y".into(),
+        return Err(Error::data(
+            DataFault::Empty,
+            "lateralPositions must hold at least the current y",
         ));
     }
     let front = match (layout.route, front_x) {
         (true, None) => {
-            return Err(Error::Data(format!(
-                "a state of {state_size} values has route features: give the ego's front \
+            return Err(Error::data(
+                DataFault::Missing,
+                format!(
+                    "a state of {state_size} values has route features: give the ego's front \
                  position along the road (frontX, m)"
-            )))
+                ),
+            ))
         }
         (_, x) => x.unwrap_or(0.0),
     };
     if !front.is_finite() {
-        return Err(Error::Data(format!("frontX must be finite, got {front}")));
+        return Err(Error::data(
+            DataFault::NotFinite,
+            format!("frontX must be finite, got {front}"),
+        ));
     }
     let mut s = vec![0f32; state_size];
     let commit = IntentLaw::default().commit_x_m;

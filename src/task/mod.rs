@@ -17,7 +17,7 @@ pub use highway_state::history_size;
 pub use rts::RtsTask;
 
 use crate::data::Split;
-use crate::error::Result;
+use crate::error::{DataFault, Result};
 
 /// Which task a command or a trainer runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -334,16 +334,17 @@ impl ExpertData {
     pub fn check(&self) -> crate::error::Result<()> {
         use crate::error::Error;
         if self.is_empty() {
-            return Err(Error::Data(
-                "the task has no training demonstrations".into(),
+            return Err(Error::data(
+                DataFault::Empty,
+                "the task has no training demonstrations",
             ));
         }
         for (what, values) in [("state", &self.states), ("action", &self.actions)] {
             if let Some(i) = values.iter().position(|x| !x.is_finite()) {
-                return Err(Error::Data(format!(
-                    "expert {what} value {i} is not finite ({})",
-                    values[i]
-                )));
+                return Err(Error::data(
+                    DataFault::NotFinite,
+                    format!("expert {what} value {i} is not finite ({})", values[i]),
+                ));
             }
         }
         Ok(())

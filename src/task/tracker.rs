@@ -3,7 +3,7 @@
 //! lane-change primitive's steering as the task's environment has them.
 
 use super::highway_state::{LateralHistory, Manoeuvre, StateLayout};
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, Result};
 use crate::sim::Env;
 
 /// Follows an episode of an [`Env`] that a client steps (a page, a keyboard driver), so that a
@@ -79,11 +79,14 @@ impl EpisodeTracker {
             self.history.record(env);
             self.manoeuvre.after_step(env.ego().y, &env.config().road);
         } else if steps + 1 != self.history.len() {
-            return Err(Error::Data(format!(
-                "the simulator is at step {steps} but this episode was followed for {} steps: \
+            return Err(Error::data(
+                DataFault::Sequence,
+                format!(
+                    "the simulator is at step {steps} but this episode was followed for {} steps: \
                  ask for an action at every step (or start a new episode)",
-                self.history.len().saturating_sub(1)
-            )));
+                    self.history.len().saturating_sub(1)
+                ),
+            ));
         }
         let mut state = vec![0f32; self.layout.size()];
         self.history

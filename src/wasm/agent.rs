@@ -9,7 +9,7 @@ use super::data::DemoSet;
 use super::rts::RtsGame;
 use super::sim::Simulator;
 use crate::algo::{self, Hysteresis};
-use crate::error::Error;
+use crate::error::{Error, ModelFault};
 use crate::eval::measured::Measured;
 use crate::eval::options::EvalOptions;
 use crate::rts::rules::ActionSet;
@@ -58,7 +58,7 @@ impl Agent {
     pub fn load(bytes: &[u8]) -> Result<Agent, JsError> {
         let a = algo::Agent::from_model_file(bytes)?;
         if a.spec().name != "highway" && a.spec().name != "minirts" {
-            return Err(Error::Model(format!(
+            return Err(Error::model(ModelFault::Mismatch, format!(
                 "this is a model of task `{}`; an Agent drives a highway Simulator or plays an RtsGame",
                 a.spec().name
             ))

@@ -12,7 +12,7 @@ use super::config::TrainConfig;
 use super::hysteresis::Hysteresis;
 use super::samples::{argmax, onehot};
 use super::selector;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, ModelFault, Result};
 use crate::nn::host::{matrix, values};
 use crate::nn::{ConditionedNet, GaussianPolicy, Normaliser};
 use crate::task::{Head, TaskSpec};
@@ -84,9 +84,10 @@ impl Agent {
         let h = file.header;
         let t = h.selector_temperature;
         if !(t.is_finite() && t > 0.0) {
-            return Err(Error::Model(format!(
-                "the selector's temperature must be a positive number, got {t}"
-            )));
+            return Err(Error::model(
+                ModelFault::Invalid,
+                format!("the selector's temperature must be a positive number, got {t}"),
+            ));
         }
         Ok(Agent::new(
             h.spec,
@@ -254,11 +255,14 @@ impl Agent {
         let ad = self.spec.action_size;
         let mean = self.means(s, labels);
         if noise.len() != mean.len() {
-            return Err(Error::Data(format!(
-                "noise must have {} values (one per action of each state), got {}",
-                mean.len(),
-                noise.len()
-            )));
+            return Err(Error::data(
+                DataFault::Shape,
+                format!(
+                    "noise must have {} values (one per action of each state), got {}",
+                    mean.len(),
+                    noise.len()
+                ),
+            ));
         }
         let std: Vec<f32> = values(self.policy.log_std.val())
             .iter()
@@ -350,24 +354,31 @@ impl Agent {
             self.spec.labels,
         );
         if let Some(c) = drive.filter(|&c| c >= k) {
-            return Err(Error::Data(format!("label must be below {k}, got {c}")));
+            return Err(Error::data(
+                DataFault::OutOfRange,
+                format!("label must be below {k}, got {c}"),
+            ));
         }
         if state.len() != sd {
-            return Err(Error::Data(format!(
+            return Err(Error::data(DataFault::Shape, format!(
                 "state must have {sd} values (the observation followed by the history features), got {}",
                 state.len()
             )));
         }
         if prev_action.len() != ad {
-            return Err(Error::Data(format!(
-                "previous action must have {ad} values, got {}",
-                prev_action.len()
-            )));
+            return Err(Error::data(
+                DataFault::Shape,
+                format!(
+                    "previous action must have {ad} values, got {}",
+                    prev_action.len()
+                ),
+            ));
         }
         if let Some(i) = state.iter().chain(prev_action).position(|x| !x.is_finite()) {
-            return Err(Error::Data(format!(
-                "input value {i} is not a finite number"
-            )));
+            return Err(Error::data(
+                DataFault::NotFinite,
+                format!("input value {i} is not a finite number"),
+            ));
         }
         let s = self.normalise(state);
         let probabilities = self.probabilities(&s, prev_action);

@@ -4,7 +4,7 @@
 use super::Trainer;
 use crate::algo::checkpoint::{self, Header, ModelFile, RngState};
 use crate::data::Split;
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelFault, Result};
 use crate::nn::Compute;
 use crate::task::Task;
 
@@ -40,17 +40,20 @@ impl<T: Task> Trainer<T> {
         let h = &file.header;
         let spec = task.spec();
         if h.spec != spec {
-            return Err(Error::Model(format!(
+            return Err(Error::model(ModelFault::Mismatch, format!(
                 "the model was trained on task `{}` with {} state features and {} actions; this task is `{}` with {} and {}",
                 h.spec.name, h.spec.state_size, h.spec.action_size, spec.name, spec.state_size, spec.action_size
             )));
         }
         let fp = task.fingerprint();
         if h.fingerprint != fp {
-            return Err(Error::Model(format!(
-                "the model was trained on expert data {}, these demonstrations are {fp}",
-                h.fingerprint
-            )));
+            return Err(Error::model(
+                ModelFault::Mismatch,
+                format!(
+                    "the model was trained on expert data {}, these demonstrations are {fp}",
+                    h.fingerprint
+                ),
+            ));
         }
         let rng = h.rng.restore()?;
         let train = task.expert(Split::Train);

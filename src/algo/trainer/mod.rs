@@ -33,7 +33,7 @@ use super::samples::{ExpertSamples, Generated};
 use super::update::{update_players, Learn};
 use super::{bc, score, selector};
 use crate::data::Split;
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, ModelFault, Result};
 use crate::nn::{Compute, Normaliser};
 use crate::sim::SimRng;
 use crate::task::{EpisodeEnd, ExpertData, Task, TaskSpec};
@@ -101,11 +101,14 @@ impl<T: Task> Trainer<T> {
     ) -> Result<Self> {
         let spec = task.spec();
         if norm.mean.len() != spec.state_size || norm.std.len() != spec.state_size {
-            return Err(Error::Model(format!(
-                "normaliser has {} features, the task {}",
-                norm.mean.len(),
-                spec.state_size
-            )));
+            return Err(Error::model(
+                ModelFault::Mismatch,
+                format!(
+                    "normaliser has {} features, the task {}",
+                    norm.mean.len(),
+                    spec.state_size
+                ),
+            ));
         }
         let dev = compute.device()?.autodiff();
         let idev = dev.clone().inner();
@@ -264,9 +267,10 @@ impl<T: Task> Trainer<T> {
             || extra.prev_actions.len() != n * ad
             || extra.episode.len() != n
         {
-            return Err(Error::Data(format!(
-                "aggregated steps must have {sd} state and {ad} action values each"
-            )));
+            return Err(Error::data(
+                DataFault::Shape,
+                format!("aggregated steps must have {sd} state and {ad} action values each"),
+            ));
         }
         self.aggregated.extend(extra);
         let mut train = self.task.expert(Split::Train);

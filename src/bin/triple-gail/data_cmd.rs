@@ -10,6 +10,7 @@ use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
 use triple_gail::data::ngsim::{read_ngsim, write_csv, NgsimRecipe};
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::{DemoSet, SkillCounts, Split};
+use triple_gail::error::DataFault;
 use triple_gail::eval::tasks::AnyDemos;
 use triple_gail::sim::{Env, SimConfig};
 use triple_gail::task::TaskKind;
@@ -47,7 +48,7 @@ pub fn inspect(file: &Path, location: Option<String>) -> Result<Inspection> {
             ..Default::default()
         },
     )
-    .map_err(|e| Error::Data(format!("{name}: {e}")))?;
+    .map_err(|e| Error::data(DataFault::Malformed, format!("{name}: {e}")))?;
     let rules = LabelRules::default();
     let mut lc = LeftRight { left: 0, right: 0 };
     let mut w = SkillCounts::default();
@@ -167,8 +168,9 @@ pub fn ngsim_demos(bench: NgsimFiles, out: Option<&Path>, extras: Extras) -> Res
         }
     })?;
     if set.demos.is_empty() {
-        return Err(Error::Data(
-            "the files hold no labelled window (see `inspect`)".into(),
+        return Err(Error::data(
+            DataFault::Empty,
+            "the files hold no labelled window (see `inspect`)",
         ));
     }
     report_of(set, out, &recipe, extras)

@@ -175,7 +175,10 @@ pub fn experiment(a: ExperimentArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     if !failed.is_empty() {
-        return Err(Error::Data(format!("runs failed: {}", failed.join(", "))));
+        return Err(Error::Io(std::io::Error::other(format!(
+            "runs failed: {}",
+            failed.join(", ")
+        ))));
     }
     if let Some((i, n)) = a.shard {
         eprintln!(

@@ -268,10 +268,7 @@ pub fn eval_cli(e: EvalCli) -> Result<()> {
 /// The agent of a model file, errors naming the file.
 pub fn load_agent(p: &Path) -> Result<Agent> {
     let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
-    Agent::from_model_file(&bytes).map_err(|e| match e {
-        Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
-        e => e,
-    })
+    Agent::from_model_file(&bytes).map_err(|e| e.in_model_file(p))
 }
 
 /// Options of `train`.
@@ -331,10 +328,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
         }
         Some(p) => {
             let bytes = std::fs::read(p).map_err(|e| Error::file(p, e))?;
-            let t = AnyTrainer::load(demos, &bytes, a.compute).map_err(|e| match e {
-                Error::Model(m) => Error::Model(format!("{}: {m}", p.display())),
-                e => e,
-            })?;
+            let t = AnyTrainer::load(demos, &bytes, a.compute).map_err(|e| e.in_model_file(p))?;
             let total = a.iterations.unwrap_or(t.config().iterations);
             let metrics = std::fs::OpenOptions::new()
                 .create(true)

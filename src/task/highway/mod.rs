@@ -15,7 +15,7 @@ use super::highway_state::{
 };
 use super::{ExpertData, Task, TaskSpec};
 use crate::data::{DemoSet, Split};
-use crate::error::{Error, Result};
+use crate::error::{DataFault, Error, ModelFault, Result};
 use crate::sim::observe::OBS_SIZE;
 use crate::sim::vehicle::{ACCEL_RANGE, STEER_RANGE};
 use crate::sim::{Env, SimConfig};
@@ -44,13 +44,16 @@ impl HighwayTask {
     /// A task over `set`; the simulator uses its default configuration (replayed traffic).
     pub fn new(set: Arc<DemoSet>) -> Result<Self> {
         if set.demos.is_empty() {
-            return Err(Error::Data("the demo set is empty".into()));
+            return Err(Error::data(DataFault::Empty, "the demo set is empty"));
         }
         if set.obs_size() != OBS_SIZE {
-            return Err(Error::Data(format!(
-                "demonstrations have {} features per observation, the simulator {OBS_SIZE}",
-                set.obs_size()
-            )));
+            return Err(Error::data(
+                DataFault::Shape,
+                format!(
+                    "demonstrations have {} features per observation, the simulator {OBS_SIZE}",
+                    set.obs_size()
+                ),
+            ));
         }
         // on a benchmark of intents, the other cars of reactive traffic and the intent autopilot
         // follow its law
@@ -125,10 +128,10 @@ impl HighwayTask {
     /// demonstrations that do not record it (only `i80-intent`'s do).
     pub fn with_onset(mut self) -> Result<Self> {
         if self.set.demos.iter().any(|d| d.intent.is_none()) {
-            return Err(Error::Data(
+            return Err(Error::data(
+                DataFault::Unsupported,
                 "the onset head learns the experts' decision to change lane, which only \
-                 demonstrations of latent intents record (i80-intent)"
-                    .into(),
+                 demonstrations of latent intents record (i80-intent)",
             ));
         }
         self.layout.phase = true;
@@ -176,11 +179,14 @@ impl HighwayTask {
             || spec.head != mine.head
             || spec.primitive != mine.primitive
         {
-            return Err(Error::Model(format!(
-                "the model was trained on task `{}` with {} state features ({:?} head); these \
+            return Err(Error::model(
+                ModelFault::Mismatch,
+                format!(
+                    "the model was trained on task `{}` with {} state features ({:?} head); these \
                  demonstrations give `{}` with {} ({:?})",
-                spec.name, spec.state_size, spec.head, mine.name, mine.state_size, mine.head
-            )));
+                    spec.name, spec.state_size, spec.head, mine.name, mine.state_size, mine.head
+                ),
+            ));
         }
         Ok(task)
     }
