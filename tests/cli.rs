@@ -146,6 +146,16 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
         "--json",
     ]);
     assert!(!ok && err.contains("intent.kappa"), "{err}");
+    // a larger training split is checked like the recipe's own field
+    let (ok, _, err) = cli(&[
+        "demos",
+        "--benchmark",
+        "i80-intent",
+        "--train-per-skill",
+        "0",
+        "--json",
+    ]);
+    assert!(!ok && err.contains("perSkill"), "{err}");
     // the intent autopilot, with its true and sampled labels, and its modes
     let (ok, out, err) = cli(&[
         "eval",

@@ -431,6 +431,39 @@ mod tests {
         assert_eq!(skills, [0, 1, 2, 0, 1, 2]);
     }
 
+    /// A larger training split (`demos --train-per-skill`) leaves the validation and test
+    /// splits the same demonstrations: each scene's split and traffic depend on its index alone.
+    #[test]
+    fn a_larger_training_split_keeps_validation_and_test() {
+        let small = SyntheticConfig {
+            per_skill: 3,
+            validation_per_skill: 2,
+            test_per_skill: 2,
+            ..Benchmark::I80Intent.config(1, None, None).unwrap()
+        };
+        let large = SyntheticConfig {
+            per_skill: 9,
+            ..small.clone()
+        };
+        let (a, b) = (
+            generate(&small, &mut |_, _| {}).unwrap(),
+            generate(&large, &mut |_, _| {}).unwrap(),
+        );
+        assert_eq!(b.counts(Some(Split::Train)).left, 9);
+        let held_out = |set: &DemoSet, split: Split| -> Vec<(u32, u32, Vec<f32>, Vec<f32>)> {
+            set.demos
+                .iter()
+                .filter(|d| d.split == split)
+                .map(|d| (d.vehicle, d.start_frame, d.obs.clone(), d.actions.clone()))
+                .collect()
+        };
+        for split in [Split::Validation, Split::Test] {
+            let (x, y) = (held_out(&a, split), held_out(&b, split));
+            assert_eq!(x.len(), 6, "{split:?}");
+            assert!(x == y, "{split:?} holds the same demonstrations");
+        }
+    }
+
     #[test]
     fn benchmark_is_deterministic_balanced_and_replayable() {
         let config = SyntheticConfig::default();

@@ -75,6 +75,11 @@ enum Command {
         /// i80-intent: legibility, the drift toward the target lane as a share of 0.4 m (default 0.5).
         #[arg(long)]
         kappa: Option<f64>,
+        /// Training demonstrations per skill instead of the benchmark's (50): a larger training
+        /// split; the validation and test splits stay the same demonstrations (their scenes do
+        /// not depend on it).
+        #[arg(long, conflicts_with = "ngsim")]
+        train_per_skill: Option<usize>,
         /// Directory to write config.json, demos.csv and checksum.txt into (and the scenes as
         /// NGSIM CSV files with --scenes).
         #[arg(long)]
@@ -289,6 +294,7 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
             benchmark,
             beta,
             kappa,
+            train_per_skill,
             out,
             scenes,
             bytes,
@@ -296,7 +302,11 @@ fn run(cli: Cli) -> Result<(), triple_gail::Error> {
         } => {
             let extras = triple_gail::data::benchmark::Extras { scenes, bytes };
             let report = if ngsim.is_empty() {
-                let config = benchmark.config(seed, beta, kappa)?;
+                let mut config = benchmark.config(seed, beta, kappa)?;
+                if let Some(n) = train_per_skill {
+                    config.per_skill = n;
+                    config.validate()?;
+                }
                 crate::data_cmd::demos(config, out.as_deref(), extras, !json)?
             } else {
                 crate::data_cmd::ngsim_demos(
