@@ -74,6 +74,8 @@ mod tests {
         serde_agrees::<crate::task::TaskKind>();
         serde_agrees::<crate::data::synthetic::Benchmark>();
         serde_agrees::<crate::eval::LabelSource>();
+        serde_agrees::<crate::task::Head>();
+        serde_agrees::<crate::task::rts::RtsSelector>();
         let e = parse::<crate::algo::Preset>("huge", "preset")
             .unwrap_err()
             .to_string();

@@ -55,6 +55,12 @@ pub enum Head {
     /// the state and the label allow ([`TaskSpec::onset_mask`]; `HighwayTask::with_onset`).
     GaussianOnset,
 }
+crate::choice::choice!(Head {
+    Gaussian => "gaussian",
+    Categorical => "categorical",
+    Flags => "flags",
+    GaussianOnset => "gaussian-onset",
+});
 
 /// The action dimension the lane-change primitive steers ([`TaskSpec::primitive`]): the
 /// driving task's steering.

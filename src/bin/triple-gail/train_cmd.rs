@@ -12,12 +12,13 @@ use triple_gail::algo::{Agent, Algorithm, Preset, TrainConfig};
 use triple_gail::data::Split;
 use triple_gail::eval::controller_report::ControllerOptions;
 use triple_gail::eval::options::EvalOptions;
-use triple_gail::eval::tasks::{AnyDemos, AnyTrainer};
+use triple_gail::eval::tasks::{AnyDemos, AnyTrainer, TaskOptions};
 use triple_gail::eval::{Controller, Drive, LabelSource};
 use triple_gail::nn::Compute;
-use triple_gail::task::{EvalTraffic, LawPart, TaskKind};
+use triple_gail::task::rts::{RtsInput, RtsSelector};
+use triple_gail::task::{EvalTraffic, Head, LawPart, TaskKind};
 
-use crate::args::{choice, print};
+use crate::args::{choice, choice_of, print};
 use crate::data_cmd::DemoSource;
 use triple_gail::choice::Choice;
 use triple_gail::{Error, Result};
@@ -65,16 +66,16 @@ pub struct TrainCli {
     #[arg(long, conflicts_with_all = ["config", "preset", "seed", "algo"])]
     pub resume: Option<std::path::PathBuf>,
     /// rts: the policy head, flags (the 9-flag sets) or categorical (the primary flag alone).
-    #[arg(long, default_value = "flags", value_parser = ["flags", "categorical"])]
-    pub rts_head: String,
+    #[arg(long, default_value = "flags", value_parser = choice_of(&[Head::Flags, Head::Categorical]))]
+    pub rts_head: Head,
     /// rts: states of the current frame only, without the player's memory of the game.
     #[arg(long)]
     pub current_frame: bool,
     /// rts: what the selector reads: paper (the paper's C(c | s, a_prev), the whole state and
     /// the previous action) or opponent (only evidence of the opponent, with a game clock,
     /// learned from matched and crossed expert games; a departure from the paper).
-    #[arg(long, default_value = "paper", value_parser = ["paper", "opponent"])]
-    pub rts_selector: String,
+    #[arg(long, default_value = "paper", value_parser = choice::<RtsSelector>())]
+    pub rts_selector: RtsSelector,
     /// rts: a game clock (the decision / 100, capped at 1) at the end of the state, which every
     /// player sees.
     #[arg(long)]
@@ -177,46 +178,33 @@ pub struct EvalCli {
     pub json: bool,
 }
 
+impl TrainCli {
+    /// The task's options these arguments give.
+    fn task_options(&self) -> TaskOptions {
+        TaskOptions {
+            rts: RtsInput {
+                head: self.rts_head,
+                memory: !self.current_frame,
+                selector: self.rts_selector,
+                clock: self.rts_clock,
+            },
+            onset: self.onset,
+            primitive: self.primitive,
+        }
+    }
+}
+
 /// `train`.
 pub fn train_cli(t: TrainCli) -> Result<()> {
-    let task = t.task;
-    let demos = DemoSource::new(t.demos, t.demos_seed);
+    let demos = DemoSource::new(t.demos.clone(), t.demos_seed);
     let out = t
         .out
+        .clone()
         .unwrap_or_else(|| match t.resume.as_deref().and_then(|p| p.parent()) {
             Some(dir) => dir.to_path_buf(),
             None => format!("runs/{}-s{}", t.preset.name(), t.seed).into(),
         });
-    let a = TrainArgs {
-        algorithm: t.algo,
-        preset: t.preset,
-        seed: t.seed,
-        iterations: t.iterations,
-        config: t.config.as_deref(),
-        out: &out,
-        quiet: t.quiet,
-        resume: t.resume.as_deref(),
-        compute: t.compute,
-        options: triple_gail::eval::tasks::TaskOptions {
-            rts: triple_gail::task::rts::RtsInput {
-                head: if t.rts_head == "categorical" {
-                    triple_gail::task::Head::Categorical
-                } else {
-                    triple_gail::task::Head::Flags
-                },
-                memory: !t.current_frame,
-                selector: if t.rts_selector == "opponent" {
-                    triple_gail::task::rts::RtsSelector::Opponent
-                } else {
-                    triple_gail::task::rts::RtsSelector::Paper
-                },
-                clock: t.rts_clock,
-            },
-            onset: t.onset,
-            primitive: t.primitive,
-        },
-    };
-    train(a, &demos.load_any(task)?)
+    train(&t, &out, &demos.load_any(t.task)?)
 }
 
 /// `eval`.
@@ -271,26 +259,13 @@ pub fn load_agent(p: &Path) -> Result<Agent> {
     Agent::from_model_file(&bytes).map_err(|e| e.in_model_file(p))
 }
 
-/// Options of `train`.
-pub struct TrainArgs<'a> {
-    pub algorithm: Algorithm,
-    pub preset: Preset,
-    pub seed: u64,
-    pub iterations: Option<usize>,
-    pub config: Option<&'a Path>,
-    pub out: &'a Path,
-    pub quiet: bool,
-    pub resume: Option<&'a Path>,
-    pub compute: triple_gail::nn::Compute,
-    pub options: triple_gail::eval::tasks::TaskOptions,
-}
-
 /// The checkpoint's cadence: `model.bin` is rewritten every this many iterations and at the end.
 const CHECKPOINT_EVERY: usize = 10;
 
-/// Train on `task`, writing `out/model.bin` (also every 10 iterations) and `out/metrics.jsonl`.
-pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
-    let mut v = match a.config {
+/// Train as `a` says on `demos`, writing `out/model.bin` (also every 10 iterations) and
+/// `out/metrics.jsonl`.
+fn train(a: &TrainCli, out: &Path, demos: &AnyDemos) -> Result<()> {
+    let mut v = match a.config.as_deref() {
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .map_err(|e| Error::config(p.display().to_string(), format!("is invalid: {e}")))?;
@@ -304,7 +279,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
         .ok_or_else(|| Error::config("the --config file", "must hold a JSON object"))?;
     obj.insert(
         "algorithm".into(),
-        serde_json::to_value(a.algorithm).expect("enum"),
+        serde_json::to_value(a.algo).expect("enum"),
     );
     obj.insert(
         "preset".into(),
@@ -314,14 +289,14 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
     if let Some(n) = a.iterations {
         obj.insert("iterations".into(), n.into());
     }
-    std::fs::create_dir_all(a.out)?;
-    let (mut trainer, total, metrics) = match a.resume {
+    std::fs::create_dir_all(out)?;
+    let (mut trainer, total, metrics) = match a.resume.as_deref() {
         None => {
             let config = TrainConfig::from_json(v)?;
             let total = config.iterations;
-            let metrics = std::fs::File::create(a.out.join("metrics.jsonl"))?;
+            let metrics = std::fs::File::create(out.join("metrics.jsonl"))?;
             (
-                AnyTrainer::new(demos, config, a.compute, a.options)?,
+                AnyTrainer::new(demos, config, a.compute, a.task_options())?,
                 total,
                 metrics,
             )
@@ -333,7 +308,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             let metrics = std::fs::OpenOptions::new()
                 .create(true)
                 .append(true)
-                .open(a.out.join("metrics.jsonl"))?;
+                .open(out.join("metrics.jsonl"))?;
             (t, total, metrics)
         }
     };
@@ -357,7 +332,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
             .expect("template")
             .progress_chars("=> "),
     );
-    let model = a.out.join("model.bin");
+    let model = out.join("model.bin");
     let mut after_each = |t: &AnyTrainer, step: &Step<'_>| -> Result<ControlFlow<()>> {
         let m = step.metrics;
         writeln!(
@@ -388,7 +363,7 @@ pub fn train(a: TrainArgs, demos: &AnyDemos) -> Result<()> {
         eprintln!(
             "wrote {} and {}",
             model.display(),
-            a.out.join("metrics.jsonl").display()
+            out.join("metrics.jsonl").display()
         );
     }
     Ok(())

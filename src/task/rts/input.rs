@@ -53,6 +53,7 @@ pub enum RtsSelector {
     /// games (both experts against each AI, labelled by the opponent). It needs the memory.
     Opponent,
 }
+crate::choice::choice!(RtsSelector { Paper => "paper", Opponent => "opponent" });
 
 /// The memory fields (`rts::memory::MEMORY_FIELDS`) an opponent-reading selector sees: the
 /// enemy troops' sightings (0-9) and the hits from out of sight (12, 13); not whether the enemy
