@@ -146,6 +146,27 @@ fn demos_builds_the_intent_benchmark_and_its_controllers_run() {
         "--json",
     ]);
     assert!(!ok && err.contains("intent.kappa"), "{err}");
+    // the committed larger training split is current
+    let big = dir.join("450");
+    let (ok, _, err) = cli(&[
+        "demos",
+        "--benchmark",
+        "i80-intent",
+        "--train-per-skill",
+        "150",
+        "--out",
+        big.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    for f in ["config.json", "demos.csv", "checksum.txt"] {
+        let want = std::fs::read_to_string(format!("datasets/i80-intent-450/{f}")).unwrap();
+        let got = std::fs::read_to_string(big.join(f)).unwrap();
+        assert!(
+            got == want,
+            "datasets/i80-intent-450/{f} is stale: regenerate it"
+        );
+    }
     // a larger training split is checked like the recipe's own field
     let (ok, _, err) = cli(&[
         "demos",
