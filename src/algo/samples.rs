@@ -147,6 +147,28 @@ pub struct Generated {
     pub distance: f64,
 }
 
+impl Generated {
+    /// With the onset head and a label-conditioned generator (`conditioned`), the share of the
+    /// episodes under a lateral label in which an event (a lane change's beginning) was applied;
+    /// `None` otherwise or without such episodes.
+    pub fn lateral_onset_share(&self, spec: &TaskSpec, conditioned: bool) -> Option<f64> {
+        if spec.head != crate::task::Head::GaussianOnset || !conditioned {
+            return None;
+        }
+        let (ad, gd) = (spec.action_size, spec.gaussian_dims());
+        let keep = crate::data::Skill::Keep.index();
+        let (mut lateral, mut began) = (0usize, 0usize);
+        for ep in &self.episodes {
+            if self.c.get(ep.start).is_some_and(|&c| c != keep) {
+                lateral += 1;
+                let events = &self.a[ep.start * ad..(ep.start + ep.len) * ad];
+                began += usize::from(events.chunks(ad).any(|a| a[gd..].iter().any(|&e| e > 0.5)));
+            }
+        }
+        (lateral > 0).then(|| began as f64 / lateral as f64)
+    }
+}
+
 /// One-hot rows of `labels` over `k` labels.
 pub fn onehot(labels: &[usize], k: usize) -> Vec<f32> {
     let mut v = vec![0f32; labels.len() * k];

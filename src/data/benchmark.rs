@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::demo::DemoSet;
-use super::ngsim::{write_csv, NgsimRecipe};
+use super::ngsim::NgsimRecipe;
+use super::ngsim_csv::write_csv;
 use super::rts_demo::{RtsDemoConfig, RtsDemoSet};
 use super::synthetic::{generate, SyntheticConfig};
 use crate::choice::Choice;

@@ -179,6 +179,9 @@ impl DemoSet {
     }
 
     /// Demonstration `i`, or an error naming the valid range.
+    ///
+    /// # Errors
+    /// [`Error::Data`] of kind `OutOfRange` for `i` past the set.
     pub fn get(&self, i: usize) -> Result<&Demo> {
         self.demos.get(i).ok_or_else(|| {
             Error::data(

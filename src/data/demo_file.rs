@@ -55,6 +55,9 @@ impl DemoSet {
 
     /// The demonstrations `indices` (in that order, each at most once, keeping their splits)
     /// with only the scenes they are cut from: what a user keeps of an uploaded file.
+    ///
+    /// # Errors
+    /// [`Error::Data`]: `Empty` for no index, `OutOfRange` for one past the set or picked twice.
     pub fn subset(&self, indices: &[usize]) -> Result<DemoSet> {
         if indices.is_empty() {
             return Err(Error::data(
@@ -90,6 +93,10 @@ impl DemoSet {
 
     /// A set from [`to_bytes`](Self::to_bytes)'s bytes; anything else is a [`Error::Data`] that
     /// says what is wrong.
+    ///
+    /// # Errors
+    /// [`Error::Data`] of kind `Malformed` naming what is wrong (magic, version, checksum, a
+    /// truncated or inconsistent part).
     pub fn from_bytes(bytes: &[u8]) -> Result<DemoSet> {
         let bad = |m: String| {
             Error::data(

@@ -10,6 +10,7 @@ pub mod intent;
 pub mod inverse;
 pub mod label;
 pub mod ngsim;
+pub mod ngsim_csv;
 pub mod rts_demo;
 pub mod synthetic;
 

@@ -15,7 +15,6 @@
 //! model (`data::inverse`).
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
@@ -315,6 +314,11 @@ fn locations(rows: &[Row]) -> BTreeSet<String> {
 }
 
 /// Read an NGSIM file (either form) into a cleaned scene named `name`.
+///
+/// # Errors
+/// [`Error::Data`] naming the line: `Malformed` for a row or header that does not parse,
+/// `Missing` for a column or location the file lacks, `Empty` for a file without data rows,
+/// `Unsupported` for several locations and none chosen; [`Error::Config`] for a bad recipe.
 pub fn read_ngsim(text: &str, name: &str, opts: &NgsimRecipe) -> Result<Scene> {
     if opts.smoothing_frames == 0 || opts.smoothing_frames > 1000 {
         return Err(Error::config(
@@ -418,46 +422,10 @@ pub fn read_ngsim(text: &str, name: &str, opts: &NgsimRecipe) -> Result<Scene> {
     ))
 }
 
-/// Header of the CSV form written by `write_csv`.
-pub const CSV_HEADER: &str = "Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Headway,Time_Headway,Location";
-
-/// Write a scene in the NGSIM CSV form (feet, front-centre positions), one row per vehicle and
-/// frame, ordered by vehicle then frame.
-pub fn write_csv(scene: &Scene, location: &str) -> String {
-    let mut out = String::with_capacity(scene.rows() * 120);
-    out.push_str(CSV_HEADER);
-    out.push('\n');
-    let mut tracks: Vec<&Track> = scene.tracks.iter().collect();
-    tracks.sort_by_key(|t| t.id);
-    for t in tracks {
-        let total = t.points.len();
-        for (k, p) in t.points.iter().enumerate() {
-            let frame = t.first_frame + k as u32;
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{:.4},{:.4},0,0,{:.3},{:.3},{},{:.4},{:.4},{},0,0,0,0,{}",
-                t.id,
-                frame,
-                total,
-                frame as u64 * 100,
-                p.y / FT,
-                (p.x + 0.5 * t.length) / FT,
-                t.length / FT,
-                t.width / FT,
-                t.class.code(),
-                p.speed / FT,
-                p.accel / FT,
-                p.lane,
-                location
-            );
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::data::ngsim_csv::write_csv;
 
     /// Rows of vehicle `id` in NGSIM units: `n` frames from `frame0`, 40 ft/s along the road.
     fn rows(id: u32, frame0: u32, n: u32, lane_of: impl Fn(u32) -> u8) -> Vec<[String; 18]> {

@@ -242,6 +242,10 @@ pub const SCENE_CYCLE: [Split; 7] = [
 pub use crate::sim::base::splitmix;
 
 /// Generate the benchmark; `progress(fraction, message)` is called after every scene.
+///
+/// # Errors
+/// [`Error::Config`] for an invalid config (naming the field); [`Error::Data`] of kind
+/// `Empty` when `maxScenes` scenes do not hold the demonstrations asked for.
 pub fn generate(config: &SyntheticConfig, progress: &mut dyn FnMut(f64, &str)) -> Result<DemoSet> {
     config.validate()?;
     let frames = (config.scene_seconds / crate::sim::DT).round() as u32;

@@ -87,6 +87,9 @@ pub struct Env {
 
 impl Env {
     /// A validated env, reset with `config.seed`.
+    ///
+    /// # Errors
+    /// [`crate::Error::Config`] for an invalid config, naming the field.
     pub fn new(config: SimConfig) -> Result<Env> {
         config.validate()?;
         let world = World::new(config.road.clone(), DT);

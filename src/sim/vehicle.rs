@@ -22,6 +22,9 @@ pub const ACTION_SIZE: usize = 2;
 
 /// An action `[acceleration, steering]` from a client's values, refusing a wrong length or a
 /// non-finite value (the simulator clips finite values to range itself).
+///
+/// # Errors
+/// [`crate::Error::Data`]: `Shape` for other than 2 values, `NotFinite` for a NaN or infinity.
 pub fn action_from(a: &[f32]) -> crate::Result<[f64; 2]> {
     if a.len() != ACTION_SIZE {
         return Err(crate::Error::data(

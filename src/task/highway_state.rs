@@ -352,6 +352,11 @@ impl LateralHistory {
 /// since the episode's start (the last one current), for clients that keep the history
 /// themselves; a state with route features also needs the ego's front position along the road
 /// (`front_x`, m; the commit point is the headline benchmark's).
+///
+/// # Errors
+/// [`Error::Data`]: `Shape` for an observation or `state_size` of the wrong size, `Empty`
+/// for no lateral position, `Missing` for route features without `front_x`, `NotFinite` for a
+/// non-finite `front_x`.
 pub fn state_from(
     observation: &[f32],
     lateral_positions: &[f32],

@@ -69,6 +69,9 @@ impl EpisodeTracker {
     /// The state of `env` now. Call it once per step (more calls without a step in between are
     /// harmless); an episode is new whenever `env` is at its step 0. An env stepped several times
     /// since the last call is an error, as its history is lost.
+    ///
+    /// # Errors
+    /// [`Error::Data`] of kind `Sequence` for an env stepped more than once since the last call.
     pub fn observe(&mut self, env: &Env) -> Result<Observed> {
         let steps = env.info().steps as usize;
         let new_episode = steps == 0;

@@ -137,7 +137,7 @@ impl Simulator {
             .env
             .recording()
             .ok_or_else(|| JsError::new("not recording: call startRecording() first"))?;
-        Ok(crate::data::ngsim::write_csv(&scene, "synthetic-i80"))
+        Ok(crate::data::ngsim_csv::write_csv(&scene, "synthetic-i80"))
     }
 
     /// The ego's position (m), speed (m/s), heading, lane and last action.

@@ -12,6 +12,9 @@ impl<T: Task> Trainer<T> {
     /// The model file (see [`checkpoint`]): config, normaliser, the four networks, their Adam
     /// moments and the sampling RNG's position, so that training resumed after
     /// [`load`](Self::load) continues exactly as if it had not stopped.
+    ///
+    /// # Errors
+    /// [`Error::Model`] of kind `Encode` if burn cannot serialise a network or optimiser.
     pub fn save(&self) -> Result<Vec<u8>> {
         let header = Header {
             config: self.config.clone(),
@@ -29,12 +32,19 @@ impl<T: Task> Trainer<T> {
 
     /// A trainer restored from a model file for `task`; the file must have been trained on the
     /// same task and expert data; its networks on the CPU.
+    ///
+    /// # Errors
+    /// As [`Trainer::load_on`].
     pub fn load(task: T, bytes: &[u8]) -> Result<Self> {
         Self::load_on(task, bytes, Compute::Cpu)
     }
 
     /// [`Trainer::load`] with the networks on `compute`: a model trained on one backend resumes
     /// on either.
+    ///
+    /// # Errors
+    /// [`Error::Model`]: `Corrupt`, `Version` or `Invalid` as [`crate::algo::Agent::from_model_file`],
+    /// `Mismatch` for a file trained on another task, state layout, network or expert data.
     pub fn load_on(task: T, bytes: &[u8], compute: Compute) -> Result<Self> {
         let file = ModelFile::read(bytes)?;
         let h = &file.header;

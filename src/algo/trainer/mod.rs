@@ -76,11 +76,19 @@ impl<T: Task> super::training::Iterate for Trainer<T> {
 impl<T: Task> Trainer<T> {
     /// A fresh trainer: validated config, networks initialised from the seed, normaliser fitted
     /// to the expert training data.
+    ///
+    /// # Errors
+    /// As [`Trainer::new_on`].
     pub fn new(task: T, config: TrainConfig) -> Result<Self> {
         Self::new_on(task, config, Compute::Cpu)
     }
 
     /// [`Trainer::new`] with the networks on `compute` (the CPU by default; see [`Compute`]).
+    ///
+    /// # Errors
+    /// [`Error::Config`] for an invalid config or one the task cannot run (naming the field);
+    /// [`Error::Data`] for expert data that is empty (`Empty`) or not finite (`NotFinite`); a
+    /// `compute` this build or machine lacks.
     pub fn new_on(task: T, config: TrainConfig, compute: Compute) -> Result<Self> {
         config.validate()?;
         let spec = task.spec();
@@ -290,6 +298,10 @@ impl<T: Task> Trainer<T> {
     /// One iteration of Algorithm 1 (the first one runs the warm start before it). A non-finite
     /// loss, gradient, state or action is an error naming the iteration; the networks are then
     /// left as they were before the failing update.
+    ///
+    /// # Errors
+    /// [`Error::Numeric`] (with the iteration) for a non-finite loss, gradient, state or action;
+    /// the simulator's and the task's errors.
     pub fn iterate(&mut self) -> Result<IterationMetrics> {
         let it = self.iteration + 1;
         self.iterate_inner().map_err(|e| e.at_iteration(it))
@@ -379,7 +391,7 @@ impl<T: Task> Trainer<T> {
             .filter(|e| e.end == EpisodeEnd::Terminated);
         m.rollout_terminated = ended.count() as f64 / eps.len() as f64;
         m.rollout_distance_m = g.distance / eps.len() as f64;
-        m.rollout_lateral_onset = lateral_onset_share(&g, &self.spec, ctx.config);
+        m.rollout_lateral_onset = g.lateral_onset_share(&self.spec, ctx.config.is_conditioned());
         Ok(g)
     }
 
@@ -417,24 +429,4 @@ impl<T: Task> Trainer<T> {
             ctx,
         )
     }
-}
-
-/// With the onset head and a label-conditioned generator, the share of `g`'s episodes under a
-/// lateral label in which an event (a lane change's beginning) was applied; `None` otherwise or
-/// without such episodes.
-fn lateral_onset_share(g: &Generated, spec: &TaskSpec, config: &TrainConfig) -> Option<f64> {
-    if spec.head != crate::task::Head::GaussianOnset || !config.is_conditioned() {
-        return None;
-    }
-    let (ad, gd) = (spec.action_size, spec.gaussian_dims());
-    let keep = crate::data::Skill::Keep.index();
-    let (mut lateral, mut began) = (0usize, 0usize);
-    for ep in &g.episodes {
-        if g.c.get(ep.start).is_some_and(|&c| c != keep) {
-            lateral += 1;
-            let events = &g.a[ep.start * ad..(ep.start + ep.len) * ad];
-            began += usize::from(events.chunks(ad).any(|a| a[gd..].iter().any(|&e| e > 0.5)));
-        }
-    }
-    (lateral > 0).then(|| began as f64 / lateral as f64)
 }

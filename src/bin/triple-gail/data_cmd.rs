@@ -7,7 +7,8 @@ use serde::Serialize;
 
 use triple_gail::data::benchmark::{write_folder, Extras, NgsimFiles, Recipe};
 use triple_gail::data::label::{track_changes, windows, LabelRules, Skill};
-use triple_gail::data::ngsim::{read_ngsim, write_csv, NgsimRecipe};
+use triple_gail::data::ngsim::{read_ngsim, NgsimRecipe};
+use triple_gail::data::ngsim_csv::write_csv;
 use triple_gail::data::synthetic::{generate, SyntheticConfig};
 use triple_gail::data::{DemoSet, SkillCounts, Split};
 use triple_gail::error::DataFault;

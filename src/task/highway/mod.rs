@@ -42,6 +42,10 @@ pub struct HighwayTask {
 
 impl HighwayTask {
     /// A task over `set`; the simulator uses its default configuration (replayed traffic).
+    ///
+    /// # Errors
+    /// [`Error::Data`]: `Empty` for a set without demonstrations, `Shape` for observations of
+    /// another width than the simulator's.
     pub fn new(set: Arc<DemoSet>) -> Result<Self> {
         if set.demos.is_empty() {
             return Err(Error::data(DataFault::Empty, "the demo set is empty"));
