@@ -12,7 +12,7 @@ use crate::experiment::records::RunRecord;
 pub(crate) type Side = (&'static str, At);
 
 /// The paired differences the README may state: (row, A, B), A minus B.
-const DIFFERENCES: [(&str, Side, Side); 11] = [
+const DIFFERENCES: [(&str, Side, Side); 16] = [
     ("Triple-GAIL - GAIL", TG, ("gail", At::Selected)),
     ("Triple-GAIL - CGAIL", TG, ("cgail", At::Selected)),
     ("Triple-GAIL - BC", TG, ("bc", At::Selected)),
@@ -55,6 +55,31 @@ const DIFFERENCES: [(&str, Side, Side); 11] = [
         "Triple-GAIL - Triple-GAIL, no warm start",
         TG,
         ("triple-gail-no-warm", At::Selected),
+    ),
+    (
+        "Triple-GAIL - GAIL, onset head",
+        ("triple-gail-onset", At::Selected),
+        ("gail-onset", At::Selected),
+    ),
+    (
+        "Triple-GAIL - CGAIL, onset head",
+        ("triple-gail-onset", At::Selected),
+        ("cgail-onset", At::Selected),
+    ),
+    (
+        "Triple-GAIL - BC, onset head",
+        ("triple-gail-onset", At::Selected),
+        ("bc-onset", At::Selected),
+    ),
+    (
+        "Triple-GAIL+label - BC+label, onset head",
+        ("triple-gail-onset", At::TrueLabel),
+        ("bc+label-onset", At::TrueLabel),
+    ),
+    (
+        "Triple-GAIL+label - CGAIL+label, onset head",
+        ("triple-gail-onset", At::TrueLabel),
+        ("cgail-onset", At::TrueLabel),
     ),
 ];
 
@@ -266,5 +291,22 @@ mod tests {
             .collect();
         let t = differences(&old);
         assert!(t.contains("| 5 / 5 | seeds |") && !t.contains("**"), "{t}");
+        // the onset head's runs have rows of their own, read the same way
+        let onset: Vec<RunRecord> = (1..=10)
+            .flat_map(|s| {
+                [
+                    run_with("triple-gail-onset", s, Some(&pattern(0.8, s))),
+                    run_with("gail-onset", s, Some(&pattern(0.5, 100 + s))),
+                ]
+            })
+            .collect();
+        let t = differences(&onset);
+        assert!(
+            t.lines().any(|l| l.starts_with(
+                "| Triple-GAIL - GAIL, onset head | 10 / 10 | seeds, test scenes | **+"
+            )),
+            "{t}"
+        );
+        assert!(!t.contains("| Triple-GAIL - GAIL |"), "{t}");
     }
 }

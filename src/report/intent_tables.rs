@@ -211,6 +211,17 @@ pub fn intent_differences(runs: &[RunRecord]) -> String {
             ("Triple-GAIL - GAIL", "triple-gail", "gail"),
             ("Triple-GAIL - CGAIL", "triple-gail", "cgail"),
             ("CGAIL - GAIL", "cgail", "gail"),
+            (
+                "Triple-GAIL - GAIL, onset head",
+                "triple-gail-onset",
+                "gail-onset",
+            ),
+            (
+                "Triple-GAIL - CGAIL, onset head",
+                "triple-gail-onset",
+                "cgail-onset",
+            ),
+            ("CGAIL - GAIL, onset head", "cgail-onset", "gail-onset"),
         ]
         .iter()
         .enumerate()

@@ -42,8 +42,9 @@ pub(crate) fn cell(v: &[f64], scale: f64, digits: usize, median: bool) -> String
 }
 
 /// Table I's rows: (row name, variant, which evaluation), the paper's numbers (success %,
-/// mean distance m, KL left / keep / right) where it has the row.
-const TABLE1: [(&str, &str, At, Option<&str>); 16] = [
+/// mean distance m, KL left / keep / right) where it has the row; the onset head's and the
+/// lane-change primitive's rows (`i80-intent`) after the paper's.
+const TABLE1: [(&str, &str, At, Option<&str>); 29] = [
     (
         "BC",
         "bc",
@@ -113,6 +114,59 @@ const TABLE1: [(&str, &str, At, Option<&str>); 16] = [
         "Triple-GAIL, lags up to 40 steps",
         SHORT_LAGS,
         At::Selected,
+        None,
+    ),
+    ("BC, onset head", "bc-onset", At::Selected, None),
+    (
+        "BC+label, onset head",
+        "bc+label-onset",
+        At::TrueLabel,
+        None,
+    ),
+    ("GAIL, onset head", "gail-onset", At::Selected, None),
+    ("CGAIL, onset head", "cgail-onset", At::Selected, None),
+    (
+        "Triple-GAIL, onset head",
+        "triple-gail-onset",
+        At::Selected,
+        None,
+    ),
+    (
+        "CGAIL+label, onset head",
+        "cgail-onset",
+        At::TrueLabel,
+        None,
+    ),
+    (
+        "Triple-GAIL+label, onset head",
+        "triple-gail-onset",
+        At::TrueLabel,
+        None,
+    ),
+    ("GAIL, primitive", "gail-primitive", At::Selected, None),
+    (
+        "BC+label, primitive",
+        "bc+label-primitive",
+        At::TrueLabel,
+        None,
+    ),
+    ("CGAIL, primitive", "cgail-primitive", At::Selected, None),
+    (
+        "Triple-GAIL, primitive",
+        "triple-gail-primitive",
+        At::Selected,
+        None,
+    ),
+    (
+        "CGAIL+label, primitive",
+        "cgail-primitive",
+        At::TrueLabel,
+        None,
+    ),
+    (
+        "Triple-GAIL+label, primitive",
+        "triple-gail-primitive",
+        At::TrueLabel,
         None,
     ),
 ];
