@@ -26,15 +26,18 @@
 //      (demos: [{ skill, split, frames }] of each demonstration, for picking),
 //      { type: 'benchmark-ready', bytes, length, heapBytes } (bytes: DemoSet.fromBytes input),
 //      { type: 'error', message, context }
-import init, { DemoSet, Trainer } from '../pkg/triple_gail.js';
+import init, { DemoSet, Trainer, layout } from '../pkg/triple_gail.js';
 
 let stop = false;
 let kept = null; // { set, trainer }
 let uploaded = null; // DemoSet from an NGSIM file
 const built = new Map(); // DemoSet.benchmark options (JSON) -> the set, built once
 function benchmarkSet(options) {
-  const key = JSON.stringify(options ?? { seed: 1 });
-  if (!built.has(key)) built.set(key, DemoSet.benchmark(options ?? { seed: 1 }));
+  // the default benchmark named, so that the view's { seed: 1 } and a run's { benchmark, seed: 1 }
+  // are one set, built and held once
+  const named = { benchmark: layout().benchmarks[0].name, ...(options ?? { seed: 1 }) };
+  const key = JSON.stringify(named);
+  if (!built.has(key)) built.set(key, DemoSet.benchmark(named));
   return built.get(key);
 }
 let wasm = null; // the module's exports, once initialised

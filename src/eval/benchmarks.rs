@@ -39,10 +39,7 @@ pub const BENCHMARKS: [BenchmarkEntry; 3] = [
         name: "i80-intent",
         task: TaskKind::Driving,
         title: "i80-intent (latent intents: one situation, several skills)",
-        build: |o| {
-            let o: IntentOptions = options(o, "i80-intent")?;
-            driving(&Benchmark::I80Intent.config(o.seed, o.beta, o.kappa)?)
-        },
+        build: |o| driving(&options::<IntentOptions>(o, "i80-intent")?.config()?),
     },
     BenchmarkEntry {
         name: "minirts",
@@ -69,6 +66,16 @@ pub struct IntentOptions {
     /// Legibility: the drift toward the target lane as a share of 0.4 m (0.5 by default).
     #[cfg_attr(target_arch = "wasm32", tsify(optional))]
     pub kappa: Option<f64>,
+}
+
+impl IntentOptions {
+    /// The benchmark's configuration these options give.
+    ///
+    /// # Errors
+    /// As [`Benchmark::config`].
+    pub fn config(&self) -> Result<SyntheticConfig> {
+        Benchmark::I80Intent.config(self.seed, self.beta, self.kappa)
+    }
 }
 
 impl Default for IntentOptions {

@@ -170,19 +170,19 @@ fn law_labelled_rollouts(
             env.state(&mut state);
             env.law_action(&mut law)?;
             let own = agent.act_drawn(&state, &prev, Some(c), Some(rng.random()))?;
-            let acted = if rng.random::<f64>() < beta {
-                law.clone()
+            let acted: &[f32] = if rng.random::<f64>() < beta {
+                &law
             } else {
-                own.action
+                &own.action
             };
             out.states.extend_from_slice(&state);
             out.actions.extend_from_slice(&law);
             out.prev_actions.extend_from_slice(&prev);
             out.labels.push(c);
             out.episode.push(ep);
-            changed |= onset_direction(&acted) != 0;
-            let step = env.step(&acted);
-            prev.copy_from_slice(&acted);
+            changed |= onset_direction(acted) != 0;
+            let step = env.step(acted);
+            prev.copy_from_slice(acted);
             if step.end.is_some() {
                 break;
             }

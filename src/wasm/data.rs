@@ -11,7 +11,7 @@ use crate::choice::Choice;
 use crate::data::demo::IntentDemo;
 use crate::data::ngsim::NgsimRecipe;
 use crate::data::rts_demo::{RtsDemoConfig, RtsDemoSet};
-use crate::data::synthetic::{generate, Benchmark, SyntheticConfig};
+use crate::data::synthetic::{generate, SyntheticConfig};
 use crate::data::{self, Split};
 use crate::eval::benchmarks::{self, IntentOptions, BENCHMARKS};
 use crate::eval::tasks::AnyDemos;
@@ -89,8 +89,7 @@ impl DemoSet {
         #[wasm_bindgen(unchecked_param_type = "IntentOptions | undefined")] options: JsValue,
     ) -> Result<DemoSet, JsError> {
         let o: IntentOptions = from_js(options, "DemoSet.intent options")?;
-        let config = Benchmark::I80Intent.config(o.seed, o.beta, o.kappa)?;
-        Ok(DemoSet::from_core(generate(&config, &mut |_, _| {})?))
+        Ok(DemoSet::from_core(generate(&o.config()?, &mut |_, _| {})?))
     }
 
     /// `DemoSet.benchmark({ benchmark, ...options })`: a benchmark by its name in
